@@ -1,0 +1,3 @@
+//! The `tamp` library: the cell (layout file, defaults, validation), the pipeline that turns a
+//! task program into one validated trajectory, and the exporters.
+#![warn(missing_docs)]
