@@ -1,0 +1,603 @@
+//! Analytic inverse kinematics of ortho-parallel 6R arms with a spherical wrist (OPW: Brandstötter,
+//! Angerer and Hofbaur, "An analytical solution of the inverse kinematics problem of industrial
+//! serial manipulators with an ortho-parallel basis and a spherical wrist", 2014).
+//!
+//! Every branch is returned (up to 8: front/back, elbow up/down, wrist flip), plus the copies of
+//! each joint shifted by ±2π that stay within the limits (for the Agilus: A4 and A6). Each solution
+//! is checked by forward kinematics and carries KUKA's Status and Turn.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::{Joints, KinematicsError};
+
+/// OPW parameters of a robot, with its joint limits.
+///
+/// The joint values are `q[i] = (θ[i] + offsets[i]) · sign_corrections[i]` where θ are the
+/// angles of the OPW model. Lengths [m], angles [rad].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Opw {
+    /// Offset along x from the A1 axis to the A2 axis [m].
+    pub a1: f64,
+    /// Offset from the A3 axis to the forearm line (A4 axis) [m].
+    pub a2: f64,
+    /// Lateral offset (along y) of the arm plane [m].
+    pub b: f64,
+    /// Height of the A2 axis above the base [m].
+    pub c1: f64,
+    /// Length of the lower arm, A2 to A3 [m].
+    pub c2: f64,
+    /// Length of the forearm, A3 to the wrist centre [m].
+    pub c3: f64,
+    /// Wrist centre to the output frame (tool0) [m].
+    pub c4: f64,
+    /// Offsets θ → joint [rad].
+    pub offsets: Joints,
+    /// Sign corrections θ → joint (each +1 or −1).
+    pub sign_corrections: [i8; 6],
+    /// Lower joint limits [rad].
+    pub lower: Joints,
+    /// Upper joint limits [rad].
+    pub upper: Joints,
+}
+
+/// Which singular configurations a solution is at or near.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Singularities {
+    /// A5 near 0 (A4 and A6 aligned; only A4 + A6 is determined: A4 is set to 0 or the hint).
+    pub wrist: bool,
+    /// The wrist centre near the A1 axis (A1 is undetermined).
+    pub shoulder: bool,
+    /// The arm stretched or folded (elbow up and down coincide).
+    pub elbow: bool,
+}
+
+impl Singularities {
+    /// True if any singularity holds.
+    pub fn any(&self) -> bool {
+        self.wrist || self.shoulder || self.elbow
+    }
+}
+
+/// How near a singularity must be to be reported: |sin A5|, distance of the wrist centre from the
+/// A1 axis [m], and 1 − |cos| of the elbow triangle.
+pub const SINGULARITY_TOLERANCE: f64 = 1e-3;
+
+/// One inverse-kinematics solution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IkSolution {
+    /// Joint values [rad].
+    pub joints: Joints,
+    /// KUKA Status: bit 0 overhead area (wrist centre behind A1), bit 1 A3 ≥ φ (φ: the value of A3
+    /// with the arm stretched), bit 2 A5 ≤ 0.
+    pub status: u8,
+    /// KUKA Turn: bit i set when axis A(i+1) < 0.
+    pub turn: u8,
+    /// Position error of the forward kinematics of `joints` against the asked pose [m].
+    pub error_m: f64,
+    /// Rotation error of the forward kinematics of `joints` against the asked pose [rad].
+    pub error_rad: f64,
+    /// The OPW branch, 0..8: bit 2 back (overhead), bit 1 elbow, bit 0 wrist flip.
+    pub branch: u8,
+    /// Singular configurations this solution is at or near.
+    pub singularities: Singularities,
+}
+
+/// Why a pose has no solution within the limits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum Unreachable {
+    /// The wrist centre is out of the arm's reach by `by_m` [m].
+    OutOfReach {
+        /// Distance by which the wrist centre misses the reachable shell [m].
+        by_m: f64,
+    },
+    /// Solutions exist but each violates a joint limit; this is the smallest violation.
+    JointLimits {
+        /// Joint index 0..6 (A1 = 0).
+        joint: usize,
+        /// The joint value [rad].
+        value: f64,
+        /// Its lower limit [rad].
+        lower: f64,
+        /// Its upper limit [rad].
+        upper: f64,
+    },
+}
+
+impl std::fmt::Display for Unreachable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Unreachable::OutOfReach { by_m } => {
+                write!(f, "out of reach by {:.1} mm", by_m * 1000.0)
+            }
+            Unreachable::JointLimits {
+                joint,
+                value,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "every solution violates a joint limit; the nearest: A{} = {:.2}° outside [{:.2}°, {:.2}°]",
+                joint + 1,
+                value.to_degrees(),
+                lower.to_degrees(),
+                upper.to_degrees()
+            ),
+        }
+    }
+}
+
+/// All the solutions of an inverse-kinematics call.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct IkSolutions {
+    /// The solutions within the limits, each FK-checked.
+    pub solutions: Vec<IkSolution>,
+    /// When `solutions` is empty: why.
+    pub unreachable: Option<Unreachable>,
+}
+
+impl IkSolutions {
+    /// True when there is no solution.
+    pub fn is_empty(&self) -> bool {
+        self.solutions.is_empty()
+    }
+
+    /// The number of solutions.
+    pub fn len(&self) -> usize {
+        self.solutions.len()
+    }
+
+    /// Sorts the solutions by Euclidean joint distance to `q`, nearest first (ties keep order).
+    pub fn sort_closest_to(&mut self, q: &Joints) {
+        self.solutions
+            .sort_by(|a, b| joint_distance(&a.joints, q).total_cmp(&joint_distance(&b.joints, q)));
+    }
+
+    /// Sorted by distance to `q` (see [`IkSolutions::sort_closest_to`]).
+    #[must_use]
+    pub fn closest_to(mut self, q: &Joints) -> IkSolutions {
+        self.sort_closest_to(q);
+        self
+    }
+
+    /// The solution nearest to `q`, if any.
+    pub fn nearest(&self, q: &Joints) -> Option<&IkSolution> {
+        self.solutions
+            .iter()
+            .min_by(|a, b| joint_distance(&a.joints, q).total_cmp(&joint_distance(&b.joints, q)))
+    }
+}
+
+/// Euclidean distance between two joint vectors [rad].
+pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Wraps an angle into (−π, π].
+#[inline]
+fn wrap(a: f64) -> f64 {
+    let mut a = a % (2.0 * PI);
+    if a > PI {
+        a -= 2.0 * PI;
+    } else if a <= -PI {
+        a += 2.0 * PI;
+    }
+    a
+}
+
+/// Largest |cos| argument beyond 1 that is clamped rather than called unreachable.
+const ACOS_SLACK: f64 = 1e-10;
+/// FK-check threshold: a branch whose forward kinematics misses by more is dropped.
+const FK_CHECK: f64 = 1e-6;
+
+impl Opw {
+    /// The OPW parameters of the KUKA KR 6 R900 sixx (Agilus), output frame tool0, with its
+    /// joint limits.
+    pub fn kuka_kr6_r900_sixx() -> Opw {
+        let d = f64::to_radians;
+        Opw {
+            a1: 0.025,
+            a2: -0.035,
+            b: 0.0,
+            c1: 0.400,
+            c2: 0.455,
+            c3: 0.420,
+            c4: 0.080,
+            offsets: [0.0, -PI / 2.0, 0.0, 0.0, 0.0, 0.0],
+            sign_corrections: [-1, 1, 1, -1, 1, -1],
+            lower: [
+                d(-170.0),
+                d(-190.0),
+                d(-120.0),
+                d(-185.0),
+                d(-120.0),
+                d(-350.0),
+            ],
+            upper: [d(170.0), d(45.0), d(156.0), d(185.0), d(120.0), d(350.0)],
+        }
+    }
+
+    /// Checks the parameters: finite, c2 and c3 positive, signs ±1, lower ≤ upper.
+    ///
+    /// # Errors
+    /// [`KinematicsError::InvalidOption`] naming the field.
+    pub fn validate(&self) -> Result<(), KinematicsError> {
+        let lengths = [
+            ("a1", self.a1),
+            ("a2", self.a2),
+            ("b", self.b),
+            ("c1", self.c1),
+            ("c2", self.c2),
+            ("c3", self.c3),
+            ("c4", self.c4),
+        ];
+        for (name, v) in lengths {
+            if !v.is_finite() {
+                return Err(KinematicsError::InvalidOption {
+                    field: name,
+                    value: v,
+                    expected: "a finite length [m]",
+                });
+            }
+        }
+        if self.c2 <= 0.0 || (self.a2 * self.a2 + self.c3 * self.c3) <= 0.0 {
+            return Err(KinematicsError::InvalidOption {
+                field: "c2",
+                value: self.c2,
+                expected: "positive arm lengths",
+            });
+        }
+        for i in 0..6 {
+            if !self.offsets[i].is_finite() {
+                return Err(KinematicsError::InvalidOption {
+                    field: "offsets",
+                    value: self.offsets[i],
+                    expected: "finite angles [rad]",
+                });
+            }
+            if self.sign_corrections[i].abs() != 1 {
+                return Err(KinematicsError::InvalidOption {
+                    field: "sign_corrections",
+                    value: self.sign_corrections[i] as f64,
+                    expected: "+1 or -1",
+                });
+            }
+            if self.lower[i].is_nan() || self.upper[i].is_nan() || self.lower[i] > self.upper[i] {
+                return Err(KinematicsError::InvalidOption {
+                    field: "limits",
+                    value: self.lower[i],
+                    expected: "lower <= upper, not NaN",
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn theta(&self, q: &Joints) -> Joints {
+        let mut t = [0.0; 6];
+        for i in 0..6 {
+            t[i] = q[i] * self.sign_corrections[i] as f64 - self.offsets[i];
+        }
+        t
+    }
+
+    /// Forward kinematics of the OPW model: the output frame (tool0) in the base frame.
+    pub fn forward(&self, q: &Joints) -> Isometry3<f64> {
+        let (r, p) = self.forward_rp(q);
+        Isometry3::from_parts(
+            Translation3::from(p),
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r)),
+        )
+    }
+
+    #[inline]
+    fn forward_rp(&self, q: &Joints) -> (Matrix3<f64>, Vector3<f64>) {
+        let t = self.theta(q);
+        let psi3 = self.a2.atan2(self.c3);
+        let k = (self.a2 * self.a2 + self.c3 * self.c3).sqrt();
+        let (s1, c1) = t[0].sin_cos();
+        let (s2, c2) = t[1].sin_cos();
+        let (s23p, c23p) = (t[1] + t[2] + psi3).sin_cos();
+        let cx1 = self.c2 * s2 + k * s23p + self.a1;
+        let cy1 = self.b;
+        let cz1 = self.c2 * c2 + k * c23p;
+        let c0 = Vector3::new(cx1 * c1 - cy1 * s1, cx1 * s1 + cy1 * c1, cz1 + self.c1);
+        let (s23, c23) = (t[1] + t[2]).sin_cos();
+        let (s4, c4) = t[3].sin_cos();
+        let (s5, c5) = t[4].sin_cos();
+        let (s6, c6) = t[5].sin_cos();
+        let r0c = Matrix3::new(
+            c1 * c23,
+            -s1,
+            c1 * s23,
+            s1 * c23,
+            c1,
+            s1 * s23,
+            -s23,
+            0.0,
+            c23,
+        );
+        let rce = Matrix3::new(
+            c4 * c5 * c6 - s4 * s6,
+            -c4 * c5 * s6 - s4 * c6,
+            c4 * s5,
+            s4 * c5 * c6 + c4 * s6,
+            -s4 * c5 * s6 + c4 * c6,
+            s4 * s5,
+            -s5 * c6,
+            s5 * s6,
+            c5,
+        );
+        let r = r0c * rce;
+        let p = c0 + r.column(2) * self.c4;
+        (r, p)
+    }
+
+    /// Every inverse-kinematics solution of `pose` (tool0 in the base frame) within the limits.
+    /// At a wrist singularity A4 is set to 0.
+    pub fn inverse(&self, pose: &Isometry3<f64>) -> IkSolutions {
+        self.inverse_impl(pose, None)
+    }
+
+    /// As [`Opw::inverse`], but at a wrist singularity A4 keeps the value of `near` (and A6 takes
+    /// the rest), and the solutions are sorted nearest to `near` first.
+    pub fn inverse_near(&self, pose: &Isometry3<f64>, near: &Joints) -> IkSolutions {
+        let mut s = self.inverse_impl(pose, Some(near));
+        s.sort_closest_to(near);
+        s
+    }
+
+    fn inverse_impl(&self, pose: &Isometry3<f64>, near: Option<&Joints>) -> IkSolutions {
+        let mut out = IkSolutions::default();
+        let t = pose.translation.vector;
+        let q = pose.rotation.coords;
+        if !(t.iter().all(|v| v.is_finite()) && q.iter().all(|v| v.is_finite())) {
+            out.unreachable = Some(Unreachable::OutOfReach {
+                by_m: f64::INFINITY,
+            });
+            return out;
+        }
+        let r: Matrix3<f64> = *pose.rotation.to_rotation_matrix().matrix();
+        let zt = r.column(2).into_owned();
+        let c = t - zt * self.c4;
+        let (cx, cy, cz) = (c.x, c.y, c.z);
+
+        let rxy2 = cx * cx + cy * cy;
+        let nx1 = (rxy2 - self.b * self.b).max(0.0).sqrt() - self.a1;
+        let tmp1 = cy.atan2(cx);
+        let tmp2 = self.b.atan2(nx1 + self.a1);
+        let theta1 = [tmp1 - tmp2, tmp1 + tmp2 - PI];
+        let shoulder = rxy2.sqrt() < SINGULARITY_TOLERANCE;
+
+        let tmp3 = cz - self.c1;
+        let kappa2 = self.a2 * self.a2 + self.c3 * self.c3;
+        let kappa = kappa2.sqrt();
+        let c2sq = self.c2 * self.c2;
+        let psi3 = self.a2.atan2(self.c3);
+        // s: distance from the A2 axis to the wrist centre for the front and the back branch.
+        let horiz = [nx1, nx1 + 2.0 * self.a1];
+        let mut best_miss = f64::INFINITY;
+        // Candidate θ triples (θ1, θ2, θ3) with their branch bits and elbow flag.
+        let mut arms: [(f64, f64, f64, u8, bool); 4] = [(0.0, 0.0, 0.0, 0, false); 4];
+        let mut n_arms = 0;
+        for (back, &h) in horiz.iter().enumerate() {
+            let s2 = h * h + tmp3 * tmp3;
+            let s = s2.sqrt();
+            let cos_a = (s2 + c2sq - kappa2) / (2.0 * s * self.c2);
+            let cos_b = (s2 - c2sq - kappa2) / (2.0 * self.c2 * kappa);
+            let miss = (s - (self.c2 + kappa)).max((self.c2 - kappa).abs() - s);
+            if !(cos_a.is_finite() && cos_b.is_finite())
+                || cos_a.abs() > 1.0 + ACOS_SLACK
+                || cos_b.abs() > 1.0 + ACOS_SLACK
+            {
+                best_miss = best_miss.min(miss.max(0.0));
+                continue;
+            }
+            let elbow = 1.0 - cos_b.abs() < SINGULARITY_TOLERANCE;
+            let a = cos_a.clamp(-1.0, 1.0).acos();
+            let bb = cos_b.clamp(-1.0, 1.0).acos();
+            if back == 0 {
+                let phi = h.atan2(tmp3);
+                arms[n_arms] = (theta1[0], -a + phi, bb - psi3, 0, elbow);
+                arms[n_arms + 1] = (theta1[0], a + phi, -bb - psi3, 2, elbow);
+            } else {
+                let phi = h.atan2(tmp3);
+                arms[n_arms] = (theta1[1], -a - phi, bb - psi3, 4, elbow);
+                arms[n_arms + 1] = (theta1[1], a - phi, -bb - psi3, 6, elbow);
+            }
+            n_arms += 2;
+        }
+        if n_arms == 0 {
+            out.unreachable = Some(Unreachable::OutOfReach { by_m: best_miss });
+            return out;
+        }
+
+        let mut nearest_violation: Option<(f64, Unreachable)> = None;
+        for &(t1, t2, t3, branch, elbow) in &arms[..n_arms] {
+            let (s1, c1) = t1.sin_cos();
+            let (s23, c23) = (t2 + t3).sin_cos();
+            let r0c = Matrix3::new(
+                c1 * c23,
+                -s1,
+                c1 * s23,
+                s1 * c23,
+                c1,
+                s1 * s23,
+                -s23,
+                0.0,
+                c23,
+            );
+            let rce = r0c.transpose() * r;
+            let s5 = (rce[(0, 2)].powi(2) + rce[(1, 2)].powi(2)).sqrt();
+            let t5 = s5.atan2(rce[(2, 2)]);
+            let wrist = s5 < SINGULARITY_TOLERANCE;
+            let t4 = if s5 < 1e-9 {
+                // Exactly singular: only θ4 + θ6 matters; keep A4 at the hint or 0.
+                let q4 = near.map_or(0.0, |n| n[3]);
+                q4 * self.sign_corrections[3] as f64 - self.offsets[3]
+            } else {
+                rce[(1, 2)].atan2(rce[(0, 2)])
+            };
+            for flip in 0..2u8 {
+                let (t4f, t5f) = if flip == 0 { (t4, t5) } else { (t4 + PI, -t5) };
+                // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
+                // is poorly conditioned.
+                let (s4, c4) = t4f.sin_cos();
+                let (s5f, c5f) = t5f.sin_cos();
+                // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
+                let m00 = c4 * c5f * rce[(0, 0)] + s4 * c5f * rce[(1, 0)] - s5f * rce[(2, 0)];
+                let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];
+                let t6 = m10.atan2(m00);
+                let theta = [t1, t2, t3, t4f, t5f, t6];
+                let mut joints = [0.0; 6];
+                for i in 0..6 {
+                    joints[i] =
+                        wrap((theta[i] + self.offsets[i]) * self.sign_corrections[i] as f64);
+                }
+                let (fr, fp) = self.forward_rp(&joints);
+                let error_m = (fp - t).norm();
+                let error_rad = rotation_error(&fr, &r);
+                if !(error_m < FK_CHECK && error_rad < FK_CHECK) {
+                    continue;
+                }
+                let sing = Singularities {
+                    wrist,
+                    shoulder,
+                    elbow,
+                };
+                self.push_copies(
+                    &joints,
+                    branch | flip,
+                    sing,
+                    error_m,
+                    error_rad,
+                    &c,
+                    t1,
+                    &mut out,
+                    &mut nearest_violation,
+                );
+            }
+        }
+        if out.solutions.is_empty() {
+            out.unreachable = nearest_violation.map(|(_, u)| u);
+        }
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn push_copies(
+        &self,
+        joints: &Joints,
+        branch: u8,
+        singularities: Singularities,
+        error_m: f64,
+        error_rad: f64,
+        wrist_centre: &Vector3<f64>,
+        theta1: f64,
+        out: &mut IkSolutions,
+        nearest_violation: &mut Option<(f64, Unreachable)>,
+    ) {
+        // The values of each joint within limits among q, q ± 2π, q ± 4π.
+        let mut options: [[f64; 5]; 6] = [[0.0; 5]; 6];
+        let mut counts = [0usize; 6];
+        for i in 0..6 {
+            for k in [0.0, -1.0, 1.0, -2.0, 2.0] {
+                let v = joints[i] + k * 2.0 * PI;
+                if v >= self.lower[i] && v <= self.upper[i] {
+                    options[i][counts[i]] = v;
+                    counts[i] += 1;
+                }
+            }
+            if counts[i] == 0 {
+                let v = joints[i];
+                let excess = (self.lower[i] - v).max(v - self.upper[i]);
+                if nearest_violation.as_ref().is_none_or(|(e, _)| excess < *e) {
+                    *nearest_violation = Some((
+                        excess,
+                        Unreachable::JointLimits {
+                            joint: i,
+                            value: v,
+                            lower: self.lower[i],
+                            upper: self.upper[i],
+                        },
+                    ));
+                }
+                return;
+            }
+        }
+        let (s1, c1) = theta1.sin_cos();
+        let overhead = wrist_centre.x * c1 + wrist_centre.y * s1 < 0.0;
+        let phi3 = (-self.a2.atan2(self.c3) + self.offsets[2]) * self.sign_corrections[2] as f64;
+        let mut idx = [0usize; 6];
+        loop {
+            let mut q = [0.0; 6];
+            for i in 0..6 {
+                q[i] = options[i][idx[i]];
+            }
+            let mut status = 0u8;
+            if overhead {
+                status |= 1;
+            }
+            if q[2] >= phi3 {
+                status |= 2;
+            }
+            if q[4] <= 0.0 {
+                status |= 4;
+            }
+            let mut turn = 0u8;
+            for (i, v) in q.iter().enumerate() {
+                if *v < 0.0 {
+                    turn |= 1 << i;
+                }
+            }
+            let dup = out
+                .solutions
+                .iter()
+                .any(|s| s.joints.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
+            if !dup {
+                out.solutions.push(IkSolution {
+                    joints: q,
+                    status,
+                    turn,
+                    error_m,
+                    error_rad,
+                    branch,
+                    singularities,
+                });
+            }
+            // Next combination.
+            let mut i = 0;
+            loop {
+                if i == 6 {
+                    return;
+                }
+                idx[i] += 1;
+                if idx[i] < counts[i] {
+                    break;
+                }
+                idx[i] = 0;
+                i += 1;
+            }
+        }
+    }
+}
+
+/// The angle of the rotation between two rotation matrices [rad], accurate for small angles.
+pub(crate) fn rotation_error(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    let d = a.transpose() * b;
+    let v = Vector3::new(
+        d[(2, 1)] - d[(1, 2)],
+        d[(0, 2)] - d[(2, 0)],
+        d[(1, 0)] - d[(0, 1)],
+    );
+    let s = 0.5 * v.norm();
+    let c = 0.5 * (d.trace() - 1.0);
+    s.atan2(c)
+}

@@ -1,0 +1,90 @@
+//! The errors of the robots crate.
+
+use thiserror::Error;
+
+/// What can go wrong when loading or using a robot description.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum RobotError {
+    /// The kinematics refused the URDF or the input.
+    #[error(transparent)]
+    Kinematics(#[from] kinematics::KinematicsError),
+    /// A file could not be read.
+    #[error("cannot read `{path}`: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The sidecar TOML does not parse or has unknown fields.
+    #[error("sidecar `{path}`: {message}")]
+    Sidecar {
+        /// The file (or `<built-in>`).
+        path: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// The chain does not have six moving joints.
+    #[error(
+        "the chain from `{base}` to `{tip}` has {dof} moving joints; a six-axis arm is needed"
+    )]
+    NotSixAxes {
+        /// Base link.
+        base: String,
+        /// Tip link.
+        tip: String,
+        /// The number of moving joints found.
+        dof: usize,
+    },
+    /// A limit is invalid.
+    #[error("joint {joint}: {field} = {value} is invalid: expected {expected}")]
+    InvalidLimit {
+        /// Joint index (0 = A1).
+        joint: usize,
+        /// Which limit.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        expected: &'static str,
+    },
+    /// A value of the sidecar is out of range.
+    #[error("sidecar field `{field}` = {value} is invalid: expected {expected}")]
+    InvalidField {
+        /// The field, with its path (e.g. `links[2].shapes[0].radius`).
+        field: String,
+        /// The value given.
+        value: f64,
+        /// What is allowed.
+        expected: &'static str,
+    },
+    /// The sidecar gives geometry for a link that is not on the chain.
+    #[error("sidecar gives collision geometry for link `{link}`, which is not on the chain (frames: {known})")]
+    UnknownLink {
+        /// The link named.
+        link: String,
+        /// The frames of the chain.
+        known: String,
+    },
+    /// A joint value is NaN or infinite.
+    #[error("A{axis} is {value} (expected a finite number)")]
+    NonFiniteJoint {
+        /// Axis number 1..=6.
+        axis: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A joint value is outside its limits.
+    #[error("A{axis} = {value_deg:.3}° is outside its limits [{lower_deg:.3}°, {upper_deg:.3}°]")]
+    OutsideLimits {
+        /// Axis number 1..=6.
+        axis: usize,
+        /// The value [deg].
+        value_deg: f64,
+        /// Lower limit [deg].
+        lower_deg: f64,
+        /// Upper limit [deg].
+        upper_deg: f64,
+    },
+}

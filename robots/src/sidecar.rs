@@ -1,0 +1,194 @@
+//! The sidecar file (TOML) of a robot description: what URDF cannot hold.
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+
+use crate::geometry::{Primitive, Shape};
+use crate::tool::{Gripper, Tool};
+use crate::RobotError;
+
+/// The sidecar as written in TOML (see `robots/src/agilus/agilus.toml` for a commented example).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SidecarFile {
+    /// A display name; the URDF robot name when absent.
+    pub name: Option<String>,
+    /// The base link of the chain.
+    pub base_link: String,
+    /// The tip link of the chain: the flange output frame tool0.
+    pub tip_link: String,
+    /// Limits beyond the URDF's.
+    #[serde(default)]
+    pub limits: LimitsSpec,
+    /// Analytic IK parameters, if the robot is an OPW arm.
+    pub opw: Option<OpwSpec>,
+    /// The tool (TCP and gripper); the default tool when absent.
+    pub tool: Option<ToolSpec>,
+    /// Collision geometry per link.
+    #[serde(default)]
+    pub links: Vec<LinkSpec>,
+}
+
+/// Limits in the sidecar: every field optional.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Lower position limits [rad], overriding the URDF's.
+    pub lower: Option<[f64; 6]>,
+    /// Upper position limits [rad], overriding the URDF's.
+    pub upper: Option<[f64; 6]>,
+    /// Speeds [rad/s], overriding the URDF's.
+    pub max_velocity: Option<[f64; 6]>,
+    /// Accelerations [rad/s²]; else `acceleration_per_velocity` × speed.
+    pub max_acceleration: Option<[f64; 6]>,
+    /// Jerks [rad/s³]; else `jerk_per_acceleration` × acceleration.
+    pub max_jerk: Option<[f64; 6]>,
+    /// Default acceleration per speed [1/s] (2).
+    pub acceleration_per_velocity: Option<f64>,
+    /// Default jerk per acceleration [1/s] (10).
+    pub jerk_per_acceleration: Option<f64>,
+}
+
+/// OPW parameters in the sidecar.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct OpwSpec {
+    pub a1: f64,
+    pub a2: f64,
+    pub b: f64,
+    pub c1: f64,
+    pub c2: f64,
+    pub c3: f64,
+    pub c4: f64,
+    /// [rad]
+    pub offsets: [f64; 6],
+    /// Each +1 or −1.
+    pub sign_corrections: [i8; 6],
+}
+
+/// The tool in the sidecar: TCP in the tool0 frame and the gripper.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolSpec {
+    /// TCP position in tool0 [m].
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// TCP roll, pitch, yaw in tool0 (URDF convention) [rad].
+    #[serde(default)]
+    pub rpy: [f64; 3],
+    /// The gripper; the default one when absent.
+    pub gripper: Option<Gripper>,
+}
+
+/// The shapes of one link.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// The link name (a frame of the chain).
+    pub link: String,
+    /// Its shapes.
+    pub shapes: Vec<ShapeSpec>,
+}
+
+/// One shape as written: `type` and the fields that type needs.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct ShapeSpec {
+    /// `capsule`, `cuboid`, `cylinder` or `sphere`.
+    #[serde(rename = "type")]
+    pub kind: String,
+    /// Position in the link frame [m].
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw in the link frame [rad].
+    #[serde(default)]
+    pub rpy: [f64; 3],
+    pub a: Option<[f64; 3]>,
+    pub b: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+    pub half_extents: Option<[f64; 3]>,
+    pub half_height: Option<f64>,
+}
+
+/// A pose from URDF-style xyz and roll-pitch-yaw.
+pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::from(Vector3::from(xyz)),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
+}
+
+impl ShapeSpec {
+    /// The shape, validated; `what` names it in errors (e.g. `links[2].shapes[0]`).
+    pub fn to_shape(&self, what: &str) -> Result<Shape, RobotError> {
+        let missing = |field: &str| RobotError::InvalidField {
+            field: format!("{what}.{field}"),
+            value: f64::NAN,
+            expected: "a value (missing for this shape type)",
+        };
+        for v in self.xyz.iter().chain(self.rpy.iter()) {
+            if !v.is_finite() {
+                return Err(RobotError::InvalidField {
+                    field: format!("{what}.xyz/rpy"),
+                    value: *v,
+                    expected: "finite numbers",
+                });
+            }
+        }
+        let primitive = match self.kind.as_str() {
+            "capsule" => Primitive::Capsule {
+                a: Point3::from(self.a.ok_or_else(|| missing("a"))?),
+                b: Point3::from(self.b.ok_or_else(|| missing("b"))?),
+                radius: self.radius.ok_or_else(|| missing("radius"))?,
+            },
+            "cuboid" => Primitive::Cuboid {
+                half_extents: Vector3::from(
+                    self.half_extents.ok_or_else(|| missing("half_extents"))?,
+                ),
+            },
+            "cylinder" => Primitive::Cylinder {
+                half_height: self.half_height.ok_or_else(|| missing("half_height"))?,
+                radius: self.radius.ok_or_else(|| missing("radius"))?,
+            },
+            "sphere" => Primitive::Sphere {
+                radius: self.radius.ok_or_else(|| missing("radius"))?,
+            },
+            _ => {
+                return Err(RobotError::InvalidField {
+                    field: format!("{what}.type = \"{}\"", self.kind),
+                    value: f64::NAN,
+                    expected: "one of capsule, cuboid, cylinder, sphere",
+                })
+            }
+        };
+        let shape = Shape {
+            pose: pose_from_xyz_rpy(self.xyz, self.rpy),
+            primitive,
+        };
+        shape.validate(what)?;
+        Ok(shape)
+    }
+}
+
+impl ToolSpec {
+    /// The tool, validated.
+    pub fn to_tool(&self) -> Result<Tool, RobotError> {
+        for v in self.xyz.iter().chain(self.rpy.iter()) {
+            if !v.is_finite() {
+                return Err(RobotError::InvalidField {
+                    field: "tool.xyz/rpy".to_string(),
+                    value: *v,
+                    expected: "finite numbers",
+                });
+            }
+        }
+        let gripper = self.gripper.unwrap_or_default();
+        gripper.validate()?;
+        Ok(Tool {
+            tcp: pose_from_xyz_rpy(self.xyz, self.rpy),
+            gripper,
+        })
+    }
+}
