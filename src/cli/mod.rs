@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod learn;
+
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
 #[command(name = "tamp", version, about, long_about = None)]
@@ -16,10 +18,13 @@ pub struct Cli {
 /// The subcommands of `tamp`.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Learn the Towers of Hanoi by Q-learning and post-optimise the plan.
+    Learn(learn::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Learn(args) => learn::run(args),
     }
 }

@@ -40,7 +40,7 @@ fn post_optimisations(c: &mut Criterion) {
     group.sample_size(10);
     for method in [PostOptimisation::Listing1, PostOptimisation::Fast] {
         group.bench_function(format!("{method:?}"), |b| {
-            b.iter(|| post_optimise(&agent, 0.8, method, false).1.row_updates)
+            b.iter(|| post_optimise(&agent, 0.8, method, false).report.row_updates)
         });
     }
     group.finish();

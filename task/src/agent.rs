@@ -104,9 +104,13 @@ pub enum Exploration {
     /// (the paper's random exploration, which also tries illegal actions), otherwise the greedy
     /// action of the Q-matrix, ties broken at random.
     EpsilonGreedy,
-    /// Untried actions first, then the least-tried legal action, ties broken at random: reaches
-    /// coverage in far fewer steps than random exploration. Ignores ε.
+    /// Untried actions first, then the least-tried legal action, ties broken at random (an
+    /// edge-counting walk). Ignores ε.
     LeastTried,
+    /// Untried actions first (at random among them); in a state whose actions are all tried, walk
+    /// the shortest known path (breadth-first search over RS) to the nearest state with an
+    /// untried action. Reaches coverage in a few steps per pair. Ignores ε. The default.
+    UntriedFirst,
 }
 
 /// The ε of ε-greedy per episode k (0-based): max(`end`, `start` · `decay`^k).
@@ -195,7 +199,7 @@ impl Default for LearnOptions {
         Self {
             gamma: 0.8,
             alpha: 1.0,
-            exploration: Exploration::LeastTried,
+            exploration: Exploration::UntriedFirst,
             epsilon: EpsilonSchedule::default(),
             stop: StopCriterion::Coverage,
             max_steps: 20_000_000_000,
@@ -280,6 +284,16 @@ pub struct Progress {
     pub tried_pairs: u64,
     /// Pairs to try for coverage, if the environment knows its state count.
     pub pairs_hint: Option<u64>,
+}
+
+/// Scratch space of the breadth-first search of [`Exploration::UntriedFirst`].
+#[derive(Debug, Default)]
+struct Search {
+    stamp: Vec<u32>,
+    generation: u32,
+    parent: Vec<(u32, u8)>,
+    queue: Vec<u32>,
+    path: Vec<u32>,
 }
 
 #[derive(Debug, Clone)]
@@ -433,11 +447,13 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         let mut episodes: u64 = 0;
         let mut steps: u64 = 0;
         let mut candidates: Vec<usize> = Vec::with_capacity(k);
+        let mut search = Search::default();
         let status = 'learning: loop {
             // A new episode.
             let mut row = start_row;
             let epsilon = options.epsilon.at(episodes);
             episodes += 1;
+            search.path.clear();
             if self.target[row] {
                 break LearnStatus::Covered;
             }
@@ -450,7 +466,11 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                         break 'learning LearnStatus::BudgetReached;
                     }
                 }
-                let action = self.choose(row, options, epsilon, &mut rng, &mut candidates);
+                let action = if options.exploration == Exploration::UntriedFirst {
+                    self.choose_untried_first(row, &mut rng, &mut candidates, &mut search)
+                } else {
+                    self.choose(row, options, epsilon, &mut rng, &mut candidates)
+                };
                 let state = self.ds[row];
                 let out = env.step(&state, action);
                 steps += 1;
@@ -519,6 +539,77 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         })
     }
 
+    /// [`Exploration::UntriedFirst`].
+    fn choose_untried_first(
+        &self,
+        row: usize,
+        rng: &mut ChaCha8Rng,
+        candidates: &mut Vec<usize>,
+        search: &mut Search,
+    ) -> usize {
+        let k = self.actions;
+        let base = row * k;
+        candidates.clear();
+        candidates.extend((0..k).filter(|&a| self.tries[base + a] == 0));
+        if !candidates.is_empty() {
+            search.path.clear();
+            return candidates[rng.gen_range(0..candidates.len())];
+        }
+        if let Some(a) = search.path.pop() {
+            return a as usize;
+        }
+        // Breadth-first search over the known legal transitions for the nearest row with an
+        // untried action; the path is stored reversed, so that `pop` gives the next action.
+        let rows = self.ds.len();
+        search.stamp.resize(rows, 0);
+        search.parent.resize(rows, (0, 0));
+        search.generation = search.generation.wrapping_add(1);
+        if search.generation == 0 {
+            search.stamp.iter_mut().for_each(|s| *s = 0);
+            search.generation = 1;
+        }
+        let generation = search.generation;
+        search.queue.clear();
+        search.queue.push(row as u32);
+        search.stamp[row] = generation;
+        let mut head = 0;
+        let mut found = None;
+        'bfs: while head < search.queue.len() {
+            let r = search.queue[head] as usize;
+            head += 1;
+            for a in 0..k {
+                let i = r * k + a;
+                let next = self.rs[i];
+                if next == UNTRIED || self.rr[i] == ILLEGAL {
+                    continue;
+                }
+                let n = next as usize;
+                if search.stamp[n] == generation || self.target[n] {
+                    continue;
+                }
+                search.stamp[n] = generation;
+                search.parent[n] = (r as u32, a as u8);
+                if (0..k).any(|b| self.tries[n * k + b] == 0) {
+                    found = Some(n);
+                    break 'bfs;
+                }
+                search.queue.push(next);
+            }
+        }
+        match found {
+            Some(mut n) => {
+                while n != row {
+                    let (p, a) = search.parent[n];
+                    search.path.push(u32::from(a));
+                    n = p as usize;
+                }
+                search.path.pop().expect("a path of one move at least") as usize
+            }
+            // Nothing left to try within reach: move at random.
+            None => rng.gen_range(0..k),
+        }
+    }
+
     fn choose(
         &self,
         row: usize,
@@ -538,7 +629,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                 let best = q.iter().copied().fold(ILLEGAL, f64::max);
                 candidates.extend((0..k).filter(|&a| q[a] == best));
             }
-            Exploration::LeastTried => {
+            Exploration::LeastTried | Exploration::UntriedFirst => {
                 let base = row * k;
                 let mut least = u32::MAX;
                 for a in 0..k {

@@ -11,8 +11,8 @@ pub enum TaskError {
     NoDiscs,
     /// The number of discs is larger than the memory budget allows.
     #[error(
-        "{discs} discs is too many: at most {max} are supported, because the agent keeps a row of \
-         about {bytes_per_state} bytes for each of the 3^n states (3^{max} states need about \
+        "{discs} discs is too many: at most {max} are supported within 1 GiB of memory, because \
+         learning needs about {bytes_per_state} bytes for each of the 3^n states (3^{max} states need about \
          {max_mib} MiB; 3^{discs} would need about {needed_mib} MiB)"
     )]
     TooManyDiscs {
@@ -68,7 +68,7 @@ pub enum TaskError {
         what: &'static str,
     },
     /// The roll-out of the post-optimised policy did not reach the goal.
-    #[error("no plan: the post-optimised policy does not reach the goal ({source}); learning stopped with status {status:?} — try `--stop coverage` or a larger budget")]
+    #[error("no plan: the post-optimised policy does not reach the goal; learning stopped with status {status:?} (try the coverage stop criterion or a larger budget)")]
     NoPlan {
         /// How learning stopped.
         status: crate::LearnStatus,

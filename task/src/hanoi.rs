@@ -5,14 +5,15 @@ use serde::{Deserialize, Serialize};
 use crate::env::{Environment, Outcome, ILLEGAL};
 use crate::TaskError;
 
-/// The largest number of discs supported: the agent keeps about [`BYTES_PER_STATE`] bytes per state
-/// and there are 3^n states, so n = 14 needs about 0.7 GiB and n = 15 would need over 2 GiB.
-pub const MAX_DISCS: usize = 14;
+/// The largest number of discs supported, so that learning and post-optimising stay within
+/// 1 GiB: there are 3^n states and the whole pipeline needs about [`BYTES_PER_STATE`] bytes per
+/// state (peak RSS for n = 12: 126 MB), so n = 13 needs about 0.4 GiB and n = 14 about 1.1 GiB.
+pub const MAX_DISCS: usize = 13;
 
-/// The agent's memory per state [bytes]: Q and RR (6 × f64 each), RS and the try counts
-/// (6 × u32 each), the state store and its index (u32 each), plus the post-optimisation's
-/// reversed graph (6 × u32) and value (f64).
-pub const BYTES_PER_STATE: usize = 6 * 8 * 2 + 6 * 4 * 2 + 4 + 4 + 6 * 4 + 8;
+/// Peak memory per state [bytes], measured for n = 12 (126 MB / 531,441 states): Q and RR
+/// (6 × f64 each), RS and the try counts (6 × u32 each), the state store and its index, the
+/// exploration's search arrays, and the post-optimisation's reversed graph, values and policy.
+pub const BYTES_PER_STATE: usize = 240;
 
 /// The six actions in the paper's order: a12, a13, a21, a23, a31, a32, as (from bar, to bar).
 pub const HANOI_ACTIONS: [(u8, u8); 6] = [(1, 2), (1, 3), (2, 1), (2, 3), (3, 1), (3, 2)];

@@ -29,6 +29,7 @@ pub mod hanoi;
 pub mod postopt;
 pub mod program;
 pub mod rollout;
+mod wide;
 
 use serde::{Deserialize, Serialize};
 
@@ -41,9 +42,9 @@ pub use error::{RolloutError, TaskError};
 pub use hanoi::{
     action_index, Hanoi, HanoiSpec, HanoiState, BYTES_PER_STATE, HANOI_ACTIONS, MAX_DISCS,
 };
-pub use postopt::{post_optimise, PostReport};
+pub use postopt::{post_optimise, PostOptimised, PostReport};
 pub use program::{MovePurpose, TaskProgram, TaskStep};
-pub use rollout::{rollout, StateAction};
+pub use rollout::{rollout, rollout_policy, StateAction};
 
 /// A move of the top disc: (from bar, to bar), bars 1..=3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -119,7 +120,11 @@ pub fn solve_with_progress(
     options.validate()?;
     let mut agent = Agent::new(&env);
     let learning = agent.learn_with_progress(&mut env, options, progress)?;
-    let (optimised_q, post) = post_optimise(
+    let PostOptimised {
+        q: optimised_q,
+        policy,
+        report: post,
+    } = post_optimise(
         &agent,
         options.gamma,
         options.post_optimisation,
@@ -127,9 +132,11 @@ pub fn solve_with_progress(
     );
     let learned = rollout(&mut env, &agent, agent.q());
     let optimised =
-        rollout(&mut env, &agent, &optimised_q).map_err(|source| TaskError::NoPlan {
-            status: learning.status,
-            source,
+        rollout_policy(&mut env, &agent, |row| usize::from(policy[row])).map_err(|source| {
+            TaskError::NoPlan {
+                status: learning.status,
+                source,
+            }
         })?;
     let program = TaskProgram::from_sequence(spec.discs, &optimised);
     Ok(Solution {

@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::{Agent, PostOptimisation, QMatrix, UNTRIED};
 use crate::env::ILLEGAL;
+use crate::wide::Wide;
 
 /// What a post-optimisation did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,24 +38,44 @@ pub struct PostReport {
     pub seconds: f64,
 }
 
+/// The result of a post-optimisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PostOptimised {
+    /// The post-optimised Q-matrix (rows as in the agent's state store).
+    pub q: QMatrix,
+    /// The greedy policy (Equation 5) per row: the first action with the largest value. For
+    /// [`fast`] it is taken from values with a wide exponent, so it stays right where γ^k
+    /// underflows f64 and the Q-matrix shows zeros (γ = 0.8 and distances over ~3300: n = 12).
+    pub policy: Vec<u8>,
+    /// What was done.
+    pub report: PostReport,
+}
+
+impl PostOptimised {
+    /// π(row).
+    pub fn action(&self, row: usize) -> usize {
+        usize::from(self.policy[row])
+    }
+}
+
 /// Post-optimises the agent's model with `method`, then optionally scales into [−∞, 1].
 pub fn post_optimise<S>(
     agent: &Agent<S>,
     gamma: f64,
     method: PostOptimisation,
     scale: bool,
-) -> (QMatrix, PostReport)
+) -> PostOptimised
 where
     S: Copy + Eq + std::hash::Hash + std::fmt::Debug,
 {
-    let (mut q, report) = match method {
+    let mut result = match method {
         PostOptimisation::Listing1 => listing1(agent, gamma),
         PostOptimisation::Fast => fast(agent, gamma),
     };
     if scale {
-        scale_q(&mut q);
+        scale_q(&mut result.q);
     }
-    (q, report)
+    result
 }
 
 /// Scales the finite values of `q` by the largest finite value when it is positive, so that they
@@ -75,7 +96,7 @@ pub fn scale_q(q: &mut QMatrix) {
 
 /// The paper's Listing 1: reset Q to zero, then |S| sweeps over every state and action,
 /// Q(s, a) = RR(s, a) + γ · max Q(RS(s, a), ·), in place. O(|S|² · |A|²): for small |S| only.
-pub fn listing1<S>(agent: &Agent<S>, gamma: f64) -> (QMatrix, PostReport)
+pub fn listing1<S>(agent: &Agent<S>, gamma: f64) -> PostOptimised
 where
     S: Copy + Eq + std::hash::Hash + std::fmt::Debug,
 {
@@ -101,6 +122,7 @@ where
             }
         }
     }
+    let policy = (0..rows).map(|r| q.argmax(r) as u8).collect();
     let report = PostReport {
         method: PostOptimisation::Listing1,
         sweeps: rows,
@@ -108,14 +130,14 @@ where
         converged: !changed,
         seconds: began.elapsed().as_secs_f64(),
     };
-    (q, report)
+    PostOptimised { q, policy, report }
 }
 
 /// The fast post-optimisation: one sweep from Q = 0, then a FIFO worklist — when the value
 /// max Q(s, ·) of a row changes, its predecessors in the reversed RS graph are recomputed — until
 /// nothing changes. Gives Listing 1's Q-matrix in O(|S| · |A|) for Hanoi; memory: the reversed
 /// graph (one u32 per legal tried pair) and one f64 per state.
-pub fn fast<S>(agent: &Agent<S>, gamma: f64) -> (QMatrix, PostReport)
+pub fn fast<S>(agent: &Agent<S>, gamma: f64) -> PostOptimised
 where
     S: Copy + Eq + std::hash::Hash + std::fmt::Debug,
 {
@@ -145,7 +167,7 @@ where
     drop(fill);
 
     let mut q = QMatrix::zeros(rows, k);
-    let mut value = vec![0.0f64; rows];
+    let mut value = vec![Wide::ZERO; rows];
     // First sweep, against the zero matrix.
     {
         let qs = q.as_mut_slice();
@@ -168,10 +190,18 @@ where
     for (t, slot) in value.iter_mut().enumerate() {
         let v = q.row_max(t);
         if v != 0.0 {
-            *slot = v;
+            *slot = Wide::from_f64(v);
             push_preds(t, &mut queue, &mut queued);
         }
     }
+    // The backed-up value of pair i against the current values.
+    let backup = |i: usize, value: &[Wide], qs: &[f64]| {
+        if rs[i] != UNTRIED && rr[i] != ILLEGAL {
+            value[rs[i] as usize].backup(rr[i], gamma)
+        } else {
+            Wide::from_f64(qs[i])
+        }
+    };
     let budget = 1000u64 * rows as u64 + 1000;
     let mut row_updates = 0u64;
     let mut converged = true;
@@ -183,20 +213,30 @@ where
             break;
         }
         row_updates += 1;
-        let qs = q.as_mut_slice();
-        let mut best = ILLEGAL;
+        let mut best = Wide::NEG_INFINITY;
         for a in 0..k {
             let i = t * k + a;
-            if rs[i] != UNTRIED && rr[i] != ILLEGAL {
-                qs[i] = rr[i] + gamma * value[rs[i] as usize];
-            }
-            best = best.max(qs[i]);
+            let w = backup(i, &value, q.as_slice());
+            q.as_mut_slice()[i] = w.to_f64();
+            best = best.max(w);
         }
         if best != value[t] {
             value[t] = best;
             push_preds(t, &mut queue, &mut queued);
         }
     }
+    let policy = (0..rows)
+        .map(|t| {
+            let mut best = (0u8, Wide::NEG_INFINITY);
+            for a in 0..k {
+                let w = backup(t * k + a, &value, q.as_slice());
+                if a == 0 || w.cmp(&best.1) == std::cmp::Ordering::Greater {
+                    best = (a as u8, w);
+                }
+            }
+            best.0
+        })
+        .collect();
     let report = PostReport {
         method: PostOptimisation::Fast,
         sweeps: 1,
@@ -204,5 +244,5 @@ where
         converged,
         seconds: began.elapsed().as_secs_f64(),
     };
-    (q, report)
+    PostOptimised { q, policy, report }
 }

@@ -26,6 +26,16 @@ pub fn rollout<E: Environment>(
     agent: &Agent<E::State>,
     q: &QMatrix,
 ) -> Result<Vec<StateAction<E::State>>, RolloutError> {
+    rollout_policy(env, agent, |row| q.argmax(row))
+}
+
+/// Rolls out any policy given as the action of each Q-matrix row (e.g.
+/// [`crate::PostOptimised::policy`]), with the guards of [`rollout`].
+pub fn rollout_policy<E: Environment>(
+    env: &mut E,
+    agent: &Agent<E::State>,
+    policy: impl Fn(usize) -> usize,
+) -> Result<Vec<StateAction<E::State>>, RolloutError> {
     let start = env.start();
     let mut row = agent
         .row_of(env, &start)
@@ -36,7 +46,7 @@ pub fn rollout<E: Environment>(
     first_visit[row] = 1;
     let mut sequence = Vec::new();
     while !env.is_target(&state) {
-        let action = q.argmax(row);
+        let action = policy(row);
         sequence.push(StateAction {
             state,
             action: Some(action),

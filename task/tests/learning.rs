@@ -199,7 +199,11 @@ fn both_post_optimisations_agree_bit_for_bit_up_to_five_discs() {
         .into_iter()
         .enumerate()
         {
-            for exploration in [Exploration::LeastTried, Exploration::EpsilonGreedy] {
+            for exploration in [
+                Exploration::UntriedFirst,
+                Exploration::LeastTried,
+                Exploration::EpsilonGreedy,
+            ] {
                 let mut env =
                     Hanoi::new(&spec(discs, 1 + (i as u8 % 3), 1 + ((i as u8 + 1) % 3))).unwrap();
                 let mut agent = Agent::new(&env);
@@ -210,10 +214,11 @@ fn both_post_optimisations_agree_bit_for_bit_up_to_five_discs() {
                     ..LearnOptions::default()
                 };
                 agent.learn(&mut env, &options).unwrap();
-                let (slow, slow_report) =
-                    post_optimise(&agent, 0.8, PostOptimisation::Listing1, false);
-                let (fast, fast_report) = post_optimise(&agent, 0.8, PostOptimisation::Fast, false);
-                assert!(slow_report.converged && fast_report.converged);
+                let slow = post_optimise(&agent, 0.8, PostOptimisation::Listing1, false);
+                let fast = post_optimise(&agent, 0.8, PostOptimisation::Fast, false);
+                assert!(slow.report.converged && fast.report.converged);
+                assert_eq!(slow.policy, fast.policy);
+                let (slow, fast) = (slow.q, fast.q);
                 let same = slow
                     .as_slice()
                     .iter()
@@ -224,7 +229,7 @@ fn both_post_optimisations_agree_bit_for_bit_up_to_five_discs() {
             }
         }
     }
-    assert_eq!(compared, 30);
+    assert_eq!(compared, 45);
 }
 
 #[test]
@@ -393,7 +398,7 @@ fn an_oracle_that_forbids_moves_gets_the_shortest_plan_of_what_remains() {
     assert_eq!(shortest, 26);
     let mut agent = Agent::new(&env);
     agent.learn(&mut env, &LearnOptions::default()).unwrap();
-    let (q, _) = post_optimise(&agent, 0.8, PostOptimisation::Fast, false);
+    let q = post_optimise(&agent, 0.8, PostOptimisation::Fast, false).q;
     let plan = rollout(&mut env, &agent, &q).unwrap();
     assert_eq!(plan.len() - 1, shortest);
 }
@@ -416,8 +421,9 @@ fn fast_post_optimisation_is_the_fixed_point_for_negative_costs() {
     let mut agent = Agent::new(&env);
     agent.learn(&mut env, &LearnOptions::default()).unwrap();
     let gamma = 0.9;
-    let (q, report) = post_optimise(&agent, gamma, PostOptimisation::Fast, false);
-    assert!(report.converged);
+    let post = post_optimise(&agent, gamma, PostOptimisation::Fast, false);
+    assert!(post.report.converged);
+    let q = post.q;
     let mut negative = 0;
     for r in 0..agent.states().len() {
         for a in 0..6 {
