@@ -13,11 +13,13 @@
 
 pub mod chain;
 mod error;
+pub mod numeric;
 pub mod opw;
 pub mod pose;
 
 pub use chain::{Chain, ChainJoint, JointKind};
 pub use error::KinematicsError;
+pub use numeric::{NumericIkOptions, NumericIkResult, NumericIkStatus};
 pub use opw::{IkSolution, IkSolutions, Opw, Singularities, Unreachable};
 
 /// Joint values of a six-axis arm [rad].
