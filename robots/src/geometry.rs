@@ -95,6 +95,36 @@ impl Shape {
         }
     }
 
+    /// The axis-aligned bounding box (min, max corners) of the shape when its owning frame is at
+    /// `frame` [m].
+    pub fn aabb(&self, frame: &Isometry3<f64>) -> (Point3<f64>, Point3<f64>) {
+        let world = frame * self.pose;
+        let r = world.rotation.to_rotation_matrix();
+        let m = r.matrix();
+        let c = world.translation.vector;
+        let (centre, half) = match self.primitive {
+            Primitive::Sphere { radius } => (c, Vector3::repeat(radius)),
+            Primitive::Capsule { a, b, radius } => {
+                let (wa, wb) = (world * a, world * b);
+                let lo = wa.coords.inf(&wb.coords).add_scalar(-radius);
+                let hi = wa.coords.sup(&wb.coords).add_scalar(radius);
+                return (Point3::from(lo), Point3::from(hi));
+            }
+            Primitive::Cuboid { half_extents } => (c, m.abs() * half_extents),
+            Primitive::Cylinder {
+                half_height,
+                radius,
+            } => {
+                let axis = m.column(2);
+                let half = Vector3::from_fn(|i, _| {
+                    axis[i].abs() * half_height + radius * (1.0 - axis[i] * axis[i]).max(0.0).sqrt()
+                });
+                (c, half)
+            }
+        };
+        (Point3::from(centre - half), Point3::from(centre + half))
+    }
+
     /// The volume of the primitive [m³].
     pub fn volume(&self) -> f64 {
         use std::f64::consts::PI;

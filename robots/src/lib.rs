@@ -14,6 +14,7 @@
 
 mod error;
 pub mod geometry;
+pub mod kuka;
 pub mod limits;
 pub mod sidecar;
 pub mod tool;
@@ -25,6 +26,7 @@ use nalgebra::Isometry3;
 
 pub use error::RobotError;
 pub use geometry::{LinkGeometry, Primitive, Shape};
+pub use kuka::KukaAxisMap;
 pub use limits::JointLimits;
 pub use sidecar::SidecarFile;
 pub use tool::{Gripper, Tool, GRIPPER_PARTS};
@@ -49,6 +51,8 @@ pub struct Robot {
     pub opw: Option<Opw>,
     /// The tool mounted on tool0.
     pub tool: Tool,
+    /// The map between joint values and the controller's axis values A1…A6.
+    pub kuka_axes: KukaAxisMap,
 }
 
 impl Robot {
@@ -209,6 +213,7 @@ impl Robot {
             links,
             opw,
             tool,
+            kuka_axes: spec.kuka_axes.unwrap_or_default(),
         })
     }
 
@@ -322,6 +327,35 @@ mod tests {
             let p = r.tcp_pose(&s.joints);
             assert!((p.translation.vector - tcp.translation.vector).norm() < 1e-9);
         }
+    }
+
+    #[test]
+    fn the_wrist_clears_a_top_down_grasp_by_about_a_tenth_of_a_metre() {
+        // TCP pointing straight down at (0.5, 0, 0.1): how far above the TCP is the lowest point of
+        // the wrist (link_5, link_6)? A bar standing up to that height above the grasp fits.
+        let r = Robot::agilus();
+        let down = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0);
+        let tcp = Isometry3::from_parts(nalgebra::Translation3::new(0.5, 0.0, 0.1), down);
+        let sol = r.inverse(&tcp);
+        assert!(!sol.is_empty());
+        let mut frames = Vec::new();
+        r.frames(&sol.solutions[0].joints, &mut frames);
+        let mut lowest = f64::INFINITY;
+        for g in r
+            .links
+            .iter()
+            .filter(|g| g.link == "link_5" || g.link == "link_6")
+        {
+            for s in &g.shapes {
+                lowest = lowest.min(s.aabb(&frames[g.frame]).0.z);
+            }
+        }
+        let clearance = lowest - 0.1;
+        assert!(clearance > 0.10 && clearance < 0.11, "{clearance}");
+        // The gripper body sits lower: 0.09 m above the TCP with the default tool.
+        let body = r.tool.gripper.shapes(0.05)[0];
+        let low = body.aabb(&(frames[8])).0.z - 0.1;
+        assert!((low - 0.09).abs() < 1e-9, "{low}");
     }
 
     #[test]

@@ -24,6 +24,8 @@ pub struct SidecarFile {
     pub opw: Option<OpwSpec>,
     /// The tool (TCP and gripper); the default tool when absent.
     pub tool: Option<ToolSpec>,
+    /// The map between joint values and KUKA axis values (identity when absent).
+    pub kuka_axes: Option<crate::KukaAxisMap>,
     /// Collision geometry per link.
     #[serde(default)]
     pub links: Vec<LinkSpec>,
