@@ -189,7 +189,12 @@ fn wrap(a: f64) -> f64 {
     } else if a <= -PI {
         a += 2.0 * PI;
     }
-    a
+    // Rounding leaves ±1e-16 where the exact value is 0: snap it, so that Turn is stable.
+    if a.abs() < 1e-13 {
+        0.0
+    } else {
+        a
+    }
 }
 
 /// Largest |cos| argument beyond 1 that is clamped rather than called unreachable.
@@ -532,31 +537,14 @@ impl Opw {
                 return;
             }
         }
-        let (s1, c1) = theta1.sin_cos();
-        let overhead = wrist_centre.x * c1 + wrist_centre.y * s1 < 0.0;
-        let phi3 = (-self.a2.atan2(self.c3) + self.offsets[2]) * self.sign_corrections[2] as f64;
+        let overhead = self.is_overhead(wrist_centre, theta1);
         let mut idx = [0usize; 6];
         loop {
             let mut q = [0.0; 6];
             for i in 0..6 {
                 q[i] = options[i][idx[i]];
             }
-            let mut status = 0u8;
-            if overhead {
-                status |= 1;
-            }
-            if q[2] >= phi3 {
-                status |= 2;
-            }
-            if q[4] <= 0.0 {
-                status |= 4;
-            }
-            let mut turn = 0u8;
-            for (i, v) in q.iter().enumerate() {
-                if *v < 0.0 {
-                    turn |= 1 << i;
-                }
-            }
+            let (status, turn) = self.status_turn_with(&q, overhead);
             let dup = out
                 .solutions
                 .iter()
@@ -586,6 +574,43 @@ impl Opw {
                 i += 1;
             }
         }
+    }
+}
+
+impl Opw {
+    fn is_overhead(&self, wrist_centre: &Vector3<f64>, theta1: f64) -> bool {
+        let (s1, c1) = theta1.sin_cos();
+        wrist_centre.x * c1 + wrist_centre.y * s1 < 0.0
+    }
+
+    fn status_turn_with(&self, q: &Joints, overhead: bool) -> (u8, u8) {
+        let phi3 = (-self.a2.atan2(self.c3) + self.offsets[2]) * self.sign_corrections[2] as f64;
+        let mut status = 0u8;
+        if overhead {
+            status |= 1;
+        }
+        if q[2] >= phi3 {
+            status |= 2;
+        }
+        if q[4] <= 0.0 {
+            status |= 4;
+        }
+        let mut turn = 0u8;
+        for (i, v) in q.iter().enumerate() {
+            if *v < 0.0 {
+                turn |= 1 << i;
+            }
+        }
+        (status, turn)
+    }
+
+    /// KUKA Status and Turn of a configuration (see [`IkSolution::status`] and
+    /// [`IkSolution::turn`]).
+    pub fn status_turn(&self, q: &Joints) -> (u8, u8) {
+        let pose = self.forward(q);
+        let wrist = pose.translation.vector - pose.rotation * Vector3::z() * self.c4;
+        let theta1 = q[0] * self.sign_corrections[0] as f64 - self.offsets[0];
+        self.status_turn_with(q, self.is_overhead(&wrist, theta1))
     }
 }
 

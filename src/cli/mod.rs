@@ -4,6 +4,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod fk;
+pub mod ik;
+pub mod robot_args;
+
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
 #[command(name = "tamp", version, about, long_about = None)]
@@ -15,9 +19,17 @@ pub struct Cli {
 
 /// The subcommands of `tamp`.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Forward kinematics: the TCP pose of joint values.
+    Fk(fk::Args),
+    /// Inverse kinematics: every joint solution of a TCP pose.
+    Ik(ik::Args),
+}
 
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {}
+    match cli.command {
+        Command::Fk(args) => fk::run(args),
+        Command::Ik(args) => ik::run(args),
+    }
 }

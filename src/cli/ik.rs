@@ -1,0 +1,144 @@
+//! `tamp ik`: every joint solution of a TCP pose.
+
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Args as ClapArgs;
+use kinematics::{IkSolutions, Joints, NumericIkOptions};
+use serde::Serialize;
+
+use super::robot_args::{parse_six, status_text, turn_text, RobotArgs};
+
+/// Inverse kinematics: every solution within the limits for a TCP pose.
+#[derive(Debug, ClapArgs)]
+pub struct Args {
+    /// The TCP pose X,Y,Z,A,B,C in the KUKA convention (mm, deg) unless `--m-rad`.
+    #[arg(long, value_name = "X,Y,Z,A,B,C", allow_hyphen_values = true)]
+    pub pose: String,
+    /// Sort the solutions nearest to these joint values first (deg, or rad with `--m-rad`).
+    #[arg(long, value_name = "J1,…,J6", allow_hyphen_values = true)]
+    pub near: Option<String>,
+    /// The pose is in metres and radians (and `--near` in radians).
+    #[arg(long = "m-rad")]
+    pub m_rad: bool,
+    /// Print JSON: {"solutions": [{"joints": [rad], "status", "turn", "error_m"}, …], "reason"}.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+#[derive(Serialize)]
+struct Solution {
+    joints: Joints,
+    status: Option<u8>,
+    turn: Option<u8>,
+    error_m: f64,
+    error_rad: f64,
+}
+
+#[derive(Serialize)]
+struct Output {
+    solutions: Vec<Solution>,
+    reason: Option<String>,
+}
+
+/// Runs `tamp ik`. Exit code 0 with solutions, 1 when the pose has none (the reason is printed),
+/// 2 on bad input.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let robot = args.robot.load()?;
+    let p = parse_six(&args.pose, "--pose")?;
+    let pose = if args.m_rad {
+        kinematics::pose::from_xyz_abc_rad([p[0], p[1], p[2]], [p[3], p[4], p[5]])
+    } else {
+        kinematics::pose::try_from_kuka_xyzabc(p).context("--pose")?
+    };
+    let near = match &args.near {
+        None => None,
+        Some(text) => {
+            let mut q = parse_six(text, "--near")?;
+            if !args.m_rad {
+                q = q.map(f64::to_radians);
+            }
+            Some(q)
+        }
+    };
+    let out = if robot.opw.is_some() {
+        let all: IkSolutions = match &near {
+            Some(q) => robot.inverse_near(&pose, q),
+            None => robot.inverse(&pose),
+        };
+        Output {
+            reason: all.unreachable.map(|u| u.to_string()),
+            solutions: all
+                .solutions
+                .iter()
+                .map(|s| Solution {
+                    joints: s.joints,
+                    status: Some(s.status),
+                    turn: Some(s.turn),
+                    error_m: s.error_m,
+                    error_rad: s.error_rad,
+                })
+                .collect(),
+        }
+    } else {
+        // No analytic IK for this robot: one numeric solution.
+        let start: Joints = near.unwrap_or_else(|| {
+            std::array::from_fn(|i| 0.5 * (robot.limits.lower[i] + robot.limits.upper[i]))
+        });
+        let tool0 = pose * robot.tool.tcp.inverse();
+        let r = robot
+            .chain
+            .inverse_numeric(&tool0, &start, &NumericIkOptions::default())?;
+        if r.converged() {
+            let joints: Joints = std::array::from_fn(|i| r.joints[i]);
+            Output {
+                solutions: vec![Solution {
+                    joints,
+                    status: None,
+                    turn: None,
+                    error_m: r.error_m,
+                    error_rad: r.error_rad,
+                }],
+                reason: None,
+            }
+        } else {
+            Output {
+                solutions: vec![],
+                reason: Some(format!(
+                    "numeric IK did not converge after {} restarts: residual {:.3} mm, {:.4}°",
+                    r.restarts,
+                    r.error_m * 1000.0,
+                    r.error_rad.to_degrees()
+                )),
+            }
+        }
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else if out.solutions.is_empty() {
+        println!(
+            "no solution: {}",
+            out.reason.as_deref().unwrap_or("unknown")
+        );
+    } else {
+        println!("{} solutions (A1…A6 in deg)", out.solutions.len());
+        for s in &out.solutions {
+            let a = robot.kuka_axes.to_kuka_deg(&s.joints);
+            let config = match (s.status, s.turn) {
+                (Some(st), Some(t)) => format!("S {} T {}", status_text(st), turn_text(t)),
+                _ => String::new(),
+            };
+            println!(
+                "{:9.3} {:9.3} {:9.3} {:9.3} {:9.3} {:9.3}  {config}  error {:.1e} m {:.1e} rad",
+                a[0], a[1], a[2], a[3], a[4], a[5], s.error_m, s.error_rad
+            );
+        }
+    }
+    Ok(if out.solutions.is_empty() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
