@@ -4,7 +4,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod fk;
+pub mod ik;
 pub mod learn;
+pub mod robot_args;
 
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
@@ -20,11 +23,17 @@ pub struct Cli {
 pub enum Command {
     /// Learn the Towers of Hanoi by Q-learning and post-optimise the plan.
     Learn(learn::Args),
+    /// Forward kinematics: the TCP pose of joint values.
+    Fk(fk::Args),
+    /// Inverse kinematics: every joint solution of a TCP pose.
+    Ik(ik::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Learn(args) => learn::run(args),
+        Command::Fk(args) => fk::run(args),
+        Command::Ik(args) => ik::run(args),
     }
 }
