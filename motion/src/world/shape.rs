@@ -1,0 +1,329 @@
+//! Collision shapes: the robot description's primitives converted to parry shapes, with the
+//! bounding spheres the broad phase uses.
+//!
+//! Every rounded primitive (sphere, capsule) is split into a *core* (a point or a segment) and a
+//! *margin* (its radius). The narrow phase runs GJK on the cores and subtracts the margins, which
+//! is both faster and more exact than running GJK on curved support maps.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::query::contact::contact_support_map_support_map;
+use parry3d_f64::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
+use parry3d_f64::shape::{Cuboid, Cylinder, Segment, SupportMap};
+
+use super::error::WorldError;
+pub use super::robot_types::{Primitive, Shape};
+
+/// The convex core of a part (the shape without its rounding margin).
+#[derive(Clone, Debug)]
+pub(crate) enum Core {
+    /// A segment (capsule axis; a sphere's centre is a segment of zero length).
+    Segment(Segment),
+    /// A box.
+    Cuboid(Cuboid),
+    /// A cylinder along its local z axis.
+    Cylinder(Cylinder),
+}
+
+impl Core {
+    fn support(&self) -> &dyn SupportMap {
+        match self {
+            Core::Segment(s) => s,
+            Core::Cuboid(c) => c,
+            Core::Cylinder(c) => c,
+        }
+    }
+}
+
+/// One convex piece of a body, in the frame that owns the body.
+#[derive(Clone, Debug)]
+pub(crate) struct Part {
+    /// Pose of the piece in the owning frame (robot frame, tool0, or the base for obstacles).
+    pub local: Isometry3<f64>,
+    /// The convex core.
+    pub core: Core,
+    /// Rounding radius around the core [m].
+    pub margin: f64,
+    /// Centre of a sphere enclosing the piece, in the owning frame.
+    pub center: Point3<f64>,
+    /// Radius of that sphere [m].
+    pub radius: f64,
+}
+
+fn finite_pose(pose: &Isometry3<f64>) -> bool {
+    pose.translation.vector.iter().all(|v| v.is_finite())
+        && pose.rotation.coords.iter().all(|v| v.is_finite())
+        && (pose.rotation.coords.norm() - 1.0).abs() < 1e-6
+}
+
+fn positive(body: &str, what: &'static str, value: f64) -> Result<(), WorldError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(WorldError::InvalidSize {
+            body: body.to_string(),
+            what,
+            value,
+        })
+    }
+}
+
+fn finite_point(body: &str, what: &'static str, p: &Point3<f64>) -> Result<(), WorldError> {
+    for v in p.iter() {
+        if !v.is_finite() {
+            return Err(WorldError::InvalidSize {
+                body: body.to_string(),
+                what,
+                value: *v,
+            });
+        }
+    }
+    Ok(())
+}
+
+impl Part {
+    /// Converts one robot-description shape, validating sizes and pose.
+    pub(crate) fn from_shape(body: &str, shape: &Shape) -> Result<Part, WorldError> {
+        if !finite_pose(&shape.pose) {
+            return Err(WorldError::NonFinitePose {
+                body: body.to_string(),
+            });
+        }
+        let (core, margin, local_center, local_radius) = match &shape.primitive {
+            Primitive::Sphere { radius } => {
+                positive(body, "sphere radius", *radius)?;
+                let o = Point3::origin();
+                (Core::Segment(Segment::new(o, o)), *radius, o, *radius)
+            }
+            Primitive::Capsule { a, b, radius } => {
+                positive(body, "capsule radius", *radius)?;
+                finite_point(body, "capsule end a", a)?;
+                finite_point(body, "capsule end b", b)?;
+                let c = nalgebra::center(a, b);
+                let r = (b - a).norm() / 2.0 + radius;
+                (Core::Segment(Segment::new(*a, *b)), *radius, c, r)
+            }
+            Primitive::Cuboid { half_extents } => {
+                positive(body, "cuboid half extent x", half_extents.x)?;
+                positive(body, "cuboid half extent y", half_extents.y)?;
+                positive(body, "cuboid half extent z", half_extents.z)?;
+                (
+                    Core::Cuboid(Cuboid::new(*half_extents)),
+                    0.0,
+                    Point3::origin(),
+                    half_extents.norm(),
+                )
+            }
+            Primitive::Cylinder {
+                half_height,
+                radius,
+            } => {
+                positive(body, "cylinder half height", *half_height)?;
+                positive(body, "cylinder radius", *radius)?;
+                // parry's cylinders are along y; the description's are along z.
+                let to_y = Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2);
+                let local = shape.pose * to_y;
+                let radius_b = (half_height * half_height + radius * radius).sqrt();
+                return Ok(Part {
+                    local,
+                    core: Core::Cylinder(Cylinder::new(*half_height, *radius)),
+                    margin: 0.0,
+                    center: shape.pose * Point3::origin(),
+                    radius: radius_b,
+                });
+            }
+        };
+        Ok(Part {
+            local: shape.pose,
+            core,
+            margin,
+            center: shape.pose * local_center,
+            radius: local_radius,
+        })
+    }
+
+    /// Whether the two parts are closer than `clearance` (or intersect), given their poses in
+    /// the base frame.
+    pub(crate) fn within(
+        &self,
+        pos1: &Isometry3<f64>,
+        other: &Part,
+        pos2: &Isometry3<f64>,
+        clearance: f64,
+    ) -> bool {
+        let pos12 = pos1.inv_mul(pos2);
+        let g1 = self.core.support();
+        let g2 = other.core.support();
+        let max_dist = clearance + self.margin + other.margin;
+        let mut simplex = VoronoiSimplex::new();
+        let dir = if pos12.translation.vector.norm_squared() > 1e-24 {
+            pos12.translation.vector
+        } else {
+            Vector3::x()
+        };
+        simplex.reset(CSOPoint::from_shapes(&pos12, g1, g2, &dir));
+        !matches!(
+            gjk::closest_points(&pos12, g1, g2, max_dist, false, &mut simplex),
+            GJKResult::NoIntersection(_)
+        )
+    }
+
+    /// Signed distance between the two parts (negative = penetration depth) with the witness
+    /// points in the base frame, or `None` when it is larger than `cap`.
+    pub(crate) fn signed_distance(
+        &self,
+        pos1: &Isometry3<f64>,
+        other: &Part,
+        pos2: &Isometry3<f64>,
+        cap: f64,
+    ) -> Option<(f64, Point3<f64>, Point3<f64>)> {
+        let pos12 = pos1.inv_mul(pos2);
+        let g1 = self.core.support();
+        let g2 = other.core.support();
+        let margins = self.margin + other.margin;
+        match contact_support_map_support_map(&pos12, g1, g2, cap + margins) {
+            Some(c) => {
+                let pa = c.point1 + c.normal1.into_inner() * self.margin;
+                let pb = c.point2 + c.normal2.into_inner() * other.margin;
+                Some((c.dist - margins, pos1 * pa, pos2 * pb))
+            }
+            None => {
+                // GJK/EPA gives up on degenerate (flat) Minkowski differences such as two
+                // crossing segments; when the cores intersect, report the full overlap.
+                let mut s = VoronoiSimplex::new();
+                s.reset(CSOPoint::from_shapes(&pos12, g1, g2, &Vector3::x()));
+                if matches!(
+                    gjk::closest_points(&pos12, g1, g2, 0.0, false, &mut s),
+                    GJKResult::Intersection
+                ) {
+                    let pa = pos1 * self.center_in_part();
+                    let pb = pos2 * other.center_in_part();
+                    Some((-margins.max(1e-9), pa, pb))
+                } else {
+                    None
+                }
+            }
+        }
+    }
+
+    fn center_in_part(&self) -> Point3<f64> {
+        self.local.inverse_transform_point(&self.center)
+    }
+}
+
+/// Lower bound on the distance between two spheres.
+#[inline]
+pub(crate) fn sphere_gap(c1: &Point3<f64>, r1: f64, c2: &Point3<f64>, r2: f64) -> f64 {
+    (c1 - c2).norm() - r1 - r2
+}
+
+/// Axis-aligned box in the base frame.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Aabb {
+    pub mins: Point3<f64>,
+    pub maxs: Point3<f64>,
+}
+
+impl Aabb {
+    pub(crate) fn of_part(part: &Part) -> Aabb {
+        // A sphere bound is loose for long boxes; use the exact box of the convex core
+        // (inflated by the margin).
+        let pose = part.local;
+        let (mins, maxs) = match &part.core {
+            Core::Segment(s) => {
+                let a = pose * s.a;
+                let b = pose * s.b;
+                (a.inf(&b), a.sup(&b))
+            }
+            Core::Cuboid(c) => {
+                let rot = pose.rotation.to_rotation_matrix();
+                let m = rot.matrix().abs();
+                let e = m * c.half_extents;
+                let t = Point3::from(pose.translation.vector);
+                (t - e, t + e)
+            }
+            Core::Cylinder(c) => {
+                // Axis along local y.
+                let axis = pose.rotation * Vector3::y();
+                let t = Point3::from(pose.translation.vector);
+                let e = Vector3::from_fn(|i, _| {
+                    axis[i].abs() * c.half_height
+                        + c.radius * (1.0 - axis[i] * axis[i]).max(0.0).sqrt()
+                });
+                (t - e, t + e)
+            }
+        };
+        let m = Vector3::repeat(part.margin);
+        Aabb {
+            mins: mins - m,
+            maxs: maxs + m,
+        }
+    }
+
+    pub(crate) fn merged(&self, other: &Aabb) -> Aabb {
+        Aabb {
+            mins: self.mins.inf(&other.mins),
+            maxs: self.maxs.sup(&other.maxs),
+        }
+    }
+
+    /// Lower bound on the distance from a sphere to this box (≤ 0 when they may touch).
+    #[inline]
+    pub(crate) fn sphere_gap(&self, c: &Point3<f64>, r: f64) -> f64 {
+        let mut d2 = 0.0;
+        for i in 0..3 {
+            let v = c[i];
+            let e = if v < self.mins[i] {
+                self.mins[i] - v
+            } else if v > self.maxs[i] {
+                v - self.maxs[i]
+            } else {
+                0.0
+            };
+            d2 += e * e;
+        }
+        d2.sqrt() - r
+    }
+}
+
+/// The shapes of a ring (a disc with a hole), approximated by `segments` boxes around the axis
+/// (local z), each enclosing one annular sector, so the union contains the ring: the outer
+/// surface grows to at most `outer / cos(π/segments)` and the hole shrinks to
+/// `inner · cos(π/segments)` (1.9 % for 16 segments). With `inner == 0` it is one cylinder.
+pub fn ring_shapes(
+    pose: &Isometry3<f64>,
+    half_height: f64,
+    inner_radius: f64,
+    outer_radius: f64,
+    segments: usize,
+) -> Vec<Shape> {
+    if inner_radius <= 0.0 {
+        return vec![Shape {
+            pose: *pose,
+            primitive: Primitive::Cylinder {
+                half_height,
+                radius: outer_radius,
+            },
+        }];
+    }
+    let n = segments.max(3);
+    let half = std::f64::consts::PI / n as f64;
+    let r_in = inner_radius * half.cos();
+    let half_tangential = outer_radius * half.tan();
+    let half_radial = (outer_radius - r_in) / 2.0;
+    let mid = (outer_radius + r_in) / 2.0;
+    (0..n)
+        .map(|k| {
+            let angle = 2.0 * half * k as f64;
+            let local = Isometry3::new(
+                Vector3::new(mid * angle.cos(), mid * angle.sin(), 0.0),
+                Vector3::z() * angle,
+            );
+            Shape {
+                pose: pose * local,
+                primitive: Primitive::Cuboid {
+                    half_extents: Vector3::new(half_radial, half_tangential, half_height),
+                },
+            }
+        })
+        .collect()
+}
