@@ -1,0 +1,379 @@
+//! Time parameterisation of a joint path.
+//!
+//! A [`JointPath`] (waypoints with stop flags) becomes a [`Trajectory`] that keeps every joint
+//! within its position, velocity, acceleration and (optionally) jerk limits, starts and ends at
+//! rest, stops exactly at every stop and passes every other waypoint within
+//! [`TimingOptions::via_tolerance`].
+//!
+//! How: between stops the geometric path is straight joint-space segments with circular blends
+//! ([`path::BlendedPath`]); the time-optimal profile along it under velocity and acceleration
+//! limits comes from a grid reachability analysis ([`topp`], the TOPP-RA scheme); with jerk
+//! limits, each section is passed through a moving-average filter whose window bounds the jerk
+//! (adding the window to the duration). A via point that the filter would cut by more than the
+//! tolerance gets a tighter blend, and at last becomes a stop.
+//!
+//! ```
+//! use motion::timing::{retime, JointLimits, JointPath, TimingOptions};
+//! use motion::sample::Timed;
+//! let path = JointPath::new(vec![[0.0; 6], [1.0, -0.5, 0.3, 0.0, 0.2, 0.0], [0.5; 6]]);
+//! let timed = retime(&path, &JointLimits::agilus(), &TimingOptions::default()).unwrap();
+//! let samples = timed.trajectory.sample(0.004);
+//! assert!(timed.trajectory.duration() > 0.5);
+//! assert_eq!(samples.last().unwrap().velocities, [0.0; 6]);
+//! ```
+
+mod error;
+mod limits;
+pub mod path;
+pub mod topp;
+mod trajectory;
+
+pub use error::TimingError;
+pub(crate) use limits::check_limits;
+pub use limits::JointLimits;
+pub use trajectory::{Section, Trajectory};
+
+use crate::sample::Timed;
+use crate::Joints;
+use path::BlendedPath;
+
+/// A geometric joint path: waypoints `[rad]` and which of them are stops.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct JointPath {
+    /// The waypoints `[rad]`.
+    pub waypoints: Vec<Joints>,
+    /// For each waypoint, whether the robot stops there (first and last always do).
+    pub stops: Vec<bool>,
+}
+
+impl JointPath {
+    /// A path that stops only at its ends.
+    pub fn new(waypoints: Vec<Joints>) -> Self {
+        let n = waypoints.len();
+        let stops = (0..n).map(|i| i == 0 || i + 1 == n).collect();
+        Self { waypoints, stops }
+    }
+
+    /// A path with explicit stop flags (the first and last waypoints stop regardless).
+    pub fn with_stops(waypoints: Vec<Joints>, stops: Vec<bool>) -> Self {
+        Self { waypoints, stops }
+    }
+
+    /// Checks the path against `limits`: at least two waypoints, as many stop flags, finite
+    /// values within the position limits.
+    pub fn check(&self, limits: &JointLimits) -> Result<(), TimingError> {
+        let n = self.waypoints.len();
+        if n < 2 {
+            return Err(TimingError::TooFewWaypoints { count: n });
+        }
+        if self.stops.len() != n {
+            return Err(TimingError::StopCountMismatch {
+                waypoints: n,
+                stops: self.stops.len(),
+            });
+        }
+        for (i, w) in self.waypoints.iter().enumerate() {
+            for (j, &value) in w.iter().enumerate() {
+                if !value.is_finite() {
+                    return Err(TimingError::NonFiniteWaypoint {
+                        waypoint: i,
+                        joint: j,
+                        value,
+                    });
+                }
+                let (lower, upper) = (limits.lower[j], limits.upper[j]);
+                if value < lower || value > upper {
+                    return Err(TimingError::WaypointOutOfLimits {
+                        waypoint: i,
+                        joint: j,
+                        value,
+                        lower,
+                        upper,
+                        excess: if value < lower {
+                            lower - value
+                        } else {
+                            value - upper
+                        },
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Options of [`retime`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimingOptions {
+    /// How far `[rad]` (per joint) the trajectory may pass from a waypoint that is not a stop.
+    pub via_tolerance: f64,
+    /// Whether to keep the jerk within `max_jerk` (otherwise only velocity and acceleration).
+    pub limit_jerk: bool,
+    /// Largest grid step of the path parameter `[rad]` for the time-optimal profile.
+    pub path_step: f64,
+    /// Fraction of each velocity and acceleration limit held in reserve (0.002 = 0.2 %).
+    pub limit_margin: f64,
+}
+
+impl Default for TimingOptions {
+    fn default() -> Self {
+        Self {
+            via_tolerance: 0.01,
+            limit_jerk: true,
+            path_step: 0.01,
+            limit_margin: 0.002,
+        }
+    }
+}
+
+/// Figures of one [`retime`] call.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct TimingStats {
+    /// Number of stop-to-stop sections.
+    pub sections: usize,
+    /// Grid points of the time-optimal profiles, all sections together.
+    pub grid_points: usize,
+    /// Via points that had to become stops to keep the tolerance.
+    pub vias_made_stops: usize,
+    /// Time-optimal duration without jerk limits `[s]` (the sum of the profiles).
+    pub unfiltered_duration: f64,
+    /// Wall-clock time spent `[s]`.
+    pub solve_time: f64,
+}
+
+/// The result of [`retime`]: the trajectory and its figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimedPath {
+    /// The timed trajectory.
+    pub trajectory: Trajectory,
+    /// Figures.
+    pub stats: TimingStats,
+}
+
+struct Ctx<'a> {
+    limits: &'a JointLimits,
+    options: &'a TimingOptions,
+    vmax: Joints,
+    amax: Joints,
+    made_stops: usize,
+}
+
+/// Per-joint deviation `max_j |a_j − b_j|`.
+fn deviation(a: &Joints, b: &Joints) -> f64 {
+    (0..6).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max)
+}
+
+/// Jerk-limiting window for a base section: the smallest tried window `τ` with
+/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 0.5 ms grid (plus 1 %).
+fn filter_window(sec: &Section, jmax: &Joints) -> f64 {
+    let tb = sec.profile.duration();
+    let dt = 5e-4;
+    let n = (tb / dt).ceil() as usize + 1;
+    let acc: Vec<Joints> = (0..n).map(|k| sec.base(k as f64 * dt)[2]).collect();
+    let need = |tau: f64| -> f64 {
+        let m = (tau / dt).round() as usize;
+        let mut worst: f64 = 0.0;
+        for k in 0..n + m {
+            let a = acc.get(k).copied().unwrap_or([0.0; 6]);
+            let b = if k >= m {
+                acc.get(k - m).copied().unwrap_or([0.0; 6])
+            } else {
+                [0.0; 6]
+            };
+            for j in 0..6 {
+                worst = worst.max((a[j] - b[j]).abs() / jmax[j]);
+            }
+        }
+        worst * 1.01
+    };
+    let mut range: f64 = 0.0;
+    let mut tau: f64 = 0.0;
+    for j in 0..6 {
+        let lo = acc.iter().map(|a| a[j]).fold(0.0, f64::min);
+        let hi = acc.iter().map(|a| a[j]).fold(0.0, f64::max);
+        range = range.max((hi - lo) / jmax[j]);
+        tau = tau.max(lo.abs().max(hi.abs()) / jmax[j]);
+    }
+    let safe = range * 1.01 + dt;
+    if tau <= 0.0 {
+        return 0.0;
+    }
+    for _ in 0..6 {
+        let w = need(tau);
+        if w <= tau {
+            return tau;
+        }
+        tau = w.min(safe);
+    }
+    safe
+}
+
+impl Ctx<'_> {
+    fn build(&self, points: &[Joints], devs: &[f64]) -> Section {
+        let path = BlendedPath::new(points, devs);
+        let profile = topp::topp(&path, &self.vmax, &self.amax, self.options.path_step, 4);
+        let base = Section::new(path, profile, 0.0);
+        if !self.options.limit_jerk {
+            return base;
+        }
+        let w = filter_window(&base, &self.limits.max_jerk);
+        Section::new(base.path, base.profile, w)
+    }
+
+    /// Closest approach time and deviation of a section to each of its points.
+    fn approach(&self, sec: &Section, points: &[Joints]) -> Vec<(f64, f64)> {
+        let last = points.len() - 1;
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                if i == 0 {
+                    return (0.0, 0.0);
+                }
+                if i == last {
+                    return (sec.duration(), 0.0);
+                }
+                let tb = sec.profile.time_at_s(sec.path.marks[i]);
+                let w = sec.window;
+                let (t0, t1) = (tb - 0.5 * w, tb + 1.5 * w);
+                let steps = ((t1 - t0) / 5e-4).ceil().max(1.0) as usize;
+                let mut best = (tb, deviation(&sec.position(tb), p));
+                for k in 0..=steps {
+                    let t = t0 + (t1 - t0) * k as f64 / steps as f64;
+                    let d = deviation(&sec.position(t), p);
+                    if d < best.1 {
+                        best = (t, d);
+                    }
+                }
+                best
+            })
+            .collect()
+    }
+
+    /// Times the run of points from one stop to the next; returns sections and, for each point,
+    /// its passage time relative to the run's start.
+    fn run(&mut self, points: &[Joints], devs: &mut [f64]) -> (Vec<Section>, Vec<f64>) {
+        let tol = self.options.via_tolerance;
+        loop {
+            let sec = self.build(points, devs);
+            let approach = self.approach(&sec, points);
+            let bad: Vec<usize> = (1..points.len().saturating_sub(1))
+                .filter(|&i| approach[i].1 > tol)
+                .collect();
+            if bad.is_empty() {
+                return (vec![sec], approach.iter().map(|a| a.0).collect());
+            }
+            let mut split = None;
+            for &k in &bad {
+                if devs[k] > tol / 8.0 {
+                    devs[k] *= 0.5;
+                } else {
+                    split = Some(k);
+                    break;
+                }
+            }
+            if let Some(k) = split {
+                self.made_stops += 1;
+                devs[k] = 0.0;
+                let (mut a, mut ta) = self.run(&points[..=k], &mut devs[..=k]);
+                let (b, tb) = self.run(&points[k..], &mut devs[k..]);
+                let offset: f64 = a.iter().map(Section::duration).sum();
+                a.extend(b);
+                ta.extend(tb[1..].iter().map(|t| t + offset));
+                return (a, ta);
+            }
+        }
+    }
+}
+
+/// Times `path` within `limits`.
+///
+/// # Errors
+/// [`TimingError`] for a path with fewer than two waypoints, mismatched stop flags, non-finite
+/// values or waypoints outside the position limits, for invalid limits and for invalid options.
+pub fn retime(
+    path: &JointPath,
+    limits: &JointLimits,
+    options: &TimingOptions,
+) -> Result<TimedPath, TimingError> {
+    let clock = std::time::Instant::now();
+    check_limits(limits, options.limit_jerk)?;
+    path.check(limits)?;
+    if !(options.via_tolerance >= 0.0 && options.via_tolerance.is_finite()) {
+        return Err(TimingError::InvalidOption {
+            name: "via_tolerance",
+            value: options.via_tolerance,
+            expected: "finite, ≥ 0 rad",
+        });
+    }
+    if !(options.path_step > 0.0 && options.path_step.is_finite()) {
+        return Err(TimingError::InvalidOption {
+            name: "path_step",
+            value: options.path_step,
+            expected: "finite, > 0 rad",
+        });
+    }
+    if !(0.0..0.5).contains(&options.limit_margin) {
+        return Err(TimingError::InvalidOption {
+            name: "limit_margin",
+            value: options.limit_margin,
+            expected: "in [0, 0.5)",
+        });
+    }
+    let keep = 1.0 - options.limit_margin;
+    let mut ctx = Ctx {
+        limits,
+        options,
+        vmax: limits.max_velocity.map(|v| v * keep),
+        amax: limits.max_acceleration.map(|a| a * keep),
+        made_stops: 0,
+    };
+    let n = path.waypoints.len();
+    let first_dev = if options.limit_jerk { 0.5 } else { 1.0 } * options.via_tolerance;
+    let mut sections = Vec::new();
+    let mut times = vec![0.0];
+    let mut begin = 0;
+    let mut offset = 0.0;
+    for end in 1..n {
+        if !(path.stops[end] || end + 1 == n) {
+            continue;
+        }
+        let points = &path.waypoints[begin..=end];
+        let mut devs: Vec<f64> = (0..points.len())
+            .map(|i| {
+                if i == 0 || i + 1 == points.len() {
+                    0.0
+                } else {
+                    first_dev
+                }
+            })
+            .collect();
+        let (secs, t) = ctx.run(points, &mut devs);
+        times.extend(t[1..].iter().map(|x| x + offset));
+        offset += secs.iter().map(Section::duration).sum::<f64>();
+        sections.extend(secs);
+        begin = end;
+    }
+    let mut starts = Vec::with_capacity(sections.len());
+    let mut acc = 0.0;
+    for s in &sections {
+        starts.push(acc);
+        acc += s.duration();
+    }
+    let stats = TimingStats {
+        sections: sections.len(),
+        grid_points: sections.iter().map(|s| s.profile.s.len()).sum(),
+        vias_made_stops: ctx.made_stops,
+        unfiltered_duration: sections.iter().map(|s| s.profile.duration()).sum(),
+        solve_time: 0.0,
+    };
+    let trajectory = Trajectory {
+        sections,
+        starts,
+        waypoint_times: times,
+    };
+    let mut out = TimedPath { trajectory, stats };
+    out.stats.solve_time = clock.elapsed().as_secs_f64();
+    debug_assert!(out.trajectory.duration() >= 0.0);
+    Ok(out)
+}
