@@ -2,8 +2,7 @@
 //! validation of trajectories (branch `timing`).
 #![warn(missing_docs)]
 
-/// Joint values of a six-axis arm `[rad]`.
-pub type Joints = [f64; 6];
+pub use kinematics::Joints;
 
 pub mod optimise;
 pub mod sample;

@@ -66,7 +66,7 @@ fn check_path(path: &JointPath, limits: &JointLimits, options: &TimingOptions) -
 
 #[test]
 fn random_paths_keep_every_limit_with_jerk() {
-    let limits = JointLimits::agilus();
+    let limits = robots::Robot::agilus().limits;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let options = TimingOptions::default();
     for _ in 0..12 {
@@ -77,7 +77,7 @@ fn random_paths_keep_every_limit_with_jerk() {
 
 #[test]
 fn random_paths_keep_every_limit_without_jerk() {
-    let limits = JointLimits::agilus();
+    let limits = robots::Robot::agilus().limits;
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let options = TimingOptions {
         limit_jerk: false,
@@ -92,7 +92,7 @@ fn random_paths_keep_every_limit_without_jerk() {
 #[test]
 fn straight_move_takes_the_trapezoid_time() {
     // One joint, 2 rad at 1 rad/s and 2 rad/s²: accelerate 0.5 s, cruise 1.5 s, brake 0.5 s.
-    let mut limits = JointLimits::agilus();
+    let mut limits = robots::Robot::agilus().limits;
     limits.max_velocity = [1.0; 6];
     limits.max_acceleration = [2.0; 6];
     let path = JointPath::new(vec![[0.0; 6], [2.0, 0.0, 0.0, 0.0, 0.0, 0.0]]);
@@ -111,7 +111,7 @@ fn straight_move_takes_the_trapezoid_time() {
 
 #[test]
 fn bad_input_is_rejected_with_details() {
-    let limits = JointLimits::agilus();
+    let limits = robots::Robot::agilus().limits;
     let o = TimingOptions::default();
     let one = JointPath::new(vec![[0.0; 6]]);
     assert_eq!(

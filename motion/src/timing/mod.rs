@@ -16,7 +16,7 @@
 //! use motion::timing::{retime, JointLimits, JointPath, TimingOptions};
 //! use motion::sample::Timed;
 //! let path = JointPath::new(vec![[0.0; 6], [1.0, -0.5, 0.3, 0.0, 0.2, 0.0], [0.5; 6]]);
-//! let timed = retime(&path, &JointLimits::agilus(), &TimingOptions::default()).unwrap();
+//! let timed = retime(&path, &robots::Robot::agilus().limits, &TimingOptions::default()).unwrap();
 //! let samples = timed.trajectory.sample(0.004);
 //! assert!(timed.trajectory.duration() > 0.5);
 //! assert_eq!(samples.last().unwrap().velocities, [0.0; 6]);
