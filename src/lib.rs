@@ -1,3 +1,5 @@
 //! The `tamp` library: the cell (layout file, defaults, validation), the pipeline that turns a
 //! task program into one validated trajectory, and the exporters.
 #![warn(missing_docs)]
+
+pub mod cell;

@@ -15,11 +15,9 @@ pub struct Cli {
 
 /// The subcommands of `tamp`.
 #[derive(Debug, Subcommand)]
-pub enum Command {
-}
+pub enum Command {}
 
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {
-    }
+    match cli.command {}
 }
