@@ -151,7 +151,7 @@ impl Default for GripperSpec {
     fn default() -> Self {
         Self {
             body: [0.13, 0.05, 0.03],
-            finger_length: 0.095,
+            finger_length: 0.091,
             finger_width: 0.02,
             finger_thickness: 0.01,
             max_opening: 0.11,
@@ -308,7 +308,7 @@ pub struct Clearances {
 impl Default for Clearances {
     fn default() -> Self {
         Self {
-            robot: 0.005,
+            robot: 0.004,
             carried: 0.002,
             self_collision: 0.0,
         }

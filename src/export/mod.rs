@@ -1,0 +1,557 @@
+//! The exporters: `trajectory.json`, `trajectory.csv`, `HANOI.src` and `HANOI.dat` from one
+//! [`PlanOutput`].
+//!
+//! [`write_all`] builds every file in a temporary folder beside the target and renames it into
+//! place, so that nothing is written when anything fails. Same output, same bytes: floats are
+//! rounded and printed in a fixed way, lists keep their order. The only field that changes from
+//! run to run is the wall-clock planning time in `summary` (`planning_time`, `stages`).
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::cell::Cell;
+
+pub mod csv;
+pub mod json;
+pub mod krl;
+
+/// Joint values, one per axis A1 … A6.
+pub type Joints = [f64; 6];
+
+/// One sample of the timed trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Point {
+    /// Time from the start [s].
+    pub time: f64,
+    /// Joint positions [rad].
+    pub positions: Joints,
+    /// Joint velocities [rad/s].
+    pub velocities: Joints,
+    /// Joint accelerations [rad/s²].
+    pub accelerations: Joints,
+}
+
+/// What the gripper does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EventKind {
+    /// The gripper closes on a disc.
+    Pick,
+    /// The gripper opens and leaves a disc.
+    Place,
+}
+
+/// A gripper event: at `time` the gripper starts to close (pick) or open (place), then the robot
+/// dwells.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Event {
+    /// When [s].
+    pub time: f64,
+    /// Pick or place.
+    pub kind: EventKind,
+    /// The disc (1 = smallest).
+    pub disc: usize,
+    /// The bar (1 … 3).
+    pub bar: u8,
+}
+
+/// A collision object's geometry, centred on its pose (cylinder axis along z).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum Geometry {
+    /// A box of full size x, y, z [m].
+    Box {
+        /// Full size [m].
+        size: [f64; 3],
+    },
+    /// A cylinder, or a ring when `inner_radius` is given [m].
+    Cylinder {
+        /// Outer radius [m].
+        radius: f64,
+        /// Height [m].
+        height: f64,
+        /// Radius of the hole of a ring [m].
+        #[serde(skip_serializing_if = "Option::is_none")]
+        inner_radius: Option<f64>,
+    },
+}
+
+/// A pose as a 4 × 4 homogeneous matrix, row-major.
+pub type Matrix4 = [[f64; 4]; 4];
+
+/// A named collision object with a fixed pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SceneObject {
+    /// Name (`table`, `bar_1`, `gripper_body`, …).
+    pub name: String,
+    /// Shape.
+    #[serde(flatten)]
+    pub geometry: Geometry,
+    /// Pose in the robot base frame (static objects) or in tool0 (tool).
+    pub pose: Matrix4,
+}
+
+/// Where a disc is during one interval of time.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DiscPose {
+    /// Start of the interval [s].
+    pub from: f64,
+    /// End of the interval [s].
+    pub to: f64,
+    /// `Some("tool0")` while carried; then `pose` is relative to tool0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attached_to: Option<String>,
+    /// Pose in the base frame (resting) or in tool0 (carried).
+    pub pose: Matrix4,
+}
+
+/// A disc with its shape and its poses over the whole trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SceneDisc {
+    /// Name (`disc_1` …).
+    pub name: String,
+    /// The disc's number (1 = smallest).
+    pub disc: usize,
+    /// Shape.
+    #[serde(flatten)]
+    pub geometry: Geometry,
+    /// Poses over time, in order, covering 0 … cycle time.
+    pub poses: Vec<DiscPose>,
+}
+
+/// The collision scene, for any other tool to rebuild the cell.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    /// The frame of every pose: the robot base.
+    pub frame: String,
+    /// The robot base in the world (from the cell's `robot.base_pose`).
+    pub base_pose: Matrix4,
+    /// Table, bars, fixtures.
+    #[serde(rename = "static")]
+    pub static_objects: Vec<SceneObject>,
+    /// The discs and their poses over time.
+    pub discs: Vec<SceneDisc>,
+    /// The gripper's shapes relative to tool0 (fingers at the opening of the first pick).
+    pub tool: Vec<SceneObject>,
+}
+
+/// Time spent in one pipeline stage.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StageTime {
+    /// Stage name.
+    pub stage: String,
+    /// Wall-clock time [s].
+    pub seconds: f64,
+}
+
+/// The tightest joint limit along the trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LimitMargin {
+    /// `position`, `velocity`, `acceleration` or `jerk`.
+    pub quantity: String,
+    /// The joint's name.
+    pub joint: String,
+    /// Fraction of the limit left unused (0 = at the limit, negative = beyond).
+    pub margin: f64,
+    /// When [s].
+    pub time: f64,
+}
+
+/// The least distance between two bodies along the trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeastClearance {
+    /// Distance [m].
+    pub distance: f64,
+    /// One body.
+    pub body_a: String,
+    /// The other body.
+    pub body_b: String,
+    /// When [s].
+    pub time: f64,
+}
+
+/// The figures of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Number of discs.
+    pub discs: usize,
+    /// Number of disc moves.
+    pub moves: usize,
+    /// Duration of the planned trajectory [s].
+    pub cycle_time: f64,
+    /// Duration of the same waypoints done point to point, stopping at every waypoint with
+    /// trapezoidal profiles at the same limits, plus the same dwells [s].
+    pub point_to_point_cycle_time: f64,
+    /// `cycle_time / point_to_point_cycle_time`.
+    pub cycle_time_ratio: f64,
+    /// Wall-clock planning time, all stages [s] (changes from run to run).
+    pub planning_time: f64,
+    /// Wall-clock time per stage [s] (changes from run to run).
+    pub stages: Vec<StageTime>,
+    /// Number of samples.
+    pub samples: usize,
+    /// Sample period [s].
+    pub sample_period: f64,
+    /// Number of joint waypoints (KRL points).
+    pub waypoints: usize,
+    /// The tightest limit.
+    pub worst_limit_margin: LimitMargin,
+    /// The least clearance.
+    pub least_clearance: LeastClearance,
+    /// Collision checks of the final validation.
+    pub collision_checks: usize,
+}
+
+/// What the gripper does at a KRL step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GripperAction {
+    /// Close ($OUT TRUE).
+    Close,
+    /// Open ($OUT FALSE).
+    Open,
+}
+
+/// One step of the KRL program.
+#[derive(Debug, Clone, PartialEq)]
+pub enum KrlStep {
+    /// A PTP motion to `target`.
+    Ptp {
+        /// Target joints [rad].
+        target: Joints,
+        /// Approximate (C_PTP): the robot does not stop at this point.
+        approximate: bool,
+        /// $VEL_AXIS per axis [%], from the planned peak speed of this segment.
+        vel_axis: [u32; 6],
+        /// $ACC_AXIS per axis [%], from the planned peak acceleration of this segment.
+        acc_axis: [u32; 6],
+    },
+    /// The gripper acts on a disc, then the robot waits `dwell`.
+    Gripper {
+        /// Close or open.
+        action: GripperAction,
+        /// The disc.
+        disc: usize,
+        /// The bar.
+        bar: u8,
+        /// Wait [s].
+        dwell: f64,
+    },
+}
+
+/// Everything the exporters write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOutput {
+    /// Joint names (URDF), in order.
+    pub joint_names: Vec<String>,
+    /// The samples.
+    pub points: Vec<Point>,
+    /// Gripper events, in time order.
+    pub events: Vec<Event>,
+    /// The resolved cell.
+    pub cell: Cell,
+    /// Figures.
+    pub summary: Summary,
+    /// Collision scene.
+    pub scene: Scene,
+    /// The KRL program's steps.
+    pub krl: Vec<KrlStep>,
+}
+
+/// Why the files could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExportError {
+    /// A file system operation failed.
+    #[error("cannot {action} {}", path.display())]
+    Io {
+        /// What was being done.
+        action: &'static str,
+        /// On what.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The target exists and is not a folder.
+    #[error("output {} exists and is not a folder", path.display())]
+    NotAFolder {
+        /// The target.
+        path: PathBuf,
+    },
+}
+
+fn io<'a>(action: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> ExportError + 'a {
+    move |source| ExportError::Io {
+        action,
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// The files [`write_all`] writes, by name.
+pub const FILES: [&str; 4] = [
+    "trajectory.json",
+    "trajectory.csv",
+    "HANOI.src",
+    "HANOI.dat",
+];
+
+/// Every file's name and bytes.
+pub fn render_all(plan: &PlanOutput) -> Vec<(&'static str, String)> {
+    let (src, dat) = krl::render(plan);
+    vec![
+        (FILES[0], json::render(plan)),
+        (FILES[1], csv::render(plan)),
+        (FILES[2], src),
+        (FILES[3], dat),
+    ]
+}
+
+/// Writes every file into `dir`: first into a temporary folder beside it, then renamed into
+/// place (an existing `dir` is replaced). On error nothing is left behind.
+pub fn write_all(dir: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(ExportError::NotAFolder {
+            path: dir.to_owned(),
+        });
+    }
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(io("create", &parent))?;
+    let name = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = write_into(&tmp, plan).and_then(|()| swap_into_place(&tmp, dir));
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}
+
+fn write_into(tmp: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
+    if tmp.exists() {
+        std::fs::remove_dir_all(tmp).map_err(io("remove", tmp))?;
+    }
+    std::fs::create_dir(tmp).map_err(io("create", tmp))?;
+    for (name, text) in render_all(plan) {
+        let path = tmp.join(name);
+        std::fs::write(&path, text).map_err(io("write", &path))?;
+    }
+    Ok(())
+}
+
+fn swap_into_place(tmp: &Path, dir: &Path) -> Result<(), ExportError> {
+    if dir.exists() {
+        let old = tmp.with_extension("old");
+        std::fs::rename(dir, &old).map_err(io("move aside", dir))?;
+        std::fs::rename(tmp, dir).map_err(io("rename into place", dir))?;
+        std::fs::remove_dir_all(&old).map_err(io("remove", &old))?;
+    } else {
+        std::fs::rename(tmp, dir).map_err(io("rename into place", dir))?;
+    }
+    Ok(())
+}
+
+/// Rounds to 1e-9 (nm, nrad, ns): keeps files short and their bytes stable.
+pub fn round9(x: f64) -> f64 {
+    let r = (x * 1e9).round() / 1e9;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+/// A pose as a row-major 4 × 4 matrix, rounded with [`round9`].
+pub fn matrix4(pose: &nalgebra::Isometry3<f64>) -> Matrix4 {
+    let m = pose.to_homogeneous();
+    let mut out = [[0.0; 4]; 4];
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, v) in row.iter_mut().enumerate() {
+            *v = round9(m[(r, c)]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A small but complete plan: two samples per segment, one pick and one place.
+    pub(crate) fn sample_plan() -> PlanOutput {
+        let q0 = [0.0, -1.5, 1.5, 0.0, 1.0, 0.0];
+        let q1 = [0.3, -1.2, 1.4, 0.1, 0.9, -0.2];
+        let points = (0..=10)
+            .map(|i| {
+                let f = i as f64 / 10.0;
+                let mut p = [0.0; 6];
+                for j in 0..6 {
+                    p[j] = q0[j] + f * (q1[j] - q0[j]);
+                }
+                Point {
+                    time: 0.1 * i as f64,
+                    positions: p,
+                    velocities: [0.1; 6],
+                    accelerations: [0.0; 6],
+                }
+            })
+            .collect();
+        let shape = Geometry::Cylinder {
+            radius: 0.02,
+            height: 0.012,
+            inner_radius: Some(0.011),
+        };
+        let eye = matrix4(&nalgebra::Isometry3::identity());
+        PlanOutput {
+            joint_names: (1..=6).map(|i| format!("a{i}")).collect(),
+            points,
+            events: vec![
+                Event {
+                    time: 0.2,
+                    kind: EventKind::Pick,
+                    disc: 1,
+                    bar: 1,
+                },
+                Event {
+                    time: 0.8,
+                    kind: EventKind::Place,
+                    disc: 1,
+                    bar: 3,
+                },
+            ],
+            cell: Cell::default().with_discs(1).resolved(),
+            summary: Summary {
+                discs: 1,
+                moves: 1,
+                cycle_time: 1.0,
+                point_to_point_cycle_time: 2.0,
+                cycle_time_ratio: 0.5,
+                planning_time: 0.01,
+                stages: vec![StageTime {
+                    stage: "task".into(),
+                    seconds: 0.01,
+                }],
+                samples: 11,
+                sample_period: 0.1,
+                waypoints: 2,
+                worst_limit_margin: LimitMargin {
+                    quantity: "velocity".into(),
+                    joint: "a1".into(),
+                    margin: 0.5,
+                    time: 0.5,
+                },
+                least_clearance: LeastClearance {
+                    distance: 0.01,
+                    body_a: "link_6".into(),
+                    body_b: "bar_1".into(),
+                    time: 0.2,
+                },
+                collision_checks: 100,
+            },
+            scene: Scene {
+                frame: "base_link".into(),
+                base_pose: eye,
+                static_objects: vec![SceneObject {
+                    name: "table".into(),
+                    geometry: Geometry::Box {
+                        size: [0.5, 0.8, 0.04],
+                    },
+                    pose: eye,
+                }],
+                discs: vec![SceneDisc {
+                    name: "disc_1".into(),
+                    disc: 1,
+                    geometry: shape,
+                    poses: vec![
+                        DiscPose {
+                            from: 0.0,
+                            to: 0.2,
+                            attached_to: None,
+                            pose: eye,
+                        },
+                        DiscPose {
+                            from: 0.2,
+                            to: 0.8,
+                            attached_to: Some("tool0".into()),
+                            pose: eye,
+                        },
+                        DiscPose {
+                            from: 0.8,
+                            to: 1.0,
+                            attached_to: None,
+                            pose: eye,
+                        },
+                    ],
+                }],
+                tool: vec![],
+            },
+            krl: vec![
+                KrlStep::Ptp {
+                    target: q0,
+                    approximate: false,
+                    vel_axis: [50; 6],
+                    acc_axis: [40; 6],
+                },
+                KrlStep::Gripper {
+                    action: GripperAction::Close,
+                    disc: 1,
+                    bar: 1,
+                    dwell: 0.3,
+                },
+                KrlStep::Ptp {
+                    target: q1,
+                    approximate: true,
+                    vel_axis: [100; 6],
+                    acc_axis: [1; 6],
+                },
+                KrlStep::Gripper {
+                    action: GripperAction::Open,
+                    disc: 1,
+                    bar: 3,
+                    dwell: 0.3,
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn write_all_renames_into_place_and_replaces_an_old_folder() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("stale.txt"), "old").unwrap();
+        let plan = sample_plan();
+        write_all(&out, &plan).unwrap();
+        for f in FILES {
+            assert!(out.join(f).is_file(), "{f}");
+        }
+        assert!(!out.join("stale.txt").exists());
+        let left: Vec<_> = std::fs::read_dir(root.path()).unwrap().collect();
+        assert_eq!(left.len(), 1, "temporary folder left behind");
+    }
+
+    #[test]
+    fn write_all_onto_a_file_fails_and_writes_nothing() {
+        let root = tempfile::tempdir().unwrap();
+        let out = root.path().join("out");
+        std::fs::write(&out, "not a folder").unwrap();
+        assert!(matches!(
+            write_all(&out, &sample_plan()),
+            Err(ExportError::NotAFolder { .. })
+        ));
+        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn same_plan_same_bytes() {
+        let a = render_all(&sample_plan());
+        let b = render_all(&sample_plan());
+        assert_eq!(a, b);
+    }
+}
