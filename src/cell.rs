@@ -270,6 +270,10 @@ pub struct MotionSpec {
     /// end of a retreat and the start of an approach [m]; approach and retreat are vertical
     /// straight lines.
     pub approach_height: f64,
+    /// Peak TCP speed along an approach or retreat line [m/s].
+    pub line_speed: f64,
+    /// TCP acceleration along an approach or retreat line [m/s²].
+    pub line_acceleration: f64,
     /// Period of the output samples [s] (4 ms = the KR C4's RSI cycle).
     pub sample_period: f64,
     /// Time the robot stands still while the gripper closes or opens [s].
@@ -285,6 +289,8 @@ impl Default for MotionSpec {
     fn default() -> Self {
         Self {
             approach_height: 0.02,
+            line_speed: 0.25,
+            line_acceleration: 2.0,
             sample_period: 0.004,
             gripper_dwell: 0.3,
             check_resolution: 0.001,
@@ -983,6 +989,8 @@ impl Cell {
     fn validate_motion(&self) -> Result<(), CellError> {
         let m = &self.motion;
         positive("motion.approach_height", m.approach_height, 0.5)?;
+        positive("motion.line_speed", m.line_speed, 2.0)?;
+        positive("motion.line_acceleration", m.line_acceleration, 20.0)?;
         positive("motion.sample_period", m.sample_period, 0.1)?;
         range("motion.gripper_dwell", m.gripper_dwell, 0.0, 10.0, false)?;
         range(

@@ -197,8 +197,8 @@ pub struct Summary {
     pub waypoints: usize,
     /// The tightest limit.
     pub worst_limit_margin: LimitMargin,
-    /// The least clearance.
-    pub least_clearance: LeastClearance,
+    /// The least clearance (`None` while no collision world checks the trajectory).
+    pub least_clearance: Option<LeastClearance>,
     /// Collision checks of the final validation.
     pub collision_checks: usize,
 }
@@ -446,12 +446,12 @@ pub(crate) mod tests {
                     margin: 0.5,
                     time: 0.5,
                 },
-                least_clearance: LeastClearance {
+                least_clearance: Some(LeastClearance {
                     distance: 0.01,
                     body_a: "link_6".into(),
                     body_b: "bar_1".into(),
                     time: 0.2,
-                },
+                }),
                 collision_checks: 100,
             },
             scene: Scene {

@@ -1,0 +1,114 @@
+//! `tamp plan`: from a cell layout to a validated timed trajectory and a KUKA program.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use tamp::cell::Cell;
+use tamp::export::{self, Summary};
+use tamp::pipeline::{self, PlanOptions};
+
+/// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Cell layout file (TOML, or JSON by extension); the built-in default cell without it
+    /// (cells/default.toml is a commented copy).
+    #[arg(long, value_name = "FILE")]
+    pub cell: Option<PathBuf>,
+    /// Number of discs (overrides the cell's discs.count).
+    #[arg(long, value_name = "N")]
+    pub discs: Option<usize>,
+    /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat (replaced whole).
+    #[arg(
+        short = 'o',
+        long = "output",
+        value_name = "DIR",
+        default_value = "out"
+    )]
+    pub output: PathBuf,
+    /// Print nothing on success.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+    /// Print the summary as JSON.
+    #[arg(long, conflicts_with = "quiet")]
+    pub json: bool,
+}
+
+/// Runs `tamp plan`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let cell = match &args.cell {
+        Some(path) => Cell::load(path)?,
+        None => Cell::default(),
+    };
+    let options = PlanOptions { discs: args.discs };
+    let bar = if !args.quiet && !args.json && std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.enable_steady_tick(std::time::Duration::from_millis(80));
+        Some(bar)
+    } else {
+        None
+    };
+    let result = pipeline::plan_with_progress(&cell, &options, &mut |stage| {
+        if let Some(bar) = &bar {
+            bar.set_message(format!("planning: {stage}"));
+        }
+    });
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let plan = result.context("cannot plan the cell")?;
+    export::write_all(&args.output, &plan.output)?;
+    let s = &plan.output.summary;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(s)?);
+    } else if !args.quiet {
+        print_summary(s, &args.output);
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_summary(s: &Summary, dir: &std::path::Path) {
+    println!(
+        "plan: {} discs, {} moves, {} waypoints",
+        s.discs, s.moves, s.waypoints
+    );
+    println!(
+        "cycle time: {:.3} s (point to point with a stop at every waypoint: {:.3} s, ratio {:.3})",
+        s.cycle_time, s.point_to_point_cycle_time, s.cycle_time_ratio
+    );
+    let stages: Vec<String> = s
+        .stages
+        .iter()
+        .map(|t| format!("{} {:.1} ms", t.stage, t.seconds * 1e3))
+        .collect();
+    println!(
+        "planning time: {:.1} ms ({})",
+        s.planning_time * 1e3,
+        stages.join(", ")
+    );
+    let m = &s.worst_limit_margin;
+    println!(
+        "worst limit margin: {:.1} % of the {} limit of {} at t = {:.3} s",
+        m.margin * 100.0,
+        m.quantity,
+        m.joint,
+        m.time
+    );
+    match &s.least_clearance {
+        Some(c) => println!(
+            "least clearance: {:.1} mm between {} and {} at t = {:.3} s",
+            c.distance * 1e3,
+            c.body_a,
+            c.body_b,
+            c.time
+        ),
+        None => println!("least clearance: not checked (no collision world)"),
+    }
+    println!(
+        "samples: {} every {} ms; written to {}",
+        s.samples,
+        s.sample_period * 1e3,
+        dir.display()
+    );
+}

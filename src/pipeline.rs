@@ -1,0 +1,982 @@
+//! The pipeline of `tamp plan`: cell → task program → poses → IK with configuration
+//! continuity → vertical straight-line approach and retreat, joint transfers → timing → one
+//! trajectory with gripper events and dwell → validation → [`PlanOutput`] for the exporters.
+//!
+//! ```no_run
+//! let cell = tamp::cell::Cell::default();
+//! let plan = tamp::pipeline::plan(&cell, &tamp::pipeline::PlanOptions::default()).unwrap();
+//! assert_eq!(plan.output.summary.moves, 7);
+//! ```
+//!
+//! Timing here is point to point: every segment starts and ends at rest (a synchronised
+//! trapezoidal profile in joint space for a transfer, along the line for an approach or a
+//! retreat), so every sample keeps the joint limits by construction and the validation checks
+//! it. The same waypoints done with joint-space trapezoids give the summary's
+//! `point_to_point_cycle_time`.
+
+use std::time::Instant;
+
+use kinematics::Joints;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use robots::{Gripper, JointLimits, Primitive, Robot, RobotError, Tool};
+use task::{HanoiSpec, LearnOptions, TaskError, TaskProgram, TaskStep};
+
+use crate::cell::{Cell, CellError, DiscShape};
+use crate::export::{
+    matrix4, DiscPose, Event, EventKind, Geometry, GripperAction, KrlStep, LimitMargin, PlanOutput,
+    Point, Scene, SceneDisc, SceneObject, StageTime, Summary,
+};
+
+/// Options of [`plan`] beyond the cell.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOptions {
+    /// Override of the cell's disc count.
+    pub discs: Option<usize>,
+}
+
+/// A finished plan: the files' content and the task program it came from.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Everything the exporters write.
+    pub output: PlanOutput,
+    /// The task program.
+    pub program: TaskProgram,
+}
+
+/// Why no plan could be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The cell is invalid.
+    #[error("invalid cell")]
+    Cell(#[from] CellError),
+    /// The robot could not be loaded or its limits are bad.
+    #[error("robot")]
+    Robot(#[from] RobotError),
+    /// The task layer failed.
+    #[error("task")]
+    Task(#[from] TaskError),
+    /// A pose of the program has no IK solution.
+    #[error(
+        "the {what} pose of disc {disc} on bar {bar} at level {level} is out of reach: {reason}"
+    )]
+    Unreachable {
+        /// `pick`, `place`, `approach above` …
+        what: &'static str,
+        /// The disc.
+        disc: usize,
+        /// The bar.
+        bar: u8,
+        /// The level.
+        level: usize,
+        /// Why, from the IK.
+        reason: String,
+    },
+    /// A straight line would need a change of configuration.
+    #[error(
+        "the {what} line of disc {disc} on bar {bar} crosses a singularity: joint A{joint} jumps by {jump:.3} rad"
+    )]
+    ConfigurationJump {
+        /// Approach or retreat.
+        what: &'static str,
+        /// The disc.
+        disc: usize,
+        /// The bar.
+        bar: u8,
+        /// The joint (1-based).
+        joint: usize,
+        /// The jump [rad].
+        jump: f64,
+    },
+    /// A sample breaks a joint limit.
+    #[error("validation: {quantity} of joint {joint} at t = {time:.3} s is {value:.4}, limit {limit:.4}")]
+    LimitExceeded {
+        /// `position`, `velocity` or `acceleration`.
+        quantity: &'static str,
+        /// The joint name.
+        joint: String,
+        /// When [s].
+        time: f64,
+        /// The value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
+}
+
+/// A trapezoidal profile from 0 to `length` with peak speed `v` and acceleration `a`
+/// (triangular when `length` is too short to reach `v`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trapezoid {
+    /// Distance [path unit].
+    pub length: f64,
+    /// Peak speed reached [unit/s].
+    pub peak: f64,
+    /// Acceleration [unit/s²].
+    pub acceleration: f64,
+    /// Time spent accelerating [s].
+    pub ramp: f64,
+    /// Total duration [s].
+    pub duration: f64,
+}
+
+impl Trapezoid {
+    /// The fastest profile over `length` within `max_speed` and `max_acceleration`.
+    pub fn new(length: f64, max_speed: f64, max_acceleration: f64) -> Trapezoid {
+        let length = length.max(0.0);
+        if length == 0.0 {
+            return Trapezoid {
+                length,
+                peak: 0.0,
+                acceleration: max_acceleration,
+                ramp: 0.0,
+                duration: 0.0,
+            };
+        }
+        let full = max_speed * max_speed / max_acceleration;
+        let (peak, ramp, duration) = if length >= full {
+            let ramp = max_speed / max_acceleration;
+            (max_speed, ramp, length / max_speed + ramp)
+        } else {
+            let ramp = (length / max_acceleration).sqrt();
+            (max_acceleration * ramp, ramp, 2.0 * ramp)
+        };
+        Trapezoid {
+            length,
+            peak,
+            acceleration: max_acceleration,
+            ramp,
+            duration,
+        }
+    }
+
+    /// Position, speed and acceleration at `t` (clamped to the profile).
+    pub fn at(&self, t: f64) -> (f64, f64, f64) {
+        if self.duration == 0.0 {
+            return (self.length, 0.0, 0.0);
+        }
+        let t = t.clamp(0.0, self.duration);
+        let a = self.acceleration;
+        if t < self.ramp {
+            (0.5 * a * t * t, a * t, a)
+        } else if t <= self.duration - self.ramp {
+            let s0 = 0.5 * a * self.ramp * self.ramp;
+            (s0 + self.peak * (t - self.ramp), self.peak, 0.0)
+        } else {
+            let r = self.duration - t;
+            (self.length - 0.5 * a * r * r, a * r, -a)
+        }
+    }
+}
+
+/// The synchronised joint-space trapezoid from `q0` to `q1`: one profile of the path parameter
+/// in 0 … 1, as fast as the most limiting axis allows.
+pub fn joint_trapezoid(q0: &Joints, q1: &Joints, limits: &JointLimits) -> Trapezoid {
+    let mut v = f64::INFINITY;
+    let mut a = f64::INFINITY;
+    for i in 0..6 {
+        let d = (q1[i] - q0[i]).abs();
+        if d > 0.0 {
+            v = v.min(limits.max_velocity[i] / d);
+            a = a.min(limits.max_acceleration[i] / d);
+        }
+    }
+    if !v.is_finite() {
+        return Trapezoid::new(0.0, 1.0, 1.0);
+    }
+    Trapezoid::new(1.0, v, a)
+}
+
+#[derive(Debug, Clone)]
+enum Segment {
+    Joint {
+        q0: Joints,
+        q1: Joints,
+        profile: Trapezoid,
+    },
+    Line {
+        from: Isometry3<f64>,
+        direction: Vector3<f64>,
+        q0: Joints,
+        q1: Joints,
+        profile: Trapezoid,
+    },
+    Dwell {
+        q: Joints,
+        duration: f64,
+    },
+}
+
+impl Segment {
+    fn duration(&self) -> f64 {
+        match self {
+            Segment::Joint { profile, .. } | Segment::Line { profile, .. } => profile.duration,
+            Segment::Dwell { duration, .. } => *duration,
+        }
+    }
+
+    fn end(&self) -> Joints {
+        match self {
+            Segment::Joint { q1, .. } | Segment::Line { q1, .. } => *q1,
+            Segment::Dwell { q, .. } => *q,
+        }
+    }
+}
+
+/// The robot of a cell, with its tool and the cell's limit overrides.
+pub fn robot_for(cell: &Cell) -> Result<Robot, PlanError> {
+    let mut robot = match (&cell.robot.urdf, &cell.robot.sidecar) {
+        (Some(u), Some(s)) => Robot::from_files(u, s)?,
+        _ => Robot::agilus(),
+    };
+    let g = &cell.tool.gripper;
+    robot = robot.with_tool(Tool {
+        tcp: cell.tool.tcp.to_isometry(),
+        gripper: Gripper {
+            body_length: g.body[2],
+            body_half_x: g.body[0] / 2.0,
+            body_half_y: g.body[1] / 2.0,
+            finger_length: g.finger_length,
+            finger_thickness: g.finger_thickness,
+            finger_width: g.finger_width,
+            max_opening: g.max_opening,
+        },
+    });
+    let l = &cell.limits;
+    let lim = &mut robot.limits;
+    if let Some(v) = l.lower {
+        lim.lower = v;
+    }
+    if let Some(v) = l.upper {
+        lim.upper = v;
+    }
+    if let Some(v) = l.max_velocity {
+        lim.max_velocity = v;
+    }
+    if let Some(v) = l.max_acceleration {
+        lim.max_acceleration = v;
+    }
+    if let Some(v) = l.max_jerk {
+        lim.max_jerk = v;
+    }
+    lim.max_velocity = lim.max_velocity.map(|v| v * l.velocity_scale);
+    lim.max_acceleration = lim.max_acceleration.map(|v| v * l.acceleration_scale);
+    lim.max_jerk = lim.max_jerk.map(|v| v * l.jerk_scale);
+    lim.validate()?;
+    Ok(robot)
+}
+
+/// The joints the plan starts near: lower arm up, upper arm forward, wrist pointing down.
+pub const HOME: Joints = [
+    0.0,
+    -std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_2,
+    0.0,
+    std::f64::consts::FRAC_PI_2,
+    0.0,
+];
+
+/// Largest step of any joint between two IK points of a straight line [rad]; more is a change
+/// of configuration.
+const MAX_LINE_JUMP: f64 = 0.1;
+
+struct Builder<'a> {
+    cell: &'a Cell,
+    robot: &'a Robot,
+    segments: Vec<Segment>,
+    krl: Vec<KrlStep>,
+    events: Vec<Event>,
+    time: f64,
+    q: Joints,
+}
+
+impl Builder<'_> {
+    fn ik(
+        &self,
+        pose: &Isometry3<f64>,
+        near: &Joints,
+        what: &'static str,
+        disc: usize,
+        bar: u8,
+        level: usize,
+    ) -> Result<Joints, PlanError> {
+        let sols = self.robot.inverse_near(pose, near);
+        match sols.solutions.first() {
+            Some(s) => Ok(s.joints),
+            None => Err(PlanError::Unreachable {
+                what,
+                disc,
+                bar,
+                level,
+                reason: sols
+                    .unreachable
+                    .map(|u| u.to_string())
+                    .unwrap_or_else(|| "no IK solution".into()),
+            }),
+        }
+    }
+
+    fn percent(value: f64, limit: f64) -> u32 {
+        ((value / limit * 100.0).ceil() as u32).clamp(1, 100)
+    }
+
+    fn push(&mut self, seg: Segment, approximate: bool) {
+        let (vel, acc) = match &seg {
+            Segment::Joint { q0, q1, profile }
+            | Segment::Line {
+                q0, q1, profile, ..
+            } => {
+                let mut vel = [1; 6];
+                let mut acc = [1; 6];
+                // joint segments: exact peaks; lines: chord estimate
+                let scale = match seg {
+                    Segment::Joint { .. } => 1.0,
+                    _ => 1.0 / profile.length.max(1e-12),
+                };
+                for i in 0..6 {
+                    let d = (q1[i] - q0[i]).abs() * scale;
+                    let l = &self.robot.limits;
+                    vel[i] = Self::percent(d * profile.peak, l.max_velocity[i]);
+                    acc[i] = Self::percent(d * profile.acceleration, l.max_acceleration[i]);
+                }
+                (vel, acc)
+            }
+            Segment::Dwell { .. } => ([0; 6], [0; 6]),
+        };
+        if !matches!(seg, Segment::Dwell { .. }) {
+            self.krl.push(KrlStep::Ptp {
+                target: seg.end(),
+                approximate,
+                vel_axis: vel,
+                acc_axis: acc,
+            });
+        }
+        self.time += seg.duration();
+        self.q = seg.end();
+        self.segments.push(seg);
+    }
+
+    fn joint_move(&mut self, q1: Joints) {
+        let profile = joint_trapezoid(&self.q, &q1, &self.robot.limits);
+        self.push(
+            Segment::Joint {
+                q0: self.q,
+                q1,
+                profile,
+            },
+            false,
+        );
+    }
+
+    fn line(
+        &mut self,
+        from: Isometry3<f64>,
+        to: Isometry3<f64>,
+        what: &'static str,
+        disc: usize,
+        bar: u8,
+        level: usize,
+    ) -> Result<(), PlanError> {
+        let delta = to.translation.vector - from.translation.vector;
+        let length = delta.norm();
+        let m = &self.cell.motion;
+        let profile = Trapezoid::new(length, m.line_speed, m.line_acceleration);
+        // walk the line to check continuity and find the end configuration
+        let steps = ((length / 0.002).ceil() as usize).max(1);
+        let mut q = self.q;
+        for k in 1..=steps {
+            let p = Isometry3::from_parts(
+                Translation3::from(from.translation.vector + delta * (k as f64 / steps as f64)),
+                from.rotation,
+            );
+            let next = self.ik(&p, &q, what, disc, bar, level)?;
+            for j in 0..6 {
+                let jump = (next[j] - q[j]).abs();
+                if jump > MAX_LINE_JUMP {
+                    return Err(PlanError::ConfigurationJump {
+                        what,
+                        disc,
+                        bar,
+                        joint: j + 1,
+                        jump,
+                    });
+                }
+            }
+            q = next;
+        }
+        let direction = if length > 0.0 { delta / length } else { delta };
+        self.push(
+            Segment::Line {
+                from,
+                direction,
+                q0: self.q,
+                q1: q,
+                profile,
+            },
+            false,
+        );
+        Ok(())
+    }
+
+    fn gripper(&mut self, kind: EventKind, disc: usize, bar: u8) {
+        let dwell = self.cell.motion.gripper_dwell;
+        self.events.push(Event {
+            time: self.time,
+            kind,
+            disc,
+            bar,
+        });
+        self.krl.push(KrlStep::Gripper {
+            action: match kind {
+                EventKind::Pick => GripperAction::Close,
+                EventKind::Place => GripperAction::Open,
+            },
+            disc,
+            bar,
+            dwell,
+        });
+        let q = self.q;
+        self.push(Segment::Dwell { q, duration: dwell }, false);
+    }
+}
+
+/// Evaluates the segments at `t` within segment `seg` (local time `tau`).
+fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
+    match seg {
+        Segment::Joint { q0, q1, profile } => {
+            let (s, sd, sdd) = profile.at(tau);
+            let mut p = Point {
+                time: 0.0,
+                positions: [0.0; 6],
+                velocities: [0.0; 6],
+                accelerations: [0.0; 6],
+            };
+            for i in 0..6 {
+                let d = q1[i] - q0[i];
+                p.positions[i] = q0[i] + d * s;
+                p.velocities[i] = d * sd;
+                p.accelerations[i] = d * sdd;
+            }
+            p
+        }
+        Segment::Line {
+            from,
+            direction,
+            profile,
+            ..
+        } => {
+            let at = |t: f64, near: &Joints| -> Joints {
+                let (s, _, _) = profile.at(t);
+                let pose = Isometry3::from_parts(
+                    Translation3::from(from.translation.vector + direction * s),
+                    from.rotation,
+                );
+                robot
+                    .inverse_near(&pose, near)
+                    .solutions
+                    .first()
+                    .map(|s| s.joints)
+                    .unwrap_or(*near)
+            };
+            let q = at(tau, near);
+            let h = 1e-4;
+            let qp = at(tau + h, &q);
+            let qm = at(tau - h, &q);
+            // one-sided at the ends, where the profile is clamped
+            let (lo, hi) = ((tau - h).max(0.0), (tau + h).min(profile.duration));
+            let span = (hi - lo).max(1e-12);
+            let mut p = Point {
+                time: 0.0,
+                positions: q,
+                velocities: [0.0; 6],
+                accelerations: [0.0; 6],
+            };
+            for i in 0..6 {
+                p.velocities[i] = (qp[i] - qm[i]) / span;
+                p.accelerations[i] = if hi - lo >= 2.0 * h - 1e-12 {
+                    (qp[i] - 2.0 * q[i] + qm[i]) / (h * h)
+                } else {
+                    0.0
+                };
+            }
+            p
+        }
+        Segment::Dwell { q, .. } => Point {
+            time: 0.0,
+            positions: *q,
+            velocities: [0.0; 6],
+            accelerations: [0.0; 6],
+        },
+    }
+}
+
+fn sample(robot: &Robot, segments: &[Segment], period: f64) -> Vec<Point> {
+    let total: f64 = segments.iter().map(Segment::duration).sum();
+    let count = (total / period).floor() as usize;
+    let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * period).collect();
+    if total - count as f64 * period > 1e-9 {
+        times.push(total);
+    }
+    let mut out = Vec::with_capacity(times.len());
+    let (mut seg, mut start) = (0, 0.0);
+    let mut near = segments.first().map(Segment::end).unwrap_or([0.0; 6]);
+    if let Some(Segment::Joint { q0, .. } | Segment::Line { q0, .. }) = segments.first() {
+        near = *q0;
+    }
+    for t in times {
+        while seg + 1 < segments.len() && t > start + segments[seg].duration() + 1e-12 {
+            start += segments[seg].duration();
+            seg += 1;
+        }
+        let mut p = evaluate(robot, &segments[seg], t - start, &near);
+        p.time = t;
+        near = p.positions;
+        out.push(p);
+    }
+    out
+}
+
+fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanError> {
+    let l = &robot.limits;
+    let names = robot.chain.joint_names();
+    let mut worst = LimitMargin {
+        quantity: "velocity".into(),
+        joint: names[0].clone(),
+        margin: 1.0,
+        time: 0.0,
+    };
+    let tol = 1e-6;
+    for p in points {
+        for (i, name) in names.iter().enumerate().take(6) {
+            let q = p.positions[i];
+            let range = l.upper[i] - l.lower[i];
+            let checks = [
+                (
+                    "position",
+                    (q - l.lower[i]).min(l.upper[i] - q) / range,
+                    q,
+                    if q < l.lower[i] {
+                        l.lower[i]
+                    } else {
+                        l.upper[i]
+                    },
+                ),
+                (
+                    "velocity",
+                    1.0 - p.velocities[i].abs() / l.max_velocity[i],
+                    p.velocities[i],
+                    l.max_velocity[i],
+                ),
+                (
+                    "acceleration",
+                    1.0 - p.accelerations[i].abs() / l.max_acceleration[i],
+                    p.accelerations[i],
+                    l.max_acceleration[i],
+                ),
+            ];
+            for (quantity, margin, value, limit) in checks {
+                if margin < -tol {
+                    return Err(PlanError::LimitExceeded {
+                        quantity,
+                        joint: name.clone(),
+                        time: p.time,
+                        value,
+                        limit,
+                    });
+                }
+                if margin < worst.margin {
+                    worst = LimitMargin {
+                        quantity: quantity.into(),
+                        joint: name.clone(),
+                        margin,
+                        time: p.time,
+                    };
+                }
+            }
+        }
+    }
+    Ok(worst)
+}
+
+fn geometry_of(cell: &Cell, disc: usize) -> Geometry {
+    let d = cell.disc_diameters()[disc - 1];
+    let t = cell.discs.thickness;
+    match cell.discs.shape {
+        DiscShape::Ring => Geometry::Cylinder {
+            radius: d / 2.0,
+            height: t,
+            inner_radius: Some(cell.hole_diameter() / 2.0),
+        },
+        DiscShape::Cube => Geometry::Box { size: [d, d, t] },
+    }
+}
+
+fn primitive_geometry(p: &Primitive) -> Option<Geometry> {
+    match *p {
+        Primitive::Cuboid { half_extents } => Some(Geometry::Box {
+            size: [
+                2.0 * half_extents.x,
+                2.0 * half_extents.y,
+                2.0 * half_extents.z,
+            ],
+        }),
+        Primitive::Cylinder {
+            half_height,
+            radius,
+        } => Some(Geometry::Cylinder {
+            radius,
+            height: 2.0 * half_height,
+            inner_radius: None,
+        }),
+        _ => None,
+    }
+}
+
+fn static_scene(cell: &Cell) -> Vec<SceneObject> {
+    let t = &cell.table;
+    let mut out = vec![SceneObject {
+        name: "table".into(),
+        geometry: Geometry::Box { size: t.size },
+        pose: matrix4(&Isometry3::translation(
+            t.center[0],
+            t.center[1],
+            t.top - t.size[2] / 2.0,
+        )),
+    }];
+    for (i, b) in cell.bars.iter().enumerate() {
+        out.push(SceneObject {
+            name: format!("bar_{}", i + 1),
+            geometry: Geometry::Cylinder {
+                radius: b.radius,
+                height: b.height,
+                inner_radius: None,
+            },
+            pose: matrix4(&Isometry3::translation(
+                b.position[0],
+                b.position[1],
+                b.position[2] + b.height / 2.0,
+            )),
+        });
+    }
+    out
+}
+
+/// Plans the whole cell: learning, poses, IK, segments, timing, validation, scene.
+///
+/// # Errors
+/// [`PlanError`] for an invalid cell, an unreachable pose (which disc, bar, level, why), a
+/// configuration change along a line, or a limit broken by a sample.
+pub fn plan(cell: &Cell, options: &PlanOptions) -> Result<Plan, PlanError> {
+    plan_with_progress(cell, options, &mut |_| {})
+}
+
+/// [`plan`], calling `progress` with the name of each stage as it starts.
+pub fn plan_with_progress(
+    cell: &Cell,
+    options: &PlanOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let mut stages = Vec::new();
+    let stage = |name: &str, since: &mut Instant, stages: &mut Vec<StageTime>| {
+        stages.push(StageTime {
+            stage: name.into(),
+            seconds: since.elapsed().as_secs_f64(),
+        });
+        *since = Instant::now();
+    };
+    let mut clock = Instant::now();
+    progress("cell");
+    let cell = match options.discs {
+        Some(n) => cell.clone().with_discs(n),
+        None => cell.clone(),
+    };
+    cell.validate()?;
+    let robot = robot_for(&cell)?;
+    stage("cell", &mut clock, &mut stages);
+
+    progress("task");
+    let n = cell.discs.count;
+    let spec = HanoiSpec {
+        discs: n,
+        start_bar: 1,
+        goal_bar: 3,
+    };
+    let learn = LearnOptions {
+        seed: cell.motion.seed,
+        ..LearnOptions::default()
+    };
+    let solution = task::solve(&spec, &learn)?;
+    let program = solution.program.clone();
+    stage("task", &mut clock, &mut stages);
+
+    progress("motion");
+    let mut b = Builder {
+        cell: &cell,
+        robot: &robot,
+        segments: Vec::new(),
+        krl: Vec::new(),
+        events: Vec::new(),
+        time: 0.0,
+        q: HOME,
+    };
+    let first_bar = 1u8;
+    let start = b.ik(
+        &cell.approach_pose(1),
+        &HOME,
+        "approach above",
+        n,
+        first_bar,
+        n - 1,
+    )?;
+    b.q = start;
+    b.krl.push(KrlStep::Ptp {
+        target: start,
+        approximate: false,
+        vel_axis: [20; 6],
+        acc_axis: [20; 6],
+    });
+    let mut moves = 0;
+    let mut held: Option<usize> = None;
+    for step in &program.steps {
+        match *step {
+            TaskStep::Move { bar, level, .. } => {
+                let above = cell.approach_pose(bar.into());
+                let disc = held.unwrap_or(0);
+                let q1 = b.ik(&above, &b.q, "approach above", disc, bar, level)?;
+                b.joint_move(q1);
+            }
+            TaskStep::Pick { disc, bar, level } | TaskStep::Place { disc, bar, level } => {
+                let picking = matches!(step, TaskStep::Pick { .. });
+                let what = if picking { "pick" } else { "place" };
+                let above = cell.approach_pose(bar.into());
+                let grasp = cell.grasp_pose(bar.into(), level);
+                b.ik(&grasp, &b.q, what, disc, bar, level)?;
+                b.line(above, grasp, what, disc, bar, level)?;
+                if picking {
+                    b.gripper(EventKind::Pick, disc, bar);
+                    held = Some(disc);
+                } else {
+                    b.gripper(EventKind::Place, disc, bar);
+                    held = None;
+                    moves += 1;
+                }
+                b.line(grasp, above, "retreat", disc, bar, level)?;
+            }
+        }
+    }
+    stage("motion", &mut clock, &mut stages);
+
+    progress("timing");
+    let points = sample(&robot, &b.segments, cell.motion.sample_period);
+    let cycle_time: f64 = b.segments.iter().map(Segment::duration).sum();
+    let mut p2p = 0.0;
+    for seg in &b.segments {
+        p2p += match seg {
+            Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
+                joint_trapezoid(q0, q1, &robot.limits).duration
+            }
+            Segment::Dwell { duration, .. } => *duration,
+        };
+    }
+    stage("timing", &mut clock, &mut stages);
+
+    progress("validation");
+    let worst = validate_limits(&robot, &points)?;
+    stage("validation", &mut clock, &mut stages);
+
+    progress("scene");
+    let scene = build_scene(&cell, &robot, &b.events, cycle_time);
+    stage("scene", &mut clock, &mut stages);
+
+    let waypoints = b
+        .krl
+        .iter()
+        .filter(|s| matches!(s, KrlStep::Ptp { .. }))
+        .count();
+    let summary = Summary {
+        discs: n,
+        moves,
+        cycle_time,
+        point_to_point_cycle_time: p2p,
+        cycle_time_ratio: if p2p > 0.0 { cycle_time / p2p } else { 1.0 },
+        planning_time: started.elapsed().as_secs_f64(),
+        stages,
+        samples: points.len(),
+        sample_period: cell.motion.sample_period,
+        waypoints,
+        worst_limit_margin: worst,
+        least_clearance: None,
+        collision_checks: 0,
+    };
+    let output = PlanOutput {
+        joint_names: robot.chain.joint_names().to_vec(),
+        points,
+        events: b.events,
+        cell: cell.resolved(),
+        summary,
+        scene,
+        krl: b.krl,
+    };
+    Ok(Plan { output, program })
+}
+
+fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) -> Scene {
+    let n = cell.discs.count;
+    // where each disc rests: (bar, level); all on bar 1, disc n at the bottom
+    let mut rest: Vec<(usize, usize)> = (1..=n).map(|d| (1, n - d)).collect();
+    let mut since = vec![0.0; n];
+    let mut poses: Vec<Vec<DiscPose>> = vec![Vec::new(); n];
+    let tcp_in_disc = cell.grasp_rotation().inverse();
+    let carried =
+        matrix4(&(robot.tool.tcp * Isometry3::from_parts(Translation3::identity(), tcp_in_disc)));
+    let mut counts = [n, 0, 0];
+    let resting = |cell: &Cell, bar: usize, level: usize| {
+        let c = cell.disc_center(bar, level);
+        matrix4(&Isometry3::from_parts(c.into(), UnitQuaternion::identity()))
+    };
+    for e in events {
+        let d = e.disc - 1;
+        let (bar, level) = rest[d];
+        match e.kind {
+            EventKind::Pick => {
+                poses[d].push(DiscPose {
+                    from: crate::export::round9(since[d]),
+                    to: crate::export::round9(e.time),
+                    attached_to: None,
+                    pose: resting(cell, bar, level),
+                });
+                counts[bar - 1] -= 1;
+            }
+            EventKind::Place => {
+                poses[d].push(DiscPose {
+                    from: crate::export::round9(since[d]),
+                    to: crate::export::round9(e.time),
+                    attached_to: Some("tool0".into()),
+                    pose: carried,
+                });
+                let b = usize::from(e.bar);
+                rest[d] = (b, counts[b - 1]);
+                counts[b - 1] += 1;
+            }
+        }
+        since[d] = e.time;
+    }
+    for d in 0..n {
+        let (bar, level) = rest[d];
+        poses[d].push(DiscPose {
+            from: crate::export::round9(since[d]),
+            to: crate::export::round9(cycle_time),
+            attached_to: None,
+            pose: resting(cell, bar, level),
+        });
+    }
+    let discs = poses
+        .into_iter()
+        .enumerate()
+        .map(|(i, poses)| SceneDisc {
+            name: format!("disc_{}", i + 1),
+            disc: i + 1,
+            geometry: geometry_of(cell, i + 1),
+            poses,
+        })
+        .collect();
+    let opening = if n > 0 { cell.open_opening(n) } else { 0.0 };
+    let tool = robot
+        .tool
+        .gripper
+        .shapes(opening)
+        .iter()
+        .zip(robots::GRIPPER_PARTS)
+        .filter_map(|(s, name)| {
+            primitive_geometry(&s.primitive).map(|geometry| SceneObject {
+                name: name.into(),
+                geometry,
+                pose: matrix4(&s.pose),
+            })
+        })
+        .collect();
+    Scene {
+        frame: "base_link".into(),
+        base_pose: matrix4(&cell.robot.base_pose.to_isometry()),
+        static_objects: static_scene(cell),
+        discs,
+        tool,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trapezoid_reaches_the_end_at_rest() {
+        let t = Trapezoid::new(1.0, 2.0, 4.0);
+        assert!((t.duration - 1.0).abs() < 1e-12); // 0.5 s ramps, 0 s cruise: exactly full
+        let (s, v, _) = t.at(t.duration);
+        assert!((s - 1.0).abs() < 1e-12 && v.abs() < 1e-12);
+        let short = Trapezoid::new(0.25, 2.0, 4.0);
+        assert!((short.duration - 0.5).abs() < 1e-12);
+        assert!((short.at(0.25).0 - 0.125).abs() < 1e-12);
+        let long = Trapezoid::new(3.0, 2.0, 4.0);
+        assert!((long.duration - 2.0).abs() < 1e-12);
+        assert!((long.at(1.0).1 - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn default_cell_plans_seven_moves_within_limits() {
+        let plan = plan(&Cell::default(), &PlanOptions::default()).unwrap();
+        let s = &plan.output.summary;
+        assert_eq!(s.moves, 7);
+        assert_eq!(plan.output.events.len(), 14);
+        assert!(s.worst_limit_margin.margin >= 0.0);
+        assert!(
+            s.cycle_time > 1.0 && s.cycle_time < 60.0,
+            "{}",
+            s.cycle_time
+        );
+        // consecutive samples move every joint by little (no configuration jump)
+        for w in plan.output.points.windows(2) {
+            for i in 0..6 {
+                assert!((w[1].positions[i] - w[0].positions[i]).abs() < 0.05);
+            }
+        }
+        // every pick and place happens with the TCP on the disc's centre
+        let robot = robot_for(&plan.output.cell).unwrap();
+        let mut counts = [3usize, 0, 0];
+        for e in &plan.output.events {
+            let p = plan
+                .output
+                .points
+                .iter()
+                .find(|p| (p.time - e.time).abs() < 0.5 * s.sample_period + 1e-9 || p.time > e.time)
+                .unwrap();
+            let tcp = robot.tcp_pose(&p.positions).translation.vector;
+            let bar = usize::from(e.bar);
+            let level = match e.kind {
+                EventKind::Pick => {
+                    counts[bar - 1] -= 1;
+                    counts[bar - 1]
+                }
+                EventKind::Place => {
+                    counts[bar - 1] += 1;
+                    counts[bar - 1] - 1
+                }
+            };
+            let want = plan.output.cell.disc_center(bar, level).coords;
+            assert!((tcp - want).norm() < 2e-3, "{e:?}: {tcp} vs {want}");
+        }
+        assert_eq!(counts, [0, 0, 3]);
+    }
+
+    #[test]
+    fn unreachable_bar_names_disc_bar_and_level() {
+        let mut cell = Cell::default();
+        cell.table.size = [3.0, 3.0, 0.04];
+        cell.bars[2].position = [1.3, 0.2, 0.0];
+        let e = plan(&cell, &PlanOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bar 3") && e.contains("out of reach"), "{e}");
+    }
+}
