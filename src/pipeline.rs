@@ -465,8 +465,9 @@ fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
             profile,
             ..
         } => {
-            let at = |t: f64, near: &Joints| -> Joints {
-                let (s, _, _) = profile.at(t);
+            // positions by IK on the line; derivatives by the chain rule over the path
+            // parameter s [m]: q' = dq/ds ṡ, q'' = d²q/ds² ṡ² + dq/ds s̈ (exact rest at the ends)
+            let at = |s: f64, near: &Joints| -> Joints {
                 let pose = Isometry3::from_parts(
                     Translation3::from(from.translation.vector + direction * s),
                     from.rotation,
@@ -478,13 +479,11 @@ fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
                     .map(|s| s.joints)
                     .unwrap_or(*near)
             };
-            let q = at(tau, near);
+            let (s, sd, sdd) = profile.at(tau);
+            let q = at(s, near);
             let h = 1e-4;
-            let qp = at(tau + h, &q);
-            let qm = at(tau - h, &q);
-            // one-sided at the ends, where the profile is clamped
-            let (lo, hi) = ((tau - h).max(0.0), (tau + h).min(profile.duration));
-            let span = (hi - lo).max(1e-12);
+            let qp = at(s + h, &q);
+            let qm = at(s - h, &q);
             let mut p = Point {
                 time: 0.0,
                 positions: q,
@@ -492,12 +491,10 @@ fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
                 accelerations: [0.0; 6],
             };
             for i in 0..6 {
-                p.velocities[i] = (qp[i] - qm[i]) / span;
-                p.accelerations[i] = if hi - lo >= 2.0 * h - 1e-12 {
-                    (qp[i] - 2.0 * q[i] + qm[i]) / (h * h)
-                } else {
-                    0.0
-                };
+                let d1 = (qp[i] - qm[i]) / (2.0 * h);
+                let d2 = (qp[i] - 2.0 * q[i] + qm[i]) / (h * h);
+                p.velocities[i] = d1 * sd;
+                p.accelerations[i] = d2 * sd * sd + d1 * sdd;
             }
             p
         }
@@ -514,7 +511,7 @@ fn sample(robot: &Robot, segments: &[Segment], period: f64) -> Vec<Point> {
     let total: f64 = segments.iter().map(Segment::duration).sum();
     let count = (total / period).floor() as usize;
     let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * period).collect();
-    if total - count as f64 * period > 1e-9 {
+    if total - count as f64 * period > 1e-6 {
         times.push(total);
     }
     let mut out = Vec::with_capacity(times.len());

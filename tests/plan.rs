@@ -1,0 +1,208 @@
+//! End-to-end: `tamp plan` on the default cell, and on impossible cells.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn tamp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tamp"))
+        .args(args)
+        .output()
+        .expect("run tamp")
+}
+
+fn read(dir: &Path, name: &str) -> String {
+    std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+#[test]
+fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("out");
+    let run = tamp(&["plan", "--quiet", "-o", out.to_str().unwrap()]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(run.stdout.is_empty(), "--quiet printed something");
+
+    // trajectory.json
+    let json: Value = serde_json::from_str(&read(&out, "trajectory.json")).unwrap();
+    let names: Vec<&str> = json["joint_names"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert_eq!(names.len(), 6);
+    let summary = &json["summary"];
+    assert_eq!(summary["moves"], 7);
+    let cycle = summary["cycle_time"].as_f64().unwrap();
+    let period = summary["sample_period"].as_f64().unwrap();
+    assert!(summary["planning_time"].as_f64().unwrap() > 0.0);
+    assert!(summary["point_to_point_cycle_time"].as_f64().unwrap() > 0.0);
+    let points = json["points"].as_array().unwrap();
+    assert_eq!(points.len() as u64, summary["samples"].as_u64().unwrap());
+    assert_eq!(points[0]["time_from_start"], 0.0);
+    let last = points.last().unwrap()["time_from_start"].as_f64().unwrap();
+    assert!((last - cycle).abs() < 1e-6, "{last} vs {cycle}");
+    let mut t_prev = -period;
+    for p in points {
+        let t = p["time_from_start"].as_f64().unwrap();
+        assert!(t > t_prev && t - t_prev <= period + 1e-8, "{t_prev} {t}");
+        t_prev = t;
+        for key in ["positions", "velocities", "accelerations"] {
+            assert_eq!(p[key].as_array().unwrap().len(), 6, "{key}");
+        }
+    }
+    // start and end at rest
+    for p in [&points[0], points.last().unwrap()] {
+        for v in p["velocities"].as_array().unwrap() {
+            assert!(v.as_f64().unwrap().abs() < 1e-6);
+        }
+    }
+    let events = json["events"].as_array().unwrap();
+    assert_eq!(events.len(), 14);
+    for (i, e) in events.iter().enumerate() {
+        assert_eq!(e["kind"], if i % 2 == 0 { "pick" } else { "place" });
+        let disc = e["disc"].as_u64().unwrap();
+        assert!((1..=3).contains(&disc));
+        assert!((1..=3).contains(&e["bar"].as_u64().unwrap()));
+    }
+    assert_eq!(events[0]["disc"], 1);
+    assert_eq!(events[13]["bar"], 3);
+    let cell = tamp::cell::Cell::default().resolved();
+    let written: tamp::cell::Cell = serde_json::from_value(json["cell"].clone()).unwrap();
+    assert_eq!(written, cell);
+    let scene = &json["scene"];
+    let statics = scene["static"].as_array().unwrap();
+    assert_eq!(statics.len(), 4);
+    assert_eq!(statics[0]["type"], "box");
+    assert_eq!(statics[1]["name"], "bar_1");
+    assert_eq!(statics[1]["pose"][2][3], 0.04);
+    let discs = scene["discs"].as_array().unwrap();
+    assert_eq!(discs.len(), 3);
+    for d in discs {
+        assert!(d["inner_radius"].as_f64().unwrap() > statics[1]["radius"].as_f64().unwrap());
+        let poses = d["poses"].as_array().unwrap();
+        assert_eq!(poses[0]["from"], 0.0);
+        assert!((poses.last().unwrap()["to"].as_f64().unwrap() - cycle).abs() < 1e-6);
+        for w in poses.windows(2) {
+            assert_eq!(w[0]["to"], w[1]["from"]);
+        }
+        let carried = poses.iter().filter(|p| p["attached_to"] == "tool0").count();
+        assert_eq!(2 * carried + 1, poses.len());
+    }
+    assert_eq!(scene["tool"].as_array().unwrap().len(), 3);
+
+    // trajectory.csv
+    let csv = read(&out, "trajectory.csv");
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), points.len() + 1);
+    assert_eq!(lines[0].split(',').count(), 20);
+    assert!(lines[0].starts_with(&format!("time,pos_{}", names[0])));
+    let closed = lines[1..].iter().filter(|l| l.ends_with(",1")).count();
+    assert!(closed > 0 && closed < points.len());
+
+    // KRL
+    let src = read(&out, "HANOI.src");
+    let dat = read(&out, "HANOI.dat");
+    let waypoints = summary["waypoints"].as_u64().unwrap() as usize;
+    assert_eq!(dat.matches("DECL E6AXIS XP").count(), waypoints);
+    assert_eq!(src.matches("  PTP XP").count(), waypoints);
+    assert_eq!(src.matches("= TRUE ; pick").count(), 7);
+    assert_eq!(src.matches("= FALSE ; place").count(), 7);
+    assert_eq!(src.matches("\n  WAIT SEC ").count(), 14);
+    assert!(src.contains("DEF HANOI( )") && src.trim_end().ends_with("END"));
+    assert!(dat.contains("DEFDAT HANOI PUBLIC") && dat.trim_end().ends_with("ENDDAT"));
+    // the first KRL point is the first sample, in degrees
+    let q0: Vec<f64> = points[0]["positions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap().to_degrees())
+        .collect();
+    assert!(dat.contains(&format!("XP1={{A1 {:.4},A2 {:.4},", q0[0], q0[1])));
+    // nothing else in the folder, nothing left beside it
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 4);
+    assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
+
+    // same inputs, same bytes (the wall-clock planning time aside)
+    let again = root.path().join("again");
+    assert!(tamp(&["plan", "-q", "-o", again.to_str().unwrap()])
+        .status
+        .success());
+    for f in ["trajectory.csv", "HANOI.src", "HANOI.dat"] {
+        assert_eq!(read(&out, f), read(&again, f), "{f} differs");
+    }
+    let strip = |dir: &Path| {
+        let mut v: Value = serde_json::from_str(&read(dir, "trajectory.json")).unwrap();
+        v["summary"]["planning_time"] = Value::Null;
+        v["summary"]["stages"] = Value::Null;
+        v
+    };
+    assert_eq!(strip(&out), strip(&again));
+}
+
+#[test]
+fn json_summary_and_disc_count() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("o");
+    let run = tamp(&[
+        "plan",
+        "--json",
+        "--discs",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let s: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(s["moves"], 3);
+    assert_eq!(s["discs"], 2);
+    assert!(s["cycle_time_ratio"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn impossible_cells_exit_2_and_write_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("out");
+    let cases = [
+        (
+            "overlap.toml",
+            "[[bars]]\nposition = [0.5, -0.2, 0.0]\n[[bars]]\nposition = [0.5, -0.195, 0.0]\n[[bars]]\nposition = [0.5, 0.2, 0.0]\n",
+            "bars 1 and 2 overlap",
+        ),
+        ("wide.toml", "[discs]\nlargest = 0.3\n", "does not fit"),
+        ("nan.toml", "[discs]\nthickness = nan\n", "discs.thickness = NaN"),
+        ("typo.toml", "[discs]\ncuont = 3\n", "cuont"),
+        (
+            "far.toml",
+            "[table]\nsize = [3.0, 3.0, 0.04]\n[[bars]]\nposition = [0.5, -0.2, 0.0]\n[[bars]]\nposition = [0.5, 0.0, 0.0]\n[[bars]]\nposition = [1.4, 0.2, 0.0]\n",
+            "bar 3 at level 0 is out of reach",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let path = root.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let run = tamp(&[
+            "plan",
+            "--cell",
+            path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(expect), "{name}: {err}");
+        assert!(!out.exists(), "{name}: wrote output");
+    }
+    // only the cell files are in the folder: no temporary folder left
+    assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), cases.len());
+}
