@@ -27,11 +27,25 @@ use crate::export::{
     Point, Scene, SceneDisc, SceneObject, StageTime, Summary,
 };
 
+/// How the joint path is timed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimingMode {
+    /// The timing layer (`motion::timing::retime`): time-optimal along a blended path, jerk
+    /// limited, stopping only for the gripper.
+    #[default]
+    Blended,
+    /// Stop at every waypoint: synchronised trapezoids for transfers, trapezoids along the line
+    /// for approach and retreat.
+    Stops,
+}
+
 /// Options of [`plan`] beyond the cell.
 #[derive(Debug, Clone, Default)]
 pub struct PlanOptions {
     /// Override of the cell's disc count.
     pub discs: Option<usize>,
+    /// How the path is timed.
+    pub timing: TimingMode,
 }
 
 /// A finished plan: the files' content and the task program it came from.
@@ -88,6 +102,9 @@ pub enum PlanError {
         /// The jump [rad].
         jump: f64,
     },
+    /// The timing layer refused the path.
+    #[error("timing")]
+    Timing(#[from] motion::timing::TimingError),
     /// A sample breaks a joint limit.
     #[error("validation: {quantity} of joint {joint} at t = {time:.3} s is {value:.4}, limit {limit:.4}")]
     LimitExceeded {
@@ -288,6 +305,9 @@ struct Builder<'a> {
     events: Vec<Event>,
     time: f64,
     q: Joints,
+    /// Waypoints of the gripper-to-gripper pieces done so far, and of the current one.
+    pieces: Vec<Vec<Joints>>,
+    current: Vec<Joints>,
 }
 
 impl Builder<'_> {
@@ -358,13 +378,14 @@ impl Builder<'_> {
 
     fn joint_move(&mut self, q1: Joints) {
         let profile = joint_trapezoid(&self.q, &q1, &self.robot.limits);
+        self.current.push(q1);
         self.push(
             Segment::Joint {
                 q0: self.q,
                 q1,
                 profile,
             },
-            false,
+            true,
         );
     }
 
@@ -403,7 +424,11 @@ impl Builder<'_> {
                 }
             }
             q = next;
+            if k % 25 == 0 && k < steps {
+                self.current.push(q);
+            }
         }
+        self.current.push(q);
         let direction = if length > 0.0 { delta / length } else { delta };
         self.push(
             Segment::Line {
@@ -413,7 +438,7 @@ impl Builder<'_> {
                 q1: q,
                 profile,
             },
-            false,
+            what == "retreat",
         );
         Ok(())
     }
@@ -436,8 +461,91 @@ impl Builder<'_> {
             dwell,
         });
         let q = self.q;
+        let piece = std::mem::replace(&mut self.current, vec![q]);
+        self.pieces.push(piece);
         self.push(Segment::Dwell { q, duration: dwell }, false);
     }
+}
+
+/// Times every gripper-to-gripper piece with the timing layer, joins them with the dwells
+/// and samples the whole on one grid. Returns the samples, the end time of every piece but the
+/// last (= the gripper events), and the total duration.
+fn blended(
+    robot: &Robot,
+    pieces: &[Vec<Joints>],
+    dwell: f64,
+    period: f64,
+) -> Result<(Vec<Point>, Vec<f64>, f64), PlanError> {
+    use motion::sample::Timed;
+    use motion::timing::{retime, JointPath, TimingOptions};
+    let options = TimingOptions {
+        via_tolerance: 0.01,
+        ..TimingOptions::default()
+    };
+    // (start, trajectory or rest pose, duration)
+    let mut spans: Vec<(f64, Option<motion::timing::Trajectory>, Joints, f64)> = Vec::new();
+    let mut ends = Vec::new();
+    let mut t = 0.0;
+    for (i, piece) in pieces.iter().enumerate() {
+        let mut pts: Vec<Joints> = Vec::with_capacity(piece.len());
+        for q in piece {
+            if pts.last().is_none_or(|p: &Joints| joint_gap(p, q) > 1e-9) {
+                pts.push(*q);
+            }
+        }
+        let last = *pts.last().unwrap_or(&[0.0; 6]);
+        if pts.len() >= 2 {
+            let timed = retime(&JointPath::new(pts), &robot.limits, &options)?;
+            let d = timed.trajectory.duration();
+            if std::env::var_os("TAMP_DEBUG_TIMING").is_some() {
+                eprintln!("piece {i}: {d:.3} s {:?}", timed.stats);
+            }
+            spans.push((t, Some(timed.trajectory), last, d));
+            t += d;
+        }
+        if i + 1 < pieces.len() {
+            ends.push(t);
+            spans.push((t, None, last, dwell));
+            t += dwell;
+        }
+    }
+    let total = t;
+    let count = (total / period).floor() as usize;
+    let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * period).collect();
+    if total - count as f64 * period > 1e-6 {
+        times.push(total);
+    }
+    let mut out = Vec::with_capacity(times.len());
+    let mut k = 0;
+    for time in times {
+        while k + 1 < spans.len() && time > spans[k].0 + spans[k].3 + 1e-12 {
+            k += 1;
+        }
+        let (start, traj, rest, _) = &spans[k];
+        let p = match traj {
+            Some(tr) => {
+                let s = tr.sample_at(time - start);
+                Point {
+                    time,
+                    positions: s.positions,
+                    velocities: s.velocities,
+                    accelerations: s.accelerations,
+                }
+            }
+            None => Point {
+                time,
+                positions: *rest,
+                velocities: [0.0; 6],
+                accelerations: [0.0; 6],
+            },
+        };
+        out.push(p);
+    }
+    Ok((out, ends, total))
+}
+
+fn joint_gap(a: &Joints, b: &Joints) -> f64 {
+    (0..6).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max)
 }
 
 /// Evaluates the segments at `t` within segment `seg` (local time `tau`).
@@ -716,6 +824,8 @@ pub fn plan_with_progress(
         events: Vec::new(),
         time: 0.0,
         q: HOME,
+        pieces: Vec::new(),
+        current: Vec::new(),
     };
     let first_bar = 1u8;
     let start = b.ik(
@@ -727,6 +837,7 @@ pub fn plan_with_progress(
         n - 1,
     )?;
     b.q = start;
+    b.current.push(start);
     b.krl.push(KrlStep::Ptp {
         target: start,
         approximate: false,
@@ -764,9 +875,32 @@ pub fn plan_with_progress(
     }
     stage("motion", &mut clock, &mut stages);
 
+    if let Some(KrlStep::Ptp { approximate, .. }) = b
+        .krl
+        .iter_mut()
+        .rev()
+        .find(|s| matches!(s, KrlStep::Ptp { .. }))
+    {
+        *approximate = false;
+    }
     progress("timing");
-    let points = sample(&robot, &b.segments, cell.motion.sample_period);
-    let cycle_time: f64 = b.segments.iter().map(Segment::duration).sum();
+    let period = cell.motion.sample_period;
+    let (points, cycle_time) = match options.timing {
+        TimingMode::Stops => (
+            sample(&robot, &b.segments, period),
+            b.segments.iter().map(Segment::duration).sum(),
+        ),
+        TimingMode::Blended => {
+            let mut pieces = std::mem::take(&mut b.pieces);
+            pieces.push(std::mem::take(&mut b.current));
+            let (points, ends, total) =
+                blended(&robot, &pieces, cell.motion.gripper_dwell, period)?;
+            for (e, t) in b.events.iter_mut().zip(ends) {
+                e.time = t;
+            }
+            (points, total)
+        }
+    };
     let mut p2p = 0.0;
     for seg in &b.segments {
         p2p += match seg {

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use tamp::cell::Cell;
 use tamp::export::{self, Summary};
-use tamp::pipeline::{self, PlanOptions};
+use tamp::pipeline::{self, PlanOptions, TimingMode};
 
 /// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
 #[derive(Debug, clap::Args)]
@@ -27,6 +27,10 @@ pub struct Args {
         default_value = "out"
     )]
     pub output: PathBuf,
+    /// Timing: `blended` (the timing layer, stopping only for the gripper) or `stops` (stop at
+    /// every waypoint, trapezoidal profiles).
+    #[arg(long, value_name = "MODE", default_value = "blended", value_parser = ["blended", "stops"])]
+    pub timing: String,
     /// Print nothing on success.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -41,7 +45,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(path) => Cell::load(path)?,
         None => Cell::default(),
     };
-    let options = PlanOptions { discs: args.discs };
+    let options = PlanOptions {
+        discs: args.discs,
+        timing: if args.timing == "stops" {
+            TimingMode::Stops
+        } else {
+            TimingMode::Blended
+        },
+    };
     let bar = if !args.quiet && !args.json && std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new_spinner();
         bar.enable_steady_tick(std::time::Duration::from_millis(80));
