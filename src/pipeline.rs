@@ -105,6 +105,19 @@ pub enum PlanError {
     /// The timing layer refused the path.
     #[error("timing")]
     Timing(#[from] motion::timing::TimingError),
+    /// The collision world refused the cell.
+    #[error("collision world")]
+    World(#[from] motion::world::WorldError),
+    /// The final check found a collision.
+    #[error("validation: collision between {a} and {b} at t = {time:.3} s")]
+    Collision {
+        /// One body.
+        a: String,
+        /// The other.
+        b: String,
+        /// When [s].
+        time: f64,
+    },
     /// A sample breaks a joint limit.
     #[error("validation: {quantity} of joint {joint} at t = {time:.3} s is {value:.4}, limit {limit:.4}")]
     LimitExceeded {
@@ -703,6 +716,136 @@ fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanE
     Ok(worst)
 }
 
+/// Gap left between stacked discs, and between a disc and what it stands on, in the collision
+/// model only: resting contact is not a collision [m].
+const CONTACT_GAP: f64 = 1e-4;
+
+/// The collision world of the cell at the start: robot, gripper (open for the largest disc),
+/// table, bars, and every disc on bar 1.
+pub fn collision_world(
+    cell: &Cell,
+    robot: &Robot,
+) -> Result<motion::world::CollisionWorld, PlanError> {
+    use motion::world::{CollisionWorld, Obstacle, WorldOptions};
+    let n = cell.discs.count;
+    let mut world = CollisionWorld::new(
+        robot,
+        cell.open_opening(n),
+        WorldOptions {
+            default_clearance: 0.0,
+        },
+    )?;
+    let t = &cell.table;
+    world.add_obstacle(Obstacle::cuboid(
+        "table",
+        Isometry3::translation(t.center[0], t.center[1], t.top - t.size[2] / 2.0),
+        Vector3::new(t.size[0] / 2.0, t.size[1] / 2.0, t.size[2] / 2.0),
+    ))?;
+    for (i, b) in cell.bars.iter().enumerate() {
+        world.add_obstacle(Obstacle::cylinder(
+            format!("bar_{}", i + 1),
+            Isometry3::translation(b.position[0], b.position[1], b.position[2] + b.height / 2.0),
+            b.height / 2.0,
+            b.radius,
+        ))?;
+    }
+    for d in 1..=n {
+        world.add_obstacle(disc_obstacle(cell, d, 1, n - d)?)?;
+    }
+    Ok(world)
+}
+
+fn disc_obstacle(
+    cell: &Cell,
+    disc: usize,
+    bar: usize,
+    level: usize,
+) -> Result<motion::world::Obstacle, PlanError> {
+    use motion::world::Obstacle;
+    let c = cell.disc_center(bar, level);
+    let pose = Isometry3::translation(c.x, c.y, c.z);
+    let half = cell.discs.thickness / 2.0 - CONTACT_GAP;
+    let r = cell.disc_diameters()[disc - 1] / 2.0;
+    Ok(match cell.discs.shape {
+        DiscShape::Ring => Obstacle::ring(
+            format!("disc_{disc}"),
+            pose,
+            half,
+            cell.hole_diameter() / 2.0,
+            r,
+        )?,
+        DiscShape::Cube => Obstacle::cuboid(format!("disc_{disc}"), pose, Vector3::new(r, r, half)),
+    })
+}
+
+/// The final check: every motion between consecutive samples at `check_resolution`, with the
+/// carried disc attached between its pick and its place; and the least distance, every fifth
+/// sample.
+fn validate_collisions(
+    cell: &Cell,
+    robot: &Robot,
+    points: &[Point],
+    events: &[Event],
+) -> Result<(crate::export::LeastClearance, usize), PlanError> {
+    let mut world = collision_world(cell, robot)?;
+    let resolution = cell.motion.check_resolution;
+    let mut least = crate::export::LeastClearance {
+        distance: f64::INFINITY,
+        body_a: String::new(),
+        body_b: String::new(),
+        time: 0.0,
+    };
+    let mut checks = 0;
+    let mut next_event = 0;
+    for (k, p) in points.iter().enumerate() {
+        while next_event < events.len() && events[next_event].time <= p.time + 1e-9 {
+            let e = &events[next_event];
+            match e.kind {
+                EventKind::Pick => {
+                    world.attach_obstacle(&format!("disc_{}", e.disc), &p.positions)?
+                }
+                EventKind::Place => {
+                    world.detach_to_world(&p.positions)?;
+                }
+            }
+            next_event += 1;
+        }
+        if let Some(c) = world.in_collision(&p.positions) {
+            return Err(PlanError::Collision {
+                a: c.a,
+                b: c.b,
+                time: p.time,
+            });
+        }
+        if k + 1 < points.len() {
+            let m = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
+            checks += m.states_checked;
+            if let Some(c) = m.collision {
+                return Err(PlanError::Collision {
+                    a: c.contact.a,
+                    b: c.contact.b,
+                    time: p.time + c.fraction * (points[k + 1].time - p.time),
+                });
+            }
+        }
+        // the least distance on a 20 ms grid (the motion checks above cover every sample)
+        if k % 5 != 0 {
+            continue;
+        }
+        if let Some(d) = world.distance(&p.positions)? {
+            if d.distance < least.distance {
+                least = crate::export::LeastClearance {
+                    distance: d.distance,
+                    body_a: d.body_a,
+                    body_b: d.body_b,
+                    time: p.time,
+                };
+            }
+        }
+    }
+    Ok((least, checks))
+}
+
 fn geometry_of(cell: &Cell, disc: usize) -> Geometry {
     let d = cell.disc_diameters()[disc - 1];
     let t = cell.discs.thickness;
@@ -914,6 +1057,7 @@ pub fn plan_with_progress(
 
     progress("validation");
     let worst = validate_limits(&robot, &points)?;
+    let (least, checks) = validate_collisions(&cell, &robot, &points, &b.events)?;
     stage("validation", &mut clock, &mut stages);
 
     progress("scene");
@@ -937,8 +1081,8 @@ pub fn plan_with_progress(
         sample_period: cell.motion.sample_period,
         waypoints,
         worst_limit_margin: worst,
-        least_clearance: None,
-        collision_checks: 0,
+        least_clearance: Some(least),
+        collision_checks: checks,
     };
     let output = PlanOutput {
         joint_names: robot.chain.joint_names().to_vec(),

@@ -12,6 +12,11 @@ fn tamp(args: &[&str]) -> Output {
         .expect("run tamp")
 }
 
+/// Fewer collision checks than this could not cover a trajectory of several seconds at 1 mm.
+fn points_len_hint() -> u64 {
+    1000
+}
+
 fn read(dir: &Path, name: &str) -> String {
     std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
@@ -43,6 +48,10 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     let period = summary["sample_period"].as_f64().unwrap();
     assert!(summary["planning_time"].as_f64().unwrap() > 0.0);
     assert!(summary["point_to_point_cycle_time"].as_f64().unwrap() > 0.0);
+    // validated: collision-free at 1 mm, within the limits
+    assert!(summary["least_clearance"]["distance"].as_f64().unwrap() >= 0.0);
+    assert!(summary["collision_checks"].as_u64().unwrap() > points_len_hint());
+    assert!(summary["worst_limit_margin"]["margin"].as_f64().unwrap() >= 0.0);
     let points = json["points"].as_array().unwrap();
     assert_eq!(points.len() as u64, summary["samples"].as_u64().unwrap());
     assert_eq!(points[0]["time_from_start"], 0.0);
