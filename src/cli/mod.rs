@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 pub mod fk;
 pub mod ik;
 pub mod learn;
+pub mod plan;
 pub mod robot_args;
 
 /// Task-and-motion planning for industrial joint-arm robots.
@@ -27,6 +28,8 @@ pub enum Command {
     Fk(fk::Args),
     /// Inverse kinematics: every joint solution of a TCP pose.
     Ik(ik::Args),
+    /// Plan the task in a cell: a validated timed trajectory and a KUKA program.
+    Plan(plan::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
@@ -35,5 +38,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Learn(args) => learn::run(args),
         Command::Fk(args) => fk::run(args),
         Command::Ik(args) => ik::run(args),
+        Command::Plan(args) => plan::run(args),
     }
 }

@@ -1,0 +1,28 @@
+//! The whole pipeline of `tamp plan` (learning, IK, lines, timing, validation at 1 mm, scene)
+//! on the default cell, for 3 and 6 discs, on one thread; and rendering the files.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use tamp::cell::Cell;
+use tamp::pipeline::{plan, PlanOptions, TimingMode};
+
+fn pipeline(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plan");
+    g.sample_size(10);
+    for n in [3usize, 6] {
+        for (name, timing) in [("blended", TimingMode::Blended), ("stops", TimingMode::Stops)] {
+            let options = PlanOptions {
+                discs: Some(n),
+                timing,
+            };
+            g.bench_with_input(BenchmarkId::new(name, n), &options, |b, o| {
+                b.iter(|| plan(&Cell::default(), o).unwrap())
+            });
+        }
+    }
+    g.finish();
+    let p = plan(&Cell::default(), &PlanOptions::default()).unwrap();
+    c.bench_function("render_all/3", |b| b.iter(|| tamp::export::render_all(&p.output)));
+}
+
+criterion_group!(benches, pipeline);
+criterion_main!(benches);
