@@ -296,6 +296,8 @@ pub struct CollisionWorld {
     static_pairs: Vec<Pair>,
     self_pairs: Vec<Pair>,
     joint_reach: Joints,
+    /// Per moving body, its reach from each joint's axis (0 when the joint does not move it).
+    body_reach: Vec<Joints>,
 }
 
 fn key(a: &str, b: &str) -> (String, String) {
@@ -377,6 +379,7 @@ impl CollisionWorld {
             static_pairs: Vec::new(),
             self_pairs: Vec::new(),
             joint_reach: [0.0; 6],
+            body_reach: Vec::new(),
         };
         // Adjacent links: frames at most two apart among those that carry geometry.
         let mut geometric: Vec<usize> = world.moving.iter().filter_map(|b| b.frame).collect();
@@ -726,19 +729,23 @@ impl CollisionWorld {
         }
         self.static_pairs = static_pairs;
         self.self_pairs = self_pairs;
-        let mut reach = [0.0; 6];
-        for (j, r) in reach.iter_mut().enumerate() {
-            let child = self.child_frame[j];
-            for body in &self.moving {
+        self.body_reach = self
+            .moving
+            .iter()
+            .map(|body| {
                 let f = body.frame.unwrap_or(0);
-                if f < child {
-                    continue;
-                }
-                let path: f64 = self.link_lengths[child..f].iter().sum();
-                *r = f64::max(*r, path + body.reach());
-            }
-        }
-        self.joint_reach = reach;
+                std::array::from_fn(|j| {
+                    let child = self.child_frame[j];
+                    if f < child {
+                        0.0
+                    } else {
+                        self.link_lengths[child..f].iter().sum::<f64>() + body.reach()
+                    }
+                })
+            })
+            .collect();
+        self.joint_reach =
+            std::array::from_fn(|j| self.body_reach.iter().map(|r| r[j]).fold(0.0, f64::max));
     }
 
     /// The first pair of bodies closer than their clearance at `q`, or `None` when `q` is
@@ -1053,73 +1060,105 @@ impl CollisionWorld {
         best
     }
 
-    /// Distance that can be travelled from this state with every pair keeping its clearance
-    /// (static pairs count the robot's displacement once, robot–robot pairs twice), capped at
-    /// `cap`; `Err` with the pair when the state itself is in collision.
-    pub(crate) fn free_margin(
+    /// Per tested pair, how fast its bodies can approach each other along the segment
+    /// `q0 → q1` [m per unit of the segment parameter]: for an obstacle pair, the
+    /// displacement bound of the robot body; for a robot–robot pair, that of the outer body
+    /// relative to the inner one (only the joints between their frames count).
+    pub(crate) fn pair_rates(&self, q0: &Joints, q1: &Joints) -> (Vec<f64>, Vec<f64>) {
+        let dq: Joints = std::array::from_fn(|j| (q1[j] - q0[j]).abs());
+        let rate = |m: usize, after: usize| -> f64 {
+            (0..6)
+                .filter(|&j| self.child_frame[j] > after || after == usize::MAX)
+                .map(|j| dq[j] * self.body_reach[m][j])
+                .sum()
+        };
+        let static_rates = self
+            .static_pairs
+            .iter()
+            .map(|p| rate(p.a, usize::MAX))
+            .collect();
+        let self_rates = self
+            .self_pairs
+            .iter()
+            .map(|p| {
+                let (fa, fb) = (
+                    self.moving[p.a].frame.unwrap_or(0),
+                    self.moving[p.b].frame.unwrap_or(0),
+                );
+                if fa <= fb {
+                    rate(p.b, fa)
+                } else {
+                    rate(p.a, fb)
+                }
+            })
+            .collect();
+        (static_rates, self_rates)
+    }
+
+    /// How far (in the segment parameter, at most `dt_cap`) the motion can go on from this
+    /// state with every pair keeping its clearance, given each pair's approach rate; `Err`
+    /// with the pair when the state itself is in collision.
+    pub(crate) fn free_step(
         &self,
         frames: &[Isometry3<f64>],
-        cap: f64,
+        static_rates: &[f64],
+        self_rates: &[f64],
+        dt_cap: f64,
     ) -> Result<f64, (usize, usize, bool)> {
-        let mut margin = cap;
-        for p in &self.static_pairs {
+        let mut best = dt_cap;
+        for (p, &rate) in self.static_pairs.iter().zip(static_rates) {
             let a = &self.moving[p.a];
             let b = &self.obstacles[p.b];
             let fa = &frames[a.frame.unwrap_or(0)];
-            let lb = b.aabb.sphere_gap(&(fa * a.center), a.radius) - p.clearance;
-            if lb >= margin {
+            let need = p.clearance + rate * best;
+            if b.aabb.sphere_gap(&(fa * a.center), a.radius) >= need {
                 continue;
             }
             for pa in &a.parts {
                 let ca = fa * pa.center;
-                let lb = b.aabb.sphere_gap(&ca, pa.radius) - p.clearance;
-                if lb >= margin {
+                let need = p.clearance + rate * best;
+                if b.aabb.sphere_gap(&ca, pa.radius) >= need {
                     continue;
                 }
                 let pose_a = fa * pa.local;
                 for (pb, bb) in b.parts.iter().zip(&b.part_aabbs) {
-                    if bb.sphere_gap(&ca, pa.radius) - p.clearance >= margin {
+                    let need = p.clearance + rate * best;
+                    if bb.sphere_gap(&ca, pa.radius) >= need {
                         continue;
                     }
-                    match pa.signed_distance(&pose_a, pb, &pb.local, margin + p.clearance) {
+                    match pa.signed_distance(&pose_a, pb, &pb.local, need) {
                         Some((d, _, _)) if d < p.clearance => return Err((p.a, p.b, false)),
-                        Some((d, _, _)) => margin = margin.min(d - p.clearance),
-                        None => {}
+                        Some((d, _, _)) if rate > 0.0 => best = best.min((d - p.clearance) / rate),
+                        _ => {}
                     }
                 }
             }
         }
-        for p in &self.self_pairs {
+        for (p, &rate) in self.self_pairs.iter().zip(self_rates) {
             let a = &self.moving[p.a];
             let b = &self.moving[p.b];
             let fa = &frames[a.frame.unwrap_or(0)];
             let fb = &frames[b.frame.unwrap_or(0)];
-            let cb = fb * b.center;
-            let lb = (sphere_gap(&(fa * a.center), a.radius, &cb, b.radius) - p.clearance) / 2.0;
-            if lb >= margin {
+            let need = p.clearance + rate * best;
+            if sphere_gap(&(fa * a.center), a.radius, &(fb * b.center), b.radius) >= need {
                 continue;
             }
             for pa in &a.parts {
                 let ca = fa * pa.center;
                 for pb in &b.parts {
-                    let cpb = fb * pb.center;
-                    if (sphere_gap(&ca, pa.radius, &cpb, pb.radius) - p.clearance) / 2.0 >= margin {
+                    let need = p.clearance + rate * best;
+                    if sphere_gap(&ca, pa.radius, &(fb * pb.center), pb.radius) >= need {
                         continue;
                     }
-                    match pa.signed_distance(
-                        &(fa * pa.local),
-                        pb,
-                        &(fb * pb.local),
-                        2.0 * margin + p.clearance,
-                    ) {
+                    match pa.signed_distance(&(fa * pa.local), pb, &(fb * pb.local), need) {
                         Some((d, _, _)) if d < p.clearance => return Err((p.a, p.b, true)),
-                        Some((d, _, _)) => margin = margin.min((d - p.clearance) / 2.0),
-                        None => {}
+                        Some((d, _, _)) if rate > 0.0 => best = best.min((d - p.clearance) / rate),
+                        _ => {}
                     }
                 }
             }
         }
-        Ok(margin.max(0.0))
+        Ok(best.max(0.0))
     }
 
     pub(crate) fn contact_names(&self, c: (usize, usize, bool)) -> Contact {

@@ -4,10 +4,13 @@
 //! `reach_j` from that joint's axis, so it moves at most `D = Σ_j |Δq_j| · reach_j` over the
 //! whole segment ([`CollisionWorld::displacement_bound`]). States are checked so that between
 //! two consecutive checked states no point of the robot or the carried object moves more than
-//! the resolution. Where the world is far away the step grows: a state whose exact distances
-//! leave a margin `m` above every clearance proves the next `m` of displacement free
-//! (robot–robot pairs count the displacement twice), so the next state is checked at
-//! `max(resolution, m)` further. Every state between two checked ones is then within half a
+//! the resolution. Where the world is far away the step grows: for each tested pair, a bound
+//! on how fast its two bodies can approach along the segment is known (for an obstacle pair
+//! the displacement bound of the robot body; for a robot–robot pair only the joints between
+//! the two bodies count), so a state whose exact distance leaves a pair a margin `m` above its
+//! clearance proves that pair safe for the next `m / rate` of the segment; the next state is
+//! checked at the smallest such step over all pairs, and never closer than `resolution` of
+//! displacement. Every state between two checked ones is then within half a
 //! resolution of a checked one, so with a clearance larger than half the resolution (5 mm
 //! against 2 mm by default) the whole motion keeps `clearance − resolution/2` free.
 
@@ -105,33 +108,24 @@ impl CollisionWorld {
         let total = self.displacement_bound(q0, q1);
         let mut frames: Vec<Isometry3<f64>> = Vec::with_capacity(16);
         let at = |t: f64| -> Joints { std::array::from_fn(|j| q0[j] + t * (q1[j] - q0[j])) };
-        // Margins beyond a few resolutions buy little and cost exact distances.
-        let cap = (50.0 * resolution).max(resolution);
+        let (static_rates, self_rates) = self.pair_rates(q0, q1);
+        // Smallest step in the segment parameter: `resolution` of displacement.
+        let min_dt = if total > 0.0 { resolution / total } else { 1.0 };
         if !check_start && total <= 0.0 {
             return None;
         }
-        // Displacement travelled so far [m].
-        let mut s = if check_start {
-            0.0
-        } else {
-            resolution.min(total)
-        };
+        let mut t: f64 = if check_start { 0.0 } else { min_dt.min(1.0) };
         loop {
-            let t = if total > 0.0 {
-                (s / total).min(1.0)
-            } else {
-                1.0
-            };
             let q = at(t);
             self.model.frames(&q, &mut frames);
             *checks += 1;
-            match self.free_margin(&frames, cap) {
+            match self.free_step(&frames, &static_rates, &self_rates, 1.0 - t) {
                 Err(c) => return Some((t, q, c)),
-                Ok(margin) => {
+                Ok(dt) => {
                     if t >= 1.0 {
                         return None;
                     }
-                    s = (s + margin.max(resolution)).min(total);
+                    t = (t + dt.max(min_dt)).min(1.0);
                 }
             }
         }

@@ -1,0 +1,188 @@
+//! The collision world against brute-force references on random worlds: every part pair
+//! without bounding volumes, and dense sampling of motions.
+
+use motion::world::{CollisionWorld, Joints, Obstacle, WorldOptions};
+use nalgebra::{Isometry3, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robots::Robot;
+
+fn random_world(robot: &Robot, rng: &mut ChaCha8Rng) -> CollisionWorld {
+    let mut world =
+        CollisionWorld::new(robot, rng.gen_range(0.0..0.1), WorldOptions::default()).unwrap();
+    let mut added = 0;
+    while added < 6 {
+        let r = rng.gen_range(0.2..0.9);
+        let a = rng.gen_range(-3.0..3.0f64);
+        let pose = Isometry3::new(
+            Vector3::new(r * a.cos(), r * a.sin(), rng.gen_range(-0.1..0.9)),
+            Vector3::new(
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            ),
+        );
+        let name = format!("obstacle {added}");
+        let s = |rng: &mut ChaCha8Rng| rng.gen_range(0.01..0.12);
+        let obstacle = match rng.gen_range(0..4) {
+            0 => Obstacle::cuboid(name, pose, Vector3::new(s(rng), s(rng), s(rng))),
+            1 => Obstacle::cylinder(name, pose, s(rng), s(rng)),
+            2 => {
+                let outer = s(rng) + 0.02;
+                Obstacle::ring(
+                    name,
+                    pose,
+                    s(rng) / 2.0,
+                    outer * rng.gen_range(0.2..0.8),
+                    outer,
+                )
+                .unwrap()
+            }
+            _ => Obstacle::new(
+                name,
+                robots::Shape {
+                    pose,
+                    primitive: robots::Primitive::Capsule {
+                        a: [0.0, 0.0, -0.05].into(),
+                        b: [0.0, 0.0, 0.05].into(),
+                        radius: s(rng),
+                    },
+                },
+            ),
+        };
+        if world.add_obstacle(obstacle).is_ok() {
+            added += 1;
+        }
+    }
+    world
+}
+
+fn random_q(world: &CollisionWorld, rng: &mut ChaCha8Rng) -> Joints {
+    let (lo, hi) = (world.lower_limits(), world.upper_limits());
+    std::array::from_fn(|j| rng.gen_range(lo[j]..hi[j]))
+}
+
+#[test]
+fn check_and_distance_match_brute_force_on_random_worlds() {
+    let robot = Robot::agilus();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let (mut hits, mut total) = (0, 0);
+    for _ in 0..12 {
+        let world = random_world(&robot, &mut rng);
+        for _ in 0..150 {
+            let q = random_q(&world, &mut rng);
+            let fast = world.in_collision(&q);
+            let slow = world.in_collision_brute_force(&q);
+            let (d, a, b) = world.distance_brute_force(&q).unwrap();
+            let report = world.distance(&q).unwrap().unwrap();
+            assert!(
+                (report.distance - d).abs() < 1e-9,
+                "{} vs {d} ({a}, {b})",
+                report.distance
+            );
+            let c = world.clearance(&report.body_a, &report.body_b);
+            if (d - c).abs() > 1e-7 {
+                assert_eq!(
+                    fast.is_some(),
+                    slow.is_some(),
+                    "{q:?}: {fast:?} vs {slow:?}"
+                );
+                // With one clearance for every pair: in collision iff the minimum distance is
+                // below it.
+                assert_eq!(
+                    fast.is_some(),
+                    d < c,
+                    "{q:?}: {fast:?}, distance {d} ({a}, {b})"
+                );
+            }
+            // Witness points are on the bodies and as far apart as the distance says.
+            if report.distance > 0.0 {
+                let gap = (report.point_b - report.point_a).norm();
+                assert!(
+                    (gap - report.distance).abs() < 1e-6,
+                    "{gap} vs {}",
+                    report.distance
+                );
+            }
+            hits += usize::from(fast.is_some());
+            total += 1;
+        }
+    }
+    // Both outcomes were exercised.
+    assert!(
+        hits > total / 10 && hits < total * 9 / 10,
+        "{hits} of {total}"
+    );
+}
+
+#[test]
+fn motion_check_is_never_less_strict_than_dense_sampling() {
+    let robot = Robot::agilus();
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut colliding, mut segments) = (0, 0);
+    while segments < 60 {
+        let world = random_world(&robot, &mut rng);
+        for _ in 0..10 {
+            let q0 = random_q(&world, &mut rng);
+            let dir = random_q(&world, &mut rng);
+            let q1: Joints = std::array::from_fn(|j| q0[j] + 0.3 * (dir[j] - q0[j]));
+            if !world.is_free(&q0) || !world.is_free(&q1) {
+                continue;
+            }
+            segments += 1;
+            let check = world.check_motion(&q0, &q1, 0.002).unwrap();
+            // Dense reference: a state every 0.25 mm of displacement bound.
+            let n = (world.displacement_bound(&q0, &q1) / 0.00025).ceil() as usize;
+            let dense_hit = (0..=n).any(|k| {
+                let t = k as f64 / n as f64;
+                let q: Joints = std::array::from_fn(|j| q0[j] + t * (q1[j] - q0[j]));
+                !world.is_free(&q)
+            });
+            if dense_hit {
+                assert!(
+                    !check.is_free(),
+                    "dense sampling hits, check_motion says free"
+                );
+            }
+            if let Some(c) = &check.collision {
+                assert!(world.in_collision(&c.joints).is_some());
+                colliding += 1;
+            }
+            assert!(
+                check.states_checked < n / 2 + 2,
+                "{} vs dense {n}",
+                check.states_checked
+            );
+        }
+    }
+    assert!(colliding > 5 && colliding < 55, "{colliding} of {segments}");
+}
+
+#[test]
+fn displacement_bound_holds_for_the_tool_and_every_frame() {
+    let robot = Robot::agilus();
+    let world = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let mut frames0 = Vec::new();
+    let mut frames = Vec::new();
+    let tips = [
+        robots::Shape::new(robots::Primitive::Sphere { radius: 0.0 }).pose
+            * nalgebra::Point3::new(0.05, 0.01, robot.tool.gripper.length()),
+    ];
+    for _ in 0..200 {
+        let q0 = random_q(&world, &mut rng);
+        let q1 = random_q(&world, &mut rng);
+        let bound = world.displacement_bound(&q0, &q1);
+        robot.frames(&q0, &mut frames0);
+        let tip0 = frames0[8] * tips[0];
+        for k in 1..=20 {
+            let t = k as f64 / 20.0;
+            let q: Joints = std::array::from_fn(|j| q0[j] + t * (q1[j] - q0[j]));
+            robot.frames(&q, &mut frames);
+            for (a, b) in frames0.iter().zip(&frames) {
+                assert!((b.translation.vector - a.translation.vector).norm() <= t * bound + 1e-12);
+            }
+            assert!((frames[8] * tips[0] - tip0).norm() <= t * bound + 1e-12);
+        }
+    }
+}
