@@ -29,11 +29,31 @@ fn full_check(c: &mut Criterion) {
     g.finish();
 }
 
+/// User + system CPU time of this process [s] (from /proc; 0 elsewhere), to tell the cost of
+/// the work from the wait on a shared machine.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 fn detour(c: &mut Criterion) {
     let (_robot, world, start, goal) = cell::detour_world();
     // The distribution over 100 seeds, printed once.
     let mut times = Vec::new();
     let mut solved = 0;
+    let cpu0 = cpu_seconds();
     for seed in 0..100 {
         let options = PlanOptions {
             seed,
@@ -44,9 +64,10 @@ fn detour(c: &mut Criterion) {
         times.push(t.elapsed().as_secs_f64() * 1e3);
         solved += usize::from(planned.is_solved());
     }
+    let cpu_ms = (cpu_seconds() - cpu0) * 10.0;
     times.sort_by(f64::total_cmp);
     println!(
-        "detour transfer over 100 seeds: {solved}/100 solved; time [ms] min {:.2} p10 {:.2} median {:.2} p90 {:.2} max {:.2}",
+        "detour transfer over 100 seeds: {solved}/100 solved; wall time [ms] min {:.2} p10 {:.2} median {:.2} p90 {:.2} max {:.2}; mean CPU time {cpu_ms:.2} ms",
         times[0], times[10], times[50], times[90], times[99]
     );
     let mut seed = 0;

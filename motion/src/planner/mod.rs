@@ -36,7 +36,7 @@ impl Default for PlanOptions {
             max_iterations: 5000,
             step: 0.3,
             resolution: 0.002,
-            shortcut_iterations: 60,
+            shortcut_iterations: 20,
         }
     }
 }
@@ -246,15 +246,19 @@ fn shortcut(
         }
         let a = lerp(&path[i], &path[i + 1], rng.gen::<f64>());
         let b = lerp(&path[j], &path[j + 1], rng.gen::<f64>());
-        if world.motion_free(&a, &b, res, true, checks) {
+        // Only a shorter detour is worth its collision checks.
+        let old = world.displacement_bound(&a, &path[i + 1])
+            + length(world, &path[i + 1..=j])
+            + world.displacement_bound(&path[j], &b);
+        if world.displacement_bound(&a, &b) < old - 1e-9
+            && world.motion_free(&a, &b, res, true, checks)
+        {
             let mut next = path[..=i].to_vec();
             next.push(a);
             next.push(b);
             next.extend_from_slice(&path[j + 1..]);
             next.dedup();
-            if length(world, &next) < length(world, path) {
-                *path = next;
-            }
+            *path = next;
         }
     }
     let mut i = 0;

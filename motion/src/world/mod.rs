@@ -1126,6 +1126,10 @@ impl CollisionWorld {
                     if bb.sphere_gap(&ca, pa.radius) >= need {
                         continue;
                     }
+                    // A boolean GJK proves most pairs clear of the whole look-ahead cheaply.
+                    if !pa.within(&pose_a, pb, &pb.local, need) {
+                        continue;
+                    }
                     match pa.signed_distance(&pose_a, pb, &pb.local, need) {
                         Some((d, _, _)) if d < p.clearance => return Err((p.a, p.b, false)),
                         Some((d, _, _)) if rate > 0.0 => best = best.min((d - p.clearance) / rate),
@@ -1150,7 +1154,11 @@ impl CollisionWorld {
                     if sphere_gap(&ca, pa.radius, &(fb * pb.center), pb.radius) >= need {
                         continue;
                     }
-                    match pa.signed_distance(&(fa * pa.local), pb, &(fb * pb.local), need) {
+                    let (pose_a, pose_b) = (fa * pa.local, fb * pb.local);
+                    if !pa.within(&pose_a, pb, &pose_b, need) {
+                        continue;
+                    }
+                    match pa.signed_distance(&pose_a, pb, &pose_b, need) {
                         Some((d, _, _)) if d < p.clearance => return Err((p.a, p.b, true)),
                         Some((d, _, _)) if rate > 0.0 => best = best.min((d - p.clearance) / rate),
                         _ => {}

@@ -16,6 +16,9 @@
 
 use nalgebra::Isometry3;
 
+/// Largest step of a motion check, in resolutions.
+const LOOKAHEAD: f64 = 16.0;
+
 use super::{finite_joints, CollisionWorld, Contact, Joints, WorldError};
 
 /// Where a motion first collides.
@@ -119,7 +122,10 @@ impl CollisionWorld {
             let q = at(t);
             self.model.frames(&q, &mut frames);
             *checks += 1;
-            match self.free_step(&frames, &static_rates, &self_rates, 1.0 - t) {
+            // Look ahead at most `LOOKAHEAD` resolutions: further margins cost exact
+            // distances of many more pairs and buy few skipped states.
+            let cap = (1.0 - t).min(LOOKAHEAD * min_dt);
+            match self.free_step(&frames, &static_rates, &self_rates, cap) {
                 Err(c) => return Some((t, q, c)),
                 Ok(dt) => {
                     if t >= 1.0 {
