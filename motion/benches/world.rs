@@ -11,9 +11,27 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use motion::planner::{plan_path, PlanOptions};
 
 fn full_check(c: &mut Criterion) {
-    let (_robot, world, carry) = cell::transfer_world();
+    let (robot, world, carry) = cell::transfer_world();
     assert!(world.is_free(&carry), "{:?}", world.in_collision(&carry));
+    // CPU time per call, printed once: on a shared machine the wall-clock medians below also
+    // contain the time spent waiting for a core.
+    let n = 100_000;
+    let cpu0 = cpu_seconds();
+    for _ in 0..n {
+        black_box(world.is_free(black_box(&carry)));
+    }
+    let check_us = (cpu_seconds() - cpu0) / n as f64 * 1e6;
+    let cpu0 = cpu_seconds();
+    for _ in 0..n / 4 {
+        black_box(world.distance(black_box(&carry)).ok());
+    }
+    let distance_us = (cpu_seconds() - cpu0) / (n / 4) as f64 * 1e6;
+    println!("CPU time per call: full check {check_us:.2} µs, min distance {distance_us:.2} µs");
     let mut g = c.benchmark_group("world");
+    let mut frames = Vec::new();
+    g.bench_function("robot_frames_only", |b| {
+        b.iter(|| robot.frames(black_box(&carry), &mut frames))
+    });
     g.bench_function("full_check_carrying", |b| {
         b.iter(|| world.is_free(black_box(&carry)))
     });

@@ -274,6 +274,11 @@ struct Pair {
     clearance: f64,
 }
 
+thread_local! {
+    /// Frame buffer of the hot checks (no allocation per check).
+    static FRAMES: std::cell::RefCell<Vec<Isometry3<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// The collision world. See the [module docs](self).
 #[derive(Clone, Debug)]
 pub struct CollisionWorld {
@@ -775,9 +780,11 @@ impl CollisionWorld {
         if finite_joints(q).is_err() {
             return false;
         }
-        let mut frames = Vec::with_capacity(16);
-        self.model.frames(q, &mut frames);
-        self.first_contact(&frames).is_none()
+        FRAMES.with(|cell| {
+            let mut frames = cell.borrow_mut();
+            self.model.frames(q, &mut frames);
+            self.first_contact(&frames).is_none()
+        })
     }
 
     /// Core check on precomputed frames: (moving index, other index, other is moving).
