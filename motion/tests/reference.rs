@@ -186,3 +186,51 @@ fn displacement_bound_holds_for_the_tool_and_every_frame() {
         }
     }
 }
+
+#[test]
+fn distance_gradient_from_point_jacobians_matches_finite_differences() {
+    let robot = Robot::agilus();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut compared = 0;
+    while compared < 40 {
+        let world = random_world(&robot, &mut rng);
+        let q = random_q(&world, &mut rng);
+        let Some(r) = world.distance(&q).unwrap() else {
+            continue;
+        };
+        if r.distance < 0.01 {
+            continue; // penetrating or nearly touching: the gradient is not smooth there
+        }
+        let n = (r.point_b - r.point_a).normalize();
+        let ja = world.point_jacobian(&q, r.frame_a, &r.point_a);
+        let jb = r
+            .frame_b
+            .map(|f| world.point_jacobian(&q, f, &r.point_b))
+            .unwrap_or_else(nalgebra::Matrix3x6::zeros);
+        let gradient = n.transpose() * (jb - ja);
+        for j in 0..6 {
+            let h = 1e-6;
+            let mut qp = q;
+            qp[j] += h;
+            let mut qm = q;
+            qm[j] -= h;
+            // The same pair's distance on both sides (the closest pair may switch).
+            let pair = |q: &Joints| {
+                world
+                    .closest_pairs(q, 10.0)
+                    .unwrap()
+                    .into_iter()
+                    .find(|x| x.body_a == r.body_a && x.body_b == r.body_b)
+                    .unwrap()
+                    .distance
+            };
+            let fd = (pair(&qp) - pair(&qm)) / (2.0 * h);
+            assert!(
+                (fd - gradient[j]).abs() < 1e-3 * (1.0 + fd.abs()),
+                "joint {j}: {fd} vs {}",
+                gradient[j]
+            );
+        }
+        compared += 1;
+    }
+}

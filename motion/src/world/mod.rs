@@ -295,6 +295,8 @@ pub struct CollisionWorld {
     upper: Joints,
     /// Frame whose origin lies on each joint's axis.
     child_frame: [usize; 6],
+    /// Each joint's axis in its child frame.
+    joint_axes: [nalgebra::Vector3<f64>; 6],
     /// Distance between consecutive frame origins (constant for revolute chains) [m].
     link_lengths: Vec<f64>,
     // Derived from the above by `rebuild`.
@@ -367,7 +369,7 @@ impl CollisionWorld {
             }
             moving.push(Body::new(&link.name, Some(link.frame), &link.shapes)?);
         }
-        let (child_frame, link_lengths) = analyse_chain(model.as_ref())?;
+        let (child_frame, joint_axes, link_lengths) = analyse_chain(model.as_ref())?;
         let mut world = CollisionWorld {
             lower: model.lower_limits(),
             upper: model.upper_limits(),
@@ -380,6 +382,7 @@ impl CollisionWorld {
             allowed: BTreeSet::new(),
             clearances: BTreeMap::new(),
             child_frame,
+            joint_axes,
             link_lengths,
             static_pairs: Vec::new(),
             self_pairs: Vec::new(),
@@ -989,9 +992,35 @@ impl CollisionWorld {
         })
     }
 
-    /// A brute-force reference: every part pair of every tested body pair, no bounding
-    /// volumes. Returns the first pair closer than its clearance. For tests and benches.
-    pub fn in_collision_brute_force(&self, q: &Joints) -> Option<Contact> {
+    /// The Jacobian of a point fixed to chain frame `frame` at configuration `q`: column `j`
+    /// is the velocity of `point` (base frame [m]) per unit velocity of joint `j` [m/rad];
+    /// zero for the joints that do not move that frame. With a [`DistanceReport`], the
+    /// gradient of its distance is `nᵀ (J_b − J_a)` with `n = (point_b − point_a)/|…|`
+    /// (`J_b = 0` for an obstacle), which linearises `distance ≥ clearance` for an optimiser.
+    pub fn point_jacobian(
+        &self,
+        q: &Joints,
+        frame: usize,
+        point: &Point3<f64>,
+    ) -> nalgebra::Matrix3x6<f64> {
+        let mut frames = Vec::with_capacity(16);
+        self.model.frames(q, &mut frames);
+        let mut jac = nalgebra::Matrix3x6::zeros();
+        for j in 0..6 {
+            let c = self.child_frame[j];
+            if c > frame || c >= frames.len() {
+                continue;
+            }
+            let axis = frames[c].rotation * self.joint_axes[j];
+            let origin = Point3::from(frames[c].translation.vector);
+            jac.set_column(j, &axis.cross(&(point - origin)));
+        }
+        jac
+    }
+
+    /// Visits every part pair of every tested body pair with its exact signed distance, no
+    /// bounding volumes, until `visit` returns `true`.
+    fn brute_force(&self, q: &Joints, mut visit: impl FnMut(f64, &Pair, &Body, &Body) -> bool) {
         let mut frames = Vec::with_capacity(16);
         self.model.frames(q, &mut frames);
         let pairs = self
@@ -1016,54 +1045,41 @@ impl CollisionWorld {
                     let d = pa
                         .signed_distance(&(fa * pa.local), pb, &(fb * pb.local), 1e9)
                         .map_or(f64::INFINITY, |r| r.0);
-                    if d < p.clearance {
-                        return Some(Contact {
-                            a: a.name.clone(),
-                            b: b.name.clone(),
-                        });
+                    if visit(d, p, a, b) {
+                        return;
                     }
                 }
             }
         }
-        None
+    }
+
+    /// A brute-force reference for [`in_collision`](Self::in_collision): exact distances of
+    /// every part pair of every tested body pair, no bounding volumes. For tests and benches.
+    pub fn in_collision_brute_force(&self, q: &Joints) -> Option<Contact> {
+        let mut found = None;
+        self.brute_force(q, |d, p, a, b| {
+            if d < p.clearance {
+                found = Some(Contact {
+                    a: a.name.clone(),
+                    b: b.name.clone(),
+                });
+            }
+            found.is_some()
+        });
+        found
     }
 
     /// A brute-force reference for [`distance`](Self::distance): the minimum signed distance
-    /// over every part pair of every tested body pair, no bounding volumes, with the two
-    /// bodies. For tests and benches.
+    /// over every part pair of every tested body pair, with the two bodies. For tests and
+    /// benches.
     pub fn distance_brute_force(&self, q: &Joints) -> Option<(f64, String, String)> {
-        let mut frames = Vec::with_capacity(16);
-        self.model.frames(q, &mut frames);
-        let pairs = self
-            .static_pairs
-            .iter()
-            .map(|p| (p, false))
-            .chain(self.self_pairs.iter().map(|p| (p, true)));
         let mut best: Option<(f64, String, String)> = None;
-        for (p, is_self) in pairs {
-            let a = &self.moving[p.a];
-            let b = if is_self {
-                &self.moving[p.b]
-            } else {
-                &self.obstacles[p.b]
-            };
-            let fa = frames[a.frame.unwrap_or(0)];
-            let fb = b
-                .frame
-                .map(|f| frames[f])
-                .unwrap_or_else(Isometry3::identity);
-            for pa in &a.parts {
-                for pb in &b.parts {
-                    if let Some((d, _, _)) =
-                        pa.signed_distance(&(fa * pa.local), pb, &(fb * pb.local), 1e9)
-                    {
-                        if best.as_ref().is_none_or(|x| d < x.0) {
-                            best = Some((d, a.name.clone(), b.name.clone()));
-                        }
-                    }
-                }
+        self.brute_force(q, |d, _, a, b| {
+            if best.as_ref().is_none_or(|x| d < x.0) {
+                best = Some((d, a.name.clone(), b.name.clone()));
             }
-        }
+            false
+        });
         best
     }
 
@@ -1263,7 +1279,10 @@ fn static_overlap(a: &Body, b: &Body) -> Option<f64> {
 }
 
 /// Finds the frame on each joint's axis and the (constant) distances between frame origins.
-fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldError> {
+#[allow(clippy::type_complexity)]
+fn analyse_chain(
+    model: &dyn ArmModel,
+) -> Result<([usize; 6], [nalgebra::Vector3<f64>; 6], Vec<f64>), WorldError> {
     let n = model.frame_count();
     let lower = model.lower_limits();
     let upper = model.upper_limits();
@@ -1271,6 +1290,7 @@ fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldEr
     let mut base = Vec::new();
     model.frames(&mid, &mut base);
     let mut child = [0usize; 6];
+    let mut axes = [nalgebra::Vector3::z(); 6];
     let mut moved = Vec::new();
     for (j, c) in child.iter_mut().enumerate() {
         let mut q = mid;
@@ -1281,6 +1301,12 @@ fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldEr
             d.rotation.angle() > 1e-9 || d.translation.vector.norm() > 1e-9
         });
         *c = first.unwrap_or(n - 1);
+        // The rotation of the child frame, seen in itself, is about the joint axis.
+        let rel = base[*c].rotation.inverse() * moved[*c].rotation;
+        axes[j] = rel
+            .axis()
+            .map(|a| a.into_inner() * rel.angle().signum())
+            .unwrap_or_else(nalgebra::Vector3::z);
     }
     // Distances between consecutive origins, checked constant over a few configurations.
     let lengths = |frames: &[Isometry3<f64>]| -> Vec<f64> {
@@ -1311,5 +1337,5 @@ fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldEr
             });
         }
     }
-    Ok((child, max))
+    Ok((child, axes, max))
 }
