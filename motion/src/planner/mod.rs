@@ -144,11 +144,7 @@ fn in_collision_error(world: &CollisionWorld, q: &Joints, start: bool) -> Result
 /// bodies, their distance and clearance). Running out of budget is not an error: the status
 /// says so.
 ///
-/// # Example
-/// ```ignore
-/// let planned = plan_path(&world, &start, &goal, &PlanOptions::default())?;
-/// assert!(planned.is_solved());
-/// ```
+/// See the example of the [`world`](crate::world) module.
 pub fn plan_path(
     world: &CollisionWorld,
     start: &Joints,

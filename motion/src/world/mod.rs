@@ -2,6 +2,25 @@
 //! obstacles of the cell, with an allowed-collision matrix, a clearance per pair, and the
 //! queries a planner and an optimiser need.
 //!
+//! # Example
+//! ```
+//! use motion::planner::{plan_path, PlanOptions};
+//! use motion::world::{CollisionWorld, Obstacle, WorldOptions};
+//! use nalgebra::{Isometry3, Vector3};
+//!
+//! let robot = robots::Robot::agilus();
+//! let mut world = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();
+//! world.add_obstacle(Obstacle::cuboid("table", Isometry3::translation(0.3, 0.0, -0.02),
+//!     Vector3::new(0.6, 0.6, 0.02))).unwrap();
+//! world.allow("base_link", "table").unwrap();
+//! let (start, goal) = ([0.0, -1.6, 1.6, 0.0, 0.2, 0.0], [0.8, -1.6, 1.6, 0.0, 0.2, 0.0]);
+//! assert!(world.in_collision(&start).is_none());
+//! let planned = plan_path(&world, &start, &goal, &PlanOptions::default()).unwrap();
+//! assert!(planned.is_solved());
+//! let closest = world.distance(&start).unwrap().unwrap();
+//! assert!(closest.distance > world.clearance(&closest.body_a, &closest.body_b));
+//! ```
+//!
 //! # Why parry3d-f64 0.25 (nalgebra throughout)
 //! parry3d 0.26 and later are built on glam and no longer on nalgebra; 0.25 is the last release
 //! on nalgebra 0.34, which the whole workspace (kinematics, robots, the QP) already uses for
