@@ -15,7 +15,7 @@ fn full_check(c: &mut Criterion) {
     assert!(world.is_free(&carry), "{:?}", world.in_collision(&carry));
     // CPU time per call, printed once: on a shared machine the wall-clock medians below also
     // contain the time spent waiting for a core.
-    let n = 100_000;
+    let n = 500_000;
     let cpu0 = cpu_seconds();
     for _ in 0..n {
         black_box(world.is_free(black_box(&carry)));
