@@ -2,6 +2,25 @@
 //! obstacles of the cell, with an allowed-collision matrix, a clearance per pair, and the
 //! queries a planner and an optimiser need.
 //!
+//! # Example
+//! ```
+//! use motion::planner::{plan_path, PlanOptions};
+//! use motion::world::{CollisionWorld, Obstacle, WorldOptions};
+//! use nalgebra::{Isometry3, Vector3};
+//!
+//! let robot = robots::Robot::agilus();
+//! let mut world = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();
+//! world.add_obstacle(Obstacle::cuboid("table", Isometry3::translation(0.3, 0.0, -0.02),
+//!     Vector3::new(0.6, 0.6, 0.02))).unwrap();
+//! world.allow("base_link", "table").unwrap();
+//! let (start, goal) = ([0.0, -1.6, 1.6, 0.0, 0.2, 0.0], [0.8, -1.6, 1.6, 0.0, 0.2, 0.0]);
+//! assert!(world.in_collision(&start).is_none());
+//! let planned = plan_path(&world, &start, &goal, &PlanOptions::default()).unwrap();
+//! assert!(planned.is_solved());
+//! let closest = world.distance(&start).unwrap().unwrap();
+//! assert!(closest.distance > world.clearance(&closest.body_a, &closest.body_b));
+//! ```
+//!
 //! # Why parry3d-f64 0.25 (nalgebra throughout)
 //! parry3d 0.26 and later are built on glam and no longer on nalgebra; 0.25 is the last release
 //! on nalgebra 0.34, which the whole workspace (kinematics, robots, the QP) already uses for
@@ -274,6 +293,11 @@ struct Pair {
     clearance: f64,
 }
 
+thread_local! {
+    /// Frame buffer of the hot checks (no allocation per check).
+    static FRAMES: std::cell::RefCell<Vec<Isometry3<f64>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// The collision world. See the [module docs](self).
 #[derive(Clone, Debug)]
 pub struct CollisionWorld {
@@ -290,12 +314,16 @@ pub struct CollisionWorld {
     upper: Joints,
     /// Frame whose origin lies on each joint's axis.
     child_frame: [usize; 6],
+    /// Each joint's axis in its child frame.
+    joint_axes: [nalgebra::Vector3<f64>; 6],
     /// Distance between consecutive frame origins (constant for revolute chains) [m].
     link_lengths: Vec<f64>,
     // Derived from the above by `rebuild`.
     static_pairs: Vec<Pair>,
     self_pairs: Vec<Pair>,
     joint_reach: Joints,
+    /// Per moving body, its reach from each joint's axis (0 when the joint does not move it).
+    body_reach: Vec<Joints>,
 }
 
 fn key(a: &str, b: &str) -> (String, String) {
@@ -360,7 +388,7 @@ impl CollisionWorld {
             }
             moving.push(Body::new(&link.name, Some(link.frame), &link.shapes)?);
         }
-        let (child_frame, link_lengths) = analyse_chain(model.as_ref())?;
+        let (child_frame, joint_axes, link_lengths) = analyse_chain(model.as_ref())?;
         let mut world = CollisionWorld {
             lower: model.lower_limits(),
             upper: model.upper_limits(),
@@ -373,10 +401,12 @@ impl CollisionWorld {
             allowed: BTreeSet::new(),
             clearances: BTreeMap::new(),
             child_frame,
+            joint_axes,
             link_lengths,
             static_pairs: Vec::new(),
             self_pairs: Vec::new(),
             joint_reach: [0.0; 6],
+            body_reach: Vec::new(),
         };
         // Adjacent links: frames at most two apart among those that carry geometry.
         let mut geometric: Vec<usize> = world.moving.iter().filter_map(|b| b.frame).collect();
@@ -726,19 +756,23 @@ impl CollisionWorld {
         }
         self.static_pairs = static_pairs;
         self.self_pairs = self_pairs;
-        let mut reach = [0.0; 6];
-        for (j, r) in reach.iter_mut().enumerate() {
-            let child = self.child_frame[j];
-            for body in &self.moving {
+        self.body_reach = self
+            .moving
+            .iter()
+            .map(|body| {
                 let f = body.frame.unwrap_or(0);
-                if f < child {
-                    continue;
-                }
-                let path: f64 = self.link_lengths[child..f].iter().sum();
-                *r = f64::max(*r, path + body.reach());
-            }
-        }
-        self.joint_reach = reach;
+                std::array::from_fn(|j| {
+                    let child = self.child_frame[j];
+                    if f < child {
+                        0.0
+                    } else {
+                        self.link_lengths[child..f].iter().sum::<f64>() + body.reach()
+                    }
+                })
+            })
+            .collect();
+        self.joint_reach =
+            std::array::from_fn(|j| self.body_reach.iter().map(|r| r[j]).fold(0.0, f64::max));
     }
 
     /// The first pair of bodies closer than their clearance at `q`, or `None` when `q` is
@@ -768,9 +802,11 @@ impl CollisionWorld {
         if finite_joints(q).is_err() {
             return false;
         }
-        let mut frames = Vec::with_capacity(16);
-        self.model.frames(q, &mut frames);
-        self.first_contact(&frames).is_none()
+        FRAMES.with(|cell| {
+            let mut frames = cell.borrow_mut();
+            self.model.frames(q, &mut frames);
+            self.first_contact(&frames).is_none()
+        })
     }
 
     /// Core check on precomputed frames: (moving index, other index, other is moving).
@@ -975,9 +1011,35 @@ impl CollisionWorld {
         })
     }
 
-    /// A brute-force reference: every part pair of every tested body pair, no bounding
-    /// volumes. Returns the first pair closer than its clearance. For tests and benches.
-    pub fn in_collision_brute_force(&self, q: &Joints) -> Option<Contact> {
+    /// The Jacobian of a point fixed to chain frame `frame` at configuration `q`: column `j`
+    /// is the velocity of `point` (base frame [m]) per unit velocity of joint `j` [m/rad];
+    /// zero for the joints that do not move that frame. With a [`DistanceReport`], the
+    /// gradient of its distance is `nᵀ (J_b − J_a)` with `n = (point_b − point_a)/|…|`
+    /// (`J_b = 0` for an obstacle), which linearises `distance ≥ clearance` for an optimiser.
+    pub fn point_jacobian(
+        &self,
+        q: &Joints,
+        frame: usize,
+        point: &Point3<f64>,
+    ) -> nalgebra::Matrix3x6<f64> {
+        let mut frames = Vec::with_capacity(16);
+        self.model.frames(q, &mut frames);
+        let mut jac = nalgebra::Matrix3x6::zeros();
+        for j in 0..6 {
+            let c = self.child_frame[j];
+            if c > frame || c >= frames.len() {
+                continue;
+            }
+            let axis = frames[c].rotation * self.joint_axes[j];
+            let origin = Point3::from(frames[c].translation.vector);
+            jac.set_column(j, &axis.cross(&(point - origin)));
+        }
+        jac
+    }
+
+    /// Visits every part pair of every tested body pair with its exact signed distance, no
+    /// bounding volumes, until `visit` returns `true`.
+    fn brute_force(&self, q: &Joints, mut visit: impl FnMut(f64, &Pair, &Body, &Body) -> bool) {
         let mut frames = Vec::with_capacity(16);
         self.model.frames(q, &mut frames);
         let pairs = self
@@ -1002,124 +1064,151 @@ impl CollisionWorld {
                     let d = pa
                         .signed_distance(&(fa * pa.local), pb, &(fb * pb.local), 1e9)
                         .map_or(f64::INFINITY, |r| r.0);
-                    if d < p.clearance {
-                        return Some(Contact {
-                            a: a.name.clone(),
-                            b: b.name.clone(),
-                        });
+                    if visit(d, p, a, b) {
+                        return;
                     }
                 }
             }
         }
-        None
+    }
+
+    /// A brute-force reference for [`in_collision`](Self::in_collision): exact distances of
+    /// every part pair of every tested body pair, no bounding volumes. For tests and benches.
+    pub fn in_collision_brute_force(&self, q: &Joints) -> Option<Contact> {
+        let mut found = None;
+        self.brute_force(q, |d, p, a, b| {
+            if d < p.clearance {
+                found = Some(Contact {
+                    a: a.name.clone(),
+                    b: b.name.clone(),
+                });
+            }
+            found.is_some()
+        });
+        found
     }
 
     /// A brute-force reference for [`distance`](Self::distance): the minimum signed distance
-    /// over every part pair of every tested body pair, no bounding volumes, with the two
-    /// bodies. For tests and benches.
+    /// over every part pair of every tested body pair, with the two bodies. For tests and
+    /// benches.
     pub fn distance_brute_force(&self, q: &Joints) -> Option<(f64, String, String)> {
-        let mut frames = Vec::with_capacity(16);
-        self.model.frames(q, &mut frames);
-        let pairs = self
-            .static_pairs
-            .iter()
-            .map(|p| (p, false))
-            .chain(self.self_pairs.iter().map(|p| (p, true)));
         let mut best: Option<(f64, String, String)> = None;
-        for (p, is_self) in pairs {
-            let a = &self.moving[p.a];
-            let b = if is_self {
-                &self.moving[p.b]
-            } else {
-                &self.obstacles[p.b]
-            };
-            let fa = frames[a.frame.unwrap_or(0)];
-            let fb = b
-                .frame
-                .map(|f| frames[f])
-                .unwrap_or_else(Isometry3::identity);
-            for pa in &a.parts {
-                for pb in &b.parts {
-                    if let Some((d, _, _)) =
-                        pa.signed_distance(&(fa * pa.local), pb, &(fb * pb.local), 1e9)
-                    {
-                        if best.as_ref().is_none_or(|x| d < x.0) {
-                            best = Some((d, a.name.clone(), b.name.clone()));
-                        }
-                    }
-                }
+        self.brute_force(q, |d, _, a, b| {
+            if best.as_ref().is_none_or(|x| d < x.0) {
+                best = Some((d, a.name.clone(), b.name.clone()));
             }
-        }
+            false
+        });
         best
     }
 
-    /// Distance that can be travelled from this state with every pair keeping its clearance
-    /// (static pairs count the robot's displacement once, robot–robot pairs twice), capped at
-    /// `cap`; `Err` with the pair when the state itself is in collision.
-    pub(crate) fn free_margin(
+    /// Per tested pair, how fast its bodies can approach each other along the segment
+    /// `q0 → q1` [m per unit of the segment parameter]: for an obstacle pair, the
+    /// displacement bound of the robot body; for a robot–robot pair, that of the outer body
+    /// relative to the inner one (only the joints between their frames count).
+    pub(crate) fn pair_rates(&self, q0: &Joints, q1: &Joints) -> (Vec<f64>, Vec<f64>) {
+        let dq: Joints = std::array::from_fn(|j| (q1[j] - q0[j]).abs());
+        let rate = |m: usize, after: usize| -> f64 {
+            (0..6)
+                .filter(|&j| self.child_frame[j] > after || after == usize::MAX)
+                .map(|j| dq[j] * self.body_reach[m][j])
+                .sum()
+        };
+        let static_rates = self
+            .static_pairs
+            .iter()
+            .map(|p| rate(p.a, usize::MAX))
+            .collect();
+        let self_rates = self
+            .self_pairs
+            .iter()
+            .map(|p| {
+                let (fa, fb) = (
+                    self.moving[p.a].frame.unwrap_or(0),
+                    self.moving[p.b].frame.unwrap_or(0),
+                );
+                if fa <= fb {
+                    rate(p.b, fa)
+                } else {
+                    rate(p.a, fb)
+                }
+            })
+            .collect();
+        (static_rates, self_rates)
+    }
+
+    /// How far (in the segment parameter, at most `dt_cap`) the motion can go on from this
+    /// state with every pair keeping its clearance, given each pair's approach rate; `Err`
+    /// with the pair when the state itself is in collision.
+    pub(crate) fn free_step(
         &self,
         frames: &[Isometry3<f64>],
-        cap: f64,
+        static_rates: &[f64],
+        self_rates: &[f64],
+        dt_cap: f64,
     ) -> Result<f64, (usize, usize, bool)> {
-        let mut margin = cap;
-        for p in &self.static_pairs {
+        let mut best = dt_cap;
+        for (p, &rate) in self.static_pairs.iter().zip(static_rates) {
             let a = &self.moving[p.a];
             let b = &self.obstacles[p.b];
             let fa = &frames[a.frame.unwrap_or(0)];
-            let lb = b.aabb.sphere_gap(&(fa * a.center), a.radius) - p.clearance;
-            if lb >= margin {
+            let need = p.clearance + rate * best;
+            if b.aabb.sphere_gap(&(fa * a.center), a.radius) >= need {
                 continue;
             }
             for pa in &a.parts {
                 let ca = fa * pa.center;
-                let lb = b.aabb.sphere_gap(&ca, pa.radius) - p.clearance;
-                if lb >= margin {
+                let need = p.clearance + rate * best;
+                if b.aabb.sphere_gap(&ca, pa.radius) >= need {
                     continue;
                 }
                 let pose_a = fa * pa.local;
                 for (pb, bb) in b.parts.iter().zip(&b.part_aabbs) {
-                    if bb.sphere_gap(&ca, pa.radius) - p.clearance >= margin {
+                    let need = p.clearance + rate * best;
+                    if bb.sphere_gap(&ca, pa.radius) >= need {
                         continue;
                     }
-                    match pa.signed_distance(&pose_a, pb, &pb.local, margin + p.clearance) {
+                    // A boolean GJK proves most pairs clear of the whole look-ahead cheaply.
+                    if !pa.within(&pose_a, pb, &pb.local, need) {
+                        continue;
+                    }
+                    match pa.signed_distance(&pose_a, pb, &pb.local, need) {
                         Some((d, _, _)) if d < p.clearance => return Err((p.a, p.b, false)),
-                        Some((d, _, _)) => margin = margin.min(d - p.clearance),
-                        None => {}
+                        Some((d, _, _)) if rate > 0.0 => best = best.min((d - p.clearance) / rate),
+                        _ => {}
                     }
                 }
             }
         }
-        for p in &self.self_pairs {
+        for (p, &rate) in self.self_pairs.iter().zip(self_rates) {
             let a = &self.moving[p.a];
             let b = &self.moving[p.b];
             let fa = &frames[a.frame.unwrap_or(0)];
             let fb = &frames[b.frame.unwrap_or(0)];
-            let cb = fb * b.center;
-            let lb = (sphere_gap(&(fa * a.center), a.radius, &cb, b.radius) - p.clearance) / 2.0;
-            if lb >= margin {
+            let need = p.clearance + rate * best;
+            if sphere_gap(&(fa * a.center), a.radius, &(fb * b.center), b.radius) >= need {
                 continue;
             }
             for pa in &a.parts {
                 let ca = fa * pa.center;
                 for pb in &b.parts {
-                    let cpb = fb * pb.center;
-                    if (sphere_gap(&ca, pa.radius, &cpb, pb.radius) - p.clearance) / 2.0 >= margin {
+                    let need = p.clearance + rate * best;
+                    if sphere_gap(&ca, pa.radius, &(fb * pb.center), pb.radius) >= need {
                         continue;
                     }
-                    match pa.signed_distance(
-                        &(fa * pa.local),
-                        pb,
-                        &(fb * pb.local),
-                        2.0 * margin + p.clearance,
-                    ) {
+                    let (pose_a, pose_b) = (fa * pa.local, fb * pb.local);
+                    if !pa.within(&pose_a, pb, &pose_b, need) {
+                        continue;
+                    }
+                    match pa.signed_distance(&pose_a, pb, &pose_b, need) {
                         Some((d, _, _)) if d < p.clearance => return Err((p.a, p.b, true)),
-                        Some((d, _, _)) => margin = margin.min((d - p.clearance) / 2.0),
-                        None => {}
+                        Some((d, _, _)) if rate > 0.0 => best = best.min((d - p.clearance) / rate),
+                        _ => {}
                     }
                 }
             }
         }
-        Ok(margin.max(0.0))
+        Ok(best.max(0.0))
     }
 
     pub(crate) fn contact_names(&self, c: (usize, usize, bool)) -> Contact {
@@ -1209,7 +1298,10 @@ fn static_overlap(a: &Body, b: &Body) -> Option<f64> {
 }
 
 /// Finds the frame on each joint's axis and the (constant) distances between frame origins.
-fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldError> {
+#[allow(clippy::type_complexity)]
+fn analyse_chain(
+    model: &dyn ArmModel,
+) -> Result<([usize; 6], [nalgebra::Vector3<f64>; 6], Vec<f64>), WorldError> {
     let n = model.frame_count();
     let lower = model.lower_limits();
     let upper = model.upper_limits();
@@ -1217,6 +1309,7 @@ fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldEr
     let mut base = Vec::new();
     model.frames(&mid, &mut base);
     let mut child = [0usize; 6];
+    let mut axes = [nalgebra::Vector3::z(); 6];
     let mut moved = Vec::new();
     for (j, c) in child.iter_mut().enumerate() {
         let mut q = mid;
@@ -1227,6 +1320,12 @@ fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldEr
             d.rotation.angle() > 1e-9 || d.translation.vector.norm() > 1e-9
         });
         *c = first.unwrap_or(n - 1);
+        // The rotation of the child frame, seen in itself, is about the joint axis.
+        let rel = base[*c].rotation.inverse() * moved[*c].rotation;
+        axes[j] = rel
+            .axis()
+            .map(|a| a.into_inner() * rel.angle().signum())
+            .unwrap_or_else(nalgebra::Vector3::z);
     }
     // Distances between consecutive origins, checked constant over a few configurations.
     let lengths = |frames: &[Isometry3<f64>]| -> Vec<f64> {
@@ -1257,5 +1356,5 @@ fn analyse_chain(model: &dyn ArmModel) -> Result<([usize; 6], Vec<f64>), WorldEr
             });
         }
     }
-    Ok((child, max))
+    Ok((child, axes, max))
 }
