@@ -284,7 +284,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let optimised = solution.optimised_moves();
         let before = match &solution.learned {
             Ok(sequence) => format!("{} learned", sequence.len() - 1),
-            Err(e) => format!("the learned policy fails ({e})"),
+            Err(e) => format!(
+                "the learned policy gives no plan ({e}; its values had not spread back to the start)"
+            ),
         };
         writeln!(
             out,

@@ -283,7 +283,8 @@ pub struct Progress {
     pub states: usize,
     /// Distinct pairs tried.
     pub tried_pairs: u64,
-    /// Pairs to try for coverage, if the environment knows its state count.
+    /// Pairs to try for coverage (assuming one target state), if the environment knows its state
+    /// count.
     pub pairs_hint: Option<u64>,
 }
 
@@ -433,7 +434,10 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         let began = Instant::now();
         let k = self.actions;
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-        let pairs_hint = env.state_count_hint().map(|n| (n as u64) * k as u64);
+        // One target state, whose actions are never tried.
+        let pairs_hint = env
+            .state_count_hint()
+            .map(|n| (n.saturating_sub(1) as u64) * k as u64);
         let start = env.start();
         let (start_row, _) = self.row_or_insert(env, &start);
         // Pairs still untried among reached non-target states.
