@@ -268,7 +268,7 @@ pub struct LearnReport {
     pub states: usize,
     /// Distinct (state, action) pairs tried.
     pub tried_pairs: u64,
-    /// Wall-clock time spent [s].
+    /// Wall-clock time spent \[s\].
     pub seconds: f64,
 }
 

@@ -65,7 +65,7 @@ pub enum Verdict {
     /// Forbid the action (e.g. the robot cannot reach or would collide): reward −∞, state stays.
     Illegal,
     /// Allow it at a cost: the reward becomes R(s, a) − `cost` (e.g. a weight times the motion
-    /// time [s]). Must be finite.
+    /// time \[s\]). Must be finite.
     Cost(f64),
 }
 

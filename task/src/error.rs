@@ -20,11 +20,11 @@ pub enum TaskError {
         discs: usize,
         /// The largest number supported ([`crate::MAX_DISCS`]).
         max: usize,
-        /// Memory per state [bytes].
+        /// Memory per state \[bytes\].
         bytes_per_state: usize,
-        /// Estimated memory for `max` discs [MiB].
+        /// Estimated memory for `max` discs \[MiB\].
         max_mib: u64,
-        /// Estimated memory for `discs` discs [MiB].
+        /// Estimated memory for `discs` discs \[MiB\].
         needed_mib: u64,
     },
     /// A bar number is outside 1..=3.

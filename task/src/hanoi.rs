@@ -10,7 +10,7 @@ use crate::TaskError;
 /// state (peak RSS for n = 12: 126 MB), so n = 13 needs about 0.4 GiB and n = 14 about 1.1 GiB.
 pub const MAX_DISCS: usize = 13;
 
-/// Peak memory per state [bytes], measured for n = 12 (126 MB / 531,441 states): Q and RR
+/// Peak memory per state \[bytes\], measured for n = 12 (126 MB / 531,441 states): Q and RR
 /// (6 × f64 each), RS and the try counts (6 × u32 each), the state store and its index, the
 /// exploration's search arrays, and the post-optimisation's reversed graph, values and policy.
 pub const BYTES_PER_STATE: usize = 240;

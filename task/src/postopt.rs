@@ -34,7 +34,7 @@ pub struct PostReport {
     pub row_updates: u64,
     /// Whether the fixed point was reached (Listing 1: whether its last sweep changed nothing).
     pub converged: bool,
-    /// Wall-clock time spent [s].
+    /// Wall-clock time spent \[s\].
     pub seconds: f64,
 }
 
