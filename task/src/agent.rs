@@ -109,7 +109,8 @@ pub enum Exploration {
     LeastTried,
     /// Untried actions first (at random among them); in a state whose actions are all tried, walk
     /// the shortest known path (breadth-first search over RS) to the nearest state with an
-    /// untried action. Reaches coverage in a few steps per pair. Ignores ε. The default.
+    /// untried action; once every reached pair is tried, greedy on Q. Reaches coverage in about
+    /// 1.2 steps per pair. Ignores ε. The default.
     UntriedFirst,
 }
 
@@ -267,7 +268,7 @@ pub struct LearnReport {
     pub states: usize,
     /// Distinct (state, action) pairs tried.
     pub tried_pairs: u64,
-    /// Wall-clock time spent [s].
+    /// Wall-clock time spent \[s\].
     pub seconds: f64,
 }
 
@@ -282,7 +283,8 @@ pub struct Progress {
     pub states: usize,
     /// Distinct pairs tried.
     pub tried_pairs: u64,
-    /// Pairs to try for coverage, if the environment knows its state count.
+    /// Pairs to try for coverage (assuming one target state), if the environment knows its state
+    /// count.
     pub pairs_hint: Option<u64>,
 }
 
@@ -432,7 +434,10 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         let began = Instant::now();
         let k = self.actions;
         let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
-        let pairs_hint = env.state_count_hint().map(|n| (n as u64) * k as u64);
+        // One target state, whose actions are never tried.
+        let pairs_hint = env
+            .state_count_hint()
+            .map(|n| (n.saturating_sub(1) as u64) * k as u64);
         let start = env.start();
         let (start_row, _) = self.row_or_insert(env, &start);
         // Pairs still untried among reached non-target states.
@@ -466,8 +471,11 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                         break 'learning LearnStatus::BudgetReached;
                     }
                 }
-                let action = if options.exploration == Exploration::UntriedFirst {
+                let action = if options.exploration == Exploration::UntriedFirst && untried > 0 {
                     self.choose_untried_first(row, &mut rng, &mut candidates, &mut search)
+                } else if options.exploration == Exploration::UntriedFirst {
+                    // Everything reached is tried: exploit (greedy on Q, ties at random).
+                    self.choose_greedy(row, &mut rng, &mut candidates)
                 } else {
                     self.choose(row, options, epsilon, &mut rng, &mut candidates)
                 };
@@ -605,9 +613,23 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                 }
                 search.path.pop().expect("a path of one move at least") as usize
             }
-            // Nothing left to try within reach: move at random.
-            None => rng.gen_range(0..k),
+            // Nothing left to try within reach: exploit.
+            None => self.choose_greedy(row, rng, candidates),
         }
+    }
+
+    /// The greedy action of the Q-matrix in `row`, ties broken at random.
+    fn choose_greedy(
+        &self,
+        row: usize,
+        rng: &mut ChaCha8Rng,
+        candidates: &mut Vec<usize>,
+    ) -> usize {
+        let q = self.q.row(row);
+        let best = q.iter().copied().fold(ILLEGAL, f64::max);
+        candidates.clear();
+        candidates.extend((0..self.actions).filter(|&a| q[a] == best));
+        candidates[rng.gen_range(0..candidates.len())]
     }
 
     fn choose(
