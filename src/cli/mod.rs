@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod retime;
+
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
 #[command(name = "tamp", version, about, long_about = None)]
@@ -15,9 +17,14 @@ pub struct Cli {
 
 /// The subcommands of `tamp`.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Time a list of joint waypoints within the robot's limits.
+    Retime(retime::Args),
+}
 
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {}
+    match cli.command {
+        Command::Retime(args) => retime::run(args),
+    }
 }
