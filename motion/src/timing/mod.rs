@@ -220,31 +220,39 @@ impl Ctx<'_> {
         Section::new(base.path, base.profile, w)
     }
 
-    /// Closest approach time and deviation of a section to each of its points.
-    fn approach(&self, sec: &Section, points: &[Joints]) -> Vec<(f64, f64)> {
+    /// Closest approach of a section to each of its points: time, deviation and position.
+    fn approach(&self, sec: &Section, points: &[Joints]) -> Vec<(f64, f64, Joints)> {
         let last = points.len() - 1;
         points
             .iter()
             .enumerate()
             .map(|(i, p)| {
                 if i == 0 {
-                    return (0.0, 0.0);
+                    return (0.0, 0.0, *p);
                 }
                 if i == last {
-                    return (sec.duration(), 0.0);
+                    return (sec.duration(), 0.0, *p);
                 }
                 let tb = sec.profile.time_at_s(sec.path.marks[i]);
                 let w = sec.window;
-                let (t0, t1) = (tb - 0.5 * w, tb + 1.5 * w);
-                let steps = ((t1 - t0) / 5e-4).ceil().max(1.0) as usize;
-                let mut best = (tb, deviation(&sec.position(tb), p));
-                for k in 0..=steps {
-                    let t = t0 + (t1 - t0) * k as f64 / steps as f64;
-                    let d = deviation(&sec.position(t), p);
-                    if d < best.1 {
-                        best = (t, d);
+                let probe = |t: f64| {
+                    let q = sec.position(t);
+                    (t, deviation(&q, p), q)
+                };
+                let mut best = probe(tb);
+                // Coarse search over where the filter puts the passage, then a fine one.
+                let scan = |best: &mut (f64, f64, Joints), t0: f64, t1: f64, step: f64| {
+                    let steps = ((t1 - t0) / step).ceil().max(1.0) as usize;
+                    for k in 0..=steps {
+                        let c = probe(t0 + (t1 - t0) * k as f64 / steps as f64);
+                        if c.1 < best.1 {
+                            *best = c;
+                        }
                     }
-                }
+                };
+                scan(&mut best, tb - 0.5 * w, tb + 1.5 * w, 2e-3);
+                let t = best.0;
+                scan(&mut best, t - 2e-3, t + 2e-3, 1e-4);
                 best
             })
             .collect()
@@ -252,16 +260,34 @@ impl Ctx<'_> {
 
     /// Times the run of points from one stop to the next; returns sections and, for each point,
     /// its passage time relative to the run's start.
+    ///
+    /// With the jerk filter, a via point the filtered trajectory misses is first compensated
+    /// (the corner of the base path moved by the miss, a few rounds), then blended tighter,
+    /// and at last made a stop.
     fn run(&mut self, points: &[Joints], devs: &mut [f64]) -> (Vec<Section>, Vec<f64>) {
         let tol = self.options.via_tolerance;
+        let mut base = points.to_vec();
+        let mut rounds = 0;
         loop {
-            let sec = self.build(points, devs);
+            let sec = self.build(&base, devs);
             let approach = self.approach(&sec, points);
             let bad: Vec<usize> = (1..points.len().saturating_sub(1))
                 .filter(|&i| approach[i].1 > tol)
                 .collect();
             if bad.is_empty() {
                 return (vec![sec], approach.iter().map(|a| a.0).collect());
+            }
+            if rounds < 6 {
+                rounds += 1;
+                for i in 1..points.len() - 1 {
+                    if approach[i].1 > 0.5 * tol {
+                        for j in 0..6 {
+                            let shifted = base[i][j] + points[i][j] - approach[i].2[j];
+                            base[i][j] = shifted.clamp(self.limits.lower[j], self.limits.upper[j]);
+                        }
+                    }
+                }
+                continue;
             }
             let mut split = None;
             for &k in &bad {
