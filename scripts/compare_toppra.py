@@ -26,7 +26,7 @@ for case in data["cases"]:
     path = ta.SplineInterpolator(s, q)
     pc_vel = constraint.JointVelocityConstraint(np.vstack([-vmax, vmax]).T)
     pc_acc = constraint.JointAccelerationConstraint(np.vstack([-amax, amax]).T)
-    grid = np.linspace(0, s[-1], 2001)
+    grid = np.linspace(0, s[-1], int(sys.argv[2]) if len(sys.argv) > 2 else 6001)
     inst = algo.TOPPRA([pc_vel, pc_acc], path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
     t0 = time.perf_counter()
     jnt = inst.compute_trajectory(0, 0)

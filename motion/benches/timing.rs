@@ -2,7 +2,9 @@
 //! collision-aware optimisation of one transfer move.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use motion::optimise::{optimise, DistanceGradient, OptimiseOptions, SignedDistance};
 use motion::timing::{retime, JointPath, TimingOptions};
+use motion::Joints;
 use rand::{Rng, SeedableRng};
 
 fn ten_waypoints(seed: u64) -> JointPath {
@@ -35,5 +37,51 @@ fn bench_retime(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_retime);
+/// A ball in joint space standing in for an obstacle: signed distance `|q − c| − r`.
+struct Ball {
+    centre: Joints,
+    radius: f64,
+}
+
+impl SignedDistance for Ball {
+    fn signed_distances(&self, q: &Joints, out: &mut Vec<DistanceGradient>) {
+        let d: Joints = std::array::from_fn(|j| q[j] - self.centre[j]);
+        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+        out.push(DistanceGradient {
+            distance: n - self.radius,
+            gradient: d.map(|x| x / n),
+        });
+    }
+}
+
+fn bench_optimise(c: &mut Criterion) {
+    let limits = robots::Robot::agilus().limits;
+    // A transfer from above one bar to above another, an obstacle in between.
+    let path = JointPath::new(vec![
+        [-0.8, -1.2, 1.2, 0.0, 0.3, 0.0],
+        [0.8, -1.2, 1.2, 0.0, 0.3, 0.0],
+    ]);
+    let ball = Ball {
+        centre: [0.0, -1.15, 1.2, 0.05, 0.3, 0.0],
+        radius: 0.25,
+    };
+    let options = OptimiseOptions {
+        clearance: 0.02,
+        ..OptimiseOptions::default()
+    };
+    let out = optimise(&path, &limits, Some(&ball), &options).unwrap();
+    eprintln!(
+        "transfer: status {:?}, {} solves, {} iterations, duration {:.3} s (seed {:.3} s)",
+        out.status,
+        out.solves,
+        out.iterations,
+        motion::sample::Timed::duration(&out.trajectory),
+        out.seed_duration
+    );
+    c.bench_function("optimise_transfer_with_obstacle", |b| {
+        b.iter(|| optimise(&path, &limits, Some(&ball), &options).unwrap())
+    });
+}
+
+criterion_group!(benches, bench_retime, bench_optimise);
 criterion_main!(benches);

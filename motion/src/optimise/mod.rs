@@ -268,12 +268,13 @@ impl Problem<'_> {
             ];
             for (d, (bound, hp)) in DIFF.iter().zip(bounds) {
                 for k in 0..=(m - d.len()) {
+                    // Scaled to |·| ≤ 1 so that the rows are of one size for the solver.
                     let coefs: Vec<(usize, f64)> = d
                         .iter()
                         .enumerate()
-                        .map(|(r, w)| (Self::var(k + r, j), *w))
+                        .map(|(r, w)| (Self::var(k + r, j), *w / (bound * hp)))
                         .collect();
-                    ineq.range(&coefs, -bound * hp, bound * hp);
+                    ineq.range(&coefs, -1.0, 1.0);
                 }
             }
         }

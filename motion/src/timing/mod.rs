@@ -120,7 +120,7 @@ impl Default for TimingOptions {
         Self {
             via_tolerance: 0.01,
             limit_jerk: true,
-            path_step: 0.01,
+            path_step: 0.02,
             limit_margin: 0.002,
         }
     }
@@ -135,6 +135,8 @@ pub struct TimingStats {
     pub grid_points: usize,
     /// Via points that had to become stops to keep the tolerance.
     pub vias_made_stops: usize,
+    /// Section profiles computed (more than `sections` when via points needed compensation).
+    pub builds: usize,
     /// Time-optimal duration without jerk limits `[s]` (the sum of the profiles).
     pub unfiltered_duration: f64,
     /// Wall-clock time spent `[s]`.
@@ -156,6 +158,7 @@ struct Ctx<'a> {
     vmax: Joints,
     amax: Joints,
     made_stops: usize,
+    builds: usize,
 }
 
 /// Per-joint deviation `max_j |a_j − b_j|`.
@@ -164,10 +167,10 @@ fn deviation(a: &Joints, b: &Joints) -> f64 {
 }
 
 /// Jerk-limiting window for a base section: the smallest tried window `τ` with
-/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 0.5 ms grid (plus 1 %).
+/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 1 ms grid (plus 1 %).
 fn filter_window(sec: &Section, jmax: &Joints) -> f64 {
     let tb = sec.profile.duration();
-    let dt = 5e-4;
+    let dt = 1e-3;
     let n = (tb / dt).ceil() as usize + 1;
     let acc: Vec<Joints> = (0..n).map(|k| sec.base(k as f64 * dt)[2]).collect();
     let need = |tau: f64| -> f64 {
@@ -209,7 +212,8 @@ fn filter_window(sec: &Section, jmax: &Joints) -> f64 {
 }
 
 impl Ctx<'_> {
-    fn build(&self, points: &[Joints], devs: &[f64]) -> Section {
+    fn build(&mut self, points: &[Joints], devs: &[f64]) -> Section {
+        self.builds += 1;
         let path = BlendedPath::new(points, devs);
         let profile = topp::topp(&path, &self.vmax, &self.amax, self.options.path_step, 4);
         let base = Section::new(path, profile, 0.0);
@@ -223,6 +227,22 @@ impl Ctx<'_> {
     /// Closest approach of a section to each of its points: time, deviation and position.
     fn approach(&self, sec: &Section, points: &[Joints]) -> Vec<(f64, f64, Joints)> {
         let last = points.len() - 1;
+        if sec.window <= 0.0 {
+            // Without the filter the blend passes each point within its deviation (≤ the
+            // tolerance): closest at the middle of the blend.
+            return points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let t = if i == last {
+                        sec.duration()
+                    } else {
+                        sec.profile.time_at_s(sec.path.marks[i])
+                    };
+                    (t, 0.0, *p)
+                })
+                .collect();
+        }
         points
             .iter()
             .enumerate()
@@ -275,7 +295,7 @@ impl Ctx<'_> {
                 .filter(|&i| approach[i].1 > tol)
                 .collect();
             if bad.is_empty() {
-                return (vec![sec], approach.iter().map(|a| a.0).collect());
+                return (vec![sec], approach.into_iter().map(|a| a.0).collect());
             }
             if rounds < 6 {
                 rounds += 1;
@@ -353,6 +373,7 @@ pub fn retime(
         vmax: limits.max_velocity.map(|v| v * keep),
         amax: limits.max_acceleration.map(|a| a * keep),
         made_stops: 0,
+        builds: 0,
     };
     let n = path.waypoints.len();
     let first_dev = if options.limit_jerk { 0.5 } else { 1.0 } * options.via_tolerance;
@@ -390,6 +411,7 @@ pub fn retime(
         sections: sections.len(),
         grid_points: sections.iter().map(|s| s.profile.s.len()).sum(),
         vias_made_stops: ctx.made_stops,
+        builds: ctx.builds,
         unfiltered_duration: sections.iter().map(|s| s.profile.duration()).sum(),
         solve_time: 0.0,
     };

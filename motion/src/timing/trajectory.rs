@@ -67,10 +67,16 @@ impl Section {
     pub fn new(path: BlendedPath, profile: Profile, window: f64) -> Self {
         let start = path.eval(0.0).0;
         let end = path.eval(path.length()).0;
-        let mut cumulative = Vec::with_capacity(profile.t.len());
+        // The running integral is needed only by the filter.
+        let mut cumulative = Vec::with_capacity(if window > 0.0 { profile.t.len() } else { 0 });
         let mut acc = [0.0; 6];
         cumulative.push(acc);
-        for i in 0..profile.t.len().saturating_sub(1) {
+        let intervals = if window > 0.0 {
+            profile.t.len().saturating_sub(1)
+        } else {
+            0
+        };
+        for i in 0..intervals {
             let (t0, t1) = (profile.t[i], profile.t[i + 1]);
             let part = gauss(&path, &profile, &start, &end, t0, t1);
             for j in 0..6 {
@@ -146,7 +152,16 @@ impl Section {
 
     /// Positions only at local time `t`.
     pub fn position(&self, t: f64) -> Joints {
-        self.state(t)[0]
+        let w = self.window;
+        if w <= 0.0 {
+            return self.base(t)[0];
+        }
+        let t = t.clamp(0.0, self.duration());
+        if t >= self.duration() {
+            return self.end;
+        }
+        let (qa, qb) = (self.integral(t), self.integral(t - w));
+        std::array::from_fn(|j| (qa[j] - qb[j]) / w)
     }
 }
 
