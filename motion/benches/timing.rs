@@ -2,9 +2,8 @@
 //! collision-aware optimisation of one transfer move.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use motion::optimise::{optimise, DistanceGradient, OptimiseOptions, SignedDistance};
+use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions};
 use motion::timing::{retime, JointPath, TimingOptions};
-use motion::Joints;
 use rand::{Rng, SeedableRng};
 
 fn ten_waypoints(seed: u64) -> JointPath {
@@ -37,23 +36,6 @@ fn bench_retime(c: &mut Criterion) {
     });
 }
 
-/// A ball in joint space standing in for an obstacle: signed distance `|q − c| − r`.
-struct Ball {
-    centre: Joints,
-    radius: f64,
-}
-
-impl SignedDistance for Ball {
-    fn signed_distances(&self, q: &Joints, out: &mut Vec<DistanceGradient>) {
-        let d: Joints = std::array::from_fn(|j| q[j] - self.centre[j]);
-        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
-        out.push(DistanceGradient {
-            distance: n - self.radius,
-            gradient: d.map(|x| x / n),
-        });
-    }
-}
-
 fn bench_optimise(c: &mut Criterion) {
     let limits = robots::Robot::agilus().limits;
     // A transfer from above one bar to above another, an obstacle in between.
@@ -61,7 +43,7 @@ fn bench_optimise(c: &mut Criterion) {
         [-0.8, -1.2, 1.2, 0.0, 0.3, 0.0],
         [0.8, -1.2, 1.2, 0.0, 0.3, 0.0],
     ]);
-    let ball = Ball {
+    let ball = JointSpaceBall {
         centre: [0.0, -1.15, 1.2, 0.05, 0.3, 0.0],
         radius: 0.25,
     };

@@ -1,30 +1,11 @@
 //! QP optimisation: limits kept, vias and stops honoured, duration close to the timing's, and
 //! an analytic joint-space obstacle avoided through the signed-distance callback.
 
-use motion::optimise::{
-    optimise, DistanceGradient, OptimiseOptions, OptimiseStatus, SignedDistance,
-};
+use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions, OptimiseStatus};
 use motion::sample::{Timed, RSI_PERIOD};
 use motion::timing::{retime, JointPath, TimingOptions};
 use motion::validate::validate;
 use motion::Joints;
-
-/// A ball in joint space: signed distance `|q − c| − r` (in rad, standing in for metres).
-struct Ball {
-    centre: Joints,
-    radius: f64,
-}
-
-impl SignedDistance for Ball {
-    fn signed_distances(&self, q: &Joints, out: &mut Vec<DistanceGradient>) {
-        let d: Joints = std::array::from_fn(|j| q[j] - self.centre[j]);
-        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
-        out.push(DistanceGradient {
-            distance: n - self.radius,
-            gradient: d.map(|x| x / n),
-        });
-    }
-}
 
 fn dev(a: &Joints, b: &Joints) -> f64 {
     (0..6).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max)
@@ -88,7 +69,7 @@ fn obstacle_in_joint_space_is_avoided() {
     let limits = robots::Robot::agilus().limits;
     let a = [-0.8, -1.2, 1.2, 0.0, 0.3, 0.0];
     let b = [0.8, -1.2, 1.2, 0.0, 0.3, 0.0];
-    let ball = Ball {
+    let ball = JointSpaceBall {
         centre: [0.0, -1.15, 1.2, 0.05, 0.3, 0.0],
         radius: 0.25,
     };

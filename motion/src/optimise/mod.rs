@@ -44,6 +44,27 @@ pub trait SignedDistance {
     fn signed_distances(&self, q: &Joints, out: &mut Vec<DistanceGradient>);
 }
 
+/// A ball in joint space, `|q − centre| − radius` (in rad, standing in for metres): the
+/// simplest analytic [`SignedDistance`], for tests, benches and examples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointSpaceBall {
+    /// Centre `[rad]`.
+    pub centre: Joints,
+    /// Radius `[rad]`.
+    pub radius: f64,
+}
+
+impl SignedDistance for JointSpaceBall {
+    fn signed_distances(&self, q: &Joints, out: &mut Vec<DistanceGradient>) {
+        let d: Joints = std::array::from_fn(|j| q[j] - self.centre[j]);
+        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+        out.push(DistanceGradient {
+            distance: n - self.radius,
+            gradient: d.map(|x| x / n),
+        });
+    }
+}
+
 /// Options of [`optimise`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptimiseOptions {
@@ -196,6 +217,8 @@ impl Problem<'_> {
         let n = 6 * m;
         let h = duration / k_int as f64;
         let l = self.limits;
+        // Rates kept a hair inside the limits, so the solver's tolerance never shows.
+        let keep = 1.0 - 1e-4;
         // Objective: Σ h (a/A)² + w Σ h (j/A)², as ½ xᵀPx with P upper triangular.
         let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
         for j in 0..6 {
@@ -262,9 +285,9 @@ impl Problem<'_> {
                 ineq.range(&[(Self::var(k, j), 1.0)], l.lower[j], l.upper[j]);
             }
             let bounds = [
-                (l.max_velocity[j], h),
-                (l.max_acceleration[j], h * h),
-                (l.max_jerk[j], h * h * h),
+                (keep * l.max_velocity[j], h),
+                (keep * l.max_acceleration[j], h * h),
+                (keep * l.max_jerk[j], h * h * h),
             ];
             for (d, (bound, hp)) in DIFF.iter().zip(bounds) {
                 for k in 0..=(m - d.len()) {
@@ -319,6 +342,9 @@ impl Problem<'_> {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(100)
+            .tol_gap_abs(1e-6)
+            .tol_gap_rel(1e-6)
+            .tol_feas(1e-6)
             .build()
             .map_err(|e| OptimiseError::Solver {
                 reason: format!("{e:?}"),
