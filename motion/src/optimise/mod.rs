@@ -94,7 +94,7 @@ pub struct OptimiseOptions {
 impl Default for OptimiseOptions {
     fn default() -> Self {
         Self {
-            intervals_per_second: 12.0,
+            intervals_per_second: 8.0,
             min_intervals: 8,
             via_tolerance: 0.01,
             jerk_weight: 1e-3,
