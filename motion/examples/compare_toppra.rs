@@ -53,6 +53,7 @@ fn main() {
             "duration_no_jerk": a.trajectory.duration(),
             "duration_jerk": b.trajectory.duration(),
             "vias_made_stops_jerk": b.stats.vias_made_stops,
+            "builds_jerk": b.stats.builds,
             "path_length": geo.length(),
             "s": samples.iter().map(|x| x.0).collect::<Vec<_>>(),
             "q": samples.iter().map(|x| x.1).collect::<Vec<_>>(),

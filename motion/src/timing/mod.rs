@@ -270,9 +270,9 @@ impl Ctx<'_> {
                         }
                     }
                 };
-                scan(&mut best, tb - 0.5 * w, tb + 1.5 * w, 2e-3);
+                scan(&mut best, tb - 0.5 * w, tb + 1.5 * w, 4e-3);
                 let t = best.0;
-                scan(&mut best, t - 2e-3, t + 2e-3, 1e-4);
+                scan(&mut best, t - 4e-3, t + 4e-3, 2e-4);
                 best
             })
             .collect()
