@@ -8,6 +8,7 @@ pub mod fk;
 pub mod ik;
 pub mod learn;
 pub mod plan;
+pub mod retime;
 pub mod robot_args;
 
 /// Task-and-motion planning for industrial joint-arm robots.
@@ -30,6 +31,8 @@ pub enum Command {
     Ik(ik::Args),
     /// Plan the task in a cell: a validated timed trajectory and a KUKA program.
     Plan(plan::Args),
+    /// Time a list of joint waypoints within the robot's limits.
+    Retime(retime::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
@@ -39,5 +42,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Fk(args) => fk::run(args),
         Command::Ik(args) => ik::run(args),
         Command::Plan(args) => plan::run(args),
+        Command::Retime(args) => retime::run(args),
     }
 }

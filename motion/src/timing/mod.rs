@@ -120,7 +120,7 @@ impl Default for TimingOptions {
         Self {
             via_tolerance: 0.01,
             limit_jerk: true,
-            path_step: 0.01,
+            path_step: 0.02,
             limit_margin: 0.002,
         }
     }
@@ -135,6 +135,8 @@ pub struct TimingStats {
     pub grid_points: usize,
     /// Via points that had to become stops to keep the tolerance.
     pub vias_made_stops: usize,
+    /// Section profiles computed (more than `sections` when via points needed compensation).
+    pub builds: usize,
     /// Time-optimal duration without jerk limits `[s]` (the sum of the profiles).
     pub unfiltered_duration: f64,
     /// Wall-clock time spent `[s]`.
@@ -156,6 +158,7 @@ struct Ctx<'a> {
     vmax: Joints,
     amax: Joints,
     made_stops: usize,
+    builds: usize,
 }
 
 /// Per-joint deviation `max_j |a_j − b_j|`.
@@ -164,10 +167,10 @@ fn deviation(a: &Joints, b: &Joints) -> f64 {
 }
 
 /// Jerk-limiting window for a base section: the smallest tried window `τ` with
-/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 0.5 ms grid (plus 1 %).
+/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 1 ms grid (plus 1 %).
 fn filter_window(sec: &Section, jmax: &Joints) -> f64 {
     let tb = sec.profile.duration();
-    let dt = 5e-4;
+    let dt = 1e-3;
     let n = (tb / dt).ceil() as usize + 1;
     let acc: Vec<Joints> = (0..n).map(|k| sec.base(k as f64 * dt)[2]).collect();
     let need = |tau: f64| -> f64 {
@@ -209,7 +212,8 @@ fn filter_window(sec: &Section, jmax: &Joints) -> f64 {
 }
 
 impl Ctx<'_> {
-    fn build(&self, points: &[Joints], devs: &[f64]) -> Section {
+    fn build(&mut self, points: &[Joints], devs: &[f64]) -> Section {
+        self.builds += 1;
         let path = BlendedPath::new(points, devs);
         let profile = topp::topp(&path, &self.vmax, &self.amax, self.options.path_step, 4);
         let base = Section::new(path, profile, 0.0);
@@ -220,31 +224,55 @@ impl Ctx<'_> {
         Section::new(base.path, base.profile, w)
     }
 
-    /// Closest approach time and deviation of a section to each of its points.
-    fn approach(&self, sec: &Section, points: &[Joints]) -> Vec<(f64, f64)> {
+    /// Closest approach of a section to each of its points: time, deviation and position.
+    fn approach(&self, sec: &Section, points: &[Joints]) -> Vec<(f64, f64, Joints)> {
         let last = points.len() - 1;
+        if sec.window <= 0.0 {
+            // Without the filter the blend passes each point within its deviation (≤ the
+            // tolerance): closest at the middle of the blend.
+            return points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let t = if i == last {
+                        sec.duration()
+                    } else {
+                        sec.profile.time_at_s(sec.path.marks[i])
+                    };
+                    (t, 0.0, *p)
+                })
+                .collect();
+        }
         points
             .iter()
             .enumerate()
             .map(|(i, p)| {
                 if i == 0 {
-                    return (0.0, 0.0);
+                    return (0.0, 0.0, *p);
                 }
                 if i == last {
-                    return (sec.duration(), 0.0);
+                    return (sec.duration(), 0.0, *p);
                 }
                 let tb = sec.profile.time_at_s(sec.path.marks[i]);
                 let w = sec.window;
-                let (t0, t1) = (tb - 0.5 * w, tb + 1.5 * w);
-                let steps = ((t1 - t0) / 5e-4).ceil().max(1.0) as usize;
-                let mut best = (tb, deviation(&sec.position(tb), p));
-                for k in 0..=steps {
-                    let t = t0 + (t1 - t0) * k as f64 / steps as f64;
-                    let d = deviation(&sec.position(t), p);
-                    if d < best.1 {
-                        best = (t, d);
+                let probe = |t: f64| {
+                    let q = sec.position(t);
+                    (t, deviation(&q, p), q)
+                };
+                let mut best = probe(tb);
+                // Coarse search over where the filter puts the passage, then a fine one.
+                let scan = |best: &mut (f64, f64, Joints), t0: f64, t1: f64, step: f64| {
+                    let steps = ((t1 - t0) / step).ceil().max(1.0) as usize;
+                    for k in 0..=steps {
+                        let c = probe(t0 + (t1 - t0) * k as f64 / steps as f64);
+                        if c.1 < best.1 {
+                            *best = c;
+                        }
                     }
-                }
+                };
+                scan(&mut best, tb - 0.5 * w, tb + 1.5 * w, 4e-3);
+                let t = best.0;
+                scan(&mut best, t - 4e-3, t + 4e-3, 2e-4);
                 best
             })
             .collect()
@@ -252,16 +280,34 @@ impl Ctx<'_> {
 
     /// Times the run of points from one stop to the next; returns sections and, for each point,
     /// its passage time relative to the run's start.
+    ///
+    /// With the jerk filter, a via point the filtered trajectory misses is first compensated
+    /// (the corner of the base path moved by the miss, a few rounds), then blended tighter,
+    /// and at last made a stop.
     fn run(&mut self, points: &[Joints], devs: &mut [f64]) -> (Vec<Section>, Vec<f64>) {
         let tol = self.options.via_tolerance;
+        let mut base = points.to_vec();
+        let mut rounds = 0;
         loop {
-            let sec = self.build(points, devs);
+            let sec = self.build(&base, devs);
             let approach = self.approach(&sec, points);
             let bad: Vec<usize> = (1..points.len().saturating_sub(1))
                 .filter(|&i| approach[i].1 > tol)
                 .collect();
             if bad.is_empty() {
-                return (vec![sec], approach.iter().map(|a| a.0).collect());
+                return (vec![sec], approach.into_iter().map(|a| a.0).collect());
+            }
+            if rounds < 6 {
+                rounds += 1;
+                for i in 1..points.len() - 1 {
+                    if approach[i].1 > 0.5 * tol {
+                        for j in 0..6 {
+                            let shifted = base[i][j] + points[i][j] - approach[i].2[j];
+                            base[i][j] = shifted.clamp(self.limits.lower[j], self.limits.upper[j]);
+                        }
+                    }
+                }
+                continue;
             }
             let mut split = None;
             for &k in &bad {
@@ -327,6 +373,7 @@ pub fn retime(
         vmax: limits.max_velocity.map(|v| v * keep),
         amax: limits.max_acceleration.map(|a| a * keep),
         made_stops: 0,
+        builds: 0,
     };
     let n = path.waypoints.len();
     let first_dev = if options.limit_jerk { 0.5 } else { 1.0 } * options.via_tolerance;
@@ -364,6 +411,7 @@ pub fn retime(
         sections: sections.len(),
         grid_points: sections.iter().map(|s| s.profile.s.len()).sum(),
         vias_made_stops: ctx.made_stops,
+        builds: ctx.builds,
         unfiltered_duration: sections.iter().map(|s| s.profile.duration()).sum(),
         solve_time: 0.0,
     };

@@ -1,0 +1,69 @@
+//! Timing benches: retime 6 joints × 10 waypoints (with and without jerk limits) and the
+//! collision-aware optimisation of one transfer move.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions};
+use motion::timing::{retime, JointPath, TimingOptions};
+use rand::{Rng, SeedableRng};
+
+fn ten_waypoints(seed: u64) -> JointPath {
+    let limits = robots::Robot::agilus().limits;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    JointPath::new(
+        (0..10)
+            .map(|_| {
+                std::array::from_fn(|j| {
+                    let (lo, hi) = (limits.lower[j], limits.upper[j]);
+                    0.5 * (lo + hi) + 0.5 * (hi - lo) * (rng.gen::<f64>() - 0.5)
+                })
+            })
+            .collect(),
+    )
+}
+
+fn bench_retime(c: &mut Criterion) {
+    let limits = robots::Robot::agilus().limits;
+    let path = ten_waypoints(0);
+    c.bench_function("retime_10_waypoints_jerk", |b| {
+        b.iter(|| retime(&path, &limits, &TimingOptions::default()).unwrap())
+    });
+    let plain = TimingOptions {
+        limit_jerk: false,
+        ..TimingOptions::default()
+    };
+    c.bench_function("retime_10_waypoints_no_jerk", |b| {
+        b.iter(|| retime(&path, &limits, &plain).unwrap())
+    });
+}
+
+fn bench_optimise(c: &mut Criterion) {
+    let limits = robots::Robot::agilus().limits;
+    // A transfer from above one bar to above another, an obstacle in between.
+    let path = JointPath::new(vec![
+        [-0.8, -1.2, 1.2, 0.0, 0.3, 0.0],
+        [0.8, -1.2, 1.2, 0.0, 0.3, 0.0],
+    ]);
+    let ball = JointSpaceBall {
+        centre: [0.0, -1.15, 1.2, 0.05, 0.3, 0.0],
+        radius: 0.25,
+    };
+    let options = OptimiseOptions {
+        clearance: 0.02,
+        ..OptimiseOptions::default()
+    };
+    let out = optimise(&path, &limits, Some(&ball), &options).unwrap();
+    eprintln!(
+        "transfer: status {:?}, {} solves, {} iterations, duration {:.3} s (seed {:.3} s)",
+        out.status,
+        out.solves,
+        out.iterations,
+        motion::sample::Timed::duration(&out.trajectory),
+        out.seed_duration
+    );
+    c.bench_function("optimise_transfer_with_obstacle", |b| {
+        b.iter(|| optimise(&path, &limits, Some(&ball), &options).unwrap())
+    });
+}
+
+criterion_group!(benches, bench_retime, bench_optimise);
+criterion_main!(benches);
