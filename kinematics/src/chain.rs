@@ -6,6 +6,7 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+use crate::trig::sin_cos;
 use crate::KinematicsError;
 
 /// The kind of motion a joint of a [`Chain`] allows.
@@ -43,6 +44,9 @@ pub struct ChainJoint {
     /// The unit axis in the joint frame.
     pub axis: Vector3<f64>,
     origin_p: Vector3<f64>,
+    /// The single non-zero component of `origin_p` (index, value), or `None`.
+    origin_p_axis: Option<(usize, f64)>,
+    origin_p_zero: bool,
     origin_r: Matrix3<f64>,
     origin_r_identity: bool,
     axis_kind: AxisKind,
@@ -297,6 +301,12 @@ impl Chain {
                 origin,
                 axis,
                 origin_p: Vector3::from(j.origin.xyz.0),
+                origin_p_axis: {
+                    let v = j.origin.xyz.0;
+                    let nz: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
+                    (nz.len() == 1).then(|| (nz[0], v[nz[0]]))
+                },
+                origin_p_zero: j.origin.xyz.0 == [0.0; 3],
                 origin_r,
                 origin_r_identity,
                 axis_kind,
@@ -399,7 +409,11 @@ impl Chain {
     /// Applies joint `j` with value `q` (ignored for fixed joints) to the frame (r, p).
     #[inline(always)]
     fn step(j: &ChainJoint, q: f64, r: &mut Matrix3<f64>, p: &mut Vector3<f64>) {
-        *p += *r * j.origin_p;
+        if let Some((k, v)) = j.origin_p_axis {
+            *p += r.column(k) * v;
+        } else if !j.origin_p_zero {
+            *p += *r * j.origin_p;
+        }
         if !j.origin_r_identity {
             *r *= j.origin_r;
         }
@@ -408,7 +422,7 @@ impl Chain {
             JointKind::Prismatic => *p += *r * (j.axis * q),
             JointKind::Revolute => match j.axis_kind {
                 AxisKind::Principal(k, sign) => {
-                    let (s, c) = (sign * q).sin_cos();
+                    let (s, c) = sin_cos(sign * q);
                     let (a, b) = match k {
                         0 => (1, 2),
                         1 => (2, 0),

@@ -16,6 +16,7 @@ mod error;
 pub mod numeric;
 pub mod opw;
 pub mod pose;
+pub mod trig;
 
 pub use chain::{Chain, ChainJoint, JointKind};
 pub use error::KinematicsError;

@@ -11,6 +11,7 @@ use std::f64::consts::PI;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::trig::sin_cos;
 use crate::{Joints, KinematicsError};
 
 /// OPW parameters of a robot, with its joint limits.
@@ -18,6 +19,7 @@ use crate::{Joints, KinematicsError};
 /// The joint values are `q[i] = (θ[i] + offsets[i]) · sign_corrections[i]` where θ are the
 /// angles of the OPW model. Lengths [m], angles [rad].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Opw {
     /// Offset along x from the A1 axis to the A2 axis [m].
     pub a1: f64,
@@ -37,10 +39,20 @@ pub struct Opw {
     pub offsets: Joints,
     /// Sign corrections θ → joint (each +1 or −1).
     pub sign_corrections: [i8; 6],
-    /// Lower joint limits [rad].
+    /// Lower joint limits [rad] (−∞ when not given).
+    #[serde(default = "unbounded_lower")]
     pub lower: Joints,
-    /// Upper joint limits [rad].
+    /// Upper joint limits [rad] (+∞ when not given).
+    #[serde(default = "unbounded_upper")]
     pub upper: Joints,
+}
+
+fn unbounded_lower() -> Joints {
+    [f64::NEG_INFINITY; 6]
+}
+
+fn unbounded_upper() -> Joints {
+    [f64::INFINITY; 6]
 }
 
 /// Which singular configurations a solution is at or near.
@@ -183,10 +195,14 @@ pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
 /// Wraps an angle into (−π, π].
 #[inline]
 fn wrap(a: f64) -> f64 {
-    let mut a = a % (2.0 * PI);
-    if a > PI {
+    let mut a = a;
+    if a.is_nan() || a.abs() >= 16.0 * PI {
+        a %= 2.0 * PI;
+    }
+    while a > PI {
         a -= 2.0 * PI;
-    } else if a <= -PI {
+    }
+    while a <= -PI {
         a += 2.0 * PI;
     }
     // Rounding leaves ±1e-16 where the exact value is 0: snap it, so that Turn is stable.
@@ -307,17 +323,17 @@ impl Opw {
         let t = self.theta(q);
         let psi3 = self.a2.atan2(self.c3);
         let k = (self.a2 * self.a2 + self.c3 * self.c3).sqrt();
-        let (s1, c1) = t[0].sin_cos();
-        let (s2, c2) = t[1].sin_cos();
-        let (s23p, c23p) = (t[1] + t[2] + psi3).sin_cos();
+        let (s1, c1) = sin_cos(t[0]);
+        let (s2, c2) = sin_cos(t[1]);
+        let (s23p, c23p) = sin_cos(t[1] + t[2] + psi3);
         let cx1 = self.c2 * s2 + k * s23p + self.a1;
         let cy1 = self.b;
         let cz1 = self.c2 * c2 + k * c23p;
         let c0 = Vector3::new(cx1 * c1 - cy1 * s1, cx1 * s1 + cy1 * c1, cz1 + self.c1);
-        let (s23, c23) = (t[1] + t[2]).sin_cos();
-        let (s4, c4) = t[3].sin_cos();
-        let (s5, c5) = t[4].sin_cos();
-        let (s6, c6) = t[5].sin_cos();
+        let (s23, c23) = sin_cos(t[1] + t[2]);
+        let (s4, c4) = sin_cos(t[3]);
+        let (s5, c5) = sin_cos(t[4]);
+        let (s6, c6) = sin_cos(t[5]);
         let r0c = Matrix3::new(
             c1 * c23,
             -s1,
@@ -360,7 +376,10 @@ impl Opw {
     }
 
     fn inverse_impl(&self, pose: &Isometry3<f64>, near: Option<&Joints>) -> IkSolutions {
-        let mut out = IkSolutions::default();
+        let mut out = IkSolutions {
+            solutions: Vec::with_capacity(16),
+            unreachable: None,
+        };
         let t = pose.translation.vector;
         let q = pose.rotation.coords;
         if !(t.iter().all(|v| v.is_finite()) && q.iter().all(|v| v.is_finite())) {
@@ -426,8 +445,8 @@ impl Opw {
 
         let mut nearest_violation: Option<(f64, Unreachable)> = None;
         for &(t1, t2, t3, branch, elbow) in &arms[..n_arms] {
-            let (s1, c1) = t1.sin_cos();
-            let (s23, c23) = (t2 + t3).sin_cos();
+            let (s1, c1) = sin_cos(t1);
+            let (s23, c23) = sin_cos(t2 + t3);
             let r0c = Matrix3::new(
                 c1 * c23,
                 -s1,
@@ -440,6 +459,16 @@ impl Opw {
                 c23,
             );
             let rce = r0c.transpose() * r;
+            // Forward kinematics of the arm part: the wrist centre from θ1, θ2, θ3.
+            let (s2, c2) = sin_cos(t2);
+            let (s23p, c23p) = sin_cos(t2 + t3 + psi3);
+            let cx1 = self.c2 * s2 + kappa * s23p + self.a1;
+            let cz1 = self.c2 * c2 + kappa * c23p;
+            let c_fk = Vector3::new(
+                cx1 * c1 - self.b * s1,
+                cx1 * s1 + self.b * c1,
+                cz1 + self.c1,
+            );
             let s5 = (rce[(0, 2)].powi(2) + rce[(1, 2)].powi(2)).sqrt();
             let t5 = s5.atan2(rce[(2, 2)]);
             let wrist = s5 < SINGULARITY_TOLERANCE;
@@ -454,8 +483,8 @@ impl Opw {
                 let (t4f, t5f) = if flip == 0 { (t4, t5) } else { (t4 + PI, -t5) };
                 // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
                 // is poorly conditioned.
-                let (s4, c4) = t4f.sin_cos();
-                let (s5f, c5f) = t5f.sin_cos();
+                let (s4, c4) = sin_cos(t4f);
+                let (s5f, c5f) = sin_cos(t5f);
                 // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
                 let m00 = c4 * c5f * rce[(0, 0)] + s4 * c5f * rce[(1, 0)] - s5f * rce[(2, 0)];
                 let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];
@@ -466,7 +495,21 @@ impl Opw {
                     joints[i] =
                         wrap((theta[i] + self.offsets[i]) * self.sign_corrections[i] as f64);
                 }
-                let (fr, fp) = self.forward_rp(&joints);
+                // Forward kinematics of the whole solution: R = R0c · Rz(θ4) Ry(θ5) Rz(θ6).
+                let (s6, c6) = sin_cos(t6);
+                let rce_fk = Matrix3::new(
+                    c4 * c5f * c6 - s4 * s6,
+                    -c4 * c5f * s6 - s4 * c6,
+                    c4 * s5f,
+                    s4 * c5f * c6 + c4 * s6,
+                    -s4 * c5f * s6 + c4 * c6,
+                    s4 * s5f,
+                    -s5f * c6,
+                    s5f * s6,
+                    c5f,
+                );
+                let fr = r0c * rce_fk;
+                let fp = c_fk + fr.column(2) * self.c4;
                 let error_m = (fp - t).norm();
                 let error_rad = rotation_error(&fr, &r);
                 if !(error_m < FK_CHECK && error_rad < FK_CHECK) {
@@ -545,10 +588,12 @@ impl Opw {
                 q[i] = options[i][idx[i]];
             }
             let (status, turn) = self.status_turn_with(&q, overhead);
-            let dup = out
-                .solutions
-                .iter()
-                .any(|s| s.joints.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
+            // Branches coincide only at singularities: look for duplicates there only.
+            let dup = singularities.any()
+                && out
+                    .solutions
+                    .iter()
+                    .any(|s| s.joints.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
             if !dup {
                 out.solutions.push(IkSolution {
                     joints: q,
@@ -579,7 +624,7 @@ impl Opw {
 
 impl Opw {
     fn is_overhead(&self, wrist_centre: &Vector3<f64>, theta1: f64) -> bool {
-        let (s1, c1) = theta1.sin_cos();
+        let (s1, c1) = sin_cos(theta1);
         wrist_centre.x * c1 + wrist_centre.y * s1 < 0.0
     }
 
@@ -614,15 +659,13 @@ impl Opw {
     }
 }
 
-/// The angle of the rotation between two rotation matrices [rad], accurate for small angles.
+/// The angle of the rotation between two rotation matrices [rad], from the Frobenius norm of
+/// their difference (‖A − B‖ = 2√2 · sin(θ/2)), accurate for small angles.
 pub(crate) fn rotation_error(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
-    let d = a.transpose() * b;
-    let v = Vector3::new(
-        d[(2, 1)] - d[(1, 2)],
-        d[(0, 2)] - d[(2, 0)],
-        d[(1, 0)] - d[(0, 1)],
-    );
-    let s = 0.5 * v.norm();
-    let c = 0.5 * (d.trace() - 1.0);
-    s.atan2(c)
+    let f = (a - b).norm() / (2.0 * std::f64::consts::SQRT_2);
+    if f < 1e-4 {
+        2.0 * f
+    } else {
+        2.0 * f.min(1.0).asin()
+    }
 }

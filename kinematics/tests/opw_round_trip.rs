@@ -199,6 +199,7 @@ fn status_and_turn_follow_kuka() {
     assert_eq!(s.turn, 0b000010, "only A2 < 0");
     // Every solution: bit 2 iff A5 ≤ 0; turn bits iff negative.
     for s in &all.solutions {
+        assert_eq!(opw.status_turn(&s.joints), (s.status, s.turn));
         assert_eq!(s.status & 4 != 0, s.joints[4] <= 0.0);
         for i in 0..6 {
             assert_eq!(s.turn & (1 << i) != 0, s.joints[i] < 0.0);

@@ -164,19 +164,9 @@ impl Robot {
         let opw = match &spec.opw {
             None => None,
             Some(o) => {
-                let opw = Opw {
-                    a1: o.a1,
-                    a2: o.a2,
-                    b: o.b,
-                    c1: o.c1,
-                    c2: o.c2,
-                    c3: o.c3,
-                    c4: o.c4,
-                    offsets: o.offsets,
-                    sign_corrections: o.sign_corrections,
-                    lower: limits.lower,
-                    upper: limits.upper,
-                };
+                let mut opw = o.clone();
+                opw.lower = limits.lower;
+                opw.upper = limits.upper;
                 opw.validate()?;
                 Some(opw)
             }

@@ -21,7 +21,7 @@ pub struct SidecarFile {
     #[serde(default)]
     pub limits: LimitsSpec,
     /// Analytic IK parameters, if the robot is an OPW arm.
-    pub opw: Option<OpwSpec>,
+    pub opw: Option<kinematics::Opw>,
     /// The tool (TCP and gripper); the default tool when absent.
     pub tool: Option<ToolSpec>,
     /// The map between joint values and KUKA axis values (identity when absent).
@@ -49,24 +49,6 @@ pub struct LimitsSpec {
     pub acceleration_per_velocity: Option<f64>,
     /// Default jerk per acceleration [1/s] (10).
     pub jerk_per_acceleration: Option<f64>,
-}
-
-/// OPW parameters in the sidecar.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct OpwSpec {
-    pub a1: f64,
-    pub a2: f64,
-    pub b: f64,
-    pub c1: f64,
-    pub c2: f64,
-    pub c3: f64,
-    pub c4: f64,
-    /// [rad]
-    pub offsets: [f64; 6],
-    /// Each +1 or −1.
-    pub sign_corrections: [i8; 6],
 }
 
 /// The tool in the sidecar: TCP in the tool0 frame and the gripper.
