@@ -58,6 +58,28 @@ fn to_pose(p: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// CPU time of this thread [ns] (from /proc; wall-clock benches are inflated on a shared,
+/// loaded machine, CPU time much less so).
+fn cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// Median over 11 rounds of the CPU time per call of `f` over `n` calls [ns] (the kernel updates
+/// the figure at scheduler ticks: keep a round well above 10 ms).
+fn cpu_per_call(n: usize, mut f: impl FnMut(usize)) -> Option<f64> {
+    let mut rounds = Vec::new();
+    for _ in 0..11 {
+        let t0 = cpu_ns()?;
+        for k in 0..n {
+            f(k);
+        }
+        rounds.push((cpu_ns()? - t0) as f64 / n as f64);
+    }
+    rounds.sort_by(f64::total_cmp);
+    Some(rounds[5])
+}
+
 fn benches(c: &mut Criterion) {
     let chain = Chain::from_urdf_str(AGILUS, "base_link", "tool0").unwrap();
     let tool = Isometry3::from(Translation3::new(0.0, 0.0, 0.11));
@@ -82,6 +104,28 @@ fn benches(c: &mut Criterion) {
         ours_n as f64 / poses.len() as f64,
         theirs_n as f64 / poses.len() as f64
     );
+
+    // CPU time per call, median of 11 rounds.
+    let fk = cpu_per_call(500_000, |k| {
+        black_box(chain.forward(black_box(&qs[k & 1023])) * tool);
+    });
+    let rs_fk = cpu_per_call(500_000, |k| {
+        black_box(rs.forward(black_box(&qs[k & 1023])));
+    });
+    let ik = cpu_per_call(50_000, |k| {
+        black_box(opw.inverse(black_box(&poses[k & 1023])));
+    });
+    let rs_ik = cpu_per_call(50_000, |k| {
+        black_box(rs.inverse(black_box(&rs_poses[k & 1023])));
+    });
+    if let (Some(fk), Some(rs_fk), Some(ik), Some(rs_ik)) = (fk, rs_fk, ik, rs_ik) {
+        println!(
+            "CPU time per call: FK to TCP {fk:.0} ns (rs-opw-kinematics {rs_fk:.0} ns, ratio {:.2}); \
+             IK all solutions {ik:.0} ns (rs-opw-kinematics {rs_ik:.0} ns, ratio {:.2})",
+            fk / rs_fk,
+            ik / rs_ik
+        );
+    }
 
     let mut g = c.benchmark_group("fk");
     let mut i = 0;

@@ -72,6 +72,9 @@ pub struct ChainJoint {
 pub struct Chain {
     joints: Vec<ChainJoint>,
     joint_names: Vec<String>,
+    /// Per moving joint: the sign applied to q before the sine and cosine (−1 for axes along
+    /// −x, −y, −z, whose rotation is applied about the positive axis).
+    angle_sign: Vec<f64>,
     frame_names: Vec<String>,
     lower: Vec<f64>,
     upper: Vec<f64>,
@@ -214,6 +217,7 @@ impl Chain {
 
         let mut joints = Vec::with_capacity(path.len());
         let mut joint_names = Vec::new();
+        let mut angle_sign = Vec::new();
         let mut frame_names = vec![base_link.to_string()];
         let (mut lower, mut upper, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
         for &i in &path {
@@ -283,6 +287,10 @@ impl Chain {
                     });
                 }
                 joint_names.push(j.name.clone());
+                angle_sign.push(match axis_kind {
+                    AxisKind::Principal(_, sign) => sign,
+                    AxisKind::General => 1.0,
+                });
                 lower.push(lo);
                 upper.push(hi);
                 velocity.push(if j.limit.velocity.is_nan() {
@@ -315,6 +323,7 @@ impl Chain {
         Ok(Chain {
             joints,
             joint_names,
+            angle_sign,
             frame_names,
             lower,
             upper,
@@ -406,9 +415,10 @@ impl Chain {
         Ok(())
     }
 
-    /// Applies joint `j` with value `q` (ignored for fixed joints) to the frame (r, p).
+    /// Applies joint `j` with value `q` (ignored for fixed joints) to the frame (r, p); `sc` is
+    /// the sine and cosine of the rotation angle of a revolute joint (see [`Chain::trig`]).
     #[inline(always)]
-    fn step(j: &ChainJoint, q: f64, r: &mut Matrix3<f64>, p: &mut Vector3<f64>) {
+    fn step(j: &ChainJoint, q: f64, sc: (f64, f64), r: &mut Matrix3<f64>, p: &mut Vector3<f64>) {
         if let Some((k, v)) = j.origin_p_axis {
             *p += r.column(k) * v;
         } else if !j.origin_p_zero {
@@ -420,24 +430,54 @@ impl Chain {
         match j.kind {
             JointKind::Fixed => {}
             JointKind::Prismatic => *p += *r * (j.axis * q),
-            JointKind::Revolute => match j.axis_kind {
-                AxisKind::Principal(k, sign) => {
-                    let (s, c) = sin_cos(sign * q);
-                    let (a, b) = match k {
-                        0 => (1, 2),
-                        1 => (2, 0),
-                        _ => (0, 1),
-                    };
-                    let ca = r.column(a).into_owned();
-                    let cb = r.column(b).into_owned();
-                    r.set_column(a, &(ca * c + cb * s));
-                    r.set_column(b, &(cb * c - ca * s));
+            JointKind::Revolute => {
+                let (s, c) = sc;
+                match j.axis_kind {
+                    AxisKind::Principal(k, _) => {
+                        let (a, b) = match k {
+                            0 => (1, 2),
+                            1 => (2, 0),
+                            _ => (0, 1),
+                        };
+                        let ca = r.column(a).into_owned();
+                        let cb = r.column(b).into_owned();
+                        r.set_column(a, &(ca * c + cb * s));
+                        r.set_column(b, &(cb * c - ca * s));
+                    }
+                    AxisKind::General => {
+                        // Rodrigues: c I + (1 − c) a aᵀ + s [a]×.
+                        let a = j.axis;
+                        let rot = Matrix3::identity() * c
+                            + a * a.transpose() * (1.0 - c)
+                            + a.cross_matrix() * s;
+                        *r *= rot;
+                    }
                 }
-                AxisKind::General => {
-                    let rot = Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(j.axis), q);
-                    *r *= rot.matrix();
-                }
-            },
+            }
+        }
+    }
+
+    /// Sine and cosine of the rotation angle of every moving joint (for prismatic ones unused),
+    /// computed in one pass so that the processor overlaps them.
+    #[inline(always)]
+    fn trig(&self, q: &[f64], out: &mut [(f64, f64)]) {
+        for (k, (o, v)) in out.iter_mut().zip(q).enumerate() {
+            *o = sin_cos(self.angle_sign[k] * v);
+        }
+    }
+
+    /// Runs `f` with the sines and cosines of `q` in a buffer on the stack when the chain is small.
+    #[inline(always)]
+    fn with_trig<R>(&self, q: &[f64], f: impl FnOnce(&[(f64, f64)]) -> R) -> R {
+        const SMALL: usize = 12;
+        if q.len() <= SMALL {
+            let mut buf = [(0.0, 1.0); SMALL];
+            self.trig(q, &mut buf[..q.len()]);
+            f(&buf[..q.len()])
+        } else {
+            let mut buf = vec![(0.0, 1.0); q.len()];
+            self.trig(q, &mut buf);
+            f(&buf)
         }
     }
 
@@ -453,19 +493,20 @@ impl Chain {
     /// [`Chain::check_finite`] or use [`Chain::try_forward`]).
     pub fn forward(&self, q: &[f64]) -> Isometry3<f64> {
         assert_eq!(q.len(), self.dof(), "joint vector length");
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        let mut k = 0;
-        for j in &self.joints {
-            let v = if j.kind == JointKind::Fixed {
-                0.0
-            } else {
-                k += 1;
-                q[k - 1]
-            };
-            Self::step(j, v, &mut r, &mut p);
-        }
-        Self::to_isometry(&r, &p)
+        self.with_trig(q, |sc| {
+            let mut r = Matrix3::identity();
+            let mut p = Vector3::zeros();
+            let mut k = 0;
+            for j in &self.joints {
+                if j.kind == JointKind::Fixed {
+                    Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
+                } else {
+                    Self::step(j, q[k], sc[k], &mut r, &mut p);
+                    k += 1;
+                }
+            }
+            Self::to_isometry(&r, &p)
+        })
     }
 
     /// As [`Chain::forward`], but checks the length and finiteness of `q` first.
@@ -486,19 +527,20 @@ impl Chain {
         assert_eq!(q.len(), self.dof(), "joint vector length");
         out.clear();
         out.push(Isometry3::identity());
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        let mut k = 0;
-        for j in &self.joints {
-            let v = if j.kind == JointKind::Fixed {
-                0.0
-            } else {
-                k += 1;
-                q[k - 1]
-            };
-            Self::step(j, v, &mut r, &mut p);
-            out.push(Self::to_isometry(&r, &p));
-        }
+        self.with_trig(q, |sc| {
+            let mut r = Matrix3::identity();
+            let mut p = Vector3::zeros();
+            let mut k = 0;
+            for j in &self.joints {
+                if j.kind == JointKind::Fixed {
+                    Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
+                } else {
+                    Self::step(j, q[k], sc[k], &mut r, &mut p);
+                    k += 1;
+                }
+                out.push(Self::to_isometry(&r, &p));
+            }
+        })
     }
 
     /// The geometric Jacobian of the tip frame in the base frame: 6 × dof, rows
@@ -521,45 +563,47 @@ impl Chain {
         if jac.ncols() != self.dof() {
             *jac = Matrix6xX::zeros(self.dof());
         }
-        let mut r = Matrix3::identity();
-        let mut p = Vector3::zeros();
-        let mut k = 0;
-        for j in &self.joints {
-            if j.kind == JointKind::Fixed {
-                Self::step(j, 0.0, &mut r, &mut p);
-                continue;
-            }
-            // Axis and origin in the base frame, after the fixed origin transform.
-            let mut r0 = r;
-            let p0 = p + r * j.origin_p;
-            if !j.origin_r_identity {
-                r0 *= j.origin_r;
-            }
-            let z = r0 * j.axis;
-            // Linear part filled in once the tip is known; store the point for now.
-            jac.fixed_view_mut::<3, 1>(0, k).copy_from(&p0);
-            jac.fixed_view_mut::<3, 1>(3, k).copy_from(&z);
-            Self::step(j, q[k], &mut r, &mut p);
-            if j.kind == JointKind::Prismatic {
-                jac.fixed_view_mut::<3, 1>(3, k).fill(0.0);
-                jac.fixed_view_mut::<3, 1>(0, k).copy_from(&z);
-            }
-            k += 1;
-        }
-        let mut k = 0;
-        for j in &self.joints {
-            match j.kind {
-                JointKind::Fixed => continue,
-                JointKind::Prismatic => {}
-                JointKind::Revolute => {
-                    let p0: Vector3<f64> = jac.fixed_view::<3, 1>(0, k).into_owned();
-                    let z: Vector3<f64> = jac.fixed_view::<3, 1>(3, k).into_owned();
-                    jac.fixed_view_mut::<3, 1>(0, k)
-                        .copy_from(&z.cross(&(p - p0)));
+        self.with_trig(q, |sc| {
+            let mut r = Matrix3::identity();
+            let mut p = Vector3::zeros();
+            let mut k = 0;
+            for j in &self.joints {
+                if j.kind == JointKind::Fixed {
+                    Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
+                    continue;
                 }
+                // Axis and origin in the base frame, after the fixed origin transform.
+                let mut r0 = r;
+                let p0 = p + r * j.origin_p;
+                if !j.origin_r_identity {
+                    r0 *= j.origin_r;
+                }
+                let z = r0 * j.axis;
+                // The linear part needs the tip: store the point for now.
+                if j.kind == JointKind::Prismatic {
+                    jac.fixed_view_mut::<3, 1>(0, k).copy_from(&z);
+                    jac.fixed_view_mut::<3, 1>(3, k).fill(0.0);
+                } else {
+                    jac.fixed_view_mut::<3, 1>(0, k).copy_from(&p0);
+                    jac.fixed_view_mut::<3, 1>(3, k).copy_from(&z);
+                }
+                Self::step(j, q[k], sc[k], &mut r, &mut p);
+                k += 1;
             }
-            k += 1;
-        }
-        Self::to_isometry(&r, &p)
+            let mut k = 0;
+            for j in &self.joints {
+                match j.kind {
+                    JointKind::Fixed => continue,
+                    JointKind::Prismatic => {}
+                    JointKind::Revolute => {
+                        let p0: Vector3<f64> = jac.fixed_view::<3, 1>(0, k).into_owned();
+                        let z: Vector3<f64> = jac.fixed_view::<3, 1>(3, k).into_owned();
+                        jac.fixed_view_mut::<3, 1>(0, k).copy_from(&z.cross(&(p - p0)));
+                    }
+                }
+                k += 1;
+            }
+            Self::to_isometry(&r, &p)
+        })
     }
 }

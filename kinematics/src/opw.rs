@@ -345,17 +345,7 @@ impl Opw {
             0.0,
             c23,
         );
-        let rce = Matrix3::new(
-            c4 * c5 * c6 - s4 * s6,
-            -c4 * c5 * s6 - s4 * c6,
-            c4 * s5,
-            s4 * c5 * c6 + c4 * s6,
-            -s4 * c5 * s6 + c4 * c6,
-            s4 * s5,
-            -s5 * c6,
-            s5 * s6,
-            c5,
-        );
+        let rce = zyz(s4, c4, s5, c5, s6, c6);
         let r = r0c * rce;
         let p = c0 + r.column(2) * self.c4;
         (r, p)
@@ -497,17 +487,7 @@ impl Opw {
                 }
                 // Forward kinematics of the whole solution: R = R0c · Rz(θ4) Ry(θ5) Rz(θ6).
                 let (s6, c6) = sin_cos(t6);
-                let rce_fk = Matrix3::new(
-                    c4 * c5f * c6 - s4 * s6,
-                    -c4 * c5f * s6 - s4 * c6,
-                    c4 * s5f,
-                    s4 * c5f * c6 + c4 * s6,
-                    -s4 * c5f * s6 + c4 * c6,
-                    s4 * s5f,
-                    -s5f * c6,
-                    s5f * s6,
-                    c5f,
-                );
+                let rce_fk = zyz(s4, c4, s5f, c5f, s6, c6);
                 let fr = r0c * rce_fk;
                 let fp = c_fk + fr.column(2) * self.c4;
                 let error_m = (fp - t).norm();
@@ -657,6 +637,22 @@ impl Opw {
         let theta1 = q[0] * self.sign_corrections[0] as f64 - self.offsets[0];
         self.status_turn_with(q, self.is_overhead(&wrist, theta1))
     }
+}
+
+/// Rz(θ4) · Ry(θ5) · Rz(θ6) from the sines and cosines.
+#[inline(always)]
+fn zyz(s4: f64, c4: f64, s5: f64, c5: f64, s6: f64, c6: f64) -> Matrix3<f64> {
+    Matrix3::new(
+        c4 * c5 * c6 - s4 * s6,
+        -c4 * c5 * s6 - s4 * c6,
+        c4 * s5,
+        s4 * c5 * c6 + c4 * s6,
+        -s4 * c5 * s6 + c4 * c6,
+        s4 * s5,
+        -s5 * c6,
+        s5 * s6,
+        c5,
+    )
 }
 
 /// The angle of the rotation between two rotation matrices [rad], from the Frobenius norm of

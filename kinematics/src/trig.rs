@@ -45,21 +45,20 @@ fn kernel(r: f64) -> (f64, f64) {
 /// `(sin x, cos x)`.
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() <= std::f64::consts::FRAC_PI_4 {
-        return kernel(x);
-    }
     if x.is_nan() || x.abs() >= 1e5 {
         return x.sin_cos();
     }
-    let n = (x * INV_PIO2).round();
+    // Round to nearest without a libm call: adding 1.5 · 2⁵² leaves the integer part.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let n = (x * INV_PIO2 + SHIFTER) - SHIFTER;
     let r = ((x - n * PIO2_1) - n * PIO2_2) - n * PIO2_2T;
     let (s, c) = kernel(r);
-    match (n as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // The quadrant without branches (random angles would make them mispredict).
+    let k = n as i64;
+    let odd = (k & 1) as f64;
+    let even = 1.0 - odd;
+    let sign = 1.0 - 2.0 * ((k >> 1) & 1) as f64;
+    (sign * (even * s + odd * c), sign * (even * c - odd * s))
 }
 
 #[cfg(test)]

@@ -85,6 +85,13 @@ fn prismatic_and_general_axes() {
     assert_eq!(c.dof(), 2);
     assert!(c.upper_limits()[1].is_infinite());
     let q = [0.3, 0.8];
+    // The general axis turns as nalgebra's axis-angle rotation does.
+    let c2 = Chain::from_urdf_str(urdf, "b", "c").unwrap();
+    let axis = nalgebra::Unit::new_normalize(Vector3::new(0.0, 1.0, 1.0));
+    let expected = nalgebra::UnitQuaternion::from_axis_angle(&axis, 0.8);
+    let got = c2.forward(&[0.8]);
+    assert!(got.rotation.angle_to(&expected) < 1e-14);
+    assert!((got.translation.vector - Vector3::new(0.3, 0.0, 0.0)).norm() < 1e-15);
     let j = c.jacobian(&q);
     let p0 = c.forward(&q);
     for k in 0..2 {
