@@ -598,7 +598,8 @@ impl Chain {
                     JointKind::Revolute => {
                         let p0: Vector3<f64> = jac.fixed_view::<3, 1>(0, k).into_owned();
                         let z: Vector3<f64> = jac.fixed_view::<3, 1>(3, k).into_owned();
-                        jac.fixed_view_mut::<3, 1>(0, k).copy_from(&z.cross(&(p - p0)));
+                        jac.fixed_view_mut::<3, 1>(0, k)
+                            .copy_from(&z.cross(&(p - p0)));
                     }
                 }
                 k += 1;
