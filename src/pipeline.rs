@@ -108,6 +108,18 @@ pub enum PlanError {
     /// The collision world refused the cell.
     #[error("collision world")]
     World(#[from] motion::world::WorldError),
+    /// No collision-free transfer was found.
+    #[error("no collision-free transfer {what} bar {bar} (disc {disc}) within {iterations} planner iterations")]
+    NoTransfer {
+        /// `to` (carrying) or `empty to`.
+        what: &'static str,
+        /// Disc carried, or the disc about to be picked.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+        /// The planner's budget.
+        iterations: usize,
+    },
     /// The final check found a collision.
     #[error("validation: collision between {a} and {b} at t = {time:.3} s")]
     Collision {
@@ -321,6 +333,10 @@ struct Builder<'a> {
     /// Waypoints of the gripper-to-gripper pieces done so far, and of the current one.
     pieces: Vec<Vec<Joints>>,
     current: Vec<Joints>,
+    /// The world while planning (planning clearances, the carried disc attached).
+    world: motion::world::CollisionWorld,
+    /// Planner calls that needed more than the direct motion.
+    planned: usize,
 }
 
 impl Builder<'_> {
@@ -387,6 +403,40 @@ impl Builder<'_> {
         self.time += seg.duration();
         self.q = seg.end();
         self.segments.push(seg);
+    }
+
+    /// A transfer to `q1`: direct when that motion is free, else RRT-Connect with shortcuts.
+    fn transfer(
+        &mut self,
+        q1: Joints,
+        disc: usize,
+        bar: u8,
+        carrying: bool,
+    ) -> Result<(), PlanError> {
+        let options = motion::planner::PlanOptions {
+            seed: self.cell.motion.seed,
+            resolution: self.cell.motion.check_resolution.max(0.002),
+            ..motion::planner::PlanOptions::default()
+        };
+        let planned = motion::planner::plan_path(&self.world, &self.q, &q1, &options)?;
+        match planned.status {
+            motion::planner::PlanStatus::Direct => self.joint_move(q1),
+            motion::planner::PlanStatus::Solved => {
+                self.planned += 1;
+                for q in planned.path.iter().skip(1) {
+                    self.joint_move(*q);
+                }
+            }
+            _ => {
+                return Err(PlanError::NoTransfer {
+                    what: if carrying { "to" } else { "empty to" },
+                    disc,
+                    bar,
+                    iterations: options.max_iterations,
+                })
+            }
+        }
+        Ok(())
     }
 
     fn joint_move(&mut self, q1: Joints) {
@@ -778,6 +828,29 @@ fn disc_obstacle(
     })
 }
 
+/// The world the transfers are planned in: [`collision_world`] with the cell's clearances.
+fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::CollisionWorld, PlanError> {
+    let mut world = collision_world(cell, robot)?;
+    let c = &cell.clearances;
+    let names: Vec<String> = world.body_names().iter().map(|s| s.to_string()).collect();
+    let statics: Vec<&String> = names
+        .iter()
+        .filter(|n| *n == "table" || n.starts_with("bar_") || n.starts_with("disc_"))
+        .collect();
+    let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();
+    for r in &robot_bodies {
+        for s in &statics {
+            world.set_clearance(r, s, c.robot)?;
+        }
+        for r2 in &robot_bodies {
+            if r < r2 && !world.is_allowed(r, r2) {
+                world.set_clearance(r, r2, c.self_collision)?;
+            }
+        }
+    }
+    Ok(world)
+}
+
 /// The final check: every motion between consecutive samples at `check_resolution`, with the
 /// carried disc attached between its pick and its place; and the least distance, every fifth
 /// sample.
@@ -969,6 +1042,8 @@ pub fn plan_with_progress(
         q: HOME,
         pieces: Vec::new(),
         current: Vec::new(),
+        world: planning_world(&cell, &robot)?,
+        planned: 0,
     };
     let first_bar = 1u8;
     let start = b.ik(
@@ -995,7 +1070,7 @@ pub fn plan_with_progress(
                 let above = cell.approach_pose(bar.into());
                 let disc = held.unwrap_or(0);
                 let q1 = b.ik(&above, &b.q, "approach above", disc, bar, level)?;
-                b.joint_move(q1);
+                b.transfer(q1, disc, bar, held.is_some())?;
             }
             TaskStep::Pick { disc, bar, level } | TaskStep::Place { disc, bar, level } => {
                 let picking = matches!(step, TaskStep::Pick { .. });
@@ -1006,9 +1081,11 @@ pub fn plan_with_progress(
                 b.line(above, grasp, what, disc, bar, level)?;
                 if picking {
                     b.gripper(EventKind::Pick, disc, bar);
+                    b.world.attach_obstacle(&format!("disc_{disc}"), &b.q)?;
                     held = Some(disc);
                 } else {
                     b.gripper(EventKind::Place, disc, bar);
+                    b.world.detach_to_world(&b.q)?;
                     held = None;
                     moves += 1;
                 }
@@ -1247,7 +1324,8 @@ mod tests {
     #[test]
     fn unreachable_bar_names_disc_bar_and_level() {
         let mut cell = Cell::default();
-        cell.table.size = [3.0, 3.0, 0.04];
+        cell.table.center = [0.9, 0.0];
+        cell.table.size = [1.2, 1.2, 0.04];
         cell.bars[2].position = [1.3, 0.2, 0.0];
         let e = plan(&cell, &PlanOptions::default())
             .unwrap_err()

@@ -193,7 +193,7 @@ fn impossible_cells_exit_2_and_write_nothing() {
         ("typo.toml", "[discs]\ncuont = 3\n", "cuont"),
         (
             "far.toml",
-            "[table]\nsize = [3.0, 3.0, 0.04]\n[[bars]]\nposition = [0.5, -0.2, 0.0]\n[[bars]]\nposition = [0.5, 0.0, 0.0]\n[[bars]]\nposition = [1.4, 0.2, 0.0]\n",
+            "[table]\ncenter = [0.9, 0.0]\nsize = [1.2, 1.2, 0.04]\n[[bars]]\nposition = [0.5, -0.2, 0.0]\n[[bars]]\nposition = [0.5, 0.0, 0.0]\n[[bars]]\nposition = [1.4, 0.2, 0.0]\n",
             "bar 3 at level 0 is out of reach",
         ),
     ];
