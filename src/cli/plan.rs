@@ -1,6 +1,6 @@
 //! `tamp plan`: from a cell layout to a validated timed trajectory and a KUKA program.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -80,11 +80,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 }
 
 fn print_summary(s: &Summary, dir: &std::path::Path) {
-    println!(
+    // a closed pipe (`tamp plan | head`) is not an error
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
         "plan: {} discs, {} moves, {} waypoints",
         s.discs, s.moves, s.waypoints
     );
-    println!(
+    let _ =
+        writeln!(out,
         "cycle time: {:.3} s (point to point with a stop at every waypoint: {:.3} s, ratio {:.3})",
         s.cycle_time, s.point_to_point_cycle_time, s.cycle_time_ratio
     );
@@ -93,13 +97,15 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
         .iter()
         .map(|t| format!("{} {:.1} ms", t.stage, t.seconds * 1e3))
         .collect();
-    println!(
+    let _ = writeln!(
+        out,
         "planning time: {:.1} ms ({})",
         s.planning_time * 1e3,
         stages.join(", ")
     );
     let m = &s.worst_limit_margin;
-    println!(
+    let _ = writeln!(
+        out,
         "worst limit margin: {:.1} % of the {} limit of {} at t = {:.3} s",
         m.margin * 100.0,
         m.quantity,
@@ -107,16 +113,20 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
         m.time
     );
     match &s.least_clearance {
-        Some(c) => println!(
+        Some(c) => drop(writeln!(
+            out,
             "least clearance: {:.1} mm between {} and {} at t = {:.3} s",
             c.distance * 1e3,
             c.body_a,
             c.body_b,
             c.time
-        ),
-        None => println!("least clearance: not checked (no collision world)"),
+        )),
+        None => {
+            let _ = writeln!(out, "least clearance: not checked");
+        }
     }
-    println!(
+    let _ = writeln!(
+        out,
         "samples: {} every {} ms; written to {}",
         s.samples,
         s.sample_period * 1e3,
