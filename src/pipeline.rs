@@ -852,8 +852,8 @@ fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::Collision
 }
 
 /// The final check: every motion between consecutive samples at `check_resolution`, with the
-/// carried disc attached between its pick and its place; and the least distance, every fifth
-/// sample.
+/// carried disc attached between its pick and its place; and the least distance between the
+/// robot (links, gripper) and anything else, every fifth sample.
 fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
@@ -905,7 +905,16 @@ fn validate_collisions(
         if k % 5 != 0 {
             continue;
         }
-        if let Some(d) = world.distance(&p.positions)? {
+        // the robot's clearance: the carried disc is set down onto its support, so its pairs
+        // are checked (above) but not counted here
+        let carried = world.attached().map(str::to_owned);
+        let is_carried = |d: &motion::world::DistanceReport| {
+            carried
+                .as_deref()
+                .is_some_and(|c| d.body_a == c || d.body_b == c)
+        };
+        let pairs = world.closest_pairs(&p.positions, least.distance.min(0.1))?;
+        if let Some(d) = pairs.into_iter().find(|d| !is_carried(d)) {
             if d.distance < least.distance {
                 least = crate::export::LeastClearance {
                     distance: d.distance,
