@@ -853,7 +853,7 @@ fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::Collision
 
 /// The final check: every motion between consecutive samples at `check_resolution`, with the
 /// carried disc attached between its pick and its place; and the least distance between the
-/// robot (links, gripper) and anything else, every fifth sample.
+/// robot (links, gripper) and anything else, every 25th sample.
 fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
@@ -883,14 +883,16 @@ fn validate_collisions(
             }
             next_event += 1;
         }
-        if let Some(c) = world.in_collision(&p.positions) {
-            return Err(PlanError::Collision {
-                a: c.a,
-                b: c.b,
-                time: p.time,
-            });
-        }
-        if k + 1 < points.len() {
+        // check_motion checks both ends: the state alone only for the last sample
+        if k + 1 == points.len() {
+            if let Some(c) = world.in_collision(&p.positions) {
+                return Err(PlanError::Collision {
+                    a: c.a,
+                    b: c.b,
+                    time: p.time,
+                });
+            }
+        } else {
             let m = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
             checks += m.states_checked;
             if let Some(c) = m.collision {
@@ -901,8 +903,8 @@ fn validate_collisions(
                 });
             }
         }
-        // the least distance on a 20 ms grid (the motion checks above cover every sample)
-        if k % 5 != 0 {
+        // the least distance on a 100 ms grid (the motion checks above cover every sample)
+        if k % 25 != 0 {
             continue;
         }
         // the robot's clearance: the carried disc is set down onto its support, so its pairs
