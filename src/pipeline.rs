@@ -108,6 +108,18 @@ pub enum PlanError {
     /// The collision world refused the cell.
     #[error("collision world")]
     World(#[from] motion::world::WorldError),
+    /// No collision-free transfer was found.
+    #[error("no collision-free transfer {what} bar {bar} (disc {disc}) within {iterations} planner iterations")]
+    NoTransfer {
+        /// `to` (carrying) or `empty to`.
+        what: &'static str,
+        /// Disc carried, or the disc about to be picked.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+        /// The planner's budget.
+        iterations: usize,
+    },
     /// The final check found a collision.
     #[error("validation: collision between {a} and {b} at t = {time:.3} s")]
     Collision {
@@ -321,6 +333,10 @@ struct Builder<'a> {
     /// Waypoints of the gripper-to-gripper pieces done so far, and of the current one.
     pieces: Vec<Vec<Joints>>,
     current: Vec<Joints>,
+    /// The world while planning (planning clearances, the carried disc attached).
+    world: motion::world::CollisionWorld,
+    /// Planner calls that needed more than the direct motion.
+    planned: usize,
 }
 
 impl Builder<'_> {
@@ -387,6 +403,40 @@ impl Builder<'_> {
         self.time += seg.duration();
         self.q = seg.end();
         self.segments.push(seg);
+    }
+
+    /// A transfer to `q1`: direct when that motion is free, else RRT-Connect with shortcuts.
+    fn transfer(
+        &mut self,
+        q1: Joints,
+        disc: usize,
+        bar: u8,
+        carrying: bool,
+    ) -> Result<(), PlanError> {
+        let options = motion::planner::PlanOptions {
+            seed: self.cell.motion.seed,
+            resolution: self.cell.motion.check_resolution.max(0.002),
+            ..motion::planner::PlanOptions::default()
+        };
+        let planned = motion::planner::plan_path(&self.world, &self.q, &q1, &options)?;
+        match planned.status {
+            motion::planner::PlanStatus::Direct => self.joint_move(q1),
+            motion::planner::PlanStatus::Solved => {
+                self.planned += 1;
+                for q in planned.path.iter().skip(1) {
+                    self.joint_move(*q);
+                }
+            }
+            _ => {
+                return Err(PlanError::NoTransfer {
+                    what: if carrying { "to" } else { "empty to" },
+                    disc,
+                    bar,
+                    iterations: options.max_iterations,
+                })
+            }
+        }
+        Ok(())
     }
 
     fn joint_move(&mut self, q1: Joints) {
@@ -778,9 +828,32 @@ fn disc_obstacle(
     })
 }
 
+/// The world the transfers are planned in: [`collision_world`] with the cell's clearances.
+fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::CollisionWorld, PlanError> {
+    let mut world = collision_world(cell, robot)?;
+    let c = &cell.clearances;
+    let names: Vec<String> = world.body_names().iter().map(|s| s.to_string()).collect();
+    let statics: Vec<&String> = names
+        .iter()
+        .filter(|n| *n == "table" || n.starts_with("bar_") || n.starts_with("disc_"))
+        .collect();
+    let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();
+    for r in &robot_bodies {
+        for s in &statics {
+            world.set_clearance(r, s, c.robot)?;
+        }
+        for r2 in &robot_bodies {
+            if r < r2 && !world.is_allowed(r, r2) {
+                world.set_clearance(r, r2, c.self_collision)?;
+            }
+        }
+    }
+    Ok(world)
+}
+
 /// The final check: every motion between consecutive samples at `check_resolution`, with the
-/// carried disc attached between its pick and its place; and the least distance, every fifth
-/// sample.
+/// carried disc attached between its pick and its place; and the least distance between the
+/// robot (links, gripper) and anything else, every 25th sample.
 fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
@@ -810,14 +883,16 @@ fn validate_collisions(
             }
             next_event += 1;
         }
-        if let Some(c) = world.in_collision(&p.positions) {
-            return Err(PlanError::Collision {
-                a: c.a,
-                b: c.b,
-                time: p.time,
-            });
-        }
-        if k + 1 < points.len() {
+        // check_motion checks both ends: the state alone only for the last sample
+        if k + 1 == points.len() {
+            if let Some(c) = world.in_collision(&p.positions) {
+                return Err(PlanError::Collision {
+                    a: c.a,
+                    b: c.b,
+                    time: p.time,
+                });
+            }
+        } else {
             let m = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
             checks += m.states_checked;
             if let Some(c) = m.collision {
@@ -828,11 +903,20 @@ fn validate_collisions(
                 });
             }
         }
-        // the least distance on a 20 ms grid (the motion checks above cover every sample)
-        if k % 5 != 0 {
+        // the least distance on a 100 ms grid (the motion checks above cover every sample)
+        if k % 25 != 0 {
             continue;
         }
-        if let Some(d) = world.distance(&p.positions)? {
+        // the robot's clearance: the carried disc is set down onto its support, so its pairs
+        // are checked (above) but not counted here
+        let carried = world.attached().map(str::to_owned);
+        let is_carried = |d: &motion::world::DistanceReport| {
+            carried
+                .as_deref()
+                .is_some_and(|c| d.body_a == c || d.body_b == c)
+        };
+        let pairs = world.closest_pairs(&p.positions, least.distance.min(0.1))?;
+        if let Some(d) = pairs.into_iter().find(|d| !is_carried(d)) {
             if d.distance < least.distance {
                 least = crate::export::LeastClearance {
                     distance: d.distance,
@@ -969,6 +1053,8 @@ pub fn plan_with_progress(
         q: HOME,
         pieces: Vec::new(),
         current: Vec::new(),
+        world: planning_world(&cell, &robot)?,
+        planned: 0,
     };
     let first_bar = 1u8;
     let start = b.ik(
@@ -995,7 +1081,7 @@ pub fn plan_with_progress(
                 let above = cell.approach_pose(bar.into());
                 let disc = held.unwrap_or(0);
                 let q1 = b.ik(&above, &b.q, "approach above", disc, bar, level)?;
-                b.joint_move(q1);
+                b.transfer(q1, disc, bar, held.is_some())?;
             }
             TaskStep::Pick { disc, bar, level } | TaskStep::Place { disc, bar, level } => {
                 let picking = matches!(step, TaskStep::Pick { .. });
@@ -1006,9 +1092,11 @@ pub fn plan_with_progress(
                 b.line(above, grasp, what, disc, bar, level)?;
                 if picking {
                     b.gripper(EventKind::Pick, disc, bar);
+                    b.world.attach_obstacle(&format!("disc_{disc}"), &b.q)?;
                     held = Some(disc);
                 } else {
                     b.gripper(EventKind::Place, disc, bar);
+                    b.world.detach_to_world(&b.q)?;
                     held = None;
                     moves += 1;
                 }
@@ -1247,7 +1335,8 @@ mod tests {
     #[test]
     fn unreachable_bar_names_disc_bar_and_level() {
         let mut cell = Cell::default();
-        cell.table.size = [3.0, 3.0, 0.04];
+        cell.table.center = [0.9, 0.0];
+        cell.table.size = [1.2, 1.2, 0.04];
         cell.bars[2].position = [1.3, 0.2, 0.0];
         let e = plan(&cell, &PlanOptions::default())
             .unwrap_err()
