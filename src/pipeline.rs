@@ -558,7 +558,10 @@ fn blended(
         }
         let last = *pts.last().unwrap_or(&[0.0; 6]);
         if pts.len() >= 2 {
-            let timed = retime(&JointPath::new(pts), &robot.limits, &options)?;
+            // Every waypoint is a stop until blending keeps the carried disc off the bars
+            // (a blended corner at the top of a line cut through bar 1 in validation).
+            let stops = vec![true; pts.len()];
+            let timed = retime(&JointPath::with_stops(pts, stops), &robot.limits, &options)?;
             let d = timed.trajectory.duration();
             if std::env::var_os("TAMP_DEBUG_TIMING").is_some() {
                 eprintln!("piece {i}: {d:.3} s {:?}", timed.stats);
