@@ -4,6 +4,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod reach;
+pub mod report;
+
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
 #[command(name = "tamp", version, about, long_about = None)]
@@ -15,9 +18,18 @@ pub struct Cli {
 
 /// The subcommands of `tamp`.
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Check that the robot reaches every pose the task needs in a layout, or map where a bar
+    /// may stand (`--sweep`). Exit code 0: workable, 1: not workable, 2: bad input.
+    Reach(reach::Args),
+    /// Write the HTML report of a planned trajectory (`trajectory.json`).
+    Report(report::Args),
+}
 
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {}
+    match cli.command {
+        Command::Reach(args) => reach::run(args),
+        Command::Report(args) => report::run(args),
+    }
 }

@@ -1,0 +1,48 @@
+//! `tamp report TRAJECTORY.json -o report.html`: the self-contained HTML report of a plan.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use tamp::report::{self, ReportOptions, TrajectoryFile};
+
+/// Arguments of `tamp report`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The `trajectory.json` written by `tamp plan`.
+    pub trajectory: PathBuf,
+    /// Where to write the report.
+    #[arg(short, long, default_value = "report.html")]
+    pub output: PathBuf,
+    /// Period of the robot poses replayed in the 3D view [s].
+    #[arg(long, default_value_t = ReportOptions::default().frame_period)]
+    pub frame_period: f64,
+}
+
+/// Reads the trajectory, builds the report, writes it.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if !(args.frame_period.is_finite() && args.frame_period > 0.0) {
+        anyhow::bail!(
+            "--frame-period {} is not a positive number of seconds",
+            args.frame_period
+        );
+    }
+    let text = std::fs::read_to_string(&args.trajectory)
+        .with_context(|| format!("cannot read {}", args.trajectory.display()))?;
+    let file: TrajectoryFile = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a tamp trajectory.json", args.trajectory.display()))?;
+    let robot = tamp::reach::robot_for_cell(&file.cell)?;
+    let options = ReportOptions {
+        frame_period: args.frame_period,
+        ..ReportOptions::default()
+    };
+    let input = report::from_trajectory_json(&file, &robot, &options);
+    report::write(&args.output, &input)?;
+    println!(
+        "wrote {} ({} samples, {} replay frames)",
+        args.output.display(),
+        input.samples.len(),
+        input.frames.len()
+    );
+    Ok(ExitCode::SUCCESS)
+}

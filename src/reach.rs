@@ -1,0 +1,711 @@
+//! Reachability of a layout: can the robot reach every pose the Hanoi task needs, and how well?
+//!
+//! The poses come from [`task_poses`], which uses the cell's own pose functions
+//! ([`Cell::approach_pose`], [`Cell::grasp_pose`]), so the pipeline and `tamp reach` ask the robot
+//! for the same poses. For each bar: the approach pose above it, the grasp pose at every level
+//! (0 … discs − 1), and the straight vertical descent between them, walked in small steps so that
+//! a change of IK branch (a flip of the wrist, the elbow) or a pose out of reach half-way shows.
+//!
+//! ```
+//! let cell = tamp::cell::Cell::default();
+//! let robot = tamp::reach::robot_for_cell(&cell).unwrap();
+//! let report = tamp::reach::check(&cell, &robot, &tamp::reach::ReachOptions::default());
+//! assert!(report.workable, "{:?}", report.reason);
+//! assert_eq!(report.bars.len(), 3);
+//! ```
+//!
+//! [`sweep`] moves one bar (or the whole row) over a grid and checks every layout, in parallel
+//! (rayon), with the same result whatever the number of threads.
+
+pub mod sweep;
+
+use std::f64::consts::FRAC_PI_2;
+
+use kinematics::Unreachable;
+use nalgebra::{Isometry3, Translation3};
+use robots::{Gripper, Robot, Tool};
+use serde::Serialize;
+
+use crate::cell::{Cell, CellError};
+
+pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
+
+/// Joint values A1 … A6 [rad].
+pub type Joints = [f64; 6];
+
+/// Why a reach check could not start.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReachError {
+    /// The robot of the cell could not be loaded.
+    #[error("cannot load the cell's robot")]
+    Robot(#[from] robots::RobotError),
+    /// A grid axis gives no point: `max` below `min`.
+    #[error("the grid axis {axis} is empty: max {max} is below min {min}")]
+    EmptyGrid {
+        /// `x` or `y`.
+        axis: String,
+        /// Its minimum [m].
+        min: f64,
+        /// Its maximum [m].
+        max: f64,
+    },
+    /// A grid step that is zero, negative or not finite.
+    #[error("the grid axis {axis} has step {step}: expected a finite step > 0 [m]")]
+    BadStep {
+        /// `x` or `y`.
+        axis: String,
+        /// The step [m].
+        step: f64,
+    },
+    /// The grid text does not parse.
+    #[error("cannot read the grid `{text}`: {expected}")]
+    BadGrid {
+        /// The text given.
+        text: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// A grid with too many points.
+    #[error("the grid has {count} points; at most {max} are allowed")]
+    TooManyPoints {
+        /// Points asked for.
+        count: u64,
+        /// The most allowed.
+        max: u64,
+    },
+    /// A bar index outside 1..=3.
+    #[error("bar {bar} does not exist: bars are numbered 1 to 3")]
+    BarOutOfRange {
+        /// The index given.
+        bar: i64,
+    },
+    /// The cell itself is invalid.
+    #[error("invalid cell")]
+    Cell(#[from] CellError),
+}
+
+/// Which pose of a bar's pick or place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    /// Above the bar at the transfer height (start of the descent, end of the retreat).
+    Approach,
+    /// The vertical straight line between approach and grasp.
+    Descent,
+    /// At the disc, at a given level.
+    Grasp,
+}
+
+impl std::fmt::Display for Phase {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Phase::Approach => "approach",
+            Phase::Descent => "descent",
+            Phase::Grasp => "grasp",
+        })
+    }
+}
+
+/// One TCP pose the task needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskPose {
+    /// The bar (1 … 3).
+    pub bar: u8,
+    /// The level (0 = on the base); `None` for the approach, which serves every level.
+    pub level: Option<usize>,
+    /// Approach or grasp.
+    pub phase: Phase,
+    /// The TCP pose in the base frame.
+    pub pose: Isometry3<f64>,
+}
+
+/// Every pose the task can need, bar by bar: the approach, then the grasp at each level
+/// 0 … discs − 1 (any bar may hold any level: all discs start on bar 1 and end on another).
+/// The pipeline asks the robot for exactly these poses.
+pub fn task_poses(cell: &Cell) -> Vec<TaskPose> {
+    let mut out = Vec::new();
+    for bar in 1..=cell.bars.len() {
+        out.push(TaskPose {
+            bar: bar as u8,
+            level: None,
+            phase: Phase::Approach,
+            pose: cell.approach_pose(bar),
+        });
+        for level in 0..cell.discs.count {
+            out.push(TaskPose {
+                bar: bar as u8,
+                level: Some(level),
+                phase: Phase::Grasp,
+                pose: cell.grasp_pose(bar, level),
+            });
+        }
+    }
+    out
+}
+
+/// The robot a cell describes: its model (or URDF and sidecar), with the cell's tool (TCP and
+/// gripper) and limit overrides applied. The pipeline builds its robot with this function too.
+///
+/// # Errors
+/// [`ReachError::Robot`] when the robot files cannot be loaded.
+pub fn robot_for_cell(cell: &Cell) -> Result<Robot, ReachError> {
+    let base = match (&cell.robot.urdf, &cell.robot.sidecar) {
+        (Some(urdf), Some(sidecar)) => Robot::from_files(urdf, sidecar)?,
+        _ => Robot::agilus(),
+    };
+    let g = &cell.tool.gripper;
+    let tool = Tool {
+        tcp: cell.tool.tcp.to_isometry(),
+        gripper: Gripper {
+            body_length: g.body[2],
+            body_half_x: g.body[0] / 2.0,
+            body_half_y: g.body[1] / 2.0,
+            finger_length: g.finger_length,
+            finger_thickness: g.finger_thickness,
+            finger_width: g.finger_width,
+            max_opening: g.max_opening,
+        },
+    };
+    let mut robot = base.with_tool(tool);
+    let o = &cell.limits;
+    let l = &mut robot.limits;
+    if let Some(v) = o.lower {
+        l.lower = v;
+    }
+    if let Some(v) = o.upper {
+        l.upper = v;
+    }
+    if let Some(v) = o.max_velocity {
+        l.max_velocity = v;
+    }
+    if let Some(v) = o.max_acceleration {
+        l.max_acceleration = v;
+    }
+    if let Some(v) = o.max_jerk {
+        l.max_jerk = v;
+    }
+    for i in 0..6 {
+        l.max_velocity[i] *= o.velocity_scale;
+        l.max_acceleration[i] *= o.acceleration_scale;
+        l.max_jerk[i] *= o.jerk_scale;
+    }
+    robot.limits.validate()?;
+    Ok(robot)
+}
+
+/// Options of the reach check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachOptions {
+    /// Step along each descent [m].
+    pub descent_step: f64,
+    /// Largest change of any joint between two descent steps before it counts as a change of
+    /// configuration [rad].
+    pub max_joint_step: f64,
+    /// The joints the first solution is chosen nearest to: the KUKA home pose with the tool
+    /// pointing down, {A1 0°, A2 −90°, A3 90°, A4 0°, A5 90°, A6 0°} [rad].
+    pub reference: Joints,
+    /// A condition number of the Jacobian above this is reported as near-singular (a warning).
+    pub singular_condition: f64,
+}
+
+impl Default for ReachOptions {
+    fn default() -> Self {
+        Self {
+            descent_step: 0.005,
+            max_joint_step: 0.25,
+            reference: [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0],
+            singular_condition: 1e3,
+        }
+    }
+}
+
+/// Why a layout is not workable.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum ReachFailure {
+    /// A pose has no IK solution within the limits.
+    Unreachable {
+        /// The bar.
+        bar: u8,
+        /// The level (`None`: the approach).
+        level: Option<usize>,
+        /// Approach, descent or grasp.
+        phase: Phase,
+        /// Height of the TCP where it fails [m].
+        z: f64,
+        /// Why, from the IK.
+        why: Option<Unreachable>,
+    },
+    /// Along a descent the nearest solution jumps: the arm would change configuration.
+    ConfigurationChange {
+        /// The bar.
+        bar: u8,
+        /// The level the descent goes to.
+        level: usize,
+        /// Height of the TCP where it jumps [m].
+        z: f64,
+        /// The joint (1 … 6) that jumps most.
+        joint: usize,
+        /// By how much [rad].
+        step: f64,
+    },
+    /// The robot has no analytic IK (no OPW parameters).
+    NoAnalyticIk,
+    /// The layout itself is invalid (bars overlap, off the table, …).
+    InvalidLayout {
+        /// The validation error.
+        message: String,
+    },
+}
+
+impl std::fmt::Display for ReachFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReachFailure::Unreachable {
+                bar,
+                level,
+                phase,
+                z,
+                why,
+            } => {
+                let at = match level {
+                    Some(l) => format!("bar {bar}, level {l}, {phase}"),
+                    None => format!("bar {bar}, {phase}"),
+                };
+                let why = why.map_or_else(|| "no IK solution".to_owned(), |w| w.to_string());
+                write!(
+                    f,
+                    "{at}: unreachable at TCP height {:.1} mm: {why}",
+                    z * 1e3
+                )
+            }
+            ReachFailure::ConfigurationChange {
+                bar,
+                level,
+                z,
+                joint,
+                step,
+            } => write!(
+                f,
+                "bar {bar}, descent to level {level}: the arm changes configuration at TCP height \
+                 {:.1} mm (A{joint} jumps {:.1}°)",
+                z * 1e3,
+                step.to_degrees()
+            ),
+            ReachFailure::NoAnalyticIk => f.write_str("the robot has no analytic IK (no OPW parameters)"),
+            ReachFailure::InvalidLayout { message } => write!(f, "invalid layout: {message}"),
+        }
+    }
+}
+
+/// What the check found for one pose.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PoseCheck {
+    /// The bar.
+    pub bar: u8,
+    /// The level (`None`: the approach).
+    pub level: Option<usize>,
+    /// Approach or grasp.
+    pub phase: Phase,
+    /// TCP position in the base frame [m].
+    pub tcp: [f64; 3],
+    /// Reachable within the joint limits.
+    pub reachable: bool,
+    /// Number of IK solutions within the limits.
+    pub solutions: usize,
+    /// The solution chosen (nearest to the reference for the approach, the end of the descent
+    /// for a grasp) [rad].
+    pub chosen: Option<Joints>,
+    /// Per joint, the distance of the chosen solution to the nearer limit [rad].
+    pub limit_margins: Option<Joints>,
+    /// Yoshikawa manipulability of the chosen solution, √det(J Jᵀ) (tool0 Jacobian, base frame).
+    pub manipulability: Option<f64>,
+    /// Condition number of that Jacobian (largest over smallest singular value).
+    pub condition: Option<f64>,
+    /// Least distance from the robot to the cell [m]; `None` until the collision world is in.
+    pub clearance: Option<f64>,
+}
+
+/// What the check found along one descent.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DescentCheck {
+    /// The bar.
+    pub bar: u8,
+    /// The level the descent goes to.
+    pub level: usize,
+    /// Steps checked.
+    pub steps: usize,
+    /// Largest joint change between two steps [rad].
+    pub largest_joint_step: f64,
+    /// Every step reachable and no configuration change.
+    pub continuous: bool,
+}
+
+/// The verdict for one bar.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BarVerdict {
+    /// The bar.
+    pub bar: u8,
+    /// Every pose of this bar reachable and every descent continuous.
+    pub workable: bool,
+    /// The first failure, if any.
+    pub reason: Option<ReachFailure>,
+    /// The reason as text.
+    pub reason_text: Option<String>,
+    /// Least margin to a joint limit over this bar's poses [rad].
+    pub worst_limit_margin: Option<f64>,
+    /// Largest Jacobian condition number over this bar's poses.
+    pub worst_condition: Option<f64>,
+}
+
+/// The result of [`check`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReachReport {
+    /// Every bar workable.
+    pub workable: bool,
+    /// The first failure, if any.
+    pub reason: Option<ReachFailure>,
+    /// The reason as text.
+    pub reason_text: Option<String>,
+    /// Per bar.
+    pub bars: Vec<BarVerdict>,
+    /// Every approach and grasp pose.
+    pub poses: Vec<PoseCheck>,
+    /// Every descent.
+    pub descents: Vec<DescentCheck>,
+    /// Remarks that do not make the layout unworkable (near-singular poses).
+    pub warnings: Vec<String>,
+}
+
+impl ReachReport {
+    /// Least margin to a joint limit over all poses [rad].
+    pub fn worst_limit_margin(&self) -> Option<f64> {
+        self.bars
+            .iter()
+            .filter_map(|b| b.worst_limit_margin)
+            .min_by(f64::total_cmp)
+    }
+}
+
+fn margins(robot: &Robot, q: &Joints) -> Joints {
+    let l = &robot.limits;
+    std::array::from_fn(|i| (q[i] - l.lower[i]).min(l.upper[i] - q[i]))
+}
+
+/// Manipulability and condition number of the tool0 Jacobian at `q`.
+fn dexterity(robot: &Robot, q: &Joints) -> (f64, f64) {
+    let j = robot.chain.jacobian(q);
+    let sv = j.svd(false, false).singular_values;
+    let max = sv.iter().copied().fold(0.0, f64::max);
+    let min = sv.iter().copied().fold(f64::INFINITY, f64::min);
+    let manip = sv.iter().product::<f64>();
+    let cond = if min > 1e-12 { max / min } else { f64::INFINITY };
+    (manip, cond)
+}
+
+fn pose_check(robot: &Robot, tp: &TaskPose, chosen: Option<Joints>, solutions: usize) -> PoseCheck {
+    let t = tp.pose.translation.vector;
+    let (manip, cond) = match &chosen {
+        Some(q) => {
+            let (m, c) = dexterity(robot, q);
+            (Some(m), Some(c))
+        }
+        None => (None, None),
+    };
+    PoseCheck {
+        bar: tp.bar,
+        level: tp.level,
+        phase: tp.phase,
+        tcp: [t.x, t.y, t.z],
+        reachable: chosen.is_some(),
+        solutions,
+        chosen,
+        limit_margins: chosen.as_ref().map(|q| margins(robot, q)),
+        manipulability: manip,
+        condition: cond,
+        clearance: None,
+    }
+}
+
+/// Walks the straight line from `from` (joints `start`) down to `to`; returns the end joints,
+/// the check, and the first failure.
+fn walk_descent(
+    robot: &Robot,
+    bar: u8,
+    level: usize,
+    from: &Isometry3<f64>,
+    to: &Isometry3<f64>,
+    start: Joints,
+    options: &ReachOptions,
+) -> (Option<Joints>, DescentCheck, Option<ReachFailure>) {
+    let d = to.translation.vector - from.translation.vector;
+    let step = if options.descent_step > 0.0 {
+        options.descent_step
+    } else {
+        ReachOptions::default().descent_step
+    };
+    let n = ((d.norm() / step).ceil() as usize).max(1);
+    let mut q = start;
+    let mut largest = 0.0f64;
+    let mut check = DescentCheck {
+        bar,
+        level,
+        steps: n,
+        largest_joint_step: 0.0,
+        continuous: false,
+    };
+    for k in 1..=n {
+        let f = k as f64 / n as f64;
+        let p = Isometry3::from_parts(
+            Translation3::from(from.translation.vector + d * f),
+            from.rotation,
+        );
+        let sols = robot.inverse_near(&p, &q);
+        let Some(next) = sols.solutions.first() else {
+            check.largest_joint_step = largest;
+            return (
+                None,
+                check,
+                Some(ReachFailure::Unreachable {
+                    bar,
+                    level: Some(level),
+                    phase: Phase::Descent,
+                    z: p.translation.vector.z,
+                    why: sols.unreachable,
+                }),
+            );
+        };
+        let (joint, jump) = (0..6)
+            .map(|i| (i, (next.joints[i] - q[i]).abs()))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        largest = largest.max(jump);
+        if jump > options.max_joint_step {
+            check.largest_joint_step = largest;
+            return (
+                None,
+                check,
+                Some(ReachFailure::ConfigurationChange {
+                    bar,
+                    level,
+                    z: p.translation.vector.z,
+                    joint: joint + 1,
+                    step: jump,
+                }),
+            );
+        }
+        q = next.joints;
+    }
+    check.largest_joint_step = largest;
+    check.continuous = true;
+    (Some(q), check, None)
+}
+
+/// Checks every pose the task needs (see [`task_poses`]) and gives a verdict per bar and for the
+/// layout. The cell is assumed valid (see [`Cell::validate`]); [`check_layout`] validates first.
+pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport {
+    let mut report = ReachReport {
+        workable: true,
+        reason: None,
+        reason_text: None,
+        bars: Vec::new(),
+        poses: Vec::new(),
+        descents: Vec::new(),
+        warnings: Vec::new(),
+    };
+    if robot.opw.is_none() {
+        report.workable = false;
+        report.reason_text = Some(ReachFailure::NoAnalyticIk.to_string());
+        report.reason = Some(ReachFailure::NoAnalyticIk);
+        return report;
+    }
+    let poses = task_poses(cell);
+    for bar in 1..=cell.bars.len() as u8 {
+        let mut failure: Option<ReachFailure> = None;
+        let mut bar_checks: Vec<PoseCheck> = Vec::new();
+        let mine: Vec<&TaskPose> = poses.iter().filter(|p| p.bar == bar).collect();
+        let approach = mine
+            .iter()
+            .find(|p| p.phase == Phase::Approach)
+            .copied()
+            .copied();
+        let mut start = None;
+        if let Some(a) = &approach {
+            let sols = robot.inverse_near(&a.pose, &options.reference);
+            start = sols.solutions.first().map(|s| s.joints);
+            if start.is_none() {
+                failure = Some(ReachFailure::Unreachable {
+                    bar,
+                    level: None,
+                    phase: Phase::Approach,
+                    z: a.pose.translation.vector.z,
+                    why: sols.unreachable,
+                });
+            }
+            bar_checks.push(pose_check(robot, a, start, sols.len()));
+        }
+        for g in mine.iter().filter(|p| p.phase == Phase::Grasp) {
+            let level = g.level.unwrap_or(0);
+            let sols = robot.inverse(&g.pose);
+            let mut end = None;
+            if let (Some(a), Some(q0)) = (&approach, start) {
+                let (q, dc, fail) = walk_descent(robot, bar, level, &a.pose, &g.pose, q0, options);
+                end = q;
+                report.descents.push(dc);
+                if failure.is_none() {
+                    failure = fail;
+                }
+            }
+            if sols.is_empty() && failure.is_none() {
+                failure = Some(ReachFailure::Unreachable {
+                    bar,
+                    level: Some(level),
+                    phase: Phase::Grasp,
+                    z: g.pose.translation.vector.z,
+                    why: sols.unreachable,
+                });
+            }
+            // Without a continuous descent, report the grasp's own nearest solution.
+            let chosen = end.or_else(|| {
+                sols.nearest(&start.unwrap_or(options.reference))
+                    .map(|s| s.joints)
+            });
+            bar_checks.push(pose_check(robot, g, chosen, sols.len()));
+        }
+        let worst_margin = bar_checks
+            .iter()
+            .filter_map(|p| p.limit_margins)
+            .flat_map(|m| m.into_iter())
+            .min_by(f64::total_cmp);
+        let worst_condition = bar_checks
+            .iter()
+            .filter_map(|p| p.condition)
+            .max_by(f64::total_cmp);
+        for p in &bar_checks {
+            if let Some(c) = p.condition.filter(|c| *c > options.singular_condition) {
+                report.warnings.push(format!(
+                    "bar {}, {}{}: near a singularity (condition number {:.0})",
+                    p.bar,
+                    p.level.map_or(String::new(), |l| format!("level {l}, ")),
+                    p.phase,
+                    c
+                ));
+            }
+        }
+        if report.reason.is_none() {
+            report.reason.clone_from(&failure);
+        }
+        report.bars.push(BarVerdict {
+            bar,
+            workable: failure.is_none(),
+            reason_text: failure.as_ref().map(ToString::to_string),
+            reason: failure,
+            worst_limit_margin: worst_margin,
+            worst_condition,
+        });
+        report.poses.extend(bar_checks);
+    }
+    report.workable = report.bars.iter().all(|b| b.workable);
+    report.reason_text = report.reason.as_ref().map(ToString::to_string);
+    report
+}
+
+/// As [`check`], after validating the cell: an invalid layout is not workable, with the
+/// validation error as the reason.
+pub fn check_layout(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport {
+    match cell.validate() {
+        Ok(()) => check(cell, robot, options),
+        Err(e) => {
+            let f = ReachFailure::InvalidLayout {
+                message: format!("{e}"),
+            };
+            ReachReport {
+                workable: false,
+                reason_text: Some(f.to_string()),
+                reason: Some(f),
+                bars: Vec::new(),
+                poses: Vec::new(),
+                descents: Vec::new(),
+                warnings: Vec::new(),
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn agilus_cell() -> (Cell, Robot) {
+        let cell = Cell::default();
+        let robot = robot_for_cell(&cell).unwrap();
+        (cell, robot)
+    }
+
+    #[test]
+    fn the_default_cell_is_workable_and_every_pose_is_checked() {
+        let (cell, robot) = agilus_cell();
+        let r = check(&cell, &robot, &ReachOptions::default());
+        assert!(r.workable, "{:?}", r.reason_text);
+        // 3 bars × (approach + 3 levels), 3 × 3 descents.
+        assert_eq!(r.poses.len(), 12);
+        assert_eq!(r.descents.len(), 9);
+        for p in &r.poses {
+            let q = p.chosen.unwrap();
+            let tcp = robot.tcp_pose(&q).translation.vector;
+            let err = (tcp - nalgebra::Vector3::from(p.tcp)).norm();
+            assert!(err < 1e-6, "{p:?}");
+            assert!(p.solutions >= 1);
+            assert!(p.limit_margins.unwrap().iter().all(|m| *m >= 0.0));
+            assert!(p.manipulability.unwrap() > 0.0);
+            assert!(p.condition.unwrap() >= 1.0);
+        }
+        assert!(r.descents.iter().all(|d| d.continuous && d.steps >= 2));
+    }
+
+    #[test]
+    fn a_bar_out_of_reach_fails_with_its_number_and_the_distance() {
+        let (mut cell, robot) = agilus_cell();
+        cell.bars[2].position = [1.4, 0.2, 0.0];
+        let r = check(&cell, &robot, &ReachOptions::default());
+        assert!(!r.workable);
+        assert!(r.bars[0].workable && r.bars[1].workable && !r.bars[2].workable);
+        let text = r.reason_text.unwrap();
+        assert!(text.starts_with("bar 3"), "{text}");
+        assert!(text.contains("out of reach by"), "{text}");
+    }
+
+    #[test]
+    fn the_task_poses_are_the_cells_poses() {
+        let (cell, _) = agilus_cell();
+        let poses = task_poses(&cell);
+        assert_eq!(poses.len(), 3 * (1 + cell.discs.count));
+        let g = poses
+            .iter()
+            .find(|p| p.bar == 2 && p.level == Some(1))
+            .unwrap();
+        assert_eq!(g.pose, cell.grasp_pose(2, 1));
+        assert_eq!(poses[0].pose, cell.approach_pose(1));
+    }
+
+    #[test]
+    fn the_cells_tool_and_limit_scales_reach_the_robot() {
+        let mut cell = Cell::default();
+        cell.tool.tcp.xyz = [0.0, 0.0, 0.2];
+        cell.limits.velocity_scale = 0.5;
+        let robot = robot_for_cell(&cell).unwrap();
+        assert_eq!(robot.tool.tcp.translation.vector.z, 0.2);
+        let agilus = Robot::agilus();
+        assert!((robot.limits.max_velocity[0] - 0.5 * agilus.limits.max_velocity[0]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_invalid_layout_is_unworkable_with_the_validation_error() {
+        let (mut cell, robot) = agilus_cell();
+        cell.bars[1].position = cell.bars[0].position;
+        let r = check_layout(&cell, &robot, &ReachOptions::default());
+        assert!(!r.workable);
+        assert!(matches!(r.reason, Some(ReachFailure::InvalidLayout { .. })));
+    }
+}

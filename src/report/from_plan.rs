@@ -1,0 +1,293 @@
+//! Building a [`ReportInput`] from a plan: from the exporters' [`PlanOutput`] or from a
+//! `trajectory.json` file (one path: the plan goes through the same JSON the file holds).
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion};
+use robots::Robot;
+use serde::Deserialize;
+
+use super::{
+    DiscSpan, DiscTrack, PlacedShape, ReportEvent, ReportInput, ReportOptions, ReportSample,
+    ReportShape, RobotBody, StaticBody,
+};
+use crate::cell::Cell;
+use crate::export::PlanOutput;
+
+/// A sample as `trajectory.json` stores it.
+#[derive(Debug, Clone, Deserialize)]
+pub struct FilePoint {
+    /// Positions [rad].
+    pub positions: [f64; 6],
+    /// Velocities [rad/s].
+    pub velocities: [f64; 6],
+    /// Accelerations [rad/s²].
+    pub accelerations: [f64; 6],
+    /// Time [s].
+    pub time_from_start: f64,
+}
+
+/// A gripper event as `trajectory.json` stores it.
+#[derive(Debug, Clone, Deserialize)]
+pub struct FileEvent {
+    /// When [s].
+    pub time: f64,
+    /// `pick` or `place`.
+    pub kind: String,
+    /// The disc.
+    pub disc: usize,
+    /// The bar.
+    pub bar: u8,
+}
+
+/// A shape as `trajectory.json` stores it.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum FileGeometry {
+    /// A box of full size [m].
+    Box {
+        /// Full size [m].
+        size: [f64; 3],
+    },
+    /// A cylinder or ring [m].
+    Cylinder {
+        /// Radius [m].
+        radius: f64,
+        /// Height [m].
+        height: f64,
+        /// Hole radius [m].
+        #[serde(default)]
+        inner_radius: Option<f64>,
+    },
+}
+
+impl From<FileGeometry> for ReportShape {
+    fn from(g: FileGeometry) -> Self {
+        match g {
+            FileGeometry::Box { size } => ReportShape::Box {
+                half: size.map(|s| s / 2.0),
+            },
+            FileGeometry::Cylinder {
+                radius,
+                height,
+                inner_radius,
+            } => ReportShape::Cylinder {
+                radius,
+                half_height: height / 2.0,
+                inner_radius,
+            },
+        }
+    }
+}
+
+/// A named object with a pose (row-major 4 × 4).
+#[derive(Debug, Clone, Deserialize)]
+pub struct FileObject {
+    /// Name.
+    pub name: String,
+    /// Shape.
+    #[serde(flatten)]
+    pub geometry: FileGeometry,
+    /// Pose.
+    pub pose: [[f64; 4]; 4],
+}
+
+/// A disc's pose over one interval.
+#[derive(Debug, Clone, Deserialize)]
+pub struct FileDiscPose {
+    /// Start [s].
+    pub from: f64,
+    /// End [s].
+    pub to: f64,
+    /// `tool0` while carried.
+    #[serde(default)]
+    pub attached_to: Option<String>,
+    /// Pose (base frame, or tool0 while carried).
+    pub pose: [[f64; 4]; 4],
+}
+
+/// A disc of the scene.
+#[derive(Debug, Clone, Deserialize)]
+pub struct FileDisc {
+    /// Name.
+    pub name: String,
+    /// Its number.
+    pub disc: usize,
+    /// Shape.
+    #[serde(flatten)]
+    pub geometry: FileGeometry,
+    /// Poses over time.
+    pub poses: Vec<FileDiscPose>,
+}
+
+/// The scene of `trajectory.json`.
+#[derive(Debug, Clone, Deserialize)]
+pub struct FileScene {
+    /// Fixed objects.
+    #[serde(rename = "static")]
+    pub static_objects: Vec<FileObject>,
+    /// Discs.
+    pub discs: Vec<FileDisc>,
+    /// The gripper's shapes in tool0.
+    #[serde(default)]
+    pub tool: Vec<FileObject>,
+}
+
+/// The parts of `trajectory.json` the report reads.
+#[derive(Debug, Clone, Deserialize)]
+pub struct TrajectoryFile {
+    /// Joint names.
+    pub joint_names: Vec<String>,
+    /// Samples.
+    pub points: Vec<FilePoint>,
+    /// Gripper events.
+    #[serde(default)]
+    pub events: Vec<FileEvent>,
+    /// The resolved cell.
+    pub cell: Cell,
+    /// The summary, shown as it is.
+    #[serde(default)]
+    pub summary: serde_json::Value,
+    /// The scene.
+    pub scene: FileScene,
+}
+
+fn iso(m: &[[f64; 4]; 4]) -> Isometry3<f64> {
+    let r = Matrix3::new(
+        m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
+    );
+    Isometry3::from_parts(
+        Translation3::new(m[0][3], m[1][3], m[2][3]),
+        UnitQuaternion::from_matrix(&r),
+    )
+}
+
+/// A JSON value as a short text.
+fn text(v: &serde_json::Value) -> String {
+    match v {
+        serde_json::Value::String(s) => s.clone(),
+        serde_json::Value::Number(n) => match n.as_f64() {
+            Some(f) if n.is_f64() => format!("{}", (f * 1e6).round() / 1e6),
+            _ => n.to_string(),
+        },
+        serde_json::Value::Array(a) => a.iter().map(text).collect::<Vec<_>>().join("; "),
+        serde_json::Value::Object(o) => o
+            .iter()
+            .map(|(k, v)| format!("{k} {}", text(v)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        other => other.to_string(),
+    }
+}
+
+/// Builds the report from a parsed `trajectory.json`, for `robot` (see
+/// [`crate::reach::robot_for_cell`]).
+pub fn from_trajectory_json(
+    file: &TrajectoryFile,
+    robot: &Robot,
+    options: &ReportOptions,
+) -> ReportInput {
+    let samples: Vec<ReportSample> = file
+        .points
+        .iter()
+        .map(|p| ReportSample {
+            time: p.time_from_start,
+            positions: p.positions,
+            velocities: p.velocities,
+            accelerations: p.accelerations,
+        })
+        .collect();
+    let title = format!(
+        "tamp plan: {} discs on the {}",
+        file.cell.discs.count, robot.name
+    );
+    let mut input = ReportInput::new(&title, robot, samples, options);
+    if !file.joint_names.is_empty() {
+        input.joint_names.clone_from(&file.joint_names);
+    }
+    if let Some(o) = file.summary.as_object() {
+        input.summary = o.iter().map(|(k, v)| (k.replace('_', " "), text(v))).collect();
+    }
+    input.events = file
+        .events
+        .iter()
+        .map(|e| ReportEvent {
+            time: e.time,
+            label: format!("{} disc {} at bar {}", e.kind, e.disc, e.bar),
+        })
+        .collect();
+    // The task sequence: each pick with the place that follows it.
+    let mut pending: Option<&FileEvent> = None;
+    for e in &file.events {
+        match (e.kind.as_str(), pending) {
+            ("pick", _) => pending = Some(e),
+            ("place", Some(p)) if p.disc == e.disc => {
+                input.task_sequence.push(format!(
+                    "disc {} from bar {} to bar {} ({:.2} s – {:.2} s)",
+                    e.disc, p.bar, e.bar, p.time, e.time
+                ));
+                pending = None;
+            }
+            _ => {}
+        }
+    }
+    if !file.scene.tool.is_empty() {
+        input
+            .bodies
+            .retain(|b| !robots::GRIPPER_PARTS.contains(&b.name.as_str()));
+        for t in &file.scene.tool {
+            input.bodies.push(RobotBody {
+                name: t.name.clone(),
+                frame: input.tool_frame,
+                shapes: vec![PlacedShape {
+                    pose: iso(&t.pose),
+                    shape: t.geometry.into(),
+                }],
+            });
+        }
+    }
+    input.statics = file
+        .scene
+        .static_objects
+        .iter()
+        .map(|o| StaticBody {
+            name: o.name.clone(),
+            shape: PlacedShape {
+                pose: iso(&o.pose),
+                shape: o.geometry.into(),
+            },
+        })
+        .collect();
+    input.discs = file
+        .scene
+        .discs
+        .iter()
+        .map(|d| DiscTrack {
+            name: d.name.clone(),
+            disc: d.disc,
+            shape: d.geometry.into(),
+            spans: d
+                .poses
+                .iter()
+                .map(|p| DiscSpan {
+                    from: p.from,
+                    to: p.to,
+                    carried: p.attached_to.is_some(),
+                    pose: iso(&p.pose),
+                })
+                .collect(),
+        })
+        .collect();
+    input
+}
+
+/// Builds the report of a plan, for `robot`.
+///
+/// # Errors
+/// When the plan's own JSON cannot be read back (a bug of the exporter).
+pub fn from_plan(
+    plan: &PlanOutput,
+    robot: &Robot,
+    options: &ReportOptions,
+) -> Result<ReportInput, serde_json::Error> {
+    let file: TrajectoryFile = serde_json::from_str(&crate::export::json::render(plan))?;
+    Ok(from_trajectory_json(&file, robot, options))
+}
