@@ -5,5 +5,6 @@
 
 pub mod cell;
 pub mod export;
+pub mod pipeline;
 pub mod reach;
 pub mod report;

@@ -19,11 +19,9 @@
 
 pub mod sweep;
 
-use std::f64::consts::FRAC_PI_2;
-
 use kinematics::Unreachable;
 use nalgebra::{Isometry3, Translation3};
-use robots::{Gripper, Robot, Tool};
+use robots::Robot;
 use serde::Serialize;
 
 use crate::cell::{Cell, CellError};
@@ -39,7 +37,7 @@ pub type Joints = [f64; 6];
 pub enum ReachError {
     /// The robot of the cell could not be loaded.
     #[error("cannot load the cell's robot")]
-    Robot(#[from] robots::RobotError),
+    Robot(#[source] Box<crate::pipeline::PlanError>),
     /// A grid axis gives no point: `max` below `min`.
     #[error("the grid axis {axis} is empty: max {max} is below min {min}")]
     EmptyGrid {
@@ -145,65 +143,24 @@ pub fn task_poses(cell: &Cell) -> Vec<TaskPose> {
 }
 
 /// The robot a cell describes: its model (or URDF and sidecar), with the cell's tool (TCP and
-/// gripper) and limit overrides applied. The pipeline builds its robot with this function too.
+/// gripper) and limit overrides applied — the pipeline's robot ([`crate::pipeline::robot_for`]).
 ///
 /// # Errors
-/// [`ReachError::Robot`] when the robot files cannot be loaded.
+/// [`ReachError::Robot`] when the robot files cannot be loaded or the limits are bad.
 pub fn robot_for_cell(cell: &Cell) -> Result<Robot, ReachError> {
-    let base = match (&cell.robot.urdf, &cell.robot.sidecar) {
-        (Some(urdf), Some(sidecar)) => Robot::from_files(urdf, sidecar)?,
-        _ => Robot::agilus(),
-    };
-    let g = &cell.tool.gripper;
-    let tool = Tool {
-        tcp: cell.tool.tcp.to_isometry(),
-        gripper: Gripper {
-            body_length: g.body[2],
-            body_half_x: g.body[0] / 2.0,
-            body_half_y: g.body[1] / 2.0,
-            finger_length: g.finger_length,
-            finger_thickness: g.finger_thickness,
-            finger_width: g.finger_width,
-            max_opening: g.max_opening,
-        },
-    };
-    let mut robot = base.with_tool(tool);
-    let o = &cell.limits;
-    let l = &mut robot.limits;
-    if let Some(v) = o.lower {
-        l.lower = v;
-    }
-    if let Some(v) = o.upper {
-        l.upper = v;
-    }
-    if let Some(v) = o.max_velocity {
-        l.max_velocity = v;
-    }
-    if let Some(v) = o.max_acceleration {
-        l.max_acceleration = v;
-    }
-    if let Some(v) = o.max_jerk {
-        l.max_jerk = v;
-    }
-    for i in 0..6 {
-        l.max_velocity[i] *= o.velocity_scale;
-        l.max_acceleration[i] *= o.acceleration_scale;
-        l.max_jerk[i] *= o.jerk_scale;
-    }
-    robot.limits.validate()?;
-    Ok(robot)
+    crate::pipeline::robot_for(cell).map_err(|e| ReachError::Robot(Box::new(e)))
 }
 
 /// Options of the reach check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachOptions {
-    /// Step along each descent [m].
+    /// Step along each descent [m] (2 mm, as the pipeline walks its lines).
     pub descent_step: f64,
     /// Largest change of any joint between two descent steps before it counts as a change of
-    /// configuration [rad].
+    /// configuration [rad] (0.1, the pipeline's threshold).
     pub max_joint_step: f64,
-    /// The joints the first solution is chosen nearest to: the KUKA home pose with the tool
-    /// pointing down, {A1 0°, A2 −90°, A3 90°, A4 0°, A5 90°, A6 0°} [rad].
+    /// The joints the approach solution is chosen nearest to: the pipeline's start,
+    /// {A1 0°, A2 −90°, A3 90°, A4 0°, A5 90°, A6 0°} [rad].
     pub reference: Joints,
     /// A condition number of the Jacobian above this is reported as near-singular (a warning).
     pub singular_condition: f64,
@@ -212,9 +169,9 @@ pub struct ReachOptions {
 impl Default for ReachOptions {
     fn default() -> Self {
         Self {
-            descent_step: 0.005,
-            max_joint_step: 0.25,
-            reference: [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, FRAC_PI_2, 0.0],
+            descent_step: 0.002,
+            max_joint_step: 0.1,
+            reference: crate::pipeline::HOME,
             singular_condition: 1e3,
         }
     }

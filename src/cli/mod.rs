@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod plan;
 pub mod reach;
 pub mod report;
 
@@ -19,6 +20,8 @@ pub struct Cli {
 /// The subcommands of `tamp`.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Plan a cell: learned task, validated timed trajectory, KUKA program.
+    Plan(plan::Args),
     /// Check that the robot reaches every pose the task needs in a layout, or map where a bar
     /// may stand (`--sweep`). Exit code 0: workable, 1: not workable, 2: bad input.
     Reach(reach::Args),
@@ -29,6 +32,7 @@ pub enum Command {
 /// Runs one subcommand and returns the process exit code.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Plan(args) => plan::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Report(args) => report::run(args),
     }

@@ -291,3 +291,30 @@ pub fn from_plan(
     let file: TrajectoryFile = serde_json::from_str(&crate::export::json::render(plan))?;
     Ok(from_trajectory_json(&file, robot, options))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::export::tests::sample_plan;
+
+    #[test]
+    fn a_plan_becomes_a_report_with_its_sequence_scene_and_carried_disc() {
+        let plan = sample_plan();
+        let robot = crate::pipeline::robot_for(&plan.cell).unwrap();
+        let input = from_plan(&plan, &robot, &ReportOptions::default()).unwrap();
+        assert_eq!(input.samples.len(), plan.points.len());
+        assert_eq!(
+            input.task_sequence,
+            ["disc 1 from bar 1 to bar 3 (0.20 s – 0.80 s)"]
+        );
+        assert_eq!(input.statics.len(), 1);
+        assert_eq!(input.discs[0].spans.len(), 3);
+        assert!(input.discs[0].spans[1].carried && !input.discs[0].spans[0].carried);
+        assert!(input
+            .summary
+            .iter()
+            .any(|(k, v)| k == "cycle time" && v == "1"));
+        let html = crate::report::render(&input);
+        assert!(html.contains("disc 1 from bar 1 to bar 3"));
+    }
+}
