@@ -9,7 +9,10 @@ fn pipeline(c: &mut Criterion) {
     let mut g = c.benchmark_group("plan");
     g.sample_size(10);
     for n in [3usize, 6] {
-        for (name, timing) in [("blended", TimingMode::Blended), ("stops", TimingMode::Stops)] {
+        for (name, timing) in [
+            ("blended", TimingMode::Blended),
+            ("stops", TimingMode::Stops),
+        ] {
             let options = PlanOptions {
                 discs: Some(n),
                 timing,
@@ -21,7 +24,9 @@ fn pipeline(c: &mut Criterion) {
     }
     g.finish();
     let p = plan(&Cell::default(), &PlanOptions::default()).unwrap();
-    c.bench_function("render_all/3", |b| b.iter(|| tamp::export::render_all(&p.output)));
+    c.bench_function("render_all/3", |b| {
+        b.iter(|| tamp::export::render_all(&p.output))
+    });
 }
 
 criterion_group!(benches, pipeline);

@@ -251,7 +251,9 @@ impl std::fmt::Display for ReachFailure {
                 z * 1e3,
                 step.to_degrees()
             ),
-            ReachFailure::NoAnalyticIk => f.write_str("the robot has no analytic IK (no OPW parameters)"),
+            ReachFailure::NoAnalyticIk => {
+                f.write_str("the robot has no analytic IK (no OPW parameters)")
+            }
             ReachFailure::InvalidLayout { message } => write!(f, "invalid layout: {message}"),
         }
     }
@@ -358,7 +360,11 @@ fn dexterity(robot: &Robot, q: &Joints) -> (f64, f64) {
     let max = sv.iter().copied().fold(0.0, f64::max);
     let min = sv.iter().copied().fold(f64::INFINITY, f64::min);
     let manip = sv.iter().product::<f64>();
-    let cond = if min > 1e-12 { max / min } else { f64::INFINITY };
+    let cond = if min > 1e-12 {
+        max / min
+    } else {
+        f64::INFINITY
+    };
     (manip, cond)
 }
 

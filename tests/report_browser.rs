@@ -7,7 +7,7 @@
 //! absence is a failure).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::json;
@@ -25,32 +25,37 @@ fn chromium() -> Option<PathBuf> {
     None
 }
 
-/// Runs a command with a deadline; kills it when it overruns.
-fn run_with_deadline(mut cmd: Command, limit: Duration) -> Output {
+/// Runs a command with a deadline; kills it when it overruns. Its output goes to files (a pipe
+/// left unread would fill up and stall chromium's `--dump-dom`).
+fn run_with_deadline(mut cmd: Command, limit: Duration) -> (String, String) {
+    let dir = tempfile::tempdir().expect("temporary folder");
+    let (out_path, err_path) = (dir.path().join("stdout"), dir.path().join("stderr"));
     let mut child = cmd
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
+        .stdout(std::fs::File::create(&out_path).expect("stdout file"))
+        .stderr(std::fs::File::create(&err_path).expect("stderr file"))
         .stdin(Stdio::null())
         .spawn()
         .expect("start chromium");
     let start = Instant::now();
+    let read =
+        |p: &Path| String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).into_owned();
     loop {
         if child.try_wait().expect("wait for chromium").is_some() {
-            return child.wait_with_output().expect("chromium output");
+            return (read(&out_path), read(&err_path));
         }
         if start.elapsed() > limit {
             let _ = child.kill();
-            let out = child.wait_with_output().expect("chromium output");
+            let _ = child.wait();
             panic!(
                 "chromium took longer than {limit:?}; stderr:\n{}",
-                String::from_utf8_lossy(&out.stderr)
+                read(&err_path)
             );
         }
         std::thread::sleep(Duration::from_millis(50));
     }
 }
 
-fn browser(exe: &Path, profile: &Path, extra: &[String], url: &str) -> Output {
+fn browser(exe: &Path, profile: &Path, extra: &[String], url: &str) -> (String, String) {
     let mut cmd = Command::new(exe);
     cmd.args([
         "--headless",
@@ -83,7 +88,7 @@ fn trajectory_json() -> String {
             let ds = 0.25 * std::f64::consts::PI * (std::f64::consts::PI * t / 2.0).sin();
             let q: Vec<f64> = (0..6).map(|j| q0[j] + s * (q1[j] - q0[j])).collect();
             let v: Vec<f64> = (0..6).map(|j| ds * (q1[j] - q0[j])).collect();
-            json!({"positions": q, "velocities": v, "accelerations": [0.0; 6], "time_from_start": t})
+            json!({"positions": q, "velocities": v, "accelerations": vec![0.0; 6], "time_from_start": t})
         })
         .collect();
     let eye = [
@@ -100,10 +105,14 @@ fn trajectory_json() -> String {
             [0.0, 0.0, 0.0, 1.0],
         ]
     };
-    let mut statics = vec![json!({"name": "table", "type": "box", "size": [0.5, 0.8, 0.04], "pose": at(0.55, 0.0, -0.02)})];
+    let mut statics = vec![
+        json!({"name": "table", "type": "box", "size": [0.5, 0.8, 0.04], "pose": at(0.55, 0.0, -0.02)}),
+    ];
     for (i, b) in cell.bars.iter().enumerate() {
-        statics.push(json!({"name": format!("bar_{}", i + 1), "type": "cylinder", "radius": b.radius,
-            "height": b.height, "pose": at(b.position[0], b.position[1], b.height / 2.0)}));
+        statics.push(
+            json!({"name": format!("bar_{}", i + 1), "type": "cylinder", "radius": b.radius,
+            "height": b.height, "pose": at(b.position[0], b.position[1], b.height / 2.0)}),
+        );
     }
     json!({
         "joint_names": ["a1", "a2", "a3", "a4", "a5", "a6"],
@@ -166,17 +175,18 @@ fn the_report_replays_in_a_headless_browser() {
     let out = browser(
         &exe,
         profile.path(),
-        &[
-            "--virtual-time-budget=10000".into(),
-            "--dump-dom".into(),
-        ],
+        &["--virtual-time-budget=10000".into(), "--dump-dom".into()],
         &format!("{url}#selftest"),
     );
-    let dom = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (dom, stderr) = out;
     let verdict = dom
         .lines()
-        .find_map(|l| l.find("SELFTEST ").map(|i| l[i..].to_owned()))
+        .find_map(|l| {
+            ["SELFTEST PASS {", "SELFTEST FAIL {"]
+                .iter()
+                .find_map(|m| l.find(m))
+                .map(|i| l[i..].to_owned())
+        })
         .unwrap_or_else(|| panic!("no self-test verdict in the DOM; stderr:\n{stderr}"));
     assert!(
         verdict.starts_with("SELFTEST PASS"),
@@ -202,14 +212,8 @@ fn the_report_replays_in_a_headless_browser() {
         ],
         &url,
     );
-    assert!(
-        shot.is_file(),
-        "no screenshot; stderr:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let decoder = png::Decoder::new(std::io::BufReader::new(
-        std::fs::File::open(&shot).unwrap(),
-    ));
+    assert!(shot.is_file(), "no screenshot; stderr:\n{}", out.1);
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
@@ -231,5 +235,8 @@ fn the_report_replays_in_a_headless_browser() {
         drawn * 50 > total,
         "screenshot nearly blank: {drawn} of {total} pixels drawn"
     );
-    assert!(orange > 500, "no robot in the screenshot: {orange} orange pixels");
+    assert!(
+        orange > 500,
+        "no robot in the screenshot: {orange} orange pixels"
+    );
 }

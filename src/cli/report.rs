@@ -29,8 +29,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let text = std::fs::read_to_string(&args.trajectory)
         .with_context(|| format!("cannot read {}", args.trajectory.display()))?;
-    let file: TrajectoryFile = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a tamp trajectory.json", args.trajectory.display()))?;
+    let file: TrajectoryFile = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{} is not a tamp trajectory.json",
+            args.trajectory.display()
+        )
+    })?;
     let robot = tamp::reach::robot_for_cell(&file.cell)?;
     let options = ReportOptions {
         frame_period: args.frame_period,

@@ -374,7 +374,13 @@ mod tests {
             parse_grid("x=1:0:0.1,y=0:1:0.1"),
             Err(ReachError::EmptyGrid { .. })
         ));
-        for bad in ["", "x=0:1:0.1", "x=0:1,y=0:1:1", "z=0:1:1,y=0:1:1", "x=a:1:1,y=0:1:1"] {
+        for bad in [
+            "",
+            "x=0:1:0.1",
+            "x=0:1,y=0:1:1",
+            "z=0:1:1,y=0:1:1",
+            "x=a:1:1,y=0:1:1",
+        ] {
             assert!(
                 matches!(parse_grid(bad), Err(ReachError::BadGrid { .. })),
                 "{bad}"
@@ -386,8 +392,15 @@ mod tests {
     fn a_bar_outside_one_to_three_is_refused() {
         let (x, y) = parse_grid("x=0.4:0.5:0.1,y=0:0:1").unwrap();
         for bar in [0, 4] {
-            let spec = SweepSpec { x, y, bar: Some(bar) };
-            assert!(matches!(spec.validate(), Err(ReachError::BarOutOfRange { .. })));
+            let spec = SweepSpec {
+                x,
+                y,
+                bar: Some(bar),
+            };
+            assert!(matches!(
+                spec.validate(),
+                Err(ReachError::BarOutOfRange { .. })
+            ));
         }
     }
 

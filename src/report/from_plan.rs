@@ -204,7 +204,10 @@ pub fn from_trajectory_json(
         input.joint_names.clone_from(&file.joint_names);
     }
     if let Some(o) = file.summary.as_object() {
-        input.summary = o.iter().map(|(k, v)| (k.replace('_', " "), text(v))).collect();
+        input.summary = o
+            .iter()
+            .map(|(k, v)| (k.replace('_', " "), text(v)))
+            .collect();
     }
     input.events = file
         .events

@@ -183,7 +183,11 @@ pub(super) fn render(input: &ReportInput, options: &ReportOptions) -> String {
     );
     for j in 0..6 {
         out.push_str("<div class=\"row\">");
-        for q in [Quantity::Position, Quantity::Velocity, Quantity::Acceleration] {
+        for q in [
+            Quantity::Position,
+            Quantity::Velocity,
+            Quantity::Acceleration,
+        ] {
             out.push_str(&plot(input, j, q, options.max_plot_points));
         }
         out.push_str("</div>\n");
