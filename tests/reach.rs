@@ -137,3 +137,31 @@ fn bad_input_gets_a_clear_error_and_exits_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("no-such-cell.toml"));
 }
+
+#[test]
+fn reach_and_plan_agree_on_a_workable_and_an_unworkable_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    // Workable: it plans, and --report writes the report beside the other files.
+    assert_eq!(tamp(&["reach"], dir.path()).status.code(), Some(0));
+    let out = tamp(&["plan", "-q", "--report", "-o", "out"], dir.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
+    assert!(html.contains("Task sequence"));
+    // Unworkable: plan fails, for the same reason.
+    std::fs::write(dir.path().join("far.toml"), FAR_CELL).unwrap();
+    let reach = text(&tamp(&["reach", "far.toml"], dir.path()).stdout);
+    let verdict = reach
+        .lines()
+        .find(|l| l.starts_with("verdict:"))
+        .unwrap()
+        .to_owned();
+    let why = &verdict[verdict.find("out of reach by").expect(&verdict)..];
+    let out = tamp(
+        &["plan", "--cell", "far.toml", "-q", "-o", "out2"],
+        dir.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(why), "reach: {verdict}\nplan: {stderr}");
+    assert!(stderr.contains("bar 1"), "{stderr}");
+}

@@ -290,7 +290,7 @@ impl ReportInput {
             task_sequence: Vec::new(),
             joint_names: robot.chain.joint_names().to_vec(),
             samples,
-            limits: robot.limits.clone(),
+            limits: robot.limits,
             events: Vec::new(),
             frame_names,
             tool_frame,
