@@ -283,7 +283,7 @@ pub struct PoseCheck {
     pub manipulability: Option<f64>,
     /// Condition number of that Jacobian (largest over smallest singular value).
     pub condition: Option<f64>,
-    /// Least distance from the robot to the cell [m]; `None` until the collision world is in.
+    /// Least distance from the robot to the cell [m]; `None`: not checked yet (see `tamp plan`).
     pub clearance: Option<f64>,
 }
 

@@ -129,7 +129,9 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
             );
         }
     }
-    println!("\nclearance: not checked (the collision world is not in this build)");
+    println!(
+        "\nclearance: not checked by reach yet (the collision validation of `tamp plan` checks it)"
+    );
     for w in &r.warnings {
         println!("warning: {w}");
     }
