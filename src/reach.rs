@@ -283,7 +283,9 @@ pub struct PoseCheck {
     pub manipulability: Option<f64>,
     /// Condition number of that Jacobian (largest over smallest singular value).
     pub condition: Option<f64>,
-    /// Least distance from the robot to the cell [m]; `None`: not checked yet (see `tamp plan`).
+    /// Least distance from the robot and gripper to the table and the bars (discs left out) at
+    /// the chosen joints [m]; a figure, not part of the verdict (`tamp plan` validates collisions
+    /// along the whole trajectory). `None` when not computed.
     pub clearance: Option<f64>,
 }
 
@@ -353,6 +355,45 @@ fn margins(robot: &Robot, q: &Joints) -> Joints {
     std::array::from_fn(|i| (q[i] - l.lower[i]).min(l.upper[i] - q[i]))
 }
 
+/// The fixed part of the cell for clearances: the table and the bars (no discs: at a grasp the
+/// fingers stand around one). `None` when the world refuses the cell.
+fn bare_world(cell: &Cell, robot: &Robot) -> Option<motion::world::CollisionWorld> {
+    use motion::world::{CollisionWorld, Obstacle, WorldOptions};
+    use nalgebra::Vector3;
+    let n = cell.discs.count.max(1);
+    let mut world = CollisionWorld::new(
+        robot,
+        cell.open_opening(n),
+        WorldOptions {
+            default_clearance: 0.0,
+        },
+    )
+    .ok()?;
+    let t = &cell.table;
+    world
+        .add_obstacle(Obstacle::cuboid(
+            "table",
+            Isometry3::translation(t.center[0], t.center[1], t.top - t.size[2] / 2.0),
+            Vector3::new(t.size[0] / 2.0, t.size[1] / 2.0, t.size[2] / 2.0),
+        ))
+        .ok()?;
+    for (i, b) in cell.bars.iter().enumerate() {
+        world
+            .add_obstacle(Obstacle::cylinder(
+                format!("bar_{}", i + 1),
+                Isometry3::translation(
+                    b.position[0],
+                    b.position[1],
+                    b.position[2] + b.height / 2.0,
+                ),
+                b.height / 2.0,
+                b.radius,
+            ))
+            .ok()?;
+    }
+    Some(world)
+}
+
 /// Manipulability and condition number of the tool0 Jacobian at `q`.
 fn dexterity(robot: &Robot, q: &Joints) -> (f64, f64) {
     let j = robot.chain.jacobian(q);
@@ -368,7 +409,13 @@ fn dexterity(robot: &Robot, q: &Joints) -> (f64, f64) {
     (manip, cond)
 }
 
-fn pose_check(robot: &Robot, tp: &TaskPose, chosen: Option<Joints>, solutions: usize) -> PoseCheck {
+fn pose_check(
+    robot: &Robot,
+    world: Option<&motion::world::CollisionWorld>,
+    tp: &TaskPose,
+    chosen: Option<Joints>,
+    solutions: usize,
+) -> PoseCheck {
     let t = tp.pose.translation.vector;
     let (manip, cond) = match &chosen {
         Some(q) => {
@@ -388,7 +435,10 @@ fn pose_check(robot: &Robot, tp: &TaskPose, chosen: Option<Joints>, solutions: u
         limit_margins: chosen.as_ref().map(|q| margins(robot, q)),
         manipulability: manip,
         condition: cond,
-        clearance: None,
+        clearance: match (world, &chosen) {
+            (Some(w), Some(q)) => w.distance(q).ok().flatten().map(|d| d.distance),
+            _ => None,
+        },
     }
 }
 
@@ -484,6 +534,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         return report;
     }
     let poses = task_poses(cell);
+    let world = bare_world(cell, robot);
     for bar in 1..=cell.bars.len() as u8 {
         let mut failure: Option<ReachFailure> = None;
         let mut bar_checks: Vec<PoseCheck> = Vec::new();
@@ -506,7 +557,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
                     why: sols.unreachable,
                 });
             }
-            bar_checks.push(pose_check(robot, a, start, sols.len()));
+            bar_checks.push(pose_check(robot, world.as_ref(), a, start, sols.len()));
         }
         for g in mine.iter().filter(|p| p.phase == Phase::Grasp) {
             let level = g.level.unwrap_or(0);
@@ -534,7 +585,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
                 sols.nearest(&start.unwrap_or(options.reference))
                     .map(|s| s.joints)
             });
-            bar_checks.push(pose_check(robot, g, chosen, sols.len()));
+            bar_checks.push(pose_check(robot, world.as_ref(), g, chosen, sols.len()));
         }
         let worst_margin = bar_checks
             .iter()
@@ -546,6 +597,15 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
             .filter_map(|p| p.condition)
             .max_by(f64::total_cmp);
         for p in &bar_checks {
+            if let Some(d) = p.clearance.filter(|d| *d < 0.0) {
+                report.warnings.push(format!(
+                    "bar {}, {}{}: the robot touches the table or a bar ({:.1} mm deep)",
+                    p.bar,
+                    p.level.map_or(String::new(), |l| format!("level {l}, ")),
+                    p.phase,
+                    -d * 1e3
+                ));
+            }
             if let Some(c) = p.condition.filter(|c| *c > options.singular_condition) {
                 report.warnings.push(format!(
                     "bar {}, {}{}: near a singularity (condition number {:.0})",
@@ -623,6 +683,8 @@ mod tests {
             assert!(p.limit_margins.unwrap().iter().all(|m| *m >= 0.0));
             assert!(p.manipulability.unwrap() > 0.0);
             assert!(p.condition.unwrap() >= 1.0);
+            let c = p.clearance.unwrap();
+            assert!(c > 0.0 && c < 0.2, "{p:?}");
         }
         assert!(r.descents.iter().all(|d| d.continuous && d.steps >= 2));
     }

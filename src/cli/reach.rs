@@ -90,8 +90,8 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
             }
         );
         println!(
-            "  {:<11} {:>7} {:>4}  {:<55} {:>10} {:>8} {:>9}",
-            "pose", "z", "IK", "chosen joints", "margin [°]", "manip.", "cond."
+            "  {:<11} {:>7} {:>4}  {:<55} {:>10} {:>8} {:>9} {:>10}",
+            "pose", "z", "IK", "chosen joints", "margin [°]", "manip.", "cond.", "clear. mm"
         );
         for p in r.poses.iter().filter(|p| p.bar == b.bar) {
             let name = match p.level {
@@ -109,7 +109,7 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
                 format!("{:.1} A{}", v.to_degrees(), j + 1)
             });
             println!(
-                "  {:<11} {:>7.1} {:>4}  {:<55} {:>10} {:>8} {:>9}",
+                "  {:<11} {:>7.1} {:>4}  {:<55} {:>10} {:>8} {:>9} {:>10}",
                 name,
                 p.tcp[2] * 1e3,
                 p.solutions,
@@ -117,6 +117,8 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
                 margin,
                 p.manipulability.map_or("-".into(), |m| format!("{m:.4}")),
                 p.condition.map_or("-".into(), |c| format!("{c:.1}")),
+                p.clearance
+                    .map_or("-".into(), |c| format!("{:.1}", c * 1e3)),
             );
         }
         for d in r.descents.iter().filter(|d| d.bar == b.bar) {
@@ -129,9 +131,7 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
             );
         }
     }
-    println!(
-        "\nclearance: not checked by reach yet (the collision validation of `tamp plan` checks it)"
-    );
+    println!();
     for w in &r.warnings {
         println!("warning: {w}");
     }
