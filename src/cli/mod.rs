@@ -8,6 +8,8 @@ pub mod fk;
 pub mod ik;
 pub mod learn;
 pub mod plan;
+pub mod reach;
+pub mod report;
 pub mod retime;
 pub mod robot_args;
 
@@ -33,6 +35,11 @@ pub enum Command {
     Plan(plan::Args),
     /// Time a list of joint waypoints within the robot's limits.
     Retime(retime::Args),
+    /// Check that the robot reaches every pose the task needs in a layout, or map where a bar
+    /// may stand (`--sweep`). Exit code 0: workable, 1: not workable, 2: bad input.
+    Reach(reach::Args),
+    /// Write the HTML report of a planned trajectory (`trajectory.json`).
+    Report(report::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
@@ -43,5 +50,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Ik(args) => ik::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Retime(args) => retime::run(args),
+        Command::Reach(args) => reach::run(args),
+        Command::Report(args) => report::run(args),
     }
 }

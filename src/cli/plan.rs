@@ -37,6 +37,10 @@ pub struct Args {
     /// Print the summary as JSON.
     #[arg(long, conflicts_with = "quiet")]
     pub json: bool,
+    /// Also write `report.html` into the output folder: summary, task sequence, joint plots and
+    /// a 3D replay, in one self-contained file.
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// Runs `tamp plan`.
@@ -70,6 +74,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let plan = result.context("cannot plan the cell")?;
     export::write_all(&args.output, &plan.output)?;
+    if args.report {
+        let robot = pipeline::robot_for(&plan.output.cell)?;
+        let input = tamp::report::from_plan(
+            &plan.output,
+            &robot,
+            &tamp::report::ReportOptions::default(),
+        )?;
+        tamp::report::write(&args.output.join("report.html"), &input)?;
+    }
     let s = &plan.output.summary;
     if args.json {
         println!("{}", serde_json::to_string_pretty(s)?);
