@@ -16,6 +16,7 @@ fn pipeline(c: &mut Criterion) {
             let options = PlanOptions {
                 discs: Some(n),
                 timing,
+                ..PlanOptions::default()
             };
             g.bench_with_input(BenchmarkId::new(name, n), &options, |b, o| {
                 b.iter(|| plan(&Cell::default(), o).unwrap())

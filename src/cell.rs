@@ -49,6 +49,21 @@ pub struct Cell {
     pub clearances: Clearances,
     /// Overrides of the robot's joint limits.
     pub limits: LimitOverrides,
+    /// Fixed obstacles in the cell besides the table and the bars (boxes); none by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<Fixture>,
+}
+
+/// A fixed box-shaped obstacle (a fixture, a guard, a wall), axis-aligned in the base frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Fixture {
+    /// Its name (collision reports and the scene use it).
+    pub name: String,
+    /// Centre of the box [m].
+    pub center: [f64; 3],
+    /// Size along x, y, z [m].
+    pub size: [f64; 3],
 }
 
 /// A pose: a translation and roll-pitch-yaw angles (URDF convention: about fixed x, then y,
@@ -283,6 +298,10 @@ pub struct MotionSpec {
     pub check_resolution: f64,
     /// Seed of every random choice (learning, sampling planner).
     pub seed: u64,
+    /// Whether a transfer carrying a disc may leave the direct joint motion for a planned detour
+    /// (RRT-Connect); `false`: a carried disc moves only directly, and a transfer whose direct
+    /// motion collides is impossible (empty transfers may always detour).
+    pub carry_detours: bool,
 }
 
 impl Default for MotionSpec {
@@ -295,6 +314,7 @@ impl Default for MotionSpec {
             gripper_dwell: 0.3,
             check_resolution: 0.001,
             seed: 7,
+            carry_detours: true,
         }
     }
 }
@@ -379,6 +399,7 @@ impl Default for Cell {
             motion: MotionSpec::default(),
             clearances: Clearances::default(),
             limits: LimitOverrides::default(),
+            obstacles: Vec::new(),
         }
     }
 }
@@ -1000,6 +1021,12 @@ impl Cell {
             0.05,
             false,
         )?;
+        for (i, f) in self.obstacles.iter().enumerate() {
+            all_finite(&format!("obstacles[{i}].center"), &f.center)?;
+            for (k, &v) in f.size.iter().enumerate() {
+                positive(&format!("obstacles[{i}].size[{k}]"), v, 10.0)?;
+            }
+        }
         let c = &self.clearances;
         range("clearances.robot", c.robot, 0.0, 0.1, false)?;
         range("clearances.carried", c.carried, 0.0, 0.1, false)?;

@@ -4,4 +4,5 @@
 
 pub mod cell;
 pub mod export;
+pub mod feasibility;
 pub mod pipeline;

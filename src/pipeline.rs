@@ -46,6 +46,10 @@ pub struct PlanOptions {
     pub discs: Option<usize>,
     /// How the path is timed.
     pub timing: TimingMode,
+    /// Which moves the task layer may use: the rules only, or also what the motion layer can do.
+    pub feasibility: crate::feasibility::Feasibility,
+    /// What the task layer minimises: moves, or motion time.
+    pub task_costs: crate::feasibility::TaskCosts,
 }
 
 /// A finished plan: the files' content and the task program it came from.
@@ -55,6 +59,8 @@ pub struct Plan {
     pub output: PlanOutput,
     /// The task program.
     pub program: TaskProgram,
+    /// What motion in the loop did (`None` for rules-only, fewest moves).
+    pub in_the_loop: Option<crate::feasibility::LoopReport>,
 }
 
 /// Why no plan could be made.
@@ -421,7 +427,7 @@ impl Builder<'_> {
         let planned = motion::planner::plan_path(&self.world, &self.q, &q1, &options)?;
         match planned.status {
             motion::planner::PlanStatus::Direct => self.joint_move(q1),
-            motion::planner::PlanStatus::Solved => {
+            motion::planner::PlanStatus::Solved if !carrying || self.cell.motion.carry_detours => {
                 self.planned += 1;
                 for q in planned.path.iter().skip(1) {
                     self.joint_move(*q);
@@ -799,13 +805,20 @@ pub fn collision_world(
             b.radius,
         ))?;
     }
+    for f in &cell.obstacles {
+        world.add_obstacle(Obstacle::cuboid(
+            f.name.clone(),
+            Isometry3::translation(f.center[0], f.center[1], f.center[2]),
+            Vector3::new(f.size[0] / 2.0, f.size[1] / 2.0, f.size[2] / 2.0),
+        ))?;
+    }
     for d in 1..=n {
         world.add_obstacle(disc_obstacle(cell, d, 1, n - d)?)?;
     }
     Ok(world)
 }
 
-fn disc_obstacle(
+pub(crate) fn disc_obstacle(
     cell: &Cell,
     disc: usize,
     bar: usize,
@@ -829,13 +842,21 @@ fn disc_obstacle(
 }
 
 /// The world the transfers are planned in: [`collision_world`] with the cell's clearances.
-fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::CollisionWorld, PlanError> {
+pub(crate) fn planning_world(
+    cell: &Cell,
+    robot: &Robot,
+) -> Result<motion::world::CollisionWorld, PlanError> {
     let mut world = collision_world(cell, robot)?;
     let c = &cell.clearances;
     let names: Vec<String> = world.body_names().iter().map(|s| s.to_string()).collect();
     let statics: Vec<&String> = names
         .iter()
-        .filter(|n| *n == "table" || n.starts_with("bar_") || n.starts_with("disc_"))
+        .filter(|n| {
+            *n == "table"
+                || n.starts_with("bar_")
+                || n.starts_with("disc_")
+                || cell.obstacles.iter().any(|f| &f.name == *n)
+        })
         .collect();
     let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();
     for r in &robot_bodies {
@@ -990,6 +1011,17 @@ fn static_scene(cell: &Cell) -> Vec<SceneObject> {
             )),
         });
     }
+    for f in &cell.obstacles {
+        out.push(SceneObject {
+            name: f.name.clone(),
+            geometry: Geometry::Box { size: f.size },
+            pose: matrix4(&Isometry3::translation(
+                f.center[0],
+                f.center[1],
+                f.center[2],
+            )),
+        });
+    }
     out
 }
 
@@ -1038,8 +1070,14 @@ pub fn plan_with_progress(
         seed: cell.motion.seed,
         ..LearnOptions::default()
     };
-    let solution = task::solve(&spec, &learn)?;
-    let program = solution.program.clone();
+    let (program, in_the_loop) = crate::feasibility::task_program(
+        &cell,
+        &robot,
+        &spec,
+        &learn,
+        options.feasibility,
+        options.task_costs,
+    )?;
     stage("task", &mut clock, &mut stages);
 
     progress("motion");
@@ -1181,7 +1219,11 @@ pub fn plan_with_progress(
         scene,
         krl: b.krl,
     };
-    Ok(Plan { output, program })
+    Ok(Plan {
+        output,
+        program,
+        in_the_loop,
+    })
 }
 
 fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) -> Scene {

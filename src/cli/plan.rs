@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use tamp::cell::Cell;
 use tamp::export::{self, Summary};
+use tamp::feasibility::{Feasibility, LoopReport, TaskCosts};
 use tamp::pipeline::{self, PlanOptions, TimingMode};
 
 /// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
@@ -31,6 +32,14 @@ pub struct Args {
     /// every waypoint, trapezoidal profiles).
     #[arg(long, value_name = "MODE", default_value = "blended", value_parser = ["blended", "stops"])]
     pub timing: String,
+    /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also
+    /// asks the motion layer: reach and collision-free transfers in this cell).
+    #[arg(long, value_name = "MODE", default_value = "rules", value_parser = ["rules", "motion"])]
+    pub feasibility: String,
+    /// What the task plan minimises: `moves` (fewest moves) or `time` (the motion time of the
+    /// moves, i.e. the cycle time; implies motion feasibility).
+    #[arg(long, value_name = "COSTS", default_value = "moves", value_parser = ["moves", "time"])]
+    pub task_costs: String,
     /// Print nothing on success.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -51,6 +60,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             TimingMode::Stops
         } else {
             TimingMode::Blended
+        },
+        feasibility: if args.feasibility == "motion" {
+            Feasibility::Motion
+        } else {
+            Feasibility::Rules
+        },
+        task_costs: if args.task_costs == "time" {
+            TaskCosts::Time
+        } else {
+            TaskCosts::Moves
         },
     };
     let bar = if !args.quiet && !args.json && std::io::stderr().is_terminal() {
@@ -75,6 +94,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(s)?);
     } else if !args.quiet {
         print_summary(s, &args.output);
+        if let Some(r) = &plan.in_the_loop {
+            print_loop(r);
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -132,4 +154,41 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
         s.sample_period * 1e3,
         dir.display()
     );
+}
+
+fn print_loop(r: &LoopReport) {
+    let c = &r.calls;
+    println!(
+        "motion in the loop: {} motion-layer calls ({} lines, {} transfers, {} timings), {} cache hits",
+        c.total(),
+        c.lines,
+        c.transfers,
+        c.timings,
+        c.cache_hits
+    );
+    if let Some(t) = r.predicted_cycle_time {
+        println!("predicted cycle time (task costs): {t:.3} s");
+    }
+    if r.avoided.is_empty() {
+        println!("avoided moves: none");
+    } else {
+        println!("avoided moves ({}):", r.avoided.len());
+        for m in &r.avoided {
+            let what = if m.disc == 0 {
+                "empty".to_owned()
+            } else {
+                format!("disc {}", m.disc)
+            };
+            println!(
+                "  {} ({} move geometr{}, e.g. {what} bar {} level {} -> bar {} level {})",
+                m.reason,
+                m.count,
+                if m.count == 1 { "y" } else { "ies" },
+                m.from.0,
+                m.from.1,
+                m.to.0,
+                m.to.1
+            );
+        }
+    }
 }

@@ -1,0 +1,30 @@
+//! Motion in the loop (issue 8): `tamp plan --feasibility motion` for 4 discs on the default
+//! cell (learning with the motion oracle, then the whole pipeline), and the time-cost mode.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use tamp::cell::Cell;
+use tamp::feasibility::{Feasibility, TaskCosts};
+use tamp::pipeline::{plan, PlanOptions};
+
+fn in_the_loop(c: &mut Criterion) {
+    let mut g = c.benchmark_group("in_the_loop");
+    g.sample_size(10);
+    for (name, feasibility, task_costs) in [
+        ("motion_moves/4", Feasibility::Motion, TaskCosts::Moves),
+        ("motion_time/4", Feasibility::Motion, TaskCosts::Time),
+    ] {
+        let options = PlanOptions {
+            discs: Some(4),
+            feasibility,
+            task_costs,
+            ..PlanOptions::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| plan(&Cell::default(), &options).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, in_the_loop);
+criterion_main!(benches);

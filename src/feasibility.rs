@@ -1,0 +1,623 @@
+//! Motion in the loop (issue 8): the task layer learns from the motion layer.
+//!
+//! [`MotionModel`] answers, for a move of the top disc, whether the robot can do it in this cell
+//! — the pick and place poses reachable along their vertical lines without a change of
+//! configuration, and a collision-free transfer between the two approach poses with the disc
+//! attached (the pipeline's planner, its options and seed) — and how long its motion takes (the
+//! gripper-to-gripper pieces retimed by the timing layer exactly as the pipeline does).
+//!
+//! Two environments use it:
+//! - feasibility only ([`Feasibility::Motion`], [`TaskCosts::Moves`]): the task crate's
+//!   [`task::Oracle`] over [`Hanoi`], an impossible move being [`Verdict::Illegal`] (−∞);
+//! - time costs ([`TaskCosts::Time`]): [`TimedCell`], whose state also holds the bar the robot
+//!   stands above (the empty motion to the next pick depends on it), with reward
+//!   R(s, a) − (time of the move [s]); post-optimised undiscounted (γ = 1) so that the greedy plan
+//!   minimises the sum of move times, i.e. the cycle time.
+//!
+//! # Cache keys, and why they are sound
+//! Every answer is cached; a key holds everything the motion depends on in the model:
+//! - a line (approach or retreat) at (bar, level, direction): its poses are
+//!   [`Cell::grasp_pose`]/[`Cell::approach_pose`], functions of bar and level only, and the IK
+//!   walk starts from the bar's approach joints (fixed per bar);
+//! - a loaded transfer at (disc, from bar, to bar): it runs between the two approach poses (no
+//!   level in them), in the static world (table, bars, fixtures) with disc `disc` attached at
+//!   its grasp (the same relative pose at every level). The discs resting on the bars are not
+//!   in this world: they stay below the approach height, which clears the highest stack; the
+//!   final validation of the pipeline checks them;
+//! - the timing of a loaded piece at (disc, from, from level, to, to level), and of an empty
+//!   piece at (bar the robot stands above, level of the disc it placed there, from, from level):
+//!   a piece is the retreat line, the transfer and the approach line, so these are exactly the
+//!   keys of its parts.
+
+use std::collections::BTreeMap;
+
+use kinematics::Joints;
+use nalgebra::{Isometry3, Translation3};
+use robots::Robot;
+use serde::Serialize;
+use task::{
+    post_optimise, rollout_policy, Agent, Environment, Hanoi, HanoiSpec, HanoiState, LearnOptions,
+    Oracle, Outcome, StateAction, TaskError, TaskProgram, Verdict, HANOI_ACTIONS, ILLEGAL,
+};
+
+use crate::cell::Cell;
+use crate::pipeline::{disc_obstacle, planning_world, PlanError, HOME};
+
+/// Which moves the task layer may use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Feasibility {
+    /// The rules of the game only (the paper).
+    #[default]
+    Rules,
+    /// The rules, and only moves the motion layer can do in this cell.
+    Motion,
+}
+
+/// What the task layer's post-optimisation minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TaskCosts {
+    /// The number of moves (the paper: reward 1 at the goal, discounted).
+    #[default]
+    Moves,
+    /// The motion time of the moves [s] (implies motion feasibility).
+    Time,
+}
+
+/// How often the motion layer was asked, and how often the cache answered instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct MotionCalls {
+    /// IK walks along an approach or retreat line.
+    pub lines: usize,
+    /// Transfer planner calls (`motion::planner::plan_path`).
+    pub transfers: usize,
+    /// Timing-layer calls (`motion::timing::retime`).
+    pub timings: usize,
+    /// Questions answered from the cache.
+    pub cache_hits: usize,
+}
+
+impl MotionCalls {
+    /// Calls into the motion layer (lines + transfers + timings).
+    pub fn total(&self) -> usize {
+        self.lines + self.transfers + self.timings
+    }
+}
+
+/// A reason why moves allowed by the rules were impossible for the robot, with the first move
+/// (by geometry) it forbade and how many distinct geometries it forbade.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+pub struct AvoidedMove {
+    /// Distinct move geometries forbidden for this reason.
+    pub count: usize,
+    /// The disc (0: an empty motion).
+    pub disc: usize,
+    /// Bar and level of the pick.
+    pub from: (u8, usize),
+    /// Bar and level of the place.
+    pub to: (u8, usize),
+    /// Why.
+    pub reason: String,
+}
+
+/// What motion in the loop did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoopReport {
+    /// The feasibility mode.
+    pub feasibility: Feasibility,
+    /// The cost mode.
+    pub task_costs: TaskCosts,
+    /// Motion-layer calls and cache hits.
+    pub calls: MotionCalls,
+    /// Every reason a move was judged impossible (one entry per reason).
+    pub avoided: Vec<AvoidedMove>,
+    /// Moves of the plan.
+    pub moves: usize,
+    /// The cycle time the model predicts for the plan (time costs only) [s].
+    pub predicted_cycle_time: Option<f64>,
+}
+
+/// The motion layer as the task layer sees it: feasibility and duration of moves, cached.
+pub struct MotionModel {
+    cell: Cell,
+    robot: Robot,
+    world: motion::world::CollisionWorld,
+    start: Joints,
+    above: [Option<Joints>; 3],
+    lines: BTreeMap<(u8, usize, bool), Result<Vec<Joints>, String>>,
+    transfers: BTreeMap<(usize, u8, u8), Result<Vec<Joints>, String>>,
+    empty: BTreeMap<(u8, u8), Result<Vec<Joints>, String>>,
+    loaded_times: BTreeMap<(usize, u8, usize, u8, usize), Option<f64>>,
+    empty_times: BTreeMap<(u8, usize, u8, usize), Option<f64>>,
+    avoided: BTreeMap<(usize, u8, usize, u8, usize), String>,
+    /// The calls so far.
+    pub calls: MotionCalls,
+}
+
+/// Largest step of any joint between two IK points of a line [rad] (as the pipeline).
+const MAX_LINE_JUMP: f64 = 0.1;
+
+impl MotionModel {
+    /// The model of `cell` (validated) with its `robot` ([`crate::pipeline::robot_for`]).
+    pub fn new(cell: &Cell, robot: &Robot) -> Result<Self, PlanError> {
+        let mut world = planning_world(cell, robot)?;
+        for d in 1..=cell.discs.count {
+            world.remove_obstacle(&format!("disc_{d}"))?;
+        }
+        let ik = |pose: &Isometry3<f64>, near: &Joints| {
+            robot
+                .inverse_near(pose, near)
+                .solutions
+                .first()
+                .map(|s| s.joints)
+        };
+        let start = ik(&cell.approach_pose(1), &HOME).ok_or_else(|| PlanError::Unreachable {
+            what: "approach above",
+            disc: cell.discs.count,
+            bar: 1,
+            level: cell.discs.count.saturating_sub(1),
+            reason: "no IK solution".into(),
+        })?;
+        let above = [1, 2, 3].map(|b| ik(&cell.approach_pose(b), &start));
+        Ok(Self {
+            cell: cell.clone(),
+            robot: robot.clone(),
+            world,
+            start,
+            above,
+            lines: BTreeMap::new(),
+            transfers: BTreeMap::new(),
+            empty: BTreeMap::new(),
+            loaded_times: BTreeMap::new(),
+            empty_times: BTreeMap::new(),
+            avoided: BTreeMap::new(),
+            calls: MotionCalls::default(),
+        })
+    }
+
+    fn above(&self, bar: u8) -> Result<Joints, String> {
+        self.above[usize::from(bar - 1)]
+            .ok_or_else(|| format!("the approach pose above bar {bar} is out of reach"))
+    }
+
+    /// The IK waypoints of the line at (`bar`, `level`): down from the approach pose (`down`) or
+    /// up from the grasp, as the pipeline records them (every 25th 2 mm step and the end).
+    fn line(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, String> {
+        if let Some(r) = self.lines.get(&(bar, level, down)) {
+            self.calls.cache_hits += 1;
+            return r.clone();
+        }
+        self.calls.lines += 1;
+        let r = self.walk(bar, level, down);
+        self.lines.insert((bar, level, down), r.clone());
+        r
+    }
+
+    fn walk(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, String> {
+        let top = self.cell.approach_pose(bar.into());
+        let grasp = self.cell.grasp_pose(bar.into(), level);
+        let mut q = self.above(bar)?;
+        let (from, to) = if down {
+            (top, grasp)
+        } else {
+            q = self.line(bar, level, true)?.last().copied().unwrap_or(q);
+            (grasp, top)
+        };
+        let what = if down { "approach" } else { "retreat" };
+        let delta = to.translation.vector - from.translation.vector;
+        let steps = ((delta.norm() / 0.002).ceil() as usize).max(1);
+        let mut out = Vec::new();
+        for k in 1..=steps {
+            let p = Isometry3::from_parts(
+                Translation3::from(from.translation.vector + delta * (k as f64 / steps as f64)),
+                from.rotation,
+            );
+            let next = self
+                .robot
+                .inverse_near(&p, &q)
+                .solutions
+                .first()
+                .map(|s| s.joints)
+                .ok_or_else(|| {
+                    format!("the {what} line at bar {bar}, level {level} leaves the reach")
+                })?;
+            if let Some(j) = (0..6).find(|&j| (next[j] - q[j]).abs() > MAX_LINE_JUMP) {
+                return Err(format!(
+                    "the {what} line at bar {bar}, level {level} changes configuration (A{})",
+                    j + 1
+                ));
+            }
+            q = next;
+            if k % 25 == 0 && k < steps {
+                out.push(q);
+            }
+        }
+        out.push(q);
+        Ok(out)
+    }
+
+    fn plan(&mut self, q0: &Joints, q1: &Joints, carrying: bool) -> Result<Vec<Joints>, String> {
+        self.calls.transfers += 1;
+        let options = motion::planner::PlanOptions {
+            seed: self.cell.motion.seed,
+            resolution: self.cell.motion.check_resolution.max(0.002),
+            ..motion::planner::PlanOptions::default()
+        };
+        let planned =
+            motion::planner::plan_path(&self.world, q0, q1, &options).map_err(|e| e.to_string())?;
+        use motion::planner::PlanStatus;
+        match planned.status {
+            PlanStatus::Direct => Ok(vec![*q1]),
+            PlanStatus::Solved if !carrying || self.cell.motion.carry_detours => {
+                Ok(planned.path.into_iter().skip(1).collect())
+            }
+            PlanStatus::Solved => {
+                Err("the direct transfer collides (no detours with a disc)".into())
+            }
+            _ => Err(format!(
+                "no collision-free transfer within {} planner iterations",
+                options.max_iterations
+            )),
+        }
+    }
+
+    /// The transfer of `disc` between the approach poses of `from` and `to` (waypoints after
+    /// the start).
+    fn transfer(&mut self, disc: usize, from: u8, to: u8) -> Result<Vec<Joints>, String> {
+        if let Some(r) = self.transfers.get(&(disc, from, to)) {
+            self.calls.cache_hits += 1;
+            return r.clone();
+        }
+        let r = (|| {
+            let grasp = *self.line(from, 0, true)?.last().ok_or("empty line")?;
+            let (q0, q1) = (self.above(from)?, self.above(to)?);
+            let obstacle =
+                disc_obstacle(&self.cell, disc, from.into(), 0).map_err(|e| e.to_string())?;
+            let name = obstacle.name.clone();
+            self.world
+                .add_obstacle(obstacle)
+                .map_err(|e| e.to_string())?;
+            self.world
+                .attach_obstacle(&name, &grasp)
+                .map_err(|e| e.to_string())?;
+            let r = self.plan(&q0, &q1, true);
+            self.world.detach();
+            r.map_err(|e| format!("transfer of disc {disc} from bar {from} to bar {to}: {e}"))
+        })();
+        self.transfers.insert((disc, from, to), r.clone());
+        r
+    }
+
+    fn empty_transfer(&mut self, from: u8, to: u8) -> Result<Vec<Joints>, String> {
+        if let Some(r) = self.empty.get(&(from, to)) {
+            self.calls.cache_hits += 1;
+            return r.clone();
+        }
+        let q0 = if from == 0 {
+            Ok(self.start)
+        } else {
+            self.above(from)
+        };
+        let r = q0.and_then(|q0| {
+            let q1 = self.above(to)?;
+            self.plan(&q0, &q1, false)
+        });
+        let r = r.map_err(|e| format!("empty transfer to bar {to}: {e}"));
+        self.empty.insert((from, to), r.clone());
+        r
+    }
+
+    /// Whether `disc` can be moved from (`from`, `from_level`) to (`to`, `to_level`): the
+    /// reason if not.
+    pub fn check_move(
+        &mut self,
+        disc: usize,
+        from: (u8, usize),
+        to: (u8, usize),
+    ) -> Result<(), String> {
+        let r = self
+            .line(from.0, from.1, true)
+            .and_then(|_| self.line(from.0, from.1, false))
+            .and_then(|_| self.transfer(disc, from.0, to.0))
+            .and_then(|_| self.line(to.0, to.1, true))
+            .map(|_| ());
+        if let Err(reason) = &r {
+            self.avoided
+                .entry((disc, from.0, from.1, to.0, to.1))
+                .or_insert_with(|| reason.clone());
+        }
+        r
+    }
+
+    fn retime(&mut self, points: Vec<Joints>) -> Option<f64> {
+        let mut pts: Vec<Joints> = Vec::with_capacity(points.len());
+        for q in points {
+            let gap = |p: &Joints| (0..6).map(|j| (p[j] - q[j]).abs()).fold(0.0, f64::max);
+            if pts.last().is_none_or(|p| gap(p) > 1e-9) {
+                pts.push(q);
+            }
+        }
+        if pts.len() < 2 {
+            return Some(0.0);
+        }
+        self.calls.timings += 1;
+        let options = motion::timing::TimingOptions {
+            via_tolerance: 0.01,
+            ..motion::timing::TimingOptions::default()
+        };
+        motion::timing::retime(
+            &motion::timing::JointPath::new(pts),
+            &self.robot.limits,
+            &options,
+        )
+        .ok()
+        .map(|t| motion::sample::Timed::duration(&t.trajectory))
+    }
+
+    /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`
+    /// (retreat, transfer, approach) [s], or `None` if impossible.
+    pub fn loaded_time(&mut self, disc: usize, from: (u8, usize), to: (u8, usize)) -> Option<f64> {
+        let key = (disc, from.0, from.1, to.0, to.1);
+        if let Some(t) = self.loaded_times.get(&key) {
+            self.calls.cache_hits += 1;
+            return *t;
+        }
+        let t = self.check_move(disc, from, to).ok().and_then(|_| {
+            let up = self.line(from.0, from.1, false).ok()?;
+            let start = *self.line(from.0, from.1, true).ok()?.last()?;
+            let mid = self.transfer(disc, from.0, to.0).ok()?;
+            let down = self.line(to.0, to.1, true).ok()?;
+            let pts = std::iter::once(start)
+                .chain(up)
+                .chain(mid)
+                .chain(down)
+                .collect();
+            self.retime(pts)
+        });
+        self.loaded_times.insert(key, t);
+        t
+    }
+
+    /// The duration of the empty piece from the place at (`at`, `at_level`) (`at` = 0: the start
+    /// above bar 1) to the grasp at `to` [s], or `None` if impossible.
+    pub fn empty_time(&mut self, at: (u8, usize), to: (u8, usize)) -> Option<f64> {
+        let key = (at.0, at.1, to.0, to.1);
+        if let Some(t) = self.empty_times.get(&key) {
+            self.calls.cache_hits += 1;
+            return *t;
+        }
+        let t = (|| {
+            let mut pts = Vec::new();
+            if at.0 == 0 {
+                pts.push(self.start);
+            } else {
+                pts.push(*self.line(at.0, at.1, true).ok()?.last()?);
+                pts.extend(self.line(at.0, at.1, false).ok()?);
+            }
+            pts.extend(self.empty_transfer(at.0, to.0).ok()?);
+            pts.extend(self.line(to.0, to.1, true).ok()?);
+            self.retime(pts)
+        })();
+        if t.is_none() {
+            self.avoided
+                .entry((0, at.0, at.1, to.0, to.1))
+                .or_insert_with(|| format!("no empty motion from bar {} to bar {}", at.0, to.0));
+        }
+        self.empty_times.insert(key, t);
+        t
+    }
+
+    /// The final piece: the retreat after the last place at (`bar`, `level`) [s].
+    pub fn final_time(&mut self, bar: u8, level: usize) -> Option<f64> {
+        let start = *self.line(bar, level, true).ok()?.last()?;
+        let up = self.line(bar, level, false).ok()?;
+        self.retime(std::iter::once(start).chain(up).collect())
+    }
+
+    /// Every reason a move was judged impossible so far, with its first move and count.
+    pub fn avoided(&self) -> Vec<AvoidedMove> {
+        let mut by_reason: BTreeMap<&str, AvoidedMove> = BTreeMap::new();
+        for (&(disc, f, fl, t, tl), reason) in &self.avoided {
+            by_reason
+                .entry(reason)
+                .or_insert_with(|| AvoidedMove {
+                    count: 0,
+                    disc,
+                    from: (f, fl),
+                    to: (t, tl),
+                    reason: reason.clone(),
+                })
+                .count += 1;
+        }
+        by_reason.into_values().collect()
+    }
+}
+
+/// A slot on a bar: (bar 1..=3, level).
+type Slot = (u8, usize);
+
+/// The disc, pick (bar, level) and place (bar, level) of action `a` in `s`, if the rules allow it.
+fn geometry(s: &HanoiState, discs: usize, a: usize) -> Option<(usize, Slot, Slot)> {
+    let (from, to) = HANOI_ACTIONS[a];
+    let (tops, counts) = s.tops_and_counts(discs);
+    let disc = tops[usize::from(from - 1)]?;
+    if tops[usize::from(to - 1)].is_some_and(|t| t < disc) {
+        return None;
+    }
+    Some((
+        disc,
+        (from, counts[usize::from(from - 1)] - 1),
+        (to, counts[usize::from(to - 1)]),
+    ))
+}
+
+/// A state of [`TimedCell`]: the discs, and the bar the robot stands above (0 = the start).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct CellState {
+    /// Where the discs are.
+    pub hanoi: HanoiState,
+    /// The bar of the last place (the robot is above it), 0 before the first move.
+    pub at: u8,
+}
+
+/// Hanoi in a cell with time costs: R = R_hanoi − (empty piece + loaded piece + two gripper
+/// dwells) [s]; a move the robot cannot do is illegal.
+pub struct TimedCell<'m> {
+    hanoi: Hanoi,
+    model: &'m mut MotionModel,
+}
+
+impl<'m> TimedCell<'m> {
+    /// The environment of `spec` in `model`'s cell.
+    pub fn new(spec: &HanoiSpec, model: &'m mut MotionModel) -> Result<Self, TaskError> {
+        Ok(Self {
+            hanoi: Hanoi::new(spec)?,
+            model,
+        })
+    }
+
+    /// The time of action `a` in `s` [s], `None` if illegal or impossible.
+    pub fn move_time(&mut self, s: &CellState, a: usize) -> Option<f64> {
+        let n = self.hanoi.spec().discs;
+        let (disc, from, to) = geometry(&s.hanoi, n, a)?;
+        let at_level = if s.at == 0 {
+            0
+        } else {
+            s.hanoi.tops_and_counts(n).1[usize::from(s.at - 1)].checked_sub(1)?
+        };
+        let empty = self.model.empty_time((s.at, at_level), from)?;
+        let loaded = self.model.loaded_time(disc, from, to)?;
+        Some(empty + loaded + 2.0 * self.model.cell.motion.gripper_dwell)
+    }
+}
+
+impl Environment for TimedCell<'_> {
+    type State = CellState;
+
+    fn action_count(&self) -> usize {
+        HANOI_ACTIONS.len()
+    }
+
+    fn start(&self) -> CellState {
+        CellState {
+            hanoi: self.hanoi.start(),
+            at: 0,
+        }
+    }
+
+    fn is_target(&self, s: &CellState) -> bool {
+        self.hanoi.is_target(&s.hanoi)
+    }
+
+    fn step(&mut self, s: &CellState, a: usize) -> Outcome<CellState> {
+        let out = self.hanoi.step(&s.hanoi, a);
+        let illegal = Outcome {
+            reward: ILLEGAL,
+            next: *s,
+        };
+        if out.reward == ILLEGAL {
+            return illegal;
+        }
+        match self.move_time(s, a) {
+            Some(t) => Outcome {
+                reward: out.reward - t,
+                next: CellState {
+                    hanoi: out.next,
+                    at: HANOI_ACTIONS[a].1,
+                },
+            },
+            None => illegal,
+        }
+    }
+
+    fn state_key(&self, s: &CellState) -> Option<usize> {
+        Some(s.hanoi.0 as usize * 4 + usize::from(s.at))
+    }
+
+    fn key_bound(&self) -> Option<usize> {
+        self.hanoi.key_bound().map(|k| 4 * k)
+    }
+}
+
+/// Learns to coverage in `env`, post-optimises with discount `gamma` and rolls out the plan.
+fn learn_plan<E: Environment>(
+    env: &mut E,
+    options: &LearnOptions,
+    gamma: f64,
+) -> Result<Vec<StateAction<E::State>>, TaskError> {
+    options.validate()?;
+    let mut agent = Agent::new(env);
+    let learning = agent.learn(env, options)?;
+    let post = post_optimise(&agent, gamma, options.post_optimisation, false);
+    rollout_policy(env, &agent, |row| post.action(row)).map_err(|source| TaskError::NoPlan {
+        status: learning.status,
+        source,
+    })
+}
+
+/// The task program of `spec` in `cell` under `feasibility` and `costs`, and what motion in the
+/// loop did (`None` for rules-only, fewest moves: plain [`task::solve`]).
+///
+/// # Errors
+/// [`PlanError::Task`] when no plan reaches the goal (e.g. every way is blocked), and the errors
+/// of building the collision world.
+pub fn task_program(
+    cell: &Cell,
+    robot: &Robot,
+    spec: &HanoiSpec,
+    learn: &LearnOptions,
+    feasibility: Feasibility,
+    costs: TaskCosts,
+) -> Result<(TaskProgram, Option<LoopReport>), PlanError> {
+    if feasibility == Feasibility::Rules && costs == TaskCosts::Moves {
+        return Ok((task::solve(spec, learn)?.program, None));
+    }
+    let mut model = MotionModel::new(cell, robot)?;
+    let n = spec.discs;
+    let (sequence, predicted) = match costs {
+        TaskCosts::Moves => {
+            let mut env = Oracle::new(
+                Hanoi::new(spec)?,
+                |s: &HanoiState, a: usize| match geometry(s, n, a) {
+                    Some((disc, from, to)) if model.check_move(disc, from, to).is_err() => {
+                        Verdict::Illegal
+                    }
+                    _ => Verdict::Keep,
+                },
+            );
+            (learn_plan(&mut env, learn, learn.gamma)?, None)
+        }
+        TaskCosts::Time => {
+            let mut env = TimedCell::new(spec, &mut model)?;
+            // Undiscounted: the value of the start is 1 − (sum of move times).
+            let plan = learn_plan(&mut env, learn, 1.0)?;
+            let mut total = 0.0;
+            for p in &plan {
+                if let Some(a) = p.action {
+                    total += env.move_time(&p.state, a).unwrap_or(f64::NAN);
+                }
+            }
+            let sequence: Vec<StateAction<HanoiState>> = plan
+                .iter()
+                .map(|p| StateAction {
+                    state: p.state.hanoi,
+                    action: p.action,
+                })
+                .collect();
+            let last = plan.last().map(|p| p.state.at).unwrap_or(spec.goal_bar);
+            let fin = model.final_time(last, n - 1).unwrap_or(f64::NAN);
+            (sequence, Some(total + fin))
+        }
+    };
+    let program = TaskProgram::from_sequence(n, &sequence);
+    let report = LoopReport {
+        feasibility: Feasibility::Motion,
+        task_costs: costs,
+        calls: model.calls,
+        avoided: model.avoided(),
+        moves: program.moves(),
+        predicted_cycle_time: predicted,
+    };
+    Ok((program, Some(report)))
+}
