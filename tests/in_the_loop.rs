@@ -1,0 +1,151 @@
+//! Motion in the loop (issue 8): blocked moves avoided, time costs never slower, the cache.
+
+use std::path::Path;
+use std::process::Command;
+
+use tamp::cell::Cell;
+use tamp::feasibility::{Feasibility, MotionModel, TaskCosts};
+use tamp::pipeline::{plan, robot_for, PlanError, PlanOptions};
+use task::TaskStep;
+
+fn blocked_cell() -> Cell {
+    Cell::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/cells/blocked_1_3.toml"
+    )))
+    .unwrap()
+}
+
+fn options(discs: usize, feasibility: Feasibility, task_costs: TaskCosts) -> PlanOptions {
+    PlanOptions {
+        discs: Some(discs),
+        feasibility,
+        task_costs,
+        ..PlanOptions::default()
+    }
+}
+
+/// The (from, to) bars of every move of a program.
+fn moves(program: &task::TaskProgram) -> Vec<(u8, u8)> {
+    let mut from = 0;
+    let mut out = Vec::new();
+    for s in &program.steps {
+        match *s {
+            TaskStep::Pick { bar, .. } => from = bar,
+            TaskStep::Place { bar, .. } => out.push((from, bar)),
+            TaskStep::Move { .. } => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn blocked_direct_moves_give_the_adjacent_only_plan() {
+    let cell = blocked_cell();
+    // The rules-only plan needs a direct 1 -> 3 transfer with a disc: a clear error.
+    let e = plan(&cell, &options(2, Feasibility::Rules, TaskCosts::Moves)).unwrap_err();
+    assert!(matches!(e, PlanError::NoTransfer { bar: 3, .. }), "{e}");
+    // With motion feasibility: 3^2 - 1 moves, only between adjacent bars, validated.
+    let p = plan(&cell, &options(2, Feasibility::Motion, TaskCosts::Moves)).unwrap();
+    let m = moves(&p.program);
+    assert_eq!(m.len(), 8, "{m:?}");
+    assert!(m.iter().all(|&(a, b)| a.abs_diff(b) == 1), "{m:?}");
+    assert_eq!(p.output.summary.moves, 8);
+    let report = p.in_the_loop.unwrap();
+    assert!(!report.avoided.is_empty());
+    for a in &report.avoided {
+        assert_eq!(a.from.0.abs_diff(a.to.0), 2, "{a:?}");
+        assert!(a.reason.contains("transfer"), "{a:?}");
+    }
+}
+
+#[test]
+fn time_costs_are_never_slower_and_predicted_exactly() {
+    for (cell, discs) in [(Cell::default(), 3), (blocked_cell(), 2)] {
+        let fewest = plan(
+            &cell,
+            &options(discs, Feasibility::Motion, TaskCosts::Moves),
+        )
+        .unwrap();
+        let timed = plan(&cell, &options(discs, Feasibility::Motion, TaskCosts::Time)).unwrap();
+        let (tf, tt) = (
+            fewest.output.summary.cycle_time,
+            timed.output.summary.cycle_time,
+        );
+        assert!(tt <= tf + 1e-9, "time costs {tt} s > fewest moves {tf} s");
+        let predicted = timed.in_the_loop.unwrap().predicted_cycle_time.unwrap();
+        assert!(
+            (predicted - tt).abs() < 1e-3,
+            "predicted {predicted} s, pipeline {tt} s"
+        );
+    }
+}
+
+#[test]
+fn repeated_geometry_is_not_planned_again() {
+    let cell = Cell::default().with_discs(3);
+    let robot = robot_for(&cell).unwrap();
+    let mut model = MotionModel::new(&cell, &robot).unwrap();
+    model.check_move(1, (1, 2), (3, 0)).unwrap();
+    let first = model.calls;
+    assert_eq!(first.transfers, 1);
+    // down and up at the pick, down at the place, down at level 0 of the pick bar (where the
+    // transfer attaches the disc)
+    assert_eq!(first.lines, 4);
+    // The same geometry again: no motion-layer call, only cache hits.
+    model.check_move(1, (1, 2), (3, 0)).unwrap();
+    assert_eq!(model.calls.total(), first.total());
+    assert!(model.calls.cache_hits > first.cache_hits);
+    // Another level at the place: one new line, the transfer is reused.
+    model.check_move(1, (1, 2), (3, 1)).unwrap();
+    assert_eq!(model.calls.transfers, 1);
+    assert_eq!(model.calls.lines, 5);
+    // Timings are cached by piece as well.
+    let t = model.loaded_time(1, (1, 2), (3, 0)).unwrap();
+    let timings = model.calls.timings;
+    assert_eq!(model.loaded_time(1, (1, 2), (3, 0)), Some(t));
+    assert_eq!(model.calls.timings, timings);
+}
+
+#[test]
+fn learning_asks_each_geometry_once() {
+    // Learning 3 discs to coverage asks the oracle about every legal pair of 27 states, but
+    // there are only 3 discs x 6 bar pairs transfers and 3 bars x 3 levels x 2 lines.
+    let p = plan(
+        &Cell::default(),
+        &options(3, Feasibility::Motion, TaskCosts::Moves),
+    )
+    .unwrap();
+    let c = p.in_the_loop.unwrap().calls;
+    assert!(c.transfers <= 18, "{c:?}");
+    assert!(c.lines <= 18, "{c:?}");
+    assert!(c.cache_hits > c.total(), "{c:?}");
+}
+
+#[test]
+fn tamp_plan_says_which_moves_it_avoided() {
+    let dir = tempfile::tempdir().unwrap();
+    let cell = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cells/blocked_1_3.toml");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_tamp"))
+            .args(["plan", "--cell", cell, "--discs", "2", "-o"])
+            .arg(dir.path())
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let rules = run(&[]);
+    assert_eq!(rules.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&rules.stderr);
+    assert!(err.contains("no collision-free transfer to bar 3"), "{err}");
+    let ok = run(&["--feasibility", "motion"]);
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let out = String::from_utf8_lossy(&ok.stdout);
+    assert!(out.contains("plan: 2 discs, 8 moves"), "{out}");
+    assert!(out.contains("avoided moves"), "{out}");
+    assert!(out.contains("from bar 1 to bar 3"), "{out}");
+}
