@@ -114,8 +114,11 @@ pub struct LoopReport {
     pub avoided: Vec<AvoidedMove>,
     /// Moves of the plan.
     pub moves: usize,
-    /// The cycle time the model predicts for the plan (time costs only) [s].
+    /// The cycle time the model predicts for the plan (time costs only; the model times the
+    /// pieces as the default blended timing does) [s].
     pub predicted_cycle_time: Option<f64>,
+    /// Whether the post-optimisation reached its fixed point (else the plan may not be optimal).
+    pub post_converged: bool,
 }
 
 /// The motion layer as the task layer sees it: feasibility and duration of moves, cached.
@@ -540,20 +543,26 @@ impl Environment for TimedCell<'_> {
     }
 }
 
+/// A rolled-out plan: states and actions.
+type Plan<S> = Vec<StateAction<S>>;
+
 /// Learns to coverage in `env`, post-optimises with discount `gamma` and rolls out the plan.
 fn learn_plan<E: Environment>(
     env: &mut E,
     options: &LearnOptions,
     gamma: f64,
-) -> Result<Vec<StateAction<E::State>>, TaskError> {
+) -> Result<(Plan<E::State>, bool), TaskError> {
     options.validate()?;
     let mut agent = Agent::new(env);
     let learning = agent.learn(env, options)?;
     let post = post_optimise(&agent, gamma, options.post_optimisation, false);
-    rollout_policy(env, &agent, |row| post.action(row)).map_err(|source| TaskError::NoPlan {
-        status: learning.status,
-        source,
-    })
+    let plan = rollout_policy(env, &agent, |row| post.action(row)).map_err(|source| {
+        TaskError::NoPlan {
+            status: learning.status,
+            source,
+        }
+    })?;
+    Ok((plan, post.report.converged))
 }
 
 /// The task program of `spec` in `cell` under `feasibility` and `costs`, and what motion in the
@@ -575,7 +584,7 @@ pub fn task_program(
     }
     let mut model = MotionModel::new(cell, robot)?;
     let n = spec.discs;
-    let (sequence, predicted) = match costs {
+    let (sequence, predicted, post_converged) = match costs {
         TaskCosts::Moves => {
             let mut env = Oracle::new(
                 Hanoi::new(spec)?,
@@ -586,12 +595,13 @@ pub fn task_program(
                     _ => Verdict::Keep,
                 },
             );
-            (learn_plan(&mut env, learn, learn.gamma)?, None)
+            let (plan, converged) = learn_plan(&mut env, learn, learn.gamma)?;
+            (plan, None, converged)
         }
         TaskCosts::Time => {
             let mut env = TimedCell::new(spec, &mut model)?;
             // Undiscounted: the value of the start is 1 − (sum of move times).
-            let plan = learn_plan(&mut env, learn, 1.0)?;
+            let (plan, converged) = learn_plan(&mut env, learn, 1.0)?;
             let mut total = 0.0;
             for p in &plan {
                 if let Some(a) = p.action {
@@ -607,7 +617,7 @@ pub fn task_program(
                 .collect();
             let last = plan.last().map(|p| p.state.at).unwrap_or(spec.goal_bar);
             let fin = model.final_time(last, n - 1).unwrap_or(f64::NAN);
-            (sequence, Some(total + fin))
+            (sequence, Some(total + fin), converged)
         }
     };
     let program = TaskProgram::from_sequence(n, &sequence);
@@ -618,6 +628,7 @@ pub fn task_program(
         avoided: model.avoided(),
         moves: program.moves(),
         predicted_cycle_time: predicted,
+        post_converged,
     };
     Ok((program, Some(report)))
 }

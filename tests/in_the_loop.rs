@@ -73,7 +73,9 @@ fn time_costs_are_never_slower_and_predicted_exactly() {
             timed.output.summary.cycle_time,
         );
         assert!(tt <= tf + 1e-9, "time costs {tt} s > fewest moves {tf} s");
-        let predicted = timed.in_the_loop.unwrap().predicted_cycle_time.unwrap();
+        let report = timed.in_the_loop.unwrap();
+        assert!(report.post_converged);
+        let predicted = report.predicted_cycle_time.unwrap();
         assert!(
             (predicted - tt).abs() < 1e-3,
             "predicted {predicted} s, pipeline {tt} s"

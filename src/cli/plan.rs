@@ -167,7 +167,10 @@ fn print_loop(r: &LoopReport) {
         c.cache_hits
     );
     if let Some(t) = r.predicted_cycle_time {
-        println!("predicted cycle time (task costs): {t:.3} s");
+        println!("predicted cycle time (task costs, blended timing): {t:.3} s");
+    }
+    if !r.post_converged {
+        println!("warning: the post-optimisation stopped before its fixed point");
     }
     if r.avoided.is_empty() {
         println!("avoided moves: none");
