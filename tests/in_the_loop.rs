@@ -151,3 +151,32 @@ fn tamp_plan_says_which_moves_it_avoided() {
     assert!(out.contains("avoided moves"), "{out}");
     assert!(out.contains("from bar 1 to bar 3"), "{out}");
 }
+
+#[test]
+fn undiscounted_post_optimisation_minimises_the_sum_of_costs() {
+    // The task crate's post-optimisation, unchanged, with γ = 1 and negative costs: direct
+    // 1 <-> 3 moves cost 10, the others 1. Fewest moves (3, cost 12) loses to the adjacent-only
+    // plan (8 moves, cost 8).
+    use task::{
+        post_optimise, rollout_policy, Agent, Environment, Hanoi, HanoiSpec, LearnOptions, Oracle,
+        Verdict, HANOI_ACTIONS,
+    };
+    let spec = HanoiSpec {
+        discs: 2,
+        start_bar: 1,
+        goal_bar: 3,
+    };
+    let mut env = Oracle::new(Hanoi::new(&spec).unwrap(), |_: &_, a: usize| {
+        let (f, t) = HANOI_ACTIONS[a];
+        Verdict::Cost(if f.abs_diff(t) == 2 { 10.0 } else { 1.0 })
+    });
+    let options = LearnOptions::default();
+    let mut agent = Agent::new(&env);
+    agent.learn(&mut env, &options).unwrap();
+    let post = post_optimise(&agent, 1.0, options.post_optimisation, false);
+    assert!(post.report.converged);
+    let plan = rollout_policy(&mut env, &agent, |r| post.action(r)).unwrap();
+    let start_row = agent.row_of(&env, &env.start()).unwrap();
+    assert!((post.q.row_max(start_row) - (1.0 - 8.0)).abs() < 1e-9);
+    assert_eq!(plan.len() - 1, 8);
+}
