@@ -5,6 +5,7 @@
 
 pub mod cell;
 pub mod export;
+pub mod feasibility;
 pub mod pipeline;
 pub mod reach;
 pub mod report;
