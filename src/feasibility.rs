@@ -334,28 +334,18 @@ impl MotionModel {
     }
 
     fn retime(&mut self, points: Vec<Joints>) -> Option<f64> {
-        let mut pts: Vec<Joints> = Vec::with_capacity(points.len());
-        for q in points {
-            let gap = |p: &Joints| (0..6).map(|j| (p[j] - q[j]).abs()).fold(0.0, f64::max);
-            if pts.last().is_none_or(|p| gap(p) > 1e-9) {
-                pts.push(q);
-            }
-        }
-        if pts.len() < 2 {
+        if points
+            .windows(2)
+            .all(|w| crate::pipeline::joint_gap(&w[0], &w[1]) <= 1e-9)
+        {
             return Some(0.0);
         }
         self.calls.timings += 1;
-        let options = motion::timing::TimingOptions {
-            via_tolerance: 0.01,
-            ..motion::timing::TimingOptions::default()
-        };
-        motion::timing::retime(
-            &motion::timing::JointPath::new(pts),
-            &self.robot.limits,
-            &options,
-        )
-        .ok()
-        .map(|t| motion::sample::Timed::duration(&t.trajectory))
+        match crate::pipeline::time_piece(&self.robot, &points) {
+            Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.trajectory)),
+            Ok(None) => Some(0.0),
+            Err(_) => None,
+        }
     }
 
     /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`

@@ -536,6 +536,32 @@ impl Builder<'_> {
     }
 }
 
+/// Times one gripper-to-gripper piece (its waypoints, repeats dropped) with the timing layer,
+/// as the pipeline does. `None` when the piece does not move.
+pub(crate) fn time_piece(
+    robot: &Robot,
+    piece: &[Joints],
+) -> Result<Option<motion::timing::TimedPath>, motion::timing::TimingError> {
+    use motion::timing::{retime, JointPath, TimingOptions};
+    let options = TimingOptions {
+        via_tolerance: 0.01,
+        ..TimingOptions::default()
+    };
+    let mut pts: Vec<Joints> = Vec::with_capacity(piece.len());
+    for q in piece {
+        if pts.last().is_none_or(|p: &Joints| joint_gap(p, q) > 1e-9) {
+            pts.push(*q);
+        }
+    }
+    if pts.len() < 2 {
+        return Ok(None);
+    }
+    // Every waypoint is a stop until blending keeps the carried disc off the bars
+    // (a blended corner at the top of a line cut through bar 1 in validation).
+    let stops = vec![true; pts.len()];
+    retime(&JointPath::with_stops(pts, stops), &robot.limits, &options).map(Some)
+}
+
 /// Times every gripper-to-gripper piece with the timing layer, joins them with the dwells
 /// and samples the whole on one grid. Returns the samples, the end time of every piece but the
 /// last (= the gripper events), and the total duration.
@@ -546,28 +572,13 @@ fn blended(
     period: f64,
 ) -> Result<(Vec<Point>, Vec<f64>, f64), PlanError> {
     use motion::sample::Timed;
-    use motion::timing::{retime, JointPath, TimingOptions};
-    let options = TimingOptions {
-        via_tolerance: 0.01,
-        ..TimingOptions::default()
-    };
     // (start, trajectory or rest pose, duration)
     let mut spans: Vec<(f64, Option<motion::timing::Trajectory>, Joints, f64)> = Vec::new();
     let mut ends = Vec::new();
     let mut t = 0.0;
     for (i, piece) in pieces.iter().enumerate() {
-        let mut pts: Vec<Joints> = Vec::with_capacity(piece.len());
-        for q in piece {
-            if pts.last().is_none_or(|p: &Joints| joint_gap(p, q) > 1e-9) {
-                pts.push(*q);
-            }
-        }
-        let last = *pts.last().unwrap_or(&[0.0; 6]);
-        if pts.len() >= 2 {
-            // Every waypoint is a stop until blending keeps the carried disc off the bars
-            // (a blended corner at the top of a line cut through bar 1 in validation).
-            let stops = vec![true; pts.len()];
-            let timed = retime(&JointPath::with_stops(pts, stops), &robot.limits, &options)?;
+        let last = *piece.last().unwrap_or(&[0.0; 6]);
+        if let Some(timed) = time_piece(robot, piece)? {
             let d = timed.trajectory.duration();
             if std::env::var_os("TAMP_DEBUG_TIMING").is_some() {
                 eprintln!("piece {i}: {d:.3} s {:?}", timed.stats);
@@ -616,7 +627,7 @@ fn blended(
     Ok((out, ends, total))
 }
 
-fn joint_gap(a: &Joints, b: &Joints) -> f64 {
+pub(crate) fn joint_gap(a: &Joints, b: &Joints) -> f64 {
     (0..6).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max)
 }
 
