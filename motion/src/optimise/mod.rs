@@ -16,8 +16,10 @@
 #![allow(clippy::needless_range_loop)]
 
 mod spline;
+mod world_distance;
 
 pub use spline::{basis, SplineTrajectory};
+pub use world_distance::WorldDistance;
 
 use crate::sample::Timed;
 use crate::timing::{retime, JointLimits, JointPath, TimingError, TimingOptions};
