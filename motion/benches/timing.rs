@@ -1,8 +1,11 @@
 //! Timing benches: retime 6 joints × 10 waypoints (with and without jerk limits) and the
 //! collision-aware optimisation of one transfer move.
 
+mod cell;
+
 use criterion::{criterion_group, criterion_main, Criterion};
-use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions};
+use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions, WorldDistance};
+use motion::planner::{plan_path, PlanOptions};
 use motion::timing::{retime, JointPath, TimingOptions};
 use rand::{Rng, SeedableRng};
 
@@ -65,5 +68,34 @@ fn bench_optimise(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_retime, bench_optimise);
+/// The collision-aware optimisation of one real transfer: disc 1 carried from above bar 1 to
+/// above bar 2 past a wall, along the planner's path, corners cut within 0.05 rad and pushed
+/// back out of the wall by the sequential convex loop (as in `tests/optimise_world.rs`).
+fn bench_optimise_world(c: &mut Criterion) {
+    let (robot, world, start, goal) = cell::detour_world();
+    let planned = plan_path(&world, &start, &goal, &PlanOptions::default()).unwrap();
+    let path = JointPath::new(planned.path);
+    let options = OptimiseOptions {
+        via_tolerance: 0.05,
+        clearance: 0.005,
+        ..OptimiseOptions::default()
+    };
+    let adapter = WorldDistance::new(&world, options.clearance + options.activation);
+    let out = optimise(&path, &robot.limits, Some(&adapter), &options).unwrap();
+    eprintln!(
+        "world transfer: {} waypoints, status {:?}, {} solves, {} iterations, duration {:.3} s (seed {:.3} s), min distance {:?}",
+        path.waypoints.len(),
+        out.status,
+        out.solves,
+        out.iterations,
+        motion::sample::Timed::duration(&out.trajectory),
+        out.seed_duration,
+        out.min_distance
+    );
+    c.bench_function("optimise_transfer_world", |b| {
+        b.iter(|| optimise(&path, &robot.limits, Some(&adapter), &options).unwrap())
+    });
+}
+
+criterion_group!(benches, bench_retime, bench_optimise, bench_optimise_world);
 criterion_main!(benches);

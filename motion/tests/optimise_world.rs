@@ -95,11 +95,24 @@ fn planned_transfer_past_a_wall_is_collision_free_and_within_limits() {
     let planned = plan_path(&world, &start, &goal, &PlanOptions::default()).unwrap();
     assert_eq!(planned.status, PlanStatus::Solved);
     let path = JointPath::new(planned.path.clone());
+    // Corners cut by up to 0.05 rad, 5 mm kept beyond the world's clearances (the optimiser
+    // checks 4 times per spline interval; the margin covers the motion between checks).
     let options = OptimiseOptions {
-        max_iterations: 20,
-        clearance: 0.0,
+        via_tolerance: 0.05,
+        clearance: 0.005,
         ..OptimiseOptions::default()
     };
+    let free = |samples: &[motion::sample::Sample]| {
+        samples.windows(2).all(|w| {
+            world
+                .check_motion(&w[0].positions, &w[1].positions, 0.002)
+                .unwrap()
+                .is_free()
+        })
+    };
+    // Without the world the smooth trajectory cuts a corner into the wall.
+    let blind = optimise(&path, &limits, None, &options).unwrap();
+    assert!(!free(&blind.trajectory.sample(RSI_PERIOD)));
     let adapter = WorldDistance::new(&world, options.clearance + options.activation);
     let out = optimise(&path, &limits, Some(&adapter), &options).unwrap();
     eprintln!(
@@ -114,6 +127,7 @@ fn planned_transfer_past_a_wall_is_collision_free_and_within_limits() {
         out.solve_time * 1e3
     );
     assert_eq!(out.status, OptimiseStatus::Converged, "{out:?}");
+    assert!(out.iterations >= 1);
     let samples = out.trajectory.sample(RSI_PERIOD);
     let report = validate(&samples, &limits, true, Some((&adapter, 0.0)));
     assert!(report.passes(0.01), "{report:#?}");
