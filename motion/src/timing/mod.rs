@@ -167,10 +167,10 @@ fn deviation(a: &Joints, b: &Joints) -> f64 {
 }
 
 /// Jerk-limiting window for a base section: the smallest tried window `τ` with
-/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 1 ms grid (plus 1 %).
+/// `max |q̈(t) − q̈(t−τ)| / τ ≤ J` on a 2 ms grid (plus 1 %).
 fn filter_window(sec: &Section, jmax: &Joints) -> f64 {
     let tb = sec.profile.duration();
-    let dt = 1e-3;
+    let dt = 2e-3;
     let n = (tb / dt).ceil() as usize + 1;
     let acc: Vec<Joints> = (0..n).map(|k| sec.base(k as f64 * dt)[2]).collect();
     let need = |tau: f64| -> f64 {
