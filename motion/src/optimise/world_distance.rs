@@ -10,6 +10,17 @@ use crate::Joints;
 /// gradient is `nᵀ (J_b(p_b) − J_a(p_a))` from the witness points, with
 /// `n = (p_b − p_a) / distance` (the outward normal of body a, also under penetration) and
 /// `J_b = 0` for an obstacle.
+///
+/// The optimiser checks the clearance only at [`OptimiseOptions::checks_per_interval`]
+/// times per spline interval, so give [`OptimiseOptions::clearance`] a few millimetres of margin
+/// for what moves between checks (5 mm keeps a transfer free by
+/// [`CollisionWorld::check_motion`] between 4 ms samples in `tests/optimise_world.rs`; 0 does
+/// not). The linearisation is local: a thin obstacle crossed by the straight move gives
+/// normals along the motion, which the trust-region loop cannot resolve; start from a
+/// collision-free path (the planner's) and let the optimiser smooth it.
+///
+/// [`OptimiseOptions::checks_per_interval`]: super::OptimiseOptions::checks_per_interval
+/// [`OptimiseOptions::clearance`]: super::OptimiseOptions::clearance
 #[derive(Clone, Copy)]
 pub struct WorldDistance<'a> {
     world: &'a CollisionWorld,
