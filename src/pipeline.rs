@@ -8,11 +8,13 @@
 //! assert_eq!(plan.output.summary.moves, 7);
 //! ```
 //!
-//! Timing here is point to point: every segment starts and ends at rest (a synchronised
-//! trapezoidal profile in joint space for a transfer, along the line for an approach or a
-//! retreat), so every sample keeps the joint limits by construction and the validation checks
-//! it. The same waypoints done with joint-space trapezoids give the summary's
-//! `point_to_point_cycle_time`.
+//! Timing ([`TimingMode::Blended`], the default): each gripper-to-gripper piece (retreat line
+//! up, transfer, approach line down) is one path for `motion::timing::retime`, stopping only at
+//! its ends (the gripper), time-optimal under the velocity and acceleration limits, with
+//! circular blends within [`VIA_TOLERANCE`] at the corners. [`TimingMode::Stops`] stops at
+//! every waypoint. The summary's `point_to_point_cycle_time` is the same waypoints with a stop
+//! at each, every segment a synchronised joint-space trapezoid at the same limits (no jerk
+//! limit, like the blended timing), plus the same gripper dwells.
 
 use std::time::Instant;
 
@@ -30,8 +32,8 @@ use crate::export::{
 /// How the joint path is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TimingMode {
-    /// The timing layer (`motion::timing::retime`): time-optimal along a blended path, jerk
-    /// limited, stopping only for the gripper.
+    /// The timing layer (`motion::timing::retime`): time-optimal along a blended path under
+    /// the velocity and acceleration limits, stopping only for the gripper.
     #[default]
     Blended,
     /// Stop at every waypoint: synchronised trapezoids for transfers, trapezoids along the line
@@ -530,6 +532,12 @@ impl Builder<'_> {
     }
 }
 
+/// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) [rad].
+/// A blend never takes more than half of either segment, so at the top of an approach or a
+/// retreat it leaves the vertical line only in its upper half; the collision validation
+/// confirms it.
+const VIA_TOLERANCE: f64 = 0.05;
+
 /// Times every gripper-to-gripper piece with the timing layer, joins them with the dwells
 /// and samples the whole on one grid. Returns the samples, the end time of every piece but the
 /// last (= the gripper events), and the total duration.
@@ -542,7 +550,8 @@ fn blended(
     use motion::sample::Timed;
     use motion::timing::{retime, JointPath, TimingOptions};
     let options = TimingOptions {
-        via_tolerance: 0.01,
+        via_tolerance: VIA_TOLERANCE,
+        limit_jerk: false,
         ..TimingOptions::default()
     };
     // (start, trajectory or rest pose, duration)
@@ -851,9 +860,22 @@ fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::Collision
     Ok(world)
 }
 
-/// The final check: every motion between consecutive samples at `check_resolution`, with the
-/// carried disc attached between its pick and its place; and the least distance between the
-/// robot (links, gripper) and anything else, every 25th sample.
+/// The final check: the straight joint-space motion between every pair of consecutive samples,
+/// with the carried disc attached between its pick and its place; and the least distance
+/// between the robot (links, gripper) and anything else, every 25th sample.
+///
+/// Soundness: pair by pair, a margin measured at one sample certifies the following ones
+/// (`CollisionWorld::certify_segment`): along the polyline through the samples no point of a
+/// body moves more than the displacement bound of the joints' total variation since that
+/// sample (triangle inequality; for a self pair only the joints between its bodies), so a
+/// pair whose margin there exceeds that bound stays free over every state in between —
+/// stronger than any finite-resolution check. A pair is measured again when its certificate
+/// runs out, and every certificate is dropped at a gripper event (the world changes). Elsewhere (near contacts: pick and place) each sample pair is checked by
+/// `check_motion` at `check_resolution`, which itself never lets a point move more than the
+/// resolution between checked states.
+/// How far ahead (in samples) a pair's margin is asked to last when it is measured.
+const LOOKAHEAD: usize = 64;
+
 fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
@@ -870,6 +892,19 @@ fn validate_collisions(
     };
     let mut checks = 0;
     let mut next_event = 0;
+    let mut certificates = motion::world::PairCertificates::default();
+    let mut fallbacks = 0usize;
+    // Running total variation of each joint along the samples [rad].
+    let mut variation: Vec<Joints> = Vec::with_capacity(points.len());
+    let mut acc: Joints = [0.0; 6];
+    let mut prev = points.first().map_or([0.0; 6], |p| p.positions);
+    for p in points {
+        for (a, (x, y)) in acc.iter_mut().zip(p.positions.iter().zip(&prev)) {
+            *a += (x - y).abs();
+        }
+        prev = p.positions;
+        variation.push(acc);
+    }
     for (k, p) in points.iter().enumerate() {
         while next_event < events.len() && events[next_event].time <= p.time + 1e-9 {
             let e = &events[next_event];
@@ -882,6 +917,7 @@ fn validate_collisions(
                 }
             }
             next_event += 1;
+            certificates.clear();
         }
         // check_motion checks both ends: the state alone only for the last sample
         if k + 1 == points.len() {
@@ -893,14 +929,19 @@ fn validate_collisions(
                 });
             }
         } else {
-            let m = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
-            checks += m.states_checked;
-            if let Some(c) = m.collision {
-                return Err(PlanError::Collision {
-                    a: c.contact.a,
-                    b: c.contact.b,
-                    time: p.time + c.fraction * (points[k + 1].time - p.time),
-                });
+            let look = &variation[(k + LOOKAHEAD).min(points.len() - 1)];
+            let next = &variation[k + 1];
+            if !world.certify_segment(&mut certificates, &p.positions, &variation[k], next, look)? {
+                let c = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
+                fallbacks += 1;
+                checks += c.states_checked;
+                if let Some(c) = c.collision {
+                    return Err(PlanError::Collision {
+                        a: c.contact.a,
+                        b: c.contact.b,
+                        time: p.time + c.fraction * (points[k + 1].time - p.time),
+                    });
+                }
             }
         }
         // the least distance on a 100 ms grid (the motion checks above cover every sample)
@@ -926,6 +967,15 @@ fn validate_collisions(
                 };
             }
         }
+    }
+    if std::env::var_os("TAMP_DEBUG_VALIDATION").is_some() {
+        eprintln!(
+            "validation: {} samples, {} fallbacks, {} margins, {} states",
+            points.len(),
+            fallbacks,
+            certificates.measured,
+            checks
+        );
     }
     Ok((least, checks))
 }

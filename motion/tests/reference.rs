@@ -234,3 +234,45 @@ fn distance_gradient_from_point_jacobians_matches_finite_differences() {
         compared += 1;
     }
 }
+
+#[test]
+fn certified_segments_are_free_under_dense_sampling() {
+    let robot = Robot::agilus();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut certified, mut refused) = (0, 0);
+    for _ in 0..6 {
+        let world = random_world(&robot, &mut rng);
+        for _ in 0..40 {
+            // A polyline of small random steps, certified segment by segment with shared
+            // certificates, then sampled densely.
+            let mut q = random_q(&world, &mut rng);
+            let mut total = [0.0; 6];
+            let mut certificates = motion::world::PairCertificates::default();
+            for _ in 0..20 {
+                let step: Joints = std::array::from_fn(|_| rng.gen_range(-0.02..0.02));
+                let next: Joints = std::array::from_fn(|j| q[j] + step[j]);
+                let after: Joints = std::array::from_fn(|j| total[j] + step[j].abs());
+                let look: Joints = std::array::from_fn(|j| total[j] + 8.0 * step[j].abs());
+                let ok = world
+                    .certify_segment(&mut certificates, &q, &total, &after, &look)
+                    .unwrap();
+                if ok {
+                    certified += 1;
+                    for i in 0..=50 {
+                        let t = i as f64 / 50.0;
+                        let s: Joints = std::array::from_fn(|j| q[j] + t * step[j]);
+                        assert!(world.in_collision(&s).is_none(), "certified but {s:?} hits");
+                    }
+                } else {
+                    refused += 1;
+                }
+                q = next;
+                total = after;
+            }
+        }
+    }
+    assert!(
+        certified > 100 && refused > 10,
+        "{certified} certified, {refused} refused"
+    );
+}

@@ -55,7 +55,7 @@ use std::sync::Arc;
 use nalgebra::{Isometry3, Point3};
 
 pub use error::WorldError;
-pub use motion_check::{MotionCheck, MotionCollision};
+pub use motion_check::{MotionCheck, MotionCollision, PairCertificates};
 pub use robot_types::{Primitive, Shape};
 pub use shape::ring_shapes;
 use shape::{sphere_gap, Aabb, Part};

@@ -14,11 +14,12 @@
 //! resolution of a checked one, so with a clearance larger than half the resolution (5 mm
 //! against 2 mm by default) the whole motion keeps `clearance − resolution/2` free.
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Point3};
 
 /// Largest step of a motion check, in resolutions.
 const LOOKAHEAD: f64 = 16.0;
 
+use super::shape::sphere_gap;
 use super::{finite_joints, CollisionWorld, Contact, Joints, WorldError};
 
 /// Where a motion first collides.
@@ -135,5 +136,158 @@ impl CollisionWorld {
                 }
             }
         }
+    }
+}
+
+/// Certificates of [`CollisionWorld::certify_segment`]: for each tested pair, the total
+/// joint variation at the sample where its margin was last measured and that margin.
+/// Start with [`PairCertificates::default`] and [`PairCertificates::clear`] it whenever the
+/// world changes (attach, detach, obstacles).
+#[derive(Clone, Debug, Default)]
+pub struct PairCertificates {
+    /// Per pair (static pairs, then self pairs): the running variation at its anchor [rad].
+    anchor: Vec<Joints>,
+    /// Per pair: the proven margin above its clearance at the anchor [m].
+    margin: Vec<f64>,
+    /// Per pair and joint: how far the pair can approach per radian of that joint [m/rad].
+    weight: Vec<Joints>,
+    /// Margins measured (figures).
+    pub measured: usize,
+}
+
+impl PairCertificates {
+    /// Forgets every certificate (after the world changed).
+    pub fn clear(&mut self) {
+        self.anchor.clear();
+        self.margin.clear();
+        self.weight.clear();
+    }
+}
+
+impl CollisionWorld {
+    /// Proves the motion along any path from sample `q` whose total joint variation stays
+    /// within `next − here` free, pair by pair, reusing earlier certificates: `here` and `next`
+    /// are running totals `Σ |Δq_j|` of the samples [rad] at `q` and at the end of the segment.
+    /// A pair whose margin, measured at an earlier sample (anchor), exceeds the bound on how far
+    /// its bodies can approach over the variation since the anchor is still proven (the
+    /// polyline of samples never leaves that variation); otherwise its margin is measured again
+    /// at `q`, asking for `lookahead` of variation beyond `here`. `false` means "not proven":
+    /// check the segment with [`CollisionWorld::check_motion`].
+    ///
+    /// # Errors
+    /// Non-finite joints.
+    pub fn certify_segment(
+        &self,
+        certificates: &mut PairCertificates,
+        q: &Joints,
+        here: &Joints,
+        next: &Joints,
+        lookahead: &Joints,
+    ) -> Result<bool, WorldError> {
+        finite_joints(q)?;
+        let count = self.static_pairs.len() + self.self_pairs.len();
+        let c = certificates;
+        if c.weight.len() != count {
+            c.weight = vec![[0.0; 6]; count];
+            for j in 0..6 {
+                let mut unit = [0.0; 6];
+                unit[j] = 1.0;
+                let (s, r) = self.pair_rates(&[0.0; 6], &unit);
+                for (w, v) in c.weight.iter_mut().zip(s.iter().chain(&r)) {
+                    w[j] = *v;
+                }
+            }
+            c.anchor = vec![*here; count];
+            c.margin = vec![f64::NEG_INFINITY; count];
+        }
+        let bound = |w: &Joints, from: &Joints, to: &Joints| -> f64 {
+            (0..6).map(|j| w[j] * (to[j] - from[j]).abs()).sum()
+        };
+        let mut frames: Vec<Isometry3<f64>> = Vec::new();
+        for p in 0..count {
+            if bound(&c.weight[p], &c.anchor[p], next) < c.margin[p] {
+                continue;
+            }
+            if frames.is_empty() {
+                self.model.frames(q, &mut frames);
+            }
+            let need = bound(&c.weight[p], here, lookahead);
+            let m = self.pair_margin(&frames, p, need);
+            c.measured += 1;
+            c.anchor[p] = *here;
+            c.margin[p] = m;
+            if bound(&c.weight[p], here, next) >= m {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// A lower bound on the distance of pair `p` (static pairs, then self pairs) above its
+    /// clearance, exact where it is below `need` [m].
+    fn pair_margin(&self, frames: &[Isometry3<f64>], p: usize, need: f64) -> f64 {
+        let ns = self.static_pairs.len();
+        let (a, b, cl, fb) = if p < ns {
+            let pr = &self.static_pairs[p];
+            (
+                &self.moving[pr.a],
+                &self.obstacles[pr.b],
+                pr.clearance,
+                None,
+            )
+        } else {
+            let pr = &self.self_pairs[p - ns];
+            let b = &self.moving[pr.b];
+            (
+                &self.moving[pr.a],
+                b,
+                pr.clearance,
+                Some(frames[b.frame.unwrap_or(0)]),
+            )
+        };
+        let fa = &frames[a.frame.unwrap_or(0)];
+        let want = cl + need;
+        let gap = |c: &Point3<f64>, r: f64, part: Option<(usize, &Point3<f64>, f64)>| -> f64 {
+            match (fb, part) {
+                (None, None) => b.aabb.sphere_gap(c, r),
+                (None, Some((k, _, _))) => b.part_aabbs[k].sphere_gap(c, r),
+                (Some(f), None) => sphere_gap(c, r, &(f * b.center), b.radius),
+                (Some(_), Some((_, cb, rb))) => sphere_gap(c, r, cb, rb),
+            }
+        };
+        let whole = gap(&(fa * a.center), a.radius, None);
+        if whole >= want {
+            return whole - cl;
+        }
+        let mut m = f64::INFINITY;
+        for pa in &a.parts {
+            let ca = fa * pa.center;
+            let g = gap(&ca, pa.radius, None);
+            if g >= want {
+                m = m.min(g - cl);
+                continue;
+            }
+            let pose_a = fa * pa.local;
+            for (k, pb) in b.parts.iter().enumerate() {
+                let (pose_b, cb) = match fb {
+                    Some(f) => (f * pb.local, f * pb.center),
+                    None => (pb.local, pb.center),
+                };
+                let g = gap(&ca, pa.radius, Some((k, &cb, pb.radius)));
+                if g >= want {
+                    m = m.min(g - cl);
+                    continue;
+                }
+                if !pa.within(&pose_a, pb, &pose_b, want) {
+                    m = m.min(need);
+                    continue;
+                }
+                match pa.signed_distance(&pose_a, pb, &pose_b, want) {
+                    Some((d, _, _)) => m = m.min(d - cl),
+                    None => m = m.min(need),
+                }
+            }
+        }
+        m
     }
 }
