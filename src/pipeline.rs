@@ -931,16 +931,38 @@ fn validate_collisions(
         } else {
             let look = &variation[(k + LOOKAHEAD).min(points.len() - 1)];
             let next = &variation[k + 1];
+            // Each certificate attempt counts as a check, as each state of `check_motion` does.
+            checks += 1;
             if !world.certify_segment(&mut certificates, &p.positions, &variation[k], next, look)? {
-                let c = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
-                fallbacks += 1;
-                checks += c.states_checked;
-                if let Some(c) = c.collision {
-                    return Err(PlanError::Collision {
-                        a: c.contact.a,
-                        b: c.contact.b,
-                        time: p.time + c.fraction * (points[k + 1].time - p.time),
-                    });
+                // Near a contact: the segment in steps of one resolution of displacement, each
+                // certified on its own or else checked by `check_motion`.
+                let (q0, q1) = (&p.positions, &points[k + 1].positions);
+                let parts = (world.displacement_bound(q0, q1) / resolution)
+                    .ceil()
+                    .max(1.0);
+                let parts = parts as usize;
+                let lerp = |a: &Joints, b: &Joints, t: f64| -> Joints {
+                    std::array::from_fn(|j| a[j] + t * (b[j] - a[j]))
+                };
+                for i in 0..parts {
+                    let (t0, t1) = (i as f64 / parts as f64, (i + 1) as f64 / parts as f64);
+                    let (a, b) = (lerp(q0, q1, t0), lerp(q0, q1, t1));
+                    let (va, vb) = (lerp(&variation[k], next, t0), lerp(&variation[k], next, t1));
+                    checks += 1;
+                    if world.certify_segment(&mut certificates, &a, &va, &vb, look)? {
+                        continue;
+                    }
+                    let c = world.check_motion(&a, &b, resolution)?;
+                    fallbacks += 1;
+                    checks += c.states_checked;
+                    if let Some(c) = c.collision {
+                        return Err(PlanError::Collision {
+                            a: c.contact.a,
+                            b: c.contact.b,
+                            time: p.time
+                                + (t0 + c.fraction * (t1 - t0)) * (points[k + 1].time - p.time),
+                        });
+                    }
                 }
             }
         }

@@ -282,9 +282,11 @@ impl CollisionWorld {
                     m = m.min(need);
                     continue;
                 }
+                // Closer than `want`: the exact distance, or nothing proven when the distance
+                // query gives up (degenerate shapes).
                 match pa.signed_distance(&pose_a, pb, &pose_b, want) {
                     Some((d, _, _)) => m = m.min(d - cl),
-                    None => m = m.min(need),
+                    None => m = m.min(0.0),
                 }
             }
         }
