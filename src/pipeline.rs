@@ -860,6 +860,9 @@ fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::Collision
     Ok(world)
 }
 
+/// How far ahead (in samples) a pair's margin is asked to last when it is measured.
+const LOOKAHEAD: usize = 64;
+
 /// The final check: the straight joint-space motion between every pair of consecutive samples,
 /// with the carried disc attached between its pick and its place; and the least distance
 /// between the robot (links, gripper) and anything else, every 25th sample.
@@ -870,12 +873,10 @@ fn planning_world(cell: &Cell, robot: &Robot) -> Result<motion::world::Collision
 /// sample (triangle inequality; for a self pair only the joints between its bodies), so a
 /// pair whose margin there exceeds that bound stays free over every state in between —
 /// stronger than any finite-resolution check. A pair is measured again when its certificate
-/// runs out, and every certificate is dropped at a gripper event (the world changes). Elsewhere (near contacts: pick and place) each sample pair is checked by
-/// `check_motion` at `check_resolution`, which itself never lets a point move more than the
+/// runs out, and every certificate is dropped at a gripper event (the world changes). Where a
+/// pair cannot be certified (near contacts: pick and place), the sample pair is checked by
+/// `check_motion` at `check_resolution`, which never lets a point move more than the
 /// resolution between checked states.
-/// How far ahead (in samples) a pair's margin is asked to last when it is measured.
-const LOOKAHEAD: usize = 64;
-
 fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
@@ -934,35 +935,16 @@ fn validate_collisions(
             // Each certificate attempt counts as a check, as each state of `check_motion` does.
             checks += 1;
             if !world.certify_segment(&mut certificates, &p.positions, &variation[k], next, look)? {
-                // Near a contact: the segment in steps of one resolution of displacement, each
-                // certified on its own or else checked by `check_motion`.
-                let (q0, q1) = (&p.positions, &points[k + 1].positions);
-                let parts = (world.displacement_bound(q0, q1) / resolution)
-                    .ceil()
-                    .max(1.0);
-                let parts = parts as usize;
-                let lerp = |a: &Joints, b: &Joints, t: f64| -> Joints {
-                    std::array::from_fn(|j| a[j] + t * (b[j] - a[j]))
-                };
-                for i in 0..parts {
-                    let (t0, t1) = (i as f64 / parts as f64, (i + 1) as f64 / parts as f64);
-                    let (a, b) = (lerp(q0, q1, t0), lerp(q0, q1, t1));
-                    let (va, vb) = (lerp(&variation[k], next, t0), lerp(&variation[k], next, t1));
-                    checks += 1;
-                    if world.certify_segment(&mut certificates, &a, &va, &vb, look)? {
-                        continue;
-                    }
-                    let c = world.check_motion(&a, &b, resolution)?;
-                    fallbacks += 1;
-                    checks += c.states_checked;
-                    if let Some(c) = c.collision {
-                        return Err(PlanError::Collision {
-                            a: c.contact.a,
-                            b: c.contact.b,
-                            time: p.time
-                                + (t0 + c.fraction * (t1 - t0)) * (points[k + 1].time - p.time),
-                        });
-                    }
+                // Near a contact: the 1 mm check of the segment.
+                let c = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
+                fallbacks += 1;
+                checks += c.states_checked;
+                if let Some(c) = c.collision {
+                    return Err(PlanError::Collision {
+                        a: c.contact.a,
+                        b: c.contact.b,
+                        time: p.time + c.fraction * (points[k + 1].time - p.time),
+                    });
                 }
             }
         }
