@@ -95,6 +95,18 @@ fn bench_optimise_world(c: &mut Criterion) {
     c.bench_function("optimise_transfer_world", |b| {
         b.iter(|| optimise(&path, &robot.limits, Some(&adapter), &options).unwrap())
     });
+    // The same without the world: what the duration search alone costs.
+    c.bench_function("optimise_transfer_world_blind", |b| {
+        b.iter(|| optimise(&path, &robot.limits, None, &options).unwrap())
+    });
+    let mut distances = Vec::new();
+    c.bench_function("world_signed_distances", |b| {
+        b.iter(|| {
+            distances.clear();
+            motion::optimise::SignedDistance::signed_distances(&adapter, &start, &mut distances);
+            distances.len()
+        })
+    });
 }
 
 criterion_group!(benches, bench_retime, bench_optimise, bench_optimise_world);

@@ -458,17 +458,21 @@ pub fn optimise(
         loop {
             // Check the current trajectory.
             let mut worst = f64::INFINITY;
-            let mut short = Vec::new();
+            // The short distances at each check time, kept for the linearisation below.
+            let mut short: Vec<(f64, Joints, Vec<DistanceGradient>)> = Vec::new();
             for c in 0..=checks {
                 let t = duration * c as f64 / checks as f64;
                 let q = best.sample_at(t).positions;
                 distances.clear();
                 world.signed_distances(&q, &mut distances);
-                for d in &distances {
-                    worst = worst.min(d.distance);
-                    if d.distance < options.clearance + options.activation {
-                        short.push(t);
-                    }
+                let near: Vec<DistanceGradient> = distances
+                    .iter()
+                    .filter(|d| d.distance < options.clearance + options.activation)
+                    .copied()
+                    .collect();
+                worst = distances.iter().fold(worst, |w, d| w.min(d.distance));
+                if !near.is_empty() {
+                    short.push((t, q, near));
                 }
             }
             min_distance = Some(worst);
@@ -480,25 +484,36 @@ pub fn optimise(
                 break;
             }
             iterations += 1;
-            for t in short {
+            for (t, _, _) in &short {
                 if !active_times.iter().any(|a| (a - t).abs() < 1e-12) {
-                    active_times.push(t);
+                    active_times.push(*t);
                 }
             }
             let mut lin = Vec::new();
             for &t in &active_times {
-                let q = best.sample_at(t).positions;
-                distances.clear();
-                world.signed_distances(&q, &mut distances);
-                for d in &distances {
-                    if d.distance < options.clearance + options.activation {
-                        lin.push(Linearised {
-                            time: t,
-                            distance: d.distance,
-                            gradient: d.gradient,
-                            at: q,
-                        });
+                // Times short now were just evaluated on this trajectory; the others (short
+                // at an earlier iteration) are evaluated again.
+                let (q, near) = match short.iter().find(|(s, _, _)| (s - t).abs() < 1e-12) {
+                    Some((_, q, near)) => (*q, near.clone()),
+                    None => {
+                        let q = best.sample_at(t).positions;
+                        distances.clear();
+                        world.signed_distances(&q, &mut distances);
+                        let near = distances
+                            .iter()
+                            .filter(|d| d.distance < options.clearance + options.activation)
+                            .copied()
+                            .collect();
+                        (q, near)
                     }
+                };
+                for d in near {
+                    lin.push(Linearised {
+                        time: t,
+                        distance: d.distance,
+                        gradient: d.gradient,
+                        at: q,
+                    });
                 }
             }
             solves += 1;
