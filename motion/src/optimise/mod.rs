@@ -344,8 +344,10 @@ impl Problem<'_> {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(100)
-            .tol_gap_abs(1e-6)
-            .tol_gap_rel(1e-6)
+            // Feasibility tight (the limits), optimality loose: a smoothness objective
+            // within 0.01 % of its optimum is as smooth.
+            .tol_gap_abs(1e-4)
+            .tol_gap_rel(1e-4)
             .tol_feas(1e-6)
             .build()
             .map_err(|e| OptimiseError::Solver {
