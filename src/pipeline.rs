@@ -804,11 +804,24 @@ pub fn collision_world(
     cell: &Cell,
     robot: &Robot,
 ) -> Result<motion::world::CollisionWorld, PlanError> {
-    use motion::world::{CollisionWorld, Obstacle, WorldOptions};
     let n = cell.discs.count;
+    let mut world = fixed_world(cell, robot)?;
+    for d in 1..=n {
+        world.add_obstacle(disc_obstacle(cell, d, 1, n - d)?)?;
+    }
+    Ok(world)
+}
+
+/// The robot with its open gripper and the cell's fixed bodies: table, bars and fixtures, no
+/// discs, no clearances. [`collision_world`] adds the discs; `reach` measures clearance in it.
+pub(crate) fn fixed_world(
+    cell: &Cell,
+    robot: &Robot,
+) -> Result<motion::world::CollisionWorld, PlanError> {
+    use motion::world::{CollisionWorld, Obstacle, WorldOptions};
     let mut world = CollisionWorld::new(
         robot,
-        cell.open_opening(n),
+        cell.open_opening(cell.discs.count.max(1)),
         WorldOptions {
             default_clearance: 0.0,
         },
@@ -833,9 +846,6 @@ pub fn collision_world(
             Isometry3::translation(f.center[0], f.center[1], f.center[2]),
             Vector3::new(f.size[0] / 2.0, f.size[1] / 2.0, f.size[2] / 2.0),
         ))?;
-    }
-    for d in 1..=n {
-        world.add_obstacle(disc_obstacle(cell, d, 1, n - d)?)?;
     }
     Ok(world)
 }

@@ -355,43 +355,10 @@ fn margins(robot: &Robot, q: &Joints) -> Joints {
     std::array::from_fn(|i| (q[i] - l.lower[i]).min(l.upper[i] - q[i]))
 }
 
-/// The fixed part of the cell for clearances: the table and the bars (no discs: at a grasp the
+/// The fixed part of the cell for clearances: table, bars and fixtures (no discs: at a grasp the
 /// fingers stand around one). `None` when the world refuses the cell.
 fn bare_world(cell: &Cell, robot: &Robot) -> Option<motion::world::CollisionWorld> {
-    use motion::world::{CollisionWorld, Obstacle, WorldOptions};
-    use nalgebra::Vector3;
-    let n = cell.discs.count.max(1);
-    let mut world = CollisionWorld::new(
-        robot,
-        cell.open_opening(n),
-        WorldOptions {
-            default_clearance: 0.0,
-        },
-    )
-    .ok()?;
-    let t = &cell.table;
-    world
-        .add_obstacle(Obstacle::cuboid(
-            "table",
-            Isometry3::translation(t.center[0], t.center[1], t.top - t.size[2] / 2.0),
-            Vector3::new(t.size[0] / 2.0, t.size[1] / 2.0, t.size[2] / 2.0),
-        ))
-        .ok()?;
-    for (i, b) in cell.bars.iter().enumerate() {
-        world
-            .add_obstacle(Obstacle::cylinder(
-                format!("bar_{}", i + 1),
-                Isometry3::translation(
-                    b.position[0],
-                    b.position[1],
-                    b.position[2] + b.height / 2.0,
-                ),
-                b.height / 2.0,
-                b.radius,
-            ))
-            .ok()?;
-    }
-    Some(world)
+    crate::pipeline::fixed_world(cell, robot).ok()
 }
 
 /// Manipulability and condition number of the tool0 Jacobian at `q`.
