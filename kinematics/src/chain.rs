@@ -494,19 +494,34 @@ impl Chain {
     pub fn forward(&self, q: &[f64]) -> Isometry3<f64> {
         assert_eq!(q.len(), self.dof(), "joint vector length");
         self.with_trig(q, |sc| {
-            let mut r = Matrix3::identity();
-            let mut p = Vector3::zeros();
-            let mut k = 0;
-            for j in &self.joints {
-                if j.kind == JointKind::Fixed {
-                    Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
-                } else {
-                    Self::step(j, q[k], sc[k], &mut r, &mut p);
-                    k += 1;
-                }
-            }
+            let (r, p) = self.walk(q, sc, |_, _| {});
             Self::to_isometry(&r, &p)
         })
+    }
+
+    /// Composes the joints from the base to the tip with the joint values `q` and their sines and
+    /// cosines `sc`, calling `visit` with the rotation and position after every joint; returns
+    /// the tip's.
+    #[inline(always)]
+    fn walk(
+        &self,
+        q: &[f64],
+        sc: &[(f64, f64)],
+        mut visit: impl FnMut(&Matrix3<f64>, &Vector3<f64>),
+    ) -> (Matrix3<f64>, Vector3<f64>) {
+        let mut r = Matrix3::identity();
+        let mut p = Vector3::zeros();
+        let mut k = 0;
+        for j in &self.joints {
+            if j.kind == JointKind::Fixed {
+                Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
+            } else {
+                Self::step(j, q[k], sc[k], &mut r, &mut p);
+                k += 1;
+            }
+            visit(&r, &p);
+        }
+        (r, p)
     }
 
     /// As [`Chain::forward`], but checks the length and finiteness of `q` first.
@@ -528,18 +543,7 @@ impl Chain {
         out.clear();
         out.push(Isometry3::identity());
         self.with_trig(q, |sc| {
-            let mut r = Matrix3::identity();
-            let mut p = Vector3::zeros();
-            let mut k = 0;
-            for j in &self.joints {
-                if j.kind == JointKind::Fixed {
-                    Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
-                } else {
-                    Self::step(j, q[k], sc[k], &mut r, &mut p);
-                    k += 1;
-                }
-                out.push(Self::to_isometry(&r, &p));
-            }
+            self.walk(q, sc, |r, p| out.push(Self::to_isometry(r, p)));
         })
     }
 
