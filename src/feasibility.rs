@@ -41,7 +41,9 @@ use task::{
 };
 
 use crate::cell::Cell;
-use crate::pipeline::{disc_obstacle, planning_world, PlanError, HOME};
+use crate::pipeline::{
+    approach_joints, disc_obstacle, planning_world, transfer_path, PlanError, TransferRefusal,
+};
 
 /// Which moves the task layer may use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -148,21 +150,15 @@ impl MotionModel {
         for d in 1..=cell.discs.count {
             world.remove_obstacle(&format!("disc_{d}"))?;
         }
-        let ik = |pose: &Isometry3<f64>, near: &Joints| {
-            robot
-                .inverse_near(pose, near)
-                .solutions
-                .first()
-                .map(|s| s.joints)
-        };
-        let start = ik(&cell.approach_pose(1), &HOME).ok_or_else(|| PlanError::Unreachable {
+        let approach = approach_joints(cell, robot);
+        let start = approach[0].map_err(|why| PlanError::Unreachable {
             what: "approach above",
             disc: cell.discs.count,
             bar: 1,
             level: cell.discs.count.saturating_sub(1),
-            reason: "no IK solution".into(),
+            reason: why.map_or_else(|| "no IK solution".into(), |u| u.to_string()),
         })?;
-        let above = [1, 2, 3].map(|b| ik(&cell.approach_pose(b), &start));
+        let above = [0, 1, 2].map(|i| approach[i].ok());
         Ok(Self {
             cell: cell.clone(),
             robot: robot.clone(),
@@ -242,25 +238,14 @@ impl MotionModel {
 
     fn plan(&mut self, q0: &Joints, q1: &Joints, carrying: bool) -> Result<Vec<Joints>, String> {
         self.calls.transfers += 1;
-        let options = motion::planner::PlanOptions {
-            seed: self.cell.motion.seed,
-            resolution: self.cell.motion.check_resolution.max(0.002),
-            ..motion::planner::PlanOptions::default()
-        };
-        let planned =
-            motion::planner::plan_path(&self.world, q0, q1, &options).map_err(|e| e.to_string())?;
-        use motion::planner::PlanStatus;
-        match planned.status {
-            PlanStatus::Direct => Ok(vec![*q1]),
-            PlanStatus::Solved if !carrying || self.cell.motion.carry_detours => {
-                Ok(planned.path.into_iter().skip(1).collect())
-            }
-            PlanStatus::Solved => {
+        match transfer_path(&self.cell, &self.world, q0, q1, carrying) {
+            Err(e) => Err(e.to_string()),
+            Ok(Ok(t)) => Ok(t.waypoints),
+            Ok(Err(TransferRefusal::NoDetoursWithDisc)) => {
                 Err("the direct transfer collides (no detours with a disc)".into())
             }
-            _ => Err(format!(
-                "no collision-free transfer within {} planner iterations",
-                options.max_iterations
+            Ok(Err(TransferRefusal::NoPath { iterations })) => Err(format!(
+                "no collision-free transfer within {iterations} planner iterations"
             )),
         }
     }

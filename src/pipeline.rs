@@ -330,6 +330,118 @@ pub const HOME: Joints = [
 /// of configuration.
 const MAX_LINE_JUMP: f64 = 0.1;
 
+/// The IK answer for one approach pose: the joints, or why there are none.
+pub type ApproachSolution = Result<Joints, Option<kinematics::Unreachable>>;
+
+/// The joints the robot stands at above each bar ([`Cell::approach_pose`]), as `tamp plan`,
+/// `tamp reach` and the in-the-loop model all take them: above bar 1 the IK solution nearest
+/// [`HOME`] (every plan starts there), above the other bars the solution nearest bar 1's
+/// (nearest [`HOME`] when bar 1 is out of reach). One choice per bar whatever the order of the
+/// moves, so every line of a bar is walked from the same configuration and a check of a bar
+/// holds for every visit. One entry per bar, bar 1 first.
+pub fn approach_joints(cell: &Cell, robot: &Robot) -> Vec<ApproachSolution> {
+    let solve = |bar: usize, near: &Joints| {
+        let sols = robot.inverse_near(&cell.approach_pose(bar), near);
+        sols.solutions
+            .first()
+            .map(|s| s.joints)
+            .ok_or(sols.unreachable)
+    };
+    let first = solve(1, &HOME);
+    let near = first.unwrap_or(HOME);
+    (1..=cell.bars.len())
+        .map(|bar| if bar == 1 { first } else { solve(bar, &near) })
+        .collect()
+}
+
+/// Why [`transfer_path`] gives no transfer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum TransferRefusal {
+    /// The direct motion collides and the cell forbids detours with a disc.
+    NoDetoursWithDisc,
+    /// The planner found no path within its budget.
+    NoPath {
+        /// The planner's budget.
+        iterations: usize,
+    },
+}
+
+/// A transfer as `tamp plan` makes it: the waypoints after the start, and whether it is a
+/// planned detour (not the direct motion).
+pub(crate) struct Transfer {
+    pub(crate) waypoints: Vec<Joints>,
+    pub(crate) detour: bool,
+}
+
+/// The transfer from `q0` to `q1` in `world` as every part of tamp plans it: the direct joint
+/// motion when it is free, else RRT-Connect with shortcuts (the cell's seed, its check
+/// resolution but at least 2 mm) — carrying a disc only when the cell allows detours
+/// (`motion.carry_detours`).
+///
+/// # Errors
+/// The planner's: a start or goal in collision, joints outside the limits.
+pub(crate) fn transfer_path(
+    cell: &Cell,
+    world: &motion::world::CollisionWorld,
+    q0: &Joints,
+    q1: &Joints,
+    carrying: bool,
+) -> Result<Result<Transfer, TransferRefusal>, motion::world::WorldError> {
+    use motion::planner::PlanStatus;
+    let options = motion::planner::PlanOptions {
+        seed: cell.motion.seed,
+        resolution: cell.motion.check_resolution.max(0.002),
+        ..motion::planner::PlanOptions::default()
+    };
+    let planned = motion::planner::plan_path(world, q0, q1, &options)?;
+    Ok(match planned.status {
+        PlanStatus::Direct => Ok(Transfer {
+            waypoints: vec![*q1],
+            detour: false,
+        }),
+        PlanStatus::Solved if !carrying || cell.motion.carry_detours => Ok(Transfer {
+            waypoints: planned.path.into_iter().skip(1).collect(),
+            detour: true,
+        }),
+        PlanStatus::Solved => Err(TransferRefusal::NoDetoursWithDisc),
+        _ => Err(TransferRefusal::NoPath {
+            iterations: options.max_iterations,
+        }),
+    })
+}
+
+/// The task of a cell: its Hanoi (all discs from bar 1 to bar 3) and the learning options
+/// (the cell's seed) with which `tamp plan` solves it.
+pub fn task_spec(cell: &Cell) -> (HanoiSpec, LearnOptions) {
+    (
+        HanoiSpec {
+            discs: cell.discs.count,
+            start_bar: 1,
+            goal_bar: 3,
+        },
+        LearnOptions {
+            seed: cell.motion.seed,
+            ..LearnOptions::default()
+        },
+    )
+}
+
+/// A [`PlanError::Unreachable`] for the approach pose above `bar`.
+fn approach_error(
+    above: &[ApproachSolution],
+    bar: u8,
+    disc: usize,
+    level: usize,
+) -> Result<Joints, PlanError> {
+    above[usize::from(bar) - 1].map_err(|why| PlanError::Unreachable {
+        what: "approach above",
+        disc,
+        bar,
+        level,
+        reason: why.map_or_else(|| "no IK solution".into(), |u| u.to_string()),
+    })
+}
+
 struct Builder<'a> {
     cell: &'a Cell,
     robot: &'a Robot,
@@ -413,7 +525,8 @@ impl Builder<'_> {
         self.segments.push(seg);
     }
 
-    /// A transfer to `q1`: direct when that motion is free, else RRT-Connect with shortcuts.
+    /// A transfer to `q1`: direct when that motion is free, else RRT-Connect with shortcuts
+    /// ([`transfer_path`]).
     fn transfer(
         &mut self,
         q1: Joints,
@@ -421,30 +534,26 @@ impl Builder<'_> {
         bar: u8,
         carrying: bool,
     ) -> Result<(), PlanError> {
-        let options = motion::planner::PlanOptions {
-            seed: self.cell.motion.seed,
-            resolution: self.cell.motion.check_resolution.max(0.002),
-            ..motion::planner::PlanOptions::default()
-        };
-        let planned = motion::planner::plan_path(&self.world, &self.q, &q1, &options)?;
-        match planned.status {
-            motion::planner::PlanStatus::Direct => self.joint_move(q1),
-            motion::planner::PlanStatus::Solved if !carrying || self.cell.motion.carry_detours => {
-                self.planned += 1;
-                for q in planned.path.iter().skip(1) {
-                    self.joint_move(*q);
+        match transfer_path(self.cell, &self.world, &self.q, &q1, carrying)? {
+            Ok(t) => {
+                self.planned += usize::from(t.detour);
+                for q in t.waypoints {
+                    self.joint_move(q);
                 }
+                Ok(())
             }
-            _ => {
-                return Err(PlanError::NoTransfer {
-                    what: if carrying { "to" } else { "empty to" },
-                    disc,
-                    bar,
-                    iterations: options.max_iterations,
-                })
-            }
+            Err(refusal) => Err(PlanError::NoTransfer {
+                what: if carrying { "to" } else { "empty to" },
+                disc,
+                bar,
+                iterations: match refusal {
+                    TransferRefusal::NoPath { iterations } => iterations,
+                    TransferRefusal::NoDetoursWithDisc => {
+                        motion::planner::PlanOptions::default().max_iterations
+                    }
+                },
+            }),
         }
-        Ok(())
     }
 
     fn joint_move(&mut self, q1: Joints) {
@@ -1138,15 +1247,7 @@ pub fn plan_with_progress(
 
     progress("task");
     let n = cell.discs.count;
-    let spec = HanoiSpec {
-        discs: n,
-        start_bar: 1,
-        goal_bar: 3,
-    };
-    let learn = LearnOptions {
-        seed: cell.motion.seed,
-        ..LearnOptions::default()
-    };
+    let (spec, learn) = task_spec(&cell);
     let (program, in_the_loop) = crate::feasibility::task_program(
         &cell,
         &robot,
@@ -1171,15 +1272,8 @@ pub fn plan_with_progress(
         world: planning_world(&cell, &robot)?,
         planned: 0,
     };
-    let first_bar = 1u8;
-    let start = b.ik(
-        &cell.approach_pose(1),
-        &HOME,
-        "approach above",
-        n,
-        first_bar,
-        n - 1,
-    )?;
+    let above = approach_joints(&cell, &robot);
+    let start = approach_error(&above, 1, n, n - 1)?;
     b.q = start;
     b.current.push(start);
     b.krl.push(KrlStep::Ptp {
@@ -1193,18 +1287,17 @@ pub fn plan_with_progress(
     for step in &program.steps {
         match *step {
             TaskStep::Move { bar, level, .. } => {
-                let above = cell.approach_pose(bar.into());
                 let disc = held.unwrap_or(0);
-                let q1 = b.ik(&above, &b.q, "approach above", disc, bar, level)?;
+                let q1 = approach_error(&above, bar, disc, level)?;
                 b.transfer(q1, disc, bar, held.is_some())?;
             }
             TaskStep::Pick { disc, bar, level } | TaskStep::Place { disc, bar, level } => {
                 let picking = matches!(step, TaskStep::Pick { .. });
                 let what = if picking { "pick" } else { "place" };
-                let above = cell.approach_pose(bar.into());
+                let top = cell.approach_pose(bar.into());
                 let grasp = cell.grasp_pose(bar.into(), level);
                 b.ik(&grasp, &b.q, what, disc, bar, level)?;
-                b.line(above, grasp, what, disc, bar, level)?;
+                b.line(top, grasp, what, disc, bar, level)?;
                 if picking {
                     b.gripper(EventKind::Pick, disc, bar);
                     b.world.attach_obstacle(&format!("disc_{disc}"), &b.q)?;
@@ -1215,7 +1308,7 @@ pub fn plan_with_progress(
                     held = None;
                     moves += 1;
                 }
-                b.line(grasp, above, "retreat", disc, bar, level)?;
+                b.line(grasp, top, "retreat", disc, bar, level)?;
             }
         }
     }

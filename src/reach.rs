@@ -14,9 +14,17 @@
 //! assert_eq!(report.bars.len(), 3);
 //! ```
 //!
+//! Once every pose is reachable, the check follows the task program as `tamp plan` does (its
+//! approach joints, its transfers, its collision world with the discs where they stand at each
+//! step): a pick or a place where the gripper or the carried disc hits a bar, a fixture, the
+//! table or another disc, or a transfer the planner cannot make, makes the layout unworkable
+//! with a reason naming the bodies and the pose ([`ReachFailure::Collision`],
+//! [`ReachFailure::NoTransfer`]).
+//!
 //! [`sweep`] moves one bar (or the whole row) over a grid and checks every layout, in parallel
 //! (rayon), with the same result whatever the number of threads.
 
+mod replay;
 pub mod sweep;
 
 use kinematics::Unreachable;
@@ -26,6 +34,7 @@ use serde::Serialize;
 
 use crate::cell::{Cell, CellError};
 
+pub use replay::TaskCheck;
 pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
 
 /// Joint values A1 … A6 [rad].
@@ -93,6 +102,8 @@ pub enum Phase {
     Descent,
     /// At the disc, at a given level.
     Grasp,
+    /// The vertical straight line back up from the grasp to the approach.
+    Retreat,
 }
 
 impl std::fmt::Display for Phase {
@@ -101,6 +112,7 @@ impl std::fmt::Display for Phase {
             Phase::Approach => "approach",
             Phase::Descent => "descent",
             Phase::Grasp => "grasp",
+            Phase::Retreat => "retreat",
         })
     }
 }
@@ -159,8 +171,10 @@ pub struct ReachOptions {
     /// Largest change of any joint between two descent steps before it counts as a change of
     /// configuration [rad] (0.1, the pipeline's threshold).
     pub max_joint_step: f64,
-    /// The joints the approach solution is chosen nearest to: the pipeline's start,
-    /// {A1 0°, A2 −90°, A3 90°, A4 0°, A5 90°, A6 0°} [rad].
+    /// When a bar's approach pose is out of reach, its grasp poses are reported with the
+    /// solution nearest these joints (the pipeline's start, {A1 0°, A2 −90°, A3 90°, A4 0°,
+    /// A5 90°, A6 0°}) [rad]. The approach solutions themselves are the pipeline's
+    /// ([`crate::pipeline::approach_joints`]).
     pub reference: Joints,
     /// A condition number of the Jacobian above this is reported as near-singular (a warning).
     pub singular_condition: f64,
@@ -215,6 +229,64 @@ pub enum ReachFailure {
         /// The validation error.
         message: String,
     },
+    /// Along a pick or a place of the task, the robot, its gripper or the carried disc hits
+    /// another body (a bar, a fixture, the table, a disc, or the robot itself).
+    Collision {
+        /// The bar of the pick or place.
+        bar: u8,
+        /// Its level.
+        level: usize,
+        /// The disc picked or placed.
+        disc: usize,
+        /// `pick` or `place`.
+        action: &'static str,
+        /// Down to the grasp ([`Phase::Descent`]) or back up ([`Phase::Retreat`]).
+        phase: Phase,
+        /// Height of the TCP at the contact [m].
+        z: f64,
+        /// One body (a robot body or the carried disc).
+        a: String,
+        /// The other.
+        b: String,
+    },
+    /// A transfer of the task finds no collision-free motion (as `tamp plan` plans it).
+    NoTransfer {
+        /// The bar it goes to.
+        bar: u8,
+        /// The disc carried (0: none).
+        disc: usize,
+        /// Whether a disc is carried.
+        carrying: bool,
+        /// The planner's budget.
+        iterations: usize,
+        /// The direct motion collides and the cell forbids detours with a disc
+        /// (`motion.carry_detours = false`).
+        detours_forbidden: bool,
+    },
+    /// The planner refuses a transfer: its start or goal is in collision within the cell's
+    /// clearances (the approach pose itself is too close to something).
+    TransferBlocked {
+        /// The bar it goes to.
+        bar: u8,
+        /// The disc carried (0: none).
+        disc: usize,
+        /// The planner's error.
+        message: String,
+    },
+}
+
+impl ReachFailure {
+    /// The bar this failure belongs to (`None`: the whole layout).
+    pub fn bar(&self) -> Option<u8> {
+        match self {
+            ReachFailure::Unreachable { bar, .. }
+            | ReachFailure::ConfigurationChange { bar, .. }
+            | ReachFailure::Collision { bar, .. }
+            | ReachFailure::NoTransfer { bar, .. }
+            | ReachFailure::TransferBlocked { bar, .. } => Some(*bar),
+            ReachFailure::NoAnalyticIk | ReachFailure::InvalidLayout { .. } => None,
+        }
+    }
 }
 
 impl std::fmt::Display for ReachFailure {
@@ -255,6 +327,42 @@ impl std::fmt::Display for ReachFailure {
                 f.write_str("the robot has no analytic IK (no OPW parameters)")
             }
             ReachFailure::InvalidLayout { message } => write!(f, "invalid layout: {message}"),
+            ReachFailure::Collision {
+                bar,
+                level,
+                disc,
+                action,
+                phase,
+                z,
+                a,
+                b,
+            } => write!(
+                f,
+                "bar {bar}, level {level}, {action} of disc {disc} ({phase} at TCP height \
+                 {:.1} mm): collision between {a} and {b}",
+                z * 1e3
+            ),
+            ReachFailure::NoTransfer {
+                bar,
+                disc,
+                carrying,
+                iterations,
+                detours_forbidden,
+            } => write!(
+                f,
+                "no collision-free transfer {} bar {bar} (disc {disc}) within {iterations} \
+                 planner iterations{}",
+                if *carrying { "to" } else { "empty to" },
+                if *detours_forbidden {
+                    " (the direct motion collides and carried discs may not detour)"
+                } else {
+                    ""
+                }
+            ),
+            ReachFailure::TransferBlocked { bar, disc, message } => write!(
+                f,
+                "the transfer to bar {bar} (disc {disc}) cannot start or end: {message}"
+            ),
         }
     }
 }
@@ -283,9 +391,9 @@ pub struct PoseCheck {
     pub manipulability: Option<f64>,
     /// Condition number of that Jacobian (largest over smallest singular value).
     pub condition: Option<f64>,
-    /// Least distance from the robot and gripper to the table and the bars (discs left out) at
-    /// the chosen joints [m]; a figure, not part of the verdict (`tamp plan` validates collisions
-    /// along the whole trajectory). `None` when not computed.
+    /// Least distance from the robot and gripper to the table, the bars and the fixtures (discs
+    /// left out) at the chosen joints [m]; a figure. The verdict's collision check follows the
+    /// task with the discs where they stand ([`ReachReport::task`]). `None` when not computed.
     pub clearance: Option<f64>,
 }
 
@@ -336,6 +444,8 @@ pub struct ReachReport {
     pub poses: Vec<PoseCheck>,
     /// Every descent.
     pub descents: Vec<DescentCheck>,
+    /// Following the task (`None` when a pose is out of reach: it is not followed then).
+    pub task: Option<TaskCheck>,
     /// Remarks that do not make the layout unworkable (near-singular poses).
     pub warnings: Vec<String>,
 }
@@ -409,8 +519,8 @@ fn pose_check(
     }
 }
 
-/// Walks the straight line from `from` (joints `start`) down to `to`; returns the end joints,
-/// the check, and the first failure.
+/// Walks the straight line from `from` (joints `start`) down to `to`; returns the joints of
+/// every step after the start (empty on a failure), the check, and the first failure.
 fn walk_descent(
     robot: &Robot,
     bar: u8,
@@ -419,7 +529,7 @@ fn walk_descent(
     to: &Isometry3<f64>,
     start: Joints,
     options: &ReachOptions,
-) -> (Option<Joints>, DescentCheck, Option<ReachFailure>) {
+) -> (Vec<Joints>, DescentCheck, Option<ReachFailure>) {
     let d = to.translation.vector - from.translation.vector;
     let step = if options.descent_step > 0.0 {
         options.descent_step
@@ -428,6 +538,7 @@ fn walk_descent(
     };
     let n = ((d.norm() / step).ceil() as usize).max(1);
     let mut q = start;
+    let mut path = Vec::with_capacity(n);
     let mut largest = 0.0f64;
     let mut check = DescentCheck {
         bar,
@@ -446,7 +557,7 @@ fn walk_descent(
         let Some(next) = sols.solutions.first() else {
             check.largest_joint_step = largest;
             return (
-                None,
+                Vec::new(),
                 check,
                 Some(ReachFailure::Unreachable {
                     bar,
@@ -464,7 +575,7 @@ fn walk_descent(
         if jump > options.max_joint_step {
             check.largest_joint_step = largest;
             return (
-                None,
+                Vec::new(),
                 check,
                 Some(ReachFailure::ConfigurationChange {
                     bar,
@@ -476,10 +587,11 @@ fn walk_descent(
             );
         }
         q = next.joints;
+        path.push(q);
     }
     check.largest_joint_step = largest;
     check.continuous = true;
-    (Some(q), check, None)
+    (path, check, None)
 }
 
 /// Checks every pose the task needs (see [`task_poses`]) and gives a verdict per bar and for the
@@ -492,6 +604,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         bars: Vec::new(),
         poses: Vec::new(),
         descents: Vec::new(),
+        task: None,
         warnings: Vec::new(),
     };
     if robot.opw.is_none() {
@@ -502,6 +615,8 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
     }
     let poses = task_poses(cell);
     let world = bare_world(cell, robot);
+    let above = crate::pipeline::approach_joints(cell, robot);
+    let mut descents = replay::Descents::new();
     for bar in 1..=cell.bars.len() as u8 {
         let mut failure: Option<ReachFailure> = None;
         let mut bar_checks: Vec<PoseCheck> = Vec::new();
@@ -513,26 +628,32 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
             .copied();
         let mut start = None;
         if let Some(a) = &approach {
-            let sols = robot.inverse_near(&a.pose, &options.reference);
-            start = sols.solutions.first().map(|s| s.joints);
-            if start.is_none() {
-                failure = Some(ReachFailure::Unreachable {
-                    bar,
-                    level: None,
-                    phase: Phase::Approach,
-                    z: a.pose.translation.vector.z,
-                    why: sols.unreachable,
-                });
+            let solutions = robot.inverse(&a.pose).len();
+            match above[usize::from(bar) - 1] {
+                Ok(q) => start = Some(q),
+                Err(why) => {
+                    failure = Some(ReachFailure::Unreachable {
+                        bar,
+                        level: None,
+                        phase: Phase::Approach,
+                        z: a.pose.translation.vector.z,
+                        why,
+                    })
+                }
             }
-            bar_checks.push(pose_check(robot, world.as_ref(), a, start, sols.len()));
+            bar_checks.push(pose_check(robot, world.as_ref(), a, start, solutions));
         }
         for g in mine.iter().filter(|p| p.phase == Phase::Grasp) {
             let level = g.level.unwrap_or(0);
             let sols = robot.inverse(&g.pose);
             let mut end = None;
             if let (Some(a), Some(q0)) = (&approach, start) {
-                let (q, dc, fail) = walk_descent(robot, bar, level, &a.pose, &g.pose, q0, options);
-                end = q;
+                let (path, dc, fail) =
+                    walk_descent(robot, bar, level, &a.pose, &g.pose, q0, options);
+                end = path.last().copied();
+                if fail.is_none() {
+                    descents.insert((bar, level), path);
+                }
                 report.descents.push(dc);
                 if failure.is_none() {
                     failure = fail;
@@ -596,9 +717,45 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         });
         report.poses.extend(bar_checks);
     }
-    report.workable = report.bars.iter().all(|b| b.workable);
+    if report.reason.is_none() {
+        // Every pose reachable: follow the task for collisions and transfers.
+        let above: Vec<Joints> = above.iter().filter_map(|a| a.ok()).collect();
+        let failure = match replay::follow_task(cell, robot, &above, &descents) {
+            Ok((task, failure)) => {
+                report.task = Some(task);
+                failure
+            }
+            Err(e) => Some(ReachFailure::InvalidLayout {
+                message: error_chain(&e),
+            }),
+        };
+        if let Some(f) = failure {
+            if let Some(b) = f
+                .bar()
+                .and_then(|b| report.bars.get_mut(usize::from(b) - 1))
+            {
+                b.workable = false;
+                b.reason_text = Some(f.to_string());
+                b.reason = Some(f.clone());
+            }
+            report.reason = Some(f);
+        }
+    }
+    report.workable = report.reason.is_none() && report.bars.iter().all(|b| b.workable);
     report.reason_text = report.reason.as_ref().map(ToString::to_string);
     report
+}
+
+/// An error and its sources, joined by `: ` (as the binary prints them).
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        out.push_str(": ");
+        out.push_str(&s.to_string());
+        source = s.source();
+    }
+    out
 }
 
 /// As [`check`], after validating the cell: an invalid layout is not workable, with the
@@ -617,6 +774,7 @@ pub fn check_layout(cell: &Cell, robot: &Robot, options: &ReachOptions) -> Reach
                 bars: Vec::new(),
                 poses: Vec::new(),
                 descents: Vec::new(),
+                task: None,
                 warnings: Vec::new(),
             }
         }
@@ -654,6 +812,43 @@ mod tests {
             assert!(c > 0.0 && c < 0.2, "{p:?}");
         }
         assert!(r.descents.iter().all(|d| d.continuous && d.steps >= 2));
+        // The task was followed: 7 moves, a direct transfer before each pick and each place,
+        // and every line checked at least once per millimetre of TCP travel.
+        let task = r.task.unwrap();
+        assert_eq!(task.moves, 7);
+        assert_eq!(task.direct_transfers + task.detours, 14);
+        assert!(task.states_checked > 28 * 50, "{task:?}");
+    }
+
+    #[test]
+    fn a_bar_the_robot_stands_on_makes_the_first_transfer_fail_with_the_bodies() {
+        // The whole row pulled to 0.2 m with its table: the table's edge is inside the base.
+        let (mut cell, robot) = agilus_cell();
+        let spec = SweepSpec {
+            x: GridAxis {
+                min: 0.2,
+                max: 0.2,
+                step: 1.0,
+            },
+            y: GridAxis {
+                min: 0.0,
+                max: 0.0,
+                step: 1.0,
+            },
+            bar: None,
+        };
+        cell = spec.layout(&cell, 0.25, 0.0);
+        let r = check_layout(&cell, &robot, &ReachOptions::default());
+        match r.reason {
+            Some(ReachFailure::TransferBlocked {
+                bar: 1,
+                ref message,
+                ..
+            }) => {
+                assert!(message.contains("`table`"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

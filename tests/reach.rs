@@ -165,3 +165,198 @@ fn reach_and_plan_agree_on_a_workable_and_an_unworkable_layout() {
     assert!(stderr.contains(why), "reach: {verdict}\nplan: {stderr}");
     assert!(stderr.contains("bar 1"), "{stderr}");
 }
+
+// ---- reach and plan agree, collisions included (library calls: no process per layout) ----
+
+use tamp::cell::Cell;
+use tamp::pipeline::{plan, PlanError, PlanOptions};
+use tamp::reach::{check_layout, robot_for_cell, ReachFailure, ReachOptions, SweepSpec};
+
+/// Whether reach's failure and plan's error are the same reason: the same bodies in contact,
+/// the same bar out of reach, the same transfer, the same world or cell error.
+fn same_reason(f: &ReachFailure, e: &PlanError) -> bool {
+    match (f, e) {
+        (ReachFailure::Collision { a, b, .. }, PlanError::Collision { a: pa, b: pb, .. }) => {
+            (a, b) == (pa, pb)
+        }
+        (
+            ReachFailure::Unreachable { bar, .. } | ReachFailure::ConfigurationChange { bar, .. },
+            PlanError::Unreachable { bar: pb, .. } | PlanError::ConfigurationJump { bar: pb, .. },
+        ) => bar == pb,
+        (
+            ReachFailure::NoTransfer { bar, disc, .. },
+            PlanError::NoTransfer {
+                bar: pb, disc: pd, ..
+            },
+        ) => (bar, disc) == (pb, pd),
+        (ReachFailure::TransferBlocked { message, .. }, PlanError::World(w)) => {
+            *message == w.to_string()
+        }
+        (ReachFailure::InvalidLayout { message }, PlanError::Cell(c)) => *message == c.to_string(),
+        _ => false,
+    }
+}
+
+/// Checks `cell` with reach and plans it: both workable, or both failing for the same reason.
+/// Returns reach's failure.
+fn agree(cell: &Cell) -> Option<ReachFailure> {
+    let robot = robot_for_cell(cell).unwrap();
+    let reach = check_layout(cell, &robot, &ReachOptions::default());
+    let planned = plan(cell, &PlanOptions::default());
+    match (&reach.reason, planned) {
+        (None, Ok(p)) => {
+            assert!(reach.workable);
+            assert_eq!(p.output.summary.moves, reach.task.as_ref().unwrap().moves);
+            None
+        }
+        (Some(f), Err(e)) => {
+            assert!(!reach.workable);
+            assert!(
+                same_reason(f, &e),
+                "reach: {f}\nplan: {e} ({e:?})\nbars {:?}",
+                cell.bars.iter().map(|b| b.position).collect::<Vec<_>>()
+            );
+            Some(f.clone())
+        }
+        (r, p) => panic!(
+            "reach and plan disagree: reach {:?}, plan {:?}",
+            r.as_ref().map(ToString::to_string),
+            p.map(|_| "planned").map_err(|e| e.to_string())
+        ),
+    }
+}
+
+#[test]
+fn a_fixture_the_open_gripper_hits_is_unworkable_for_reach_and_plan() {
+    // A small sensor block beside bar 3, lower than the bar: the fingers, open around a disc
+    // going down to level 0, hit it.
+    let mut cell = Cell::default();
+    cell.obstacles.push(tamp::cell::Fixture {
+        name: "sensor".into(),
+        center: [0.565, 0.2, 0.015],
+        size: [0.02, 0.02, 0.03],
+    });
+    let f = agree(&cell).expect("unworkable");
+    match &f {
+        ReachFailure::Collision {
+            bar, level, b, a, ..
+        } => {
+            assert_eq!((*bar, *level, b.as_str()), (3, 0, "sensor"), "{f}");
+            assert!(a.starts_with("finger"), "{f}");
+        }
+        other => panic!("{other}"),
+    }
+    let text = f.to_string();
+    assert!(text.contains("bar 3, level 0, place of disc 1"), "{text}");
+    assert!(text.contains("collision between finger"), "{text}");
+    // A little further out, the fingers pass it: both plan.
+    cell.obstacles[0].center[0] = 0.6;
+    assert_eq!(agree(&cell), None);
+}
+
+#[test]
+fn a_bar_too_close_behind_another_is_unworkable_for_reach_and_plan() {
+    // Bar 3 6.5 mm further than the widest disc behind bar 2: picking a disc from bar 2, a
+    // finger comes down onto the largest disc resting on bar 3.
+    let mut cell = Cell::default();
+    cell.bars[2].position = [0.6, 0.0, 0.0];
+    let f = agree(&cell).expect("unworkable");
+    assert!(
+        matches!(&f, ReachFailure::Collision { bar: 2, disc: 2, action: "pick", b, .. } if b == "disc_3"),
+        "{f}"
+    );
+    // 1 cm further: free.
+    cell.bars[2].position = [0.61, 0.0, 0.0];
+    assert_eq!(agree(&cell), None);
+}
+
+#[test]
+fn a_transfer_that_cannot_be_made_is_unworkable_for_reach_and_plan() {
+    let cell = Cell::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/cells/blocked_1_3.toml"
+    )))
+    .unwrap();
+    let f = agree(&cell).expect("unworkable");
+    assert!(
+        matches!(
+            f,
+            ReachFailure::NoTransfer {
+                bar: 3,
+                carrying: true,
+                detours_forbidden: true,
+                ..
+            }
+        ),
+        "{f}"
+    );
+}
+
+#[test]
+fn reach_and_plan_agree_over_a_grid_of_layouts() {
+    // Bar 3 moved over points of a sweep grid: workable, a finger on a disc of a neighbouring
+    // bar (in front of and behind bar 2), out of reach, off the table. n = 2 keeps it short.
+    let cell = Cell::default().with_discs(2);
+    let (x, y) = tamp::reach::parse_grid("x=0.4:0.9:0.1,y=0:0.4:0.1").unwrap();
+    let spec = SweepSpec { x, y, bar: Some(3) };
+    let mut kinds = std::collections::BTreeSet::new();
+    let mut workable = 0;
+    for (x, y) in [
+        (0.4, 0.0),
+        (0.6, 0.0),
+        (0.7, 0.0),
+        (0.5, 0.2),
+        (0.6, 0.3),
+        (0.8, 0.4),
+        (0.9, 0.1),
+    ] {
+        match agree(&spec.layout(&cell, x, y)) {
+            None => workable += 1,
+            Some(f) => {
+                kinds.insert(
+                    format!("{f:?}")
+                        .split([' ', '{'])
+                        .next()
+                        .unwrap()
+                        .to_owned(),
+                );
+            }
+        }
+    }
+    assert!(workable >= 2, "{workable}");
+    // collisions, unreachable poses and invalid layouts all occur
+    assert_eq!(kinds.len(), 3, "{kinds:?}");
+}
+
+#[test]
+fn reach_walks_from_the_approach_joints_plan_stands_at() {
+    let cell = Cell::default();
+    let robot = robot_for_cell(&cell).unwrap();
+    let reach = check_layout(&cell, &robot, &ReachOptions::default());
+    let above = tamp::pipeline::approach_joints(&cell, &robot);
+    let p = plan(&cell, &PlanOptions::default()).unwrap();
+    let targets: Vec<[f64; 6]> = p
+        .output
+        .krl
+        .iter()
+        .filter_map(|s| match s {
+            tamp::export::KrlStep::Ptp { target, .. } => Some(*target),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(targets[0], above[0].unwrap(), "the plan starts above bar 1");
+    for bar in 1..=3u8 {
+        let q = above[usize::from(bar) - 1].unwrap();
+        let pose = reach
+            .poses
+            .iter()
+            .find(|p| p.bar == bar && p.level.is_none())
+            .unwrap();
+        assert_eq!(pose.chosen, Some(q), "bar {bar}");
+        // plan goes to exactly these joints before each pick and place at this bar
+        assert!(
+            targets.contains(&q),
+            "bar {bar}: {q:?} not among plan's targets"
+        );
+    }
+}

@@ -132,6 +132,13 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
         }
     }
     println!();
+    if let Some(t) = &r.task {
+        println!(
+            "task followed as `tamp plan` does: {} moves, {} direct transfers, {} detours, {} \
+             states checked for collision along the lines (discs where they stand)",
+            t.moves, t.direct_transfers, t.detours, t.states_checked
+        );
+    }
     for w in &r.warnings {
         println!("warning: {w}");
     }
