@@ -14,6 +14,26 @@
 //!   R(s, a) − (time of the move [s]); post-optimised undiscounted (γ = 1) so that the greedy plan
 //!   minimises the sum of move times, i.e. the cycle time.
 //!
+//! # When time costs can change the plan, and what can block a move
+//! Every move is timed as lines, gripper dwells and joint-space transfers between the bars'
+//! fixed approach joints ([`crate::pipeline::approach_joints`]). A direct transfer a → b is
+//! never slower than a → c → b: each joint travels no further (triangle inequality per joint),
+//! and the two moves add two lines, two dwells and a stop. And when a carried disc can go
+//! a → c and c → b, the two transfers joined above bar c are themselves a collision-free
+//! carried detour a → b (above bar c the disc clears every stack, since the approach height
+//! clears the highest). Hence:
+//! - with detours allowed, no obstacle can block a 1 ↔ 3 carry while 1 ↔ 2 and 2 ↔ 3 stay
+//!   possible — only a planner that misses the detour through bar 2 could; a cell blocks
+//!   1 ↔ 3 by forbidding carried detours (`motion.carry_detours = false`,
+//!   `tests/cells/blocked_1_3.toml`), not by its geometry;
+//! - time costs pick a plan with more moves only when the planner's detour a → b is slower
+//!   than the two moves through bar c (lines and dwells included), i.e. worse than the detour
+//!   it could have taken above bar c; on every cell tried (posts and walls between bars 1 and
+//!   3, low and tall, bars in a row and in a triangle, fast lines and short dwells) the
+//!   planner's detour was faster and the time-cost plan was the fewest-moves plan. Time costs
+//!   still choose among the motions (which approach, which detour) and predict the cycle time
+//!   exactly.
+//!
 //! # Cache keys, and why they are sound
 //! Every answer is cached; a key holds everything the motion depends on in the model:
 //! - a line (approach or retreat) at (bar, level, direction): its poses are

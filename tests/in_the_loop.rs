@@ -180,3 +180,30 @@ fn undiscounted_post_optimisation_minimises_the_sum_of_costs() {
     assert!((post.q.row_max(start_row) - (1.0 - 8.0)).abs() < 1e-9);
     assert_eq!(plan.len() - 1, 8);
 }
+
+#[test]
+fn with_detours_allowed_the_post_blocks_nothing_and_time_costs_keep_the_fewest_moves() {
+    // The blocked cell with carried detours allowed: the 1 -> 3 carry of the large disc goes
+    // round the post (one more waypoint than on the open cell), so nothing is avoided, and
+    // the time-cost plan is the fewest-moves plan (see the feasibility module docs: a detour
+    // is never slower than two moves through the middle bar when the planner finds the way
+    // above it).
+    let mut cell = blocked_cell();
+    cell.motion.carry_detours = true;
+    let fewest = plan(&cell, &options(2, Feasibility::Motion, TaskCosts::Moves)).unwrap();
+    let timed = plan(&cell, &options(2, Feasibility::Motion, TaskCosts::Time)).unwrap();
+    let open = plan(
+        &Cell::default(),
+        &options(2, Feasibility::Rules, TaskCosts::Moves),
+    )
+    .unwrap();
+    assert_eq!(moves(&fewest.program), vec![(1, 2), (1, 3), (2, 3)]);
+    assert!(fewest.in_the_loop.unwrap().avoided.is_empty());
+    assert!(fewest.output.summary.waypoints > open.output.summary.waypoints);
+    assert_eq!(timed.program, fewest.program);
+    let (tf, tt) = (
+        fewest.output.summary.cycle_time,
+        timed.output.summary.cycle_time,
+    );
+    assert!((tf - tt).abs() < 1e-9, "{tf} vs {tt}");
+}
