@@ -432,9 +432,11 @@ pub struct BarVerdict {
 /// The result of [`check`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReachReport {
-    /// Every bar workable.
+    /// Every bar the task uses workable, and the task followed without a collision or a
+    /// transfer the planner cannot make.
     pub workable: bool,
-    /// The first failure, if any.
+    /// The failure `tamp plan` would meet first, if any: the first bar the task visits with a
+    /// pose out of reach, else the first transfer it cannot make, else the first collision.
     pub reason: Option<ReachFailure>,
     /// The reason as text.
     pub reason_text: Option<String>,
@@ -613,6 +615,29 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         report.reason = Some(ReachFailure::NoAnalyticIk);
         return report;
     }
+    // The program `tamp plan` follows by default, and the order in which it first visits the
+    // bars: plan meets a bar's failure on its first visit.
+    let (spec, learn) = crate::pipeline::task_spec(cell);
+    let program = match task::solve(&spec, &learn) {
+        Ok(s) => s.program,
+        Err(e) => {
+            let f = ReachFailure::InvalidLayout {
+                message: error_chain(&e),
+            };
+            report.workable = false;
+            report.reason_text = Some(f.to_string());
+            report.reason = Some(f);
+            return report;
+        }
+    };
+    let mut visits: Vec<u8> = Vec::new();
+    for step in &program.steps {
+        if let task::TaskStep::Move { bar, .. } = *step {
+            if !visits.contains(&bar) {
+                visits.push(bar);
+            }
+        }
+    }
     let poses = task_poses(cell);
     let world = bare_world(cell, robot);
     let above = crate::pipeline::approach_joints(cell, robot);
@@ -704,9 +729,6 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
                 ));
             }
         }
-        if report.reason.is_none() {
-            report.reason.clone_from(&failure);
-        }
         report.bars.push(BarVerdict {
             bar,
             workable: failure.is_none(),
@@ -717,10 +739,24 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         });
         report.poses.extend(bar_checks);
     }
+    for b in &report.bars {
+        if let (false, Some(why)) = (visits.contains(&b.bar), &b.reason_text) {
+            report.warnings.push(format!(
+                "bar {} is not used by the task of {} disc(s), so this does not count: {why}",
+                b.bar, cell.discs.count
+            ));
+        }
+    }
+    report.reason = visits
+        .iter()
+        .find_map(|&bar| report.bars.get(usize::from(bar) - 1)?.reason.clone());
     if report.reason.is_none() {
-        // Every pose reachable: follow the task for collisions and transfers.
-        let above: Vec<Joints> = above.iter().filter_map(|a| a.ok()).collect();
-        let failure = match replay::follow_task(cell, robot, &above, &descents) {
+        // Every pose the task visits reachable: follow it for collisions and transfers.
+        let above: Vec<Joints> = above
+            .iter()
+            .map(|a| a.unwrap_or(crate::pipeline::HOME))
+            .collect();
+        let failure = match replay::follow_task(cell, robot, &program, &above, &descents) {
             Ok((task, failure)) => {
                 report.task = Some(task);
                 failure
@@ -741,7 +777,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
             report.reason = Some(f);
         }
     }
-    report.workable = report.reason.is_none() && report.bars.iter().all(|b| b.workable);
+    report.workable = report.reason.is_none();
     report.reason_text = report.reason.as_ref().map(ToString::to_string);
     report
 }

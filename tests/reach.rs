@@ -360,3 +360,31 @@ fn reach_walks_from_the_approach_joints_plan_stands_at() {
         );
     }
 }
+
+#[test]
+fn the_reason_is_the_bar_plan_meets_first_and_unused_bars_do_not_count() {
+    // Bars 2 and 3 both 1.3 m out, beyond reach, on a larger table.
+    let mut cell = Cell::default();
+    cell.table.center = [0.9, 0.0];
+    cell.table.size = [1.2, 1.2, 0.04];
+    cell.bars[1].position = [1.3, 0.0, 0.0];
+    cell.bars[2].position = [1.3, 0.2, 0.0];
+    // Three discs: the first move goes to bar 3, so plan meets bar 3 first.
+    assert_eq!(agree(&cell).unwrap().bar(), Some(3));
+    // Two discs: the first move goes to bar 2.
+    assert_eq!(agree(&cell.clone().with_discs(2)).unwrap().bar(), Some(2));
+    // One disc, bar 3 back in reach: the task never uses bar 2, so it does not count.
+    let mut one = cell.with_discs(1);
+    one.bars[2].position = [0.5, 0.2, 0.0];
+    assert_eq!(agree(&one), None);
+    let robot = robot_for_cell(&one).unwrap();
+    let r = check_layout(&one, &robot, &ReachOptions::default());
+    assert!(!r.bars[1].workable);
+    assert!(
+        r.warnings
+            .iter()
+            .any(|w| w.starts_with("bar 2 is not used")),
+        "{:?}",
+        r.warnings
+    );
+}

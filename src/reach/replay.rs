@@ -2,7 +2,7 @@
 //! it, with the discs where they stand at each step.
 //!
 //! The program is the one `tamp plan` makes by default (rules only, fewest moves:
-//! [`task::solve`] with [`crate::pipeline::task_spec`]). Every transfer is planned as the
+//! [`task::solve`] with [`crate::pipeline::task_spec`]); the caller solves it. Every transfer is planned as the
 //! pipeline plans it ([`crate::pipeline::transfer_path`], in the planning world with the cell's
 //! clearances, the carried disc attached); every approach and retreat line is walked from the
 //! bar's approach joints ([`crate::pipeline::approach_joints`]) and each step of it checked by
@@ -23,9 +23,7 @@ use task::TaskStep;
 
 use super::{Phase, ReachFailure};
 use crate::cell::Cell;
-use crate::pipeline::{
-    collision_world, planning_world, task_spec, transfer_path, PlanError, TransferRefusal,
-};
+use crate::pipeline::{collision_world, planning_world, transfer_path, PlanError, TransferRefusal};
 
 /// What following the task found.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -132,11 +130,10 @@ fn check_line(
 pub(super) fn follow_task(
     cell: &Cell,
     robot: &Robot,
+    program: &task::TaskProgram,
     above: &[Joints],
     descents: &Descents,
 ) -> Result<(TaskCheck, Option<ReachFailure>), PlanError> {
-    let (spec, learn) = task_spec(cell);
-    let program = task::solve(&spec, &learn)?.program;
     let mut world = collision_world(cell, robot)?;
     let mut planning = planning_world(cell, robot)?;
     let resolution = cell.motion.check_resolution;
