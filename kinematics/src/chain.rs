@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use nalgebra::{Isometry3, Matrix3, Matrix6xX, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix6xX, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use crate::trig::sin_cos;
 use crate::KinematicsError;
@@ -21,13 +21,26 @@ pub enum JointKind {
     Fixed,
 }
 
-/// How a joint axis is stored, for fast forward kinematics.
+/// One step of the compiled forward kinematics: the joints of a chain become a short program
+/// over a rotation (a unit quaternion) and a position, each step specialised to its joint (a
+/// shift along one axis, a turn about a principal axis with one half-angle sine and cosine), so
+/// that no rotation matrix is formed and none is converted to a quaternion at the end.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum AxisKind {
-    /// Along ±x, ±y or ±z: index 0..3 and sign.
-    Principal(usize, f64),
-    /// Any other unit axis.
-    General,
+enum Op {
+    /// p += v · (column k of R): an origin along one axis of the parent frame.
+    Shift(usize, f64),
+    /// p += R · v: any other origin.
+    Translate(Vector3<f64>),
+    /// R ← R · Q: a fixed origin rotation.
+    Rotate(Quaternion<f64>),
+    /// R ← R · rot(e_k, ±q) of the next moving joint (the sign is in the joint's angle sign).
+    Turn(usize),
+    /// R ← R · rot(axis, q) of the next moving joint, any unit axis.
+    TurnGeneral(Vector3<f64>),
+    /// p += R · axis · q of the next moving joint (prismatic).
+    Slide(Vector3<f64>),
+    /// The end of a joint: its child frame is complete.
+    Frame,
 }
 
 /// One joint of a chain (fixed ones included) with its fixed origin transform.
@@ -43,13 +56,6 @@ pub struct ChainJoint {
     pub origin: Isometry3<f64>,
     /// The unit axis in the joint frame.
     pub axis: Vector3<f64>,
-    origin_p: Vector3<f64>,
-    /// The single non-zero component of `origin_p` (index, value), or `None`.
-    origin_p_axis: Option<(usize, f64)>,
-    origin_p_zero: bool,
-    origin_r: Matrix3<f64>,
-    origin_r_identity: bool,
-    axis_kind: AxisKind,
 }
 
 /// A serial chain of joints from a base link to a tip link, loaded from URDF.
@@ -71,9 +77,12 @@ pub struct ChainJoint {
 #[derive(Debug, Clone)]
 pub struct Chain {
     joints: Vec<ChainJoint>,
+    /// The compiled forward kinematics (see [`Op`]).
+    ops: Vec<Op>,
     joint_names: Vec<String>,
-    /// Per moving joint: the sign applied to q before the sine and cosine (−1 for axes along
-    /// −x, −y, −z, whose rotation is applied about the positive axis).
+    /// Per moving joint: the factor applied to q before the sine and cosine: ½ for the
+    /// half-angle of the quaternion, negative for axes along −x, −y, −z (whose rotation is
+    /// applied about the positive axis).
     angle_sign: Vec<f64>,
     frame_names: Vec<String>,
     lower: Vec<f64>,
@@ -216,6 +225,7 @@ impl Chain {
         path.reverse();
 
         let mut joints = Vec::with_capacity(path.len());
+        let mut ops = Vec::new();
         let mut joint_names = Vec::new();
         let mut angle_sign = Vec::new();
         let mut frame_names = vec![base_link.to_string()];
@@ -247,7 +257,7 @@ impl Chain {
             let origin =
                 Isometry3::from_parts(Translation3::from(Vector3::from(j.origin.xyz.0)), rot);
             let mut axis = Vector3::from(j.axis.xyz.0);
-            let mut axis_kind = AxisKind::General;
+            let mut principal = None;
             if kind != JointKind::Fixed {
                 let n = axis.norm();
                 if !n.is_finite() || n < 1e-12 {
@@ -262,7 +272,7 @@ impl Chain {
                         let sign = axis[k].signum();
                         axis = Vector3::zeros();
                         axis[k] = sign;
-                        axis_kind = AxisKind::Principal(k, sign);
+                        principal = Some((k, sign));
                         break;
                     }
                 }
@@ -287,9 +297,10 @@ impl Chain {
                     });
                 }
                 joint_names.push(j.name.clone());
-                angle_sign.push(match axis_kind {
-                    AxisKind::Principal(_, sign) => sign,
-                    AxisKind::General => 1.0,
+                angle_sign.push(match (kind, principal) {
+                    (JointKind::Prismatic, _) => 1.0,
+                    (_, Some((_, sign))) => 0.5 * sign,
+                    (_, None) => 0.5,
                 });
                 lower.push(lo);
                 upper.push(hi);
@@ -299,8 +310,23 @@ impl Chain {
                     j.limit.velocity
                 });
             }
-            let origin_r = *rot.to_rotation_matrix().matrix();
-            let origin_r_identity = j.origin.rpy.0 == [0.0; 3];
+            let v = j.origin.xyz.0;
+            let nonzero: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
+            match nonzero[..] {
+                [] => {}
+                [k] => ops.push(Op::Shift(k, v[k])),
+                _ => ops.push(Op::Translate(Vector3::from(v))),
+            }
+            if j.origin.rpy.0 != [0.0; 3] {
+                ops.push(Op::Rotate(rot.into_inner()));
+            }
+            match (kind, principal) {
+                (JointKind::Fixed, _) => {}
+                (JointKind::Prismatic, _) => ops.push(Op::Slide(axis)),
+                (JointKind::Revolute, Some((k, _))) => ops.push(Op::Turn(k)),
+                (JointKind::Revolute, None) => ops.push(Op::TurnGeneral(axis)),
+            }
+            ops.push(Op::Frame);
             frame_names.push(j.child.link.clone());
             joints.push(ChainJoint {
                 name: j.name.clone(),
@@ -308,20 +334,11 @@ impl Chain {
                 kind,
                 origin,
                 axis,
-                origin_p: Vector3::from(j.origin.xyz.0),
-                origin_p_axis: {
-                    let v = j.origin.xyz.0;
-                    let nz: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
-                    (nz.len() == 1).then(|| (nz[0], v[nz[0]]))
-                },
-                origin_p_zero: j.origin.xyz.0 == [0.0; 3],
-                origin_r,
-                origin_r_identity,
-                axis_kind,
             });
         }
         Ok(Chain {
             joints,
+            ops,
             joint_names,
             angle_sign,
             frame_names,
@@ -415,50 +432,9 @@ impl Chain {
         Ok(())
     }
 
-    /// Applies joint `j` with value `q` (ignored for fixed joints) to the frame (r, p); `sc` is
-    /// the sine and cosine of the rotation angle of a revolute joint (see [`Chain::trig`]).
-    #[inline(always)]
-    fn step(j: &ChainJoint, q: f64, sc: (f64, f64), r: &mut Matrix3<f64>, p: &mut Vector3<f64>) {
-        if let Some((k, v)) = j.origin_p_axis {
-            *p += r.column(k) * v;
-        } else if !j.origin_p_zero {
-            *p += *r * j.origin_p;
-        }
-        if !j.origin_r_identity {
-            *r *= j.origin_r;
-        }
-        match j.kind {
-            JointKind::Fixed => {}
-            JointKind::Prismatic => *p += *r * (j.axis * q),
-            JointKind::Revolute => {
-                let (s, c) = sc;
-                match j.axis_kind {
-                    AxisKind::Principal(k, _) => {
-                        let (a, b) = match k {
-                            0 => (1, 2),
-                            1 => (2, 0),
-                            _ => (0, 1),
-                        };
-                        let ca = r.column(a).into_owned();
-                        let cb = r.column(b).into_owned();
-                        r.set_column(a, &(ca * c + cb * s));
-                        r.set_column(b, &(cb * c - ca * s));
-                    }
-                    AxisKind::General => {
-                        // Rodrigues: c I + (1 − c) a aᵀ + s [a]×.
-                        let a = j.axis;
-                        let rot = Matrix3::identity() * c
-                            + a * a.transpose() * (1.0 - c)
-                            + a.cross_matrix() * s;
-                        *r *= rot;
-                    }
-                }
-            }
-        }
-    }
-
-    /// Sine and cosine of the rotation angle of every moving joint (for prismatic ones unused),
-    /// computed in one pass so that the processor overlaps them.
+    /// Sine and cosine of the scaled value of every moving joint (the half-angle of a revolute
+    /// joint; unused for prismatic ones), computed in one pass so that the processor overlaps
+    /// them.
     #[inline(always)]
     fn trig(&self, q: &[f64], out: &mut [(f64, f64)]) {
         for (k, (o, v)) in out.iter_mut().zip(q).enumerate() {
@@ -481,12 +457,16 @@ impl Chain {
         }
     }
 
-    fn to_isometry(r: &Matrix3<f64>, p: &Vector3<f64>) -> Isometry3<f64> {
-        let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
-        Isometry3::from_parts(Translation3::from(*p), q)
+    fn to_isometry(r: &Quaternion<f64>, p: &Vector3<f64>) -> Isometry3<f64> {
+        Isometry3::from_parts(Translation3::from(*p), UnitQuaternion::new_unchecked(*r))
     }
 
     /// The pose of the tip frame in the base frame for joint values `q`.
+    ///
+    /// Runs the chain's compiled program (see the type `Op` in the source): per joint one
+    /// sine and cosine of the half-angle, a quaternion product specialised to the axis and a
+    /// shift along the origin's axis, with no rotation matrix and no matrix-to-quaternion
+    /// conversion.
     ///
     /// # Panics
     /// When `q.len() != self.dof()` (a programming error; check user input with
@@ -494,34 +474,90 @@ impl Chain {
     pub fn forward(&self, q: &[f64]) -> Isometry3<f64> {
         assert_eq!(q.len(), self.dof(), "joint vector length");
         self.with_trig(q, |sc| {
-            let (r, p) = self.walk(q, sc, |_, _| {});
+            let (r, p) = self.walk(q, sc, |_, _, _| {});
             Self::to_isometry(&r, &p)
         })
     }
 
-    /// Composes the joints from the base to the tip with the joint values `q` and their sines and
-    /// cosines `sc`, calling `visit` with the rotation and position after every joint; returns
-    /// the tip's.
+    /// Runs the compiled program with the joint values `q` and the sines and cosines `sc` of
+    /// their scaled values, calling `visit` with the index of the joint, the rotation and the
+    /// position after every joint; returns the tip's.
     #[inline(always)]
     fn walk(
         &self,
         q: &[f64],
         sc: &[(f64, f64)],
-        mut visit: impl FnMut(&Matrix3<f64>, &Vector3<f64>),
-    ) -> (Matrix3<f64>, Vector3<f64>) {
-        let mut r = Matrix3::identity();
+        mut visit: impl FnMut(usize, &Quaternion<f64>, &Vector3<f64>),
+    ) -> (Quaternion<f64>, Vector3<f64>) {
+        // The rotation as a unit quaternion (w; x, y, z).
+        let (mut w, mut x, mut y, mut z) = (1.0, 0.0, 0.0, 0.0);
         let mut p = Vector3::zeros();
         let mut k = 0;
-        for j in &self.joints {
-            if j.kind == JointKind::Fixed {
-                Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
-            } else {
-                Self::step(j, q[k], sc[k], &mut r, &mut p);
-                k += 1;
+        let mut joint = 0;
+        for op in &self.ops {
+            match *op {
+                Op::Shift(axis, v) => {
+                    // v times column `axis` of the rotation matrix of the quaternion.
+                    let v2 = v + v;
+                    match axis {
+                        0 => {
+                            p.x += v - v2 * (y * y + z * z);
+                            p.y += v2 * (x * y + w * z);
+                            p.z += v2 * (x * z - w * y);
+                        }
+                        1 => {
+                            p.x += v2 * (x * y - w * z);
+                            p.y += v - v2 * (x * x + z * z);
+                            p.z += v2 * (y * z + w * x);
+                        }
+                        _ => {
+                            p.x += v2 * (x * z + w * y);
+                            p.y += v2 * (y * z - w * x);
+                            p.z += v - v2 * (x * x + y * y);
+                        }
+                    }
+                }
+                Op::Translate(v) => p += rotate(w, x, y, z, &v),
+                Op::Rotate(r) => {
+                    (w, x, y, z) = (
+                        w * r.w - x * r.i - y * r.j - z * r.k,
+                        w * r.i + x * r.w + y * r.k - z * r.j,
+                        w * r.j - x * r.k + y * r.w + z * r.i,
+                        w * r.k + x * r.j - y * r.i + z * r.w,
+                    );
+                }
+                Op::Turn(axis) => {
+                    // Right product with (cos h; sin h e_axis).
+                    let (s, c) = sc[k];
+                    k += 1;
+                    (w, x, y, z) = match axis {
+                        0 => (c * w - s * x, c * x + s * w, c * y + s * z, c * z - s * y),
+                        1 => (c * w - s * y, c * x - s * z, c * y + s * w, c * z + s * x),
+                        _ => (c * w - s * z, c * x + s * y, c * y - s * x, c * z + s * w),
+                    };
+                }
+                Op::TurnGeneral(a) => {
+                    let (s, c) = sc[k];
+                    k += 1;
+                    let (ax, ay, az) = (s * a.x, s * a.y, s * a.z);
+                    (w, x, y, z) = (
+                        w * c - x * ax - y * ay - z * az,
+                        w * ax + x * c + y * az - z * ay,
+                        w * ay - x * az + y * c + z * ax,
+                        w * az + x * ay - y * ax + z * c,
+                    );
+                }
+                Op::Slide(a) => {
+                    p += rotate(w, x, y, z, &(a * q[k]));
+                    k += 1;
+                }
+                Op::Frame => {
+                    visit(joint, &Quaternion::new(w, x, y, z), &p);
+                    joint += 1;
+                }
             }
-            visit(&r, &p);
         }
-        (r, p)
+        (Quaternion::new(w, x, y, z), p)
     }
 
     /// As [`Chain::forward`], but checks the length and finiteness of `q` first.
@@ -543,7 +579,7 @@ impl Chain {
         out.clear();
         out.push(Isometry3::identity());
         self.with_trig(q, |sc| {
-            self.walk(q, sc, |r, p| out.push(Self::to_isometry(r, p)));
+            self.walk(q, sc, |_, r, p| out.push(Self::to_isometry(r, p)));
         })
     }
 
@@ -568,32 +604,24 @@ impl Chain {
             *jac = Matrix6xX::zeros(self.dof());
         }
         self.with_trig(q, |sc| {
-            let mut r = Matrix3::identity();
-            let mut p = Vector3::zeros();
             let mut k = 0;
-            for j in &self.joints {
+            // The frame after a joint has the joint's axis (a turn about an axis keeps it) and,
+            // for a revolute joint, its origin: store axis and origin, the tip comes last.
+            let (r, p) = self.walk(q, sc, |joint, r, p| {
+                let j = &self.joints[joint];
                 if j.kind == JointKind::Fixed {
-                    Self::step(j, 0.0, (0.0, 1.0), &mut r, &mut p);
-                    continue;
+                    return;
                 }
-                // Axis and origin in the base frame, after the fixed origin transform.
-                let mut r0 = r;
-                let p0 = p + r * j.origin_p;
-                if !j.origin_r_identity {
-                    r0 *= j.origin_r;
-                }
-                let z = r0 * j.axis;
-                // The linear part needs the tip: store the point for now.
+                let z = rotate(r.w, r.i, r.j, r.k, &j.axis);
                 if j.kind == JointKind::Prismatic {
                     jac.fixed_view_mut::<3, 1>(0, k).copy_from(&z);
                     jac.fixed_view_mut::<3, 1>(3, k).fill(0.0);
                 } else {
-                    jac.fixed_view_mut::<3, 1>(0, k).copy_from(&p0);
+                    jac.fixed_view_mut::<3, 1>(0, k).copy_from(p);
                     jac.fixed_view_mut::<3, 1>(3, k).copy_from(&z);
                 }
-                Self::step(j, q[k], sc[k], &mut r, &mut p);
                 k += 1;
-            }
+            });
             let mut k = 0;
             for j in &self.joints {
                 match j.kind {
@@ -611,4 +639,12 @@ impl Chain {
             Self::to_isometry(&r, &p)
         })
     }
+}
+
+/// The vector `v` rotated by the unit quaternion (w; x, y, z): v + 2w (u × v) + 2 u × (u × v).
+#[inline(always)]
+fn rotate(w: f64, x: f64, y: f64, z: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    let u = Vector3::new(x, y, z);
+    let t = u.cross(v) * 2.0;
+    v + t * w + u.cross(&t)
 }
