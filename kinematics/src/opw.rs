@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::trig::sin_cos;
+use crate::trig::{atan2, sin_cos};
 use crate::{Joints, KinematicsError};
 
 /// OPW parameters of a robot, with its joint limits.
@@ -385,8 +385,8 @@ impl Opw {
 
         let rxy2 = cx * cx + cy * cy;
         let nx1 = (rxy2 - self.b * self.b).max(0.0).sqrt() - self.a1;
-        let tmp1 = cy.atan2(cx);
-        let tmp2 = self.b.atan2(nx1 + self.a1);
+        let tmp1 = atan2(cy, cx);
+        let tmp2 = atan2(self.b, nx1 + self.a1);
         let theta1 = [tmp1 - tmp2, tmp1 + tmp2 - PI];
         let shoulder = rxy2.sqrt() < SINGULARITY_TOLERANCE;
 
@@ -394,7 +394,9 @@ impl Opw {
         let kappa2 = self.a2 * self.a2 + self.c3 * self.c3;
         let kappa = kappa2.sqrt();
         let c2sq = self.c2 * self.c2;
-        let psi3 = self.a2.atan2(self.c3);
+        let psi3 = atan2(self.a2, self.c3);
+        // The value of A3 with the arm stretched, for Status bit 1.
+        let phi3 = self.stretched_a3(psi3);
         // s: distance from the A2 axis to the wrist centre for the front and the back branch.
         let horiz = [nx1, nx1 + 2.0 * self.a1];
         let mut best_miss = f64::INFINITY;
@@ -418,11 +420,11 @@ impl Opw {
             let a = cos_a.clamp(-1.0, 1.0).acos();
             let bb = cos_b.clamp(-1.0, 1.0).acos();
             if back == 0 {
-                let phi = h.atan2(tmp3);
+                let phi = atan2(h, tmp3);
                 arms[n_arms] = (theta1[0], -a + phi, bb - psi3, 0, elbow);
                 arms[n_arms + 1] = (theta1[0], a + phi, -bb - psi3, 2, elbow);
             } else {
-                let phi = h.atan2(tmp3);
+                let phi = atan2(h, tmp3);
                 arms[n_arms] = (theta1[1], -a - phi, bb - psi3, 4, elbow);
                 arms[n_arms + 1] = (theta1[1], a - phi, -bb - psi3, 6, elbow);
             }
@@ -434,8 +436,10 @@ impl Opw {
         }
 
         let mut nearest_violation: Option<(f64, Unreachable)> = None;
+        // θ1 takes one value per front/back pair of arms: its sine and cosine once each.
+        let sc1 = [sin_cos(theta1[0]), sin_cos(theta1[1])];
         for &(t1, t2, t3, branch, elbow) in &arms[..n_arms] {
-            let (s1, c1) = sin_cos(t1);
+            let (s1, c1) = sc1[usize::from(branch >> 2)];
             let (s23, c23) = sin_cos(t2 + t3);
             let r0c = Matrix3::new(
                 c1 * c23,
@@ -459,55 +463,62 @@ impl Opw {
                 cx1 * s1 + self.b * c1,
                 cz1 + self.c1,
             );
+            let overhead = c.x * c1 + c.y * s1 < 0.0;
             let s5 = (rce[(0, 2)].powi(2) + rce[(1, 2)].powi(2)).sqrt();
-            let t5 = s5.atan2(rce[(2, 2)]);
+            let t5 = atan2(s5, rce[(2, 2)]);
             let wrist = s5 < SINGULARITY_TOLERANCE;
             let t4 = if s5 < 1e-9 {
                 // Exactly singular: only θ4 + θ6 matters; keep A4 at the hint or 0.
                 let q4 = near.map_or(0.0, |n| n[3]);
                 q4 * self.sign_corrections[3] as f64 - self.offsets[3]
             } else {
-                rce[(1, 2)].atan2(rce[(0, 2)])
+                atan2(rce[(1, 2)], rce[(0, 2)])
             };
+            // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
+            // is poorly conditioned.
+            let (s4, c4) = sin_cos(t4);
+            let (s5, c5) = sin_cos(t5);
+            // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
+            let m00 = c4 * c5 * rce[(0, 0)] + s4 * c5 * rce[(1, 0)] - s5 * rce[(2, 0)];
+            let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];
+            let t6 = atan2(m10, m00);
+            // Forward kinematics of the whole solution: R = R0c · Rz(θ4) Ry(θ5) Rz(θ6).
+            let (s6, c6) = sin_cos(t6);
+            let fr = r0c * zyz(s4, c4, s5, c5, s6, c6);
+            let fp = c_fk + fr.column(2) * self.c4;
+            let error_m = (fp - t).norm();
+            let error_rad = rotation_error(&fr, &r);
+            if !(error_m < FK_CHECK && error_rad < FK_CHECK) {
+                continue;
+            }
+            let sing = Singularities {
+                wrist,
+                shoulder,
+                elbow,
+            };
+            // The wrist flip (θ4 + π, −θ5, θ6 + π) is the same rotation: Rz(θ4 + π) Ry(−θ5)
+            // Rz(θ6 + π) has the sines and cosines (−s4, −c4), (−s5, c5), (−s6, −c6), whose
+            // products in zyz are those above, bit for bit, so its forward kinematics and errors
+            // are those of the unflipped solution.
             for flip in 0..2u8 {
-                let (t4f, t5f) = if flip == 0 { (t4, t5) } else { (t4 + PI, -t5) };
-                // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
-                // is poorly conditioned.
-                let (s4, c4) = sin_cos(t4f);
-                let (s5f, c5f) = sin_cos(t5f);
-                // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
-                let m00 = c4 * c5f * rce[(0, 0)] + s4 * c5f * rce[(1, 0)] - s5f * rce[(2, 0)];
-                let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];
-                let t6 = m10.atan2(m00);
-                let theta = [t1, t2, t3, t4f, t5f, t6];
+                let theta = if flip == 0 {
+                    [t1, t2, t3, t4, t5, t6]
+                } else {
+                    [t1, t2, t3, t4 + PI, -t5, t6 + PI]
+                };
                 let mut joints = [0.0; 6];
                 for i in 0..6 {
                     joints[i] =
                         wrap((theta[i] + self.offsets[i]) * self.sign_corrections[i] as f64);
                 }
-                // Forward kinematics of the whole solution: R = R0c · Rz(θ4) Ry(θ5) Rz(θ6).
-                let (s6, c6) = sin_cos(t6);
-                let rce_fk = zyz(s4, c4, s5f, c5f, s6, c6);
-                let fr = r0c * rce_fk;
-                let fp = c_fk + fr.column(2) * self.c4;
-                let error_m = (fp - t).norm();
-                let error_rad = rotation_error(&fr, &r);
-                if !(error_m < FK_CHECK && error_rad < FK_CHECK) {
-                    continue;
-                }
-                let sing = Singularities {
-                    wrist,
-                    shoulder,
-                    elbow,
-                };
                 self.push_copies(
                     &joints,
                     branch | flip,
                     sing,
                     error_m,
                     error_rad,
-                    &c,
-                    t1,
+                    overhead,
+                    phi3,
                     &mut out,
                     &mut nearest_violation,
                 );
@@ -527,8 +538,8 @@ impl Opw {
         singularities: Singularities,
         error_m: f64,
         error_rad: f64,
-        wrist_centre: &Vector3<f64>,
-        theta1: f64,
+        overhead: bool,
+        phi3: f64,
         out: &mut IkSolutions,
         nearest_violation: &mut Option<(f64, Unreachable)>,
     ) {
@@ -560,14 +571,13 @@ impl Opw {
                 return;
             }
         }
-        let overhead = self.is_overhead(wrist_centre, theta1);
         let mut idx = [0usize; 6];
         loop {
             let mut q = [0.0; 6];
             for i in 0..6 {
                 q[i] = options[i][idx[i]];
             }
-            let (status, turn) = self.status_turn_with(&q, overhead);
+            let (status, turn) = status_turn_with(&q, overhead, phi3);
             // Branches coincide only at singularities: look for duplicates there only.
             let dup = singularities.any()
                 && out
@@ -608,25 +618,9 @@ impl Opw {
         wrist_centre.x * c1 + wrist_centre.y * s1 < 0.0
     }
 
-    fn status_turn_with(&self, q: &Joints, overhead: bool) -> (u8, u8) {
-        let phi3 = (-self.a2.atan2(self.c3) + self.offsets[2]) * self.sign_corrections[2] as f64;
-        let mut status = 0u8;
-        if overhead {
-            status |= 1;
-        }
-        if q[2] >= phi3 {
-            status |= 2;
-        }
-        if q[4] <= 0.0 {
-            status |= 4;
-        }
-        let mut turn = 0u8;
-        for (i, v) in q.iter().enumerate() {
-            if *v < 0.0 {
-                turn |= 1 << i;
-            }
-        }
-        (status, turn)
+    /// The value of A3 with the arm stretched (φ of Status bit 1), from ψ3 = atan2(a2, c3).
+    fn stretched_a3(&self, psi3: f64) -> f64 {
+        (-psi3 + self.offsets[2]) * self.sign_corrections[2] as f64
     }
 
     /// KUKA Status and Turn of a configuration (see [`IkSolution::status`] and
@@ -635,8 +629,31 @@ impl Opw {
         let pose = self.forward(q);
         let wrist = pose.translation.vector - pose.rotation * Vector3::z() * self.c4;
         let theta1 = q[0] * self.sign_corrections[0] as f64 - self.offsets[0];
-        self.status_turn_with(q, self.is_overhead(&wrist, theta1))
+        let phi3 = self.stretched_a3(atan2(self.a2, self.c3));
+        status_turn_with(q, self.is_overhead(&wrist, theta1), phi3)
     }
+}
+
+/// KUKA Status and Turn of `q`, given whether the wrist centre is overhead and the value φ3 of
+/// A3 with the arm stretched.
+fn status_turn_with(q: &Joints, overhead: bool, phi3: f64) -> (u8, u8) {
+    let mut status = 0u8;
+    if overhead {
+        status |= 1;
+    }
+    if q[2] >= phi3 {
+        status |= 2;
+    }
+    if q[4] <= 0.0 {
+        status |= 4;
+    }
+    let mut turn = 0u8;
+    for (i, v) in q.iter().enumerate() {
+        if *v < 0.0 {
+            turn |= 1 << i;
+        }
+    }
+    (status, turn)
 }
 
 /// Rz(θ4) · Ry(θ5) · Rz(θ6) from the sines and cosines.

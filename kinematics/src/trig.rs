@@ -1,11 +1,14 @@
 //! A combined sine and cosine, faster than calling `sin` and `cos` separately (which is what
-//! `f64::sin_cos` does), for the hot paths of forward and inverse kinematics.
+//! `f64::sin_cos` does), and an arc tangent of two arguments, for the hot paths of forward and
+//! inverse kinematics.
 //!
 //! Cody–Waite reduction by π/2 and the minimax polynomials of the FreeBSD msun kernels
-//! (k_sin.c, k_cos.c: "Developed at SunSoft, a Sun Microsystems, Inc. business. Permission to
-//! use, copy, modify, and distribute this software is freely granted, provided that this notice
-//! is preserved."). Within 2 ulp of the correctly rounded values for |x| < 1e5 (tested against
-//! `f64::sin` / `f64::cos`); larger or non-finite arguments fall back to the standard library.
+//! (k_sin.c, k_cos.c, s_atan.c: "Developed at SunSoft, a Sun Microsystems, Inc. business.
+//! Permission to use, copy, modify, and distribute this software is freely granted, provided
+//! that this notice is preserved."). `sin_cos` is within 2 ulp of the correctly rounded values
+//! for |x| < 1e5 (tested against `f64::sin` / `f64::cos`); larger or non-finite arguments fall
+//! back to the standard library. `atan2` is within 2 ulp of `f64::atan2` (tested); zeros,
+//! infinities, NaN and extreme magnitudes fall back to the standard library.
 #![allow(clippy::excessive_precision)] // the constants as published
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-01;
@@ -61,6 +64,72 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (sign * (even * s + odd * c), sign * (even * c - odd * s))
 }
 
+/// atan(0.5), atan(1) as high and low parts.
+const ATAN_HI: [f64; 2] = [4.636_476_090_008_060_935_15e-01, 7.853_981_633_974_482_789_99e-01];
+const ATAN_LO: [f64; 2] = [2.269_877_745_296_168_709_24e-17, 3.061_616_997_868_383_017_93e-17];
+/// The odd polynomial of s_atan.c on [−7/16, 7/16].
+const AT: [f64; 11] = [
+    3.333_333_333_333_293_180_27e-01,
+    -1.999_999_999_987_648_324_76e-01,
+    1.428_571_427_250_346_637_11e-01,
+    -1.111_111_040_546_235_578_80e-01,
+    9.090_887_133_436_506_561_96e-02,
+    -7.691_876_205_044_829_994_95e-02,
+    6.661_073_137_387_531_206_69e-02,
+    -5.833_570_133_790_573_486_45e-02,
+    4.976_877_994_615_932_360_17e-02,
+    -3.653_157_274_421_691_552_70e-02,
+    1.628_582_011_536_578_236_23e-02,
+];
+/// π/2 and π as high and low parts.
+const PIO2_HI: f64 = 1.570_796_326_794_896_558_00e+00;
+const PIO2_LO: f64 = 6.123_233_995_736_766_035_87e-17;
+const PI_HI: f64 = 3.141_592_653_589_793_115_997_96e+00;
+const PI_LO: f64 = 1.224_646_799_147_353_207_17e-16;
+
+/// atan(t) for 0 ≤ t ≤ 1 (s_atan.c's reduction to |t| < 7/16 around 0, atan(½) or atan(1)).
+#[inline(always)]
+fn atan_unit(t: f64) -> f64 {
+    let (x, id) = if t < 0.4375 {
+        (t, None)
+    } else if t < 0.6875 {
+        ((2.0 * t - 1.0) / (2.0 + t), Some(0))
+    } else {
+        ((t - 1.0) / (t + 1.0), Some(1))
+    };
+    let z = x * x;
+    let w = z * z;
+    let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
+    let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
+    match id {
+        None => x - x * (s1 + s2),
+        Some(i) => ATAN_HI[i] - ((x * (s1 + s2) - ATAN_LO[i]) - x),
+    }
+}
+
+/// `y.atan2(x)`: the angle of the point (x, y) in (−π, π].
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    let (ax, ay) = (x.abs(), y.abs());
+    // Zeros, infinities, NaN and magnitudes whose quotient could under- or overflow.
+    if !(ax > 1e-150 && ay > 1e-150 && ax < 1e150 && ay < 1e150) {
+        return y.atan2(x);
+    }
+    let mut r = if ay <= ax {
+        atan_unit(ay / ax)
+    } else {
+        PIO2_HI - (atan_unit(ax / ay) - PIO2_LO)
+    };
+    if x < 0.0 {
+        r = PI_HI - (r - PI_LO);
+    }
+    if y < 0.0 {
+        -r
+    } else {
+        r
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -113,5 +182,33 @@ mod tests {
             );
         }
         assert!(sin_cos(f64::NAN).0.is_nan() && sin_cos(f64::INFINITY).1.is_nan());
+    }
+
+    #[test]
+    fn atan2_matches_the_standard_library_within_two_ulp() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+        let mut worst: f64 = 0.0;
+        for k in 0..400_000 {
+            let scale = [1.0, 1e-3, 1e3, 1e-12][k % 4];
+            let (y, x): (f64, f64) = if k % 7 == 0 {
+                // Near the boundaries of the reduction and of the octants.
+                let x: f64 = rng.gen_range(-2.0..2.0);
+                let t = [0.4375, 0.6875, 1.0][k % 3] * (1.0 + rng.gen_range(-1e-12..1e-12));
+                (x * t, x)
+            } else {
+                (rng.gen_range(-1.0..1.0) * scale, rng.gen_range(-1.0..1.0))
+            };
+            let (a, b) = (atan2(y, x), y.atan2(x));
+            let e = ulps(a, b);
+            worst = worst.max(e);
+            assert!(e <= 2.0, "atan2({y}, {x}) = {a} vs {b}");
+        }
+        assert!(worst > 0.0);
+        for (y, x) in [(0.0, 1.0), (-0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0), (0.0, 0.0)] {
+            assert_eq!(atan2(y, x).to_bits(), y.atan2(x).to_bits(), "({y}, {x})");
+        }
+        assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
+        assert_eq!(atan2(1.0, f64::INFINITY), 0.0);
+        assert_eq!(atan2(1e-200, 1.0), 1e-200f64.atan2(1.0));
     }
 }
