@@ -196,7 +196,14 @@ pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
 #[inline]
 fn wrap(a: f64) -> f64 {
     let mut a = a;
-    if a.is_nan() || a.abs() >= 16.0 * PI {
+    if a.abs() < 1e5 {
+        // The nearest multiple of 2π without a libm call or a loop: adding 1.5 · 2⁵² rounds to
+        // an integer.
+        const SHIFTER: f64 = 6_755_399_441_055_744.0;
+        let n = (a * (0.5 / PI) + SHIFTER) - SHIFTER;
+        a -= n * (2.0 * PI);
+    } else {
+        // NaN and ±∞ become NaN here, and leave the loops below at once.
         a %= 2.0 * PI;
     }
     while a > PI {
@@ -454,10 +461,10 @@ impl Opw {
             );
             let rce = r0c.transpose() * r;
             // Forward kinematics of the arm part: the wrist centre from θ1, θ2, θ3.
+            // κ sin(θ2 + θ3 + ψ3) = c3 sin(θ2 + θ3) + a2 cos(θ2 + θ3), likewise for the cosine.
             let (s2, c2) = sin_cos(t2);
-            let (s23p, c23p) = sin_cos(t2 + t3 + psi3);
-            let cx1 = self.c2 * s2 + kappa * s23p + self.a1;
-            let cz1 = self.c2 * c2 + kappa * c23p;
+            let cx1 = self.c2 * s2 + (self.c3 * s23 + self.a2 * c23) + self.a1;
+            let cz1 = self.c2 * c2 + (self.c3 * c23 - self.a2 * s23);
             let c_fk = Vector3::new(
                 cx1 * c1 - self.b * s1,
                 cx1 * s1 + self.b * c1,

@@ -64,9 +64,19 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (sign * (even * s + odd * c), sign * (even * c - odd * s))
 }
 
-/// atan(0.5), atan(1) as high and low parts.
-const ATAN_HI: [f64; 2] = [4.636_476_090_008_060_935_15e-01, 7.853_981_633_974_482_789_99e-01];
-const ATAN_LO: [f64; 2] = [2.269_877_745_296_168_709_24e-17, 3.061_616_997_868_383_017_93e-17];
+/// atan(0), atan(0.5), atan(1) as high and low parts, and the centres 0, 0.5, 1 of the
+/// reduction (s_atan.c's (2t − 1)/(2 + t) is (t − ½)/(1 + ½t), scaled exactly by 2).
+const ATAN_HI: [f64; 3] = [
+    0.0,
+    4.636_476_090_008_060_935_15e-01,
+    7.853_981_633_974_482_789_99e-01,
+];
+const ATAN_LO: [f64; 3] = [
+    0.0,
+    2.269_877_745_296_168_709_24e-17,
+    3.061_616_997_868_383_017_93e-17,
+];
+const ATAN_CENTRE: [f64; 3] = [0.0, 0.5, 1.0];
 /// The odd polynomial of s_atan.c on [−7/16, 7/16].
 const AT: [f64; 11] = [
     3.333_333_333_333_293_180_27e-01,
@@ -87,47 +97,35 @@ const PIO2_LO: f64 = 6.123_233_995_736_766_035_87e-17;
 const PI_HI: f64 = 3.141_592_653_589_793_115_997_96e+00;
 const PI_LO: f64 = 1.224_646_799_147_353_207_17e-16;
 
-/// atan(t) for 0 ≤ t ≤ 1 (s_atan.c's reduction to |t| < 7/16 around 0, atan(½) or atan(1)).
+/// atan(t) for 0 ≤ t ≤ 1: s_atan.c's reduction to |x| < 7/16 around atan(0), atan(½) or
+/// atan(1), without branches (random arguments would make them mispredict).
 #[inline(always)]
 fn atan_unit(t: f64) -> f64 {
-    let (x, id) = if t < 0.4375 {
-        (t, None)
-    } else if t < 0.6875 {
-        ((2.0 * t - 1.0) / (2.0 + t), Some(0))
-    } else {
-        ((t - 1.0) / (t + 1.0), Some(1))
-    };
+    let id = usize::from(t >= 0.4375) + usize::from(t >= 0.6875);
+    let k = ATAN_CENTRE[id];
+    // (t − k)/(1 + k t): exactly t for k = 0.
+    let x = (t - k) / (1.0 + k * t);
     let z = x * x;
     let w = z * z;
     let s1 = z * (AT[0] + w * (AT[2] + w * (AT[4] + w * (AT[6] + w * (AT[8] + w * AT[10])))));
     let s2 = w * (AT[1] + w * (AT[3] + w * (AT[5] + w * (AT[7] + w * AT[9]))));
-    match id {
-        None => x - x * (s1 + s2),
-        Some(i) => ATAN_HI[i] - ((x * (s1 + s2) - ATAN_LO[i]) - x),
-    }
+    // For id 0 this is x − x (s1 + s2), bit for bit.
+    ATAN_HI[id] - ((x * (s1 + s2) - ATAN_LO[id]) - x)
 }
 
 /// `y.atan2(x)`: the angle of the point (x, y) in (−π, π].
-#[inline]
+#[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {
     let (ax, ay) = (x.abs(), y.abs());
     // Zeros, infinities, NaN and magnitudes whose quotient could under- or overflow.
     if !(ax > 1e-150 && ay > 1e-150 && ax < 1e150 && ay < 1e150) {
         return y.atan2(x);
     }
-    let mut r = if ay <= ax {
-        atan_unit(ay / ax)
-    } else {
-        PIO2_HI - (atan_unit(ax / ay) - PIO2_LO)
-    };
-    if x < 0.0 {
-        r = PI_HI - (r - PI_LO);
-    }
-    if y < 0.0 {
-        -r
-    } else {
-        r
-    }
+    let swap = ay > ax;
+    let a = atan_unit(ax.min(ay) / ax.max(ay));
+    let mut r = if swap { PIO2_HI - (a - PIO2_LO) } else { a };
+    r = if x < 0.0 { PI_HI - (r - PI_LO) } else { r };
+    r.copysign(y)
 }
 
 #[cfg(test)]
@@ -204,7 +202,14 @@ mod tests {
             assert!(e <= 2.0, "atan2({y}, {x}) = {a} vs {b}");
         }
         assert!(worst > 0.0);
-        for (y, x) in [(0.0, 1.0), (-0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0), (0.0, 0.0)] {
+        for (y, x) in [
+            (0.0, 1.0),
+            (-0.0, 1.0),
+            (0.0, -1.0),
+            (-0.0, -1.0),
+            (1.0, 0.0),
+            (0.0, 0.0),
+        ] {
             assert_eq!(atan2(y, x).to_bits(), y.atan2(x).to_bits(), "({y}, {x})");
         }
         assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
