@@ -69,7 +69,7 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 const ATAN_HI: [f64; 3] = [
     0.0,
     4.636_476_090_008_060_935_15e-01,
-    7.853_981_633_974_482_789_99e-01,
+    std::f64::consts::FRAC_PI_4,
 ];
 const ATAN_LO: [f64; 3] = [
     0.0,
@@ -92,9 +92,9 @@ const AT: [f64; 11] = [
     1.628_582_011_536_578_236_23e-02,
 ];
 /// π/2 and π as high and low parts.
-const PIO2_HI: f64 = 1.570_796_326_794_896_558_00e+00;
+const PIO2_HI: f64 = std::f64::consts::FRAC_PI_2;
 const PIO2_LO: f64 = 6.123_233_995_736_766_035_87e-17;
-const PI_HI: f64 = 3.141_592_653_589_793_115_997_96e+00;
+const PI_HI: f64 = std::f64::consts::PI;
 const PI_LO: f64 = 1.224_646_799_147_353_207_17e-16;
 
 /// atan(t) for 0 ≤ t ≤ 1: s_atan.c's reduction to |x| < 7/16 around atan(0), atan(½) or
