@@ -6,7 +6,7 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix6xX, Quaternion, Translation3, UnitQuaternion, Vector3};
 
-use crate::trig::sin_cos;
+use crate::trig::{sin_cos, sin_cos2};
 use crate::KinematicsError;
 
 /// The kind of motion a joint of a [`Chain`] allows.
@@ -437,8 +437,16 @@ impl Chain {
     /// them.
     #[inline(always)]
     fn trig(&self, q: &[f64], out: &mut [(f64, f64)]) {
-        for (k, (o, v)) in out.iter_mut().zip(q).enumerate() {
-            *o = sin_cos(self.angle_sign[k] * v);
+        let f = &self.angle_sign;
+        let mut k = 0;
+        while k + 1 < out.len() {
+            let [a, b] = sin_cos2(f[k] * q[k], f[k + 1] * q[k + 1]);
+            out[k] = a;
+            out[k + 1] = b;
+            k += 2;
+        }
+        if k < out.len() {
+            out[k] = sin_cos(f[k] * q[k]);
         }
     }
 

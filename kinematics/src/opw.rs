@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::trig::{atan2, sin_cos};
+use crate::trig::{atan2, sin_cos, sin_cos2};
 use crate::{Joints, KinematicsError};
 
 /// OPW parameters of a robot, with its joint limits.
@@ -444,10 +444,10 @@ impl Opw {
 
         let mut nearest_violation: Option<(f64, Unreachable)> = None;
         // θ1 takes one value per front/back pair of arms: its sine and cosine once each.
-        let sc1 = [sin_cos(theta1[0]), sin_cos(theta1[1])];
+        let sc1 = sin_cos2(theta1[0], theta1[1]);
         for &(t1, t2, t3, branch, elbow) in &arms[..n_arms] {
             let (s1, c1) = sc1[usize::from(branch >> 2)];
-            let (s23, c23) = sin_cos(t2 + t3);
+            let [(s23, c23), (s2, c2)] = sin_cos2(t2 + t3, t2);
             let r0c = Matrix3::new(
                 c1 * c23,
                 -s1,
@@ -462,7 +462,6 @@ impl Opw {
             let rce = r0c.transpose() * r;
             // Forward kinematics of the arm part: the wrist centre from θ1, θ2, θ3.
             // κ sin(θ2 + θ3 + ψ3) = c3 sin(θ2 + θ3) + a2 cos(θ2 + θ3), likewise for the cosine.
-            let (s2, c2) = sin_cos(t2);
             let cx1 = self.c2 * s2 + (self.c3 * s23 + self.a2 * c23) + self.a1;
             let cz1 = self.c2 * c2 + (self.c3 * c23 - self.a2 * s23);
             let c_fk = Vector3::new(
@@ -483,8 +482,7 @@ impl Opw {
             };
             // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
             // is poorly conditioned.
-            let (s4, c4) = sin_cos(t4);
-            let (s5, c5) = sin_cos(t5);
+            let [(s4, c4), (s5, c5)] = sin_cos2(t4, t5);
             // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
             let m00 = c4 * c5 * rce[(0, 0)] + s4 * c5 * rce[(1, 0)] - s5 * rce[(2, 0)];
             let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];

@@ -64,6 +64,80 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     (sign * (even * s + odd * c), sign * (even * c - odd * s))
 }
 
+/// `[(sin a, cos a), (sin b, cos b)]`, bit for bit as [`sin_cos`] gives them, two at a time in
+/// the two lanes of an SSE2 register on x86-64 (every x86-64 processor has SSE2).
+#[inline(always)]
+pub fn sin_cos2(a: f64, b: f64) -> [(f64, f64); 2] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if a.abs() < 1e5 && b.abs() < 1e5 {
+            // SAFETY: SSE2 is part of the x86-64 baseline, so the intrinsics are always there.
+            return unsafe { sse2::sin_cos2(a, b) };
+        }
+    }
+    [sin_cos(a), sin_cos(b)]
+}
+
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use super::*;
+    use std::arch::x86_64::*;
+
+    /// The operations of [`sin_cos`] in the same order (no fused multiply-add), in two lanes:
+    /// the same bits. |a|, |b| < 1e5.
+    #[inline(always)]
+    pub(super) unsafe fn sin_cos2(a: f64, b: f64) -> [(f64, f64); 2] {
+        let splat = |v: f64| _mm_set1_pd(v);
+        let x = _mm_set_pd(b, a);
+        const SHIFTER: f64 = 6_755_399_441_055_744.0;
+        let shifted = _mm_add_pd(_mm_mul_pd(x, splat(INV_PIO2)), splat(SHIFTER));
+        let n = _mm_sub_pd(shifted, splat(SHIFTER));
+        let r = _mm_sub_pd(
+            _mm_sub_pd(
+                _mm_sub_pd(x, _mm_mul_pd(n, splat(PIO2_1))),
+                _mm_mul_pd(n, splat(PIO2_2)),
+            ),
+            _mm_mul_pd(n, splat(PIO2_2T)),
+        );
+        // kernel(r)
+        let z = _mm_mul_pd(r, r);
+        let horner = |c: [f64; 6]| {
+            let mut p = splat(c[5]);
+            for &k in c[..5].iter().rev() {
+                p = _mm_add_pd(splat(k), _mm_mul_pd(z, p));
+            }
+            p
+        };
+        let ps = horner([S1, S2, S3, S4, S5, S6]);
+        let s = _mm_add_pd(r, _mm_mul_pd(_mm_mul_pd(r, z), ps));
+        let pc = horner([C1, C2, C3, C4, C5, C6]);
+        let cr = _mm_mul_pd(_mm_mul_pd(z, z), pc);
+        let hz = _mm_mul_pd(splat(0.5), z);
+        let one = splat(1.0);
+        let w = _mm_sub_pd(one, hz);
+        let c = _mm_add_pd(w, _mm_add_pd(_mm_sub_pd(_mm_sub_pd(one, w), hz), cr));
+        // The quadrant from the low bits of the shifted value: odd swaps sine and cosine (the
+        // cosine negated), bit 1 negates both.
+        let k = _mm_castpd_si128(shifted);
+        let odd = _mm_castsi128_pd(_mm_sub_epi64(
+            _mm_setzero_si128(),
+            _mm_and_si128(k, _mm_set1_epi64x(1)),
+        ));
+        let sign = _mm_castsi128_pd(_mm_slli_epi64(_mm_and_si128(k, _mm_set1_epi64x(2)), 62));
+        let neg_s = _mm_xor_pd(s, splat(-0.0));
+        let blend = |m: __m128d, yes: __m128d, no: __m128d| {
+            _mm_or_pd(_mm_and_pd(m, yes), _mm_andnot_pd(m, no))
+        };
+        let sin = _mm_xor_pd(blend(odd, c, s), sign);
+        let cos = _mm_xor_pd(blend(odd, neg_s, c), sign);
+        let mut sv = [0.0; 2];
+        let mut cv = [0.0; 2];
+        _mm_storeu_pd(sv.as_mut_ptr(), sin);
+        _mm_storeu_pd(cv.as_mut_ptr(), cos);
+        [(sv[0], cv[0]), (sv[1], cv[1])]
+    }
+}
+
 /// atan(0), atan(0.5), atan(1) as high and low parts, and the centres 0, 0.5, 1 of the
 /// reduction (s_atan.c's (2t − 1)/(2 + t) is (t − ½)/(1 + ½t), scaled exactly by 2).
 const ATAN_HI: [f64; 3] = [
@@ -215,5 +289,22 @@ mod tests {
         assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
         assert_eq!(atan2(1.0, f64::INFINITY), 0.0);
         assert_eq!(atan2(1e-200, 1.0), 1e-200f64.atan2(1.0));
+    }
+
+    #[test]
+    fn two_lanes_give_the_same_bits_as_one() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for k in 0..100_000 {
+            let range = [7.0, 100.0, 1e5, 1e-3][k % 4];
+            let (a, b): (f64, f64) = (rng.gen_range(-range..range), rng.gen_range(-range..range));
+            let [sa, sb] = sin_cos2(a, b);
+            for (got, x) in [(sa, a), (sb, b)] {
+                let want = sin_cos(x);
+                assert_eq!(got.0.to_bits(), want.0.to_bits(), "sin {x}");
+                assert_eq!(got.1.to_bits(), want.1.to_bits(), "cos {x}");
+            }
+        }
+        let [n, big] = sin_cos2(f64::NAN, 1e6);
+        assert!(n.0.is_nan() && (big.0 - 1e6f64.sin()).abs() < 1e-15);
     }
 }
