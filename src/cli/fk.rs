@@ -6,6 +6,7 @@ use anyhow::Context;
 use clap::Args as ClapArgs;
 use serde::Serialize;
 
+use super::limit_args::LimitArgs;
 use super::robot_args::{parse_six, status_text, turn_text, RobotArgs};
 
 /// Forward kinematics: the TCP pose for joint values.
@@ -22,6 +23,8 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub robot: RobotArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 #[derive(Serialize)]
@@ -36,7 +39,8 @@ struct Output {
 
 /// Runs `tamp fk`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let robot = args.robot.load()?;
+    let mut robot = args.robot.load()?;
+    args.limits.apply(&mut robot.limits)?;
     let mut q = parse_six(&args.joints, "--joints")?;
     if args.deg {
         q = q.map(f64::to_radians);

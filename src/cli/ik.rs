@@ -7,6 +7,7 @@ use clap::Args as ClapArgs;
 use kinematics::{IkSolutions, Joints, NumericIkOptions};
 use serde::Serialize;
 
+use super::limit_args::LimitArgs;
 use super::robot_args::{parse_six, status_text, turn_text, RobotArgs};
 
 /// Inverse kinematics: every solution within the limits for a TCP pose.
@@ -26,6 +27,8 @@ pub struct Args {
     pub json: bool,
     #[command(flatten)]
     pub robot: RobotArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 #[derive(Serialize)]
@@ -46,7 +49,8 @@ struct Output {
 /// Runs `tamp ik`. Exit code 0 with solutions, 1 when the pose has none (the reason is printed),
 /// 2 on bad input.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let robot = args.robot.load()?;
+    let mut robot = args.robot.load()?;
+    args.limits.apply(&mut robot.limits)?;
     let p = parse_six(&args.pose, "--pose")?;
     let pose = if args.m_rad {
         kinematics::pose::from_xyz_abc_rad([p[0], p[1], p[2]], [p[3], p[4], p[5]])
@@ -91,8 +95,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let r = robot
             .chain
             .inverse_numeric(&tool0, &start, &NumericIkOptions::default())?;
-        if r.converged() {
-            let joints: Joints = std::array::from_fn(|i| r.joints[i]);
+        let joints: Joints = std::array::from_fn(|i| r.joints[i]);
+        // The numeric solver keeps the URDF's limits: check the robot's (with the overrides).
+        let outside = robot.limits.check(&joints).err();
+        if let (true, Some(e)) = (r.converged(), outside) {
+            Output {
+                solutions: vec![],
+                reason: Some(format!("the numeric solution is outside the limits: {e}")),
+            }
+        } else if r.converged() {
             Output {
                 solutions: vec![Solution {
                     joints,

@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 pub mod fk;
 pub mod ik;
 pub mod learn;
+pub mod limit_args;
 pub mod plan;
 pub mod reach;
 pub mod report;

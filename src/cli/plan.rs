@@ -50,14 +50,17 @@ pub struct Args {
     /// a 3D replay, in one self-contained file.
     #[arg(long)]
     pub report: bool,
+    #[command(flatten)]
+    pub limits: super::limit_args::LimitArgs,
 }
 
 /// Runs `tamp plan`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let cell = match &args.cell {
+    let mut cell = match &args.cell {
         Some(path) => Cell::load(path)?,
         None => Cell::default(),
     };
+    args.limits.apply_to_cell(&mut cell)?;
     let options = PlanOptions {
         discs: args.discs,
         timing: if args.timing == "stops" {

@@ -30,11 +30,13 @@ pub struct Args {
     /// With `--sweep`: where to write the CSV.
     #[arg(long, default_value = "reach-sweep.csv")]
     pub csv: PathBuf,
+    #[command(flatten)]
+    pub limits: super::limit_args::LimitArgs,
 }
 
 /// Runs the check or the sweep.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let cell = match &args.cell {
+    let mut cell = match &args.cell {
         Some(path) => Cell::load(path)?,
         None => {
             let c = Cell::default();
@@ -42,6 +44,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             c
         }
     };
+    args.limits.apply_to_cell(&mut cell)?;
     let robot = reach::robot_for_cell(&cell)?;
     let options = ReachOptions::default();
     match &args.sweep {

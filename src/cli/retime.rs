@@ -22,26 +22,15 @@ pub struct Args {
     /// Sampling period [s] (0.004 = KUKA RSI, 0.012 = IPO).
     #[arg(long, default_value_t = 0.004)]
     pub period: f64,
-    /// Velocity limits [rad/s]: one value for every joint or six, comma-separated.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    pub max_velocity: Option<Vec<f64>>,
-    /// Acceleration limits [rad/s²]: one value or six, comma-separated.
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-    pub max_acceleration: Option<Vec<f64>>,
-    /// Jerk limits [rad/s³]: one value or six, comma-separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        allow_negative_numbers = true,
-        conflicts_with = "no_jerk_limit"
-    )]
-    pub max_jerk: Option<Vec<f64>>,
     /// Limit only velocity and acceleration.
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["max_jerk", "jerk_scale"])]
     pub no_jerk_limit: bool,
     /// How far a waypoint that is not a stop may be passed [rad].
     #[arg(long, default_value_t = 0.01)]
     pub via_tolerance: f64,
+    /// Limits on the command line override those of the input file, which override the robot's.
+    #[command(flatten)]
+    pub limits: super::limit_args::LimitArgs,
 }
 
 #[derive(Debug, Deserialize)]
@@ -121,24 +110,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             *slot = per_joint(v, what)?;
         }
     }
-    let flag_limits = [
-        (
-            "--max-velocity",
-            &args.max_velocity,
-            &mut limits.max_velocity,
-        ),
-        (
-            "--max-acceleration",
-            &args.max_acceleration,
-            &mut limits.max_acceleration,
-        ),
-        ("--max-jerk", &args.max_jerk, &mut limits.max_jerk),
-    ];
-    for (what, given, slot) in flag_limits {
-        if let Some(v) = given {
-            *slot = per_joint(v, what)?;
-        }
-    }
+    args.limits.apply(&mut limits)?;
     let mut waypoints = Vec::with_capacity(input.waypoints.len());
     for (i, w) in input.waypoints.iter().enumerate() {
         if w.len() != 6 {
