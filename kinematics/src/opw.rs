@@ -220,6 +220,13 @@ fn wrap(a: f64) -> f64 {
     }
 }
 
+/// acos(c) for −1 ≤ c ≤ 1 as atan2(√((1 − c)(1 + c)), c): the factors are exact near ±1
+/// (Sterbenz), so the result keeps the accuracy of [`atan2`].
+#[inline]
+fn acos(c: f64) -> f64 {
+    atan2(((1.0 - c) * (1.0 + c)).sqrt(), c)
+}
+
 /// Largest |cos| argument beyond 1 that is clamped rather than called unreachable.
 const ACOS_SLACK: f64 = 1e-10;
 /// FK-check threshold: a branch whose forward kinematics misses by more is dropped.
@@ -424,8 +431,8 @@ impl Opw {
                 continue;
             }
             let elbow = 1.0 - cos_b.abs() < SINGULARITY_TOLERANCE;
-            let a = cos_a.clamp(-1.0, 1.0).acos();
-            let bb = cos_b.clamp(-1.0, 1.0).acos();
+            let a = acos(cos_a.clamp(-1.0, 1.0));
+            let bb = acos(cos_b.clamp(-1.0, 1.0));
             if back == 0 {
                 let phi = atan2(h, tmp3);
                 arms[n_arms] = (theta1[0], -a + phi, bb - psi3, 0, elbow);
@@ -685,5 +692,25 @@ pub(crate) fn rotation_error(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
         2.0 * f
     } else {
         2.0 * f.min(1.0).asin()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn acos_by_atan2_matches_the_standard_library() {
+        let mut worst: f64 = 0.0;
+        for k in 0..=200_000 {
+            let c = -1.0 + 2.0 * f64::from(k) / 200_000.0;
+            for c in [c, c.next_up().min(1.0), c.next_down().max(-1.0)] {
+                worst = worst.max((acos(c) - c.acos()).abs());
+            }
+        }
+        assert!(worst <= 4.0 * f64::EPSILON, "worst {worst:e} rad");
+        assert_eq!(acos(1.0), 0.0);
+        assert_eq!(acos(-1.0), PI);
+        assert_eq!(acos(0.0), std::f64::consts::FRAC_PI_2);
     }
 }
