@@ -550,6 +550,13 @@ fn learn_plan<E: Environment>(
     options.validate()?;
     let mut agent = Agent::new(env);
     let learning = agent.learn(env, options)?;
+    let rows = agent.states().len();
+    if learning.status == task::LearnStatus::Covered && !(0..rows).any(|r| agent.is_target_row(r)) {
+        return Err(TaskError::GoalNotReached {
+            states: rows,
+            status: learning.status,
+        });
+    }
     let post = post_optimise(&agent, gamma, options.post_optimisation, false);
     let plan = rollout_policy(env, &agent, |row| post.action(row)).map_err(|source| {
         TaskError::NoPlan {
@@ -558,6 +565,37 @@ fn learn_plan<E: Environment>(
         }
     })?;
     Ok((plan, post.report.converged))
+}
+
+/// [`PlanError::GoalBlocked`] naming the impossible moves when `e` says the goal was never
+/// reached; otherwise `e` as it is.
+fn goal_blocked(model: &MotionModel, e: TaskError) -> PlanError {
+    if !matches!(e, TaskError::GoalNotReached { .. }) {
+        return e.into();
+    }
+    let avoided: Vec<String> = model
+        .avoided()
+        .iter()
+        .map(|m| {
+            let what = if m.disc == 0 {
+                "the empty move".to_owned()
+            } else {
+                format!("disc {}", m.disc)
+            };
+            format!(
+                "{what} from bar {} level {} to bar {} level {}: {}",
+                m.from.0, m.from.1, m.to.0, m.to.1, m.reason
+            )
+        })
+        .collect();
+    PlanError::GoalBlocked {
+        avoided: if avoided.is_empty() {
+            "none recorded".to_owned()
+        } else {
+            avoided.join("; ")
+        },
+        source: e,
+    }
 }
 
 /// The task program of `spec` in `cell` under `feasibility` and `costs`, and what motion in the
@@ -590,13 +628,25 @@ pub fn task_program(
                     _ => Verdict::Keep,
                 },
             );
-            let (plan, converged) = learn_plan(&mut env, learn, learn.gamma)?;
+            let (plan, converged) = match learn_plan(&mut env, learn, learn.gamma) {
+                Ok(learned) => learned,
+                Err(e) => {
+                    drop(env);
+                    return Err(goal_blocked(&model, e));
+                }
+            };
             (plan, None, converged)
         }
         TaskCosts::Time => {
             let mut env = TimedCell::new(spec, &mut model)?;
             // Undiscounted: the value of the start is 1 − (sum of move times).
-            let (plan, converged) = learn_plan(&mut env, learn, 1.0)?;
+            let (plan, converged) = match learn_plan(&mut env, learn, 1.0) {
+                Ok(learned) => learned,
+                Err(e) => {
+                    drop(env);
+                    return Err(goal_blocked(&model, e));
+                }
+            };
             let mut total = 0.0;
             for p in &plan {
                 if let Some(a) = p.action {

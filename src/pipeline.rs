@@ -152,6 +152,16 @@ pub enum PlanError {
         /// The limit.
         limit: f64,
     },
+    /// With motion in the loop, the goal cannot be reached: the moves the robot cannot make
+    /// cut every way to it.
+    #[error("motion in the loop forbids every way to the goal; impossible moves: {avoided}")]
+    GoalBlocked {
+        /// The impossible moves with their reasons, `; `-separated.
+        avoided: String,
+        /// What the task layer found.
+        #[source]
+        source: TaskError,
+    },
 }
 
 /// A trapezoidal profile from 0 to `length` with peak speed `v` and acceleration `a`

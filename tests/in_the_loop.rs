@@ -207,3 +207,36 @@ fn with_detours_allowed_the_post_blocks_nothing_and_time_costs_keep_the_fewest_m
     );
     assert!((tf - tt).abs() < 1e-9, "{tf} vs {tt}");
 }
+
+#[test]
+fn a_cell_whose_goal_every_way_is_blocked_fails_naming_the_impossible_moves() {
+    // A tall post beside bar 2 that link_4 hits above bar 2: no disc can go to bar 2, so no
+    // plan exists for two discs. Learning must end (all reachable pairs tried) and the error
+    // must name the moves and the bodies, in both cost modes.
+    let cell = Cell::from_toml_str(
+        "[[obstacles]]\nname = \"post\"\ncenter = [0.5875, 0.0, 0.2]\nsize = [0.025, 0.02, 0.4]\n",
+    )
+    .unwrap();
+    for costs in [TaskCosts::Moves, TaskCosts::Time] {
+        let err = plan(&cell, &options(2, Feasibility::Motion, costs)).unwrap_err();
+        let PlanError::GoalBlocked { avoided, .. } = &err else {
+            panic!("{costs:?}: expected GoalBlocked, got {err:?}");
+        };
+        assert!(avoided.contains("to bar 2"), "{avoided}");
+        assert!(avoided.contains("`link_4` and `post`"), "{avoided}");
+        let text = anyhow_chain(&err);
+        assert!(text.contains("the goal cannot be reached"), "{text}");
+    }
+}
+
+/// The error and its sources, as the binary prints them.
+fn anyhow_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        out.push_str(": ");
+        out.push_str(&s.to_string());
+        source = s.source();
+    }
+    out
+}

@@ -472,7 +472,16 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                     }
                 }
                 let action = if options.exploration == Exploration::UntriedFirst && untried > 0 {
-                    self.choose_untried_first(row, &mut rng, &mut candidates, &mut search)
+                    match self.choose_untried_first(row, &mut rng, &mut candidates, &mut search) {
+                        Some(a) => a,
+                        // Every pair reachable from the start is tried; the untried ones sit in
+                        // states that only one-way moves led out of (motion in the loop can make
+                        // a move possible one way only). Nothing more can be learned.
+                        None if row == start_row => break 'learning LearnStatus::Covered,
+                        // Stuck where no known move leads to an untried pair (and, since the
+                        // episode has not ended, to no target either): start a new episode.
+                        None => break,
+                    }
                 } else if options.exploration == Exploration::UntriedFirst {
                     // Everything reached is tried: exploit (greedy on Q, ties at random).
                     self.choose_greedy(row, &mut rng, &mut candidates)
@@ -547,24 +556,25 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         })
     }
 
-    /// [`Exploration::UntriedFirst`].
+    /// [`Exploration::UntriedFirst`]: an untried action of `row`, else the first move of the
+    /// shortest known way to a row with one; `None` when no known way leads to one.
     fn choose_untried_first(
         &self,
         row: usize,
         rng: &mut ChaCha8Rng,
         candidates: &mut Vec<usize>,
         search: &mut Search,
-    ) -> usize {
+    ) -> Option<usize> {
         let k = self.actions;
         let base = row * k;
         candidates.clear();
         candidates.extend((0..k).filter(|&a| self.tries[base + a] == 0));
         if !candidates.is_empty() {
             search.path.clear();
-            return candidates[rng.gen_range(0..candidates.len())];
+            return Some(candidates[rng.gen_range(0..candidates.len())]);
         }
         if let Some(a) = search.path.pop() {
-            return a as usize;
+            return Some(a as usize);
         }
         // Breadth-first search over the known legal transitions for the nearest row with an
         // untried action; the path is stored reversed, so that `pop` gives the next action.
@@ -611,10 +621,9 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                     search.path.push(u32::from(a));
                     n = p as usize;
                 }
-                search.path.pop().expect("a path of one move at least") as usize
+                search.path.pop().map(|a| a as usize)
             }
-            // Nothing left to try within reach: exploit.
-            None => self.choose_greedy(row, rng, candidates),
+            None => None,
         }
     }
 

@@ -67,6 +67,16 @@ pub enum TaskError {
         /// "episode" or "step".
         what: &'static str,
     },
+    /// Learning explored every state it could reach and none was the goal: every way to the
+    /// goal needs a move that the environment forbids (e.g. motion in the loop found it
+    /// impossible for the robot).
+    #[error("no plan: the goal cannot be reached; learning tried every action in all {states} states reachable from the start (status {status:?}) and none of them is the goal, so every way to it needs a forbidden move")]
+    GoalNotReached {
+        /// States reached.
+        states: usize,
+        /// How learning stopped.
+        status: crate::LearnStatus,
+    },
     /// The roll-out of the post-optimised policy did not reach the goal.
     #[error("no plan: the post-optimised policy does not reach the goal; learning stopped with status {status:?} (try the coverage stop criterion or a larger budget)")]
     NoPlan {
