@@ -9,3 +9,15 @@ pub mod feasibility;
 pub mod pipeline;
 pub mod reach;
 pub mod report;
+
+/// An error and its sources, joined by `: ` (as the binary prints them).
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut out = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        out.push_str(": ");
+        out.push_str(&s.to_string());
+        source = s.source();
+    }
+    out
+}

@@ -622,7 +622,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         Ok(s) => s.program,
         Err(e) => {
             let f = ReachFailure::InvalidLayout {
-                message: error_chain(&e),
+                message: crate::error_chain(&e),
             };
             report.workable = false;
             report.reason_text = Some(f.to_string());
@@ -762,7 +762,7 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
                 failure
             }
             Err(e) => Some(ReachFailure::InvalidLayout {
-                message: error_chain(&e),
+                message: crate::error_chain(&e),
             }),
         };
         if let Some(f) = failure {
@@ -780,18 +780,6 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
     report.workable = report.reason.is_none();
     report.reason_text = report.reason.as_ref().map(ToString::to_string);
     report
-}
-
-/// An error and its sources, joined by `: ` (as the binary prints them).
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut out = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        out.push_str(": ");
-        out.push_str(&s.to_string());
-        source = s.source();
-    }
-    out
 }
 
 /// As [`check`], after validating the cell: an invalid layout is not workable, with the

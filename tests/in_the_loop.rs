@@ -224,19 +224,7 @@ fn a_cell_whose_goal_every_way_is_blocked_fails_naming_the_impossible_moves() {
         };
         assert!(avoided.contains("to bar 2"), "{avoided}");
         assert!(avoided.contains("`link_4` and `post`"), "{avoided}");
-        let text = anyhow_chain(&err);
+        let text = tamp::error_chain(&err);
         assert!(text.contains("the goal cannot be reached"), "{text}");
     }
-}
-
-/// The error and its sources, as the binary prints them.
-fn anyhow_chain(e: &dyn std::error::Error) -> String {
-    let mut out = e.to_string();
-    let mut source = e.source();
-    while let Some(s) = source {
-        out.push_str(": ");
-        out.push_str(&s.to_string());
-        source = s.source();
-    }
-    out
 }
