@@ -904,23 +904,20 @@ pub(crate) fn planning_world(
     Ok(world)
 }
 
-/// How far ahead (in samples) a pair's margin is asked to last when it is measured.
-const LOOKAHEAD: usize = 64;
-
 /// The final check: the straight joint-space motion between every pair of consecutive samples,
 /// with the carried disc attached between its pick and its place; and the least distance
 /// between the robot (links, gripper) and anything else, every 25th sample.
 ///
-/// Soundness: pair by pair, a margin measured at one sample certifies the following ones
-/// (`CollisionWorld::certify_segment`): along the polyline through the samples no point of a
-/// body moves more than the displacement bound of the joints' total variation since that
-/// sample (triangle inequality; for a self pair only the joints between its bodies), so a
-/// pair whose margin there exceeds that bound stays free over every state in between —
-/// stronger than any finite-resolution check. A pair is measured again when its certificate
-/// runs out, and every certificate is dropped at a gripper event (the world changes). Where a
-/// pair cannot be certified (near contacts: pick and place), the sample pair is checked by
-/// `check_motion` at `check_resolution`, which never lets a point move more than the
-/// resolution between checked states.
+/// Soundness: pair by pair, along each stretch of samples the world stays the same on
+/// (`CollisionWorld::certify_path`), every state between samples is proven free, either by a
+/// margin measured at an earlier sample (no point of a body moves more than the displacement
+/// bound of the joints' total variation since that sample; for a self pair only the joints
+/// between its bodies) or, near contacts where margins are too small for that (the disc on the
+/// bar, pick and place), by a swept proof: the hull of each part's poses over the next samples,
+/// grown by the bound on how far the motion between samples strays from straight chords, is
+/// separated from the other body. Both are stronger than any finite-resolution check. Where
+/// neither proves a pair, the sample pair is checked by `check_motion` at `check_resolution`,
+/// which never lets a point move more than the resolution between checked states.
 fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
@@ -939,18 +936,11 @@ fn validate_collisions(
     let mut next_event = 0;
     let mut certificates = motion::world::PairCertificates::default();
     let mut fallbacks = 0usize;
-    // Running total variation of each joint along the samples [rad].
-    let mut variation: Vec<Joints> = Vec::with_capacity(points.len());
-    let mut acc: Joints = [0.0; 6];
-    let mut prev = points.first().map_or([0.0; 6], |p| p.positions);
-    for p in points {
-        for (a, (x, y)) in acc.iter_mut().zip(p.positions.iter().zip(&prev)) {
-            *a += (x - y).abs();
-        }
-        prev = p.positions;
-        variation.push(acc);
-    }
+    let positions: Vec<Joints> = points.iter().map(|p| p.positions).collect();
+    // The current stretch of samples the world stays the same along: `start..=end`.
+    let (mut start, mut end) = (0, 0);
     for (k, p) in points.iter().enumerate() {
+        let mut changed = k == 0;
         while next_event < events.len() && events[next_event].time <= p.time + 1e-9 {
             let e = &events[next_event];
             match e.kind {
@@ -962,7 +952,17 @@ fn validate_collisions(
                 }
             }
             next_event += 1;
+            changed = true;
+        }
+        if changed {
             certificates.clear();
+            start = k;
+            end = match events.get(next_event) {
+                Some(e) => (k + 1..points.len())
+                    .find(|&j| e.time <= points[j].time + 1e-9)
+                    .unwrap_or(points.len() - 1),
+                None => points.len() - 1,
+            };
         }
         // check_motion checks both ends: the state alone only for the last sample
         if k + 1 == points.len() {
@@ -974,11 +974,9 @@ fn validate_collisions(
                 });
             }
         } else {
-            let look = &variation[(k + LOOKAHEAD).min(points.len() - 1)];
-            let next = &variation[k + 1];
             // Each certificate attempt counts as a check, as each state of `check_motion` does.
             checks += 1;
-            if !world.certify_segment(&mut certificates, &p.positions, &variation[k], next, look)? {
+            if !world.certify_path(&mut certificates, &positions[start..=end], k - start)? {
                 // Near a contact: the 1 mm check of the segment.
                 let c = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
                 fallbacks += 1;
@@ -1018,10 +1016,11 @@ fn validate_collisions(
     }
     if std::env::var_os("TAMP_DEBUG_VALIDATION").is_some() {
         eprintln!(
-            "validation: {} samples, {} fallbacks, {} margins, {} states",
+            "validation: {} samples, {} fallbacks, {} margins, {} swept proofs, {} states",
             points.len(),
             fallbacks,
             certificates.measured,
+            certificates.swept,
             checks
         );
     }
@@ -1403,6 +1402,39 @@ mod tests {
         let long = Trapezoid::new(3.0, 2.0, 4.0);
         assert!((long.duration - 2.0).abs() < 1e-12);
         assert!((long.at(1.0).1 - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn validation_finds_a_small_box_put_on_the_planned_path() {
+        let cell = Cell::default();
+        let robot = robot_for(&cell).unwrap();
+        let out = plan(&cell, &PlanOptions::default()).unwrap().output;
+        // The planned trajectory itself validates, with the summary's least clearance.
+        let (least, _) = validate_collisions(&cell, &robot, &out.points, &out.events).unwrap();
+        assert_eq!(Some(least), out.summary.least_clearance);
+        // A 6 mm cube at the TCP halfway through the first carry (the disc in the gripper),
+        // and one 5 mm beside the path of a link far from any near contact.
+        let t = 0.5 * (out.events[0].time + out.events[1].time);
+        let k = out.points.iter().position(|p| p.time >= t).unwrap();
+        let tcp = robot.tcp_pose(&out.points[k].positions).translation.vector;
+        let mut frames = Vec::new();
+        robot.chain.frames(&out.points[k].positions, &mut frames);
+        let elbow = frames[3].translation.vector;
+        for (name, at) in [("on the tcp", tcp), ("at the elbow", elbow)] {
+            let mut blocked = cell.clone();
+            blocked.obstacles.push(crate::cell::Fixture {
+                name: "intruder".into(),
+                center: [at.x, at.y, at.z],
+                size: [0.006; 3],
+            });
+            match validate_collisions(&blocked, &robot, &out.points, &out.events) {
+                Err(PlanError::Collision { a, b, time }) => {
+                    assert!(a == "intruder" || b == "intruder", "{name}: {a}, {b}");
+                    assert!(time <= out.points[k].time + 1e-9, "{name}: at {time} s");
+                }
+                other => panic!("{name}: {other:?}"),
+            }
+        }
     }
 
     #[test]

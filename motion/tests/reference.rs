@@ -159,6 +159,50 @@ fn motion_check_is_never_less_strict_than_dense_sampling() {
 }
 
 #[test]
+fn certified_paths_are_free_under_dense_sampling() {
+    let robot = Robot::agilus();
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let (mut certified, mut refused, mut swept) = (0, 0, 0);
+    for _ in 0..6 {
+        let world = random_world(&robot, &mut rng);
+        for _ in 0..12 {
+            // A smooth path sampled like a trajectory (curving, speeding up and slowing down),
+            // certified segment by segment with shared certificates, then sampled densely.
+            let q0 = random_q(&world, &mut rng);
+            let amplitude: Joints = std::array::from_fn(|_| rng.gen_range(-0.4..0.4));
+            let wobble: Joints = std::array::from_fn(|_| rng.gen_range(-0.05..0.05));
+            let at = |s: f64| -> Joints {
+                std::array::from_fn(|j| {
+                    q0[j]
+                        + amplitude[j] * (1.0 - (std::f64::consts::PI * s).cos()) / 2.0
+                        + wobble[j] * (7.0 * s).sin()
+                })
+            };
+            let path: Vec<Joints> = (0..=60).map(|i| at(i as f64 / 60.0)).collect();
+            let mut certificates = motion::world::PairCertificates::default();
+            for k in 0..60 {
+                if world.certify_path(&mut certificates, &path, k).unwrap() {
+                    certified += 1;
+                    for i in 0..=40 {
+                        let t = i as f64 / 40.0;
+                        let s: Joints =
+                            std::array::from_fn(|j| path[k][j] + t * (path[k + 1][j] - path[k][j]));
+                        assert!(world.in_collision(&s).is_none(), "certified but {s:?} hits");
+                    }
+                } else {
+                    refused += 1;
+                }
+            }
+            swept += certificates.swept;
+        }
+    }
+    assert!(
+        certified > 1000 && refused > 20 && swept > 20,
+        "{certified} certified, {refused} refused, {swept} swept proofs"
+    );
+}
+
+#[test]
 fn displacement_bound_holds_for_the_tool_and_every_frame() {
     let robot = Robot::agilus();
     let world = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();

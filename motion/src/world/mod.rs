@@ -48,6 +48,7 @@ mod error;
 mod motion_check;
 mod robot_types;
 mod shape;
+mod swept;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;

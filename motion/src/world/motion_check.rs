@@ -139,10 +139,11 @@ impl CollisionWorld {
     }
 }
 
-/// Certificates of [`CollisionWorld::certify_segment`]: for each tested pair, the total
-/// joint variation at the sample where its margin was last measured and that margin.
-/// Start with [`PairCertificates::default`] and [`PairCertificates::clear`] it whenever the
-/// world changes (attach, detach, obstacles).
+/// Certificates of [`CollisionWorld::certify_segment`] and [`CollisionWorld::certify_path`]:
+/// for each tested pair, the total joint variation at the sample where its margin was last
+/// measured and that margin, and (along a path) the last sample up to which a swept proof
+/// holds. Start with [`PairCertificates::default`] and [`PairCertificates::clear`] it whenever
+/// the world changes (attach, detach, obstacles) or a new path begins.
 #[derive(Clone, Debug, Default)]
 pub struct PairCertificates {
     /// Per pair (static pairs, then self pairs): the running variation at its anchor [rad].
@@ -151,18 +152,47 @@ pub struct PairCertificates {
     margin: Vec<f64>,
     /// Per pair and joint: how far the pair can approach per radian of that joint [m/rad].
     weight: Vec<Joints>,
+    /// Per pair: the sample of the path up to which a swept proof holds.
+    until: Vec<usize>,
+    /// Running total variation `Σ |Δq_j|` of the path at each sample [rad].
+    variation: Vec<Joints>,
+    /// Frames of the samples `window_start..` (`frame_count` per sample).
+    window: Vec<Isometry3<f64>>,
+    window_start: usize,
+    window_len: usize,
+    /// Scratch: the poses of one swept part, in the base or inner body's frame and in the
+    /// other part's frame.
+    poses: Vec<Isometry3<f64>>,
+    relative: Vec<Isometry3<f64>>,
     /// Margins measured (figures).
     pub measured: usize,
+    /// Swept proofs made (figures): pairs proven free over a run of samples by the hull of
+    /// their poses.
+    pub swept: usize,
 }
 
 impl PairCertificates {
-    /// Forgets every certificate (after the world changed).
+    /// Forgets every certificate (after the world changed, or for a new path).
     pub fn clear(&mut self) {
         self.anchor.clear();
         self.margin.clear();
         self.weight.clear();
+        self.until.clear();
+        self.variation.clear();
+        self.window_len = 0;
     }
 }
+
+/// How far ahead (in samples) a pair's margin is asked to last when it is measured along a
+/// path.
+const MARGIN_LOOKAHEAD: usize = 64;
+
+/// How far the poses skipped by a swept proof may stray from the chords between its key poses
+/// [m] (the hull is grown by that much).
+const SWEPT_CHORD_TOLERANCE: f64 = 5e-5;
+
+/// Runs of samples a swept proof is tried over, longest first.
+const SWEPT_RUNS: [usize; 3] = [32, 4, 1];
 
 impl CollisionWorld {
     /// Proves the motion along any path from sample `q` whose total joint variation stays
@@ -187,19 +217,7 @@ impl CollisionWorld {
         finite_joints(q)?;
         let count = self.static_pairs.len() + self.self_pairs.len();
         let c = certificates;
-        if c.weight.len() != count {
-            c.weight = vec![[0.0; 6]; count];
-            for j in 0..6 {
-                let mut unit = [0.0; 6];
-                unit[j] = 1.0;
-                let (s, r) = self.pair_rates(&[0.0; 6], &unit);
-                for (w, v) in c.weight.iter_mut().zip(s.iter().chain(&r)) {
-                    w[j] = *v;
-                }
-            }
-            c.anchor = vec![*here; count];
-            c.margin = vec![f64::NEG_INFINITY; count];
-        }
+        self.init_certificates(c, here);
         let bound = |w: &Joints, from: &Joints, to: &Joints| -> f64 {
             (0..6).map(|j| w[j] * (to[j] - from[j]).abs()).sum()
         };
@@ -221,6 +239,237 @@ impl CollisionWorld {
             }
         }
         Ok(true)
+    }
+
+    fn init_certificates(&self, c: &mut PairCertificates, here: &Joints) {
+        let count = self.static_pairs.len() + self.self_pairs.len();
+        if c.weight.len() == count {
+            return;
+        }
+        c.weight = vec![[0.0; 6]; count];
+        for j in 0..6 {
+            let mut unit = [0.0; 6];
+            unit[j] = 1.0;
+            let (s, r) = self.pair_rates(&[0.0; 6], &unit);
+            for (w, v) in c.weight.iter_mut().zip(s.iter().chain(&r)) {
+                w[j] = *v;
+            }
+        }
+        c.anchor = vec![*here; count];
+        c.margin = vec![f64::NEG_INFINITY; count];
+        c.until = vec![0; count];
+    }
+
+    /// Proves the straight joint-space segment from `path[k]` to `path[k + 1]` free, pair by
+    /// pair, reusing the certificates made at earlier samples of the same path (call with
+    /// `k = 0, 1, 2, …`; [`clear`](PairCertificates::clear) the certificates for a new path or
+    /// when the world changes, and end `path` where the world changes).
+    ///
+    /// Each pair is proven either by a margin, as in [`certify_segment`](Self::certify_segment)
+    /// (the variation along the path since the margin was measured cannot close it), or, when
+    /// the margin is too small for that, by a swept proof over the next samples: the convex
+    /// hull of each part's poses at those samples, grown by the bound on how far the motion
+    /// between two samples strays from straight chords, is separated from the other body's
+    /// parts (see the `swept` module). Either proof covers every state of the segment, not only
+    /// states at some resolution. `false` means "not proven": check the segment with
+    /// [`CollisionWorld::check_motion`].
+    ///
+    /// # Errors
+    /// Non-finite joints, or `k + 1` beyond the path.
+    pub fn certify_path(
+        &self,
+        certificates: &mut PairCertificates,
+        path: &[Joints],
+        k: usize,
+    ) -> Result<bool, WorldError> {
+        if k + 1 >= path.len() {
+            return Err(WorldError::InvalidOption {
+                option: "sample index",
+                value: k as f64,
+                expected: "below the index of the path's last sample",
+            });
+        }
+        finite_joints(&path[k])?;
+        finite_joints(&path[k + 1])?;
+        let c = certificates;
+        if c.variation.len() != path.len() {
+            c.variation.clear();
+            let mut acc = [0.0; 6];
+            let mut prev = path[0];
+            for q in path {
+                finite_joints(q)?;
+                for (a, (x, y)) in acc.iter_mut().zip(q.iter().zip(&prev)) {
+                    *a += (x - y).abs();
+                }
+                prev = *q;
+                c.variation.push(acc);
+            }
+            c.window_len = 0;
+        }
+        let last = path.len() - 1;
+        let (here, next) = (c.variation[k], c.variation[k + 1]);
+        let look = c.variation[(k + MARGIN_LOOKAHEAD).min(last)];
+        self.init_certificates(c, &here);
+        let count = c.weight.len();
+        let bound = |w: &Joints, from: &Joints, to: &Joints| -> f64 {
+            (0..6).map(|j| w[j] * (to[j] - from[j]).abs()).sum()
+        };
+        let mut frames: Vec<Isometry3<f64>> = Vec::new();
+        'pairs: for p in 0..count {
+            if c.until[p] > k || bound(&c.weight[p], &c.anchor[p], &next) < c.margin[p] {
+                continue;
+            }
+            // A pair whose swept proof just ran out is tried that way again first.
+            if !(k > 0 && c.until[p] == k) {
+                if frames.is_empty() {
+                    self.model.frames(&path[k], &mut frames);
+                }
+                let need = bound(&c.weight[p], &here, &look);
+                let m = self.pair_margin(&frames, p, need);
+                c.measured += 1;
+                c.anchor[p] = here;
+                c.margin[p] = m;
+                if bound(&c.weight[p], &here, &next) < m {
+                    continue;
+                }
+            }
+            let mut tried = usize::MAX;
+            for run in SWEPT_RUNS {
+                let run = run.min(last - k);
+                if run >= tried {
+                    continue;
+                }
+                tried = run;
+                if self.swept_free(c, path, p, k, k + run) {
+                    c.until[p] = k + run;
+                    c.swept += 1;
+                    continue 'pairs;
+                }
+            }
+            return Ok(false);
+        }
+        Ok(true)
+    }
+
+    /// Whether pair `p` is proven free over every state of the polyline `path[k0..=k1]`.
+    fn swept_free(
+        &self,
+        c: &mut PairCertificates,
+        path: &[Joints],
+        p: usize,
+        k0: usize,
+        k1: usize,
+    ) -> bool {
+        let nf = self.model.frame_count();
+        if !(c.window_start <= k0 && k1 < c.window_start + c.window_len) {
+            let end = (k0 + SWEPT_RUNS[0]).min(path.len() - 1);
+            c.window.clear();
+            let mut frames = Vec::with_capacity(nf);
+            for q in &path[k0..=end] {
+                self.model.frames(q, &mut frames);
+                c.window.extend_from_slice(&frames);
+            }
+            c.window_start = k0;
+            c.window_len = end - k0 + 1;
+        }
+        let frames_at = |i: usize| &c.window[(i - c.window_start) * nf..][..nf];
+        let ns = self.static_pairs.len();
+        // The outer body, the inner one (`None`: a static obstacle) and the joints between.
+        let (outer, inner, clearance) = if p < ns {
+            let pr = &self.static_pairs[p];
+            (pr.a, None, pr.clearance)
+        } else {
+            let pr = &self.self_pairs[p - ns];
+            let (fa, fb) = (
+                self.moving[pr.a].frame.unwrap_or(0),
+                self.moving[pr.b].frame.unwrap_or(0),
+            );
+            if fa >= fb {
+                (pr.a, Some(pr.b), pr.clearance)
+            } else {
+                (pr.b, Some(pr.a), pr.clearance)
+            }
+        };
+        let a = &self.moving[outer];
+        let fa = a.frame.unwrap_or(0);
+        let (b, fb) = match inner {
+            Some(i) => (&self.moving[i], self.moving[i].frame),
+            None => (&self.obstacles[self.static_pairs[p].b], None),
+        };
+        let moving: [bool; 6] = std::array::from_fn(|j| fb.is_none_or(|f| self.child_frame[j] > f));
+        let reach = &self.body_reach[outer];
+        let mut eps: f64 = 0.0;
+        for i in k0..k1 {
+            let delta: Joints = std::array::from_fn(|j| path[i + 1][j] - path[i][j]);
+            eps = eps.max(super::swept::chord_deviation(&delta, reach, &moving));
+        }
+        // The outer body's frame seen from the inner body's frame (the base for an obstacle).
+        let relative = |i: usize| -> Isometry3<f64> {
+            let f = frames_at(i);
+            match fb {
+                Some(fb) => f[fb].inv_mul(&f[fa]),
+                None => f[fa],
+            }
+        };
+        let mut poses = std::mem::take(&mut c.poses);
+        let mut rel = std::mem::take(&mut c.relative);
+        let mut proven = true;
+        let body_gap = |centre: &Point3<f64>, r: f64| match fb {
+            None => b.aabb.sphere_gap(centre, r),
+            Some(_) => sphere_gap(centre, r, &b.center, b.radius),
+        };
+        // Key poses of the outer body's frame, within `delta` of every pose in between.
+        rel.clear();
+        rel.extend((k0..=k1).map(relative));
+        let (stride, delta) =
+            super::swept::chord_stride(&rel, &a.center, a.radius, SWEPT_CHORD_TOLERANCE);
+        let mut keys: Vec<Isometry3<f64>> = rel.iter().step_by(stride).copied().collect();
+        if !(rel.len() - 1).is_multiple_of(stride) {
+            keys.push(rel[rel.len() - 1]);
+        }
+        let grow = eps + delta;
+        'parts: for pa in &a.parts {
+            poses.clear();
+            poses.extend(keys.iter().map(|f| f * pa.local));
+            let c0 = keys[0] * pa.center;
+            let spread = keys
+                .iter()
+                .map(|f| (f * pa.center - c0).norm())
+                .fold(0.0, f64::max);
+            let r = pa.radius + spread + grow;
+            if body_gap(&c0, r) >= clearance {
+                continue;
+            }
+            for (k, pb) in b.parts.iter().enumerate() {
+                let gap = match fb {
+                    None => b.part_aabbs[k].sphere_gap(&c0, r),
+                    Some(_) => sphere_gap(&c0, r, &pb.center, pb.radius),
+                };
+                if gap >= clearance {
+                    continue;
+                }
+                let inverse = pb.local.inverse();
+                rel.clear();
+                rel.extend(poses.iter().map(|f| inverse * f));
+                let hull = super::swept::Swept {
+                    core: pa.core.support(),
+                    poses: &rel,
+                };
+                let max_dist = clearance + pa.margin + pb.margin + grow;
+                if !super::swept::separated(
+                    &Isometry3::identity(),
+                    pb.core.support(),
+                    &hull,
+                    max_dist,
+                ) {
+                    proven = false;
+                    break 'parts;
+                }
+            }
+        }
+        c.poses = poses;
+        c.relative = rel;
+        proven
     }
 
     /// A lower bound on the distance of pair `p` (static pairs, then self pairs) above its

@@ -25,7 +25,7 @@ pub(crate) enum Core {
 }
 
 impl Core {
-    fn support(&self) -> &dyn SupportMap {
+    pub(crate) fn support(&self) -> &dyn SupportMap {
         match self {
             Core::Segment(s) => s,
             Core::Cuboid(c) => c,
@@ -151,20 +151,8 @@ impl Part {
         clearance: f64,
     ) -> bool {
         let pos12 = pos1.inv_mul(pos2);
-        let g1 = self.core.support();
-        let g2 = other.core.support();
         let max_dist = clearance + self.margin + other.margin;
-        let mut simplex = VoronoiSimplex::new();
-        let dir = if pos12.translation.vector.norm_squared() > 1e-24 {
-            pos12.translation.vector
-        } else {
-            Vector3::x()
-        };
-        simplex.reset(CSOPoint::from_shapes(&pos12, g1, g2, &dir));
-        !matches!(
-            gjk::closest_points(&pos12, g1, g2, max_dist, false, &mut simplex),
-            GJKResult::NoIntersection(_)
-        )
+        !super::swept::separated(&pos12, self.core.support(), other.core.support(), max_dist)
     }
 
     /// Signed distance between the two parts (negative = penetration depth) with the witness
