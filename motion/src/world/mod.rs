@@ -241,6 +241,8 @@ struct Body {
     /// Boxes in the base frame (static bodies): the body's and each part's.
     aabb: Aabb,
     part_aabbs: Vec<Aabb>,
+    /// For a body of many parts (a ring), one box around them all in its frame.
+    hull: Option<Part>,
 }
 
 impl Body {
@@ -266,6 +268,19 @@ impl Body {
             .iter()
             .map(|p| (p.center - center).norm() + p.radius)
             .fold(0.0, f64::max);
+        let hull = if parts.len() >= 4 {
+            Some(Part::from_shape(
+                name,
+                &Shape {
+                    pose: Isometry3::translation(center.x, center.y, center.z),
+                    primitive: Primitive::Cuboid {
+                        half_extents: (aabb.maxs - aabb.mins) / 2.0,
+                    },
+                },
+            )?)
+        } else {
+            None
+        };
         Ok(Body {
             name: name.to_string(),
             frame,
@@ -274,7 +289,13 @@ impl Body {
             radius,
             aabb,
             part_aabbs,
+            hull,
         })
+    }
+
+    /// The hull alone when there is one, else the parts.
+    fn proxies(&self) -> &[Part] {
+        self.hull.as_ref().map_or(&self.parts, std::slice::from_ref)
     }
 
     /// Largest distance of a point of the body from its frame origin [m].

@@ -230,7 +230,7 @@ impl CollisionWorld {
                 self.model.frames(q, &mut frames);
             }
             let need = bound(&c.weight[p], here, lookahead);
-            let m = self.pair_margin(&frames, p, need);
+            let m = self.pair_margin(&frames, p, need, bound(&c.weight[p], here, next));
             c.measured += 1;
             c.anchor[p] = *here;
             c.margin[p] = m;
@@ -325,7 +325,7 @@ impl CollisionWorld {
                     self.model.frames(&path[k], &mut frames);
                 }
                 let need = bound(&c.weight[p], &here, &look);
-                let m = self.pair_margin(&frames, p, need);
+                let m = self.pair_margin(&frames, p, need, bound(&c.weight[p], &here, &next));
                 c.measured += 1;
                 c.anchor[p] = here;
                 c.margin[p] = m;
@@ -473,8 +473,10 @@ impl CollisionWorld {
     }
 
     /// A lower bound on the distance of pair `p` (static pairs, then self pairs) above its
-    /// clearance, exact where it is below `need` [m].
-    fn pair_margin(&self, frames: &[Isometry3<f64>], p: usize, need: f64) -> f64 {
+    /// clearance, exact where it is below `need` [m] and above `fail`.
+    /// `fail`: a margin at or below it is not enough for the caller (the refinement may stop
+    /// there with a smaller bound).
+    fn pair_margin(&self, frames: &[Isometry3<f64>], p: usize, need: f64, fail: f64) -> f64 {
         let ns = self.static_pairs.len();
         let (a, b, cl, fb) = if p < ns {
             let pr = &self.static_pairs[p];
@@ -496,49 +498,102 @@ impl CollisionWorld {
         };
         let fa = &frames[a.frame.unwrap_or(0)];
         let want = cl + need;
-        let gap = |c: &Point3<f64>, r: f64, part: Option<(usize, &Point3<f64>, f64)>| -> f64 {
-            match (fb, part) {
-                (None, None) => b.aabb.sphere_gap(c, r),
-                (None, Some((k, _, _))) => b.part_aabbs[k].sphere_gap(c, r),
-                (Some(f), None) => sphere_gap(c, r, &(f * b.center), b.radius),
-                (Some(_), Some((_, cb, rb))) => sphere_gap(c, r, cb, rb),
-            }
+        let whole = match fb {
+            None => b.aabb.sphere_gap(&(fa * a.center), a.radius),
+            Some(f) => sphere_gap(&(fa * a.center), a.radius, &(f * b.center), b.radius),
         };
-        let whole = gap(&(fa * a.center), a.radius, None);
         if whole >= want {
             return whole - cl;
         }
-        let mut m = f64::INFINITY;
-        for pa in &a.parts {
-            let ca = fa * pa.center;
-            let g = gap(&ca, pa.radius, None);
+        // Bodies of many parts (rings) first through their hulls: one box each.
+        if a.hull.is_some() || b.hull.is_some() {
+            let (pa, pb) = (a.proxies(), b.proxies());
+            let aabbs = b
+                .hull
+                .as_ref()
+                .map_or(&b.part_aabbs[..], |_| std::slice::from_ref(&b.aabb));
+            let m = parts_margin(fa, pa, pb, fb.ok_or(aabbs), cl, want, f64::NEG_INFINITY);
+            // Enough for the next segment: a hull is close to its parts except in the hole
+            // of a ring (where what is threaded through gets the parts' distance below).
+            if m > fail {
+                return m;
+            }
+        }
+        parts_margin(
+            fa,
+            &a.parts,
+            &b.parts,
+            fb.ok_or(&b.part_aabbs[..]),
+            cl,
+            want,
+            fail,
+        )
+    }
+}
+
+/// The margin of two sets of parts above `cl` (see `pair_margin`): `a`'s parts in frame `fa`;
+/// `b`'s in frame `Ok(fb)` (robot) or static with their boxes `Err(aabbs)`.
+fn parts_margin(
+    fa: &Isometry3<f64>,
+    a: &[super::shape::Part],
+    b: &[super::shape::Part],
+    fb: Result<Isometry3<f64>, &[super::shape::Aabb]>,
+    cl: f64,
+    want: f64,
+    fail: f64,
+) -> f64 {
+    let gap = |c: &Point3<f64>, r: f64, k: usize, cb: &Point3<f64>, rb: f64| -> f64 {
+        match fb {
+            Err(aabbs) => aabbs[k].sphere_gap(c, r),
+            Ok(_) => sphere_gap(c, r, cb, rb),
+        }
+    };
+    let pose_b = |pb: &super::shape::Part| match fb {
+        Ok(f) => f * pb.local,
+        Err(_) => pb.local,
+    };
+    // Part pairs proven further than `want` by bounding volumes count with those bounds; the
+    // others are refined closest bound first, until the smallest bound left is no lower than
+    // the smallest exact distance found.
+    let mut m = f64::INFINITY;
+    let mut near: Vec<(f64, usize, usize)> = Vec::new();
+    for (i, pa) in a.iter().enumerate() {
+        let ca = fa * pa.center;
+        let pose_a = fa * pa.local;
+        for (k, pb) in b.iter().enumerate() {
+            let cb = fb.map_or(pb.center, |f| f * pb.center);
+            let g = gap(&ca, pa.radius, k, &cb, pb.radius);
             if g >= want {
                 m = m.min(g - cl);
                 continue;
             }
-            let pose_a = fa * pa.local;
-            for (k, pb) in b.parts.iter().enumerate() {
-                let (pose_b, cb) = match fb {
-                    Some(f) => (f * pb.local, f * pb.center),
-                    None => (pb.local, pb.center),
-                };
-                let g = gap(&ca, pa.radius, Some((k, &cb, pb.radius)));
-                if g >= want {
-                    m = m.min(g - cl);
-                    continue;
-                }
-                if !pa.within(&pose_a, pb, &pose_b, want) {
-                    m = m.min(need);
-                    continue;
-                }
-                // Closer than `want`: the exact distance, or nothing proven when the distance
-                // query gives up (degenerate shapes).
-                match pa.signed_distance(&pose_a, pb, &pose_b, want) {
-                    Some((d, _, _)) => m = m.min(d - cl),
-                    None => m = m.min(0.0),
-                }
+            let g = g.max(super::shape::projected_gap(pa, &pose_a, pb, &pose_b(pb)));
+            if g >= want {
+                m = m.min(g - cl);
+                continue;
             }
+            near.push((g, i, k));
         }
-        m
     }
+    near.sort_by(|x, y| x.0.total_cmp(&y.0));
+    for &(lower, i, k) in &near {
+        if lower - cl >= m {
+            break;
+        }
+        if m <= fail {
+            // Not enough for the next segment anyway: the bound left is proof enough.
+            return m.min(lower - cl);
+        }
+        let (pa, pb) = (&a[i], &b[k]);
+        let (pose_a, pose_b) = (fa * pa.local, pose_b(pb));
+        let cap = (cl + m).min(want);
+        // The exact distance, or nothing proven when the distance query gives up (degenerate
+        // shapes) on parts that are not proven further than `cap`.
+        match pa.signed_distance(&pose_a, pb, &pose_b, cap) {
+            Some((d, _, _)) => m = m.min(d - cl),
+            None if !pa.within(&pose_a, pb, &pose_b, cap) => m = m.min(cap - cl),
+            None => return m.min(0.0),
+        }
+    }
+    m
 }

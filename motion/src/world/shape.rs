@@ -198,6 +198,71 @@ impl Part {
     }
 }
 
+impl Part {
+    /// Centre of the core in the part's frame (a segment's midpoint, a box's or cylinder's
+    /// origin).
+    fn core_centre(&self) -> Point3<f64> {
+        match &self.core {
+            Core::Segment(s) => nalgebra::center(&s.a, &s.b),
+            Core::Cuboid(_) | Core::Cylinder(_) => Point3::origin(),
+        }
+    }
+
+    /// Half the width of the part (margin included) along the unit direction `n`, given in the
+    /// part's frame, about [`core_centre`](Self::core_centre).
+    fn half_width(&self, n: &Vector3<f64>) -> f64 {
+        self.margin
+            + match &self.core {
+                Core::Segment(s) => n.dot(&(s.b - s.a)).abs() / 2.0,
+                Core::Cuboid(c) => n.abs().dot(&c.half_extents),
+                Core::Cylinder(c) => {
+                    n.y.abs() * c.half_height + c.radius * (1.0 - n.y * n.y).max(0.0).sqrt()
+                }
+            }
+    }
+
+    /// Face normals of a box, the axis of a cylinder (in the part's frame).
+    fn axes(&self) -> &'static [Vector3<f64>] {
+        const XYZ: [Vector3<f64>; 3] = [
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(0.0, 0.0, 1.0),
+        ];
+        match &self.core {
+            Core::Segment(_) => &[],
+            Core::Cuboid(_) => &XYZ,
+            Core::Cylinder(_) => &XYZ[1..2],
+        }
+    }
+}
+
+/// A lower bound on the distance between two parts posed in a common frame: the largest gap
+/// between their projections onto a few axes (the line between their centres, the face normals
+/// of boxes, the axes of cylinders); ≤ 0 when those projections overlap.
+pub(crate) fn projected_gap(
+    pa: &Part,
+    pose_a: &Isometry3<f64>,
+    pb: &Part,
+    pose_b: &Isometry3<f64>,
+) -> f64 {
+    let d = pose_b * pb.core_centre() - pose_a * pa.core_centre();
+    let gap = |n: &Vector3<f64>| -> f64 {
+        n.dot(&d).abs()
+            - pa.half_width(&pose_a.inverse_transform_vector(n))
+            - pb.half_width(&pose_b.inverse_transform_vector(n))
+    };
+    let mut best = match d.try_normalize(1e-12) {
+        Some(n) => gap(&n),
+        None => f64::NEG_INFINITY,
+    };
+    for (part, pose) in [(pa, pose_a), (pb, pose_b)] {
+        for axis in part.axes() {
+            best = best.max(gap(&(pose.rotation * axis)));
+        }
+    }
+    best
+}
+
 /// Lower bound on the distance between two spheres.
 #[inline]
 pub(crate) fn sphere_gap(c1: &Point3<f64>, r1: f64, c2: &Point3<f64>, r2: f64) -> f64 {
@@ -314,4 +379,58 @@ pub fn ring_shapes(
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn projected_gap_is_a_lower_bound_of_parry_distances_on_random_poses() {
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let len = |rng: &mut ChaCha8Rng| rng.gen_range(0.002..0.08);
+        let mut tight = 0;
+        for _ in 0..3000 {
+            let shape = |rng: &mut ChaCha8Rng| {
+                let primitive = match rng.gen_range(0..4) {
+                    0 => Primitive::Sphere { radius: len(rng) },
+                    1 => Primitive::Capsule {
+                        a: Point3::from(Vector3::from_fn(|_, _| rng.gen_range(-0.05..0.05))),
+                        b: Point3::from(Vector3::from_fn(|_, _| rng.gen_range(-0.05..0.05))),
+                        radius: len(rng),
+                    },
+                    2 => Primitive::Cuboid {
+                        half_extents: Vector3::from_fn(|_, _| len(rng)),
+                    },
+                    _ => Primitive::Cylinder {
+                        half_height: len(rng),
+                        radius: len(rng),
+                    },
+                };
+                let pose = Isometry3::new(
+                    Vector3::from_fn(|_, _| rng.gen_range(-0.1..0.1)),
+                    Vector3::from_fn(|_, _| rng.gen_range(-3.0..3.0)),
+                );
+                Part::from_shape("part", &Shape { pose, primitive }).unwrap()
+            };
+            let (a, b) = (shape(&mut rng), shape(&mut rng));
+            let frame = Isometry3::new(
+                Vector3::from_fn(|_, _| rng.gen_range(-0.2..0.2)),
+                Vector3::from_fn(|_, _| rng.gen_range(-3.0..3.0)),
+            );
+            let (pose_a, pose_b) = (frame * a.local, b.local);
+            let gap = projected_gap(&a, &pose_a, &b, &pose_b);
+            let Some((exact, _, _)) = a.signed_distance(&pose_a, &b, &pose_b, 10.0) else {
+                continue;
+            };
+            assert!(gap <= exact + 1e-9, "{gap} > {exact}: {a:?} {b:?}");
+            if exact > 0.0 && gap > 0.9 * exact {
+                tight += 1;
+            }
+        }
+        // Often within 10 % of the distance (boxes face to face, spheres).
+        assert!(tight > 300, "{tight}");
+    }
 }
