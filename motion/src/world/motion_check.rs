@@ -448,6 +448,9 @@ impl CollisionWorld {
                 if gap >= clearance {
                     continue;
                 }
+                if super::swept::swept_projected_gap(pa, &poses, grow, pb, &pb.local) >= clearance {
+                    continue;
+                }
                 let inverse = pb.local.inverse();
                 rel.clear();
                 rel.extend(poses.iter().map(|f| inverse * f));

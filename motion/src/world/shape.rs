@@ -201,7 +201,7 @@ impl Part {
 impl Part {
     /// Centre of the core in the part's frame (a segment's midpoint, a box's or cylinder's
     /// origin).
-    fn core_centre(&self) -> Point3<f64> {
+    pub(crate) fn core_centre(&self) -> Point3<f64> {
         match &self.core {
             Core::Segment(s) => nalgebra::center(&s.a, &s.b),
             Core::Cuboid(_) | Core::Cylinder(_) => Point3::origin(),
@@ -210,7 +210,7 @@ impl Part {
 
     /// Half the width of the part (margin included) along the unit direction `n`, given in the
     /// part's frame, about [`core_centre`](Self::core_centre).
-    fn half_width(&self, n: &Vector3<f64>) -> f64 {
+    pub(crate) fn half_width(&self, n: &Vector3<f64>) -> f64 {
         self.margin
             + match &self.core {
                 Core::Segment(s) => n.dot(&(s.b - s.a)).abs() / 2.0,
@@ -222,7 +222,7 @@ impl Part {
     }
 
     /// Face normals of a box, the axis of a cylinder (in the part's frame).
-    fn axes(&self) -> &'static [Vector3<f64>] {
+    pub(crate) fn axes(&self) -> &'static [Vector3<f64>] {
         const XYZ: [Vector3<f64>; 3] = [
             Vector3::new(1.0, 0.0, 0.0),
             Vector3::new(0.0, 1.0, 0.0),

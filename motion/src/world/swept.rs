@@ -13,6 +13,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::gjk::{self, CSOPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::shape::SupportMap;
 
+use super::shape::Part;
 use super::Joints;
 
 /// The convex hull of one convex core at several poses (in a common frame).
@@ -66,6 +67,43 @@ pub(crate) fn separated(
         }
         _ => false,
     }
+}
+
+/// A lower bound on the distance between part `pb` (at `pose_b`) and the hull of part `pa` at
+/// `poses` grown by `grow` [m]: the largest gap between their projections onto a few axes (the
+/// line between the centres, the face normals of boxes, the axes of cylinders, of `pb` and of
+/// `pa` at its first pose). Along any unit axis the grown hull projects into the span of the
+/// projections of the poses, widened by `grow`.
+pub(crate) fn swept_projected_gap(
+    pa: &Part,
+    poses: &[Isometry3<f64>],
+    grow: f64,
+    pb: &Part,
+    pose_b: &Isometry3<f64>,
+) -> f64 {
+    let cb = pose_b * pb.core_centre();
+    let gap = |n: &Vector3<f64>| -> f64 {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for pose in poses {
+            let c = n.dot(&(pose * pa.core_centre()).coords);
+            let h = pa.half_width(&pose.inverse_transform_vector(n));
+            lo = lo.min(c - h);
+            hi = hi.max(c + h);
+        }
+        let c = n.dot(&cb.coords);
+        let h = pb.half_width(&pose_b.inverse_transform_vector(n));
+        (c - h - hi).max(lo - c - h) - grow
+    };
+    let mut best = match (cb - poses[0] * pa.core_centre()).try_normalize(1e-12) {
+        Some(n) => gap(&n),
+        None => f64::NEG_INFINITY,
+    };
+    for (part, pose) in [(pb, pose_b), (pa, &poses[0])] {
+        for axis in part.axes() {
+            best = best.max(gap(&(pose.rotation * axis)));
+        }
+    }
+    best
 }
 
 /// Bound on how far any point of a body strays from the straight chord between its positions
@@ -246,6 +284,55 @@ mod tests {
             strides[0] > 20 && strides[3..].iter().sum::<usize>() > 20,
             "{strides:?}"
         );
+    }
+
+    #[test]
+    fn swept_projected_gap_is_below_every_poses_exact_distance() {
+        let mut rng = ChaCha8Rng::seed_from_u64(24);
+        let mut positive = 0;
+        for _ in 0..2000 {
+            let mut part = |rng: &mut ChaCha8Rng| {
+                let primitive = match rng.gen_range(0..3) {
+                    0 => robots::Primitive::Cuboid {
+                        half_extents: Vector3::from_fn(|_, _| rng.gen_range(0.002..0.05)),
+                    },
+                    1 => robots::Primitive::Cylinder {
+                        half_height: rng.gen_range(0.002..0.05),
+                        radius: rng.gen_range(0.002..0.05),
+                    },
+                    _ => robots::Primitive::Capsule {
+                        a: Point3::from(Vector3::from_fn(|_, _| rng.gen_range(-0.03..0.03))),
+                        b: Point3::from(Vector3::from_fn(|_, _| rng.gen_range(-0.03..0.03))),
+                        radius: rng.gen_range(0.002..0.03),
+                    },
+                };
+                let pose = random_pose(rng, 0.05);
+                Part::from_shape("part", &robots::Shape { pose, primitive }).unwrap()
+            };
+            let (pa, pb) = (part(&mut rng), part(&mut rng));
+            let start = random_pose(&mut rng, 0.15);
+            let step = Isometry3::new(
+                Vector3::from_fn(|_, _| rng.gen_range(-0.01..0.01)),
+                Vector3::from_fn(|_, _| rng.gen_range(-0.05..0.05)),
+            );
+            let frames: Vec<Isometry3<f64>> = (0..rng.gen_range(1..5))
+                .scan(start, |p, _| {
+                    let now = *p;
+                    *p = step * *p;
+                    Some(now)
+                })
+                .collect();
+            let poses: Vec<Isometry3<f64>> = frames.iter().map(|f| f * pa.local).collect();
+            let grow = rng.gen_range(0.0..0.005);
+            let gap = swept_projected_gap(&pa, &poses, grow, &pb, &pb.local);
+            for pose in &poses {
+                if let Some((d, _, _)) = pa.signed_distance(pose, &pb, &pb.local, 10.0) {
+                    assert!(gap <= d - grow + 1e-9, "{gap} > {d} - {grow}");
+                }
+            }
+            positive += usize::from(gap > 0.0);
+        }
+        assert!(positive > 200, "{positive}");
     }
 
     #[test]
