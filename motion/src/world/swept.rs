@@ -291,7 +291,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(24);
         let mut positive = 0;
         for _ in 0..2000 {
-            let mut part = |rng: &mut ChaCha8Rng| {
+            let part = |rng: &mut ChaCha8Rng| {
                 let primitive = match rng.gen_range(0..3) {
                     0 => robots::Primitive::Cuboid {
                         half_extents: Vector3::from_fn(|_, _| rng.gen_range(0.002..0.05)),
