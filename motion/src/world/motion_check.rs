@@ -448,7 +448,8 @@ impl CollisionWorld {
                 if gap >= clearance {
                     continue;
                 }
-                if super::swept::swept_projected_gap(pa, &poses, grow, pb, &pb.local) >= clearance {
+                let apart = super::swept::swept_projected_gap;
+                if apart(pa, &poses, grow, pb, &pb.local, clearance) >= clearance {
                     continue;
                 }
                 let inverse = pb.local.inverse();
@@ -570,7 +571,13 @@ fn parts_margin(
                 m = m.min(g - cl);
                 continue;
             }
-            let g = g.max(super::shape::projected_gap(pa, &pose_a, pb, &pose_b(pb)));
+            let g = g.max(super::shape::projected_gap(
+                pa,
+                &pose_a,
+                pb,
+                &pose_b(pb),
+                want,
+            ));
             if g >= want {
                 m = m.min(g - cl);
                 continue;

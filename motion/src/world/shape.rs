@@ -238,12 +238,14 @@ impl Part {
 
 /// A lower bound on the distance between two parts posed in a common frame: the largest gap
 /// between their projections onto a few axes (the line between their centres, the face normals
-/// of boxes, the axes of cylinders); ≤ 0 when those projections overlap.
+/// of boxes, the axes of cylinders), stopping once one shows `enough`; ≤ 0 when those
+/// projections overlap.
 pub(crate) fn projected_gap(
     pa: &Part,
     pose_a: &Isometry3<f64>,
     pb: &Part,
     pose_b: &Isometry3<f64>,
+    enough: f64,
 ) -> f64 {
     let d = pose_b * pb.core_centre() - pose_a * pa.core_centre();
     let gap = |n: &Vector3<f64>| -> f64 {
@@ -255,8 +257,11 @@ pub(crate) fn projected_gap(
         Some(n) => gap(&n),
         None => f64::NEG_INFINITY,
     };
-    for (part, pose) in [(pa, pose_a), (pb, pose_b)] {
+    for (part, pose) in [(pb, pose_b), (pa, pose_a)] {
         for axis in part.axes() {
+            if best >= enough {
+                return best;
+            }
             best = best.max(gap(&(pose.rotation * axis)));
         }
     }
@@ -421,7 +426,7 @@ mod tests {
                 Vector3::from_fn(|_, _| rng.gen_range(-3.0..3.0)),
             );
             let (pose_a, pose_b) = (frame * a.local, b.local);
-            let gap = projected_gap(&a, &pose_a, &b, &pose_b);
+            let gap = projected_gap(&a, &pose_a, &b, &pose_b, f64::INFINITY);
             let Some((exact, _, _)) = a.signed_distance(&pose_a, &b, &pose_b, 10.0) else {
                 continue;
             };

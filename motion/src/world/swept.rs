@@ -72,14 +72,16 @@ pub(crate) fn separated(
 /// A lower bound on the distance between part `pb` (at `pose_b`) and the hull of part `pa` at
 /// `poses` grown by `grow` [m]: the largest gap between their projections onto a few axes (the
 /// line between the centres, the face normals of boxes, the axes of cylinders, of `pb` and of
-/// `pa` at its first pose). Along any unit axis the grown hull projects into the span of the
-/// projections of the poses, widened by `grow`.
+/// `pa` at its first pose), stopping at the first axis that shows `enough`. Along any unit
+/// axis the grown hull projects into the span of the projections of the poses, widened by
+/// `grow`.
 pub(crate) fn swept_projected_gap(
     pa: &Part,
     poses: &[Isometry3<f64>],
     grow: f64,
     pb: &Part,
     pose_b: &Isometry3<f64>,
+    enough: f64,
 ) -> f64 {
     let cb = pose_b * pb.core_centre();
     let gap = |n: &Vector3<f64>| -> f64 {
@@ -94,14 +96,19 @@ pub(crate) fn swept_projected_gap(
         let h = pb.half_width(&pose_b.inverse_transform_vector(n));
         (c - h - hi).max(lo - c - h) - grow
     };
-    let mut best = match (cb - poses[0] * pa.core_centre()).try_normalize(1e-12) {
-        Some(n) => gap(&n),
-        None => f64::NEG_INFINITY,
-    };
+    // The other part's axes first (a table's or a disc's normal, a bar's axis), and no more
+    // axes once one shows `enough`.
+    let mut best = f64::NEG_INFINITY;
     for (part, pose) in [(pb, pose_b), (pa, &poses[0])] {
         for axis in part.axes() {
             best = best.max(gap(&(pose.rotation * axis)));
+            if best >= enough {
+                return best;
+            }
         }
+    }
+    if let Some(n) = (cb - poses[0] * pa.core_centre()).try_normalize(1e-12) {
+        best = best.max(gap(&n));
     }
     best
 }
@@ -324,7 +331,7 @@ mod tests {
                 .collect();
             let poses: Vec<Isometry3<f64>> = frames.iter().map(|f| f * pa.local).collect();
             let grow = rng.gen_range(0.0..0.005);
-            let gap = swept_projected_gap(&pa, &poses, grow, &pb, &pb.local);
+            let gap = swept_projected_gap(&pa, &poses, grow, &pb, &pb.local, f64::INFINITY);
             for pose in &poses {
                 if let Some((d, _, _)) = pa.signed_distance(pose, &pb, &pb.local, 10.0) {
                     assert!(gap <= d - grow + 1e-9, "{gap} > {d} - {grow}");
