@@ -185,7 +185,8 @@ impl MotionModel {
     }
 
     /// The IK waypoints of the line at (`bar`, `level`): down from the approach pose (`down`) or
-    /// up from the grasp, as the pipeline records them (every 25th 2 mm step and the end).
+    /// up from the grasp, as the pipeline records them (`pipeline::line_waypoints` of the 2 mm
+    /// steps).
     fn line(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, String> {
         if let Some(r) = self.lines.get(&(bar, level, down)) {
             self.calls.cache_hits += 1;
@@ -210,7 +211,7 @@ impl MotionModel {
         let what = if down { "approach" } else { "retreat" };
         let delta = to.translation.vector - from.translation.vector;
         let steps = ((delta.norm() / 0.002).ceil() as usize).max(1);
-        let mut out = Vec::new();
+        let mut walked = vec![q];
         for k in 1..=steps {
             let p = Isometry3::from_parts(
                 Translation3::from(from.translation.vector + delta * (k as f64 / steps as f64)),
@@ -232,12 +233,9 @@ impl MotionModel {
                 ));
             }
             q = next;
-            if k % 25 == 0 && k < steps {
-                out.push(q);
-            }
+            walked.push(q);
         }
-        out.push(q);
-        Ok(out)
+        Ok(crate::pipeline::line_waypoints(&walked))
     }
 
     fn plan(&mut self, q0: &Joints, q1: &Joints, carrying: bool) -> Result<Vec<Joints>, String> {
@@ -333,7 +331,15 @@ impl MotionModel {
         r
     }
 
-    fn retime(&mut self, points: Vec<Joints>) -> Option<f64> {
+    /// Times the piece made of `parts` one after the other; the end of every part stops (the
+    /// tops of the lines and the gripper), as in the pipeline.
+    fn retime(&mut self, parts: &[&[Joints]]) -> Option<f64> {
+        let mut points = Vec::new();
+        let mut stops = Vec::new();
+        for part in parts {
+            points.extend_from_slice(part);
+            stops.extend((0..part.len()).map(|i| i + 1 == part.len()));
+        }
         if points
             .windows(2)
             .all(|w| crate::pipeline::joint_gap(&w[0], &w[1]) <= 1e-9)
@@ -341,7 +347,8 @@ impl MotionModel {
             return Some(0.0);
         }
         self.calls.timings += 1;
-        match crate::pipeline::time_piece(&self.robot, &points) {
+        let path = motion::timing::JointPath::with_stops(points, stops);
+        match crate::pipeline::time_piece(&self.robot, &path) {
             Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.trajectory)),
             Ok(None) => Some(0.0),
             Err(_) => None,
@@ -361,12 +368,7 @@ impl MotionModel {
             let start = *self.line(from.0, from.1, true).ok()?.last()?;
             let mid = self.transfer(disc, from.0, to.0).ok()?;
             let down = self.line(to.0, to.1, true).ok()?;
-            let pts = std::iter::once(start)
-                .chain(up)
-                .chain(mid)
-                .chain(down)
-                .collect();
-            self.retime(pts)
+            self.retime(&piece_parts(&start, &up, &mid, &down))
         });
         self.loaded_times.insert(key, t);
         t
@@ -381,16 +383,17 @@ impl MotionModel {
             return *t;
         }
         let t = (|| {
-            let mut pts = Vec::new();
-            if at.0 == 0 {
-                pts.push(self.start);
+            let (start, up) = if at.0 == 0 {
+                (self.start, Vec::new())
             } else {
-                pts.push(*self.line(at.0, at.1, true).ok()?.last()?);
-                pts.extend(self.line(at.0, at.1, false).ok()?);
-            }
-            pts.extend(self.empty_transfer(at.0, to.0).ok()?);
-            pts.extend(self.line(to.0, to.1, true).ok()?);
-            self.retime(pts)
+                (
+                    *self.line(at.0, at.1, true).ok()?.last()?,
+                    self.line(at.0, at.1, false).ok()?,
+                )
+            };
+            let mid = self.empty_transfer(at.0, to.0).ok()?;
+            let down = self.line(to.0, to.1, true).ok()?;
+            self.retime(&piece_parts(&start, &up, &mid, &down))
         })();
         if t.is_none() {
             self.avoided
@@ -405,7 +408,7 @@ impl MotionModel {
     pub fn final_time(&mut self, bar: u8, level: usize) -> Option<f64> {
         let start = *self.line(bar, level, true).ok()?.last()?;
         let up = self.line(bar, level, false).ok()?;
-        self.retime(std::iter::once(start).chain(up).collect())
+        self.retime(&[&[start], &up])
     }
 
     /// Every reason a move was judged impossible so far, with its first move and count.
@@ -431,6 +434,20 @@ impl MotionModel {
 type Slot = (u8, usize);
 
 /// The disc, pick (bar, level) and place (bar, level) of action `a` in `s`, if the rules allow it.
+/// The parts of a piece that each end in a stop, as the pipeline times them: the start, the
+/// retreat line, every waypoint of the transfer (a detour stops at each), the approach line.
+fn piece_parts<'a>(
+    start: &'a Joints,
+    up: &'a [Joints],
+    mid: &'a [Joints],
+    down: &'a [Joints],
+) -> Vec<&'a [Joints]> {
+    let mut parts = vec![std::slice::from_ref(start), up];
+    parts.extend(mid.chunks(1));
+    parts.push(down);
+    parts
+}
+
 fn geometry(s: &HanoiState, discs: usize, a: usize) -> Option<(usize, Slot, Slot)> {
     let (from, to) = HANOI_ACTIONS[a];
     let (tops, counts) = s.tops_and_counts(discs);

@@ -9,16 +9,28 @@
 //! ```
 //!
 //! Timing ([`TimingMode::Blended`], the default): each gripper-to-gripper piece (retreat line
-//! up, transfer, approach line down) is one path for `motion::timing::retime`, stopping only at
-//! its ends (the gripper), time-optimal under the velocity and acceleration limits, with
-//! circular blends within [`VIA_TOLERANCE`] at the corners. [`TimingMode::Stops`] stops at
-//! every waypoint. The summary's `point_to_point_cycle_time` is the same waypoints with a stop
-//! at each, every segment a synchronised joint-space trapezoid at the same limits (no jerk
-//! limit, like the blended timing), plus the same gripper dwells.
+//! up, transfer, approach line down) is timed by `motion::timing::retime` within the position,
+//! velocity, acceleration and jerk limits, stopping at the gripper and at the top of every
+//! line (so a line is never mixed with the transfer and the robot keeps to the vertical line
+//! near the bar). A line, the IK points of a straight Cartesian line, follows a natural cubic
+//! spline through them with a jerk-limited S-curve of its parameter; a direct transfer is one
+//! straight joint segment with a synchronised S-curve; a transfer with planned detours stops
+//! at each detour waypoint (the planner checked the straight segments between them), each
+//! segment an S-curve. Where a line turns too much for the spline, the timing layer's
+//! blends within [`VIA_TOLERANCE`] and its moving-average jerk filter take over.
+//! [`TimingMode::Stops`] stops
+//! at every waypoint: synchronised joint-space S-curves for transfers, S-curves along the line
+//! (the cell's `line_speed`, `line_acceleration` and ten times that as jerk) for approach and
+//! retreat. The summary's `point_to_point_cycle_time` is the same waypoints with a stop at
+//! each, every segment (lines too) a synchronised joint-space S-curve at the robot's velocity,
+//! acceleration and jerk limits, plus the same gripper dwells. The validation checks every
+//! sample against all four limits, the jerk both as reported and as the finite difference of
+//! the accelerations at the sample period.
 
 use std::time::Instant;
 
 use kinematics::Joints;
+use motion::timing::JointPath;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use robots::{Gripper, JointLimits, Primitive, Robot, RobotError, Tool};
 use task::{HanoiSpec, LearnOptions, TaskError, TaskProgram, TaskStep};
@@ -32,11 +44,11 @@ use crate::export::{
 /// How the joint path is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TimingMode {
-    /// The timing layer (`motion::timing::retime`): time-optimal along a blended path under
-    /// the velocity and acceleration limits, stopping only for the gripper.
+    /// The timing layer (`motion::timing::retime`): jerk-limited, stopping for the gripper and
+    /// at the top of every line, not at the waypoints in between.
     #[default]
     Blended,
-    /// Stop at every waypoint: synchronised trapezoids for transfers, trapezoids along the line
+    /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
     /// for approach and retreat.
     Stops,
 }
@@ -141,7 +153,8 @@ pub enum PlanError {
     /// A sample breaks a joint limit.
     #[error("validation: {quantity} of joint {joint} at t = {time:.3} s is {value:.4}, limit {limit:.4}")]
     LimitExceeded {
-        /// `position`, `velocity` or `acceleration`.
+        /// `position`, `velocity`, `acceleration`, `jerk` (as reported) or `jerk between
+        /// samples` (the finite difference of the accelerations at the sample period).
         quantity: &'static str,
         /// The joint name.
         joint: String,
@@ -154,102 +167,46 @@ pub enum PlanError {
     },
 }
 
-/// A trapezoidal profile from 0 to `length` with peak speed `v` and acceleration `a`
-/// (triangular when `length` is too short to reach `v`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Trapezoid {
-    /// Distance [path unit].
-    pub length: f64,
-    /// Peak speed reached [unit/s].
-    pub peak: f64,
-    /// Acceleration [unit/s²].
-    pub acceleration: f64,
-    /// Time spent accelerating [s].
-    pub ramp: f64,
-    /// Total duration [s].
-    pub duration: f64,
-}
+pub use motion::timing::SCurve;
 
-impl Trapezoid {
-    /// The fastest profile over `length` within `max_speed` and `max_acceleration`.
-    pub fn new(length: f64, max_speed: f64, max_acceleration: f64) -> Trapezoid {
-        let length = length.max(0.0);
-        if length == 0.0 {
-            return Trapezoid {
-                length,
-                peak: 0.0,
-                acceleration: max_acceleration,
-                ramp: 0.0,
-                duration: 0.0,
-            };
-        }
-        let full = max_speed * max_speed / max_acceleration;
-        let (peak, ramp, duration) = if length >= full {
-            let ramp = max_speed / max_acceleration;
-            (max_speed, ramp, length / max_speed + ramp)
-        } else {
-            let ramp = (length / max_acceleration).sqrt();
-            (max_acceleration * ramp, ramp, 2.0 * ramp)
-        };
-        Trapezoid {
-            length,
-            peak,
-            acceleration: max_acceleration,
-            ramp,
-            duration,
-        }
-    }
-
-    /// Position, speed and acceleration at `t` (clamped to the profile).
-    pub fn at(&self, t: f64) -> (f64, f64, f64) {
-        if self.duration == 0.0 {
-            return (self.length, 0.0, 0.0);
-        }
-        let t = t.clamp(0.0, self.duration);
-        let a = self.acceleration;
-        if t < self.ramp {
-            (0.5 * a * t * t, a * t, a)
-        } else if t <= self.duration - self.ramp {
-            let s0 = 0.5 * a * self.ramp * self.ramp;
-            (s0 + self.peak * (t - self.ramp), self.peak, 0.0)
-        } else {
-            let r = self.duration - t;
-            (self.length - 0.5 * a * r * r, a * r, -a)
-        }
-    }
-}
-
-/// The synchronised joint-space trapezoid from `q0` to `q1`: one profile of the path parameter
-/// in 0 … 1, as fast as the most limiting axis allows.
-pub fn joint_trapezoid(q0: &Joints, q1: &Joints, limits: &JointLimits) -> Trapezoid {
+/// The synchronised joint-space S-curve from `q0` to `q1`: one profile of the path parameter
+/// in 0 … 1, as fast as the most limiting axis allows (speed, acceleration and jerk).
+pub fn joint_s_curve(q0: &Joints, q1: &Joints, limits: &JointLimits) -> SCurve {
     let mut v = f64::INFINITY;
     let mut a = f64::INFINITY;
+    let mut j = f64::INFINITY;
     for i in 0..6 {
         let d = (q1[i] - q0[i]).abs();
         if d > 0.0 {
             v = v.min(limits.max_velocity[i] / d);
             a = a.min(limits.max_acceleration[i] / d);
+            j = j.min(limits.max_jerk[i] / d);
         }
     }
     if !v.is_finite() {
-        return Trapezoid::new(0.0, 1.0, 1.0);
+        return SCurve::new(0.0, 1.0, 1.0, 1.0);
     }
-    Trapezoid::new(1.0, v, a)
+    SCurve::new(1.0, v, a, j)
 }
+
+/// Jerk of the TCP along an approach or retreat line in the stop-everywhere timing, per unit
+/// of the cell's `line_acceleration` [1/s]: ten, the ratio of the robot's own jerk and
+/// acceleration limits.
+const LINE_JERK_PER_ACCELERATION: f64 = 10.0;
 
 #[derive(Debug, Clone)]
 enum Segment {
     Joint {
         q0: Joints,
         q1: Joints,
-        profile: Trapezoid,
+        profile: SCurve,
     },
     Line {
         from: Isometry3<f64>,
         direction: Vector3<f64>,
         q0: Joints,
         q1: Joints,
-        profile: Trapezoid,
+        profile: SCurve,
     },
     Dwell {
         q: Joints,
@@ -330,6 +287,43 @@ pub const HOME: Joints = [
 /// of configuration.
 const MAX_LINE_JUMP: f64 = 0.1;
 
+/// How far [rad] (per joint) the joint-space chord between two waypoints of a line may pass
+/// from the IK points of the line between them (about 0.1 mm at the TCP).
+const LINE_CHORD_TOLERANCE: f64 = 2e-4;
+
+/// The waypoints of a straight line from its IK points at equal steps (`walked`, the start
+/// first): the fewest, greedily, such that every chord between consecutive waypoints passes
+/// each IK point it spans within [`LINE_CHORD_TOLERANCE`] at the same fraction of the way.
+/// Returns the waypoints after the start; the last is the end of the line. A line that one
+/// chord follows is one straight segment, which the timing layer gives a jerk-limited
+/// S-curve.
+pub(crate) fn line_waypoints(walked: &[Joints]) -> Vec<Joints> {
+    let mut out = Vec::new();
+    let Some(&end) = walked.last() else {
+        return out;
+    };
+    let mut from = 0;
+    let spans = |a: usize, b: usize| {
+        (a + 1..b).all(|m| {
+            let f = (m - a) as f64 / (b - a) as f64;
+            (0..6).all(|j| {
+                let chord = walked[a][j] + f * (walked[b][j] - walked[a][j]);
+                (walked[m][j] - chord).abs() <= LINE_CHORD_TOLERANCE
+            })
+        })
+    };
+    for k in 2..walked.len() {
+        if !spans(from, k) {
+            from = k - 1;
+            out.push(walked[from]);
+        }
+    }
+    if walked.len() > 1 {
+        out.push(end);
+    }
+    out
+}
+
 struct Builder<'a> {
     cell: &'a Cell,
     robot: &'a Robot,
@@ -338,9 +332,10 @@ struct Builder<'a> {
     events: Vec<Event>,
     time: f64,
     q: Joints,
-    /// Waypoints of the gripper-to-gripper pieces done so far, and of the current one.
-    pieces: Vec<Vec<Joints>>,
-    current: Vec<Joints>,
+    /// Waypoints of the gripper-to-gripper pieces done so far, and of the current one, with
+    /// their stops (the gripper and the top of every line).
+    pieces: Vec<JointPath>,
+    current: JointPath,
     /// The world while planning (planning clearances, the carried disc attached).
     world: motion::world::CollisionWorld,
     /// Planner calls that needed more than the direct motion.
@@ -431,8 +426,19 @@ impl Builder<'_> {
             motion::planner::PlanStatus::Direct => self.joint_move(q1),
             motion::planner::PlanStatus::Solved if !carrying || self.cell.motion.carry_detours => {
                 self.planned += 1;
-                for q in planned.path.iter().skip(1) {
+                // A detour stops at each of its waypoints: the planner checked the straight
+                // segments between them, and the jerk filter would cut their corners.
+                let last = planned.path.len().saturating_sub(1);
+                for (k, q) in planned.path.iter().enumerate().skip(1) {
                     self.joint_move(*q);
+                    if k < last {
+                        if let Some(stop) = self.current.stops.last_mut() {
+                            *stop = true;
+                        }
+                        if let Some(KrlStep::Ptp { approximate, .. }) = self.krl.last_mut() {
+                            *approximate = false;
+                        }
+                    }
                 }
             }
             _ => {
@@ -448,8 +454,8 @@ impl Builder<'_> {
     }
 
     fn joint_move(&mut self, q1: Joints) {
-        let profile = joint_trapezoid(&self.q, &q1, &self.robot.limits);
-        self.current.push(q1);
+        let profile = joint_s_curve(&self.q, &q1, &self.robot.limits);
+        self.waypoint(q1, false);
         self.push(
             Segment::Joint {
                 q0: self.q,
@@ -472,10 +478,28 @@ impl Builder<'_> {
         let delta = to.translation.vector - from.translation.vector;
         let length = delta.norm();
         let m = &self.cell.motion;
-        let profile = Trapezoid::new(length, m.line_speed, m.line_acceleration);
+        let profile = SCurve::new(
+            length,
+            m.line_speed,
+            m.line_acceleration,
+            LINE_JERK_PER_ACCELERATION * m.line_acceleration,
+        );
+        // The top of every line is a stop: the jerk filter then never mixes the line with the
+        // transfer, so the robot keeps to the vertical line near the bar.
+        let retreat = what == "retreat";
+        if !retreat {
+            if let Some(top) = self.current.stops.last_mut() {
+                *top = true;
+            }
+            // ... and so no approximation there in KRL either
+            if let Some(KrlStep::Ptp { approximate, .. }) = self.krl.last_mut() {
+                *approximate = false;
+            }
+        }
         // walk the line to check continuity and find the end configuration
         let steps = ((length / 0.002).ceil() as usize).max(1);
         let mut q = self.q;
+        let mut walked = vec![q];
         for k in 1..=steps {
             let p = Isometry3::from_parts(
                 Translation3::from(from.translation.vector + delta * (k as f64 / steps as f64)),
@@ -495,11 +519,14 @@ impl Builder<'_> {
                 }
             }
             q = next;
-            if k % 25 == 0 && k < steps {
-                self.current.push(q);
-            }
+            walked.push(q);
         }
-        self.current.push(q);
+        let mut kept = line_waypoints(&walked);
+        kept.pop();
+        for w in kept {
+            self.waypoint(w, false);
+        }
+        self.waypoint(q, retreat);
         let direction = if length > 0.0 { delta / length } else { delta };
         self.push(
             Segment::Line {
@@ -509,9 +536,15 @@ impl Builder<'_> {
                 q1: q,
                 profile,
             },
-            what == "retreat",
+            false,
         );
         Ok(())
+    }
+
+    /// Appends a waypoint to the current piece.
+    fn waypoint(&mut self, q: Joints, stop: bool) {
+        self.current.waypoints.push(q);
+        self.current.stops.push(stop);
     }
 
     fn gripper(&mut self, kind: EventKind, disc: usize, bar: u8) {
@@ -532,42 +565,60 @@ impl Builder<'_> {
             dwell,
         });
         let q = self.q;
-        let piece = std::mem::replace(&mut self.current, vec![q]);
+        let piece = std::mem::replace(
+            &mut self.current,
+            JointPath::with_stops(vec![q], vec![true]),
+        );
         self.pieces.push(piece);
         self.push(Segment::Dwell { q, duration: dwell }, false);
     }
 }
 
 /// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) [rad].
-/// A blend never takes more than half of either segment, so at the top of an approach or a
-/// retreat it leaves the vertical line only in its upper half; the collision validation
-/// confirms it.
+/// The tops of the lines are stops, so this applies to the line's own intermediate IK points
+/// (nearly collinear, cut by far less) and to the transfer's waypoints.
 const VIA_TOLERANCE: f64 = 0.05;
 
-/// Times one gripper-to-gripper piece (its waypoints, repeats dropped) with the timing layer:
-/// one path stopping only at its ends, time-optimal under the velocity and acceleration limits
-/// with blends within [`VIA_TOLERANCE`]. The pipeline and the in-the-loop time model both use
-/// it, so predicted and planned cycle times agree. `None` when the piece does not move.
+/// Fractions of the acceleration limits also tried for each section before the jerk filter
+/// (`motion::timing::TimingOptions::filter_acceleration_scales`): short sections come out
+/// shorter with a gentler base profile and a shorter filter window.
+const FILTER_ACCELERATION_SCALES: [f64; 4] = [0.85, 0.7, 0.55, 0.4];
+
+/// Times one gripper-to-gripper piece (its waypoints and stops, repeats dropped) with the
+/// timing layer: time-optimal under the velocity and acceleration limits with blends within
+/// [`VIA_TOLERANCE`], then jerk-limited by the timing layer's moving-average filter section by
+/// section (stop to stop). The piece stops at the gripper and at the top of every line, so a
+/// line section is filtered on its own: an average of points of the line stays on it, and the
+/// robot keeps to the vertical line while near the bar. The pipeline and the in-the-loop time
+/// model both use it, so predicted and planned cycle times agree. `None` when the piece does
+/// not move.
 pub(crate) fn time_piece(
     robot: &Robot,
-    piece: &[Joints],
+    piece: &JointPath,
 ) -> Result<Option<motion::timing::TimedPath>, motion::timing::TimingError> {
-    use motion::timing::{retime, JointPath, TimingOptions};
+    use motion::timing::{retime, TimingOptions};
     let options = TimingOptions {
         via_tolerance: VIA_TOLERANCE,
-        limit_jerk: false,
+        limit_jerk: true,
+        filter_acceleration_scales: FILTER_ACCELERATION_SCALES.to_vec(),
         ..TimingOptions::default()
     };
-    let mut pts: Vec<Joints> = Vec::with_capacity(piece.len());
-    for q in piece {
-        if pts.last().is_none_or(|p: &Joints| joint_gap(p, q) > 1e-9) {
-            pts.push(*q);
+    let mut pts: Vec<Joints> = Vec::with_capacity(piece.waypoints.len());
+    let mut stops: Vec<bool> = Vec::with_capacity(piece.waypoints.len());
+    for (i, q) in piece.waypoints.iter().enumerate() {
+        let stop = piece.stops.get(i).copied().unwrap_or(false);
+        match (pts.last(), stops.last_mut()) {
+            (Some(p), Some(s)) if joint_gap(p, q) <= 1e-9 => *s |= stop,
+            _ => {
+                pts.push(*q);
+                stops.push(stop);
+            }
         }
     }
     if pts.len() < 2 {
         return Ok(None);
     }
-    retime(&JointPath::new(pts), &robot.limits, &options).map(Some)
+    retime(&JointPath::with_stops(pts, stops), &robot.limits, &options).map(Some)
 }
 
 /// Times every gripper-to-gripper piece with the timing layer, joins them with the dwells
@@ -575,7 +626,7 @@ pub(crate) fn time_piece(
 /// last (= the gripper events), and the total duration.
 fn blended(
     robot: &Robot,
-    pieces: &[Vec<Joints>],
+    pieces: &[JointPath],
     dwell: f64,
     period: f64,
 ) -> Result<(Vec<Point>, Vec<f64>, f64), PlanError> {
@@ -585,11 +636,22 @@ fn blended(
     let mut ends = Vec::new();
     let mut t = 0.0;
     for (i, piece) in pieces.iter().enumerate() {
-        let last = *piece.last().unwrap_or(&[0.0; 6]);
+        let last = *piece.waypoints.last().unwrap_or(&[0.0; 6]);
         if let Some(timed) = time_piece(robot, piece)? {
             let d = timed.trajectory.duration();
             if std::env::var_os("TAMP_DEBUG_TIMING").is_some() {
-                eprintln!("piece {i}: {d:.3} s {:?}", timed.stats);
+                eprintln!(
+                    "piece {i}: {d:.3} s {:?} stops {:?}",
+                    timed.stats, piece.stops
+                );
+                for (k, sec) in timed.trajectory.sections.iter().enumerate() {
+                    eprintln!(
+                        "  section {k} at {:.3}: {:.3} s, window {:.3}",
+                        t + timed.trajectory.starts[k],
+                        sec.duration(),
+                        sec.window
+                    );
+                }
             }
             spans.push((t, Some(timed.trajectory), last, d));
             t += d;
@@ -612,7 +674,7 @@ fn blended(
         while k + 1 < spans.len() && time > spans[k].0 + spans[k].3 + 1e-12 {
             k += 1;
         }
-        let (start, traj, rest, _) = &spans[k];
+        let (start, traj, at, _) = &spans[k];
         let p = match traj {
             Some(tr) => {
                 let s = tr.sample_at(time - start);
@@ -621,14 +683,10 @@ fn blended(
                     positions: s.positions,
                     velocities: s.velocities,
                     accelerations: s.accelerations,
+                    jerks: s.jerks,
                 }
             }
-            None => Point {
-                time,
-                positions: *rest,
-                velocities: [0.0; 6],
-                accelerations: [0.0; 6],
-            },
+            None => Point { time, ..rest(at) },
         };
         out.push(p);
     }
@@ -639,22 +697,29 @@ pub(crate) fn joint_gap(a: &Joints, b: &Joints) -> f64 {
     (0..6).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max)
 }
 
+/// A sample at rest at `q` (the time is set by the caller).
+fn rest(q: &Joints) -> Point {
+    Point {
+        time: 0.0,
+        positions: *q,
+        velocities: [0.0; 6],
+        accelerations: [0.0; 6],
+        jerks: [0.0; 6],
+    }
+}
+
 /// Evaluates the segments at `t` within segment `seg` (local time `tau`).
 fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
     match seg {
         Segment::Joint { q0, q1, profile } => {
-            let (s, sd, sdd) = profile.at(tau);
-            let mut p = Point {
-                time: 0.0,
-                positions: [0.0; 6],
-                velocities: [0.0; 6],
-                accelerations: [0.0; 6],
-            };
+            let (s, sd, sdd, sddd) = profile.at(tau);
+            let mut p = rest(q0);
             for i in 0..6 {
                 let d = q1[i] - q0[i];
                 p.positions[i] = q0[i] + d * s;
                 p.velocities[i] = d * sd;
                 p.accelerations[i] = d * sdd;
+                p.jerks[i] = d * sddd;
             }
             p
         }
@@ -665,7 +730,9 @@ fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
             ..
         } => {
             // positions by IK on the line; derivatives by the chain rule over the path
-            // parameter s [m]: q' = dq/ds ṡ, q'' = d²q/ds² ṡ² + dq/ds s̈ (exact rest at the ends)
+            // parameter s [m] (d1, d2, d3 = first to third derivative of q in s, by central
+            // differences of the IK): q̇ = d1 ṡ, q̈ = d2 ṡ² + d1 s̈,
+            // jerk = d3 ṡ³ + 3 d2 ṡ s̈ + d1 (d s̈/dt); exact rest at the ends
             let at = |s: f64, near: &Joints| -> Joints {
                 let pose = Isometry3::from_parts(
                     Translation3::from(from.translation.vector + direction * s),
@@ -678,31 +745,25 @@ fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
                     .map(|s| s.joints)
                     .unwrap_or(*near)
             };
-            let (s, sd, sdd) = profile.at(tau);
+            let (s, sd, sdd, sddd) = profile.at(tau);
             let q = at(s, near);
-            let h = 1e-4;
+            let h = 5e-4;
             let qp = at(s + h, &q);
             let qm = at(s - h, &q);
-            let mut p = Point {
-                time: 0.0,
-                positions: q,
-                velocities: [0.0; 6],
-                accelerations: [0.0; 6],
-            };
+            let qpp = at(s + 2.0 * h, &qp);
+            let qmm = at(s - 2.0 * h, &qm);
+            let mut p = rest(&q);
             for i in 0..6 {
                 let d1 = (qp[i] - qm[i]) / (2.0 * h);
                 let d2 = (qp[i] - 2.0 * q[i] + qm[i]) / (h * h);
+                let d3 = (qpp[i] - 2.0 * qp[i] + 2.0 * qm[i] - qmm[i]) / (2.0 * h * h * h);
                 p.velocities[i] = d1 * sd;
                 p.accelerations[i] = d2 * sd * sd + d1 * sdd;
+                p.jerks[i] = d3 * sd * sd * sd + 3.0 * d2 * sd * sdd + d1 * sddd;
             }
             p
         }
-        Segment::Dwell { q, .. } => Point {
-            time: 0.0,
-            positions: *q,
-            velocities: [0.0; 6],
-            accelerations: [0.0; 6],
-        },
+        Segment::Dwell { q, .. } => rest(q),
     }
 }
 
@@ -732,6 +793,9 @@ fn sample(robot: &Robot, segments: &[Segment], period: f64) -> Vec<Point> {
     out
 }
 
+/// Checks every sample against the position, velocity, acceleration and jerk limits; the jerk
+/// twice: as reported by the timing, and as the finite difference of the accelerations between
+/// consecutive samples (what a controller replaying the samples sees). Returns the worst margin.
 fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanError> {
     let l = &robot.limits;
     let names = robot.chain.joint_names();
@@ -742,10 +806,17 @@ fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanE
         time: 0.0,
     };
     let tol = 1e-6;
-    for p in points {
+    for (k, p) in points.iter().enumerate() {
+        let next = points.get(k + 1).filter(|n| n.time > p.time);
         for (i, name) in names.iter().enumerate().take(6) {
             let q = p.positions[i];
             let range = l.upper[i] - l.lower[i];
+            let fd = next.map_or(0.0, |n| {
+                (n.accelerations[i] - p.accelerations[i]) / (n.time - p.time)
+            });
+            let rate = |quantity: &'static str, value: f64, limit: f64| {
+                (quantity, 1.0 - value.abs() / limit, value, limit)
+            };
             let checks = [
                 (
                     "position",
@@ -757,18 +828,10 @@ fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanE
                         l.upper[i]
                     },
                 ),
-                (
-                    "velocity",
-                    1.0 - p.velocities[i].abs() / l.max_velocity[i],
-                    p.velocities[i],
-                    l.max_velocity[i],
-                ),
-                (
-                    "acceleration",
-                    1.0 - p.accelerations[i].abs() / l.max_acceleration[i],
-                    p.accelerations[i],
-                    l.max_acceleration[i],
-                ),
+                rate("velocity", p.velocities[i], l.max_velocity[i]),
+                rate("acceleration", p.accelerations[i], l.max_acceleration[i]),
+                rate("jerk", p.jerks[i], l.max_jerk[i]),
+                rate("jerk between samples", fd, l.max_jerk[i]),
             ];
             for (quantity, margin, value, limit) in checks {
                 if margin < -tol {
@@ -1167,7 +1230,7 @@ pub fn plan_with_progress(
         time: 0.0,
         q: HOME,
         pieces: Vec::new(),
-        current: Vec::new(),
+        current: JointPath::with_stops(Vec::new(), Vec::new()),
         world: planning_world(&cell, &robot)?,
         planned: 0,
     };
@@ -1181,7 +1244,7 @@ pub fn plan_with_progress(
         n - 1,
     )?;
     b.q = start;
-    b.current.push(start);
+    b.waypoint(start, true);
     b.krl.push(KrlStep::Ptp {
         target: start,
         approximate: false,
@@ -1238,7 +1301,7 @@ pub fn plan_with_progress(
         ),
         TimingMode::Blended => {
             let mut pieces = std::mem::take(&mut b.pieces);
-            pieces.push(std::mem::take(&mut b.current));
+            pieces.push(b.current.clone());
             let (points, ends, total) =
                 blended(&robot, &pieces, cell.motion.gripper_dwell, period)?;
             for (e, t) in b.events.iter_mut().zip(ends) {
@@ -1251,7 +1314,7 @@ pub fn plan_with_progress(
     for seg in &b.segments {
         p2p += match seg {
             Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
-                joint_trapezoid(q0, q1, &robot.limits).duration
+                joint_s_curve(q0, q1, &robot.limits).duration
             }
             Segment::Dwell { duration, .. } => *duration,
         };
@@ -1391,18 +1454,74 @@ fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) ->
 mod tests {
     use super::*;
 
+    /// The largest |jerk| / limit over the samples: reported, and by finite differences of the
+    /// accelerations at the sample period.
+    fn jerk_ratios(plan: &Plan, robot: &Robot) -> (f64, f64) {
+        let j = &robot.limits.max_jerk;
+        let points = &plan.output.points;
+        let reported = points
+            .iter()
+            .flat_map(|p| (0..6).map(move |i| p.jerks[i].abs() / j[i]))
+            .fold(0.0, f64::max);
+        let between = points
+            .windows(2)
+            .flat_map(|w| {
+                let dt = w[1].time - w[0].time;
+                (0..6)
+                    .map(move |i| (w[1].accelerations[i] - w[0].accelerations[i]).abs() / dt / j[i])
+            })
+            .fold(0.0, f64::max);
+        (reported, between)
+    }
+
+    /// The largest horizontal distance of the TCP from a bar's axis while it is below the top
+    /// of the lines (less 1 mm) and within 3 cm of that axis [m].
+    fn off_the_line(plan: &Plan, robot: &Robot) -> f64 {
+        let cell = &plan.output.cell;
+        let top = cell.transfer_height() - 1e-3;
+        let mut worst: f64 = 0.0;
+        for p in &plan.output.points {
+            let tcp = robot.tcp_pose(&p.positions).translation.vector;
+            for bar in &cell.bars {
+                let d = (tcp.x - bar.position[0]).hypot(tcp.y - bar.position[1]);
+                if tcp.z < top && d < 0.03 {
+                    worst = worst.max(d);
+                }
+            }
+        }
+        worst
+    }
+
     #[test]
-    fn trapezoid_reaches_the_end_at_rest() {
-        let t = Trapezoid::new(1.0, 2.0, 4.0);
-        assert!((t.duration - 1.0).abs() < 1e-12); // 0.5 s ramps, 0 s cruise: exactly full
-        let (s, v, _) = t.at(t.duration);
-        assert!((s - 1.0).abs() < 1e-12 && v.abs() < 1e-12);
-        let short = Trapezoid::new(0.25, 2.0, 4.0);
-        assert!((short.duration - 0.5).abs() < 1e-12);
-        assert!((short.at(0.25).0 - 0.125).abs() < 1e-12);
-        let long = Trapezoid::new(3.0, 2.0, 4.0);
-        assert!((long.duration - 2.0).abs() < 1e-12);
-        assert!((long.at(1.0).1 - 2.0).abs() < 1e-12);
+    fn both_timings_keep_the_jerk_limit_and_the_vertical_lines() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        for timing in [TimingMode::Blended, TimingMode::Stops] {
+            let options = PlanOptions {
+                timing,
+                ..PlanOptions::default()
+            };
+            let plan = plan(&cell, &options).unwrap();
+            let (reported, between) = jerk_ratios(&plan, &robot);
+            assert!(
+                reported <= 1.0 + 1e-9,
+                "{timing:?}: reported jerk {reported}"
+            );
+            assert!(
+                between <= 1.0 + 1e-6,
+                "{timing:?}: jerk between samples {between}"
+            );
+            // the jerk is used, not just kept far below its limit
+            assert!(
+                reported > 0.5 && between > 0.5,
+                "{timing:?}: {reported} {between}"
+            );
+            let off = off_the_line(&plan, &robot);
+            assert!(
+                off < 5e-4,
+                "{timing:?}: {off} m off the vertical line near a bar"
+            );
+        }
     }
 
     #[test]
@@ -1412,6 +1531,11 @@ mod tests {
         assert_eq!(s.moves, 7);
         assert_eq!(plan.output.events.len(), 14);
         assert!(s.worst_limit_margin.margin >= 0.0);
+        let (reported, between) = jerk_ratios(&plan, &robot_for(&plan.output.cell).unwrap());
+        assert!(
+            reported <= 1.0 + 1e-9 && between <= 1.0 + 1e-6,
+            "{reported} {between}"
+        );
         assert!(
             s.cycle_time > 1.0 && s.cycle_time < 60.0,
             "{}",

@@ -62,10 +62,47 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
         let t = p["time_from_start"].as_f64().unwrap();
         assert!(t > t_prev && t - t_prev <= period + 1e-8, "{t_prev} {t}");
         t_prev = t;
-        for key in ["positions", "velocities", "accelerations"] {
+        for key in ["positions", "velocities", "accelerations", "jerks"] {
             assert_eq!(p[key].as_array().unwrap().len(), 6, "{key}");
         }
     }
+    // jerk-limited: the reported jerks, and the accelerations' finite differences at the
+    // written sample period, within the robot's jerk limits (and the limit is used)
+    let max_jerk = tamp::pipeline::robot_for(&tamp::cell::Cell::default())
+        .unwrap()
+        .limits
+        .max_jerk;
+    let values = |p: &Value, key: &str| -> Vec<f64> {
+        p[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let (mut reported, mut between) = (0.0f64, 0.0f64);
+    for w in points.windows(2) {
+        let dt =
+            w[1]["time_from_start"].as_f64().unwrap() - w[0]["time_from_start"].as_f64().unwrap();
+        let (a0, a1, j0) = (
+            values(&w[0], "accelerations"),
+            values(&w[1], "accelerations"),
+            values(&w[0], "jerks"),
+        );
+        for i in 0..6 {
+            reported = reported.max(j0[i].abs() / max_jerk[i]);
+            between = between.max((a1[i] - a0[i]).abs() / dt / max_jerk[i]);
+        }
+    }
+    assert!(
+        reported <= 1.0 + 1e-6,
+        "reported jerk {reported} × the limit"
+    );
+    assert!(
+        between <= 1.0 + 1e-5,
+        "jerk between samples {between} × the limit"
+    );
+    assert!(reported > 0.5 && between > 0.5, "{reported} {between}");
     // start and end at rest
     for p in [&points[0], points.last().unwrap()] {
         for v in p["velocities"].as_array().unwrap() {
@@ -110,8 +147,18 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     let csv = read(&out, "trajectory.csv");
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), points.len() + 1);
-    assert_eq!(lines[0].split(',').count(), 20);
+    assert_eq!(lines[0].split(',').count(), 26);
     assert!(lines[0].starts_with(&format!("time,pos_{}", names[0])));
+    // the CSV's jerks are the JSON's
+    let row: Vec<f64> = lines[lines.len() / 2]
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let mid = &points[lines.len() / 2 - 1];
+    assert!((row[0] - mid["time_from_start"].as_f64().unwrap()).abs() < 1e-6);
+    for (i, j) in mid["jerks"].as_array().unwrap().iter().enumerate() {
+        assert!((row[19 + i] - j.as_f64().unwrap()).abs() < 1e-6, "jerk {i}");
+    }
     let closed = lines[1..].iter().filter(|l| l.ends_with(",1")).count();
     assert!(closed > 0 && closed < points.len());
 

@@ -103,10 +103,69 @@ fn straight_move_takes_the_trapezoid_time() {
     };
     let d = check_path(&path, &limits, &options);
     assert!((d - 2.5).abs() < 2.5 * 0.005, "duration {d}");
-    // With jerk 20 rad/s³ the filter adds at least a/j = 0.1 s, at most 2a/j.
+    // With jerk 20 rad/s³ a straight segment is the seven-segment S-curve: L/v + v/a + a/j
+    // = 2.6 s at the limits less the margin (the moving-average filter would add 2a/j).
     limits.max_jerk = [20.0; 6];
-    let dj = check_path(&path, &limits, &TimingOptions::default());
-    assert!(dj > d + 0.099 && dj < d + 0.2 + 0.01, "duration {dj}");
+    let options = TimingOptions {
+        limit_margin: 0.0,
+        ..TimingOptions::default()
+    };
+    let timed = retime(&path, &limits, &options).unwrap();
+    assert!(timed.trajectory.sections[0].s_curve.is_some());
+    let dj = check_path(&path, &limits, &options);
+    assert!((dj - 2.6).abs() < 1e-9, "duration {dj}");
+}
+
+/// Points on a gently curving joint path (a circle of radius 1 rad in A2–A3, 0.05 rad apart),
+/// like the IK points of a straight Cartesian line.
+fn gentle_curve() -> Vec<Joints> {
+    (0..8)
+        .map(|i| {
+            let phi = 0.05 * i as f64;
+            [
+                0.1,
+                -1.5 + phi.sin(),
+                1.2 + 1.0 - phi.cos(),
+                0.0,
+                1.0 + 0.2 * phi,
+                0.0,
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn gentle_curve_follows_a_spline_through_every_point_within_the_jerk_limit() {
+    let limits = robots::Robot::agilus().limits;
+    let points = gentle_curve();
+    let path = JointPath::new(points.clone());
+    let timed = retime(&path, &limits, &TimingOptions::default()).unwrap();
+    let traj = &timed.trajectory;
+    assert_eq!(traj.sections.len(), 1);
+    assert!(traj.sections[0].spline.is_some(), "not along the spline");
+    // every point passed exactly (a spline through them), not within a blend's tolerance
+    for (i, p) in points.iter().enumerate() {
+        let q = traj.sample_at(traj.waypoint_times[i]).positions;
+        assert!(dev(&q, p) < 1e-9, "point {i} missed by {}", dev(&q, p));
+    }
+    // the jerk within its limit as reported and between 4 ms samples; the limit is used
+    let samples = traj.sample(RSI_PERIOD);
+    let report = validate(&samples, &limits, true, None);
+    assert!(report.passes(0.01), "{report:#?}");
+    let (jerk, fd_jerk) = (report.jerk.unwrap(), report.fd_jerk.unwrap());
+    assert!(
+        fd_jerk.margin >= 0.0 && jerk.margin < 0.1,
+        "{jerk:?} {fd_jerk:?}"
+    );
+    let plain = TimingOptions {
+        limit_jerk: false,
+        ..TimingOptions::default()
+    };
+    let unlimited = retime(&path, &limits, &plain)
+        .unwrap()
+        .trajectory
+        .duration();
+    assert!(traj.duration() > unlimited, "the jerk limit costs time");
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! `trajectory.csv`: one row per sample, for streaming (e.g. over RSI at the sample period):
-//! time, positions, velocities, accelerations (URDF joint values: rad, rad/s, rad/s²) and the
-//! gripper state (1 = closed on a disc).
+//! time, positions, velocities, accelerations, jerks (URDF joint values: rad, rad/s, rad/s²,
+//! rad/s³) and the gripper state (1 = closed on a disc).
 
 use super::{EventKind, PlanOutput};
 
@@ -9,7 +9,7 @@ pub fn render(plan: &PlanOutput) -> String {
     let names = &plan.joint_names;
     let mut out = String::with_capacity(160 * plan.points.len() + 200);
     out.push_str("time");
-    for prefix in ["pos", "vel", "acc"] {
+    for prefix in ["pos", "vel", "acc", "jrk"] {
         for n in names {
             out.push(',');
             out.push_str(prefix);
@@ -25,7 +25,7 @@ pub fn render(plan: &PlanOutput) -> String {
             closed = e.kind == EventKind::Pick;
         }
         out.push_str(&format!("{:.6}", p.time));
-        for values in [&p.positions, &p.velocities, &p.accelerations] {
+        for values in [&p.positions, &p.velocities, &p.accelerations, &p.jerks] {
             for v in values {
                 out.push_str(&format!(",{:.9}", v));
             }
@@ -47,7 +47,7 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), plan.points.len() + 1);
         assert!(lines[0].starts_with("time,pos_a1,"));
-        assert_eq!(lines[0].split(',').count(), 1 + 18 + 1);
+        assert_eq!(lines[0].split(',').count(), 1 + 24 + 1);
         assert!(lines[1].starts_with("0.000000,0.000000000,-1.500000000,"));
         // pick at 0.2 s, place at 0.8 s
         assert!(lines[2].ends_with(",0") && lines[3].ends_with(",1"));

@@ -10,6 +10,7 @@ struct JsonPoint {
     positions: Joints,
     velocities: Joints,
     accelerations: Joints,
+    jerks: Joints,
     time_from_start: f64,
 }
 
@@ -40,6 +41,7 @@ pub fn render(plan: &PlanOutput) -> String {
             positions: rounded(&p.positions),
             velocities: rounded(&p.velocities),
             accelerations: rounded(&p.accelerations),
+            jerks: rounded(&p.jerks),
             time_from_start: round9(p.time),
         }));
     }

@@ -1,9 +1,10 @@
 //! `HANOI.src` and `HANOI.dat`: a KRL program for a KR C4.
 //!
 //! Every joint waypoint of the plan becomes an E6AXIS point (degrees) in `HANOI.dat` and a `PTP`
-//! motion in `HANOI.src`, approximated (`C_PTP`) where the planned trajectory does not stop.
-//! Before each motion `$VEL_AXIS` and `$ACC_AXIS` are set to the planned peak speed and
-//! acceleration of that segment, in percent of the robot's limits. The gripper is `$OUT[1]`
+//! motion in `HANOI.src`, approximated (`C_PTP`) where the planned trajectory does not stop
+//! (it stops at every grasp and at the top of every vertical line). Before each motion
+//! `$VEL_AXIS` and `$ACC_AXIS` are set to the peak speed and acceleration of that segment's
+//! point-to-point S-curve, in percent of the robot's limits. The gripper is `$OUT[1]`
 //! (TRUE closes), followed by `WAIT SEC` for the dwell.
 //!
 //! The controller plans PTP motions itself: it re-times every segment from these percentages

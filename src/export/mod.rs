@@ -30,6 +30,8 @@ pub struct Point {
     pub velocities: Joints,
     /// Joint accelerations [rad/s²].
     pub accelerations: Joints,
+    /// Joint jerks [rad/s³].
+    pub jerks: Joints,
 }
 
 /// What the gripper does.
@@ -399,6 +401,7 @@ pub(crate) mod tests {
                     positions: p,
                     velocities: [0.1; 6],
                     accelerations: [0.0; 6],
+                    jerks: [0.0; 6],
                 }
             })
             .collect();

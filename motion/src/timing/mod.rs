@@ -7,10 +7,17 @@
 //!
 //! How: between stops the geometric path is straight joint-space segments with circular blends
 //! ([`path::BlendedPath`]); the time-optimal profile along it under velocity and acceleration
-//! limits comes from a grid reachability analysis ([`topp`], the TOPP-RA scheme); with jerk
-//! limits, each section is passed through a moving-average filter whose window bounds the jerk
-//! (adding the window to the duration). A via point that the filter would cut by more than the
-//! tolerance gets a tighter blend, and at last becomes a stop.
+//! limits comes from a grid reachability analysis ([`topp`], the TOPP-RA scheme). With jerk
+//! limits, a section from one stop to the next is timed the best of three ways:
+//! - one straight segment: the synchronised seven-segment S-curve ([`SCurve`]), time-optimal;
+//! - points that turn gently (under 0.2 rad between chords, e.g. the IK points of a straight
+//!   Cartesian line): a natural cubic spline through them ([`spline::JointSpline`], continuous
+//!   curvature) with an S-curve of its parameter, the fastest whose joint velocities,
+//!   accelerations and jerks stay within the limits on a fine grid; it passes every point;
+//! - otherwise the time-optimal profile passed through a moving-average filter whose window
+//!   bounds the jerk (adding the window to the duration), optionally at reduced accelerations
+//!   ([`TimingOptions::filter_acceleration_scales`]). A via point that the filter would cut by
+//!   more than the tolerance gets a tighter blend, and at last becomes a stop.
 //!
 //! ```
 //! use motion::timing::{retime, JointLimits, JointPath, TimingOptions};
@@ -25,17 +32,21 @@
 mod error;
 mod limits;
 pub mod path;
+mod scurve;
+pub mod spline;
 pub mod topp;
 mod trajectory;
 
 pub use error::TimingError;
 pub(crate) use limits::check_limits;
 pub use limits::JointLimits;
+pub use scurve::SCurve;
 pub use trajectory::{Section, Trajectory};
 
 use crate::sample::Timed;
 use crate::Joints;
-use path::BlendedPath;
+use path::{BlendedPath, Piece};
+use spline::JointSpline;
 
 /// A geometric joint path: waypoints `[rad]` and which of them are stops.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -103,7 +114,7 @@ impl JointPath {
 }
 
 /// Options of [`retime`].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TimingOptions {
     /// How far `[rad]` (per joint) the trajectory may pass from a waypoint that is not a stop.
     pub via_tolerance: f64,
@@ -113,6 +124,10 @@ pub struct TimingOptions {
     pub path_step: f64,
     /// Fraction of each velocity and acceleration limit held in reserve (0.002 = 0.2 %).
     pub limit_margin: f64,
+    /// With the jerk limited: fractions (in (0, 1)) of the acceleration limits also tried for
+    /// each section's time-optimal profile before the filter; the shortest filtered section
+    /// wins. Empty (the default): the full limits only.
+    pub filter_acceleration_scales: Vec<f64>,
 }
 
 impl Default for TimingOptions {
@@ -122,6 +137,7 @@ impl Default for TimingOptions {
             limit_jerk: true,
             path_step: 0.02,
             limit_margin: 0.002,
+            filter_acceleration_scales: Vec::new(),
         }
     }
 }
@@ -159,6 +175,22 @@ struct Ctx<'a> {
     amax: Joints,
     made_stops: usize,
     builds: usize,
+}
+
+/// Largest turn between consecutive chords of a section for it to be tried along a spline
+/// through its points `[rad]`: the spline then stays close to the polyline.
+const SPLINE_MAX_TURN: f64 = 0.2;
+
+/// Whether every turn between consecutive chords of `points` is below [`SPLINE_MAX_TURN`].
+fn gently_turning(points: &[Joints]) -> bool {
+    points.windows(3).all(|w| {
+        let a: Joints = std::array::from_fn(|j| w[1][j] - w[0][j]);
+        let b: Joints = std::array::from_fn(|j| w[2][j] - w[1][j]);
+        let dot: f64 = (0..6).map(|j| a[j] * b[j]).sum();
+        let na = a.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let nb = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        na > 1e-12 && nb > 1e-12 && (dot / (na * nb)).clamp(-1.0, 1.0).acos() < SPLINE_MAX_TURN
+    })
 }
 
 /// Per-joint deviation `max_j |a_j − b_j|`.
@@ -215,13 +247,130 @@ impl Ctx<'_> {
     fn build(&mut self, points: &[Joints], devs: &[f64]) -> Section {
         self.builds += 1;
         let path = BlendedPath::new(points, devs);
-        let profile = topp::topp(&path, &self.vmax, &self.amax, self.options.path_step, 4);
+        let step = self.options.path_step;
+        let profile = topp::topp(&path, &self.vmax, &self.amax, step, 4);
+        if let (
+            true,
+            [Piece::Line {
+                direction, length, ..
+            }],
+        ) = (self.options.limit_jerk, path.pieces.as_slice())
+        {
+            // One straight segment: the synchronised S-curve is the time-optimal jerk-limited
+            // motion, shorter than the filtered profile.
+            let curve = self.straight(direction, *length);
+            return Section::straight(path, profile, curve);
+        }
+        let smooth = if self.options.limit_jerk && points.len() >= 3 && gently_turning(points) {
+            JointSpline::new(points).map(|sp| {
+                let curve = self.spline_curve(&sp);
+                (sp, curve)
+            })
+        } else {
+            None
+        };
         let base = Section::new(path, profile, 0.0);
         if !self.options.limit_jerk {
             return base;
         }
-        let w = filter_window(&base, &self.limits.max_jerk);
-        Section::new(base.path, base.profile, w)
+        let mut w = filter_window(&base, &self.limits.max_jerk);
+        let mut best = base;
+        // The window grows with the accelerations it smooths: a lower acceleration in the base
+        // profile can give a shorter section (slower base, shorter window).
+        // (Not needed where the spline is tried: it is the shorter there.)
+        let scales: &[f64] = if smooth.is_some() {
+            &[]
+        } else {
+            &self.options.filter_acceleration_scales
+        };
+        for &scale in scales {
+            let amax = self.amax.map(|a| a * scale);
+            let profile = topp::topp(&best.path, &self.vmax, &amax, step, 4);
+            if profile.duration() >= best.profile.duration() + w {
+                continue;
+            }
+            let candidate = Section::new(best.path.clone(), profile, 0.0);
+            let cw = filter_window(&candidate, &self.limits.max_jerk);
+            if candidate.profile.duration() + cw < best.profile.duration() + w {
+                best = candidate;
+                w = cw;
+            }
+        }
+        match smooth {
+            Some((sp, curve)) if curve.duration < best.profile.duration() + w => {
+                Section::along_spline(best.path, best.profile, sp, curve)
+            }
+            _ => Section::new(best.path, best.profile, w),
+        }
+    }
+
+    /// The fastest S-curve of the parameter of `spline` (speed, acceleration and jerk limits
+    /// of the parameter all scaled by one factor, found by bisection) whose joint velocities,
+    /// accelerations and jerks stay within the limits less the margin, checked on a grid of
+    /// at least 150 points and 1 ms, with a further 2 % kept from the jerk limit between the
+    /// checks.
+    fn spline_curve(&self, spline: &JointSpline) -> SCurve {
+        let keep_jerk = (1.0 - self.options.limit_margin) * 0.98;
+        let jmax = self.limits.max_jerk.map(|j| j * keep_jerk);
+        let (mut d1, mut v0, mut a0, mut j0) =
+            ([0.0f64; 6], f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        for k in 0..=64 {
+            let der = spline.eval(spline.length() * k as f64 / 64.0)[1];
+            for j in 0..6 {
+                d1[j] = d1[j].max(der[j].abs());
+            }
+        }
+        for j in 0..6 {
+            if d1[j] > 1e-12 {
+                v0 = v0.min(self.vmax[j] / d1[j]);
+                a0 = a0.min(self.amax[j] / d1[j]);
+                j0 = j0.min(jmax[j] / d1[j]);
+            }
+        }
+        let make = |c: f64| SCurve::new(spline.length(), c * v0, c * a0, c * j0);
+        let fits = |curve: &SCurve| {
+            let n = ((curve.duration / 1e-3).ceil() as usize).max(150);
+            (0..=n).all(|k| {
+                let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
+                let [_, q1, q2, q3] = spline.eval(s);
+                (0..6).all(|j| {
+                    (q1[j] * sd).abs() <= self.vmax[j]
+                        && (q1[j] * sdd + q2[j] * sd * sd).abs() <= self.amax[j]
+                        && (q1[j] * sddd + 3.0 * q2[j] * sd * sdd + q3[j] * sd * sd * sd).abs()
+                            <= jmax[j]
+                })
+            })
+        };
+        let full = make(1.0);
+        if fits(&full) {
+            return full;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..10 {
+            let mid = 0.5 * (lo + hi);
+            if fits(&make(mid)) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        make(lo.max(1e-6))
+    }
+
+    /// The jerk-limited profile over `length` `[rad]` along the unit `direction`, as fast as
+    /// the most limiting joint allows (each limit less the margin).
+    fn straight(&self, direction: &Joints, length: f64) -> SCurve {
+        let keep = 1.0 - self.options.limit_margin;
+        let (mut v, mut a, mut j) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        for (k, d) in direction.iter().enumerate() {
+            let d = d.abs();
+            if d > 1e-12 {
+                v = v.min(self.vmax[k] / d);
+                a = a.min(self.amax[k] / d);
+                j = j.min(keep * self.limits.max_jerk[k] / d);
+            }
+        }
+        SCurve::new(length, v, a, j)
     }
 
     /// Closest approach of a section to each of its points: time, deviation and position.
@@ -237,7 +386,7 @@ impl Ctx<'_> {
                     let t = if i == last {
                         sec.duration()
                     } else {
-                        sec.profile.time_at_s(sec.path.marks[i])
+                        sec.time_at_s(sec.mark(i))
                     };
                     (t, 0.0, *p)
                 })
@@ -364,6 +513,17 @@ pub fn retime(
             name: "limit_margin",
             value: options.limit_margin,
             expected: "in [0, 0.5)",
+        });
+    }
+    if let Some(&scale) = options
+        .filter_acceleration_scales
+        .iter()
+        .find(|s| !(**s > 0.0 && **s < 1.0))
+    {
+        return Err(TimingError::InvalidOption {
+            name: "filter_acceleration_scales",
+            value: scale,
+            expected: "each in (0, 1)",
         });
     }
     let keep = 1.0 - options.limit_margin;

@@ -5,7 +5,9 @@
 //! acceleration and position limits; the window is chosen so that the jerk stays within its limit.
 
 use super::path::{BlendedPath, Piece};
+use super::spline::JointSpline;
 use super::topp::Profile;
+use super::SCurve;
 use crate::sample::{Sample, Timed};
 use crate::Joints;
 
@@ -25,6 +27,12 @@ pub struct Section {
     pub profile: Profile,
     /// Window of the jerk-limiting filter `[s]` (0 = no filter).
     pub window: f64,
+    /// When set, the section is one straight segment that follows this jerk-limited profile of
+    /// its arc length instead of `profile` and the filter (see [`Section::straight`]).
+    pub s_curve: Option<SCurve>,
+    /// When set (with `s_curve`), the section follows this spline through its points instead
+    /// of the blended path, and `s_curve` is a profile of the spline's parameter.
+    pub spline: Option<JointSpline>,
     start: Joints,
     end: Joints,
     /// ∫₀^{t_i} q dt at each grid time of the profile.
@@ -88,15 +96,94 @@ impl Section {
             path,
             profile,
             window,
+            s_curve: None,
+            spline: None,
             start,
             end,
             cumulative,
         }
     }
 
+    /// A section along a path of one straight segment that follows `curve` (a profile of the
+    /// arc length, from 0 to the segment's length) instead of `profile`, which is kept for the
+    /// figures only.
+    pub fn straight(path: BlendedPath, profile: Profile, curve: SCurve) -> Self {
+        Self {
+            s_curve: Some(curve),
+            ..Self::new(path, profile, 0.0)
+        }
+    }
+
+    /// A section through the points of `path` along `spline`, following `curve` (a profile of
+    /// the spline's parameter); `profile` is kept for the figures only.
+    pub fn along_spline(
+        path: BlendedPath,
+        profile: Profile,
+        spline: JointSpline,
+        curve: SCurve,
+    ) -> Self {
+        Self {
+            spline: Some(spline),
+            ..Self::straight(path, profile, curve)
+        }
+    }
+
+    /// Where the section passes its `i`-th point: the spline's knot, or the middle of the
+    /// point's blend on the path.
+    pub fn mark(&self, i: usize) -> f64 {
+        match &self.spline {
+            Some(sp) => sp.knots.get(i).copied().unwrap_or(sp.length()),
+            None => self.path.marks[i],
+        }
+    }
+
     /// Duration of the section `[s]`.
     pub fn duration(&self) -> f64 {
-        self.profile.duration() + self.window
+        match &self.s_curve {
+            Some(c) => c.duration,
+            None => self.profile.duration() + self.window,
+        }
+    }
+
+    /// Time `[s]` at which the section reaches arc length `s` of its path (without the
+    /// filter's lag).
+    pub fn time_at_s(&self, s: f64) -> f64 {
+        let Some(c) = &self.s_curve else {
+            return self.profile.time_at_s(s);
+        };
+        // The arc length grows monotonically: bisection.
+        let (mut lo, mut hi) = (0.0, c.duration);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if c.at(mid).0 < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    }
+
+    /// State along the straight segment of an S-curve section at local time `t`.
+    fn along(&self, curve: &SCurve, t: f64) -> [Joints; 4] {
+        let (s, sd, sdd, sddd) = curve.at(t);
+        let [q, d1, d2, d3] = match &self.spline {
+            Some(sp) => sp.eval(s),
+            None => {
+                let (q, d1, _) = self.path.eval(s);
+                [q, d1, [0.0; 6], [0.0; 6]]
+            }
+        };
+        let mut out = [q, [0.0; 6], [0.0; 6], [0.0; 6]];
+        for j in 0..6 {
+            out[1][j] = d1[j] * sd;
+            out[2][j] = d1[j] * sdd + d2[j] * sd * sd;
+            out[3][j] = d1[j] * sddd + 3.0 * d2[j] * sd * sdd + d3[j] * sd * sd * sd;
+        }
+        if t >= curve.duration {
+            out[0] = self.end;
+        }
+        out
     }
 
     /// State of the unfiltered profile at `t`.
@@ -129,6 +216,9 @@ impl Section {
 
     /// State at local time `t` (clamped to the section).
     pub fn state(&self, t: f64) -> [Joints; 4] {
+        if let Some(c) = &self.s_curve {
+            return self.along(c, t);
+        }
         let w = self.window;
         if w <= 0.0 {
             return self.base(t);
@@ -152,6 +242,9 @@ impl Section {
 
     /// Positions only at local time `t`.
     pub fn position(&self, t: f64) -> Joints {
+        if let Some(c) = &self.s_curve {
+            return self.along(c, t)[0];
+        }
         let w = self.window;
         if w <= 0.0 {
             return self.base(t)[0];
