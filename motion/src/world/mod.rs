@@ -38,6 +38,11 @@
 //!   GJK run (on the part cores — points, segments, boxes, cylinders — with the capsule or
 //!   sphere radius as a margin).
 //! * The pairs to test are listed once, when the world changes (allowed pairs removed).
+//! * A body of many parts (a ring) also carries one box around them all in its frame, which
+//!   stands for the body in margin queries while it proves enough.
+//! * Along a sampled path, [`CollisionWorld::certify_path`] proves pairs free between samples
+//!   by margins or, near contacts, by swept hulls; lower bounds from projections onto a few
+//!   axes (face normals, cylinder axes) decide most part pairs before any GJK.
 //!
 //! # Geometry of rings
 //! A disc with a hole (threaded on a bar) is a set of boxes around its axis, see
