@@ -635,9 +635,27 @@ fn blended(
     let mut spans: Vec<(f64, Option<motion::timing::Trajectory>, Joints, f64)> = Vec::new();
     let mut ends = Vec::new();
     let mut t = 0.0;
+    // The same piece (bit for bit: same bars, levels and detour) recurs often; it is timed
+    // once. Only looked up, never iterated: the output does not depend on the map's order.
+    let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<motion::timing::TimedPath>> =
+        std::collections::HashMap::new();
     for (i, piece) in pieces.iter().enumerate() {
         let last = *piece.waypoints.last().unwrap_or(&[0.0; 6]);
-        if let Some(timed) = time_piece(robot, piece)? {
+        let key: Vec<u64> = piece
+            .waypoints
+            .iter()
+            .flat_map(|q| q.map(f64::to_bits))
+            .chain(piece.stops.iter().map(|&s| u64::from(s)))
+            .collect();
+        let timed = match timed_pieces.get(&key) {
+            Some(known) => known.clone(),
+            None => {
+                let fresh = time_piece(robot, piece)?;
+                timed_pieces.insert(key, fresh.clone());
+                fresh
+            }
+        };
+        if let Some(timed) = timed {
             let d = timed.trajectory.duration();
             if std::env::var_os("TAMP_DEBUG_TIMING").is_some() {
                 eprintln!(
