@@ -28,8 +28,8 @@ pub struct Args {
         default_value = "out"
     )]
     pub output: PathBuf,
-    /// Timing: `blended` (the timing layer, stopping only for the gripper) or `stops` (stop at
-    /// every waypoint, trapezoidal profiles).
+    /// Timing, jerk-limited either way: `blended` (the timing layer, stopping only for the
+    /// gripper and at the top of every line) or `stops` (stop at every waypoint, S-curves).
     #[arg(long, value_name = "MODE", default_value = "blended", value_parser = ["blended", "stops"])]
     pub timing: String,
     /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also

@@ -183,7 +183,8 @@ pub struct Summary {
     /// Duration of the planned trajectory [s].
     pub cycle_time: f64,
     /// Duration of the same waypoints done point to point, stopping at every waypoint with
-    /// trapezoidal profiles at the same limits, plus the same dwells [s].
+    /// synchronised jerk-limited S-curves at the same velocity, acceleration and jerk limits,
+    /// plus the same dwells [s].
     pub point_to_point_cycle_time: f64,
     /// `cycle_time / point_to_point_cycle_time`.
     pub cycle_time_ratio: f64,
