@@ -387,8 +387,10 @@ pub fn optimise(
     options: &OptimiseOptions,
 ) -> Result<Optimised, OptimiseError> {
     let clock = std::time::Instant::now();
+    // The seed is the filtered timing (one profile shape throughout, like the B-spline's).
     let timing = TimingOptions {
         via_tolerance: options.via_tolerance,
+        s_curves: false,
         ..TimingOptions::default()
     };
     let timed = retime(path, limits, &timing)?;

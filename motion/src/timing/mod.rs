@@ -128,6 +128,10 @@ pub struct TimingOptions {
     /// each section's time-optimal profile before the filter; the shortest filtered section
     /// wins. Empty (the default): the full limits only.
     pub filter_acceleration_scales: Vec<f64>,
+    /// With the jerk limited: time a straight segment with an S-curve and gently turning
+    /// points along a spline with an S-curve, where shorter (default); `false`: the filter
+    /// everywhere.
+    pub s_curves: bool,
 }
 
 impl Default for TimingOptions {
@@ -138,6 +142,7 @@ impl Default for TimingOptions {
             path_step: 0.02,
             limit_margin: 0.002,
             filter_acceleration_scales: Vec::new(),
+            s_curves: true,
         }
     }
 }
@@ -249,19 +254,20 @@ impl Ctx<'_> {
         let path = BlendedPath::new(points, devs);
         let step = self.options.path_step;
         let profile = topp::topp(&path, &self.vmax, &self.amax, step, 4);
+        let smooth_ok = self.options.limit_jerk && self.options.s_curves;
         if let (
             true,
             [Piece::Line {
                 direction, length, ..
             }],
-        ) = (self.options.limit_jerk, path.pieces.as_slice())
+        ) = (smooth_ok, path.pieces.as_slice())
         {
             // One straight segment: the synchronised S-curve is the time-optimal jerk-limited
             // motion, shorter than the filtered profile.
             let curve = self.straight(direction, *length);
             return Section::straight(path, profile, curve);
         }
-        let smooth = if self.options.limit_jerk && points.len() >= 3 && gently_turning(points) {
+        let smooth = if smooth_ok && points.len() >= 3 && gently_turning(points) {
             JointSpline::new(points).map(|sp| {
                 let curve = self.spline_curve(&sp);
                 (sp, curve)
