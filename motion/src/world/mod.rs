@@ -38,6 +38,11 @@
 //!   GJK run (on the part cores — points, segments, boxes, cylinders — with the capsule or
 //!   sphere radius as a margin).
 //! * The pairs to test are listed once, when the world changes (allowed pairs removed).
+//! * A body of many parts (a ring) also carries one box around them all in its frame, which
+//!   stands for the body in margin queries while it proves enough.
+//! * Along a sampled path, [`CollisionWorld::certify_path`] proves pairs free between samples
+//!   by margins or, near contacts, by swept hulls; lower bounds from projections onto a few
+//!   axes (face normals, cylinder axes) decide most part pairs before any GJK.
 //!
 //! # Geometry of rings
 //! A disc with a hole (threaded on a bar) is a set of boxes around its axis, see
@@ -48,6 +53,7 @@ mod error;
 mod motion_check;
 mod robot_types;
 mod shape;
+mod swept;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
@@ -240,6 +246,8 @@ struct Body {
     /// Boxes in the base frame (static bodies): the body's and each part's.
     aabb: Aabb,
     part_aabbs: Vec<Aabb>,
+    /// For a body of many parts (a ring), one box around them all in its frame.
+    hull: Option<Part>,
 }
 
 impl Body {
@@ -265,6 +273,19 @@ impl Body {
             .iter()
             .map(|p| (p.center - center).norm() + p.radius)
             .fold(0.0, f64::max);
+        let hull = if parts.len() >= 4 {
+            Some(Part::from_shape(
+                name,
+                &Shape {
+                    pose: Isometry3::translation(center.x, center.y, center.z),
+                    primitive: Primitive::Cuboid {
+                        half_extents: (aabb.maxs - aabb.mins) / 2.0,
+                    },
+                },
+            )?)
+        } else {
+            None
+        };
         Ok(Body {
             name: name.to_string(),
             frame,
@@ -273,7 +294,13 @@ impl Body {
             radius,
             aabb,
             part_aabbs,
+            hull,
         })
+    }
+
+    /// The hull alone when there is one, else the parts.
+    fn proxies(&self) -> &[Part] {
+        self.hull.as_ref().map_or(&self.parts, std::slice::from_ref)
     }
 
     /// Largest distance of a point of the body from its frame origin [m].
