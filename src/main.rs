@@ -10,6 +10,7 @@ use clap::Parser;
 mod cli;
 
 fn main() -> ExitCode {
+    default_sigpipe();
     let args = cli::Cli::parse();
     match cli::run(args) {
         Ok(code) => code,
@@ -19,3 +20,18 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// A closed pipe on standard output (`tamp plan --json | head`) ends the program quietly, as
+/// it does other command-line tools, instead of a panic in `println!`.
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: called first in `main`, before any other thread exists; `SIG_DFL` is a valid
+    // disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Elsewhere a closed pipe is a write error, which `println!` reports as a panic.
+#[cfg(not(unix))]
+fn default_sigpipe() {}

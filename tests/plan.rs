@@ -262,3 +262,23 @@ fn impossible_cells_exit_2_and_write_nothing() {
     // only the cell files are in the folder: no temporary folder left
     assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), cases.len());
 }
+
+#[test]
+fn a_closed_pipe_on_stdout_ends_quietly_without_a_panic() {
+    use std::process::Stdio;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tamp"))
+        .args(["plan", "--discs", "2", "--json", "-o"])
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The reader goes away before the program prints anything (as `| head -c 0` would).
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!output.status.success() || stderr.is_empty(), "{stderr}");
+}
