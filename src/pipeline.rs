@@ -199,6 +199,23 @@ pub fn joint_s_curve(q0: &Joints, q1: &Joints, limits: &JointLimits) -> SCurve {
     SCurve::new(1.0, v, a, j)
 }
 
+/// Duration [s] of the synchronised joint-space trapezoid from `q0` to `q1` (rest to rest) at
+/// the velocity and acceleration limits, the jerk unbounded: the classic point-to-point
+/// reference.
+pub fn joint_trapezoid_duration(q0: &Joints, q1: &Joints, limits: &JointLimits) -> f64 {
+    (0..6)
+        .map(|i| {
+            let d = (q1[i] - q0[i]).abs();
+            let (v, a) = (limits.max_velocity[i], limits.max_acceleration[i]);
+            if d * a >= v * v {
+                d / v + v / a
+            } else {
+                2.0 * (d / a).sqrt()
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Jerk of the TCP along an approach or retreat line in the stop-everywhere timing, per unit
 /// of the cell's `line_acceleration` [1/s]: ten, the ratio of the robot's own jerk and
 /// acceleration limits.
@@ -1430,14 +1447,17 @@ pub fn plan_with_progress(
             (points, total)
         }
     };
-    let mut p2p = 0.0;
+    let (mut p2p, mut trapezoids) = (0.0, 0.0);
     for seg in &b.segments {
-        p2p += match seg {
-            Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
-                joint_s_curve(q0, q1, &robot.limits).duration
-            }
-            Segment::Dwell { duration, .. } => *duration,
+        let (s_curve, trapezoid) = match seg {
+            Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => (
+                joint_s_curve(q0, q1, &robot.limits).duration,
+                joint_trapezoid_duration(q0, q1, &robot.limits),
+            ),
+            Segment::Dwell { duration, .. } => (*duration, *duration),
         };
+        p2p += s_curve;
+        trapezoids += trapezoid;
     }
     stage("timing", &mut clock, &mut stages);
 
@@ -1461,6 +1481,12 @@ pub fn plan_with_progress(
         cycle_time,
         point_to_point_cycle_time: p2p,
         cycle_time_ratio: if p2p > 0.0 { cycle_time / p2p } else { 1.0 },
+        trapezoid_cycle_time: trapezoids,
+        trapezoid_ratio: if trapezoids > 0.0 {
+            cycle_time / trapezoids
+        } else {
+            1.0
+        },
         planning_time: started.elapsed().as_secs_f64(),
         stages,
         samples: points.len(),
@@ -1674,6 +1700,25 @@ mod tests {
                 }
                 other => panic!("{name}: {other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn trapezoid_is_the_jerk_free_bound_of_the_s_curve() {
+        let limits = Robot::agilus().limits;
+        let q0 = [0.0; 6];
+        for q1 in [
+            [0.01, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [1.5, -0.7, 0.4, 2.0, 0.3, -1.0],
+        ] {
+            let t = joint_trapezoid_duration(&q0, &q1, &limits);
+            let s = joint_s_curve(&q0, &q1, &limits).duration;
+            assert!(t > 0.0 && t < s, "trapezoid {t} s against S-curve {s} s");
+            // with a jerk limit so large it no longer matters, the S-curve tends to it
+            let mut fast = limits;
+            fast.max_jerk = [1e9; 6];
+            let s = joint_s_curve(&q0, &q1, &fast).duration;
+            assert!((s - t).abs() < 1e-3 * t, "{s} vs {t}");
         }
     }
 

@@ -223,6 +223,20 @@ fn json_summary_and_disc_count() {
     assert_eq!(s["moves"], 3);
     assert_eq!(s["discs"], 2);
     assert!(s["cycle_time_ratio"].as_f64().unwrap() > 0.0);
+    // the references: jerk-free trapezoids are faster than jerk-limited S-curves, and neither
+    // beats the planned trajectory by more than the jerk limit costs
+    let (cycle, s_curves, trapezoids) = (
+        s["cycle_time"].as_f64().unwrap(),
+        s["point_to_point_cycle_time"].as_f64().unwrap(),
+        s["trapezoid_cycle_time"].as_f64().unwrap(),
+    );
+    assert!(
+        trapezoids > 0.0 && trapezoids < s_curves,
+        "{trapezoids} vs {s_curves}"
+    );
+    assert!(cycle > trapezoids, "{cycle} vs {trapezoids}");
+    let ratio = s["trapezoid_ratio"].as_f64().unwrap();
+    assert!((ratio - cycle / trapezoids).abs() < 1e-12);
 }
 
 #[test]

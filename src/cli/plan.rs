@@ -127,8 +127,12 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
     );
     let _ =
         writeln!(out,
-        "cycle time: {:.3} s (point to point with a stop at every waypoint: {:.3} s, ratio {:.3})",
-        s.cycle_time, s.point_to_point_cycle_time, s.cycle_time_ratio
+        "cycle time: {:.3} s (point to point with a stop at every waypoint: {:.3} s with jerk-limited S-curves, ratio {:.3}; {:.3} s with trapezoids, jerk unbounded, ratio {:.3})",
+        s.cycle_time,
+        s.point_to_point_cycle_time,
+        s.cycle_time_ratio,
+        s.trapezoid_cycle_time,
+        s.trapezoid_ratio
     );
     let stages: Vec<String> = s
         .stages

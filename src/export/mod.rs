@@ -188,6 +188,13 @@ pub struct Summary {
     pub point_to_point_cycle_time: f64,
     /// `cycle_time / point_to_point_cycle_time`.
     pub cycle_time_ratio: f64,
+    /// The classic reference: the same waypoints point to point with a stop at each,
+    /// synchronised trapezoidal profiles at the velocity and acceleration limits with the jerk
+    /// unbounded, plus the same dwells [s]. No trajectory within the jerk limits can be as
+    /// fast; it is given for comparison with planners that do not limit the jerk.
+    pub trapezoid_cycle_time: f64,
+    /// `cycle_time / trapezoid_cycle_time`.
+    pub trapezoid_ratio: f64,
     /// Wall-clock planning time, all stages [s] (changes from run to run).
     pub planning_time: f64,
     /// Wall-clock time per stage [s] (changes from run to run).
@@ -436,6 +443,8 @@ pub(crate) mod tests {
                 cycle_time: 1.0,
                 point_to_point_cycle_time: 2.0,
                 cycle_time_ratio: 0.5,
+                trapezoid_cycle_time: 1.5,
+                trapezoid_ratio: 1.0 / 1.5,
                 planning_time: 0.01,
                 stages: vec![StageTime {
                     stage: "task".into(),
