@@ -123,6 +123,22 @@ pub struct AvoidedMove {
     pub reason: String,
 }
 
+impl AvoidedMove {
+    /// The move as `disc 2 bar 1 level 0 -> bar 3 level 0` (`empty` for a motion without a
+    /// disc).
+    pub fn example(&self) -> String {
+        let what = if self.disc == 0 {
+            "empty".to_owned()
+        } else {
+            format!("disc {}", self.disc)
+        };
+        format!(
+            "{what} bar {} level {} -> bar {} level {}",
+            self.from.0, self.from.1, self.to.0, self.to.1
+        )
+    }
+}
+
 /// What motion in the loop did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LoopReport {
@@ -593,17 +609,7 @@ fn goal_blocked(model: &MotionModel, e: TaskError) -> PlanError {
     let avoided: Vec<String> = model
         .avoided()
         .iter()
-        .map(|m| {
-            let what = if m.disc == 0 {
-                "the empty move".to_owned()
-            } else {
-                format!("disc {}", m.disc)
-            };
-            format!(
-                "{what} from bar {} level {} to bar {} level {}: {}",
-                m.from.0, m.from.1, m.to.0, m.to.1, m.reason
-            )
-        })
+        .map(|m| format!("{}: {}", m.example(), m.reason))
         .collect();
     PlanError::GoalBlocked {
         avoided: if avoided.is_empty() {

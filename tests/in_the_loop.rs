@@ -222,7 +222,7 @@ fn a_cell_whose_goal_every_way_is_blocked_fails_naming_the_impossible_moves() {
         let PlanError::GoalBlocked { avoided, .. } = &err else {
             panic!("{costs:?}: expected GoalBlocked, got {err:?}");
         };
-        assert!(avoided.contains("to bar 2"), "{avoided}");
+        assert!(avoided.contains("-> bar 2 level 0"), "{avoided}");
         assert!(avoided.contains("`link_4` and `post`"), "{avoided}");
         let text = tamp::error_chain(&err);
         assert!(text.contains("the goal cannot be reached"), "{text}");

@@ -197,20 +197,12 @@ fn print_loop(r: &LoopReport) {
     } else {
         println!("avoided moves ({}):", r.avoided.len());
         for m in &r.avoided {
-            let what = if m.disc == 0 {
-                "empty".to_owned()
-            } else {
-                format!("disc {}", m.disc)
-            };
             println!(
-                "  {} ({} move geometr{}, e.g. {what} bar {} level {} -> bar {} level {})",
+                "  {} ({} move geometr{}, e.g. {})",
                 m.reason,
                 m.count,
                 if m.count == 1 { "y" } else { "ies" },
-                m.from.0,
-                m.from.1,
-                m.to.0,
-                m.to.1
+                m.example()
             );
         }
     }

@@ -95,7 +95,7 @@ pub enum WorldError {
         expected: &'static str,
     },
     /// The start configuration of a path is in collision.
-    #[error("start configuration in collision: `{a}` and `{b}` are {distance} m apart (clearance {clearance} m)")]
+    #[error("start configuration in collision: `{a}` and `{b}` are {distance:.4} m apart (clearance {clearance:.4} m)")]
     StartInCollision {
         /// First body.
         a: String,
@@ -107,7 +107,7 @@ pub enum WorldError {
         clearance: f64,
     },
     /// The goal configuration of a path is in collision.
-    #[error("goal configuration in collision: `{a}` and `{b}` are {distance} m apart (clearance {clearance} m)")]
+    #[error("goal configuration in collision: `{a}` and `{b}` are {distance:.4} m apart (clearance {clearance:.4} m)")]
     GoalInCollision {
         /// First body.
         a: String,
