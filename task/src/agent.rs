@@ -462,9 +462,27 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             if self.target[row] {
                 break LearnStatus::Covered;
             }
+            let mut episode_steps: u64 = 0;
             loop {
                 if steps >= options.max_steps {
                     break 'learning LearnStatus::BudgetExhausted;
+                }
+                // A long episode may be caught where no known move leads to a target or to an
+                // untried pair (one-way moves): nothing there can change any more, so the
+                // episode ends; when the start itself is caught, learning is over. Checked at
+                // powers of two, so the check costs little and never alters a free episode.
+                episode_steps += 1;
+                // (Untried-first while pairs are untried finds its way by itself, below.)
+                let searching = options.exploration == Exploration::UntriedFirst && untried > 0;
+                if !searching
+                    && episode_steps >= 1024
+                    && episode_steps.is_power_of_two()
+                    && self.caught(row, &mut search)
+                {
+                    if self.caught(start_row, &mut search) {
+                        break 'learning LearnStatus::Covered;
+                    }
+                    break;
                 }
                 if let StopCriterion::Steps(n) = options.stop {
                     if steps >= n {
@@ -625,6 +643,49 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             }
             None => None,
         }
+    }
+
+    /// Whether no known legal move from `row` leads, in any number of moves, to a target or to
+    /// a row with an untried action (`row` included).
+    fn caught(&self, row: usize, search: &mut Search) -> bool {
+        let k = self.actions;
+        let rows = self.ds.len();
+        search.stamp.resize(rows, 0);
+        search.parent.resize(rows, (0, 0));
+        search.generation = search.generation.wrapping_add(1);
+        if search.generation == 0 {
+            search.stamp.iter_mut().for_each(|s| *s = 0);
+            search.generation = 1;
+        }
+        let generation = search.generation;
+        search.path.clear();
+        search.queue.clear();
+        search.queue.push(row as u32);
+        search.stamp[row] = generation;
+        let mut head = 0;
+        while head < search.queue.len() {
+            let r = search.queue[head] as usize;
+            head += 1;
+            for a in 0..k {
+                let i = r * k + a;
+                if self.tries[i] == 0 {
+                    return false;
+                }
+                let next = self.rs[i];
+                if next == UNTRIED || self.rr[i] == ILLEGAL {
+                    continue;
+                }
+                let n = next as usize;
+                if self.target[n] {
+                    return false;
+                }
+                if search.stamp[n] != generation {
+                    search.stamp[n] = generation;
+                    search.queue.push(next);
+                }
+            }
+        }
+        true
     }
 
     /// The greedy action of the Q-matrix in `row`, ties broken at random.

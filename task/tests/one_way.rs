@@ -98,3 +98,37 @@ fn a_one_way_trap_ends_the_episode_instead_of_wandering_to_the_budget() {
         assert_eq!(report.states, 4);
     }
 }
+
+#[test]
+fn every_exploration_leaves_a_one_way_trap() {
+    use task::{EpsilonSchedule, Exploration, StopCriterion};
+    for exploration in [Exploration::LeastTried, Exploration::EpsilonGreedy] {
+        for seed in 0..8 {
+            let mut env = Line {
+                wall: false,
+                trap: true,
+            };
+            let mut agent = Agent::new(&env);
+            let options = LearnOptions {
+                max_steps: 10_000_000,
+                seed,
+                exploration,
+                epsilon: EpsilonSchedule::default(),
+                stop: StopCriterion::Episodes(50),
+                ..LearnOptions::default()
+            };
+            let report = agent.learn(&mut env, &options).unwrap();
+            // each trapped episode ends within a few thousand steps instead of at the budget
+            assert_ne!(
+                report.status,
+                LearnStatus::BudgetExhausted,
+                "{exploration:?} {seed}"
+            );
+            assert!(
+                report.steps < 200_000,
+                "{exploration:?} {seed}: {}",
+                report.steps
+            );
+        }
+    }
+}
