@@ -298,6 +298,25 @@ struct Search {
     path: Vec<u32>,
 }
 
+impl Search {
+    /// Starts a breadth-first search over `rows` rows from `row`: a fresh stamp generation
+    /// (clearing the stamps when it wraps), `row` stamped and alone in the queue. Returns the
+    /// generation.
+    fn begin(&mut self, rows: usize, row: usize) -> u32 {
+        self.stamp.resize(rows, 0);
+        self.parent.resize(rows, (0, 0));
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamp.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+        self.queue.clear();
+        self.queue.push(row as u32);
+        self.stamp[row] = self.generation;
+        self.generation
+    }
+}
+
 #[derive(Debug, Clone)]
 enum Store<S> {
     Dense(Vec<u32>),
@@ -596,18 +615,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         }
         // Breadth-first search over the known legal transitions for the nearest row with an
         // untried action; the path is stored reversed, so that `pop` gives the next action.
-        let rows = self.ds.len();
-        search.stamp.resize(rows, 0);
-        search.parent.resize(rows, (0, 0));
-        search.generation = search.generation.wrapping_add(1);
-        if search.generation == 0 {
-            search.stamp.iter_mut().for_each(|s| *s = 0);
-            search.generation = 1;
-        }
-        let generation = search.generation;
-        search.queue.clear();
-        search.queue.push(row as u32);
-        search.stamp[row] = generation;
+        let generation = search.begin(self.ds.len(), row);
         let mut head = 0;
         let mut found = None;
         'bfs: while head < search.queue.len() {
@@ -649,19 +657,8 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
     /// a row with an untried action (`row` included).
     fn caught(&self, row: usize, search: &mut Search) -> bool {
         let k = self.actions;
-        let rows = self.ds.len();
-        search.stamp.resize(rows, 0);
-        search.parent.resize(rows, (0, 0));
-        search.generation = search.generation.wrapping_add(1);
-        if search.generation == 0 {
-            search.stamp.iter_mut().for_each(|s| *s = 0);
-            search.generation = 1;
-        }
-        let generation = search.generation;
         search.path.clear();
-        search.queue.clear();
-        search.queue.push(row as u32);
-        search.stamp[row] = generation;
+        let generation = search.begin(self.ds.len(), row);
         let mut head = 0;
         while head < search.queue.len() {
             let r = search.queue[head] as usize;
