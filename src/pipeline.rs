@@ -721,11 +721,11 @@ const VIA_TOLERANCE: f64 = 0.05;
 const FILTER_ACCELERATION_SCALES: [f64; 4] = [0.85, 0.7, 0.55, 0.4];
 
 /// Times one gripper-to-gripper piece (its waypoints and stops, repeats dropped) with the
-/// timing layer: time-optimal under the velocity and acceleration limits with blends within
-/// [`VIA_TOLERANCE`], then jerk-limited by the timing layer's moving-average filter section by
-/// section (stop to stop). The piece stops at the gripper and at the top of every line, so a
-/// line section is filtered on its own: an average of points of the line stays on it, and the
-/// robot keeps to the vertical line while near the bar. The pipeline and the in-the-loop time
+/// timing layer, jerk-limited section by section (stop to stop): a single segment as an
+/// S-curve, a gently turning line as a spline through its points with an S-curve of its
+/// parameter, anything else time-optimal with blends within [`VIA_TOLERANCE`] and the
+/// moving-average filter. The piece stops at the gripper and at the top of every line, so a
+/// line is timed on its own and the robot keeps to the vertical line while near the bar. The pipeline and the in-the-loop time
 /// model both use it, so predicted and planned cycle times agree. `None` when the piece does
 /// not move.
 pub(crate) fn time_piece(
@@ -775,6 +775,7 @@ fn blended(
     // once. Only looked up, never iterated: the output does not depend on the map's order.
     let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<motion::timing::TimedPath>> =
         std::collections::HashMap::new();
+    let debug = std::env::var_os("TAMP_DEBUG_TIMING").is_some();
     for (i, piece) in pieces.iter().enumerate() {
         let last = *piece.waypoints.last().unwrap_or(&[0.0; 6]);
         let key: Vec<u64> = piece
@@ -793,7 +794,7 @@ fn blended(
         };
         if let Some(timed) = timed {
             let d = timed.trajectory.duration();
-            if std::env::var_os("TAMP_DEBUG_TIMING").is_some() {
+            if debug {
                 eprintln!(
                     "piece {i}: {d:.3} s {:?} stops {:?}",
                     timed.stats, piece.stops

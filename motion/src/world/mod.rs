@@ -936,11 +936,7 @@ impl CollisionWorld {
         let mut frames = Vec::with_capacity(16);
         self.model.frames(q, &mut frames);
         // Candidate pairs with a lower bound from the body-level volumes.
-        let pairs = self
-            .static_pairs
-            .iter()
-            .map(|p| (p, false))
-            .chain(self.self_pairs.iter().map(|p| (p, true)));
+        let pairs = self.tested_pairs();
         let mut bounds: Vec<(f64, &Pair, bool)> =
             Vec::with_capacity(self.static_pairs.len() + self.self_pairs.len());
         for (p, is_self) in pairs {
@@ -1064,16 +1060,21 @@ impl CollisionWorld {
         jac
     }
 
+    /// Every tested body pair: the robot against the world (`false`), then the robot's self
+    /// pairs (`true`).
+    fn tested_pairs(&self) -> impl Iterator<Item = (&Pair, bool)> {
+        self.static_pairs
+            .iter()
+            .map(|p| (p, false))
+            .chain(self.self_pairs.iter().map(|p| (p, true)))
+    }
+
     /// Visits every part pair of every tested body pair with its exact signed distance, no
     /// bounding volumes, until `visit` returns `true`.
     fn brute_force(&self, q: &Joints, mut visit: impl FnMut(f64, &Pair, &Body, &Body) -> bool) {
         let mut frames = Vec::with_capacity(16);
         self.model.frames(q, &mut frames);
-        let pairs = self
-            .static_pairs
-            .iter()
-            .map(|p| (p, false))
-            .chain(self.self_pairs.iter().map(|p| (p, true)));
+        let pairs = self.tested_pairs();
         for (p, is_self) in pairs {
             let a = &self.moving[p.a];
             let b = if is_self {
