@@ -52,6 +52,39 @@ pub struct Cell {
     /// Fixed obstacles in the cell besides the table and the bars (boxes); none by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<Fixture>,
+    /// Reduced-speed zones: boxes where the TCP moves no faster than their `max_speed`; none
+    /// by default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub speed_zones: Vec<SpeedZoneSpec>,
+}
+
+/// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an
+/// axis-aligned box in the base frame in which the TCP moves at most `max_speed`. Every
+/// stop-to-stop motion whose TCP enters it runs slower as a whole (see `motion::zone`); it is
+/// not an obstacle, and the planner does not route around it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedZoneSpec {
+    /// Its name (errors and the summary use it).
+    pub name: String,
+    /// Centre of the box [m].
+    pub center: [f64; 3],
+    /// Size along x, y, z [m].
+    pub size: [f64; 3],
+    /// Top speed of the TCP inside [m/s] (ISO 10218-1's reduced speed is 0.25).
+    pub max_speed: f64,
+}
+
+impl SpeedZoneSpec {
+    /// The zone as the motion layer takes it.
+    pub fn to_zone(&self) -> motion::zone::SpeedZone {
+        motion::zone::SpeedZone::from_center_size(
+            self.name.clone(),
+            self.center,
+            self.size,
+            self.max_speed,
+        )
+    }
 }
 
 /// A fixed box-shaped obstacle (a fixture, a guard, a wall), axis-aligned in the base frame.
@@ -400,6 +433,7 @@ impl Default for Cell {
             clearances: Clearances::default(),
             limits: LimitOverrides::default(),
             obstacles: Vec::new(),
+            speed_zones: Vec::new(),
         }
     }
 }
@@ -443,6 +477,16 @@ pub enum CellError {
         value: f64,
         /// The allowed range.
         expected: String,
+    },
+    /// A speed zone's name is empty or taken by an earlier zone.
+    #[error(
+        "speed_zones[{index}].name = {name:?}: expected a name no other speed zone has, not empty"
+    )]
+    ZoneName {
+        /// The zone (0-based, as in the file's list).
+        index: usize,
+        /// The name given.
+        name: String,
     },
     /// A list has the wrong length.
     #[error("{field}: {count} given, expected {expected}")]
@@ -1027,6 +1071,19 @@ impl Cell {
                 positive(&format!("obstacles[{i}].size[{k}]"), v, 10.0)?;
             }
         }
+        for (i, z) in self.speed_zones.iter().enumerate() {
+            all_finite(&format!("speed_zones[{i}].center"), &z.center)?;
+            for (k, &v) in z.size.iter().enumerate() {
+                positive(&format!("speed_zones[{i}].size[{k}]"), v, 10.0)?;
+            }
+            positive(&format!("speed_zones[{i}].max_speed"), z.max_speed, 10.0)?;
+            if z.name.trim().is_empty() || self.speed_zones[..i].iter().any(|o| o.name == z.name) {
+                return Err(CellError::ZoneName {
+                    index: i,
+                    name: z.name.clone(),
+                });
+            }
+        }
         let c = &self.clearances;
         range("clearances.robot", c.robot, 0.0, 0.1, false)?;
         range("clearances.carried", c.carried, 0.0, 0.1, false)?;
@@ -1207,6 +1264,44 @@ mod tests {
         let path = repo_file("cells/default.toml");
         let cell = Cell::load(&path).unwrap();
         assert_eq!(cell, Cell::default());
+    }
+
+    #[test]
+    fn speed_zones_are_checked_field_by_field() {
+        let zone = |name: &str, size: f64, max_speed: f64| SpeedZoneSpec {
+            name: name.into(),
+            center: [0.6, 0.0, 0.2],
+            size: [0.1, size, 0.1],
+            max_speed,
+        };
+        let mut cell = Cell {
+            speed_zones: vec![zone("a", 0.1, 0.25), zone("b", 0.1, 0.25)],
+            ..Cell::default()
+        };
+        cell.validate().unwrap();
+        for (zones, field) in [
+            (vec![zone("a", 0.0, 0.25)], "speed_zones[0].size[1]"),
+            (vec![zone("a", 0.1, -1.0)], "speed_zones[0].max_speed"),
+            (
+                vec![zone("a", 0.1, 0.25), zone("b", 0.1, f64::NAN)],
+                "speed_zones[1].max_speed",
+            ),
+            (
+                vec![zone("a", 0.1, 0.25), zone("a", 0.1, 0.25)],
+                "speed_zones[1].name",
+            ),
+            (vec![zone(" ", 0.1, 0.25)], "speed_zones[0].name"),
+        ] {
+            cell.speed_zones = zones;
+            let e = cell.validate().unwrap_err().to_string();
+            assert!(e.starts_with(field), "{field}: {e}");
+        }
+        let parsed = Cell::from_toml_str(
+            "[[speed_zones]]\nname = \"w\"\ncenter = [0.6, 0, 0.2]\nsize = [0.1, 0.1, 0.1]\nmax_speed = 0.1\n",
+        )
+        .unwrap();
+        assert_eq!(parsed.speed_zones[0].to_zone().max_speed, 0.1);
+        assert!(Cell::from_toml_str("[[speed_zones]]\nname = \"w\"\nspeed = 1\n").is_err());
     }
 
     #[test]

@@ -16,23 +16,27 @@
 //!
 //! # When time costs can change the plan, and what can block a move
 //! Every move is timed as lines, gripper dwells and joint-space transfers between the bars'
-//! fixed approach joints ([`crate::pipeline::approach_joints`]). A direct transfer a → b is
-//! never slower than a → c → b: each joint travels no further (triangle inequality per joint),
-//! and the two moves add two lines, two dwells and a stop. And when a carried disc can go
-//! a → c and c → b, the two transfers joined above bar c are themselves a collision-free
-//! carried detour a → b (above bar c the disc clears every stack, since the approach height
-//! clears the highest). Hence:
+//! fixed approach joints ([`crate::pipeline::approach_joints`]). Without speed zones, a direct
+//! transfer a → b is never slower than a → c → b: each joint travels no further (triangle
+//! inequality per joint), and the two moves add two lines, two dwells and a stop. And when a
+//! carried disc can go a → c and c → b, the two transfers joined above bar c are themselves a
+//! collision-free carried detour a → b (above bar c the disc clears every stack, since the
+//! approach height clears the highest). Hence:
 //! - with detours allowed, no obstacle can block a 1 ↔ 3 carry while 1 ↔ 2 and 2 ↔ 3 stay
 //!   possible — only a planner that misses the detour through bar 2 could; a cell blocks
 //!   1 ↔ 3 by forbidding carried detours (`motion.carry_detours = false`,
 //!   `tests/cells/blocked_1_3.toml`), not by its geometry;
-//! - time costs pick a plan with more moves only when the planner's detour a → b is slower
-//!   than the two moves through bar c (lines and dwells included), i.e. worse than the detour
-//!   it could have taken above bar c; on every cell tried (posts and walls between bars 1 and
-//!   3, low and tall, bars in a row and in a triangle, fast lines and short dwells) the
-//!   planner's detour was faster and the time-cost plan was the fewest-moves plan. Time costs
-//!   still choose among the motions (which approach, which detour) and predict the cycle time
-//!   exactly.
+//! - obstacles alone do not make time costs pick more moves: that needs the planner's detour
+//!   a → b to be slower than the two moves through bar c, i.e. worse than the detour it could
+//!   have taken above bar c (on every obstacle cell tried the planner's detour was faster).
+//!
+//! Reduced-speed zones (`speed_zones` in the cell, `motion::zone`) break the triangle: a
+//! stop-to-stop motion whose TCP enters a zone runs slower as a whole, and the collision
+//! planner does not route around a zone (it is not an obstacle). A zone on the direct path
+//! 1 ↔ 3 that the motions to and from bar 2 miss makes the direct moves slow, and time costs
+//! then trade them for moves through bar 2: on `cells/hand_in_window.toml` (n = 3) 9 moves and
+//! 50.5 s against the fewest-moves plan's 7 moves and 60.6 s. [`LoopReport::fewest_moves`]
+//! gives the fewest-moves plan's cycle time next to the time-cost plan's.
 //!
 //! # Cache keys, and why they are sound
 //! Every answer is cached; a key holds everything the motion depends on in the model:
@@ -155,8 +159,22 @@ pub struct LoopReport {
     /// The cycle time the model predicts for the plan (time costs only; the model times the
     /// pieces as the default blended timing does) [s].
     pub predicted_cycle_time: Option<f64>,
+    /// With time costs: the fewest-moves plan under the same feasibility (the plan
+    /// `--task-costs moves --feasibility motion` gives), for comparison.
+    pub fewest_moves: Option<FewestMoves>,
     /// Whether the post-optimisation reached its fixed point (else the plan may not be optimal).
     pub post_converged: bool,
+}
+
+/// The fewest-moves plan of a cell, timed by the same model as the time-cost plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FewestMoves {
+    /// Its moves.
+    pub moves: usize,
+    /// Its cycle time as the model predicts it (what `tamp plan` gives for it) [s].
+    pub predicted_cycle_time: f64,
+    /// Whether it is the same sequence of moves as the time-cost plan.
+    pub same_plan: bool,
 }
 
 /// The motion layer as the task layer sees it: feasibility and duration of moves, cached.
@@ -172,6 +190,7 @@ pub struct MotionModel {
     loaded_times: BTreeMap<(usize, u8, usize, u8, usize), Option<f64>>,
     empty_times: BTreeMap<(u8, usize, u8, usize), Option<f64>>,
     avoided: BTreeMap<(usize, u8, usize, u8, usize), String>,
+    zones: Vec<motion::zone::SpeedZone>,
     /// The calls so far.
     pub calls: MotionCalls,
 }
@@ -207,6 +226,7 @@ impl MotionModel {
             loaded_times: BTreeMap::new(),
             empty_times: BTreeMap::new(),
             avoided: BTreeMap::new(),
+            zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
             calls: MotionCalls::default(),
         })
     }
@@ -369,7 +389,7 @@ impl MotionModel {
         }
         self.calls.timings += 1;
         let path = motion::timing::JointPath::with_stops(points, stops);
-        match crate::pipeline::time_piece(&self.robot, &path) {
+        match crate::pipeline::time_piece(&self.robot, &self.zones, &path) {
             Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.trajectory)),
             Ok(None) => Some(0.0),
             Err(_) => None,
@@ -600,6 +620,55 @@ fn learn_plan<E: Environment>(
     Ok((plan, post.report.converged))
 }
 
+/// The fewest-moves plan of `spec` with the moves `model` cannot do illegal (the paper's
+/// rewards, discounted), and whether its post-optimisation converged.
+fn fewest_moves_plan(
+    model: &mut MotionModel,
+    spec: &HanoiSpec,
+    learn: &LearnOptions,
+) -> Result<(Plan<HanoiState>, bool), PlanError> {
+    let n = spec.discs;
+    let mut env = Oracle::new(
+        Hanoi::new(spec)?,
+        |s: &HanoiState, a: usize| match geometry(s, n, a) {
+            Some((disc, from, to)) if model.check_move(disc, from, to).is_err() => Verdict::Illegal,
+            _ => Verdict::Keep,
+        },
+    );
+    match learn_plan(&mut env, learn, learn.gamma) {
+        Ok(learned) => Ok(learned),
+        Err(e) => {
+            drop(env);
+            Err(goal_blocked(model, e))
+        }
+    }
+}
+
+/// The cycle time `model` predicts for the moves of `plan` (as [`TimedCell`] times them, the
+/// final retreat included) [s]; `None` if a move is impossible.
+fn sequence_time(
+    model: &mut MotionModel,
+    spec: &HanoiSpec,
+    plan: &Plan<HanoiState>,
+) -> Option<f64> {
+    let mut env = TimedCell::new(spec, model).ok()?;
+    let mut s = env.start();
+    let mut total = 0.0;
+    for p in plan {
+        if let Some(a) = p.action {
+            total += env.move_time(&s, a)?;
+            let out = env.step(&s, a);
+            if out.reward == ILLEGAL {
+                return None;
+            }
+            s = out.next;
+        }
+    }
+    let n = spec.discs;
+    let level = s.hanoi.tops_and_counts(n).1[usize::from(s.at.max(1) - 1)].checked_sub(1)?;
+    Some(total + model.final_time(s.at, level)?)
+}
+
 /// [`PlanError::GoalBlocked`] naming the impossible moves when `e` says the goal was never
 /// reached; otherwise `e` as it is.
 fn goal_blocked(model: &MotionModel, e: TaskError) -> PlanError {
@@ -640,24 +709,10 @@ pub fn task_program(
     }
     let mut model = MotionModel::new(cell, robot)?;
     let n = spec.discs;
+    let mut fewest = None;
     let (sequence, predicted, post_converged) = match costs {
         TaskCosts::Moves => {
-            let mut env = Oracle::new(
-                Hanoi::new(spec)?,
-                |s: &HanoiState, a: usize| match geometry(s, n, a) {
-                    Some((disc, from, to)) if model.check_move(disc, from, to).is_err() => {
-                        Verdict::Illegal
-                    }
-                    _ => Verdict::Keep,
-                },
-            );
-            let (plan, converged) = match learn_plan(&mut env, learn, learn.gamma) {
-                Ok(learned) => learned,
-                Err(e) => {
-                    drop(env);
-                    return Err(goal_blocked(&model, e));
-                }
-            };
+            let (plan, converged) = fewest_moves_plan(&mut model, spec, learn)?;
             (plan, None, converged)
         }
         TaskCosts::Time => {
@@ -685,6 +740,15 @@ pub fn task_program(
                 .collect();
             let last = plan.last().map(|p| p.state.at).unwrap_or(spec.goal_bar);
             let fin = model.final_time(last, n - 1).unwrap_or(f64::NAN);
+            // The fewest-moves plan under the same feasibility, timed by the same model.
+            let (moves_plan, _) = fewest_moves_plan(&mut model, spec, learn)?;
+            let moves = moves_plan.iter().filter(|p| p.action.is_some()).count();
+            fewest = Some(FewestMoves {
+                moves,
+                predicted_cycle_time: sequence_time(&mut model, spec, &moves_plan)
+                    .unwrap_or(f64::NAN),
+                same_plan: moves_plan == sequence,
+            });
             (sequence, Some(total + fin), converged)
         }
     };
@@ -696,6 +760,7 @@ pub fn task_program(
         avoided: model.avoided(),
         moves: program.moves(),
         predicted_cycle_time: predicted,
+        fewest_moves: fewest,
         post_converged,
     };
     Ok((program, Some(report)))

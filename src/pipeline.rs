@@ -38,8 +38,9 @@ use task::{HanoiSpec, LearnOptions, TaskError, TaskProgram, TaskStep};
 use crate::cell::{Cell, CellError, DiscShape};
 use crate::export::{
     matrix4, DiscPose, Event, EventKind, Geometry, GripperAction, KrlStep, LimitMargin, PlanOutput,
-    Point, Scene, SceneDisc, SceneObject, StageTime, Summary,
+    Point, Scene, SceneDisc, SceneObject, StageTime, Summary, ZoneSpeed,
 };
+use motion::zone::SpeedZone;
 
 /// How the joint path is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -163,6 +164,18 @@ pub enum PlanError {
         /// The value.
         value: f64,
         /// The limit.
+        limit: f64,
+    },
+    /// A sample moves the TCP faster than a reduced-speed zone allows.
+    #[error("validation: the TCP moves at {speed:.4} m/s in speed zone {zone:?} at t = {time:.3} s, limit {limit:.4} m/s")]
+    ZoneSpeedExceeded {
+        /// The zone.
+        zone: String,
+        /// When [s].
+        time: f64,
+        /// The TCP's speed [m/s].
+        speed: f64,
+        /// The zone's limit [m/s].
         limit: f64,
     },
     /// With motion in the loop, the goal cannot be reached: the moves the robot cannot make
@@ -479,6 +492,10 @@ struct Builder<'a> {
     world: motion::world::CollisionWorld,
     /// Planner calls that needed more than the direct motion.
     planned: usize,
+    /// The cell's reduced-speed zones.
+    zones: Vec<SpeedZone>,
+    /// Per segment, how many times slower it runs for the zones (1: not slowed).
+    zone_factors: Vec<f64>,
 }
 
 impl Builder<'_> {
@@ -511,7 +528,12 @@ impl Builder<'_> {
         ((value / limit * 100.0).ceil() as u32).clamp(1, 100)
     }
 
-    fn push(&mut self, seg: Segment, approximate: bool) {
+    fn push(&mut self, mut seg: Segment, approximate: bool) {
+        let factor = zone_factor(self.robot, &self.zones, &seg);
+        if let Segment::Joint { profile, .. } | Segment::Line { profile, .. } = &mut seg {
+            *profile = profile.stretched(factor);
+        }
+        self.zone_factors.push(factor);
         let (vel, acc) = match &seg {
             Segment::Joint { q0, q1, profile }
             | Segment::Line {
@@ -730,6 +752,7 @@ const FILTER_ACCELERATION_SCALES: [f64; 4] = [0.85, 0.7, 0.55, 0.4];
 /// not move.
 pub(crate) fn time_piece(
     robot: &Robot,
+    zones: &[SpeedZone],
     piece: &JointPath,
 ) -> Result<Option<motion::timing::TimedPath>, motion::timing::TimingError> {
     use motion::timing::{retime, TimingOptions};
@@ -754,7 +777,42 @@ pub(crate) fn time_piece(
     if pts.len() < 2 {
         return Ok(None);
     }
-    retime(&JointPath::with_stops(pts, stops), &robot.limits, &options).map(Some)
+    let mut timed = retime(&JointPath::with_stops(pts, stops), &robot.limits, &options)?;
+    if !zones.is_empty() {
+        motion::zone::slow_down_for_zones(&mut timed.trajectory, robot, zones);
+    }
+    Ok(Some(timed))
+}
+
+/// How many times slower segment `seg` must run for the TCP to keep the zones' speeds
+/// (`motion::zone::slow_down_factor` on its samples; 1 without zones).
+fn zone_factor(robot: &Robot, zones: &[SpeedZone], seg: &Segment) -> f64 {
+    let q0 = match seg {
+        Segment::Joint { q0, .. } => *q0,
+        // a line's TCP follows the line at the speed of its profile
+        Segment::Line {
+            from,
+            direction,
+            profile,
+            ..
+        } => {
+            return motion::zone::slow_down_factor_tcp(zones, profile.duration, |t| {
+                let (s, speed, _, _) = profile.at(t);
+                (
+                    nalgebra::Point3::from(from.translation.vector + direction * s),
+                    speed.abs(),
+                )
+            })
+        }
+        Segment::Dwell { .. } => return 1.0,
+    };
+    let duration = seg.duration();
+    let mut near = q0;
+    motion::zone::slow_down_factor(robot, zones, duration, |t| {
+        let p = evaluate(robot, seg, t, &near);
+        near = p.positions;
+        (p.positions, p.velocities)
+    })
 }
 
 /// Times every gripper-to-gripper piece with the timing layer, joins them with the dwells
@@ -762,6 +820,7 @@ pub(crate) fn time_piece(
 /// last (= the gripper events), and the total duration.
 fn blended(
     robot: &Robot,
+    zones: &[SpeedZone],
     pieces: &[JointPath],
     dwell: f64,
     period: f64,
@@ -787,7 +846,7 @@ fn blended(
         let timed = match timed_pieces.get(&key) {
             Some(known) => known.clone(),
             None => {
-                let fresh = time_piece(robot, piece)?;
+                let fresh = time_piece(robot, zones, piece)?;
                 timed_pieces.insert(key, fresh.clone());
                 fresh
             }
@@ -1010,6 +1069,50 @@ fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanE
         }
     }
     Ok(worst)
+}
+
+/// Checks every sample whose TCP lies in a reduced-speed zone against the zone's speed (the
+/// TCP's speed from the Jacobian and the sample's joint velocities), and returns per zone the
+/// highest speed inside and the time spent inside.
+fn validate_zones(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    points: &[Point],
+    period: f64,
+) -> Result<Vec<ZoneSpeed>, PlanError> {
+    let mut out: Vec<ZoneSpeed> = zones
+        .iter()
+        .map(|z| ZoneSpeed {
+            zone: z.name.clone(),
+            max_speed: z.max_speed,
+            peak_speed: 0.0,
+            time_inside: 0.0,
+        })
+        .collect();
+    if zones.is_empty() {
+        return Ok(out);
+    }
+    let mut jac = nalgebra::Matrix6xX::zeros(robot.chain.dof());
+    for p in points {
+        let (tcp, v) = motion::zone::tcp_motion(robot, &p.positions, &p.velocities, &mut jac);
+        let speed = v.norm();
+        for (zone, report) in zones.iter().zip(&mut out) {
+            if !zone.contains(&tcp) {
+                continue;
+            }
+            if speed > zone.max_speed * (1.0 + 1e-6) {
+                return Err(PlanError::ZoneSpeedExceeded {
+                    zone: zone.name.clone(),
+                    time: p.time,
+                    speed,
+                    limit: zone.max_speed,
+                });
+            }
+            report.peak_speed = report.peak_speed.max(speed);
+            report.time_inside += period;
+        }
+    }
+    Ok(out)
 }
 
 /// Gap left between stacked discs, and between a disc and what it stands on, in the collision
@@ -1379,6 +1482,8 @@ pub fn plan_with_progress(
         current: JointPath::with_stops(Vec::new(), Vec::new()),
         world: planning_world(&cell, &robot)?,
         planned: 0,
+        zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
+        zone_factors: Vec::new(),
     };
     let above = approach_joints(&cell, &robot);
     let start = approach_error(&above, 1, n, n - 1)?;
@@ -1441,7 +1546,7 @@ pub fn plan_with_progress(
             let mut pieces = std::mem::take(&mut b.pieces);
             pieces.push(b.current.clone());
             let (points, ends, total) =
-                blended(&robot, &pieces, cell.motion.gripper_dwell, period)?;
+                blended(&robot, &b.zones, &pieces, cell.motion.gripper_dwell, period)?;
             for (e, t) in b.events.iter_mut().zip(ends) {
                 e.time = t;
             }
@@ -1451,10 +1556,21 @@ pub fn plan_with_progress(
     let (mut p2p, mut trapezoids) = (0.0, 0.0);
     for seg in &b.segments {
         let (s_curve, trapezoid) = match seg {
-            Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => (
-                joint_s_curve(q0, q1, &robot.limits).duration,
-                joint_trapezoid_duration(q0, q1, &robot.limits),
-            ),
+            Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
+                // the references keep the zones too: each segment slowed as a whole, by the
+                // factor its own S-curve needs
+                let profile = joint_s_curve(q0, q1, &robot.limits);
+                let reference = Segment::Joint {
+                    q0: *q0,
+                    q1: *q1,
+                    profile,
+                };
+                let slower = zone_factor(&robot, &b.zones, &reference);
+                (
+                    slower * profile.duration,
+                    slower * joint_trapezoid_duration(q0, q1, &robot.limits),
+                )
+            }
             Segment::Dwell { duration, .. } => (*duration, *duration),
         };
         p2p += s_curve;
@@ -1464,6 +1580,7 @@ pub fn plan_with_progress(
 
     progress("validation");
     let worst = validate_limits(&robot, &points)?;
+    let speed_zones = validate_zones(&robot, &b.zones, &points, period)?;
     let (least, checks) = validate_collisions(&cell, &robot, &points, &b.events)?;
     stage("validation", &mut clock, &mut stages);
 
@@ -1496,6 +1613,7 @@ pub fn plan_with_progress(
         worst_limit_margin: worst,
         least_clearance: Some(least),
         collision_checks: checks,
+        speed_zones,
     };
     let output = PlanOutput {
         joint_names: robot.chain.joint_names().to_vec(),
@@ -1701,6 +1819,55 @@ mod tests {
                 }
                 other => panic!("{name}: {other:?}"),
             }
+        }
+    }
+
+    #[test]
+    fn validation_finds_the_tcp_too_fast_in_a_speed_zone_and_both_timings_keep_it() {
+        let cell = Cell::default().with_discs(1);
+        let robot = robot_for(&cell).unwrap();
+        let out = plan(&cell, &PlanOptions::default()).unwrap().output;
+        // A box around the TCP halfway through the carry 1 -> 3, where it moves fast.
+        let t = 0.5 * (out.events[0].time + out.events[1].time);
+        let k = out.points.iter().position(|p| p.time >= t).unwrap();
+        let tcp = robot.tcp_pose(&out.points[k].positions).translation.vector;
+        let mut zoned = cell.clone();
+        zoned.speed_zones.push(crate::cell::SpeedZoneSpec {
+            name: "window".into(),
+            center: [tcp.x, tcp.y, tcp.z],
+            size: [0.1; 3],
+            max_speed: 0.2,
+        });
+        let zones: Vec<SpeedZone> = zoned.speed_zones.iter().map(|z| z.to_zone()).collect();
+        let period = cell.motion.sample_period;
+        match validate_zones(&robot, &zones, &out.points, period) {
+            Err(PlanError::ZoneSpeedExceeded {
+                zone, speed, limit, ..
+            }) => {
+                assert_eq!(zone, "window");
+                assert!(speed > limit && limit == 0.2, "{speed} {limit}");
+            }
+            other => panic!("{other:?}"),
+        }
+        // Planned with the zone, in both timings: slower, and within the zone's speed.
+        for timing in [TimingMode::Blended, TimingMode::Stops] {
+            let options = PlanOptions {
+                timing,
+                ..PlanOptions::default()
+            };
+            let fast = plan(&cell, &options).unwrap().output.summary;
+            let slow = plan(&zoned, &options).unwrap().output;
+            let z = &slow.summary.speed_zones[0];
+            assert!(
+                z.time_inside > 0.2 && z.peak_speed <= 0.2,
+                "{timing:?}: {z:?}"
+            );
+            assert!(
+                slow.summary.cycle_time > fast.cycle_time + 0.5,
+                "{timing:?}"
+            );
+            let again = validate_zones(&robot, &zones, &slow.points, period).unwrap();
+            assert_eq!(&again[0], z);
         }
     }
 

@@ -228,3 +228,102 @@ fn a_cell_whose_goal_every_way_is_blocked_fails_naming_the_impossible_moves() {
         assert!(text.contains("the goal cannot be reached"), "{text}");
     }
 }
+
+fn hand_in_window_cell() -> Cell {
+    Cell::load(Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/cells/hand_in_window.toml"
+    )))
+    .unwrap()
+}
+
+#[test]
+fn a_speed_zone_on_the_direct_path_makes_time_costs_pick_more_moves_in_less_time() {
+    // The hand-in window beyond bar 2 slows every direct 1 <-> 3 motion; the time-cost plan
+    // goes through bar 2 more often: more moves, a shorter cycle. Both plans are validated
+    // trajectories (plan() fails otherwise), within the zone's speed.
+    let cell = hand_in_window_cell();
+    let fewest = plan(&cell, &options(3, Feasibility::Motion, TaskCosts::Moves)).unwrap();
+    let timed = plan(&cell, &options(3, Feasibility::Motion, TaskCosts::Time)).unwrap();
+    assert_eq!(fewest.output.summary.moves, 7);
+    assert!(
+        timed.output.summary.moves > 7,
+        "{}",
+        timed.output.summary.moves
+    );
+    assert_ne!(moves(&timed.program), moves(&fewest.program));
+    let (tf, tt) = (
+        fewest.output.summary.cycle_time,
+        timed.output.summary.cycle_time,
+    );
+    assert!(tt < 0.95 * tf, "time costs {tt} s, fewest moves {tf} s");
+    // The time-cost run reports both cycle times, and the fewest-moves one is what planning
+    // that plan gives.
+    let report = timed.in_the_loop.as_ref().unwrap();
+    let other = report.fewest_moves.as_ref().unwrap();
+    assert!(!other.same_plan);
+    assert_eq!(other.moves, 7);
+    assert!(
+        (other.predicted_cycle_time - tf).abs() < 1e-3,
+        "{} vs {tf}",
+        other.predicted_cycle_time
+    );
+    assert!((report.predicted_cycle_time.unwrap() - tt).abs() < 1e-3);
+    // The zone is entered and kept; without it the same plan is much faster, and the time
+    // costs keep the fewest moves.
+    for p in [&fewest, &timed] {
+        let z = &p.output.summary.speed_zones[0];
+        assert_eq!(z.zone, "hand_in_window");
+        assert!(z.time_inside > 0.5, "{}", z.time_inside);
+        assert!(z.peak_speed <= z.max_speed && z.peak_speed > 0.9 * z.max_speed);
+    }
+    let mut open = cell.clone();
+    open.speed_zones.clear();
+    let free = plan(&open, &options(3, Feasibility::Motion, TaskCosts::Time)).unwrap();
+    assert_eq!(free.program, fewest.program);
+    assert!(free.output.summary.cycle_time < tf - 10.0);
+    assert!(free.output.summary.speed_zones.is_empty());
+}
+
+#[test]
+fn tamp_plan_prints_both_cycle_times_when_time_costs_change_the_plan() {
+    let dir = std::env::temp_dir().join(format!("tamp-zone-{}", std::process::id()));
+    let run = |discs: &str, json: bool| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_tamp"));
+        cmd.args(["plan", "--cell"])
+            .arg(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/cells/hand_in_window.toml"
+            ))
+            .args(["--discs", discs, "--task-costs", "time", "--output"])
+            .arg(&dir);
+        if json {
+            cmd.arg("--json");
+        }
+        cmd.output().unwrap()
+    };
+    let text = run("3", false);
+    assert!(
+        text.status.success(),
+        "{}",
+        String::from_utf8_lossy(&text.stderr)
+    );
+    let out = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        out.contains("speed zone hand_in_window: TCP at most"),
+        "{out}"
+    );
+    assert!(out.contains("plan: 3 discs, 9 moves"), "{out}");
+    assert!(
+        out.contains("the fewest-moves plan differs: 7 moves, predicted cycle time"),
+        "{out}"
+    );
+    // n = 2: the direct moves through the window are worth their time, the plan is the same.
+    let json = run("2", true);
+    assert!(json.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["in_the_loop"]["fewest_moves"]["moves"], 3);
+    assert_eq!(v["in_the_loop"]["fewest_moves"]["same_plan"], true);
+    assert!(v["speed_zones"][0]["peak_speed"].as_f64().unwrap() <= 0.1);
+    let _ = std::fs::remove_dir_all(&dir);
+}

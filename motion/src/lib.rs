@@ -1,6 +1,6 @@
 //! Motion: the collision world and collision-free joint paths ([`world`], [`cartesian`],
 //! [`planner`]); time parameterisation, trajectory optimisation, sampling and validation
-//! ([`timing`], [`optimise`], [`sample`], [`validate`]). See [`world`] for why parry3d-f64 0.25
+//! ([`timing`], [`optimise`], [`sample`], [`validate`]); reduced-speed zones ([`zone`]). See [`world`] for why parry3d-f64 0.25
 //! (nalgebra throughout, f64).
 #![warn(missing_docs)]
 
@@ -13,3 +13,4 @@ pub mod sample;
 pub mod timing;
 pub mod validate;
 pub mod world;
+pub mod zone;

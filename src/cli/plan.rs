@@ -107,7 +107,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let s = &plan.output.summary;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(s)?);
+        let mut value = serde_json::to_value(s)?;
+        if let (Some(r), Some(map)) = (&plan.in_the_loop, value.as_object_mut()) {
+            map.insert("in_the_loop".into(), serde_json::to_value(r)?);
+        }
+        println!("{}", serde_json::to_string_pretty(&value)?);
     } else if !args.quiet {
         print_summary(s, &args.output);
         if let Some(r) = &plan.in_the_loop {
@@ -167,6 +171,13 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
             let _ = writeln!(out, "least clearance: not checked");
         }
     }
+    for z in &s.speed_zones {
+        let _ = writeln!(
+            out,
+            "speed zone {}: TCP at most {:.3} m/s inside (limit {:.3} m/s), {:.3} s inside",
+            z.zone, z.peak_speed, z.max_speed, z.time_inside
+        );
+    }
     let _ = writeln!(
         out,
         "samples: {} every {} ms; written to {}",
@@ -188,6 +199,21 @@ fn print_loop(r: &LoopReport) {
     );
     if let Some(t) = r.predicted_cycle_time {
         println!("predicted cycle time (task costs, blended timing): {t:.3} s");
+    }
+    if let Some(f) = &r.fewest_moves {
+        if f.same_plan {
+            println!("the fewest-moves plan is the same plan ({} moves)", f.moves);
+        } else {
+            println!(
+                "the fewest-moves plan differs: {} moves, predicted cycle time {:.3} s (time costs: {} moves{})",
+                f.moves,
+                f.predicted_cycle_time,
+                r.moves,
+                r.predicted_cycle_time
+                    .map(|t| format!(", {t:.3} s, {:.1} % shorter", 100.0 * (1.0 - t / f.predicted_cycle_time)))
+                    .unwrap_or_default()
+            );
+        }
     }
     if !r.post_converged {
         println!("warning: the post-optimisation stopped before its fixed point");

@@ -211,6 +211,22 @@ pub struct Summary {
     pub least_clearance: Option<LeastClearance>,
     /// Collision checks of the final validation.
     pub collision_checks: usize,
+    /// How fast the TCP went in each reduced-speed zone of the cell (none: no zones).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub speed_zones: Vec<ZoneSpeed>,
+}
+
+/// How fast the TCP went in a reduced-speed zone, over the written samples.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ZoneSpeed {
+    /// The zone's name.
+    pub zone: String,
+    /// Its speed limit [m/s].
+    pub max_speed: f64,
+    /// The highest TCP speed at a sample inside [m/s] (0 when the TCP never entered).
+    pub peak_speed: f64,
+    /// Time the TCP spent inside: samples inside × sample period [s].
+    pub time_inside: f64,
 }
 
 /// What the gripper does at a KRL step.
@@ -466,6 +482,7 @@ pub(crate) mod tests {
                     time: 0.2,
                 }),
                 collision_checks: 100,
+                speed_zones: Vec::new(),
             },
             scene: Scene {
                 frame: "base_link".into(),

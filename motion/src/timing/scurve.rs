@@ -77,6 +77,26 @@ impl SCurve {
         }
     }
 
+    /// The same profile run `factor` (≥ 1) times slower: every duration times `factor`, the
+    /// speed divided by it, the acceleration by its square and the jerk by its cube (so
+    /// `stretched(k).at(k t)` is `at(t)` with the derivatives scaled). Factors ≤ 1 or not finite
+    /// return the profile unchanged.
+    #[must_use]
+    pub fn stretched(&self, factor: f64) -> SCurve {
+        if !(factor.is_finite() && factor > 1.0) {
+            return *self;
+        }
+        SCurve {
+            length: self.length,
+            peak: self.peak / factor,
+            acceleration: self.acceleration / (factor * factor),
+            jerk: self.jerk / (factor * factor * factor),
+            ramp: self.ramp * factor,
+            accelerating: self.accelerating * factor,
+            duration: self.duration * factor,
+        }
+    }
+
     /// Position, speed, acceleration and jerk at `t` (clamped to the profile).
     pub fn at(&self, t: f64) -> (f64, f64, f64, f64) {
         if self.duration == 0.0 {
@@ -124,6 +144,29 @@ impl SCurve {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_stretched_profile_is_the_same_motion_slower() {
+        for c in [
+            SCurve::new(3.0, 2.0, 4.0, 40.0),
+            SCurve::new(0.01, 2.0, 4.0, 40.0),
+            SCurve::new(0.3, 2.0, 4.0, 400.0),
+        ] {
+            let k = 2.5;
+            let slow = c.stretched(k);
+            assert!((slow.duration - k * c.duration).abs() < 1e-12);
+            for i in 0..=50 {
+                let t = c.duration * i as f64 / 50.0;
+                let (s, v, a, j) = c.at(t);
+                let (s2, v2, a2, j2) = slow.at(k * t);
+                assert!((s - s2).abs() < 1e-12, "{s} {s2}");
+                assert!((v / k - v2).abs() < 1e-12);
+                assert!((a / (k * k) - a2).abs() < 1e-12);
+                assert!((j / (k * k * k) - j2).abs() < 1e-12);
+            }
+            assert_eq!(c.stretched(0.5), c);
+        }
+    }
 
     /// Samples `c` on a fine grid: the largest |speed|, |acceleration| and |jerk| seen, and
     /// the largest disagreement of each with the finite difference of the one below.

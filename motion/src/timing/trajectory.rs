@@ -37,6 +37,9 @@ pub struct Section {
     end: Joints,
     /// ∫₀^{t_i} q dt at each grid time of the profile.
     cumulative: Vec<Joints>,
+    /// The section runs this many times slower than its profile (≥ 1; see
+    /// [`Section::slow_down`]).
+    stretch: f64,
 }
 
 /// Base state (q, q̇, q̈, q⃛) of the unfiltered profile at time `t` (rest outside).
@@ -101,7 +104,23 @@ impl Section {
             start,
             end,
             cumulative,
+            stretch: 1.0,
         }
+    }
+
+    /// Runs the section `factor` (≥ 1) times slower: the same path, every time stretched by
+    /// `factor`, so velocities shrink by `factor`, accelerations by its square and jerks by its
+    /// cube, and every limit the section kept is still kept. Repeated calls multiply. Factors
+    /// below 1 or not finite are ignored.
+    pub fn slow_down(&mut self, factor: f64) {
+        if factor.is_finite() && factor > 1.0 {
+            self.stretch *= factor;
+        }
+    }
+
+    /// How many times slower than its profile the section runs (1 unless slowed down).
+    pub fn time_scale(&self) -> f64 {
+        self.stretch
     }
 
     /// A section along a path of one straight segment that follows `curve` (a profile of the
@@ -139,6 +158,11 @@ impl Section {
 
     /// Duration of the section `[s]`.
     pub fn duration(&self) -> f64 {
+        self.stretch * self.own_duration()
+    }
+
+    /// Duration before any slow-down `[s]`.
+    fn own_duration(&self) -> f64 {
         match &self.s_curve {
             Some(c) => c.duration,
             None => self.profile.duration() + self.window,
@@ -148,6 +172,10 @@ impl Section {
     /// Time `[s]` at which the section reaches arc length `s` of its path (without the
     /// filter's lag).
     pub fn time_at_s(&self, s: f64) -> f64 {
+        self.stretch * self.own_time_at_s(s)
+    }
+
+    fn own_time_at_s(&self, s: f64) -> f64 {
         let Some(c) = &self.s_curve else {
             return self.profile.time_at_s(s);
         };
@@ -216,6 +244,22 @@ impl Section {
 
     /// State at local time `t` (clamped to the section).
     pub fn state(&self, t: f64) -> [Joints; 4] {
+        let k = self.stretch;
+        let mut out = self.own_state(t / k);
+        if k != 1.0 {
+            let mut scale = 1.0;
+            for derivative in &mut out[1..] {
+                scale /= k;
+                for v in derivative.iter_mut() {
+                    *v *= scale;
+                }
+            }
+        }
+        out
+    }
+
+    /// State at local time `t` of the profile before any slow-down.
+    fn own_state(&self, t: f64) -> [Joints; 4] {
         if let Some(c) = &self.s_curve {
             return self.along(c, t);
         }
@@ -223,7 +267,7 @@ impl Section {
         if w <= 0.0 {
             return self.base(t);
         }
-        let t = t.clamp(0.0, self.duration());
+        let t = t.clamp(0.0, self.own_duration());
         let a = self.base(t);
         let b = self.base(t - w);
         let (qa, qb) = (self.integral(t), self.integral(t - w));
@@ -234,7 +278,7 @@ impl Section {
             out[2][j] = (a[1][j] - b[1][j]) / w;
             out[3][j] = (a[2][j] - b[2][j]) / w;
         }
-        if t >= self.duration() {
+        if t >= self.own_duration() {
             out[0] = self.end;
         }
         out
@@ -242,6 +286,7 @@ impl Section {
 
     /// Positions only at local time `t`.
     pub fn position(&self, t: f64) -> Joints {
+        let t = t / self.stretch;
         if let Some(c) = &self.s_curve {
             return self.along(c, t)[0];
         }
@@ -249,8 +294,8 @@ impl Section {
         if w <= 0.0 {
             return self.base(t)[0];
         }
-        let t = t.clamp(0.0, self.duration());
-        if t >= self.duration() {
+        let t = t.clamp(0.0, self.own_duration());
+        if t >= self.own_duration() {
             return self.end;
         }
         let (qa, qb) = (self.integral(t), self.integral(t - w));
@@ -294,6 +339,30 @@ pub struct Trajectory {
 impl Trajectory {
     fn locate(&self, t: f64) -> usize {
         self.starts.partition_point(|&s| s <= t).saturating_sub(1)
+    }
+
+    /// Runs section `i` `factors[i]` times slower ([`Section::slow_down`]; missing factors and
+    /// factors ≤ 1 leave a section as it is), and moves the later sections and the waypoint
+    /// times to match.
+    pub fn slow_down(&mut self, factors: &[f64]) {
+        let old_starts = self.starts.clone();
+        let old_scales: Vec<f64> = self.sections.iter().map(Section::time_scale).collect();
+        for (sec, &f) in self.sections.iter_mut().zip(factors) {
+            sec.slow_down(f);
+        }
+        let mut acc = 0.0;
+        for (start, sec) in self.starts.iter_mut().zip(&self.sections) {
+            *start = acc;
+            acc += sec.duration();
+        }
+        for t in &mut self.waypoint_times {
+            let k = old_starts.partition_point(|&s| s <= *t).saturating_sub(1);
+            if let (Some(&old), Some(&new), Some(sec)) =
+                (old_starts.get(k), self.starts.get(k), self.sections.get(k))
+            {
+                *t = new + (*t - old) * sec.time_scale() / old_scales[k];
+            }
+        }
     }
 }
 
