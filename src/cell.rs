@@ -71,7 +71,7 @@ pub struct SpeedZoneSpec {
     pub center: [f64; 3],
     /// Size along x, y, z [m].
     pub size: [f64; 3],
-    /// Top speed of the TCP inside [m/s] (ISO 10218-1's reduced speed is 0.25).
+    /// Top speed of the TCP inside [m/s], 0.01 … 10 (ISO 10218-1's reduced speed is 0.25).
     pub max_speed: f64,
 }
 
@@ -1076,7 +1076,14 @@ impl Cell {
             for (k, &v) in z.size.iter().enumerate() {
                 positive(&format!("speed_zones[{i}].size[{k}]"), v, 10.0)?;
             }
-            positive(&format!("speed_zones[{i}].max_speed"), z.max_speed, 10.0)?;
+            // below 1 cm/s a motion through the zone would take hours of samples
+            range(
+                &format!("speed_zones[{i}].max_speed"),
+                z.max_speed,
+                0.01,
+                10.0,
+                false,
+            )?;
             if z.name.trim().is_empty() || self.speed_zones[..i].iter().any(|o| o.name == z.name) {
                 return Err(CellError::ZoneName {
                     index: i,
@@ -1282,6 +1289,7 @@ mod tests {
         for (zones, field) in [
             (vec![zone("a", 0.0, 0.25)], "speed_zones[0].size[1]"),
             (vec![zone("a", 0.1, -1.0)], "speed_zones[0].max_speed"),
+            (vec![zone("a", 0.1, 0.005)], "speed_zones[0].max_speed"),
             (
                 vec![zone("a", 0.1, 0.25), zone("b", 0.1, f64::NAN)],
                 "speed_zones[1].max_speed",

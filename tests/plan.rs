@@ -257,6 +257,11 @@ fn impossible_cells_exit_2_and_write_nothing() {
             "[table]\ncenter = [0.9, 0.0]\nsize = [1.2, 1.2, 0.04]\n[[bars]]\nposition = [0.5, -0.2, 0.0]\n[[bars]]\nposition = [0.5, 0.0, 0.0]\n[[bars]]\nposition = [1.4, 0.2, 0.0]\n",
             "bar 3 at level 0 is out of reach",
         ),
+        (
+            "zone.toml",
+            "[[speed_zones]]\nname = \"window\"\ncenter = [0.6, 0.0, 0.2]\nsize = [0.1, 0.1, 0.1]\nmax_speed = 0.0\n",
+            "speed_zones[0].max_speed = 0: expected a value in [0.01, 10]",
+        ),
     ];
     for (name, text, expect) in cases {
         let path = root.path().join(name);
