@@ -56,6 +56,16 @@ fn retime_writes_a_joint_trajectory_within_limits() {
         .fold(0.0, f64::max);
     assert!(vmax <= 360f64.to_radians() * (1.0 + 1e-9));
     assert!(v["validation"]["velocity"]["margin"].as_f64().unwrap() >= 0.0);
+    // The points carry the jerks, within A3's limit (the tightest here), and not all zero.
+    let jmax = points
+        .iter()
+        .map(|p| p["jerks"][2].as_f64().unwrap().abs())
+        .fold(0.0, f64::max);
+    let limit = robots::Robot::agilus().limits.max_jerk[2];
+    assert!(
+        jmax <= limit * (1.0 + 1e-9) && jmax > 0.5 * limit,
+        "{jmax} {limit}"
+    );
     assert!(v["stats"]["sections"].as_u64().unwrap() >= 1);
 
     // A slower velocity limit gives a longer trajectory; 12 ms sampling gives fewer points.
