@@ -1,7 +1,9 @@
 //! The report in a real browser: `tamp report` writes `report.html` from a `trajectory.json`,
 //! then headless chromium loads it (1) with `#selftest`, where the page checks that no script
-//! error was logged, that moving the time slider moves the robot and that the canvas is not
-//! blank, and writes its verdict into the DOM; (2) for a screenshot, which must not be blank.
+//! error was logged, that moving the time slider moves the robot, that the canvas is not blank
+//! and that every joint's four plots (position, velocity, acceleration, jerk) are drawn with
+//! their limit lines, and writes its verdict into the DOM; (2) for a screenshot, which must not
+//! be blank.
 //!
 //! Skipped with a message when chromium is absent (`.ci/run` installs it; under `CI=true` its
 //! absence is a failure).
@@ -85,10 +87,14 @@ fn trajectory_json() -> String {
         .map(|i| {
             let t = 2.0 * i as f64 / n as f64;
             let s = 0.5 - 0.5 * (std::f64::consts::PI * t / 2.0).cos();
-            let ds = 0.25 * std::f64::consts::PI * (std::f64::consts::PI * t / 2.0).sin();
+            let (pi, w) = (std::f64::consts::PI, std::f64::consts::PI * t / 2.0);
+            let ds = 0.25 * pi * w.sin();
+            let dds = 0.125 * pi * pi * w.cos();
+            let ddds = -0.0625 * pi * pi * pi * w.sin();
+            let along = |d: f64| (0..6).map(|j| d * (q1[j] - q0[j])).collect::<Vec<f64>>();
             let q: Vec<f64> = (0..6).map(|j| q0[j] + s * (q1[j] - q0[j])).collect();
-            let v: Vec<f64> = (0..6).map(|j| ds * (q1[j] - q0[j])).collect();
-            json!({"positions": q, "velocities": v, "accelerations": vec![0.0; 6], "time_from_start": t})
+            json!({"positions": q, "velocities": along(ds), "accelerations": along(dds),
+                "jerks": along(ddds), "time_from_start": t})
         })
         .collect();
     let eye = [

@@ -6,8 +6,8 @@ use robots::Robot;
 use serde::Deserialize;
 
 use super::{
-    DiscSpan, DiscTrack, PlacedShape, ReportEvent, ReportInput, ReportOptions, ReportSample,
-    ReportShape, RobotBody, StaticBody,
+    DiscSpan, DiscTrack, JerkSource, Joints, PlacedShape, ReportEvent, ReportInput, ReportOptions,
+    ReportSample, ReportShape, RobotBody, StaticBody,
 };
 use crate::cell::Cell;
 use crate::export::PlanOutput;
@@ -21,6 +21,9 @@ pub struct FilePoint {
     pub velocities: [f64; 6],
     /// Accelerations [rad/s²].
     pub accelerations: [f64; 6],
+    /// Jerks [rad/s³] (absent from files written before `tamp plan` limited the jerk).
+    #[serde(default)]
+    pub jerks: Option<[f64; 6]>,
     /// Time [s].
     pub time_from_start: f64,
 }
@@ -178,21 +181,53 @@ fn text(v: &serde_json::Value) -> String {
     }
 }
 
+/// The jerks of `points`: as they report them when every point does; otherwise the finite
+/// differences of their accelerations between consecutive points, the first point taking the
+/// first difference (zero where two points share a time, and for a lone point).
+fn jerks_of(points: &[FilePoint]) -> (Vec<Joints>, JerkSource) {
+    if let Some(reported) = points.iter().map(|p| p.jerks).collect::<Option<Vec<_>>>() {
+        return (reported, JerkSource::Reported);
+    }
+    let difference = |a: &FilePoint, b: &FilePoint| {
+        let dt = b.time_from_start - a.time_from_start;
+        let mut j = [0.0; 6];
+        if dt > 0.0 {
+            for (k, j) in j.iter_mut().enumerate() {
+                *j = (b.accelerations[k] - a.accelerations[k]) / dt;
+            }
+        }
+        j
+    };
+    let mut jerks: Vec<Joints> = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        jerks.push(match (i.checked_sub(1), points.get(1)) {
+            (Some(prev), _) => difference(&points[prev], p),
+            (None, Some(next)) => difference(p, next),
+            (None, None) => [0.0; 6],
+        });
+    }
+    (jerks, JerkSource::Differenced)
+}
+
 /// Builds the report from a parsed `trajectory.json`, for `robot` (see
-/// [`crate::reach::robot_for_cell`]).
+/// [`crate::reach::robot_for_cell`]). Points without `jerks` get the finite differences of
+/// their accelerations, said on the page ([`JerkSource::Differenced`]).
 pub fn from_trajectory_json(
     file: &TrajectoryFile,
     robot: &Robot,
     options: &ReportOptions,
 ) -> ReportInput {
+    let (jerks, jerk_source) = jerks_of(&file.points);
     let samples: Vec<ReportSample> = file
         .points
         .iter()
-        .map(|p| ReportSample {
+        .zip(jerks)
+        .map(|(p, jerks)| ReportSample {
             time: p.time_from_start,
             positions: p.positions,
             velocities: p.velocities,
             accelerations: p.accelerations,
+            jerks,
         })
         .collect();
     let title = format!(
@@ -200,6 +235,7 @@ pub fn from_trajectory_json(
         file.cell.discs.count, robot.name
     );
     let mut input = ReportInput::new(&title, robot, samples, options);
+    input.jerk_source = jerk_source;
     if !file.joint_names.is_empty() {
         input.joint_names.clone_from(&file.joint_names);
     }
@@ -319,5 +355,67 @@ mod tests {
             .any(|(k, v)| k == "cycle time" && v == "1"));
         let html = crate::report::render(&input);
         assert!(html.contains("disc 1 from bar 1 to bar 3"));
+    }
+
+    /// `sample_plan`'s JSON with accelerations a1 = t² (so Δa/Δt between samples is known), and
+    /// its points' jerks replaced by `jerks(i)`, or removed.
+    fn file_with(jerks: Option<fn(usize) -> f64>) -> TrajectoryFile {
+        let plan = sample_plan();
+        let mut v: serde_json::Value =
+            serde_json::from_str(&crate::export::json::render(&plan)).unwrap();
+        for (i, p) in v["points"].as_array_mut().unwrap().iter_mut().enumerate() {
+            let t = p["time_from_start"].as_f64().unwrap();
+            p["accelerations"][0] = serde_json::json!(t * t);
+            let p = p.as_object_mut().unwrap();
+            match jerks {
+                Some(f) => {
+                    p.insert("jerks".into(), serde_json::json!([f(i), 0, 0, 0, 0, -f(i)]));
+                }
+                None => {
+                    p.remove("jerks");
+                }
+            }
+        }
+        serde_json::from_value(v).unwrap()
+    }
+
+    #[test]
+    fn reported_jerks_are_plotted_as_they_are() {
+        let file = file_with(Some(|i| 7.0 * i as f64));
+        let robot = crate::pipeline::robot_for(&file.cell).unwrap();
+        let input = from_trajectory_json(&file, &robot, &ReportOptions::default());
+        assert_eq!(input.jerk_source, JerkSource::Reported);
+        for (i, s) in input.samples.iter().enumerate() {
+            assert_eq!(
+                s.jerks,
+                [7.0 * i as f64, 0.0, 0.0, 0.0, 0.0, -7.0 * i as f64]
+            );
+        }
+        assert!(!crate::report::render(&input).contains("Δa/Δt"));
+    }
+
+    #[test]
+    fn without_reported_jerks_the_accelerations_are_differenced_and_the_page_says_so() {
+        let file = file_with(None);
+        let robot = crate::pipeline::robot_for(&file.cell).unwrap();
+        let input = from_trajectory_json(&file, &robot, &ReportOptions::default());
+        assert_eq!(input.jerk_source, JerkSource::Differenced);
+        let s = &input.samples;
+        // a = t², samples 0.1 s apart: (t_i² − t_{i−1}²) / 0.1 = t_i + t_{i−1}.
+        for i in 1..s.len() {
+            let expected = s[i].time + s[i - 1].time;
+            assert!(
+                (s[i].jerks[0] - expected).abs() < 1e-6,
+                "{i}: {:?}",
+                s[i].jerks
+            );
+            assert_eq!(s[i].jerks[1..], [0.0; 5]);
+        }
+        assert!(
+            (s[0].jerks[0] - s[1].jerks[0]).abs() < 1e-12,
+            "the first takes the first"
+        );
+        let html = crate::report::render(&input);
+        assert!(html.contains("jerk [rad/s³] (Δa/Δt)</text>"));
     }
 }

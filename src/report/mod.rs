@@ -1,7 +1,11 @@
 //! The plan report: one self-contained `report.html` (no network; script, style and data inline)
-//! with the summary, the task sequence, SVG plots of every joint's position, velocity and
-//! acceleration against time with the limits drawn, and a 3D view that replays the trajectory
-//! (play, pause, time slider; the discs ride with the gripper).
+//! with the summary, the task sequence, SVG plots of every joint's position, velocity,
+//! acceleration and jerk against time with the limits drawn, a table of each joint's peaks
+//! against its limits, and a 3D view that replays the trajectory (play, pause, time slider; the
+//! discs ride with the gripper).
+//!
+//! Plots are thinned to at most [`ReportOptions::max_plot_points`] points each, keeping in every
+//! bucket of samples its first, last, lowest and highest: the drawn peaks are the samples' peaks.
 //!
 //! The page needs no kinematics: the pose of every robot frame is computed here, in Rust, at a
 //! subsampled rate ([`ReportOptions::frame_period`]), and the page only multiplies matrices and
@@ -17,6 +21,7 @@
 //!         positions: [0.02 * i as f64, -1.5, 1.5, 0.0, 1.0, 0.0],
 //!         velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
 //!         accelerations: [0.0; 6],
+//!         jerks: [0.0; 6],
 //!     })
 //!     .collect();
 //! let input = ReportInput::new("demo", &robot, samples, &ReportOptions::default());
@@ -29,6 +34,7 @@
 //! the robot, the canvas is not blank) and writes its verdict into the element `#selftest`.
 
 mod from_plan;
+mod peaks;
 mod plots;
 
 use std::fmt::Write as _;
@@ -51,7 +57,8 @@ const STYLE: &str = include_str!("report.css");
 pub struct ReportOptions {
     /// Period at which robot frame poses are computed for the 3D view [s].
     pub frame_period: f64,
-    /// Most points drawn per plot line (samples are thinned to this many).
+    /// Most points drawn per plot line (samples are thinned to this many, keeping each
+    /// bucket's extremes; at least 8).
     pub max_plot_points: usize,
 }
 
@@ -75,6 +82,19 @@ pub struct ReportSample {
     pub velocities: Joints,
     /// Joint accelerations [rad/s²].
     pub accelerations: Joints,
+    /// Joint jerks [rad/s³].
+    pub jerks: Joints,
+}
+
+/// Where the plotted jerks come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JerkSource {
+    /// The jerks the trajectory reports with its samples.
+    #[default]
+    Reported,
+    /// The trajectory reports none: the finite differences of its accelerations between
+    /// consecutive samples (the first sample takes the first difference).
+    Differenced,
 }
 
 /// A moment worth marking on the plots (a pick, a place).
@@ -224,8 +244,12 @@ pub struct ReportInput {
     pub joint_names: Vec<String>,
     /// The trajectory samples, in time order.
     pub samples: Vec<ReportSample>,
+    /// Where [`ReportSample::jerks`] come from (said on the jerk plots).
+    pub jerk_source: JerkSource,
     /// The joint limits drawn on the plots.
     pub limits: JointLimits,
+    /// Most points drawn per plot line ([`ReportOptions::max_plot_points`]).
+    pub max_plot_points: usize,
     /// Gripper events.
     pub events: Vec<ReportEvent>,
     /// Names of the robot's frames (chain order).
@@ -290,7 +314,9 @@ impl ReportInput {
             task_sequence: Vec::new(),
             joint_names: robot.chain.joint_names().to_vec(),
             samples,
+            jerk_source: JerkSource::Reported,
             limits: robot.limits,
+            max_plot_points: options.max_plot_points,
             events: Vec::new(),
             frame_names,
             tool_frame,
@@ -299,6 +325,14 @@ impl ReportInput {
             statics: Vec::new(),
             discs: Vec::new(),
         }
+    }
+
+    /// The name of joint `joint` (0-based), `A1` … when the input names none.
+    pub fn joint_name(&self, joint: usize) -> String {
+        self.joint_names
+            .get(joint)
+            .cloned()
+            .unwrap_or_else(|| format!("A{}", joint + 1))
     }
 
     /// Duration of the trajectory [s] (time of the last sample).
@@ -515,8 +549,10 @@ pub fn render(input: &ReportInput) -> String {
     for s in &input.task_sequence {
         let _ = writeln!(h, "<li>{}</li>", esc(s));
     }
-    h.push_str("</ol>\n</section>\n<section id=\"plots\">\n<h2>Joints against time</h2>\n");
-    h.push_str(&plots::render(input, &ReportOptions::default()));
+    h.push_str("</ol>\n</section>\n<section id=\"peaks\">\n<h2>Limit usage</h2>\n");
+    h.push_str(&peaks::render(input));
+    h.push_str("</section>\n<section id=\"plots\">\n<h2>Joints against time</h2>\n");
+    h.push_str(&plots::render(input));
     h.push_str("</section>\n</main>\n<pre id=\"selftest\"></pre>\n");
     let _ = write!(
         h,
@@ -540,6 +576,7 @@ mod tests {
                     positions: [t, -1.5, 1.5, 0.0, 1.0, 0.0],
                     velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
                     accelerations: [0.0; 6],
+                    jerks: [0.0; 6],
                 }
             })
             .collect();
@@ -569,7 +606,18 @@ mod tests {
         // One </script> per script element: the data cannot close its element early.
         assert_eq!(html.matches("</script>").count(), 3);
         assert!(html.contains("id=\"slider\""));
-        assert_eq!(html.matches("<svg").count(), 18, "6 joints × 3 quantities");
+        assert_eq!(html.matches("<svg").count(), 24, "6 joints × 4 quantities");
+        for q in ["position", "velocity", "acceleration", "jerk"] {
+            let svgs = html
+                .matches(&format!("data-quantity=\"{q}\" data-y-min"))
+                .count();
+            assert_eq!(svgs, 6, "{q} plots");
+            let cells = html
+                .matches(&format!("<td data-joint=\"5\" data-quantity=\"{q}\""))
+                .count();
+            assert_eq!(cells, 1, "{q} in the limit table");
+        }
+        assert!(html.contains("a6 jerk [rad/s³]</text>"));
     }
 
     #[test]

@@ -1,9 +1,16 @@
-//! SVG plots: for each joint, its position, velocity and acceleration against time, with the
-//! limits drawn as dashed red lines and the gripper events as thin grey lines.
+//! SVG plots: for each joint, its position, velocity, acceleration and jerk against time, with
+//! the limits drawn as dashed red lines and the gripper events as thin grey lines.
+//!
+//! Each line is thinned to at most [`ReportInput::max_plot_points`] points by [`thin`]: the
+//! samples are cut into buckets and each bucket keeps its first, last, lowest and highest sample,
+//! so that the drawn peaks are the samples' own (a stride would step over a short jerk pulse).
+//! Every plot carries its value range as `data-y-min` / `data-y-max`, for readers of the SVG.
 
 use std::fmt::Write as _;
 
-use super::{esc, ReportInput, ReportOptions};
+use robots::JointLimits;
+
+use super::{esc, r6, JerkSource, ReportInput, ReportSample};
 
 const W: f64 = 300.0;
 const H: f64 = 150.0;
@@ -13,28 +20,114 @@ const TOP: f64 = 18.0;
 const BOTTOM: f64 = 22.0;
 
 /// Which quantity a plot shows.
-#[derive(Clone, Copy)]
-enum Quantity {
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Quantity {
     Position,
     Velocity,
     Acceleration,
+    Jerk,
 }
 
 impl Quantity {
-    fn name(self) -> &'static str {
+    /// The plot columns (and the peak table's), in order.
+    pub(super) const ALL: [Quantity; 4] = [
+        Quantity::Position,
+        Quantity::Velocity,
+        Quantity::Acceleration,
+        Quantity::Jerk,
+    ];
+
+    pub(super) fn name(self) -> &'static str {
         match self {
             Quantity::Position => "position",
             Quantity::Velocity => "velocity",
             Quantity::Acceleration => "acceleration",
+            Quantity::Jerk => "jerk",
         }
     }
-    fn unit(self) -> &'static str {
+
+    pub(super) fn unit(self) -> &'static str {
         match self {
             Quantity::Position => "rad",
             Quantity::Velocity => "rad/s",
             Quantity::Acceleration => "rad/s²",
+            Quantity::Jerk => "rad/s³",
         }
     }
+
+    /// The value of `joint` at sample `s`.
+    pub(super) fn value(self, s: &ReportSample, joint: usize) -> f64 {
+        match self {
+            Quantity::Position => s.positions[joint],
+            Quantity::Velocity => s.velocities[joint],
+            Quantity::Acceleration => s.accelerations[joint],
+            Quantity::Jerk => s.jerks[joint],
+        }
+    }
+
+    /// The lower and upper limit of `joint`.
+    pub(super) fn limits(self, l: &JointLimits, joint: usize) -> [f64; 2] {
+        match self {
+            Quantity::Position => [l.lower[joint], l.upper[joint]],
+            Quantity::Velocity => [-l.max_velocity[joint], l.max_velocity[joint]],
+            Quantity::Acceleration => [-l.max_acceleration[joint], l.max_acceleration[joint]],
+            Quantity::Jerk => [-l.max_jerk[joint], l.max_jerk[joint]],
+        }
+    }
+
+    /// What the plot says after its unit (where jerks that were not reported come from).
+    pub(super) fn note(self, source: JerkSource) -> &'static str {
+        match (self, source) {
+            (Quantity::Jerk, JerkSource::Differenced) => " (Δa/Δt)",
+            _ => "",
+        }
+    }
+}
+
+/// The indices of the samples drawn of a line of `n` samples whose value at `i` is `value(i)`:
+/// all of them when they are at most `max_points` (taken as at least 8); otherwise, in
+/// `max_points / 4` buckets of consecutive samples, each bucket's first, last, lowest and
+/// highest (finite values), in order and without repeats. The first and the last sample are
+/// always drawn, and so are the highest and lowest.
+pub(super) fn thin(n: usize, max_points: usize, value: impl Fn(usize) -> f64) -> Vec<usize> {
+    let max_points = max_points.max(8);
+    if n <= max_points {
+        return (0..n).collect();
+    }
+    let buckets = max_points / 4;
+    let mut out = Vec::with_capacity(4 * buckets);
+    for b in 0..buckets {
+        let (start, end) = (b * n / buckets, (b + 1) * n / buckets);
+        if start >= end {
+            continue;
+        }
+        let mut low: Option<(usize, f64)> = None;
+        let mut high: Option<(usize, f64)> = None;
+        for i in start..end {
+            let v = value(i);
+            if !v.is_finite() {
+                continue;
+            }
+            if low.is_none_or(|(_, l)| v < l) {
+                low = Some((i, v));
+            }
+            if high.is_none_or(|(_, h)| v > h) {
+                high = Some((i, v));
+            }
+        }
+        let mut keep = [start, end - 1, start, start];
+        if let (Some((l, _)), Some((h, _))) = (low, high) {
+            keep[2] = l;
+            keep[3] = h;
+        }
+        keep.sort_unstable();
+        for i in keep {
+            if out.last() != Some(&i) {
+                out.push(i);
+            }
+        }
+    }
+    out
 }
 
 /// A short label for a value on an axis.
@@ -51,19 +144,10 @@ fn tick(v: f64) -> String {
 }
 
 /// One plot as an SVG element.
-fn plot(input: &ReportInput, joint: usize, q: Quantity, max_points: usize) -> String {
+fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
     let s = &input.samples;
-    let value = |i: usize| match q {
-        Quantity::Position => s[i].positions[joint],
-        Quantity::Velocity => s[i].velocities[joint],
-        Quantity::Acceleration => s[i].accelerations[joint],
-    };
-    let l = &input.limits;
-    let limits: [f64; 2] = match q {
-        Quantity::Position => [l.lower[joint], l.upper[joint]],
-        Quantity::Velocity => [-l.max_velocity[joint], l.max_velocity[joint]],
-        Quantity::Acceleration => [-l.max_acceleration[joint], l.max_acceleration[joint]],
-    };
+    let value = |i: usize| q.value(&s[i], joint);
+    let limits = q.limits(&input.limits, joint);
     let (mut lo, mut hi) = (limits[0], limits[1]);
     for i in 0..s.len() {
         let v = value(i);
@@ -77,19 +161,19 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity, max_points: usize) -> St
     let t_end = input.duration().max(1e-9);
     let x = |t: f64| LEFT + (W - LEFT - RIGHT) * t / t_end;
     let y = |v: f64| TOP + (H - TOP - BOTTOM) * (hi - v) / (hi - lo);
-    let name = input
-        .joint_names
-        .get(joint)
-        .cloned()
-        .unwrap_or_else(|| format!("A{}", joint + 1));
+    let name = input.joint_name(joint);
     let mut out = String::new();
     let _ = write!(
         out,
-        "<svg class=\"plot\" data-joint=\"{joint}\" data-quantity=\"{}\" viewBox=\"0 0 {W} {H}\" \
-         width=\"{W}\" height=\"{H}\" role=\"img\" aria-label=\"{} {} against time\">",
+        "<svg class=\"plot\" data-joint=\"{joint}\" data-quantity=\"{}\" data-y-min=\"{}\" \
+         data-y-max=\"{}\" viewBox=\"0 0 {W} {H}\" width=\"{W}\" height=\"{H}\" role=\"img\" \
+         aria-label=\"{} {}{} against time\">",
         q.name(),
+        r6(lo),
+        r6(hi),
         esc(&name),
-        q.name()
+        q.name(),
+        q.note(input.jerk_source)
     );
     let _ = write!(
         out,
@@ -99,10 +183,11 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity, max_points: usize) -> St
     );
     let _ = write!(
         out,
-        "<text x=\"{LEFT}\" y=\"12\" class=\"title\">{} {} [{}]</text>",
+        "<text x=\"{LEFT}\" y=\"12\" class=\"title\">{} {} [{}]{}</text>",
         esc(&name),
         q.name(),
-        q.unit()
+        q.unit(),
+        q.note(input.jerk_source)
     );
     for e in &input.events {
         let _ = write!(
@@ -148,15 +233,11 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity, max_points: usize) -> St
         H - 6.0,
         t_end
     );
-    let step = s.len().div_ceil(max_points.max(2)).max(1);
     out.push_str("<polyline class=\"line\" points=\"");
-    let mut i = 0;
-    while i < s.len() {
-        let _ = write!(out, "{:.1},{:.1} ", x(s[i].time), y(value(i)));
-        if i + 1 < s.len() && i + step >= s.len() {
-            i = s.len() - 1;
-        } else {
-            i += step;
+    for i in thin(s.len(), input.max_plot_points, value) {
+        // A NaN would void the whole line.
+        if value(i).is_finite() && s[i].time.is_finite() {
+            let _ = write!(out, "{:.1},{:.1} ", x(s[i].time), y(value(i)));
         }
     }
     out.push_str("\"/>");
@@ -168,8 +249,8 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity, max_points: usize) -> St
     out
 }
 
-/// Every plot: one row per joint, columns position, velocity, acceleration.
-pub(super) fn render(input: &ReportInput, options: &ReportOptions) -> String {
+/// Every plot: one row per joint, columns position, velocity, acceleration, jerk.
+pub(super) fn render(input: &ReportInput) -> String {
     let mut out = String::from("<div class=\"plots\">\n");
     if input.samples.is_empty() {
         out.push_str("<p>No samples.</p></div>\n");
@@ -183,15 +264,222 @@ pub(super) fn render(input: &ReportInput, options: &ReportOptions) -> String {
     );
     for j in 0..6 {
         out.push_str("<div class=\"row\">");
-        for q in [
-            Quantity::Position,
-            Quantity::Velocity,
-            Quantity::Acceleration,
-        ] {
-            out.push_str(&plot(input, j, q, options.max_plot_points));
+        for q in Quantity::ALL {
+            out.push_str(&plot(input, j, q));
         }
         out.push_str("</div>\n");
     }
     out.push_str("</div>\n</div>\n");
     out
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::*;
+    use crate::report::ReportOptions;
+    use robots::Robot;
+
+    /// The spike: joint 1's jerk at this sample is −1.5 × its limit.
+    pub(crate) const SPIKE: usize = 7_777;
+
+    /// 10 s at 1 ms (10,001 samples, beyond the 1,200 points a plot draws): each joint's jerk a
+    /// sine of (0.3 + 0.1 j) × its limit, its acceleration another curve (so that the two
+    /// cannot be confused), and joint 1's jerk one sample of −1.5 × its limit at [`SPIKE`].
+    pub(crate) fn long_input() -> ReportInput {
+        let robot = Robot::agilus();
+        let l = robot.limits;
+        let samples = (0..=10_000)
+            .map(|i| {
+                let t = 0.001 * i as f64;
+                let mut s = ReportSample {
+                    time: t,
+                    positions: [0.0, -1.5, 1.5, 0.0, 1.0, 0.0],
+                    velocities: [0.0; 6],
+                    accelerations: [0.0; 6],
+                    jerks: [0.0; 6],
+                };
+                for j in 0..6 {
+                    let w = std::f64::consts::TAU * (j + 1) as f64 * t / 10.0;
+                    s.positions[j] += 0.2 * w.sin();
+                    s.velocities[j] = 0.5 * l.max_velocity[j] * w.cos();
+                    s.accelerations[j] = 0.6 * l.max_acceleration[j] * (3.0 * w).cos();
+                    s.jerks[j] = (0.3 + 0.1 * j as f64) * l.max_jerk[j] * (w + 0.3).sin();
+                }
+                if i == SPIKE {
+                    s.jerks[1] = -1.5 * l.max_jerk[1];
+                }
+                s
+            })
+            .collect();
+        ReportInput::new("long", &robot, samples, &ReportOptions::default())
+    }
+
+    /// Joint `joint`'s plot of `q` in `html`.
+    fn svg<'a>(html: &'a str, joint: usize, q: &str) -> &'a str {
+        let key = format!("<svg class=\"plot\" data-joint=\"{joint}\" data-quantity=\"{q}\"");
+        let at = html
+            .find(&key)
+            .unwrap_or_else(|| panic!("no {q} plot of joint {joint}"));
+        let end = at + html[at..].find("</svg>").expect("closed svg");
+        &html[at..end]
+    }
+
+    /// The number in attribute `name` of the first tag of `text` that has it.
+    fn attr(text: &str, name: &str) -> f64 {
+        let key = format!(" {name}=\"");
+        let at = text.find(&key).unwrap_or_else(|| panic!("no {name}")) + key.len();
+        let len = text[at..].find('"').expect("closed attribute");
+        text[at..at + len].parse().expect("a number")
+    }
+
+    /// The pixel row of value `v` in `svg`, from its value range and the plot frame.
+    fn row_of(svg: &str, v: f64) -> f64 {
+        let (lo, hi) = (attr(svg, "data-y-min"), attr(svg, "data-y-max"));
+        TOP + (H - TOP - BOTTOM) * (hi - v) / (hi - lo)
+    }
+
+    fn line_points(svg: &str) -> Vec<(f64, f64)> {
+        let at = svg
+            .find("<polyline class=\"line\" points=\"")
+            .expect("a line")
+            + 31;
+        let len = svg[at..].find('"').unwrap();
+        svg[at..at + len]
+            .split_whitespace()
+            .map(|p| {
+                let (x, y) = p.split_once(',').unwrap();
+                (x.parse().unwrap(), y.parse().unwrap())
+            })
+            .collect()
+    }
+
+    fn limit_rows(svg: &str) -> Vec<f64> {
+        svg.match_indices("<line x1=")
+            .map(|(i, _)| &svg[i..i + svg[i..].find('>').unwrap()])
+            .filter(|tag| tag.contains("class=\"limit\""))
+            .map(|tag| attr(tag, "y1"))
+            .collect()
+    }
+
+    #[test]
+    fn thinning_keeps_the_ends_and_every_buckets_extremes_within_the_budget() {
+        // A rough deterministic signal with many local peaks.
+        let n = 10_007;
+        let v: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1013) as f64 - 0.3 * ((i * 104_729) % 257) as f64)
+            .collect();
+        for budget in [8, 100, 1200] {
+            let kept = thin(n, budget, |i| v[i]);
+            assert!(
+                kept.len() <= budget && kept.len() > budget / 2,
+                "{}",
+                kept.len()
+            );
+            assert!(kept.windows(2).all(|w| w[0] < w[1]), "in order, no repeats");
+            assert_eq!((kept[0], *kept.last().unwrap()), (0, n - 1));
+            let buckets = budget / 4;
+            for b in 0..buckets {
+                let (start, end) = (b * n / buckets, (b + 1) * n / buckets);
+                let slice = &v[start..end];
+                let low = slice.iter().cloned().fold(f64::INFINITY, f64::min);
+                let high = slice.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                let drawn: Vec<f64> = kept
+                    .iter()
+                    .filter(|&&i| (start..end).contains(&i))
+                    .map(|&i| v[i])
+                    .collect();
+                assert!(drawn.contains(&low) && drawn.contains(&high), "bucket {b}");
+            }
+        }
+        assert_eq!(thin(5, 1200, |i| v[i]), [0, 1, 2, 3, 4]);
+        // A budget below 8 is taken as 8.
+        assert_eq!(thin(8, 0, |i| v[i]), [0, 1, 2, 3, 4, 5, 6, 7]);
+        assert!((5..=8).contains(&thin(20, 0, |i| v[i]).len()));
+        // NaN never becomes a bucket's extreme.
+        let kept = thin(1000, 40, |i| if i == 550 { f64::NAN } else { v[i] });
+        assert!(!kept.contains(&550));
+    }
+
+    #[test]
+    fn jerk_plots_draw_the_samples_extremes_and_their_limits_at_max_jerk() {
+        let input = long_input();
+        let html = render(&input);
+        let l = &input.limits;
+        for j in 0..6 {
+            let svg = svg(&html, j, "jerk");
+            assert!(svg.contains(&format!("{} jerk [rad/s³]</text>", input.joint_name(j))));
+            let rows = limit_rows(svg);
+            assert_eq!(rows.len(), 2, "joint {j}: two limit lines");
+            assert!(
+                (rows[0] - row_of(svg, -l.max_jerk[j])).abs() < 0.051,
+                "{rows:?}"
+            );
+            assert!(
+                (rows[1] - row_of(svg, l.max_jerk[j])).abs() < 0.051,
+                "{rows:?}"
+            );
+            let line = line_points(svg);
+            // Each of the 300 buckets draws its ends at least.
+            assert!(line.len() <= input.max_plot_points && line.len() >= 600);
+            assert_eq!(line[0].0, LEFT);
+            assert_eq!(line.last().unwrap().0, W - RIGHT);
+            let jerks = input.samples.iter().map(|s| s.jerks[j]);
+            let high = jerks.clone().fold(f64::NEG_INFINITY, f64::max);
+            let low = jerks.fold(f64::INFINITY, f64::min);
+            let top = line.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let bottom = line.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            assert!((top - row_of(svg, high)).abs() < 0.051, "joint {j}: {top}");
+            assert!(
+                (bottom - row_of(svg, low)).abs() < 0.051,
+                "joint {j}: {bottom}"
+            );
+        }
+        // Joint 1's spike beyond the limit widens its axis and is drawn below the lower limit.
+        let spiked = svg(&html, 1, "jerk");
+        assert!(attr(spiked, "data-y-min") < -1.5 * l.max_jerk[1]);
+        let bottom = line_points(spiked).iter().map(|p| p.1).fold(0.0, f64::max);
+        assert!(bottom > limit_rows(spiked)[0] + 5.0);
+        // The other columns keep their own limits.
+        for (q, lim) in [
+            ("velocity", l.max_velocity[2]),
+            ("acceleration", l.max_acceleration[2]),
+        ] {
+            let svg = svg(&html, 2, q);
+            assert!((limit_rows(svg)[1] - row_of(svg, lim)).abs() < 0.051, "{q}");
+        }
+    }
+
+    #[test]
+    fn fewer_plot_points_asked_fewer_drawn_with_the_same_peaks() {
+        let mut input = long_input();
+        input.max_plot_points = 80;
+        let html = render(&input);
+        let svg = svg(&html, 1, "jerk");
+        let line = line_points(svg);
+        assert!(line.len() <= 80, "{}", line.len());
+        let bottom = line.iter().map(|p| p.1).fold(0.0, f64::max);
+        assert!((bottom - row_of(svg, -1.5 * input.limits.max_jerk[1])).abs() < 0.051);
+    }
+
+    #[test]
+    fn a_nan_sample_is_left_out_of_the_line() {
+        let mut input = long_input();
+        let before = line_points(svg(&render(&input), 4, "jerk")).len();
+        input.samples[0].jerks[4] = f64::NAN;
+        let html = render(&input);
+        assert!(!html.contains("NaN"));
+        let line = line_points(svg(&html, 4, "jerk"));
+        // The first sample (always drawn) is left out; its bucket draws another instead.
+        assert!(line.len().abs_diff(before) <= 1, "{before} {}", line.len());
+    }
+
+    #[test]
+    fn differenced_jerks_are_said_on_their_plots() {
+        let mut input = long_input();
+        assert!(!render(&input).contains("Δa/Δt"));
+        input.jerk_source = JerkSource::Differenced;
+        let html = render(&input);
+        assert!(svg(&html, 0, "jerk").contains("jerk [rad/s³] (Δa/Δt)</text>"));
+        assert!(!svg(&html, 0, "acceleration").contains("Δa/Δt"));
+    }
 }

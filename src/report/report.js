@@ -1,5 +1,6 @@
 // The report's replay: a small flat-shaded polygon renderer on a 2D canvas (no WebGL), an orbit
-// camera, play / pause / time slider, and a self-test run when the page's hash is #selftest.
+// camera, play / pause / time slider, and a self-test run when the page's hash is #selftest (which
+// also checks that every joint has its four plots drawn, jerk included).
 // Poses are 3 x 4 row-major affine matrices (12 numbers) computed by tamp; no kinematics here.
 (function () {
   'use strict';
@@ -305,7 +306,21 @@
       out.checks.tool_moved_px = a && b ? Math.round(Math.hypot(b[0] - a[0], b[1] - a[1])) : 0;
       out.checks.pixels_changed = changed;
       out.checks.drawn_fraction = Math.round(1000 * drawn / total) / 1000;
-      ok = frame === best && best > 0 && out.checks.tool_moved_px >= 3 && changed >= 100 && drawn / total > 0.02;
+      // Every joint has a drawn line of each quantity, jerk included, with its two limits.
+      var plots = {}, plotsOk = true;
+      ['position', 'velocity', 'acceleration', 'jerk'].forEach(function (q) {
+        var svgs = document.querySelectorAll('svg.plot[data-quantity="' + q + '"]');
+        plots[q] = svgs.length;
+        Array.prototype.forEach.call(svgs, function (svg) {
+          var line = svg.querySelector('polyline.line');
+          var box = line ? line.getBBox() : null;
+          if (!box || box.width <= 0 || svg.querySelectorAll('line.limit').length !== 2) { plotsOk = false; }
+        });
+      });
+      out.checks.plots = plots;
+      plotsOk = plotsOk && plots.jerk > 0 && plots.jerk === plots.position && plots.jerk === plots.velocity &&
+        plots.jerk === plots.acceleration;
+      ok = frame === best && best > 0 && out.checks.tool_moved_px >= 3 && changed >= 100 && drawn / total > 0.02 && plotsOk;
     } catch (e) {
       window.__errors.push('self-test: ' + e);
     }
