@@ -124,7 +124,7 @@ pub(super) fn render(input: &ReportInput) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::report::plots::tests::{long_input, SPIKE};
+    use crate::report::plots::tests::{attr, long_input, SPIKE};
 
     /// The cell of joint `joint`, quantity `q`.
     fn td<'a>(html: &'a str, joint: usize, q: &str) -> &'a str {
@@ -133,14 +133,6 @@ mod tests {
             .find(&key)
             .unwrap_or_else(|| panic!("no {q} of joint {joint}"));
         &html[at..at + html[at..].find("</td>").unwrap()]
-    }
-
-    fn attr(text: &str, name: &str) -> f64 {
-        let key = format!(" {name}=\"");
-        let at = text.find(&key).unwrap_or_else(|| panic!("no {name}")) + key.len();
-        text[at..at + text[at..].find('"').unwrap()]
-            .parse()
-            .unwrap()
     }
 
     #[test]

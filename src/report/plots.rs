@@ -325,7 +325,7 @@ pub(super) mod tests {
     }
 
     /// The number in attribute `name` of the first tag of `text` that has it.
-    fn attr(text: &str, name: &str) -> f64 {
+    pub(crate) fn attr(text: &str, name: &str) -> f64 {
         let key = format!(" {name}=\"");
         let at = text.find(&key).unwrap_or_else(|| panic!("no {name}")) + key.len();
         let len = text[at..].find('"').expect("closed attribute");
