@@ -283,6 +283,20 @@ pub fn from_trajectory_json(
             });
         }
     }
+    input.zones = file
+        .cell
+        .speed_zones
+        .iter()
+        .map(|z| {
+            let zone = z.to_zone();
+            super::ZoneBox {
+                name: zone.name,
+                min: zone.min.coords.into(),
+                max: zone.max.coords.into(),
+                max_speed: zone.max_speed,
+            }
+        })
+        .collect();
     input.statics = file
         .scene
         .static_objects
@@ -355,6 +369,37 @@ mod tests {
             .any(|(k, v)| k == "cycle time" && v == "1"));
         let html = crate::report::render(&input);
         assert!(html.contains("disc 1 from bar 1 to bar 3"));
+        assert!(input.zones.is_empty() && html.contains("\"zones\":[]"));
+    }
+
+    #[test]
+    fn the_cells_speed_zones_are_in_the_scene() {
+        let mut plan = sample_plan();
+        plan.cell.speed_zones.push(crate::cell::SpeedZoneSpec {
+            name: "window".into(),
+            center: [0.6, 0.0, 0.2],
+            size: [0.2, 0.1, 0.4],
+            max_speed: 0.25,
+        });
+        let robot = crate::pipeline::robot_for(&plan.cell).unwrap();
+        let input = from_plan(&plan, &robot, &ReportOptions::default()).unwrap();
+        assert_eq!(input.zones.len(), 1);
+        let z = &input.zones[0];
+        assert_eq!((z.name.as_str(), z.max_speed), ("window", 0.25));
+        for (i, (lo, hi)) in [(0.5, 0.7), (-0.05, 0.05), (0.0, 0.4)]
+            .into_iter()
+            .enumerate()
+        {
+            assert!(
+                (z.min[i] - lo).abs() < 1e-12 && (z.max[i] - hi).abs() < 1e-12,
+                "{z:?}"
+            );
+        }
+        let html = crate::report::render(&input);
+        assert!(
+            html.contains("\"zones\":[{\"max\":[0.7"),
+            "zones missing from the scene data"
+        );
     }
 
     /// `sample_plan`'s JSON with accelerations a1 = t² (so Δa/Δt between samples is known), and

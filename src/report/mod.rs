@@ -221,6 +221,19 @@ pub struct DiscTrack {
     pub spans: Vec<DiscSpan>,
 }
 
+/// A reduced-speed zone of the cell, drawn as a wire box in the 3D view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZoneBox {
+    /// Its name.
+    pub name: String,
+    /// The corner with the smallest coordinates, base frame [m].
+    pub min: [f64; 3],
+    /// The corner with the largest coordinates, base frame [m].
+    pub max: [f64; 3],
+    /// The TCP's top speed inside [m/s].
+    pub max_speed: f64,
+}
+
 /// The robot's frame poses at one moment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameSet {
@@ -264,6 +277,8 @@ pub struct ReportInput {
     pub statics: Vec<StaticBody>,
     /// The discs.
     pub discs: Vec<DiscTrack>,
+    /// Reduced-speed zones.
+    pub zones: Vec<ZoneBox>,
 }
 
 impl ReportInput {
@@ -324,6 +339,7 @@ impl ReportInput {
             frames,
             statics: Vec::new(),
             discs: Vec::new(),
+            zones: Vec::new(),
         }
     }
 
@@ -492,6 +508,9 @@ fn scene_json(input: &ReportInput) -> String {
         "bodies": bodies,
         "statics": statics,
         "discs": discs,
+        "zones": input.zones.iter().map(|z| json!({
+            "name": z.name, "min": z.min, "max": z.max, "max_speed": z.max_speed
+        })).collect::<Vec<_>>(),
         "times": times,
         "poses": poses,
     });

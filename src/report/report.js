@@ -211,6 +211,23 @@
       ctx.fill();
       ctx.stroke();
     });
+    // Reduced-speed zones: amber dashed wire boxes over the scene, named with their speed.
+    ctx.save();
+    ctx.strokeStyle = 'rgba(230,150,0,0.95)';
+    ctx.fillStyle = 'rgba(160,95,0,1)';
+    ctx.lineWidth = 1.5;
+    ctx.setLineDash([5, 4]);
+    ctx.font = '12px sans-serif';
+    (D.zones || []).forEach(function (z) {
+      var a = z.min, b = z.max, corners = [];
+      for (var i = 0; i < 8; i++) { corners.push(project(c, [i & 1 ? b[0] : a[0], i & 2 ? b[1] : a[1], i & 4 ? b[2] : a[2]])); }
+      [[0, 1], [2, 3], [4, 5], [6, 7], [0, 2], [1, 3], [4, 6], [5, 7], [0, 4], [1, 5], [2, 6], [3, 7]].forEach(function (e) {
+        var p = corners[e[0]], q = corners[e[1]];
+        if (p && q) { ctx.beginPath(); ctx.moveTo(p[0], p[1]); ctx.lineTo(q[0], q[1]); ctx.stroke(); }
+      });
+      if (corners[7]) { ctx.fillText(z.name + ' ≤ ' + z.max_speed + ' m/s', corners[7][0] + 4, corners[7][1] - 4); }
+    });
+    ctx.restore();
     clock.textContent = t.toFixed(3) + ' s';
     moveCursors(t);
   }
