@@ -765,3 +765,126 @@ pub fn task_program(
     };
     Ok((program, Some(report)))
 }
+
+/// The cycle time the model predicts for a plan, and what it took to predict it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PredictedCycle {
+    /// The cost mode whose plan was timed: [`TaskCosts::Moves`] the plan `tamp plan` makes by
+    /// default (rules only, fewest moves), [`TaskCosts::Time`] the plan of `tamp plan
+    /// --task-costs time` (motion feasibility, time costs).
+    pub task_costs: TaskCosts,
+    /// Moves of the plan.
+    pub moves: usize,
+    /// The cycle time the model predicts for it, i.e. `tamp plan`'s `cycle_time` with the
+    /// default blended timing [s].
+    pub cycle_time: f64,
+    /// With time costs: the fewest-moves plan under motion feasibility, timed by the same model.
+    pub fewest_moves: Option<FewestMoves>,
+    /// Motion-layer calls and cache hits.
+    pub calls: MotionCalls,
+}
+
+/// Why [`predicted_cycle_time`] gives no cycle time.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PredictError {
+    /// The model could not be built or the task not learned (as `tamp plan` would fail).
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// A move of the plan is impossible in the model (a layout `tamp reach` calls workable
+    /// should not get this).
+    #[error("the model cannot time the plan: {avoided}")]
+    ImpossibleMove {
+        /// The moves the model found impossible, with their reasons, `; `-separated.
+        avoided: String,
+    },
+}
+
+/// The moves `model` found impossible, `; `-separated.
+fn avoided_text(model: &MotionModel) -> String {
+    let avoided: Vec<String> = model
+        .avoided()
+        .iter()
+        .map(|m| format!("{}: {}", m.example(), m.reason))
+        .collect();
+    if avoided.is_empty() {
+        "none recorded".to_owned()
+    } else {
+        avoided.join("; ")
+    }
+}
+
+/// The cycle time the model predicts for the plan `tamp plan` makes of `cell` with task costs
+/// `costs` (and its default blended timing): [`TaskCosts::Moves`] times the rules-only
+/// fewest-moves plan ([`task::solve`], `tamp plan`'s default), [`TaskCosts::Time`] learns the
+/// time-cost plan with motion feasibility exactly as [`task_program`] does.
+///
+/// `fewest` may give the rules-only solution of `spec` and `learn` when the caller has it
+/// already (it depends on them only, not on the layout): with [`TaskCosts::Moves`] it is timed
+/// instead of learning again.
+///
+/// # Errors
+/// [`PredictError::Plan`] when the collision world cannot be built or the task cannot be
+/// learned (every way blocked), [`PredictError::ImpossibleMove`] when the model finds a move of
+/// the fewest-moves plan impossible (naming the moves it found impossible).
+pub fn predicted_cycle_time(
+    cell: &Cell,
+    robot: &Robot,
+    spec: &HanoiSpec,
+    learn: &LearnOptions,
+    costs: TaskCosts,
+    fewest: Option<&[StateAction<HanoiState>]>,
+) -> Result<PredictedCycle, PredictError> {
+    match costs {
+        TaskCosts::Moves => {
+            let solved;
+            let sequence = match fewest {
+                Some(s) => s,
+                None => {
+                    solved = task::solve(spec, learn).map_err(PlanError::from)?.optimised;
+                    &solved
+                }
+            };
+            let mut model = MotionModel::new(cell, robot)?;
+            let cycle_time =
+                sequence_time(&mut model, spec, &sequence.to_vec()).ok_or_else(|| {
+                    PredictError::ImpossibleMove {
+                        avoided: avoided_text(&model),
+                    }
+                })?;
+            Ok(PredictedCycle {
+                task_costs: costs,
+                moves: sequence.iter().filter(|p| p.action.is_some()).count(),
+                cycle_time,
+                fewest_moves: None,
+                calls: model.calls,
+            })
+        }
+        TaskCosts::Time => {
+            let (program, report) =
+                task_program(cell, robot, spec, learn, Feasibility::Motion, costs)?;
+            // Time costs always run the model, so the report and its prediction are there.
+            let cycle_time = report.as_ref().and_then(|r| r.predicted_cycle_time);
+            match (report, cycle_time) {
+                (Some(report), Some(cycle_time)) if cycle_time.is_finite() => Ok(PredictedCycle {
+                    task_costs: costs,
+                    moves: program.moves(),
+                    cycle_time,
+                    fewest_moves: report.fewest_moves,
+                    calls: report.calls,
+                }),
+                (report, _) => Err(PredictError::ImpossibleMove {
+                    avoided: report
+                        .map(|r| {
+                            r.avoided
+                                .iter()
+                                .map(|m| format!("{}: {}", m.example(), m.reason))
+                                .collect::<Vec<_>>()
+                                .join("; ")
+                        })
+                        .unwrap_or_default(),
+                }),
+            }
+        }
+    }
+}

@@ -33,6 +33,7 @@ use robots::Robot;
 use serde::Serialize;
 
 use crate::cell::{Cell, CellError};
+use crate::feasibility::{PredictedCycle, TaskCosts};
 
 pub use replay::TaskCheck;
 pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
@@ -178,6 +179,10 @@ pub struct ReachOptions {
     pub reference: Joints,
     /// A condition number of the Jacobian above this is reported as near-singular (a warning).
     pub singular_condition: f64,
+    /// Also predict the cycle time of every workable layout, for the plan `tamp plan` makes
+    /// with these task costs ([`crate::feasibility::predicted_cycle_time`]); `None` (the
+    /// default): no prediction, the report as without it.
+    pub cycle_time: Option<TaskCosts>,
 }
 
 impl Default for ReachOptions {
@@ -187,6 +192,7 @@ impl Default for ReachOptions {
             max_joint_step: 0.1,
             reference: crate::pipeline::HOME,
             singular_condition: 1e3,
+            cycle_time: None,
         }
     }
 }
@@ -450,6 +456,29 @@ pub struct ReachReport {
     pub task: Option<TaskCheck>,
     /// Remarks that do not make the layout unworkable (near-singular poses).
     pub warnings: Vec<String>,
+    /// The predicted cycle time, when [`ReachOptions::cycle_time`] asks for it (left out of
+    /// the JSON otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cycle_time: Option<CycleTimeCheck>,
+}
+
+/// The cycle time of a layout, as [`ReachOptions::cycle_time`] asks for it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CycleTimeCheck {
+    /// Whose plan: `moves` (the fewest-moves plan, `tamp plan`'s default) or `time` (the plan of
+    /// `tamp plan --task-costs time`).
+    pub task_costs: TaskCosts,
+    /// The prediction (`None` when the layout is not workable, or the prediction failed).
+    pub predicted: Option<PredictedCycle>,
+    /// Why a workable layout got no prediction.
+    pub error: Option<String>,
+}
+
+impl CycleTimeCheck {
+    /// The predicted cycle time [s], if any.
+    pub fn seconds(&self) -> Option<f64> {
+        self.predicted.as_ref().map(|p| p.cycle_time)
+    }
 }
 
 impl ReachReport {
@@ -608,6 +637,11 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         descents: Vec::new(),
         task: None,
         warnings: Vec::new(),
+        cycle_time: options.cycle_time.map(|costs| CycleTimeCheck {
+            task_costs: costs,
+            predicted: None,
+            error: None,
+        }),
     };
     if robot.opw.is_none() {
         report.workable = false;
@@ -618,8 +652,8 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
     // The program `tamp plan` follows by default, and the order in which it first visits the
     // bars: plan meets a bar's failure on its first visit.
     let (spec, learn) = crate::pipeline::task_spec(cell);
-    let program = match task::solve(&spec, &learn) {
-        Ok(s) => s.program,
+    let (program, sequence) = match task::solve(&spec, &learn) {
+        Ok(s) => (s.program, s.optimised),
         Err(e) => {
             let f = ReachFailure::InvalidLayout {
                 message: crate::error_chain(&e),
@@ -779,6 +813,28 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
     }
     report.workable = report.reason.is_none();
     report.reason_text = report.reason.as_ref().map(ToString::to_string);
+    if let Some(costs) = options.cycle_time {
+        let mut c = CycleTimeCheck {
+            task_costs: costs,
+            predicted: None,
+            error: None,
+        };
+        if report.workable {
+            // The fewest-moves plan is the rules-only solution learned above: timed as it is.
+            match crate::feasibility::predicted_cycle_time(
+                cell,
+                robot,
+                &spec,
+                &learn,
+                costs,
+                Some(&sequence),
+            ) {
+                Ok(p) => c.predicted = Some(p),
+                Err(e) => c.error = Some(crate::error_chain(&e)),
+            }
+        }
+        report.cycle_time = Some(c);
+    }
     report
 }
 
@@ -800,6 +856,11 @@ pub fn check_layout(cell: &Cell, robot: &Robot, options: &ReachOptions) -> Reach
                 descents: Vec::new(),
                 task: None,
                 warnings: Vec::new(),
+                cycle_time: options.cycle_time.map(|costs| CycleTimeCheck {
+                    task_costs: costs,
+                    predicted: None,
+                    error: None,
+                }),
             }
         }
     }

@@ -388,3 +388,246 @@ fn the_reason_is_the_bar_plan_meets_first_and_unused_bars_do_not_count() {
         r.warnings
     );
 }
+
+/// The default cell with two discs.
+const TWO_DISCS: &str = "[discs]\ncount = 2\n";
+
+/// `tamp reach CELL --cycle-time [--task-costs COSTS] --json`: the predicted cycle time and
+/// moves.
+fn reach_cycle_time(cell: &str, costs: &str, dir: &Path) -> (f64, u64) {
+    let out = tamp(
+        &[
+            "reach",
+            cell,
+            "--cycle-time",
+            "--task-costs",
+            costs,
+            "--json",
+        ],
+        dir,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["workable"], true);
+    let c = &v["cycle_time"];
+    assert_eq!(c["task_costs"], costs);
+    let p = &c["predicted"];
+    (
+        p["cycle_time"].as_f64().unwrap_or_else(|| panic!("{c}")),
+        p["moves"].as_u64().unwrap(),
+    )
+}
+
+/// `tamp plan --cell CELL [--task-costs COSTS] --json`: the planned cycle time and moves.
+fn plan_cycle_time(cell: &str, costs: &str, dir: &Path) -> (f64, u64) {
+    let out = tamp(
+        &[
+            "plan",
+            "--cell",
+            cell,
+            "--task-costs",
+            costs,
+            "--json",
+            "-o",
+            "out",
+        ],
+        dir,
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    (
+        v["cycle_time"].as_f64().unwrap(),
+        v["moves"].as_u64().unwrap(),
+    )
+}
+
+#[test]
+fn the_predicted_cycle_time_is_what_tamp_plan_plans_in_both_cost_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("two.toml"), TWO_DISCS).unwrap();
+    let window = concat!(env!("CARGO_MANIFEST_DIR"), "/cells/hand_in_window.toml");
+    let mut window_times = Vec::new();
+    for (cell, costs) in [
+        ("two.toml", "moves"),
+        ("two.toml", "time"),
+        (window, "moves"),
+        (window, "time"),
+    ] {
+        let (predicted, moves) = reach_cycle_time(cell, costs, dir.path());
+        let (planned, plan_moves) = plan_cycle_time(cell, costs, dir.path());
+        assert_eq!(moves, plan_moves, "{cell} {costs}");
+        assert!(
+            (predicted - planned).abs() < 1e-3,
+            "{cell} {costs}: reach predicts {predicted} s, plan gives {planned} s"
+        );
+        if cell == window {
+            window_times.push((predicted, moves));
+        }
+    }
+    // The window cell's two plans differ: the two modes time different plans.
+    let ((fewest, fewest_moves), (timed, timed_moves)) = (window_times[0], window_times[1]);
+    assert_eq!(fewest_moves, 7);
+    assert!(timed_moves > fewest_moves, "{timed_moves}");
+    assert!(
+        timed < fewest - 1.0,
+        "time costs {timed} s, moves {fewest} s"
+    );
+}
+
+#[test]
+fn an_unworkable_layout_gets_no_cycle_time_and_keeps_its_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("far.toml"), FAR_CELL).unwrap();
+    let out = tamp(&["reach", "far.toml", "--cycle-time"], dir.path());
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert!(stdout.contains("verdict: NOT workable: bar 1"), "{stdout}");
+    assert!(
+        stdout.contains("predicted cycle time: none (the layout is not workable)"),
+        "{stdout}"
+    );
+    let out = tamp(&["reach", "far.toml", "--cycle-time", "--json"], dir.path());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["cycle_time"]["predicted"], serde_json::Value::Null);
+    assert_eq!(v["reason"]["kind"], "unreachable");
+    // Without the flag the JSON has no cycle time at all.
+    let out = tamp(&["reach", "far.toml", "--json"], dir.path());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v.get("cycle_time").is_none(), "{v}");
+}
+
+/// The CSV's rows as maps from the header's names to the fields (no quoted commas in these).
+fn csv_rows(csv: &str) -> Vec<std::collections::BTreeMap<String, String>> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .zip(l.splitn(header.len(), ','))
+                .map(|(h, v)| ((*h).to_owned(), v.to_owned()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_sweep_with_cycle_times_names_the_fastest_layout_of_its_column() {
+    let dir = tempfile::tempdir().unwrap();
+    // The row of bars from 0.25 m to 0.9 m in front of the robot: near ones meet the base,
+    // far ones are out of reach, the ones between are timed.
+    let grid = "x=0.25:0.9:0.05,y=0:0:1";
+    let run = |threads: &str, cycle: bool| {
+        let mut args = vec!["reach", "--sweep", grid, "--svg", "m.svg", "--csv", "m.csv"];
+        if cycle {
+            args.extend(["--cycle-time", "--cycle-svg", "c.svg"]);
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_tamp"))
+            .args(&args)
+            .current_dir(dir.path())
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+        let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
+        let files = (read("m.csv"), read("m.svg"), cycle.then(|| read("c.svg")));
+        (text(&out.stdout), files)
+    };
+    let (stdout, (csv, svg, cycle_svg)) = run("2", true);
+    let (_, one) = run("1", true);
+    assert_eq!(
+        one,
+        (csv.clone(), svg.clone(), cycle_svg.clone()),
+        "1 and 2 threads differ"
+    );
+    let rows = csv_rows(&csv);
+    assert!(csv.starts_with("x_m,y_m,workable,worst_limit_margin_rad,cycle_time_s,moves,reason\n"));
+    let timed: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r["workable"] == "1")
+        .map(|r| {
+            (
+                r["x_m"].parse().unwrap(),
+                r["cycle_time_s"].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert!(timed.len() >= 2, "{csv}");
+    assert!(rows
+        .iter()
+        .filter(|r| r["workable"] == "0")
+        .all(|r| r["cycle_time_s"].is_empty() && !r["reason"].is_empty()));
+    assert!(rows.iter().any(|r| r["workable"] == "0"), "{csv}");
+    let (best_x, best_t) =
+        timed.iter().copied().fold(
+            (f64::NAN, f64::INFINITY),
+            |b, p| if p.1 < b.1 { p } else { b },
+        );
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("fastest layout:"))
+        .unwrap_or_else(|| panic!("{stdout}"));
+    assert!(
+        line.starts_with(&format!(
+            "fastest layout: x {best_x:.3} m, y 0.000 m: {best_t:.3} s"
+        )),
+        "{line} / {timed:?}"
+    );
+    // Moving the row away from the robot changes the time.
+    let (near, far) = (timed[0].1, timed[timed.len() - 1].1);
+    assert!((near - far).abs() > 1e-3, "{timed:?}");
+    assert!(stdout.contains("the cell as given: "), "{stdout}");
+    let cycle_svg = cycle_svg.unwrap();
+    assert!(
+        cycle_svg.contains(&format!("fastest {best_t:.3} s")),
+        "{cycle_svg}"
+    );
+    assert!(cycle_svg.contains("cycle time</text>"));
+    // Without the flag: the same map and the CSV without the two columns.
+    let (plain_out, (plain_csv, plain_svg, _)) = run("2", false);
+    assert_eq!(plain_svg, svg);
+    assert!(!plain_out.contains("fastest"));
+    let stripped: String = csv
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.splitn(7, ',').collect();
+            format!("{},{},{},{},{}\n", f[0], f[1], f[2], f[3], f[6])
+        })
+        .collect();
+    assert_eq!(plain_csv, stripped);
+}
+
+#[test]
+fn cycle_time_options_without_their_flags_exit_2_and_say_why() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, expected) in [
+        (
+            vec!["reach", "--task-costs", "time"],
+            "--task-costs time needs --cycle-time",
+        ),
+        (
+            vec!["reach", "--cycle-time", "--cycle-svg", "c.svg"],
+            "--cycle-svg c.svg needs --sweep and --cycle-time",
+        ),
+        (
+            vec![
+                "reach",
+                "--sweep",
+                "x=0.5:0.5:1,y=0:0:1",
+                "--cycle-svg",
+                "c.svg",
+            ],
+            "--cycle-svg c.svg needs --sweep and --cycle-time",
+        ),
+        (
+            vec!["reach", "--cycle-time", "--task-costs", "fast"],
+            "invalid value 'fast'",
+        ),
+    ] {
+        let out = tamp(&args, dir.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    assert!(!dir.path().join("c.svg").exists());
+}

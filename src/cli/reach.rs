@@ -8,7 +8,8 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
 use tamp::cell::Cell;
-use tamp::reach::{self, ReachError, ReachOptions, ReachReport, SweepSpec};
+use tamp::feasibility::TaskCosts;
+use tamp::reach::{self, CycleTimeCheck, ReachError, ReachOptions, ReachReport, SweepSpec};
 
 /// Arguments of `tamp reach`.
 #[derive(Debug, clap::Args)]
@@ -30,6 +31,21 @@ pub struct Args {
     /// With `--sweep`: where to write the CSV.
     #[arg(long, default_value = "reach-sweep.csv")]
     pub csv: PathBuf,
+    /// Also predict, for every workable layout, the cycle time of the plan `tamp plan` would
+    /// make for it (its default blended timing, same limits): the fewest-moves plan by default,
+    /// the time-cost plan with `--task-costs time`. A sweep adds the `cycle_time_s` and `moves`
+    /// columns to the CSV, writes a second heat map (`--cycle-svg`) and names the fastest
+    /// layout.
+    #[arg(long)]
+    pub cycle_time: bool,
+    /// With `--cycle-time`: whose plan is timed: `moves` (fewest moves, `tamp plan`'s default)
+    /// or `time` (the plan of `tamp plan --task-costs time`, motion in the loop).
+    #[arg(long, value_name = "COSTS", value_parser = ["moves", "time"])]
+    pub task_costs: Option<String>,
+    /// With `--sweep --cycle-time`: where to write the cycle-time heat map
+    /// [default: reach-sweep-cycle-time.svg].
+    #[arg(long, value_name = "PATH")]
+    pub cycle_svg: Option<PathBuf>,
     #[command(flatten)]
     pub limits: super::limit_args::LimitArgs,
 }
@@ -46,7 +62,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     args.limits.apply_to_cell(&mut cell)?;
     let robot = reach::robot_for_cell(&cell)?;
-    let options = ReachOptions::default();
+    if let (false, Some(costs)) = (args.cycle_time, &args.task_costs) {
+        anyhow::bail!(
+            "--task-costs {costs} needs --cycle-time: it chooses the plan whose cycle time is \
+             predicted"
+        );
+    }
+    if let (true, Some(path)) = (!args.cycle_time || args.sweep.is_none(), &args.cycle_svg) {
+        anyhow::bail!(
+            "--cycle-svg {} needs --sweep and --cycle-time: it is the sweep's cycle-time heat map",
+            path.display()
+        );
+    }
+    let options = ReachOptions {
+        cycle_time: args.cycle_time.then_some(match args.task_costs.as_deref() {
+            Some("time") => TaskCosts::Time,
+            _ => TaskCosts::Moves,
+        }),
+        ..ReachOptions::default()
+    };
     match &args.sweep {
         Some(grid) => run_sweep(&args, grid, &cell, &robot, &options),
         None => {
@@ -58,6 +92,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 println!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 print_report(&cell, &robot.name, &report);
+                if let Some(c) = &report.cycle_time {
+                    print_cycle_time(c);
+                }
             }
             Ok(if report.workable {
                 ExitCode::SUCCESS
@@ -151,6 +188,39 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
     }
 }
 
+/// Which plan a cycle time is for, in words.
+fn plan_words(costs: TaskCosts) -> &'static str {
+    match costs {
+        TaskCosts::Moves => "the fewest-moves plan, `tamp plan`'s default",
+        TaskCosts::Time => "the time-cost plan of `tamp plan --task-costs time`",
+    }
+}
+
+fn print_cycle_time(c: &CycleTimeCheck) {
+    match (&c.predicted, &c.error) {
+        (Some(p), _) => {
+            println!(
+                "predicted cycle time: {:.3} s ({}: {} moves, blended timing)",
+                p.cycle_time,
+                plan_words(c.task_costs),
+                p.moves
+            );
+            if let Some(f) = &p.fewest_moves {
+                if f.same_plan {
+                    println!("the fewest-moves plan is the same plan");
+                } else {
+                    println!(
+                        "the fewest-moves plan differs: {} moves, predicted cycle time {:.3} s",
+                        f.moves, f.predicted_cycle_time
+                    );
+                }
+            }
+        }
+        (None, Some(e)) => println!("predicted cycle time: none: {e}"),
+        (None, None) => println!("predicted cycle time: none (the layout is not workable)"),
+    }
+}
+
 fn run_sweep(
     args: &Args,
     grid: &str,
@@ -183,6 +253,19 @@ fn run_sweep(
         .with_context(|| format!("cannot write {}", args.svg.display()))?;
     std::fs::write(&args.csv, result.csv())
         .with_context(|| format!("cannot write {}", args.csv.display()))?;
+    let cycle_svg = args
+        .cycle_svg
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("reach-sweep-cycle-time.svg"));
+    // The cell as given, timed the same way, for comparison with the fastest layout.
+    let given = match options.cycle_time {
+        Some(_) => {
+            std::fs::write(&cycle_svg, result.cycle_time_svg())
+                .with_context(|| format!("cannot write {}", cycle_svg.display()))?;
+            reach::check_layout(cell, robot, options).cycle_time
+        }
+        None => None,
+    };
     let summary = format!(
         "checked {} layouts ({} × {}) in {:.3} s on {} threads: {} workable; wrote {} and {}",
         result.points.len(),
@@ -194,20 +277,80 @@ fn run_sweep(
         args.svg.display(),
         args.csv.display()
     );
+    let point = |p: &reach::SweepPoint| serde_json::json!({"x": p.x, "y": p.y, "cycle_time": p.cycle_time, "moves": p.moves});
     if args.json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "layouts": result.points.len(),
-                "workable": result.workable,
-                "seconds": result.seconds,
-                "threads": rayon::current_num_threads(),
-                "svg": args.svg,
-                "csv": args.csv,
-            })
-        );
+        let mut value = serde_json::json!({
+            "layouts": result.points.len(),
+            "workable": result.workable,
+            "seconds": result.seconds,
+            "threads": rayon::current_num_threads(),
+            "svg": args.svg,
+            "csv": args.csv,
+        });
+        if let (Some(costs), Some(map)) = (result.cycle_time, value.as_object_mut()) {
+            map.insert(
+                "cycle_time".into(),
+                serde_json::json!({
+                    "task_costs": costs,
+                    "svg": cycle_svg,
+                    "fastest": result.fastest().map(point),
+                    "slowest_cycle_time": result.slowest_cycle_time(),
+                    "timed": result.points.iter().filter(|p| p.cycle_time.is_some()).count(),
+                    "given_cell": given,
+                }),
+            );
+        }
+        println!("{value}");
     } else {
         println!("{summary}");
+        if let Some(costs) = result.cycle_time {
+            print_sweep_cycle_times(&result, costs, given.as_ref(), &cycle_svg);
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn print_sweep_cycle_times(
+    result: &reach::SweepResult,
+    costs: TaskCosts,
+    given: Option<&CycleTimeCheck>,
+    svg: &std::path::Path,
+) {
+    let timed = result
+        .points
+        .iter()
+        .filter(|p| p.cycle_time.is_some())
+        .count();
+    println!(
+        "cycle times ({}, blended timing) of {timed} workable layouts; wrote {}",
+        plan_words(costs),
+        svg.display()
+    );
+    match result.fastest() {
+        Some(p) => println!(
+            "fastest layout: x {:.3} m, y {:.3} m: {:.3} s ({} moves); slowest workable: {:.3} s",
+            p.x,
+            p.y,
+            p.cycle_time.unwrap_or(f64::NAN),
+            p.moves.map_or("?".to_owned(), |m| m.to_string()),
+            result.slowest_cycle_time().unwrap_or(f64::NAN)
+        ),
+        None => println!("fastest layout: none (no workable layout was timed)"),
+    }
+    let untimed = result.workable - timed;
+    if untimed > 0 {
+        println!("warning: {untimed} workable layouts got no cycle time (see the CSV's reason)");
+    }
+    match given.map(|c| (c.seconds(), &c.error)) {
+        Some((Some(t), _)) => {
+            let gain = result
+                .fastest()
+                .and_then(|p| p.cycle_time)
+                .map(|f| format!(" (the fastest layout is {:.3} s shorter)", t - f))
+                .unwrap_or_default();
+            println!("the cell as given: {t:.3} s{gain}");
+        }
+        Some((None, Some(e))) => println!("the cell as given: no cycle time: {e}"),
+        _ => println!("the cell as given: not workable"),
+    }
 }

@@ -184,6 +184,13 @@ pub struct SweepPoint {
     pub worst_limit_margin: Option<f64>,
     /// The first failure, as text.
     pub reason: Option<String>,
+    /// The predicted cycle time of a workable layout [s] (with
+    /// [`ReachOptions::cycle_time`]).
+    pub cycle_time: Option<f64>,
+    /// Moves of the plan timed.
+    pub moves: Option<usize>,
+    /// Why a workable layout got no cycle time.
+    pub cycle_time_error: Option<String>,
 }
 
 /// The result of [`sweep`].
@@ -201,6 +208,9 @@ pub struct SweepResult {
     pub workable: usize,
     /// Wall-clock time [s] (changes from run to run; not written into the CSV or SVG).
     pub seconds: f64,
+    /// The task costs of the plans timed, when cycle times were predicted
+    /// ([`ReachOptions::cycle_time`]).
+    pub cycle_time: Option<crate::feasibility::TaskCosts>,
 }
 
 /// Checks every layout of the grid, in parallel, in grid order. `progress` is called once per
@@ -225,11 +235,15 @@ pub fn sweep(
             let layout = spec.layout(cell, x, y);
             let r = check_layout(&layout, robot, options);
             progress();
+            let cycle = r.cycle_time.as_ref();
             SweepPoint {
                 x,
                 y,
                 workable: r.workable,
                 worst_limit_margin: r.worst_limit_margin(),
+                cycle_time: cycle.and_then(|c| c.seconds()),
+                moves: cycle.and_then(|c| c.predicted.as_ref()).map(|p| p.moves),
+                cycle_time_error: cycle.and_then(|c| c.error.clone()),
                 reason: r.reason_text,
             }
         })
@@ -242,6 +256,7 @@ pub fn sweep(
         points,
         workable,
         seconds: start.elapsed().as_secs_f64(),
+        cycle_time: options.cycle_time,
     })
 }
 
@@ -254,22 +269,63 @@ fn csv_field(s: &str) -> String {
 }
 
 impl SweepResult {
-    /// The CSV: `x_m,y_m,workable,worst_limit_margin_rad,reason`, one row per layout.
+    /// The CSV: `x_m,y_m,workable,worst_limit_margin_rad,reason`, one row per layout; with
+    /// cycle times, `x_m,y_m,workable,worst_limit_margin_rad,cycle_time_s,moves,reason` (empty
+    /// for an unworkable layout; a workable one without a prediction says why in `reason`).
     pub fn csv(&self) -> String {
-        let mut out = String::from("x_m,y_m,workable,worst_limit_margin_rad,reason\n");
+        let timed = self.cycle_time.is_some();
+        let mut out = String::from(if timed {
+            "x_m,y_m,workable,worst_limit_margin_rad,cycle_time_s,moves,reason\n"
+        } else {
+            "x_m,y_m,workable,worst_limit_margin_rad,reason\n"
+        });
         for p in &self.points {
+            let cycle = if timed {
+                format!(
+                    "{},{},",
+                    p.cycle_time.map_or(String::new(), |t| format!("{t:.6}")),
+                    p.moves.map_or(String::new(), |m| m.to_string())
+                )
+            } else {
+                String::new()
+            };
+            let reason = match (&p.reason, &p.cycle_time_error) {
+                (Some(r), _) => r.clone(),
+                (None, Some(e)) => format!("cycle time not predicted: {e}"),
+                (None, None) => String::new(),
+            };
             let _ = writeln!(
                 out,
-                "{:.6},{:.6},{},{},{}",
+                "{:.6},{:.6},{},{},{cycle}{}",
                 p.x,
                 p.y,
                 u8::from(p.workable),
                 p.worst_limit_margin
                     .map_or(String::new(), |m| format!("{m:.6}")),
-                csv_field(p.reason.as_deref().unwrap_or(""))
+                csv_field(&reason)
             );
         }
         out
+    }
+
+    /// The workable layout with the shortest predicted cycle time (the first in grid order on
+    /// a tie), if cycle times were predicted and any layout got one.
+    pub fn fastest(&self) -> Option<&SweepPoint> {
+        self.points
+            .iter()
+            .filter(|p| p.cycle_time.is_some_and(f64::is_finite))
+            .fold(None, |best: Option<&SweepPoint>, p| match best {
+                Some(b) if b.cycle_time <= p.cycle_time => Some(b),
+                _ => Some(p),
+            })
+    }
+
+    /// The longest predicted cycle time of a workable layout [s].
+    pub fn slowest_cycle_time(&self) -> Option<f64> {
+        self.points
+            .iter()
+            .filter_map(|p| p.cycle_time.filter(|t| t.is_finite()))
+            .max_by(f64::total_cmp)
     }
 
     /// The SVG heat map: one square per layout, x to the right, y up (the base frame seen from
@@ -347,6 +403,198 @@ impl SweepResult {
         let _ = writeln!(
             out,
             "<text x=\"{left}\" y=\"{:.0}\">green: workable (brighter = more margin to the joint limits) · red: unworkable · grey: invalid layout</text>",
+            h - 10.0
+        );
+        out.push_str("</svg>\n");
+        out
+    }
+}
+
+/// A colour of the viridis scale at `t` ∈ [0, 1] (dark purple … yellow), as `rgb(r,g,b)`.
+fn viridis(t: f64) -> String {
+    const STOPS: [(f64, [f64; 3]); 5] = [
+        (0.0, [68.0, 1.0, 84.0]),
+        (0.25, [59.0, 82.0, 139.0]),
+        (0.5, [33.0, 145.0, 140.0]),
+        (0.75, [94.0, 201.0, 98.0]),
+        (1.0, [253.0, 231.0, 37.0]),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let k = STOPS
+        .windows(2)
+        .position(|w| t <= w[1].0)
+        .unwrap_or(STOPS.len() - 2);
+    let ((t0, c0), (t1, c1)) = (STOPS[k], STOPS[k + 1]);
+    let f = (t - t0) / (t1 - t0);
+    let c: [u8; 3] = std::array::from_fn(|i| (c0[i] + f * (c1[i] - c0[i])).round() as u8);
+    format!("rgb({},{},{})", c[0], c[1], c[2])
+}
+
+fn xml_text(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;")
+}
+
+impl SweepResult {
+    /// The cycle-time heat map (with [`ReachOptions::cycle_time`]): one square per layout as in
+    /// [`SweepResult::svg`], workable layouts coloured by their predicted cycle time on the
+    /// viridis scale (yellow the fastest, dark purple the slowest, with the scale drawn at the
+    /// right), unworkable layouts light grey, invalid ones mid grey, workable ones without a
+    /// prediction black; the fastest layout framed in red.
+    pub fn cycle_time_svg(&self) -> String {
+        let cell = 24.0_f64.min(640.0 / self.nx.max(self.ny) as f64).max(2.0);
+        let (left, top, right, bottom) = (60.0, 40.0, 110.0, 66.0);
+        let (map_w, map_h) = (cell * self.nx as f64, cell * self.ny as f64);
+        let w = left + right + map_w;
+        let h = top + bottom + map_h.max(160.0);
+        let what = match self.spec.bar {
+            Some(b) => format!("bar {b}"),
+            None => "the row of bars".to_owned(),
+        };
+        let plan = match self.cycle_time {
+            Some(crate::feasibility::TaskCosts::Time) => "time-cost plan (--task-costs time)",
+            _ => "fewest-moves plan (tamp plan's default)",
+        };
+        let fastest = self.fastest();
+        let (lo, hi) = (
+            fastest.and_then(|p| p.cycle_time).unwrap_or(0.0),
+            self.slowest_cycle_time().unwrap_or(0.0),
+        );
+        let scale = |t: f64| {
+            if hi > lo {
+                (hi - t) / (hi - lo)
+            } else {
+                1.0
+            }
+        };
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\" font-family=\"sans-serif\" font-size=\"11\">"
+        );
+        let headline = match fastest {
+            Some(p) => format!(
+                "fastest {:.3} s at x {:.3} m, y {:.3} m",
+                p.cycle_time.unwrap_or(f64::NAN),
+                p.x,
+                p.y
+            ),
+            None => "no workable layout".to_owned(),
+        };
+        let _ = writeln!(
+            out,
+            "<text x=\"{left}\" y=\"18\" font-size=\"13\">Predicted cycle time where {what} may stand ({plan}): {headline}</text>"
+        );
+        for (k, p) in self.points.iter().enumerate() {
+            let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
+            let x = left + cell * i as f64;
+            let y = top + cell * (self.ny - 1 - j) as f64;
+            let (fill, label) = match (p.workable, p.cycle_time) {
+                (true, Some(t)) => (
+                    viridis(scale(t)),
+                    format!(
+                        "{t:.3} s ({} moves)",
+                        p.moves.map_or("?".to_owned(), |m| m.to_string())
+                    ),
+                ),
+                (true, None) => (
+                    "rgb(0,0,0)".to_owned(),
+                    format!(
+                        "workable, no cycle time: {}",
+                        p.cycle_time_error.as_deref().unwrap_or("not predicted")
+                    ),
+                ),
+                (false, _) => (
+                    if p.reason
+                        .as_deref()
+                        .is_some_and(|r| r.starts_with("invalid layout"))
+                    {
+                        "rgb(170,170,170)".to_owned()
+                    } else {
+                        "rgb(225,225,225)".to_owned()
+                    },
+                    p.reason.clone().unwrap_or_default(),
+                ),
+            };
+            let _ = writeln!(
+                out,
+                "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell:.1}\" height=\"{cell:.1}\" fill=\"{fill}\"><title>x {:.3} m, y {:.3} m: {}</title></rect>",
+                p.x,
+                p.y,
+                xml_text(&label)
+            );
+        }
+        if let Some(k) = fastest.and_then(|f| self.points.iter().position(|p| std::ptr::eq(p, f))) {
+            let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
+            let x = left + cell * i as f64;
+            let y = top + cell * (self.ny - 1 - j) as f64;
+            let _ = writeln!(
+                out,
+                "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"rgb(220,0,0)\" stroke-width=\"2\"><title>fastest</title></rect>",
+                x - 1.0,
+                y - 1.0,
+                cell + 2.0,
+                cell + 2.0
+            );
+        }
+        let (x_end, y_end) = (left + map_w, top + map_h);
+        let _ = writeln!(
+            out,
+            "<text x=\"{left}\" y=\"{:.0}\">x {:.3} m</text><text x=\"{x_end:.0}\" y=\"{:.0}\" text-anchor=\"end\">x {:.3} m</text>",
+            y_end + 15.0,
+            self.spec.x.min,
+            y_end + 15.0,
+            self.spec.x.value(self.nx - 1)
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.0}\" y=\"{y_end:.0}\" text-anchor=\"end\">y {:.3}</text><text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">y {:.3}</text>",
+            left - 4.0,
+            self.spec.y.min,
+            left - 4.0,
+            top + 10.0,
+            self.spec.y.value(self.ny - 1)
+        );
+        // The scale: a bar of 50 steps, fastest at the top, with five labelled ticks.
+        let (bx, bh) = (x_end + 20.0, map_h.max(160.0) - 20.0);
+        let _ = writeln!(
+            out,
+            "<text x=\"{bx:.0}\" y=\"{:.0}\">cycle time</text>",
+            top - 4.0
+        );
+        for s in 0..50 {
+            let f = f64::from(s) / 49.0;
+            let _ = writeln!(
+                out,
+                "<rect x=\"{bx:.0}\" y=\"{:.1}\" width=\"16\" height=\"{:.2}\" fill=\"{}\"/>",
+                top + 4.0 + bh * f64::from(s) / 50.0,
+                bh / 50.0 + 0.3,
+                viridis(1.0 - f)
+            );
+        }
+        if fastest.is_some() {
+            for tick in 0..5 {
+                let f = f64::from(tick) / 4.0;
+                let _ = writeln!(
+                    out,
+                    "<text x=\"{:.0}\" y=\"{:.1}\">{:.2} s</text>",
+                    bx + 20.0,
+                    top + 8.0 + bh * f,
+                    lo + f * (hi - lo)
+                );
+            }
+        }
+        let _ = writeln!(
+            out,
+            "<text x=\"{left}\" y=\"{:.0}\">colour: predicted cycle time of a workable layout (yellow = fastest, framed in red) · light grey: unworkable · mid grey: invalid layout · black: workable, not timed</text>",
+            h - 26.0
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{left}\" y=\"{:.0}\">the time tamp plan gives with the default blended timing; hover a square for its figures</text>",
             h - 10.0
         );
         out.push_str("</svg>\n");
