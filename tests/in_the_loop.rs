@@ -327,3 +327,42 @@ fn tamp_plan_prints_both_cycle_times_when_time_costs_change_the_plan() {
     assert!(v["speed_zones"][0]["peak_speed"].as_f64().unwrap() <= 0.1);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn with_speed_zones_anywhere_time_costs_are_never_slower_than_fewest_moves() {
+    // Zones over each bar, between bars, over the whole table, and a slow one at the start:
+    // the time-cost plan's cycle time never exceeds the fewest-moves plan's, both as the model
+    // predicts them and as planned.
+    let zones = [
+        ([0.5, -0.2, 0.1], [0.1, 0.1, 0.3], 0.1),
+        ([0.5, 0.2, 0.1], [0.1, 0.1, 0.3], 0.05),
+        ([0.55, -0.1, 0.15], [0.3, 0.08, 0.3], 0.2),
+        ([0.55, 0.0, 0.2], [0.5, 0.8, 0.4], 0.5),
+        ([0.6, 0.1, 0.2], [0.16, 0.1, 0.4], 0.1),
+    ];
+    let mut changed = 0;
+    for (k, (center, size, max_speed)) in zones.into_iter().enumerate() {
+        let mut cell = Cell::default();
+        cell.speed_zones.push(tamp::cell::SpeedZoneSpec {
+            name: format!("zone_{k}"),
+            center,
+            size,
+            max_speed,
+        });
+        let timed = plan(&cell, &options(3, Feasibility::Motion, TaskCosts::Time)).unwrap();
+        let report = timed.in_the_loop.as_ref().unwrap();
+        let fewest = report.fewest_moves.as_ref().unwrap();
+        let t = timed.output.summary.cycle_time;
+        assert!(
+            t <= fewest.predicted_cycle_time + 1e-9,
+            "zone {k}: time costs {t} s, fewest moves {} s",
+            fewest.predicted_cycle_time
+        );
+        assert!(
+            (report.predicted_cycle_time.unwrap() - t).abs() < 1e-3,
+            "zone {k}"
+        );
+        changed += usize::from(!fewest.same_plan);
+    }
+    assert!(changed >= 1, "no zone changed the plan");
+}
