@@ -63,6 +63,28 @@ pub fn render(plan: &PlanOutput) -> (String, String) {
         src,
         "; Gripper: $OUT[{GRIPPER_OUTPUT}] TRUE closes on a disc, FALSE opens; WAIT SEC = dwell."
     );
+    for z in &plan.cell.speed_zones {
+        let lo: Vec<String> = (0..3)
+            .map(|i| format!("{:.1}", 1e3 * (z.center[i] - z.size[i] / 2.0)))
+            .collect();
+        let hi: Vec<String> = (0..3)
+            .map(|i| format!("{:.1}", 1e3 * (z.center[i] + z.size[i] / 2.0)))
+            .collect();
+        let _ = writeln!(
+            src,
+            "; Speed zone {}: TCP at most {:.0} mm/s in X {} ... {}, Y {} ... {}, Z {} ... {} mm\n\
+             ;   (robot base frame); the motions through it are slowed in $VEL_AXIS below; configure\n\
+             ;   the zone's Cartesian velocity monitoring in the safety controller too.",
+            z.name,
+            1e3 * z.max_speed,
+            lo[0],
+            hi[0],
+            lo[1],
+            hi[1],
+            lo[2],
+            hi[2]
+        );
+    }
     src.push_str(";FOLD INI\n  BAS(#INITMOV, 0)\n;ENDFOLD\n");
     src.push_str("  $APO.CPTP = 50\n");
     let _ = writeln!(src, "  $OUT[{GRIPPER_OUTPUT}] = FALSE");
@@ -121,6 +143,32 @@ pub fn render(plan: &PlanOutput) -> (String, String) {
 mod tests {
     use super::*;
     use crate::export::tests::sample_plan;
+
+    #[test]
+    fn speed_zones_are_named_in_the_header_in_millimetres() {
+        let mut plan = crate::export::tests::sample_plan();
+        let (plain, _) = render(&plan);
+        assert!(!plain.contains("Speed zone"));
+        plan.cell.speed_zones.push(crate::cell::SpeedZoneSpec {
+            name: "window".into(),
+            center: [0.6, 0.0, 0.2],
+            size: [0.16, 0.1, 0.4],
+            max_speed: 0.1,
+        });
+        let (src, _) = render(&plan);
+        assert!(
+            src.contains(
+                "; Speed zone window: TCP at most 100 mm/s in X 520.0 ... 680.0, Y -50.0 ... 50.0, Z 0.0 ... 400.0 mm\n"
+            ),
+            "{src}"
+        );
+        // still comments only, before the first statement
+        let head: Vec<&str> = src
+            .lines()
+            .take_while(|l| !l.starts_with(";FOLD"))
+            .collect();
+        assert!(head[3..].iter().all(|l| l.starts_with(';')), "{head:?}");
+    }
 
     #[test]
     fn points_in_degrees_motions_and_gripper() {
