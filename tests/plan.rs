@@ -301,3 +301,56 @@ fn a_closed_pipe_on_stdout_ends_quietly_without_a_panic() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(!output.status.success() || stderr.is_empty(), "{stderr}");
 }
+
+#[test]
+fn a_robot_of_ones_own_from_urdf_and_sidecar_plans_like_the_built_in_one() {
+    // The Agilus given as files (a copy of the built-in description, relative to the cell
+    // file) gives the same trajectory, byte for byte, as the built-in model.
+    let root = tempfile::tempdir().unwrap();
+    let agilus = Path::new(env!("CARGO_MANIFEST_DIR")).join("robots/src/agilus");
+    for f in ["agilus.urdf", "agilus.toml"] {
+        std::fs::copy(agilus.join(f), root.path().join(f)).unwrap();
+    }
+    let cell = root.path().join("own.toml");
+    std::fs::write(
+        &cell,
+        "[robot]\nurdf = \"agilus.urdf\"\nsidecar = \"agilus.toml\"\n[discs]\ncount = 2\n",
+    )
+    .unwrap();
+    let (own, built_in) = (root.path().join("own"), root.path().join("built_in"));
+    let r = tamp(&[
+        "plan",
+        "--cell",
+        cell.to_str().unwrap(),
+        "-q",
+        "-o",
+        own.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = tamp(&[
+        "plan",
+        "--discs",
+        "2",
+        "-q",
+        "-o",
+        built_in.to_str().unwrap(),
+    ]);
+    assert!(r.status.success());
+    assert_eq!(
+        read(&own, "trajectory.csv"),
+        read(&built_in, "trajectory.csv")
+    );
+    // A sidecar that is not there is named.
+    std::fs::remove_file(root.path().join("agilus.toml")).unwrap();
+    let r = tamp(&[
+        "plan",
+        "--cell",
+        cell.to_str().unwrap(),
+        "-q",
+        "-o",
+        own.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("agilus.toml"), "{err}");
+}
