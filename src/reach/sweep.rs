@@ -446,7 +446,7 @@ impl SweepResult {
     /// prediction black; the fastest layout framed in red.
     pub fn cycle_time_svg(&self) -> String {
         let cell = 24.0_f64.min(640.0 / self.nx.max(self.ny) as f64).max(2.0);
-        let (left, top, right, bottom) = (60.0, 40.0, 110.0, 66.0);
+        let (left, top, right, bottom) = (60.0, 56.0, 110.0, 82.0);
         let (map_w, map_h) = (cell * self.nx as f64, cell * self.ny as f64);
         let w = left + right + map_w;
         let h = top + bottom + map_h.max(160.0);
@@ -486,7 +486,11 @@ impl SweepResult {
         };
         let _ = writeln!(
             out,
-            "<text x=\"{left}\" y=\"18\" font-size=\"13\">Predicted cycle time where {what} may stand ({plan}): {headline}</text>"
+            "<text x=\"{left}\" y=\"17\" font-size=\"13\">Predicted cycle time where {what} may stand: {headline}</text>"
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{left}\" y=\"33\">the {plan}, as tamp plan times it (blended timing)</text>"
         );
         for (k, p) in self.points.iter().enumerate() {
             let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
@@ -587,16 +591,20 @@ impl SweepResult {
                 );
             }
         }
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"{:.0}\">colour: predicted cycle time of a workable layout (yellow = fastest, framed in red) · light grey: unworkable · mid grey: invalid layout · black: workable, not timed</text>",
-            h - 26.0
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"{:.0}\">the time tamp plan gives with the default blended timing; hover a square for its figures</text>",
-            h - 10.0
-        );
+        for (k, line) in [
+            "colour: the cycle time of a workable layout (yellow = fastest, framed in red)",
+            "light grey: unworkable · mid grey: invalid layout · black: workable, not timed",
+            "hover a square for its figures (the reason, where unworkable)",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let _ = writeln!(
+                out,
+                "<text x=\"{left}\" y=\"{:.0}\">{line}</text>",
+                h - 42.0 + 16.0 * k as f64
+            );
+        }
         out.push_str("</svg>\n");
         out
     }
