@@ -684,6 +684,61 @@ mod tests {
     }
 
     #[test]
+    fn the_fastest_layout_is_the_first_minimum_and_the_map_draws_its_scale() {
+        let (x, y) = parse_grid("x=0.4:0.7:0.1,y=0:0:1").unwrap();
+        let point = |x: f64, t: Option<f64>| SweepPoint {
+            x,
+            y: 0.0,
+            workable: t.is_some(),
+            worst_limit_margin: t.map(|_| 0.5),
+            reason: t
+                .is_none()
+                .then(|| "bar 1, approach: unreachable".to_owned()),
+            cycle_time: t,
+            moves: t.map(|_| 7),
+            cycle_time_error: None,
+        };
+        let result = SweepResult {
+            spec: SweepSpec { x, y, bar: None },
+            nx: 4,
+            ny: 1,
+            points: vec![
+                point(0.4, Some(23.5)),
+                point(0.5, Some(21.25)),
+                point(0.6, None),
+                point(0.7, Some(21.25)),
+            ],
+            workable: 3,
+            seconds: 0.0,
+            cycle_time: Some(crate::feasibility::TaskCosts::Moves),
+        };
+        let fastest = result.fastest().unwrap();
+        assert_eq!((fastest.x, fastest.cycle_time), (0.5, Some(21.25)));
+        assert_eq!(result.slowest_cycle_time(), Some(23.5));
+        let svg = result.cycle_time_svg();
+        assert!(
+            svg.contains("fastest 21.250 s at x 0.500 m, y 0.000 m"),
+            "{svg}"
+        );
+        for tick in ["21.25 s", "22.38 s", "23.50 s"] {
+            assert!(svg.contains(&format!(">{tick}</text>")), "{tick}: {svg}");
+        }
+        // the fastest squares yellow, the slowest dark purple, the unworkable one grey
+        assert_eq!(svg.matches("fill=\"rgb(253,231,37)\"").count(), 3, "{svg}");
+        assert!(svg.contains("fill=\"rgb(68,1,84)\""));
+        assert!(svg.contains("fill=\"rgb(225,225,225)\""));
+        let csv = result.csv();
+        assert!(
+            csv.contains("\n0.400000,0.000000,1,0.500000,23.500000,7,\n"),
+            "{csv}"
+        );
+        assert!(
+            csv.contains("\n0.600000,0.000000,0,,,,\"bar 1, approach: unreachable\"\n"),
+            "{csv}"
+        );
+    }
+
+    #[test]
     fn the_row_sweep_moves_the_table_with_the_bars() {
         let cell = Cell::default();
         let (x, y) = parse_grid("x=0.6:0.6:1,y=0.1:0.1:1").unwrap();
