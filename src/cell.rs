@@ -59,9 +59,10 @@ pub struct Cell {
 }
 
 /// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an
-/// axis-aligned box in the base frame in which the TCP moves at most `max_speed`. Every
-/// stop-to-stop motion whose TCP enters it runs slower as a whole (see `motion::zone`); it is
-/// not an obstacle, and the planner does not route around it.
+/// axis-aligned box in the base frame in which the TCP moves at most `max_speed`. A direct
+/// transfer that passes it slows down a few millimetres before it and speeds up after it;
+/// any other stop-to-stop motion whose TCP enters it runs slower as a whole (see
+/// `motion::zone`). It is not an obstacle, and the planner does not route around it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedZoneSpec {

@@ -30,12 +30,12 @@
 //!   a → b to be slower than the two moves through bar c, i.e. worse than the detour it could
 //!   have taken above bar c (on every obstacle cell tried the planner's detour was faster).
 //!
-//! Reduced-speed zones (`speed_zones` in the cell, `motion::zone`) break the triangle: a
-//! stop-to-stop motion whose TCP enters a zone runs slower as a whole, and the collision
-//! planner does not route around a zone (it is not an obstacle). A zone on the direct path
-//! 1 ↔ 3 that the motions to and from bar 2 miss makes the direct moves slow, and time costs
-//! then trade them for moves through bar 2: on `cells/hand_in_window.toml` (n = 3) 9 moves and
-//! 50.5 s against the fewest-moves plan's 7 moves and 60.6 s. [`LoopReport::fewest_moves`]
+//! Reduced-speed zones (`speed_zones` in the cell, `motion::zone`) break the triangle: a motion
+//! whose TCP passes a zone is slowed near it, and the collision planner does not route around
+//! a zone (it is not an obstacle). A zone across the direct path 1 ↔ 3 makes the direct moves
+//! slow, and time costs then trade them for moves through bar 2: on
+//! `cells/hand_in_window.toml` (n = 3) 9 moves and 46.3 s against the fewest-moves plan's 7
+//! moves and 53.7 s. [`LoopReport::fewest_moves`]
 //! gives the fewest-moves plan's cycle time next to the time-cost plan's.
 //!
 //! # Cache keys, and why they are sound

@@ -236,10 +236,14 @@ const LINE_JERK_PER_ACCELERATION: f64 = 10.0;
 
 #[derive(Debug, Clone)]
 enum Segment {
+    /// A straight joint motion: `profile` of the parameter in 0 … 1, or, when set, `capped`
+    /// (its speed capped near a reduced-speed zone; `profile` then is the segment slowed as a
+    /// whole, for the KRL speeds).
     Joint {
         q0: Joints,
         q1: Joints,
         profile: SCurve,
+        capped: Option<motion::timing::capped::CappedCurve>,
     },
     Line {
         from: Isometry3<f64>,
@@ -257,6 +261,9 @@ enum Segment {
 impl Segment {
     fn duration(&self) -> f64 {
         match self {
+            Segment::Joint {
+                capped: Some(c), ..
+            } => c.duration,
             Segment::Joint { profile, .. } | Segment::Line { profile, .. } => profile.duration,
             Segment::Dwell { duration, .. } => *duration,
         }
@@ -530,12 +537,20 @@ impl Builder<'_> {
 
     fn push(&mut self, mut seg: Segment, approximate: bool) {
         let factor = zone_factor(self.robot, &self.zones, &seg);
+        // a straight joint motion capped near the zones when that is faster; the KRL speeds
+        // below are those of the motion slowed as a whole (a PTP motion has one speed)
+        let capped = capped_segment(self.robot, &self.zones, &seg, factor);
         if let Segment::Joint { profile, .. } | Segment::Line { profile, .. } = &mut seg {
             *profile = profile.stretched(factor);
         }
+        if let Segment::Joint { capped: c, .. } = &mut seg {
+            *c = capped;
+        }
         self.zone_factors.push(factor);
         let (vel, acc) = match &seg {
-            Segment::Joint { q0, q1, profile }
+            Segment::Joint {
+                q0, q1, profile, ..
+            }
             | Segment::Line {
                 q0, q1, profile, ..
             } => {
@@ -619,6 +634,7 @@ impl Builder<'_> {
                 q0: self.q,
                 q1,
                 profile,
+                capped: None,
             },
             true,
         );
@@ -784,6 +800,37 @@ pub(crate) fn time_piece(
     Ok(Some(timed))
 }
 
+/// A capped profile for the straight joint segment `seg` that needs to run `factor` (> 1)
+/// times slower as a whole for the zones, when one is faster and keeps the zones
+/// (`motion::zone::capped_straight` at the robot's full limits, as [`joint_s_curve`]).
+fn capped_segment(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    seg: &Segment,
+    factor: f64,
+) -> Option<motion::timing::capped::CappedCurve> {
+    let Segment::Joint {
+        q0, q1, profile, ..
+    } = seg
+    else {
+        return None;
+    };
+    if factor <= 1.0 {
+        return None;
+    }
+    let dir: Joints = std::array::from_fn(|i| q1[i] - q0[i]);
+    let limits = motion::zone::straight_limits(robot, &dir, 1.0);
+    let whole = factor * profile.duration;
+    let curve = motion::zone::capped_straight(robot, zones, q0, &dir, 1.0, limits, whole)?;
+    let candidate = Segment::Joint {
+        q0: *q0,
+        q1: *q1,
+        profile: *profile,
+        capped: Some(curve.clone()),
+    };
+    (zone_factor(robot, zones, &candidate) <= 1.0).then_some(curve)
+}
+
 /// How many times slower segment `seg` must run for the TCP to keep the zones' speeds
 /// (`motion::zone::slow_down_factor` on its samples; 1 without zones).
 fn zone_factor(robot: &Robot, zones: &[SpeedZone], seg: &Segment) -> f64 {
@@ -925,8 +972,16 @@ fn rest(q: &Joints) -> Point {
 /// Evaluates the segments at `t` within segment `seg` (local time `tau`).
 fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
     match seg {
-        Segment::Joint { q0, q1, profile } => {
-            let (s, sd, sdd, sddd) = profile.at(tau);
+        Segment::Joint {
+            q0,
+            q1,
+            profile,
+            capped,
+        } => {
+            let (s, sd, sdd, sddd) = match capped {
+                Some(c) => c.at(tau),
+                None => profile.at(tau),
+            };
             let mut p = rest(q0);
             for i in 0..6 {
                 let d = q1[i] - q0[i];
@@ -1557,19 +1612,29 @@ pub fn plan_with_progress(
     for seg in &b.segments {
         let (s_curve, trapezoid) = match seg {
             Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
-                // the references keep the zones too: each segment slowed as a whole, by the
-                // factor its own S-curve needs
+                // the references keep the zones too, as the planned motions do: each segment
+                // capped near the zones, or else slowed as a whole, as its own S-curve needs
                 let profile = joint_s_curve(q0, q1, &robot.limits);
-                let reference = Segment::Joint {
+                let mut reference = Segment::Joint {
                     q0: *q0,
                     q1: *q1,
                     profile,
+                    capped: None,
                 };
                 let slower = zone_factor(&robot, &b.zones, &reference);
-                (
-                    slower * profile.duration,
-                    slower * joint_trapezoid_duration(q0, q1, &robot.limits),
-                )
+                let capped = capped_segment(&robot, &b.zones, &reference, slower);
+                let trapezoid = joint_trapezoid_duration(q0, q1, &robot.limits);
+                match capped {
+                    // the trapezoid keeps its ratio to the S-curve
+                    Some(c) => {
+                        let ratio = c.duration / profile.duration;
+                        if let Segment::Joint { capped: slot, .. } = &mut reference {
+                            *slot = Some(c);
+                        }
+                        (reference.duration(), ratio * trapezoid)
+                    }
+                    None => (slower * profile.duration, slower * trapezoid),
+                }
             }
             Segment::Dwell { duration, .. } => (*duration, *duration),
         };

@@ -324,7 +324,7 @@ fn tamp_plan_prints_both_cycle_times_when_time_costs_change_the_plan() {
     let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
     assert_eq!(v["in_the_loop"]["fewest_moves"]["moves"], 3);
     assert_eq!(v["in_the_loop"]["fewest_moves"]["same_plan"], true);
-    assert!(v["speed_zones"][0]["peak_speed"].as_f64().unwrap() <= 0.1);
+    assert!(v["speed_zones"][0]["peak_speed"].as_f64().unwrap() <= 0.05);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -339,6 +339,8 @@ fn with_speed_zones_anywhere_time_costs_are_never_slower_than_fewest_moves() {
         ([0.55, -0.1, 0.15], [0.3, 0.08, 0.3], 0.2),
         ([0.55, 0.0, 0.2], [0.5, 0.8, 0.4], 0.5),
         ([0.6, 0.1, 0.2], [0.16, 0.1, 0.4], 0.1),
+        // the hand-in window of cells/hand_in_window.toml, which changes the plan
+        ([0.6, 0.0, 0.2], [0.16, 0.3, 0.4], 0.05),
     ];
     let mut changed = 0;
     for (k, (center, size, max_speed)) in zones.into_iter().enumerate() {

@@ -2,11 +2,19 @@
 //! (an operator's hand-in window, a zone guarded by a light curtain; ISO 10218-1's reduced speed
 //! is 0.25 m/s), as a safety controller's Cartesian velocity monitoring enforces them.
 //!
-//! The timing layer plans at the joint limits; [`slow_down_for_zones`] then runs every
-//! stop-to-stop section in which the TCP enters a zone slower, as a whole, so that the TCP is
-//! already slow when it enters (a monitored zone stops a robot that enters too fast). Slowing a
-//! section stretches its time ([`crate::timing::Section::slow_down`]): the path stays the same,
-//! and so every joint limit the section kept is still kept.
+//! The timing layer plans at the joint limits; [`slow_down_for_zones`] then slows every
+//! stop-to-stop section in which the TCP enters a zone, so that the TCP is already slow when
+//! it enters (a monitored zone stops a robot that enters too fast):
+//! - a straight section (a direct transfer) runs at full speed up to a few millimetres before
+//!   the zone, at a capped speed of its path parameter while the TCP is near or in the zone,
+//!   and at full speed again after it ([`crate::timing::capped::CappedCurve`], jerk-limited,
+//!   within the same joint limits), when that is faster than slowing all of it;
+//! - any other section (a line, a filtered corner) runs slower as a whole: its time is
+//!   stretched ([`crate::timing::Section::slow_down`]), the path stays the same, and so every
+//!   joint limit the section kept is still kept.
+//!
+//! Either way the result is checked again by [`slow_down_factor`], and a capped section that
+//! does not pass is slowed as a whole instead.
 //!
 //! ```
 //! use motion::zone::SpeedZone;
@@ -145,27 +153,155 @@ pub fn slow_down_factor_tcp(
     }
 }
 
+/// How a section was slowed for the zones.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Slowed {
+    /// Not at all: the TCP keeps every zone's speed as planned.
+    No,
+    /// Its speed capped near the zones only ([`crate::timing::Section::cap_speed`]).
+    Capped,
+    /// As a whole, this many times slower.
+    Whole(f64),
+}
+
+/// How far from a zone the capped interval of a straight section begins and ends, at least
+/// [m]: more than [`slow_down_factor`]'s allowance at the TCP speeds of these arms, so that the
+/// check does not count the fast part before the zone.
+const CAP_APPROACH: f64 = 0.005;
+
+/// Samples of a straight section's path searched for where its TCP is near a zone.
+const CAP_SAMPLES: usize = 2000;
+
+/// Fraction of each joint limit the capped profile keeps in reserve (the timing layer's
+/// default margin).
+const CAP_LIMIT_MARGIN: f64 = 0.002;
+
+/// The speed, acceleration and jerk limits of the parameter `s` of the straight joint path
+/// `q0 + dir · s`: the most limiting joint's, each joint's limit times `keep` (≤ 1).
+pub fn straight_limits(robot: &Robot, dir: &Joints, keep: f64) -> (f64, f64, f64) {
+    let l = &robot.limits;
+    let (mut v, mut a, mut j) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    for (k, d) in dir.iter().enumerate() {
+        let d = d.abs();
+        if d > 1e-12 {
+            v = v.min(keep * l.max_velocity[k] / d);
+            a = a.min(keep * l.max_acceleration[k] / d);
+            j = j.min(keep * l.max_jerk[k] / d);
+        }
+    }
+    (v, a, j)
+}
+
+/// A rest-to-rest profile of the parameter `s` ∈ [0, `length`] of the straight joint path
+/// `q0 + dir · s` within the parameter's `limits` (speed, acceleration, jerk; e.g.
+/// [`straight_limits`]), at full speed where the TCP is away from the zones and capped where it
+/// is within [`CAP_APPROACH`] of one; `None` when there is no such profile or it is not shorter
+/// than `whole` [s]. The caller checks the timed result with [`slow_down_factor`].
+pub fn capped_straight(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    q0: &Joints,
+    dir: &Joints,
+    length: f64,
+    (v, a, j): (f64, f64, f64),
+    whole: f64,
+) -> Option<crate::timing::capped::CappedCurve> {
+    if zones.is_empty() || length.is_nan() || length <= 0.0 {
+        return None;
+    }
+    // the TCP along the path, per unit speed of the path parameter
+    let mut jac = Matrix6xX::zeros(robot.chain.dof());
+    let ds = length / CAP_SAMPLES as f64;
+    let along: Vec<(f64, Point3<f64>, f64)> = (0..=CAP_SAMPLES)
+        .map(|k| {
+            let s = k as f64 * ds;
+            let q: Joints = std::array::from_fn(|i| q0[i] + dir[i] * s);
+            let (p, dp) = tcp_motion(robot, &q, dir, &mut jac);
+            (s, p, dp.norm())
+        })
+        .collect();
+    let step = along
+        .windows(2)
+        .map(|w| (w[1].1 - w[0].1).norm())
+        .fold(0.0, f64::max);
+    let near = |p: &Point3<f64>| zones.iter().any(|z| z.distance(p) <= CAP_APPROACH + step);
+    let first = along.iter().position(|(_, p, _)| near(p))?;
+    let last = along.iter().rposition(|(_, p, _)| near(p))?;
+    let (from, to) = (along[first].0 - ds, along[last].0 + ds);
+    // the slowest zone over the interval, its speed less the check's margin and 1 % more
+    let cap = along[first..=last]
+        .iter()
+        .flat_map(|(_, _, dp)| {
+            zones
+                .iter()
+                .map(move |z| z.max_speed / ((1.0 + 2.0 * SLOW_DOWN_MARGIN) * dp.max(1e-12)))
+        })
+        .fold(f64::INFINITY, f64::min);
+    let curve = crate::timing::capped::CappedCurve::new(length, v, a, j, from, to, cap)?;
+    (curve.duration < whole).then_some(curve)
+}
+
+/// The straight section `sec` with its speed capped near the zones ([`capped_straight`] with
+/// the timing layer's limit margin), if that passes [`slow_down_factor`] and is faster than
+/// `whole` (the section slowed as a whole) [s].
+fn capped_section(
+    sec: &Section,
+    robot: &Robot,
+    zones: &[SpeedZone],
+    whole: f64,
+) -> Option<Section> {
+    if !sec.is_straight() {
+        return None;
+    }
+    let length = sec.path.length();
+    let (q0, dir, _) = sec.path.eval(0.0);
+    let limits = straight_limits(robot, &dir, 1.0 - CAP_LIMIT_MARGIN);
+    let curve = capped_straight(robot, zones, &q0, &dir, length, limits, whole)?;
+    let mut out = sec.clone();
+    if !out.cap_speed(curve) {
+        return None;
+    }
+    let check = slow_down_factor(robot, zones, out.duration(), |t| {
+        let s = out.state(t);
+        (s[0], s[1])
+    });
+    (check <= 1.0).then_some(out)
+}
+
 /// Slows down every section of `trajectory` in which the TCP would pass a zone too fast
-/// ([`slow_down_factor`] per section), and returns each section's factor (1 = unchanged).
+/// ([`slow_down_factor`] per section): a straight one by capping its speed near the zones when
+/// that is faster, any other as a whole. Returns what was done to each section.
 pub fn slow_down_for_zones(
     trajectory: &mut Trajectory,
     robot: &Robot,
     zones: &[SpeedZone],
-) -> Vec<f64> {
-    let factors: Vec<f64> = trajectory
+) -> Vec<Slowed> {
+    let how: Vec<(Slowed, Option<Section>)> = trajectory
         .sections
         .iter()
         .map(|sec: &Section| {
-            slow_down_factor(robot, zones, sec.duration(), |t| {
+            let factor = slow_down_factor(robot, zones, sec.duration(), |t| {
                 let s = sec.state(t);
                 (s[0], s[1])
-            })
+            });
+            if factor <= 1.0 {
+                return (Slowed::No, None);
+            }
+            match capped_section(sec, robot, zones, factor * sec.duration()) {
+                Some(capped) => (Slowed::Capped, Some(capped)),
+                None => (Slowed::Whole(factor), None),
+            }
         })
         .collect();
-    if factors.iter().any(|&f| f > 1.0) {
-        trajectory.slow_down(&factors);
+    if how.iter().any(|(h, _)| *h != Slowed::No) {
+        let mut replaced: Vec<Option<Section>> = how.iter().map(|(_, s)| s.clone()).collect();
+        trajectory.change_sections(|i, sec| match (&how[i].0, replaced[i].take()) {
+            (Slowed::Capped, Some(capped)) => *sec = capped,
+            (Slowed::Whole(f), _) => sec.slow_down(*f),
+            _ => {}
+        });
     }
-    factors
+    how.into_iter().map(|(h, _)| h).collect()
 }
 
 #[cfg(test)]
@@ -211,10 +347,18 @@ mod tests {
         let p = robot.tcp_pose(&mid[0]).translation.vector;
         let zone = SpeedZone::from_center_size("window", [p.x, 0.0, p.z], [0.2, 0.1, 0.2], 0.25);
         let before: Vec<f64> = traj.sections.iter().map(Section::duration).collect();
-        let factors = slow_down_for_zones(&mut traj, &robot, std::slice::from_ref(&zone));
-        assert!(factors[0] > 2.0, "{factors:?}");
-        assert_eq!(factors[1], 1.0, "the second section stays outside");
-        assert!((traj.sections[0].duration() - factors[0] * before[0]).abs() < 1e-9);
+        let plain = traj.clone();
+        let how = slow_down_for_zones(&mut traj, &robot, std::slice::from_ref(&zone));
+        // the straight sweep is capped near the zone only: faster than slowing all of it
+        assert_eq!(how[0], Slowed::Capped, "{how:?}");
+        assert_eq!(how[1], Slowed::No, "the second section stays outside");
+        let whole = slow_down_factor(&robot, std::slice::from_ref(&zone), before[0], |t| {
+            let s = plain.sections[0].state(t);
+            (s[0], s[1])
+        });
+        assert!(whole > 2.0);
+        assert!(traj.sections[0].duration() < 0.8 * whole * before[0]);
+        assert!(traj.sections[0].duration() > before[0]);
         assert_eq!(traj.sections[1].duration(), before[1]);
         assert!((traj.starts[1] - traj.sections[0].duration()).abs() < 1e-12);
         // At 0.1 ms, wherever the TCP is in the zone, it keeps the speed; outside the zone it
@@ -238,6 +382,41 @@ mod tests {
         assert!(fastest_inside <= zone.max_speed, "{fastest_inside}");
         assert!(fastest_inside > 0.9 * zone.max_speed, "{fastest_inside}");
         assert!(fastest > 2.0 * zone.max_speed, "{fastest}");
+        // the joint limits hold through the capped section, jerk included
+        let l = &robot.limits;
+        let sec = &traj.sections[0];
+        let n = (sec.duration() / 1e-4) as usize;
+        for k in 0..=n {
+            let st = sec.state(k as f64 * 1e-4);
+            for (j, ((v, a), jerk)) in st[1].iter().zip(&st[2]).zip(&st[3]).enumerate() {
+                assert!(v.abs() <= l.max_velocity[j]);
+                assert!(a.abs() <= l.max_acceleration[j]);
+                assert!(jerk.abs() <= l.max_jerk[j], "jerk {j} {jerk}");
+            }
+        }
+        assert_eq!(
+            sec.state(sec.duration())[0],
+            plain.sections[0].state(before[0])[0]
+        );
+    }
+
+    #[test]
+    fn a_section_that_starts_in_the_zone_or_a_spline_is_slowed_as_a_whole() {
+        let (robot, mut traj) = sweep();
+        // a zone around the start of the sweep and all of the second section
+        let start = robot
+            .tcp_pose(&traj.sections[0].state(0.0)[0])
+            .translation
+            .vector;
+        let zone = SpeedZone::from_center_size(
+            "everywhere",
+            [start.x, start.y, start.z],
+            [3.0, 3.0, 3.0],
+            0.25,
+        );
+        let how = slow_down_for_zones(&mut traj, &robot, std::slice::from_ref(&zone));
+        assert!(matches!(how[0], Slowed::Whole(f) if f > 1.0), "{how:?}");
+        assert!(matches!(how[1], Slowed::Whole(f) if f > 1.0), "{how:?}");
     }
 
     #[test]

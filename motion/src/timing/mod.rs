@@ -29,6 +29,7 @@
 //! assert_eq!(samples.last().unwrap().velocities, [0.0; 6]);
 //! ```
 
+pub mod capped;
 mod error;
 mod limits;
 pub mod path;

@@ -4,6 +4,7 @@
 //! `q̈_f = (q̇(t) − q̇(t−τ))/τ` and `q⃛_f = (q̈(t) − q̈(t−τ))/τ`. Averages keep velocity,
 //! acceleration and position limits; the window is chosen so that the jerk stays within its limit.
 
+use super::capped::CappedCurve;
 use super::path::{BlendedPath, Piece};
 use super::spline::JointSpline;
 use super::topp::Profile;
@@ -40,6 +41,10 @@ pub struct Section {
     /// The section runs this many times slower than its profile (≥ 1; see
     /// [`Section::slow_down`]).
     stretch: f64,
+    /// When set (a straight section whose speed is capped on part of it, see
+    /// [`Section::cap_speed`]), the section follows this profile of its arc length instead of
+    /// `s_curve`.
+    capped: Option<CappedCurve>,
 }
 
 /// Base state (q, q̇, q̈, q⃛) of the unfiltered profile at time `t` (rest outside).
@@ -105,7 +110,31 @@ impl Section {
             end,
             cumulative,
             stretch: 1.0,
+            capped: None,
         }
+    }
+
+    /// Whether the section is one straight segment following an S-curve (not a spline), the
+    /// kind [`Section::cap_speed`] applies to.
+    pub fn is_straight(&self) -> bool {
+        self.s_curve.is_some() && self.spline.is_none() && self.path.pieces.len() == 1
+    }
+
+    /// Makes a straight section follow `curve` (a profile of its arc length from 0 to the
+    /// path's length, e.g. with the speed capped where the TCP passes a reduced-speed zone)
+    /// instead of its S-curve. Ignored (returning `false`) when the section is not straight or
+    /// `curve` does not cover the path's length.
+    pub fn cap_speed(&mut self, curve: CappedCurve) -> bool {
+        if !self.is_straight() || (curve.length - self.path.length()).abs() > 1e-9 {
+            return false;
+        }
+        self.capped = Some(curve);
+        true
+    }
+
+    /// The capped profile the section follows, if any.
+    pub fn capped(&self) -> Option<&CappedCurve> {
+        self.capped.as_ref()
     }
 
     /// Runs the section `factor` (≥ 1) times slower: the same path, every time stretched by
@@ -163,6 +192,9 @@ impl Section {
 
     /// Duration before any slow-down `[s]`.
     fn own_duration(&self) -> f64 {
+        if let Some(c) = &self.capped {
+            return c.duration;
+        }
         match &self.s_curve {
             Some(c) => c.duration,
             None => self.profile.duration() + self.window,
@@ -176,6 +208,9 @@ impl Section {
     }
 
     fn own_time_at_s(&self, s: f64) -> f64 {
+        if let Some(c) = &self.capped {
+            return c.time_at(s);
+        }
         let Some(c) = &self.s_curve else {
             return self.profile.time_at_s(s);
         };
@@ -194,7 +229,12 @@ impl Section {
 
     /// State along the straight segment of an S-curve section at local time `t`.
     fn along(&self, curve: &SCurve, t: f64) -> [Joints; 4] {
-        let (s, sd, sdd, sddd) = curve.at(t);
+        self.along_at(curve.at(t), t >= curve.duration)
+    }
+
+    /// State along the segment (or spline) at arc length `s` with its derivatives `sd`, `sdd`,
+    /// `sddd`; exactly at the end when `done`.
+    fn along_at(&self, (s, sd, sdd, sddd): (f64, f64, f64, f64), done: bool) -> [Joints; 4] {
         let [q, d1, d2, d3] = match &self.spline {
             Some(sp) => sp.eval(s),
             None => {
@@ -208,7 +248,7 @@ impl Section {
             out[2][j] = d1[j] * sdd + d2[j] * sd * sd;
             out[3][j] = d1[j] * sddd + 3.0 * d2[j] * sd * sdd + d3[j] * sd * sd * sd;
         }
-        if t >= curve.duration {
+        if done {
             out[0] = self.end;
         }
         out
@@ -260,6 +300,9 @@ impl Section {
 
     /// State at local time `t` of the profile before any slow-down.
     fn own_state(&self, t: f64) -> [Joints; 4] {
+        if let Some(c) = &self.capped {
+            return self.along_at(c.at(t), t >= c.duration);
+        }
         if let Some(c) = &self.s_curve {
             return self.along(c, t);
         }
@@ -287,6 +330,9 @@ impl Section {
     /// Positions only at local time `t`.
     pub fn position(&self, t: f64) -> Joints {
         let t = t / self.stretch;
+        if let Some(c) = &self.capped {
+            return self.along_at(c.at(t), t >= c.duration)[0];
+        }
         if let Some(c) = &self.s_curve {
             return self.along(c, t)[0];
         }
@@ -345,10 +391,21 @@ impl Trajectory {
     /// factors ≤ 1 leave a section as it is), and moves the later sections and the waypoint
     /// times to match.
     pub fn slow_down(&mut self, factors: &[f64]) {
+        self.change_sections(|i, sec| {
+            if let Some(&f) = factors.get(i) {
+                sec.slow_down(f);
+            }
+        });
+    }
+
+    /// Changes the sections with `change` (called with each index and section; it may change
+    /// their durations, not their paths), then moves the section starts and the waypoint times
+    /// to match (a waypoint keeps its share of its section's duration).
+    pub fn change_sections(&mut self, mut change: impl FnMut(usize, &mut Section)) {
         let old_starts = self.starts.clone();
-        let old_scales: Vec<f64> = self.sections.iter().map(Section::time_scale).collect();
-        for (sec, &f) in self.sections.iter_mut().zip(factors) {
-            sec.slow_down(f);
+        let old_durations: Vec<f64> = self.sections.iter().map(Section::duration).collect();
+        for (i, sec) in self.sections.iter_mut().enumerate() {
+            change(i, sec);
         }
         let mut acc = 0.0;
         for (start, sec) in self.starts.iter_mut().zip(&self.sections) {
@@ -357,10 +414,14 @@ impl Trajectory {
         }
         for t in &mut self.waypoint_times {
             let k = old_starts.partition_point(|&s| s <= *t).saturating_sub(1);
-            if let (Some(&old), Some(&new), Some(sec)) =
-                (old_starts.get(k), self.starts.get(k), self.sections.get(k))
-            {
-                *t = new + (*t - old) * sec.time_scale() / old_scales[k];
+            if let (Some(&old), Some(&new), Some(sec), Some(&was)) = (
+                old_starts.get(k),
+                self.starts.get(k),
+                self.sections.get(k),
+                old_durations.get(k),
+            ) {
+                let share = if was > 0.0 { (*t - old) / was } else { 0.0 };
+                *t = new + share * sec.duration();
             }
         }
     }
