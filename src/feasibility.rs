@@ -191,6 +191,8 @@ pub struct MotionModel {
     empty_times: BTreeMap<(u8, usize, u8, usize), Option<f64>>,
     avoided: BTreeMap<(usize, u8, usize, u8, usize), String>,
     zones: Vec<motion::zone::SpeedZone>,
+    /// How the line tops are passed, as in the pipeline.
+    corner: crate::pipeline::TopCorner,
     /// The calls so far.
     pub calls: MotionCalls,
 }
@@ -227,6 +229,7 @@ impl MotionModel {
             empty_times: BTreeMap::new(),
             avoided: BTreeMap::new(),
             zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
+            corner: crate::pipeline::TopCorner::for_cell(cell),
             calls: MotionCalls::default(),
         })
     }
@@ -372,14 +375,17 @@ impl MotionModel {
         r
     }
 
-    /// Times the piece made of `parts` one after the other; the end of every part stops (the
-    /// tops of the lines and the gripper), as in the pipeline.
-    fn retime(&mut self, parts: &[&[Joints]]) -> Option<f64> {
+    /// Times the piece made of `parts` one after the other as the pipeline does: the end of
+    /// every part stops (the tops of the lines, the detour waypoints and the gripper), and the
+    /// ends of the parts in `tops` are line tops the timing may pass.
+    fn retime(&mut self, parts: &[&[Joints]], tops: &[usize]) -> Option<f64> {
         let mut points = Vec::new();
         let mut stops = Vec::new();
-        for part in parts {
+        let mut top_flags = Vec::new();
+        for (p, part) in parts.iter().enumerate() {
             points.extend_from_slice(part);
             stops.extend((0..part.len()).map(|i| i + 1 == part.len()));
+            top_flags.extend((0..part.len()).map(|i| i + 1 == part.len() && tops.contains(&p)));
         }
         if points
             .windows(2)
@@ -388,9 +394,12 @@ impl MotionModel {
             return Some(0.0);
         }
         self.calls.timings += 1;
-        let path = motion::timing::JointPath::with_stops(points, stops);
-        match crate::pipeline::time_piece(&self.robot, &self.zones, &path) {
-            Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.trajectory)),
+        let piece = crate::pipeline::Piece {
+            path: motion::timing::JointPath::with_stops(points, stops),
+            tops: top_flags,
+        };
+        match crate::pipeline::time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
+            Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.timed.trajectory)),
             Ok(None) => Some(0.0),
             Err(_) => None,
         }
@@ -409,7 +418,10 @@ impl MotionModel {
             let start = *self.line(from.0, from.1, true).ok()?.last()?;
             let mid = self.transfer(disc, from.0, to.0).ok()?;
             let down = self.line(to.0, to.1, true).ok()?;
-            self.retime(&piece_parts(&start, &up, &mid, &down))
+            {
+                let (parts, tops) = piece_parts(&start, &up, &mid, &down);
+                self.retime(&parts, &tops)
+            }
         });
         self.loaded_times.insert(key, t);
         t
@@ -434,7 +446,10 @@ impl MotionModel {
             };
             let mid = self.empty_transfer(at.0, to.0).ok()?;
             let down = self.line(to.0, to.1, true).ok()?;
-            self.retime(&piece_parts(&start, &up, &mid, &down))
+            {
+                let (parts, tops) = piece_parts(&start, &up, &mid, &down);
+                self.retime(&parts, &tops)
+            }
         })();
         if t.is_none() {
             self.avoided
@@ -449,7 +464,7 @@ impl MotionModel {
     pub fn final_time(&mut self, bar: u8, level: usize) -> Option<f64> {
         let start = *self.line(bar, level, true).ok()?.last()?;
         let up = self.line(bar, level, false).ok()?;
-        self.retime(&[&[start], &up])
+        self.retime(&[&[start], &up], &[])
     }
 
     /// Every reason a move was judged impossible so far, with its first move and count.
@@ -475,17 +490,23 @@ impl MotionModel {
 type Slot = (u8, usize);
 
 /// The parts of a piece that each end in a stop, as the pipeline times them: the start, the
-/// retreat line, every waypoint of the transfer (a detour stops at each), the approach line.
+/// retreat line, every waypoint of the transfer (a detour stops at each), the approach line;
+/// and which parts end at a line top that meets the transfer (the retreat line and the
+/// transfer's last waypoint).
 fn piece_parts<'a>(
     start: &'a Joints,
     up: &'a [Joints],
     mid: &'a [Joints],
     down: &'a [Joints],
-) -> Vec<&'a [Joints]> {
+) -> (Vec<&'a [Joints]>, Vec<usize>) {
     let mut parts = vec![std::slice::from_ref(start), up];
+    let mut tops = if up.is_empty() { vec![] } else { vec![1] };
     parts.extend(mid.chunks(1));
+    if !mid.is_empty() {
+        tops.push(parts.len() - 1);
+    }
     parts.push(down);
-    parts
+    (parts, tops)
 }
 
 /// The disc, pick (bar, level) and place (bar, level) of action `a` in `s`, if the rules allow it.

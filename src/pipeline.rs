@@ -10,9 +10,13 @@
 //!
 //! Timing ([`TimingMode::Blended`], the default): each gripper-to-gripper piece (retreat line
 //! up, transfer, approach line down) is timed by `motion::timing::retime` within the position,
-//! velocity, acceleration and jerk limits, stopping at the gripper and at the top of every
-//! line (so a line is never mixed with the transfer and the robot keeps to the vertical line
-//! near the bar). A line, the IK points of a straight Cartesian line, follows a natural cubic
+//! velocity, acceleration and jerk limits, section by section between stops at the gripper and
+//! at the top of every line. Then each line top where a line meets a transfer is passed
+//! without stopping where that fits ([`TopCorner`]): the transfer begins before the line ends,
+//! the two motions added up as one section (`motion::timing::corner_overlap`, jerk-limited,
+//! velocity and acceleration continuous), as long as the TCP keeps to the vertical line until
+//! it is within half the cell's `approach_height` of the top, so the carried disc leaves the
+//! line only well above every bar. A line, the IK points of a straight Cartesian line, follows a natural cubic
 //! spline through them with a jerk-limited S-curve of its parameter; a direct transfer is one
 //! straight joint segment with a synchronised S-curve; a transfer with planned detours stops
 //! at each detour waypoint (the planner checked the straight segments between them), each
@@ -46,7 +50,9 @@ use motion::zone::SpeedZone;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TimingMode {
     /// The timing layer (`motion::timing::retime`): jerk-limited, stopping for the gripper and
-    /// at the top of every line, not at the waypoints in between.
+    /// at each detour waypoint, passing the tops of the lines without stopping where the
+    /// motions fit together near the top ([`TopCorner`]), not stopping at the waypoints in
+    /// between.
     #[default]
     Blended,
     /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
@@ -485,9 +491,12 @@ struct Builder<'a> {
     time: f64,
     q: Joints,
     /// Waypoints of the gripper-to-gripper pieces done so far, and of the current one, with
-    /// their stops (the gripper and the top of every line).
-    pieces: Vec<JointPath>,
-    current: JointPath,
+    /// their stops (the gripper and the top of every line) and which stops are line tops.
+    pieces: Vec<Piece>,
+    current: Piece,
+    /// The KRL step that ends at each line top where a line meets a transfer: (piece,
+    /// waypoint in the piece, step).
+    top_steps: Vec<(usize, usize, usize)>,
     /// The world while planning (planning clearances, the carried disc attached).
     world: motion::world::CollisionWorld,
     /// Planner calls that needed more than the direct motion.
@@ -587,7 +596,7 @@ impl Builder<'_> {
                 for (k, q) in t.waypoints.into_iter().enumerate() {
                     self.joint_move(q);
                     if detour && k < last {
-                        if let Some(stop) = self.current.stops.last_mut() {
+                        if let Some(stop) = self.current.path.stops.last_mut() {
                             *stop = true;
                         }
                         if let Some(KrlStep::Ptp { approximate, .. }) = self.krl.last_mut() {
@@ -643,13 +652,18 @@ impl Builder<'_> {
             LINE_JERK_PER_ACCELERATION * m.line_acceleration,
         );
         // The top of every line is a stop: the jerk filter then never mixes the line with the
-        // transfer, so the robot keeps to the vertical line near the bar.
+        // transfer, so the robot keeps to the vertical line near the bar. The blended timing
+        // passes it where the line and the transfer fit together above the bar (`TopCorner`).
         let retreat = what == "retreat";
         if !retreat {
-            if let Some(top) = self.current.stops.last_mut() {
+            if let Some(top) = self.current.path.stops.last_mut() {
                 *top = true;
             }
-            // ... and so no approximation there in KRL either
+            // a corner the blended timing may round, when a transfer led here
+            if self.current.path.waypoints.len() > 1 {
+                self.mark_top();
+            }
+            // ... and so no approximation there in KRL either (until the timing passes it)
             if let Some(KrlStep::Ptp { approximate, .. }) = self.krl.last_mut() {
                 *approximate = false;
             }
@@ -696,13 +710,27 @@ impl Builder<'_> {
             },
             false,
         );
+        if retreat {
+            self.mark_top();
+        }
         Ok(())
+    }
+
+    /// Marks the last waypoint of the current piece, reached by the last KRL step, as a line
+    /// top that meets a transfer.
+    fn mark_top(&mut self) {
+        let w = self.current.path.waypoints.len() - 1;
+        self.current.tops[w] = true;
+        if let Some(step) = self.krl.len().checked_sub(1) {
+            self.top_steps.push((self.pieces.len(), w, step));
+        }
     }
 
     /// Appends a waypoint to the current piece.
     fn waypoint(&mut self, q: Joints, stop: bool) {
-        self.current.waypoints.push(q);
-        self.current.stops.push(stop);
+        self.current.path.waypoints.push(q);
+        self.current.path.stops.push(stop);
+        self.current.tops.push(false);
     }
 
     fn gripper(&mut self, kind: EventKind, disc: usize, bar: u8) {
@@ -723,18 +751,16 @@ impl Builder<'_> {
             dwell,
         });
         let q = self.q;
-        let piece = std::mem::replace(
-            &mut self.current,
-            JointPath::with_stops(vec![q], vec![true]),
-        );
+        let piece = std::mem::replace(&mut self.current, Piece::start(q));
         self.pieces.push(piece);
         self.push(Segment::Dwell { q, duration: dwell }, false);
     }
 }
 
 /// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) [rad].
-/// The tops of the lines are stops, so this applies to the line's own intermediate IK points
-/// (nearly collinear, cut by far less) and to the transfer's waypoints.
+/// The tops of the lines are stops for `retime` (passed afterwards, [`TopCorner`]), so this
+/// applies to the line's own intermediate IK points (nearly collinear, cut by far less) and to
+/// the transfer's waypoints.
 const VIA_TOLERANCE: f64 = 0.05;
 
 /// Fractions of the acceleration limits also tried for each section before the jerk filter
@@ -742,19 +768,98 @@ const VIA_TOLERANCE: f64 = 0.05;
 /// shorter with a gentler base profile and a shorter filter window.
 const FILTER_ACCELERATION_SCALES: [f64; 4] = [0.85, 0.7, 0.55, 0.4];
 
+/// A gripper-to-gripper piece as the blended timing takes it: its waypoints with their stops,
+/// and which of the stops are line tops where a line meets a transfer (corners the timing may
+/// pass without stopping, [`TopCorner`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Piece {
+    /// The waypoints and stops.
+    pub(crate) path: JointPath,
+    /// Per waypoint: a line top that meets a transfer.
+    pub(crate) tops: Vec<bool>,
+}
+
+impl Piece {
+    /// A piece that starts (at rest) at `q`.
+    pub(crate) fn start(q: Joints) -> Self {
+        Self {
+            path: JointPath::with_stops(vec![q], vec![true]),
+            tops: vec![false],
+        }
+    }
+}
+
+/// How the blended timing passes the top of a line that meets a transfer: the transfer begins
+/// before the line ends, the two motions overlapping as one section
+/// ([`motion::timing::corner_overlap`]), as long as the TCP keeps within `lateral` of the
+/// line's vertical while it is more than `drop` below the top. At the top the carried disc's
+/// bottom clears every bar top and stack top by the cell's `approach_height`; with `drop` half
+/// of it the disc is still that far above them wherever it leaves the vertical line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TopCorner {
+    /// How far below the top [m] the TCP may leave the vertical line.
+    pub(crate) drop: f64,
+    /// How far [m] from the vertical line the TCP may be further down.
+    pub(crate) lateral: f64,
+}
+
+/// Fraction of the cell's `approach_height` the TCP may be below a line top while it leaves
+/// the vertical line ([`TopCorner::drop`]).
+const TOP_CORNER_DROP: f64 = 0.5;
+
+/// Horizontal distance [m] from the vertical line the TCP keeps further below the top
+/// ([`TopCorner::lateral`]): the 0.1 mm of the line's own spline and as much again for the
+/// transfer's start.
+const TOP_CORNER_LATERAL: f64 = 5e-4;
+
+impl TopCorner {
+    /// The rule for `cell`'s line tops.
+    pub(crate) fn for_cell(cell: &Cell) -> Self {
+        Self {
+            drop: TOP_CORNER_DROP * cell.motion.approach_height,
+            lateral: TOP_CORNER_LATERAL,
+        }
+    }
+
+    /// Whether the TCP at `tcp` keeps the rule for the top at `top`.
+    fn keeps(&self, top: &Vector3<f64>, tcp: &Vector3<f64>) -> bool {
+        tcp.z >= top.z - self.drop || (tcp.x - top.x).hypot(tcp.y - top.y) <= self.lateral
+    }
+}
+
+/// How many times slower the shorter section at a line top may run so that the two motions
+/// overlap more (tried in order by [`time_piece`]).
+const CORNER_SLOW_DOWNS: [f64; 6] = [1.0, 1.005, 1.01, 1.02, 1.04, 1.08];
+
+/// A timed piece: the trajectory, and per waypoint of the piece whether it is a line top
+/// passed without stopping.
+#[derive(Debug, Clone)]
+pub(crate) struct TimedPiece {
+    /// The trajectory.
+    pub(crate) timed: motion::timing::TimedPath,
+    /// Per waypoint of the piece: a top passed without stopping.
+    pub(crate) rounded: Vec<bool>,
+}
+
 /// Times one gripper-to-gripper piece (its waypoints and stops, repeats dropped) with the
 /// timing layer, jerk-limited section by section (stop to stop): a single segment as an
 /// S-curve, a gently turning line as a spline through its points with an S-curve of its
 /// parameter, anything else time-optimal with blends within [`VIA_TOLERANCE`] and the
-/// moving-average filter. The piece stops at the gripper and at the top of every line, so a
-/// line is timed on its own and the robot keeps to the vertical line while near the bar. The pipeline and the in-the-loop time
-/// model both use it, so predicted and planned cycle times agree. `None` when the piece does
-/// not move.
+/// moving-average filter. The piece stops at the gripper and at each detour waypoint. At the
+/// top of a line that meets a transfer, with a `corner` rule, the transfer begins before the
+/// line ends by as much as the limits and the rule allow (one section through a smooth
+/// corner, the robot keeping to the vertical line while near the bar); without one, or where
+/// no overlap fits, the robot stops there. With speed zones, each section is slowed down as a
+/// whole, and the tops are passed only where that is faster. The pipeline and the in-the-loop
+/// time model both use it, so predicted and planned cycle times agree. `None` when the piece
+/// does not move.
 pub(crate) fn time_piece(
     robot: &Robot,
     zones: &[SpeedZone],
-    piece: &JointPath,
-) -> Result<Option<motion::timing::TimedPath>, motion::timing::TimingError> {
+    corner: Option<&TopCorner>,
+    piece: &Piece,
+) -> Result<Option<TimedPiece>, motion::timing::TimingError> {
+    use motion::sample::Timed;
     use motion::timing::{retime, TimingOptions};
     let options = TimingOptions {
         via_tolerance: VIA_TOLERANCE,
@@ -762,26 +867,147 @@ pub(crate) fn time_piece(
         filter_acceleration_scales: FILTER_ACCELERATION_SCALES.to_vec(),
         ..TimingOptions::default()
     };
-    let mut pts: Vec<Joints> = Vec::with_capacity(piece.waypoints.len());
-    let mut stops: Vec<bool> = Vec::with_capacity(piece.waypoints.len());
-    for (i, q) in piece.waypoints.iter().enumerate() {
-        let stop = piece.stops.get(i).copied().unwrap_or(false);
-        match (pts.last(), stops.last_mut()) {
-            (Some(p), Some(s)) if joint_gap(p, q) <= 1e-9 => *s |= stop,
+    let n = piece.path.waypoints.len();
+    let mut pts: Vec<Joints> = Vec::with_capacity(n);
+    let mut stops: Vec<bool> = Vec::with_capacity(n);
+    // per kept point, the piece's waypoints it stands for
+    let mut owners: Vec<Vec<usize>> = Vec::with_capacity(n);
+    for (i, q) in piece.path.waypoints.iter().enumerate() {
+        let stop = piece.path.stops.get(i).copied().unwrap_or(false);
+        match (pts.last(), stops.last_mut(), owners.last_mut()) {
+            (Some(p), Some(s), Some(o)) if joint_gap(p, q) <= 1e-9 => {
+                *s |= stop;
+                o.push(i);
+            }
             _ => {
                 pts.push(*q);
                 stops.push(stop);
+                owners.push(vec![i]);
             }
         }
     }
     if pts.len() < 2 {
         return Ok(None);
     }
-    let mut timed = retime(&JointPath::with_stops(pts, stops), &robot.limits, &options)?;
-    if !zones.is_empty() {
-        motion::zone::slow_down_for_zones(&mut timed.trajectory, robot, zones);
+    let plain = retime(
+        &JointPath::with_stops(pts.clone(), stops),
+        &robot.limits,
+        &options,
+    )?;
+    // the kept points that are interior line tops: the corners the timing may pass
+    let tops: Vec<usize> = match corner {
+        Some(_) => (1..pts.len() - 1)
+            .filter(|&k| {
+                owners[k]
+                    .iter()
+                    .any(|&i| piece.tops.get(i).copied().unwrap_or(false))
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    // The trajectory with the tops of `chosen` (a bit set over `tops`) passed where that
+    // gains time, one after the other, and which were passed.
+    let with = |chosen: usize| -> (motion::timing::TimedPath, Vec<bool>) {
+        let mut t = plain.clone();
+        let mut rounded = vec![false; n];
+        for (c, &k) in tops.iter().enumerate() {
+            let Some(rule) = corner.filter(|_| chosen & (1 << c) != 0) else {
+                continue;
+            };
+            let traj = &t.trajectory;
+            let at = traj.waypoint_times[k];
+            let Some(s) = (1..traj.sections.len()).find(|&s| (traj.starts[s] - at).abs() < 1e-9)
+            else {
+                continue;
+            };
+            let top = robot.tcp_pose(&pts[k]).translation.vector;
+            if let Some((overlap, slowed, factor)) = corner_at(robot, &options, rule, &top, traj, s)
+            {
+                let mut factors = vec![1.0; traj.sections.len()];
+                factors[slowed] = factor;
+                t.trajectory.slow_down(&factors);
+                t.trajectory.overlap_sections(s, overlap);
+                for &i in &owners[k] {
+                    rounded[i] = true;
+                }
+            }
+        }
+        if !zones.is_empty() {
+            motion::zone::slow_down_for_zones(&mut t.trajectory, robot, zones);
+        }
+        (t, rounded)
+    };
+    let all = (1usize << tops.len()) - 1;
+    let mut best = with(all);
+    if !zones.is_empty() && tops.len() <= 3 {
+        // a passed top joins the line to the transfer: a zone that slows one slows both
+        for chosen in (0..all).rev() {
+            let t = with(chosen);
+            if t.0.trajectory.duration() < best.0.trajectory.duration() {
+                best = t;
+            }
+        }
     }
-    Ok(Some(timed))
+    Ok(Some(TimedPiece {
+        timed: best.0,
+        rounded: best.1,
+    }))
+}
+
+/// How section `s` of `traj` may begin before section `s − 1` ends at a line top at `top`
+/// (the TCP there): the overlap [s], the section slowed down for it (the shorter one) and by
+/// how much, when that gains time. The jerks add where both motions use a joint, and a
+/// slightly slower shorter section (the line) leaves room for the other's: the factors of
+/// [`CORNER_SLOW_DOWNS`] are tried in order until one gains no more than the best so far. The
+/// overlap never reaches back into an earlier overlap of section `s − 1`.
+fn corner_at(
+    robot: &Robot,
+    options: &motion::timing::TimingOptions,
+    rule: &TopCorner,
+    top: &Vector3<f64>,
+    traj: &motion::timing::Trajectory,
+    s: usize,
+) -> Option<(f64, usize, f64)> {
+    let (first, next) = (&traj.sections[s - 1], &traj.sections[s]);
+    let earlier = match first.parts().split_last() {
+        Some((_, before)) => before
+            .iter()
+            .map(|(begin, part)| begin + part.duration())
+            .fold(0.0, f64::max),
+        None => 0.0,
+    };
+    let own = first.duration() - earlier * first.time_scale();
+    let most = (0.5 * next.duration()).min(match first.parts().last() {
+        Some(_) => own,
+        None => 0.5 * own,
+    });
+    let slowed = if first.duration() <= next.duration() {
+        s - 1
+    } else {
+        s
+    };
+    let short = traj.sections[slowed].duration();
+    let mut best: Option<(f64, f64, f64)> = None;
+    for &factor in &CORNER_SLOW_DOWNS {
+        let mut pair = [first.clone(), next.clone()];
+        pair[slowed + 1 - s].slow_down(factor);
+        let overlap = motion::timing::corner_overlap(
+            &pair[0],
+            &pair[1],
+            &robot.limits,
+            options.limit_margin,
+            most,
+            &mut |q| rule.keeps(top, &robot.tcp_pose(q).translation.vector),
+        );
+        let gain = overlap - (factor - 1.0) * short;
+        match best {
+            Some((g, _, _)) if gain <= g && g > 0.0 => break,
+            Some((g, _, _)) if gain <= g => {}
+            _ => best = Some((gain, overlap, factor)),
+        }
+    }
+    best.filter(|b| b.0 > 0.0)
+        .map(|(_, overlap, factor)| (overlap, slowed, factor))
 }
 
 /// How many times slower segment `seg` must run for the TCP to keep the zones' speeds
@@ -815,16 +1041,21 @@ fn zone_factor(robot: &Robot, zones: &[SpeedZone], seg: &Segment) -> f64 {
     })
 }
 
-/// Times every gripper-to-gripper piece with the timing layer, joins them with the dwells
-/// and samples the whole on one grid. Returns the samples, the end time of every piece but the
-/// last (= the gripper events), and the total duration.
+/// What [`blended`] gives: the samples, the end time of every piece but the last (= the
+/// gripper events), the total duration, and per piece and waypoint whether it is a line top
+/// passed without stopping.
+type Blended = (Vec<Point>, Vec<f64>, f64, Vec<Vec<bool>>);
+
+/// Times every gripper-to-gripper piece with the timing layer ([`time_piece`]), joins them
+/// with the dwells and samples the whole on one grid.
 fn blended(
     robot: &Robot,
     zones: &[SpeedZone],
-    pieces: &[JointPath],
+    corner: Option<&TopCorner>,
+    pieces: &[Piece],
     dwell: f64,
     period: f64,
-) -> Result<(Vec<Point>, Vec<f64>, f64), PlanError> {
+) -> Result<Blended, PlanError> {
     use motion::sample::Timed;
     // (start, trajectory or rest pose, duration)
     let mut spans: Vec<(f64, Option<motion::timing::Trajectory>, Joints, f64)> = Vec::new();
@@ -832,31 +1063,39 @@ fn blended(
     let mut t = 0.0;
     // The same piece (bit for bit: same bars, levels and detour) recurs often; it is timed
     // once. Only looked up, never iterated: the output does not depend on the map's order.
-    let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<motion::timing::TimedPath>> =
+    let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<TimedPiece>> =
         std::collections::HashMap::new();
+    let mut rounded = Vec::with_capacity(pieces.len());
     let debug = std::env::var_os("TAMP_DEBUG_TIMING").is_some();
     for (i, piece) in pieces.iter().enumerate() {
-        let last = *piece.waypoints.last().unwrap_or(&[0.0; 6]);
+        let last = *piece.path.waypoints.last().unwrap_or(&[0.0; 6]);
         let key: Vec<u64> = piece
+            .path
             .waypoints
             .iter()
             .flat_map(|q| q.map(f64::to_bits))
-            .chain(piece.stops.iter().map(|&s| u64::from(s)))
+            .chain(piece.path.stops.iter().map(|&s| u64::from(s)))
+            .chain(piece.tops.iter().map(|&s| u64::from(s)))
             .collect();
         let timed = match timed_pieces.get(&key) {
             Some(known) => known.clone(),
             None => {
-                let fresh = time_piece(robot, zones, piece)?;
+                let fresh = time_piece(robot, zones, corner, piece)?;
                 timed_pieces.insert(key, fresh.clone());
                 fresh
             }
         };
-        if let Some(timed) = timed {
+        rounded.push(
+            timed
+                .as_ref()
+                .map_or_else(|| vec![false; piece.tops.len()], |t| t.rounded.clone()),
+        );
+        if let Some(TimedPiece { timed, .. }) = timed {
             let d = timed.trajectory.duration();
             if debug {
                 eprintln!(
                     "piece {i}: {d:.3} s {:?} stops {:?}",
-                    timed.stats, piece.stops
+                    timed.stats, piece.path.stops
                 );
                 for (k, sec) in timed.trajectory.sections.iter().enumerate() {
                     eprintln!(
@@ -904,7 +1143,7 @@ fn blended(
         };
         out.push(p);
     }
-    Ok((out, ends, total))
+    Ok((out, ends, total, rounded))
 }
 
 pub(crate) fn joint_gap(a: &Joints, b: &Joints) -> f64 {
@@ -1479,7 +1718,11 @@ pub fn plan_with_progress(
         time: 0.0,
         q: HOME,
         pieces: Vec::new(),
-        current: JointPath::with_stops(Vec::new(), Vec::new()),
+        current: Piece {
+            path: JointPath::with_stops(Vec::new(), Vec::new()),
+            tops: Vec::new(),
+        },
+        top_steps: Vec::new(),
         world: planning_world(&cell, &robot)?,
         planned: 0,
         zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
@@ -1545,10 +1788,30 @@ pub fn plan_with_progress(
         TimingMode::Blended => {
             let mut pieces = std::mem::take(&mut b.pieces);
             pieces.push(b.current.clone());
-            let (points, ends, total) =
-                blended(&robot, &b.zones, &pieces, cell.motion.gripper_dwell, period)?;
+            let corner = TopCorner::for_cell(&cell);
+            let (points, ends, total, rounded) = blended(
+                &robot,
+                &b.zones,
+                Some(&corner),
+                &pieces,
+                cell.motion.gripper_dwell,
+                period,
+            )?;
             for (e, t) in b.events.iter_mut().zip(ends) {
                 e.time = t;
+            }
+            // the robot does not stop at a top passed by the timing: approximated in KRL too
+            for &(piece, waypoint, step) in &b.top_steps {
+                let passed = rounded
+                    .get(piece)
+                    .and_then(|r| r.get(waypoint))
+                    .copied()
+                    .unwrap_or(false);
+                if let (true, Some(KrlStep::Ptp { approximate, .. })) =
+                    (passed, b.krl.get_mut(step))
+                {
+                    *approximate = true;
+                }
             }
             (points, total)
         }
@@ -1740,10 +2003,11 @@ mod tests {
     }
 
     /// The largest horizontal distance of the TCP from a bar's axis while it is below the top
-    /// of the lines (less 1 mm) and within 3 cm of that axis [m].
+    /// of the lines by more than a passed top's drop ([`TopCorner::drop`], plus 1 mm) and
+    /// within 3 cm of that axis [m].
     fn off_the_line(plan: &Plan, robot: &Robot) -> f64 {
         let cell = &plan.output.cell;
-        let top = cell.transfer_height() - 1e-3;
+        let top = cell.transfer_height() - TopCorner::for_cell(cell).drop - 1e-3;
         let mut worst: f64 = 0.0;
         for p in &plan.output.points {
             let tcp = robot.tcp_pose(&p.positions).translation.vector;
@@ -1787,6 +2051,115 @@ mod tests {
                 "{timing:?}: {off} m off the vertical line near a bar"
             );
         }
+    }
+
+    /// Per piece (between the start, the end of each gripper dwell and the end), the least of
+    /// `max_j |q̇_j| / max_velocity_j` over its samples more than 30 ms from both its ends:
+    /// near 0 where the robot stops inside the piece.
+    fn least_speed_inside_pieces(plan: &Plan, robot: &Robot) -> Vec<f64> {
+        let out = &plan.output;
+        let end = out.points.last().map_or(0.0, |p| p.time);
+        let dwell = out.cell.motion.gripper_dwell;
+        let mut bounds = vec![(0.0, 0.0)];
+        bounds.extend(out.events.iter().map(|e| (e.time, e.time + dwell)));
+        bounds.push((end, end));
+        let vmax = &robot.limits.max_velocity;
+        bounds
+            .windows(2)
+            .map(|w| {
+                out.points
+                    .iter()
+                    .filter(|p| p.time > w[0].1 + 0.03 && p.time < w[1].0 - 0.03)
+                    .map(|p| {
+                        (0..6)
+                            .map(|j| p.velocities[j].abs() / vmax[j])
+                            .fold(0.0, f64::max)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .filter(|v| v.is_finite())
+            .collect()
+    }
+
+    #[test]
+    fn line_tops_are_passed_without_stopping_and_krl_approximates_them() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        let blended = plan(&cell, &PlanOptions::default()).unwrap();
+        let least = least_speed_inside_pieces(&blended, &robot);
+        // start, 3 moves of pick + place, the final retreat: 7 pieces, none at rest inside
+        assert_eq!(least.len(), 7, "{least:?}");
+        assert!(least.iter().all(|&v| v > 3e-3), "{least:?}");
+        // the same measure finds the stops of the stop-everywhere timing
+        let stops = PlanOptions {
+            timing: TimingMode::Stops,
+            ..PlanOptions::default()
+        };
+        let stopping = least_speed_inside_pieces(&plan(&cell, &stops).unwrap(), &robot);
+        assert!(stopping.iter().any(|&v| v < 1e-3), "{stopping:?}");
+        // KRL stops (no C_PTP) only where the robot does: the start, the repeated start
+        // above bar 1 before the first descent, each grasp, and the end
+        let exact = blended
+            .output
+            .krl
+            .iter()
+            .filter(|s| {
+                matches!(
+                    s,
+                    KrlStep::Ptp {
+                        approximate: false,
+                        ..
+                    }
+                )
+            })
+            .count();
+        assert_eq!(exact, blended.output.events.len() + 3);
+    }
+
+    #[test]
+    fn the_carried_ring_clears_the_bars_through_the_passed_tops() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        let out = plan(&cell, &PlanOptions::default()).unwrap().output;
+        let mut world = collision_world(&cell, &robot).unwrap();
+        let top = cell.transfer_height();
+        let (mut least, mut cut): (f64, f64) = (f64::INFINITY, 0.0);
+        let mut next = 0;
+        for p in &out.points {
+            while next < out.events.len() && out.events[next].time <= p.time + 1e-9 {
+                let e = &out.events[next];
+                match e.kind {
+                    EventKind::Pick => world
+                        .attach_obstacle(&format!("disc_{}", e.disc), &p.positions)
+                        .unwrap(),
+                    EventKind::Place => {
+                        world.detach_to_world(&p.positions).unwrap();
+                    }
+                }
+                next += 1;
+            }
+            let Some(carried) = world.attached().map(str::to_owned) else {
+                continue;
+            };
+            for d in world.closest_pairs(&p.positions, 0.05).unwrap() {
+                let bar = [&d.body_a, &d.body_b].iter().any(|b| b.starts_with("bar_"));
+                if bar && (d.body_a == carried || d.body_b == carried) {
+                    least = least.min(d.distance);
+                }
+            }
+            // how far the TCP is off a bar's axis while below the line tops
+            let tcp = robot.tcp_pose(&p.positions).translation.vector;
+            for b in &cell.bars {
+                let off = (tcp.x - b.position[0]).hypot(tcp.y - b.position[1]);
+                if tcp.z < top - 2e-3 && off < 0.05 {
+                    cut = cut.max(off);
+                }
+            }
+        }
+        // the corners are cut: the ring leaves the vertical line below the top ...
+        assert!(cut > 2e-3, "{cut}");
+        // ... and keeps clear of every bar meanwhile (the hole is 3 mm wider than the bar)
+        assert!(least > 2e-3 && least.is_finite(), "{least}");
     }
 
     #[test]

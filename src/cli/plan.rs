@@ -29,7 +29,9 @@ pub struct Args {
     )]
     pub output: PathBuf,
     /// Timing, jerk-limited either way: `blended` (the timing layer, stopping only for the
-    /// gripper and at the top of every line) or `stops` (stop at every waypoint, S-curves).
+    /// gripper and at detour waypoints; each line top passed without stopping where the line
+    /// and the transfer fit together above the bar) or `stops` (stop at every waypoint,
+    /// S-curves).
     #[arg(long, value_name = "MODE", default_value = "blended", value_parser = ["blended", "stops"])]
     pub timing: String,
     /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also

@@ -487,6 +487,117 @@ impl Ctx<'_> {
     }
 }
 
+/// Whether `first` with `next` begun `overlap` `[s]` before it ends keeps `limits` (position,
+/// and velocity, acceleration and jerk less `margin`, a fraction) and `accept` holds for the
+/// positions, on a grid of `step` `[s]` over the overlap (elsewhere each section is as it was
+/// timed). `hint`: where (the time since `next` began) the last check failed, tried first (a
+/// failing check sets it), which makes most failing checks short.
+#[allow(clippy::too_many_arguments)]
+fn overlap_fits(
+    first: &Section,
+    next: &Section,
+    limits: &JointLimits,
+    margin: f64,
+    overlap: f64,
+    step: f64,
+    accept: &mut dyn FnMut(&Joints) -> bool,
+    hint: &mut Option<f64>,
+) -> bool {
+    // the sections themselves run at the limits less the margin: equal is within
+    let keep = (1.0 - margin) * (1.0 + 1e-9);
+    let end = first.duration();
+    let begin = end - overlap;
+    let origin = next.position(0.0);
+    let n = ((overlap / step).ceil() as usize).max(1);
+    let mut ok = |t: f64| {
+        let a = first.state(t);
+        let b = next.state(t - begin);
+        let q: Joints = std::array::from_fn(|j| a[0][j] + b[0][j] - origin[j]);
+        (0..6).all(|j| {
+            q[j] >= limits.lower[j]
+                && q[j] <= limits.upper[j]
+                && (a[1][j] + b[1][j]).abs() <= keep * limits.max_velocity[j]
+                && (a[2][j] + b[2][j]).abs() <= keep * limits.max_acceleration[j]
+                && (a[3][j] + b[3][j]).abs() <= keep * limits.max_jerk[j]
+        }) && accept(&q)
+    };
+    if let Some(h) = *hint {
+        if h <= overlap && !ok(begin + h) {
+            return false;
+        }
+    }
+    match (0..=n)
+        .map(|k| overlap * k as f64 / n as f64)
+        .find(|&since| !ok(begin + since))
+    {
+        Some(since) => {
+            *hint = Some(since);
+            false
+        }
+        None => true,
+    }
+}
+
+/// Step `[s]` of the scan for the largest overlap in [`corner_overlap`].
+const OVERLAP_SCAN: f64 = 1e-2;
+
+/// The largest overlap `[s]` (at most `max_overlap` and the shorter section's duration) with
+/// which `next` (starting at rest where `first` ends at rest) may begin before `first` ends,
+/// so that the two run as one section through a smooth corner ([`Section::overlapped`]): the
+/// summed motion keeps the position limits and the velocity, acceleration and jerk limits less
+/// `margin` (a fraction, as [`TimingOptions::limit_margin`]), and `accept` (e.g. a clearance
+/// rule) holds for every position of the overlap. 0 when no overlap fits. Deterministic.
+///
+/// The overlaps that fit need not form one interval: a short overlap adds the jerk ramps at
+/// the end of `first` and at the start of `next`, a longer one lets the ramp of `next` end
+/// before that of `first` begins. So the overlaps are scanned downwards from the largest in
+/// 10 ms steps on a 1 ms grid, the first that fits is refined by bisection towards the next
+/// step, and the result is checked again on a 0.25 ms grid (a smaller one where that check
+/// fails).
+pub fn corner_overlap(
+    first: &Section,
+    next: &Section,
+    limits: &JointLimits,
+    margin: f64,
+    max_overlap: f64,
+    accept: &mut dyn FnMut(&Joints) -> bool,
+) -> f64 {
+    let most = max_overlap.min(first.duration()).min(next.duration());
+    if most.is_nan() || most <= 0.0 {
+        return 0.0;
+    }
+    let mut hint = None;
+    let mut fits = |o: f64, step: f64, accept: &mut dyn FnMut(&Joints) -> bool| {
+        overlap_fits(first, next, limits, margin, o, step, accept, &mut hint)
+    };
+    let steps = (most / OVERLAP_SCAN).ceil() as usize;
+    let Some(k) = (0..steps).find(|&k| fits(most - k as f64 * OVERLAP_SCAN, 1e-3, accept)) else {
+        return 0.0;
+    };
+    let mut lo = most - k as f64 * OVERLAP_SCAN;
+    if k > 0 {
+        let mut hi = lo + OVERLAP_SCAN;
+        for _ in 0..6 {
+            let mid = 0.5 * (lo + hi);
+            if fits(mid, 1e-3, accept) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+    }
+    for _ in 0..8 {
+        if lo <= 1e-4 {
+            break;
+        }
+        if fits(lo, 2.5e-4, accept) {
+            return lo;
+        }
+        lo -= 1e-3;
+    }
+    0.0
+}
+
 /// Times `path` within `limits`.
 ///
 /// # Errors

@@ -40,6 +40,12 @@ pub struct Section {
     /// The section runs this many times slower than its profile (≥ 1; see
     /// [`Section::slow_down`]).
     stretch: f64,
+    /// When not empty, the section is these sections with their start times `[s]` (before any
+    /// slow-down of the whole), each begun before the one before it ends: the state is the
+    /// first part's start plus every part's displacement since its own start (see
+    /// [`Section::overlapped`]). `path`, `profile`, `s_curve` and `spline` are then the first
+    /// part's, kept for the figures only.
+    parts: Vec<(f64, Section)>,
 }
 
 /// Base state (q, q̇, q̈, q⃛) of the unfiltered profile at time `t` (rest outside).
@@ -105,7 +111,75 @@ impl Section {
             end,
             cumulative,
             stretch: 1.0,
+            parts: Vec::new(),
         }
+    }
+
+    /// This section with `next` begun `overlap` `[s]` before this one ends (clamped to
+    /// `[0, duration]`), as one section: the state is the sum of both motions' displacements,
+    /// so positions, velocities, accelerations and jerks add, and a corner between a motion
+    /// that ends at rest and one that starts from rest becomes a smooth passage (continuous
+    /// velocity and acceleration, the jerks summed). `next` should start where this section
+    /// ends. Overlapping an overlapped section adds one more part. Whether the sum keeps the
+    /// limits is the caller's to check ([`corner_overlap`](super::corner_overlap) does).
+    #[must_use]
+    pub fn overlapped(self, next: Section, overlap: f64) -> Section {
+        let begin = self.duration() - overlap.clamp(0.0, self.duration());
+        let mut parts = if self.parts.is_empty() || self.stretch != 1.0 {
+            vec![(0.0, self)]
+        } else {
+            self.parts
+        };
+        parts.push((begin, next));
+        let first = &parts[0].1;
+        let last = &parts[parts.len() - 1].1;
+        Section {
+            path: first.path.clone(),
+            profile: first.profile.clone(),
+            window: 0.0,
+            s_curve: first.s_curve,
+            spline: first.spline.clone(),
+            start: first.start,
+            end: last.end,
+            cumulative: Vec::new(),
+            stretch: 1.0,
+            parts,
+        }
+    }
+
+    /// The parts of an overlapped section with their start times `[s]` (empty otherwise).
+    pub fn parts(&self) -> &[(f64, Section)] {
+        &self.parts
+    }
+
+    /// State of an overlapped section at local time `t` before any slow-down of the whole.
+    fn parts_state(&self, t: f64, positions_only: bool) -> [Joints; 4] {
+        if t >= self.own_duration() {
+            return [self.end, [0.0; 6], [0.0; 6], [0.0; 6]];
+        }
+        let mut out = [self.start, [0.0; 6], [0.0; 6], [0.0; 6]];
+        for (begin, part) in &self.parts {
+            let local = t - begin;
+            if local <= 0.0 {
+                continue;
+            }
+            let st = if local >= part.duration() {
+                [part.end, [0.0; 6], [0.0; 6], [0.0; 6]]
+            } else if positions_only {
+                [part.position(local), [0.0; 6], [0.0; 6], [0.0; 6]]
+            } else {
+                part.state(local)
+            };
+            for j in 0..6 {
+                out[0][j] += st[0][j] - part.start[j];
+            }
+            for k in 1..4 {
+                for j in 0..6 {
+                    out[k][j] += st[k][j];
+                }
+            }
+        }
+        out
     }
 
     /// Runs the section `factor` (≥ 1) times slower: the same path, every time stretched by
@@ -148,8 +222,11 @@ impl Section {
     }
 
     /// Where the section passes its `i`-th point: the spline's knot, or the middle of the
-    /// point's blend on the path.
+    /// point's blend on the path (of the first part for an overlapped section).
     pub fn mark(&self, i: usize) -> f64 {
+        if let Some((_, first)) = self.parts.first() {
+            return first.mark(i);
+        }
         match &self.spline {
             Some(sp) => sp.knots.get(i).copied().unwrap_or(sp.length()),
             None => self.path.marks[i],
@@ -163,6 +240,13 @@ impl Section {
 
     /// Duration before any slow-down `[s]`.
     fn own_duration(&self) -> f64 {
+        if !self.parts.is_empty() {
+            return self
+                .parts
+                .iter()
+                .map(|(begin, part)| begin + part.duration())
+                .fold(0.0, f64::max);
+        }
         match &self.s_curve {
             Some(c) => c.duration,
             None => self.profile.duration() + self.window,
@@ -176,6 +260,9 @@ impl Section {
     }
 
     fn own_time_at_s(&self, s: f64) -> f64 {
+        if let Some((_, first)) = self.parts.first() {
+            return first.time_at_s(s);
+        }
         let Some(c) = &self.s_curve else {
             return self.profile.time_at_s(s);
         };
@@ -260,6 +347,9 @@ impl Section {
 
     /// State at local time `t` of the profile before any slow-down.
     fn own_state(&self, t: f64) -> [Joints; 4] {
+        if !self.parts.is_empty() {
+            return self.parts_state(t, false);
+        }
         if let Some(c) = &self.s_curve {
             return self.along(c, t);
         }
@@ -287,6 +377,9 @@ impl Section {
     /// Positions only at local time `t`.
     pub fn position(&self, t: f64) -> Joints {
         let t = t / self.stretch;
+        if !self.parts.is_empty() {
+            return self.parts_state(t, true)[0];
+        }
         if let Some(c) = &self.s_curve {
             return self.along(c, t)[0];
         }
@@ -361,6 +454,31 @@ impl Trajectory {
                 (old_starts.get(k), self.starts.get(k), self.sections.get(k))
             {
                 *t = new + (*t - old) * sec.time_scale() / old_scales[k];
+            }
+        }
+    }
+}
+
+impl Trajectory {
+    /// Begins section `k` `overlap` `[s]` before section `k − 1` ends, the two becoming one
+    /// overlapped section ([`Section::overlapped`]); the later sections and the waypoint times
+    /// move earlier by the overlap. Nothing happens for `k` = 0 or out of range.
+    pub fn overlap_sections(&mut self, k: usize, overlap: f64) {
+        if k == 0 || k >= self.sections.len() {
+            return;
+        }
+        let next = self.sections.remove(k);
+        let first = self.sections.remove(k - 1);
+        let overlap = overlap.clamp(0.0, first.duration());
+        let boundary = self.starts[k];
+        self.sections.insert(k - 1, first.overlapped(next, overlap));
+        self.starts.remove(k);
+        for start in &mut self.starts[k..] {
+            *start -= overlap;
+        }
+        for t in &mut self.waypoint_times {
+            if *t >= boundary - 1e-12 {
+                *t -= overlap;
             }
         }
     }
