@@ -19,6 +19,11 @@
 //!   ([`TimingOptions::filter_acceleration_scales`]). A via point that the filter would cut by
 //!   more than the tolerance gets a tighter blend, and at last becomes a stop.
 //!
+//! A stop between two sections can afterwards be passed in motion: [`corner_overlap`] finds
+//! how early the second may begin (its motion added to the end of the first) within the
+//! limits and a caller's rule on the positions, and [`Trajectory::overlap_sections`] makes the
+//! two one section ([`Section::overlapped`]).
+//!
 //! ```
 //! use motion::timing::{retime, JointLimits, JointPath, TimingOptions};
 //! use motion::sample::Timed;
