@@ -16,7 +16,9 @@
 //! the two motions added up as one section (`motion::timing::corner_overlap`, jerk-limited,
 //! velocity and acceleration continuous), as long as the TCP keeps to the vertical line until
 //! it is within half the cell's `approach_height` of the top, so the carried disc leaves the
-//! line only well above every bar. A line, the IK points of a straight Cartesian line, follows a natural cubic
+//! line only well above every bar. Should the validation refuse a plan with passed tops (a
+//! fixture near a bar that the rule knows nothing of), the plan is timed again stopping at
+//! every top and validated again. A line, the IK points of a straight Cartesian line, follows a natural cubic
 //! spline through them with a jerk-limited S-curve of its parameter; a direct transfer is one
 //! straight joint segment with a synchronised S-curve; a transfer with planned detours stops
 //! at each detour waypoint (the planner checked the straight segments between them), each
@@ -1246,6 +1248,42 @@ fn sample(robot: &Robot, segments: &[Segment], period: f64) -> Vec<Point> {
     out
 }
 
+/// The blended timing of `pieces` (the builder's, the current one last) with the top rule
+/// `corner` (none: stop at every line top): the samples and the cycle time; sets the gripper
+/// events' times and the KRL approximation of the tops (passed: approximated).
+fn timed_blended(
+    robot: &Robot,
+    cell: &Cell,
+    b: &mut Builder,
+    pieces: &[Piece],
+    corner: Option<&TopCorner>,
+) -> Result<(Vec<Point>, f64), PlanError> {
+    let (points, ends, total, rounded) = blended(
+        robot,
+        &b.zones,
+        corner,
+        pieces,
+        cell.motion.gripper_dwell,
+        cell.motion.sample_period,
+    )?;
+    for (e, t) in b.events.iter_mut().zip(ends) {
+        e.time = t;
+    }
+    // the robot does not stop at a top passed by the timing: approximated in KRL too
+    let last = b.krl.iter().rposition(|s| matches!(s, KrlStep::Ptp { .. }));
+    for &(piece, waypoint, step) in &b.top_steps {
+        let passed = rounded
+            .get(piece)
+            .and_then(|r| r.get(waypoint))
+            .copied()
+            .unwrap_or(false);
+        if let Some(KrlStep::Ptp { approximate, .. }) = b.krl.get_mut(step) {
+            *approximate = passed && Some(step) != last;
+        }
+    }
+    Ok((points, total))
+}
+
 /// Checks every sample against the position, velocity, acceleration and jerk limits; the jerk
 /// twice: as reported by the timing, and as the finite difference of the accelerations between
 /// consecutive samples (what a controller replaying the samples sees). Returns the worst margin.
@@ -1780,40 +1818,17 @@ pub fn plan_with_progress(
     }
     progress("timing");
     let period = cell.motion.sample_period;
-    let (points, cycle_time) = match options.timing {
+    let corner = TopCorner::for_cell(&cell);
+    let mut pieces = Vec::new();
+    let (mut points, mut cycle_time) = match options.timing {
         TimingMode::Stops => (
             sample(&robot, &b.segments, period),
             b.segments.iter().map(Segment::duration).sum(),
         ),
         TimingMode::Blended => {
-            let mut pieces = std::mem::take(&mut b.pieces);
+            pieces = std::mem::take(&mut b.pieces);
             pieces.push(b.current.clone());
-            let corner = TopCorner::for_cell(&cell);
-            let (points, ends, total, rounded) = blended(
-                &robot,
-                &b.zones,
-                Some(&corner),
-                &pieces,
-                cell.motion.gripper_dwell,
-                period,
-            )?;
-            for (e, t) in b.events.iter_mut().zip(ends) {
-                e.time = t;
-            }
-            // the robot does not stop at a top passed by the timing: approximated in KRL too
-            for &(piece, waypoint, step) in &b.top_steps {
-                let passed = rounded
-                    .get(piece)
-                    .and_then(|r| r.get(waypoint))
-                    .copied()
-                    .unwrap_or(false);
-                if let (true, Some(KrlStep::Ptp { approximate, .. })) =
-                    (passed, b.krl.get_mut(step))
-                {
-                    *approximate = true;
-                }
-            }
-            (points, total)
+            timed_blended(&robot, &cell, &mut b, &pieces, Some(&corner))?
         }
     };
     let (mut p2p, mut trapezoids) = (0.0, 0.0);
@@ -1842,9 +1857,30 @@ pub fn plan_with_progress(
     stage("timing", &mut clock, &mut stages);
 
     progress("validation");
-    let worst = validate_limits(&robot, &points)?;
-    let speed_zones = validate_zones(&robot, &b.zones, &points, period)?;
-    let (least, checks) = validate_collisions(&cell, &robot, &points, &b.events)?;
+    let zones = b.zones.clone();
+    let validate = |points: &[Point], events: &[Event]| -> Result<_, PlanError> {
+        let worst = validate_limits(&robot, points)?;
+        let speed_zones = validate_zones(&robot, &zones, points, period)?;
+        let (least, checks) = validate_collisions(&cell, &robot, points, events)?;
+        Ok((worst, speed_zones, least, checks))
+    };
+    let mut validated = validate(&points, &b.events);
+    let passed_tops = b.krl.iter().enumerate().any(|(k, s)| {
+        matches!(
+            s,
+            KrlStep::Ptp {
+                approximate: true,
+                ..
+            }
+        ) && b.top_steps.iter().any(|t| t.2 == k)
+    });
+    if validated.is_err() && options.timing == TimingMode::Blended && passed_tops {
+        // A passed top that the validation refuses (a fixture the top rule knows nothing
+        // of): the whole plan stops at the tops instead, and is validated again.
+        (points, cycle_time) = timed_blended(&robot, &cell, &mut b, &pieces, None)?;
+        validated = validate(&points, &b.events);
+    }
+    let (worst, speed_zones, least, checks) = validated?;
     stage("validation", &mut clock, &mut stages);
 
     progress("scene");
@@ -2160,6 +2196,54 @@ mod tests {
         assert!(cut > 2e-3, "{cut}");
         // ... and keeps clear of every bar meanwhile (the hole is 3 mm wider than the bar)
         assert!(least > 2e-3 && least.is_finite(), "{least}");
+    }
+
+    #[test]
+    fn a_passed_top_that_does_not_validate_falls_back_to_the_stop() {
+        // A lip beside bar 1 towards bar 3, just outside the ring's rim (45 mm) and 4 to 8 mm
+        // below the carried ring's bottom at the top: the vertical line and a transfer from
+        // the top miss it, a corner that leaves the line below the top hits it.
+        let cell = Cell::default().with_discs(1);
+        let robot = robot_for(&cell).unwrap();
+        let bar = cell.bars[0].position;
+        let mut lipped = cell.clone();
+        lipped.obstacles.push(crate::cell::Fixture {
+            name: "lip".into(),
+            center: [bar[0], bar[1] + 0.052, 0.096],
+            size: [0.01, 0.01, 0.004],
+        });
+        let passed = plan(&cell, &PlanOptions::default()).unwrap().output;
+        match validate_collisions(&lipped, &robot, &passed.points, &passed.events) {
+            Err(PlanError::Collision { a, b, .. }) => assert!(a == "lip" || b == "lip"),
+            other => panic!("{other:?}"),
+        }
+        let stopping = plan(&lipped, &PlanOptions::default()).unwrap();
+        let stopped = &stopping.output;
+        let s = &stopped.summary;
+        assert!(
+            s.cycle_time > passed.summary.cycle_time + 0.2,
+            "{}",
+            s.cycle_time
+        );
+        // stopping at every top: the robot comes to rest inside the pieces, and KRL does not
+        // approximate the tops
+        let least = least_speed_inside_pieces(&stopping, &robot);
+        assert!(least.iter().any(|&v| v < 1e-3), "{least:?}");
+        let exact = |o: &PlanOutput| {
+            o.krl
+                .iter()
+                .filter(|s| {
+                    matches!(
+                        s,
+                        KrlStep::Ptp {
+                            approximate: false,
+                            ..
+                        }
+                    )
+                })
+                .count()
+        };
+        assert!(exact(stopped) > exact(&passed));
     }
 
     #[test]
