@@ -2152,12 +2152,12 @@ mod tests {
         assert_eq!(exact, blended.output.events.len() + 3);
     }
 
-    #[test]
-    fn the_carried_ring_clears_the_bars_through_the_passed_tops() {
-        let cell = Cell::default().with_discs(2);
-        let robot = robot_for(&cell).unwrap();
-        let out = plan(&cell, &PlanOptions::default()).unwrap().output;
-        let mut world = collision_world(&cell, &robot).unwrap();
+    /// Over a plan of `cell` (default timing): the least distance between the carried disc and
+    /// any bar [m], and the farthest the TCP is off a bar's axis (within 5 cm of it) while
+    /// more than 2 mm below the line tops [m].
+    fn carried_clearance(cell: &Cell, robot: &Robot) -> (f64, f64) {
+        let out = plan(cell, &PlanOptions::default()).unwrap().output;
+        let mut world = collision_world(cell, robot).unwrap();
         let top = cell.transfer_height();
         let (mut least, mut cut): (f64, f64) = (f64::INFINITY, 0.0);
         let mut next = 0;
@@ -2183,7 +2183,6 @@ mod tests {
                     least = least.min(d.distance);
                 }
             }
-            // how far the TCP is off a bar's axis while below the line tops
             let tcp = robot.tcp_pose(&p.positions).translation.vector;
             for b in &cell.bars {
                 let off = (tcp.x - b.position[0]).hypot(tcp.y - b.position[1]);
@@ -2192,10 +2191,35 @@ mod tests {
                 }
             }
         }
+        (least, cut)
+    }
+
+    #[test]
+    fn the_carried_ring_clears_the_bars_through_the_passed_tops() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        let (least, cut) = carried_clearance(&cell, &robot);
         // the corners are cut: the ring leaves the vertical line below the top ...
         assert!(cut > 2e-3, "{cut}");
         // ... and keeps clear of every bar meanwhile (the hole is 3 mm wider than the bar)
         assert!(least > 2e-3 && least.is_finite(), "{least}");
+    }
+
+    /// Figures: `cargo test --release -p tamp --lib -- --ignored carried_clearance_figures
+    /// --nocapture`.
+    #[test]
+    #[ignore]
+    fn carried_clearance_figures() {
+        for n in 1..=6 {
+            let cell = Cell::default().with_discs(n);
+            let robot = robot_for(&cell).unwrap();
+            let (least, cut) = carried_clearance(&cell, &robot);
+            println!(
+                "n = {n}: carried disc to bar {:.2} mm, TCP off the axis below the top {:.1} mm",
+                least * 1e3,
+                cut * 1e3
+            );
+        }
     }
 
     #[test]
