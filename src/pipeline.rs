@@ -989,18 +989,19 @@ fn corner_at(
         s
     };
     let short = traj.sections[slowed].duration();
-    let mut best: Option<(f64, f64, f64)> = None;
-    for &factor in &CORNER_SLOW_DOWNS {
+    let pair = |factor: f64| {
         let mut pair = [first.clone(), next.clone()];
         pair[slowed + 1 - s].slow_down(factor);
-        let overlap = motion::timing::corner_overlap(
-            &pair[0],
-            &pair[1],
-            &robot.limits,
-            options.limit_margin,
-            most,
-            &mut |q| rule.keeps(top, &robot.tcp_pose(q).translation.vector),
-        );
+        pair
+    };
+    let mut keeps = |q: &Joints| rule.keeps(top, &robot.tcp_pose(q).translation.vector);
+    // (gain, overlap, factor), compared on the 1 ms grid; the best is confirmed
+    let mut best: Option<(f64, f64, f64)> = None;
+    for &factor in &CORNER_SLOW_DOWNS {
+        let [a, b] = pair(factor);
+        let margin = options.limit_margin;
+        let overlap =
+            motion::timing::rough_corner_overlap(&a, &b, &robot.limits, margin, most, &mut keeps);
         let gain = overlap - (factor - 1.0) * short;
         match best {
             Some((g, _, _)) if gain <= g && g > 0.0 => break,
@@ -1008,8 +1009,17 @@ fn corner_at(
             _ => best = Some((gain, overlap, factor)),
         }
     }
-    best.filter(|b| b.0 > 0.0)
-        .map(|(_, overlap, factor)| (overlap, slowed, factor))
+    let (_, rough, factor) = best.filter(|b| b.0 > 0.0)?;
+    let [a, b] = pair(factor);
+    let overlap = motion::timing::confirm_corner_overlap(
+        &a,
+        &b,
+        &robot.limits,
+        options.limit_margin,
+        rough,
+        &mut keeps,
+    );
+    (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
 }
 
 /// How many times slower segment `seg` must run for the TCP to keep the zones' speeds

@@ -543,7 +543,7 @@ fn overlap_fits(
     }
 }
 
-/// Step `[s]` of the scan for the largest overlap in [`corner_overlap`].
+/// Step `[s]` of the scan for the largest overlap in [`rough_corner_overlap`].
 const OVERLAP_SCAN: f64 = 1e-2;
 
 /// The largest overlap `[s]` (at most `max_overlap` and the shorter section's duration) with
@@ -552,14 +552,27 @@ const OVERLAP_SCAN: f64 = 1e-2;
 /// summed motion keeps the position limits and the velocity, acceleration and jerk limits less
 /// `margin` (a fraction, as [`TimingOptions::limit_margin`]), and `accept` (e.g. a clearance
 /// rule) holds for every position of the overlap. 0 when no overlap fits. Deterministic.
+/// [`rough_corner_overlap`] and then [`confirm_corner_overlap`].
+pub fn corner_overlap(
+    first: &Section,
+    next: &Section,
+    limits: &JointLimits,
+    margin: f64,
+    max_overlap: f64,
+    accept: &mut dyn FnMut(&Joints) -> bool,
+) -> f64 {
+    let rough = rough_corner_overlap(first, next, limits, margin, max_overlap, accept);
+    confirm_corner_overlap(first, next, limits, margin, rough, accept)
+}
+
+/// [`corner_overlap`] checked on a 1 ms grid only: to compare candidates before confirming
+/// the one chosen with [`confirm_corner_overlap`].
 ///
 /// The overlaps that fit need not form one interval: a short overlap adds the jerk ramps at
 /// the end of `first` and at the start of `next`, a longer one lets the ramp of `next` end
 /// before that of `first` begins. So the overlaps are scanned downwards from the largest in
-/// 10 ms steps on a 1 ms grid, the first that fits is refined by bisection towards the next
-/// step, and the result is checked again on a 0.25 ms grid (a smaller one where that check
-/// fails).
-pub fn corner_overlap(
+/// 10 ms steps, and the first that fits is refined by bisection towards the next step.
+pub fn rough_corner_overlap(
     first: &Section,
     next: &Section,
     limits: &JointLimits,
@@ -572,11 +585,11 @@ pub fn corner_overlap(
         return 0.0;
     }
     let mut hint = None;
-    let mut fits = |o: f64, step: f64, accept: &mut dyn FnMut(&Joints) -> bool| {
-        overlap_fits(first, next, limits, margin, o, step, accept, &mut hint)
+    let mut fits = |o: f64, accept: &mut dyn FnMut(&Joints) -> bool| {
+        overlap_fits(first, next, limits, margin, o, 1e-3, accept, &mut hint)
     };
     let steps = (most / OVERLAP_SCAN).ceil() as usize;
-    let Some(k) = (0..steps).find(|&k| fits(most - k as f64 * OVERLAP_SCAN, 1e-3, accept)) else {
+    let Some(k) = (0..steps).find(|&k| fits(most - k as f64 * OVERLAP_SCAN, accept)) else {
         return 0.0;
     };
     let mut lo = most - k as f64 * OVERLAP_SCAN;
@@ -584,18 +597,34 @@ pub fn corner_overlap(
         let mut hi = lo + OVERLAP_SCAN;
         for _ in 0..6 {
             let mid = 0.5 * (lo + hi);
-            if fits(mid, 1e-3, accept) {
+            if fits(mid, accept) {
                 lo = mid;
             } else {
                 hi = mid;
             }
         }
     }
+    lo
+}
+
+/// `overlap` (from [`rough_corner_overlap`]) checked again on a 0.25 ms grid as
+/// [`corner_overlap`] asks, 1 ms less at a time where that check fails (at most 8 times): the
+/// overlap that passes, or 0.
+pub fn confirm_corner_overlap(
+    first: &Section,
+    next: &Section,
+    limits: &JointLimits,
+    margin: f64,
+    overlap: f64,
+    accept: &mut dyn FnMut(&Joints) -> bool,
+) -> f64 {
+    let mut hint = None;
+    let mut lo = overlap.min(first.duration()).min(next.duration());
     for _ in 0..8 {
-        if lo <= 1e-4 {
+        if lo.is_nan() || lo <= 1e-4 {
             break;
         }
-        if fits(lo, 2.5e-4, accept) {
+        if overlap_fits(first, next, limits, margin, lo, 2.5e-4, accept, &mut hint) {
             return lo;
         }
         lo -= 1e-3;
