@@ -45,6 +45,12 @@ pub struct Section {
     /// [`Section::cap_speed`]), the section follows this profile of its arc length instead of
     /// `s_curve`.
     capped: Option<CappedCurve>,
+    /// When not empty, the section is these sections with their start times `[s]` (before any
+    /// slow-down of the whole), each begun before the one before it ends: the state is the
+    /// first part's start plus every part's displacement since its own start (see
+    /// [`Section::overlapped`]). `path`, `profile`, `s_curve` and `spline` are then the first
+    /// part's, kept for the figures only.
+    parts: Vec<(f64, Section)>,
 }
 
 /// Base state (q, q̇, q̈, q⃛) of the unfiltered profile at time `t` (rest outside).
@@ -111,13 +117,19 @@ impl Section {
             cumulative,
             stretch: 1.0,
             capped: None,
+            parts: Vec::new(),
         }
     }
 
     /// Whether the section is one straight segment following an S-curve (not a spline), the
     /// kind [`Section::cap_speed`] applies to.
     pub fn is_straight(&self) -> bool {
-        self.s_curve.is_some() && self.spline.is_none() && self.path.pieces.len() == 1
+        self.s_curve.is_some()
+            && self.spline.is_none()
+            && self.parts.is_empty()
+            && self.capped.is_none()
+            && self.stretch == 1.0
+            && self.path.pieces.len() == 1
     }
 
     /// Makes a straight section follow `curve` (a profile of its arc length from 0 to the
@@ -135,6 +147,74 @@ impl Section {
     /// The capped profile the section follows, if any.
     pub fn capped(&self) -> Option<&CappedCurve> {
         self.capped.as_ref()
+    }
+
+    /// This section with `next` begun `overlap` `[s]` before this one ends (clamped to
+    /// `[0, duration]`), as one section: the state is the sum of both motions' displacements,
+    /// so positions, velocities, accelerations and jerks add, and a corner between a motion
+    /// that ends at rest and one that starts from rest becomes a smooth passage (continuous
+    /// velocity and acceleration, the jerks summed). `next` should start where this section
+    /// ends. Overlapping an overlapped section adds one more part. Whether the sum keeps the
+    /// limits is the caller's to check ([`corner_overlap`](super::corner_overlap) does).
+    #[must_use]
+    pub fn overlapped(self, next: Section, overlap: f64) -> Section {
+        let begin = self.duration() - overlap.clamp(0.0, self.duration());
+        let mut parts = if self.parts.is_empty() || self.stretch != 1.0 {
+            vec![(0.0, self)]
+        } else {
+            self.parts
+        };
+        parts.push((begin, next));
+        let first = &parts[0].1;
+        let last = &parts[parts.len() - 1].1;
+        Section {
+            path: first.path.clone(),
+            profile: first.profile.clone(),
+            window: 0.0,
+            s_curve: first.s_curve,
+            spline: first.spline.clone(),
+            start: first.start,
+            end: last.end,
+            cumulative: Vec::new(),
+            stretch: 1.0,
+            capped: None,
+            parts,
+        }
+    }
+
+    /// The parts of an overlapped section with their start times `[s]` (empty otherwise).
+    pub fn parts(&self) -> &[(f64, Section)] {
+        &self.parts
+    }
+
+    /// State of an overlapped section at local time `t` before any slow-down of the whole.
+    fn parts_state(&self, t: f64, positions_only: bool) -> [Joints; 4] {
+        if t >= self.own_duration() {
+            return [self.end, [0.0; 6], [0.0; 6], [0.0; 6]];
+        }
+        let mut out = [self.start, [0.0; 6], [0.0; 6], [0.0; 6]];
+        for (begin, part) in &self.parts {
+            let local = t - begin;
+            if local <= 0.0 {
+                continue;
+            }
+            let st = if local >= part.duration() {
+                [part.end, [0.0; 6], [0.0; 6], [0.0; 6]]
+            } else if positions_only {
+                [part.position(local), [0.0; 6], [0.0; 6], [0.0; 6]]
+            } else {
+                part.state(local)
+            };
+            for j in 0..6 {
+                out[0][j] += st[0][j] - part.start[j];
+            }
+            for k in 1..4 {
+                for j in 0..6 {
+                    out[k][j] += st[k][j];
+                }
+            }
+        }
+        out
     }
 
     /// Runs the section `factor` (≥ 1) times slower: the same path, every time stretched by
@@ -177,8 +257,11 @@ impl Section {
     }
 
     /// Where the section passes its `i`-th point: the spline's knot, or the middle of the
-    /// point's blend on the path.
+    /// point's blend on the path (of the first part for an overlapped section).
     pub fn mark(&self, i: usize) -> f64 {
+        if let Some((_, first)) = self.parts.first() {
+            return first.mark(i);
+        }
         match &self.spline {
             Some(sp) => sp.knots.get(i).copied().unwrap_or(sp.length()),
             None => self.path.marks[i],
@@ -192,6 +275,13 @@ impl Section {
 
     /// Duration before any slow-down `[s]`.
     fn own_duration(&self) -> f64 {
+        if !self.parts.is_empty() {
+            return self
+                .parts
+                .iter()
+                .map(|(begin, part)| begin + part.duration())
+                .fold(0.0, f64::max);
+        }
         if let Some(c) = &self.capped {
             return c.duration;
         }
@@ -208,6 +298,9 @@ impl Section {
     }
 
     fn own_time_at_s(&self, s: f64) -> f64 {
+        if let Some((_, first)) = self.parts.first() {
+            return first.time_at_s(s);
+        }
         if let Some(c) = &self.capped {
             return c.time_at(s);
         }
@@ -300,6 +393,9 @@ impl Section {
 
     /// State at local time `t` of the profile before any slow-down.
     fn own_state(&self, t: f64) -> [Joints; 4] {
+        if !self.parts.is_empty() {
+            return self.parts_state(t, false);
+        }
         if let Some(c) = &self.capped {
             return self.along_at(c.at(t), t >= c.duration);
         }
@@ -330,6 +426,9 @@ impl Section {
     /// Positions only at local time `t`.
     pub fn position(&self, t: f64) -> Joints {
         let t = t / self.stretch;
+        if !self.parts.is_empty() {
+            return self.parts_state(t, true)[0];
+        }
         if let Some(c) = &self.capped {
             return self.along_at(c.at(t), t >= c.duration)[0];
         }
@@ -422,6 +521,31 @@ impl Trajectory {
             ) {
                 let share = if was > 0.0 { (*t - old) / was } else { 0.0 };
                 *t = new + share * sec.duration();
+            }
+        }
+    }
+}
+
+impl Trajectory {
+    /// Begins section `k` `overlap` `[s]` before section `k − 1` ends, the two becoming one
+    /// overlapped section ([`Section::overlapped`]); the later sections and the waypoint times
+    /// move earlier by the overlap. Nothing happens for `k` = 0 or out of range.
+    pub fn overlap_sections(&mut self, k: usize, overlap: f64) {
+        if k == 0 || k >= self.sections.len() {
+            return;
+        }
+        let next = self.sections.remove(k);
+        let first = self.sections.remove(k - 1);
+        let overlap = overlap.clamp(0.0, first.duration());
+        let boundary = self.starts[k];
+        self.sections.insert(k - 1, first.overlapped(next, overlap));
+        self.starts.remove(k);
+        for start in &mut self.starts[k..] {
+            *start -= overlap;
+        }
+        for t in &mut self.waypoint_times {
+            if *t >= boundary - 1e-12 {
+                *t -= overlap;
             }
         }
     }
