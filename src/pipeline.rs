@@ -1949,12 +1949,27 @@ pub fn plan_with_progress(
             }
         ) && b.top_steps.iter().any(|t| t.2 == k)
     });
+    let mut fallback = false;
     if validated.is_err() && options.timing == TimingMode::Blended && passed_tops {
         // A passed top that the validation refuses (a fixture the top rule knows nothing
         // of): the whole plan stops at the tops instead, and is validated again.
         (points, cycle_time) = timed_blended(&robot, &cell, &mut b, &pieces, None)?;
         validated = validate(&points, &b.events);
+        fallback = true;
     }
+    let line_tops_passed = b
+        .top_steps
+        .iter()
+        .filter(|t| {
+            matches!(
+                b.krl.get(t.2),
+                Some(KrlStep::Ptp {
+                    approximate: true,
+                    ..
+                })
+            )
+        })
+        .count();
     let (worst, speed_zones, least, checks) = validated?;
     stage("validation", &mut clock, &mut stages);
 
@@ -1987,6 +2002,9 @@ pub fn plan_with_progress(
         worst_limit_margin: worst,
         least_clearance: Some(least),
         collision_checks: checks,
+        line_tops: b.top_steps.len(),
+        line_tops_passed,
+        line_tops_fallback: fallback,
         speed_zones,
     };
     let output = PlanOutput {
@@ -2343,6 +2361,11 @@ mod tests {
                 .count()
         };
         assert!(exact(stopped) > exact(&passed));
+        // the summary says so
+        assert!(s.line_tops_fallback && s.line_tops_passed == 0 && s.line_tops > 0);
+        let p = &passed.summary;
+        assert!(!p.line_tops_fallback && p.line_tops_passed > 0, "{p:?}");
+        assert!(p.line_tops_passed <= p.line_tops && p.line_tops == s.line_tops);
     }
 
     #[test]

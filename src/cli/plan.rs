@@ -173,6 +173,17 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
             let _ = writeln!(out, "least clearance: not checked");
         }
     }
+    let _ = writeln!(
+        out,
+        "line tops: {} of {} passed without stopping{}",
+        s.line_tops_passed,
+        s.line_tops,
+        if s.line_tops_fallback {
+            " (the passed corners did not validate: timed again stopping at every top)"
+        } else {
+            ""
+        }
+    );
     for z in &s.speed_zones {
         let _ = writeln!(
             out,

@@ -211,6 +211,14 @@ pub struct Summary {
     pub least_clearance: Option<LeastClearance>,
     /// Collision checks of the final validation.
     pub collision_checks: usize,
+    /// Tops of approach and retreat lines between two motions (where the line meets a
+    /// transfer).
+    pub line_tops: usize,
+    /// Of those, the tops the robot passes without stopping.
+    pub line_tops_passed: usize,
+    /// True when the plan with passed tops failed its validation and was timed again stopping
+    /// at every top (a fixture near a bar that only a passed corner hits).
+    pub line_tops_fallback: bool,
     /// How fast the TCP went in each reduced-speed zone of the cell (none: no zones).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<ZoneSpeed>,
@@ -482,6 +490,9 @@ pub(crate) mod tests {
                     time: 0.2,
                 }),
                 collision_checks: 100,
+                line_tops: 0,
+                line_tops_passed: 0,
+                line_tops_fallback: false,
                 speed_zones: Vec::new(),
             },
             scene: Scene {
