@@ -149,6 +149,20 @@ pub enum PlanError {
         /// The planner's budget.
         iterations: usize,
     },
+    /// A transfer cannot start or end where it must (its start or goal configuration is in
+    /// collision, or too close to an obstacle).
+    #[error("the transfer {what} bar {bar} (disc {disc}) cannot be planned")]
+    TransferEnds {
+        /// `to` (carrying) or `empty to`.
+        what: &'static str,
+        /// Disc carried, or the disc about to be picked.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+        /// What the collision world says.
+        #[source]
+        source: motion::world::WorldError,
+    },
     /// The final check found a collision.
     #[error("validation: collision between {a} and {b} at t = {time:.3} s")]
     Collision {
@@ -604,7 +618,16 @@ impl Builder<'_> {
         bar: u8,
         carrying: bool,
     ) -> Result<(), PlanError> {
-        match transfer_path(self.cell, &self.world, &self.q, &q1, carrying)? {
+        let planned =
+            transfer_path(self.cell, &self.world, &self.q, &q1, carrying).map_err(|source| {
+                PlanError::TransferEnds {
+                    what: if carrying { "to" } else { "empty to" },
+                    disc,
+                    bar,
+                    source,
+                }
+            })?;
+        match planned {
             Ok(t) => {
                 self.planned += usize::from(t.detour);
                 // A detour stops at each of its waypoints: the planner checked the straight

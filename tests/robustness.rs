@@ -1,0 +1,116 @@
+//! Random layouts never make `tamp plan` or `tamp reach` panic: each ends in a validated plan
+//! or in an error that names what is wrong, in every timing and motion-in-the-loop mode.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use tamp::cell::{Cell, Fixture, SpeedZoneSpec};
+use tamp::feasibility::{Feasibility, TaskCosts};
+use tamp::pipeline::{plan, robot_for, PlanOptions, TimingMode};
+use tamp::reach::{check_layout, ReachOptions};
+
+/// A layout near the default one, often broken: bars moved (overlapping, off the table, out of
+/// reach), a box dropped somewhere, a speed zone, other disc sizes and approach heights.
+fn random_cell(rng: &mut ChaCha8Rng) -> Cell {
+    let mut cell = Cell::default().with_discs(rng.gen_range(1..=3));
+    for bar in &mut cell.bars {
+        if rng.gen_bool(0.08) {
+            // anywhere, off the table or out of reach too
+            bar.position[0] += rng.gen_range(-0.35..0.6);
+            bar.position[1] += rng.gen_range(-0.3..0.3);
+        } else if rng.gen_bool(0.6) {
+            // on the table
+            bar.position[0] = (bar.position[0] + rng.gen_range(-0.15..0.25)).clamp(0.32, 0.78);
+            bar.position[1] = (bar.position[1] + rng.gen_range(-0.12..0.12)).clamp(-0.38, 0.38);
+        }
+    }
+    if rng.gen_bool(0.3) {
+        cell.obstacles.push(Fixture {
+            name: "box".into(),
+            center: [
+                rng.gen_range(0.2..0.9),
+                rng.gen_range(-0.4..0.4),
+                rng.gen_range(0.0..0.4),
+            ],
+            size: [rng.gen_range(0.01..0.2); 3],
+        });
+    }
+    if rng.gen_bool(0.3) {
+        cell.speed_zones.push(SpeedZoneSpec {
+            name: "zone".into(),
+            center: [rng.gen_range(0.3..0.8), rng.gen_range(-0.3..0.3), 0.2],
+            size: [rng.gen_range(0.05..0.4), rng.gen_range(0.05..0.4), 0.4],
+            max_speed: rng.gen_range(0.05..1.0),
+        });
+    }
+    if rng.gen_bool(0.2) {
+        cell.discs.largest = rng.gen_range(0.05..0.12);
+    }
+    if rng.gen_bool(0.2) {
+        cell.motion.approach_height = rng.gen_range(0.0..0.1);
+    }
+    cell
+}
+
+#[test]
+fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let (mut planned, mut refused) = (0, 0);
+    for case in 0..36 {
+        let cell = random_cell(&mut rng);
+        let options = PlanOptions {
+            timing: if rng.gen_bool(0.25) {
+                TimingMode::Stops
+            } else {
+                TimingMode::Blended
+            },
+            feasibility: if rng.gen_bool(0.3) {
+                Feasibility::Motion
+            } else {
+                Feasibility::Rules
+            },
+            task_costs: if rng.gen_bool(0.15) {
+                TaskCosts::Time
+            } else {
+                TaskCosts::Moves
+            },
+            ..PlanOptions::default()
+        };
+        let outcome = catch_unwind(AssertUnwindSafe(|| plan(&cell, &options)))
+            .unwrap_or_else(|_| panic!("case {case}: plan panicked on {cell:?} with {options:?}"));
+        match outcome {
+            Ok(p) => {
+                planned += 1;
+                let s = &p.output.summary;
+                assert!(s.cycle_time > 0.0 && s.samples > 1, "case {case}");
+                assert!(s.worst_limit_margin.margin >= -1e-6, "case {case}");
+                for z in &s.speed_zones {
+                    assert!(z.peak_speed <= z.max_speed * (1.0 + 1e-6), "case {case}");
+                }
+            }
+            Err(e) => {
+                refused += 1;
+                let text = tamp::error_chain(&e);
+                eprintln!("case {case}: {text}");
+                assert!(text.len() > 20, "case {case}: a reason, not {text:?}");
+            }
+        }
+        if let Ok(robot) = robot_for(&cell) {
+            let report = catch_unwind(AssertUnwindSafe(|| {
+                check_layout(&cell, &robot, &ReachOptions::default())
+            }))
+            .unwrap_or_else(|_| panic!("case {case}: reach panicked on {cell:?}"));
+            assert!(
+                report.workable || report.reason_text.is_some(),
+                "case {case}"
+            );
+        }
+    }
+    eprintln!("{planned} planned, {refused} refused");
+    // both kinds occur, or the layouts were not random enough to mean anything
+    assert!(
+        planned >= 5 && refused >= 5,
+        "{planned} planned, {refused} refused"
+    );
+}
