@@ -34,8 +34,8 @@
 //! whose TCP passes a zone is slowed near it, and the collision planner does not route around
 //! a zone (it is not an obstacle). A zone across the direct path 1 ↔ 3 makes the direct moves
 //! slow, and time costs then trade them for moves through bar 2: on
-//! `cells/hand_in_window.toml` (n = 3) 9 moves and 42.9 s against the fewest-moves plan's 7
-//! moves and 51.5 s. [`LoopReport::fewest_moves`]
+//! `cells/hand_in_window.toml` (n = 3) 9 moves and 42.0 s against the fewest-moves plan's 7
+//! moves and 50.1 s. [`LoopReport::fewest_moves`]
 //! gives the fewest-moves plan's cycle time next to the time-cost plan's.
 //!
 //! # Cache keys, and why they are sound
