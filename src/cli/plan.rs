@@ -123,13 +123,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `1 move`, `7 moves`.
+fn count(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
+
 fn print_summary(s: &Summary, dir: &std::path::Path) {
     // a closed pipe (`tamp plan | head`) is not an error
     let mut out = std::io::stdout().lock();
     let _ = writeln!(
         out,
-        "plan: {} discs, {} moves, {} waypoints",
-        s.discs, s.moves, s.waypoints
+        "plan: {}, {}, {}",
+        count(s.discs, "disc"),
+        count(s.moves, "move"),
+        count(s.waypoints, "waypoint")
     );
     let _ =
         writeln!(out,
@@ -215,13 +226,16 @@ fn print_loop(r: &LoopReport) {
     }
     if let Some(f) = &r.fewest_moves {
         if f.same_plan {
-            println!("the fewest-moves plan is the same plan ({} moves)", f.moves);
+            println!(
+                "the fewest-moves plan is the same plan ({})",
+                count(f.moves, "move")
+            );
         } else {
             println!(
-                "the fewest-moves plan differs: {} moves, predicted cycle time {:.3} s (time costs: {} moves{})",
-                f.moves,
+                "the fewest-moves plan differs: {}, predicted cycle time {:.3} s (time costs: {}{})",
+                count(f.moves, "move"),
                 f.predicted_cycle_time,
-                r.moves,
+                count(r.moves, "move"),
                 r.predicted_cycle_time
                     .map(|t| format!(", {t:.3} s, {:.1} % shorter", 100.0 * (1.0 - t / f.predicted_cycle_time)))
                     .unwrap_or_default()
