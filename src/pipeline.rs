@@ -946,15 +946,16 @@ pub(crate) fn time_piece(
             .collect(),
         None => Vec::new(),
     };
+    // The zones first: a transfer through one is capped near it, and its ends, near the bars,
+    // can still be joined to the lines.
+    let mut zoned = plain;
+    if !zones.is_empty() {
+        motion::zone::slow_down_for_zones(&mut zoned.trajectory, robot, zones);
+    }
     // The trajectory with the tops of `chosen` (a bit set over `tops`) passed where that
     // gains time, one after the other, and which were passed.
     let with = |chosen: usize| -> (motion::timing::TimedPath, Vec<bool>) {
-        let mut t = plain.clone();
-        // the zones first: a transfer through one is capped near it, and its ends, near the
-        // bars, can still be joined to the lines
-        if !zones.is_empty() {
-            motion::zone::slow_down_for_zones(&mut t.trajectory, robot, zones);
-        }
+        let mut t = zoned.clone();
         let mut rounded = vec![false; n];
         for (c, &k) in tops.iter().enumerate() {
             let Some(rule) = corner.filter(|_| chosen & (1 << c) != 0) else {
