@@ -279,6 +279,9 @@ pub struct ReportInput {
     pub discs: Vec<DiscTrack>,
     /// Reduced-speed zones.
     pub zones: Vec<ZoneBox>,
+    /// Per sample, the TCP's position [m] and speed [m/s] (from the Jacobian and the joint
+    /// velocities).
+    pub tcp: Vec<([f64; 3], f64)>,
 }
 
 impl ReportInput {
@@ -323,6 +326,14 @@ impl ReportInput {
             });
         }
         let frames = frames_at(robot, &samples, options.frame_period);
+        let mut jac = nalgebra::Matrix6xX::zeros(robot.chain.dof());
+        let tcp = samples
+            .iter()
+            .map(|s| {
+                let (p, v) = motion::zone::tcp_motion(robot, &s.positions, &s.velocities, &mut jac);
+                ([p.x, p.y, p.z], v.norm())
+            })
+            .collect();
         ReportInput {
             title: title.to_owned(),
             summary: Vec::new(),
@@ -340,6 +351,7 @@ impl ReportInput {
             statics: Vec::new(),
             discs: Vec::new(),
             zones: Vec::new(),
+            tcp,
         }
     }
 
@@ -625,7 +637,12 @@ mod tests {
         // One </script> per script element: the data cannot close its element early.
         assert_eq!(html.matches("</script>").count(), 3);
         assert!(html.contains("id=\"slider\""));
-        assert_eq!(html.matches("<svg").count(), 24, "6 joints × 4 quantities");
+        assert_eq!(
+            html.matches("<svg").count(),
+            25,
+            "6 joints × 4 quantities, and the TCP speed"
+        );
+        assert_eq!(html.matches("data-quantity=\"tcp-speed\"").count(), 1);
         for q in ["position", "velocity", "acceleration", "jerk"] {
             let svgs = html
                 .matches(&format!("data-quantity=\"{q}\" data-y-min"))

@@ -143,6 +143,49 @@ fn tick(v: f64) -> String {
     }
 }
 
+/// The end of a plot: value labels at `ticks`, the time range, the line of `value` over the
+/// samples (thinned; NaN left out) and the replay cursor; closes the SVG element.
+fn finish_plot(
+    out: &mut String,
+    input: &ReportInput,
+    ticks: [f64; 2],
+    value: impl Fn(usize) -> f64,
+    x: impl Fn(f64) -> f64,
+    y: impl Fn(f64) -> f64,
+) {
+    let s = &input.samples;
+    for v in ticks {
+        let _ = write!(
+            out,
+            "<text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">{}</text>",
+            LEFT - 3.0,
+            y(v) + 3.0,
+            tick(v)
+        );
+    }
+    let _ = write!(
+        out,
+        "<text x=\"{LEFT}\" y=\"{:.1}\" class=\"tick\">0 s</text><text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">{:.2} s</text>",
+        H - 6.0,
+        W - RIGHT,
+        H - 6.0,
+        input.duration().max(1e-9)
+    );
+    out.push_str("<polyline class=\"line\" points=\"");
+    for i in thin(s.len(), input.max_plot_points, &value) {
+        // A NaN would void the whole line.
+        if value(i).is_finite() && s[i].time.is_finite() {
+            let _ = write!(out, "{:.1},{:.1} ", x(s[i].time), y(value(i)));
+        }
+    }
+    out.push_str("\"/>");
+    let _ = write!(
+        out,
+        "<line class=\"cursor\" x1=\"{LEFT}\" x2=\"{LEFT}\" y1=\"{TOP}\" y2=\"{:.1}\"/></svg>",
+        H - BOTTOM
+    );
+}
+
 /// One plot as an SVG element.
 fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
     let s = &input.samples;
@@ -215,41 +258,88 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
             y(0.0)
         );
     }
-    // Axis labels: the limits and the time range.
-    for v in [hi - pad, lo + pad] {
-        let _ = write!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">{}</text>",
-            LEFT - 3.0,
-            y(v) + 3.0,
-            tick(v)
-        );
-    }
-    let _ = write!(
-        out,
-        "<text x=\"{LEFT}\" y=\"{:.1}\" class=\"tick\">0 s</text><text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">{:.2} s</text>",
-        H - 6.0,
-        W - RIGHT,
-        H - 6.0,
-        t_end
-    );
-    out.push_str("<polyline class=\"line\" points=\"");
-    for i in thin(s.len(), input.max_plot_points, value) {
-        // A NaN would void the whole line.
-        if value(i).is_finite() && s[i].time.is_finite() {
-            let _ = write!(out, "{:.1},{:.1} ", x(s[i].time), y(value(i)));
-        }
-    }
-    out.push_str("\"/>");
-    let _ = write!(
-        out,
-        "<line class=\"cursor\" x1=\"{LEFT}\" x2=\"{LEFT}\" y1=\"{TOP}\" y2=\"{:.1}\"/></svg>",
-        H - BOTTOM
-    );
+    // Axis labels: the limits and the time range; the line.
+    finish_plot(&mut out, input, [hi - pad, lo + pad], value, x, y);
     out
 }
 
-/// Every plot: one row per joint, columns position, velocity, acceleration, jerk.
+/// The TCP's speed against time, with each reduced-speed zone's limit drawn and the times the
+/// TCP is inside a zone shaded.
+fn tcp_plot(input: &ReportInput) -> String {
+    let s = &input.samples;
+    let speed = |i: usize| input.tcp.get(i).map_or(f64::NAN, |t| t.1);
+    let hi = (0..s.len())
+        .map(speed)
+        .filter(|v| v.is_finite())
+        .chain(input.zones.iter().map(|z| z.max_speed))
+        .fold(0.0, f64::max)
+        .max(1e-3)
+        * 1.05;
+    let t_end = input.duration().max(1e-9);
+    let x = |t: f64| LEFT + (W - LEFT - RIGHT) * t / t_end;
+    let y = |v: f64| TOP + (H - TOP - BOTTOM) * (hi - v) / hi;
+    let mut out = String::new();
+    let _ = write!(
+        out,
+        "<svg class=\"plot\" data-quantity=\"tcp-speed\" data-y-min=\"0\" data-y-max=\"{}\" \
+         viewBox=\"0 0 {W} {H}\" width=\"{W}\" height=\"{H}\" role=\"img\" \
+         aria-label=\"TCP speed against time\">",
+        r6(hi)
+    );
+    let _ = write!(
+        out,
+        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{:.1}\" height=\"{:.1}\" class=\"frame\"/>",
+        W - LEFT - RIGHT,
+        H - TOP - BOTTOM
+    );
+    let _ = write!(
+        out,
+        "<text x=\"{LEFT}\" y=\"12\" class=\"title\">TCP speed [m/s]</text>"
+    );
+    // the stretches of time with the TCP in a zone
+    let inside = |i: usize| {
+        input.tcp.get(i).is_some_and(|(p, _)| {
+            input
+                .zones
+                .iter()
+                .any(|z| (0..3).all(|k| z.min[k] <= p[k] && p[k] <= z.max[k]))
+        })
+    };
+    let mut i = 0;
+    while i < s.len() {
+        if !inside(i) {
+            i += 1;
+            continue;
+        }
+        let from = i;
+        while i + 1 < s.len() && inside(i + 1) {
+            i += 1;
+        }
+        let _ = write!(
+            out,
+            "<rect x=\"{:.1}\" y=\"{TOP}\" width=\"{:.1}\" height=\"{:.1}\" class=\"inzone\"/>",
+            x(s[from].time),
+            (x(s[i].time) - x(s[from].time)).max(0.5),
+            H - TOP - BOTTOM
+        );
+        i += 1;
+    }
+    for z in &input.zones {
+        let _ = write!(
+            out,
+            "<line x1=\"{LEFT}\" x2=\"{:.1}\" y1=\"{2:.1}\" y2=\"{2:.1}\" class=\"limit\"><title>{1} ≤ {3} m/s</title></line>",
+            W - RIGHT,
+            esc(&z.name),
+            y(z.max_speed),
+            tick(z.max_speed)
+        );
+    }
+    finish_plot(&mut out, input, [hi / 1.05, 0.0], speed, x, y);
+    out
+}
+
+/// Every plot: one row per joint, columns position, velocity, acceleration, jerk; then the
+/// TCP's speed.
 pub(super) fn render(input: &ReportInput) -> String {
     let mut out = String::from("<div class=\"plots\">\n");
     if input.samples.is_empty() {
@@ -267,6 +357,11 @@ pub(super) fn render(input: &ReportInput) -> String {
         for q in Quantity::ALL {
             out.push_str(&plot(input, j, q));
         }
+        out.push_str("</div>\n");
+    }
+    if input.tcp.len() == input.samples.len() {
+        out.push_str("<div class=\"row\">");
+        out.push_str(&tcp_plot(input));
         out.push_str("</div>\n");
     }
     out.push_str("</div>\n</div>\n");
@@ -359,6 +454,40 @@ pub(super) mod tests {
             .filter(|tag| tag.contains("class=\"limit\""))
             .map(|tag| attr(tag, "y1"))
             .collect()
+    }
+
+    #[test]
+    fn the_tcp_speed_plot_draws_the_zones_limits_and_the_times_inside() {
+        let mut input = long_input();
+        let fastest = input.tcp.iter().map(|t| t.1).fold(0.0, f64::max);
+        assert!(fastest > 0.0 && input.tcp.len() == input.samples.len());
+        let plain = render(&input);
+        let key = "<svg class=\"plot\" data-quantity=\"tcp-speed\"";
+        let at = plain.find(key).expect("a TCP speed plot");
+        let svg = &plain[at..at + plain[at..].find("</svg>").unwrap()];
+        assert!(limit_rows(svg).is_empty() && !svg.contains("inzone"));
+        // the line's top is the fastest sample
+        let top = line_points(svg)
+            .iter()
+            .map(|p| p.1)
+            .fold(f64::INFINITY, f64::min);
+        assert!((top - row_of(svg, fastest)).abs() < 0.06, "{top}");
+        // a zone around the TCP at one sample, at a third of the fastest speed
+        let p = input.tcp[2_000].0;
+        input.zones.push(crate::report::ZoneBox {
+            name: "window".into(),
+            min: [p[0] - 0.01, p[1] - 0.01, p[2] - 0.01],
+            max: [p[0] + 0.01, p[1] + 0.01, p[2] + 0.01],
+            max_speed: fastest / 3.0,
+        });
+        let zoned = render(&input);
+        let at = zoned.find(key).unwrap();
+        let svg = &zoned[at..at + zoned[at..].find("</svg>").unwrap()];
+        let rows = limit_rows(svg);
+        assert_eq!(rows.len(), 1);
+        assert!((rows[0] - row_of(svg, fastest / 3.0)).abs() < 0.06);
+        assert!(svg.contains("<title>window ≤"), "{svg:.300}");
+        assert!(svg.matches("class=\"inzone\"").count() >= 1);
     }
 
     #[test]
