@@ -14,6 +14,10 @@
 //! `cells/default.toml` is a fully commented copy of the default and `cells/cell.schema.json` the
 //! JSON Schema of the file (both tested against this module).
 
+// The doc comments here are also the JSON Schema's descriptions (schemars), read by people
+// editing a layout file: they keep units plain, `[m]`, which rustdoc would take for links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 

@@ -11,7 +11,7 @@
 //!   [`task::Oracle`] over [`Hanoi`], an impossible move being [`Verdict::Illegal`] (−∞);
 //! - time costs ([`TaskCosts::Time`]): [`TimedCell`], whose state also holds the bar the robot
 //!   stands above (the empty motion to the next pick depends on it), with reward
-//!   R(s, a) − (time of the move [s]); post-optimised undiscounted (γ = 1) so that the greedy plan
+//!   R(s, a) − (time of the move \[s\]); post-optimised undiscounted (γ = 1) so that the greedy plan
 //!   minimises the sum of move times, i.e. the cycle time.
 //!
 //! # When time costs can change the plan, and what can block a move
@@ -87,7 +87,7 @@ pub enum TaskCosts {
     /// The number of moves (the paper: reward 1 at the goal, discounted).
     #[default]
     Moves,
-    /// The motion time of the moves [s] (implies motion feasibility).
+    /// The motion time of the moves \[s\] (implies motion feasibility).
     Time,
 }
 
@@ -157,7 +157,7 @@ pub struct LoopReport {
     /// Moves of the plan.
     pub moves: usize,
     /// The cycle time the model predicts for the plan (time costs only; the model times the
-    /// pieces as the default blended timing does) [s].
+    /// pieces as the default blended timing does) \[s\].
     pub predicted_cycle_time: Option<f64>,
     /// With time costs: the fewest-moves plan under the same feasibility (the plan
     /// `--task-costs moves --feasibility motion` gives), for comparison.
@@ -171,7 +171,7 @@ pub struct LoopReport {
 pub struct FewestMoves {
     /// Its moves.
     pub moves: usize,
-    /// Its cycle time as the model predicts it (what `tamp plan` gives for it) [s].
+    /// Its cycle time as the model predicts it (what `tamp plan` gives for it) \[s\].
     pub predicted_cycle_time: f64,
     /// Whether it is the same sequence of moves as the time-cost plan.
     pub same_plan: bool,
@@ -197,7 +197,7 @@ pub struct MotionModel {
     pub calls: MotionCalls,
 }
 
-/// Largest step of any joint between two IK points of a line [rad] (as the pipeline).
+/// Largest step of any joint between two IK points of a line \[rad\] (as the pipeline).
 const MAX_LINE_JUMP: f64 = 0.1;
 
 impl MotionModel {
@@ -406,7 +406,7 @@ impl MotionModel {
     }
 
     /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`
-    /// (retreat, transfer, approach) [s], or `None` if impossible.
+    /// (retreat, transfer, approach) \[s\], or `None` if impossible.
     pub fn loaded_time(&mut self, disc: usize, from: (u8, usize), to: (u8, usize)) -> Option<f64> {
         let key = (disc, from.0, from.1, to.0, to.1);
         if let Some(t) = self.loaded_times.get(&key) {
@@ -428,7 +428,7 @@ impl MotionModel {
     }
 
     /// The duration of the empty piece from the place at (`at`, `at_level`) (`at` = 0: the start
-    /// above bar 1) to the grasp at `to` [s], or `None` if impossible.
+    /// above bar 1) to the grasp at `to` \[s\], or `None` if impossible.
     pub fn empty_time(&mut self, at: (u8, usize), to: (u8, usize)) -> Option<f64> {
         let key = (at.0, at.1, to.0, to.1);
         if let Some(t) = self.empty_times.get(&key) {
@@ -460,7 +460,7 @@ impl MotionModel {
         t
     }
 
-    /// The final piece: the retreat after the last place at (`bar`, `level`) [s].
+    /// The final piece: the retreat after the last place at (`bar`, `level`) \[s\].
     pub fn final_time(&mut self, bar: u8, level: usize) -> Option<f64> {
         let start = *self.line(bar, level, true).ok()?.last()?;
         let up = self.line(bar, level, false).ok()?;
@@ -534,7 +534,7 @@ pub struct CellState {
 }
 
 /// Hanoi in a cell with time costs: R = R_hanoi − (empty piece + loaded piece + two gripper
-/// dwells) [s]; a move the robot cannot do is illegal.
+/// dwells) \[s\]; a move the robot cannot do is illegal.
 pub struct TimedCell<'m> {
     hanoi: Hanoi,
     model: &'m mut MotionModel,
@@ -549,7 +549,7 @@ impl<'m> TimedCell<'m> {
         })
     }
 
-    /// The time of action `a` in `s` [s], `None` if illegal or impossible.
+    /// The time of action `a` in `s` \[s\], `None` if illegal or impossible.
     pub fn move_time(&mut self, s: &CellState, a: usize) -> Option<f64> {
         let n = self.hanoi.spec().discs;
         let (disc, from, to) = geometry(&s.hanoi, n, a)?;
@@ -666,7 +666,7 @@ fn fewest_moves_plan(
 }
 
 /// The cycle time `model` predicts for the moves of `plan` (as [`TimedCell`] times them, the
-/// final retreat included) [s]; `None` if a move is impossible.
+/// final retreat included) \[s\]; `None` if a move is impossible.
 fn sequence_time(
     model: &mut MotionModel,
     spec: &HanoiSpec,
@@ -797,7 +797,7 @@ pub struct PredictedCycle {
     /// Moves of the plan.
     pub moves: usize,
     /// The cycle time the model predicts for it, i.e. `tamp plan`'s `cycle_time` with the
-    /// default blended timing [s].
+    /// default blended timing \[s\].
     pub cycle_time: f64,
     /// With time costs: the fewest-moves plan under motion feasibility, timed by the same model.
     pub fewest_moves: Option<FewestMoves>,

@@ -1,6 +1,8 @@
-//! The `tamp` library: the cell (layout file, defaults, validation), the pipeline that turns a
-//! task program into one validated trajectory, the exporters, the reachability check of a
-//! layout (`reach`) and the HTML plan report (`report`).
+//! The `tamp` library: the cell (layout file, defaults, validation, speed zones), the pipeline
+//! that turns a task program into one validated trajectory, motion in the loop (`feasibility`:
+//! the task layer learning from the motion layer's feasibility and cycle times), the exporters,
+//! the reachability and cycle-time check of a layout (`reach`) and the HTML plan report
+//! (`report`).
 #![warn(missing_docs)]
 
 pub mod cell;

@@ -12,7 +12,7 @@
 //! up, transfer, approach line down) is timed by `motion::timing::retime` within the position,
 //! velocity, acceleration and jerk limits, section by section between stops at the gripper and
 //! at the top of every line. Then each line top where a line meets a transfer is passed
-//! without stopping where that fits ([`TopCorner`]): the transfer begins before the line ends,
+//! without stopping where that fits (`TopCorner`): the transfer begins before the line ends,
 //! the two motions added up as one section (`motion::timing::corner_overlap`, jerk-limited,
 //! velocity and acceleration continuous), as long as the TCP keeps to the vertical line until
 //! it is within half the cell's `approach_height` of the top, so the carried disc leaves the
@@ -23,7 +23,7 @@
 //! straight joint segment with a synchronised S-curve; a transfer with planned detours stops
 //! at each detour waypoint (the planner checked the straight segments between them), each
 //! segment an S-curve. Where a line turns too much for the spline, the timing layer's
-//! blends within [`VIA_TOLERANCE`] and its moving-average jerk filter take over.
+//! blends within `VIA_TOLERANCE` and its moving-average jerk filter take over.
 //! [`TimingMode::Stops`] stops
 //! at every waypoint: synchronised joint-space S-curves for transfers, S-curves along the line
 //! (the cell's `line_speed`, `line_acceleration` and ten times that as jerk) for approach and
@@ -53,7 +53,7 @@ use motion::zone::SpeedZone;
 pub enum TimingMode {
     /// The timing layer (`motion::timing::retime`): jerk-limited, stopping for the gripper and
     /// at each detour waypoint, passing the tops of the lines without stopping where the
-    /// motions fit together near the top ([`TopCorner`]), not stopping at the waypoints in
+    /// motions fit together near the top (`TopCorner`), not stopping at the waypoints in
     /// between.
     #[default]
     Blended,
@@ -128,7 +128,7 @@ pub enum PlanError {
         bar: u8,
         /// The joint (1-based).
         joint: usize,
-        /// The jump [rad].
+        /// The jump \[rad\].
         jump: f64,
     },
     /// The timing layer refused the path.
@@ -170,7 +170,7 @@ pub enum PlanError {
         a: String,
         /// The other.
         b: String,
-        /// When [s].
+        /// When \[s\].
         time: f64,
     },
     /// A sample breaks a joint limit.
@@ -181,7 +181,7 @@ pub enum PlanError {
         quantity: &'static str,
         /// The joint name.
         joint: String,
-        /// When [s].
+        /// When \[s\].
         time: f64,
         /// The value.
         value: f64,
@@ -193,7 +193,7 @@ pub enum PlanError {
     ZoneSpeedExceeded {
         /// The zone.
         zone: String,
-        /// When [s].
+        /// When \[s\].
         time: f64,
         /// The TCP's speed [m/s].
         speed: f64,
@@ -234,7 +234,7 @@ pub fn joint_s_curve(q0: &Joints, q1: &Joints, limits: &JointLimits) -> SCurve {
     SCurve::new(1.0, v, a, j)
 }
 
-/// Duration [s] of the synchronised joint-space trapezoid from `q0` to `q1` (rest to rest) at
+/// Duration \[s\] of the synchronised joint-space trapezoid from `q0` to `q1` (rest to rest) at
 /// the velocity and acceleration limits, the jerk unbounded: the classic point-to-point
 /// reference.
 pub fn joint_trapezoid_duration(q0: &Joints, q1: &Joints, limits: &JointLimits) -> f64 {
@@ -352,7 +352,7 @@ pub const HOME: Joints = [
     0.0,
 ];
 
-/// Largest step of any joint between two IK points of a straight line [rad]; more is a change
+/// Largest step of any joint between two IK points of a straight line \[rad\]; more is a change
 /// of configuration.
 const MAX_LINE_JUMP: f64 = 0.1;
 
@@ -468,7 +468,7 @@ fn approach_error(
     })
 }
 
-/// How far [rad] (per joint) the joint-space chord between two waypoints of a line may pass
+/// How far \[rad\] (per joint) the joint-space chord between two waypoints of a line may pass
 /// from the IK points of the line between them (about 0.1 mm at the TCP).
 const LINE_CHORD_TOLERANCE: f64 = 2e-4;
 
@@ -798,7 +798,7 @@ impl Builder<'_> {
     }
 }
 
-/// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) [rad].
+/// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) \[rad\].
 /// The tops of the lines are stops for `retime` (passed afterwards, [`TopCorner`]), so this
 /// applies to the line's own intermediate IK points (nearly collinear, cut by far less) and to
 /// the transfer's waypoints.
@@ -838,9 +838,9 @@ impl Piece {
 /// of it the disc is still that far above them wherever it leaves the vertical line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct TopCorner {
-    /// How far below the top [m] the TCP may leave the vertical line.
+    /// How far below the top \[m\] the TCP may leave the vertical line.
     pub(crate) drop: f64,
-    /// How far [m] from the vertical line the TCP may be further down.
+    /// How far \[m\] from the vertical line the TCP may be further down.
     pub(crate) lateral: f64,
 }
 
@@ -848,7 +848,7 @@ pub(crate) struct TopCorner {
 /// the vertical line ([`TopCorner::drop`]).
 const TOP_CORNER_DROP: f64 = 0.5;
 
-/// Horizontal distance [m] from the vertical line the TCP keeps further below the top
+/// Horizontal distance \[m\] from the vertical line the TCP keeps further below the top
 /// ([`TopCorner::lateral`]): the 0.1 mm of the line's own spline and as much again for the
 /// transfer's start.
 const TOP_CORNER_LATERAL: f64 = 5e-4;
@@ -1002,7 +1002,7 @@ pub(crate) fn time_piece(
 }
 
 /// How section `s` of `traj` may begin before section `s − 1` ends at a line top at `top`
-/// (the TCP there): the overlap [s], the section slowed down for it (the shorter one) and by
+/// (the TCP there): the overlap \[s\], the section slowed down for it (the shorter one) and by
 /// how much, when that gains time. The jerks add where both motions use a joint, and a
 /// slightly slower shorter section (the line) leaves room for the other's: the factors of
 /// [`CORNER_SLOW_DOWNS`] are tried in order until one gains no more than the best so far. The
@@ -1487,7 +1487,7 @@ fn validate_zones(
 }
 
 /// Gap left between stacked discs, and between a disc and what it stands on, in the collision
-/// model only: resting contact is not a collision [m].
+/// model only: resting contact is not a collision \[m\].
 const CONTACT_GAP: f64 = 1e-4;
 
 /// The collision world of the cell at the start: robot, gripper (open for the largest disc),
@@ -2162,7 +2162,7 @@ mod tests {
 
     /// The largest horizontal distance of the TCP from a bar's axis while it is below the top
     /// of the lines by more than a passed top's drop ([`TopCorner::drop`], plus 1 mm) and
-    /// within 3 cm of that axis [m].
+    /// within 3 cm of that axis \[m\].
     fn off_the_line(plan: &Plan, robot: &Robot) -> f64 {
         let cell = &plan.output.cell;
         let top = cell.transfer_height() - TopCorner::for_cell(cell).drop - 1e-3;
@@ -2275,8 +2275,8 @@ mod tests {
     }
 
     /// Over a plan of `cell` (default timing): the least distance between the carried disc and
-    /// any bar [m], and the farthest the TCP is off a bar's axis (within 5 cm of it) while
-    /// more than 2 mm below the line tops [m].
+    /// any bar \[m\], and the farthest the TCP is off a bar's axis (within 5 cm of it) while
+    /// more than 2 mm below the line tops \[m\].
     fn carried_clearance(cell: &Cell, robot: &Robot) -> (f64, f64) {
         let out = plan(cell, &PlanOptions::default()).unwrap().output;
         let mut world = collision_world(cell, robot).unwrap();

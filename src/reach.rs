@@ -21,7 +21,7 @@
 //! with a reason naming the bodies and the pose ([`ReachFailure::Collision`],
 //! [`ReachFailure::NoTransfer`]).
 //!
-//! [`sweep`] moves one bar (or the whole row) over a grid and checks every layout, in parallel
+//! [`sweep()`] moves one bar (or the whole row) over a grid and checks every layout, in parallel
 //! (rayon), with the same result whatever the number of threads.
 //!
 //! With [`ReachOptions::cycle_time`] a workable layout also gets the cycle time of the plan
@@ -45,7 +45,7 @@ use crate::feasibility::{PredictedCycle, TaskCosts};
 pub use replay::TaskCheck;
 pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
 
-/// Joint values A1 … A6 [rad].
+/// Joint values A1 … A6 \[rad\].
 pub type Joints = [f64; 6];
 
 /// Why a reach check could not start.
@@ -60,9 +60,9 @@ pub enum ReachError {
     EmptyGrid {
         /// `x` or `y`.
         axis: String,
-        /// Its minimum [m].
+        /// Its minimum \[m\].
         min: f64,
-        /// Its maximum [m].
+        /// Its maximum \[m\].
         max: f64,
     },
     /// A grid step that is zero, negative or not finite.
@@ -70,7 +70,7 @@ pub enum ReachError {
     BadStep {
         /// `x` or `y`.
         axis: String,
-        /// The step [m].
+        /// The step \[m\].
         step: f64,
     },
     /// The grid text does not parse.
@@ -174,14 +174,14 @@ pub fn robot_for_cell(cell: &Cell) -> Result<Robot, ReachError> {
 /// Options of the reach check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachOptions {
-    /// Step along each descent [m] (2 mm, as the pipeline walks its lines).
+    /// Step along each descent \[m\] (2 mm, as the pipeline walks its lines).
     pub descent_step: f64,
     /// Largest change of any joint between two descent steps before it counts as a change of
-    /// configuration [rad] (0.1, the pipeline's threshold).
+    /// configuration \[rad\] (0.1, the pipeline's threshold).
     pub max_joint_step: f64,
     /// When a bar's approach pose is out of reach, its grasp poses are reported with the
     /// solution nearest these joints (the pipeline's start, {A1 0°, A2 −90°, A3 90°, A4 0°,
-    /// A5 90°, A6 0°}) [rad]. The approach solutions themselves are the pipeline's
+    /// A5 90°, A6 0°}) \[rad\]. The approach solutions themselves are the pipeline's
     /// ([`crate::pipeline::approach_joints`]).
     pub reference: Joints,
     /// A condition number of the Jacobian above this is reported as near-singular (a warning).
@@ -217,7 +217,7 @@ pub enum ReachFailure {
         level: Option<usize>,
         /// Approach, descent or grasp.
         phase: Phase,
-        /// Height of the TCP where it fails [m].
+        /// Height of the TCP where it fails \[m\].
         z: f64,
         /// Why, from the IK.
         why: Option<Unreachable>,
@@ -228,11 +228,11 @@ pub enum ReachFailure {
         bar: u8,
         /// The level the descent goes to.
         level: usize,
-        /// Height of the TCP where it jumps [m].
+        /// Height of the TCP where it jumps \[m\].
         z: f64,
         /// The joint (1 … 6) that jumps most.
         joint: usize,
-        /// By how much [rad].
+        /// By how much \[rad\].
         step: f64,
     },
     /// The robot has no analytic IK (no OPW parameters).
@@ -255,7 +255,7 @@ pub enum ReachFailure {
         action: &'static str,
         /// Down to the grasp ([`Phase::Descent`]) or back up ([`Phase::Retreat`]).
         phase: Phase,
-        /// Height of the TCP at the contact [m].
+        /// Height of the TCP at the contact \[m\].
         z: f64,
         /// One body (a robot body or the carried disc).
         a: String,
@@ -389,23 +389,23 @@ pub struct PoseCheck {
     pub level: Option<usize>,
     /// Approach or grasp.
     pub phase: Phase,
-    /// TCP position in the base frame [m].
+    /// TCP position in the base frame \[m\].
     pub tcp: [f64; 3],
     /// Reachable within the joint limits.
     pub reachable: bool,
     /// Number of IK solutions within the limits.
     pub solutions: usize,
     /// The solution chosen (nearest to the reference for the approach, the end of the descent
-    /// for a grasp) [rad].
+    /// for a grasp) \[rad\].
     pub chosen: Option<Joints>,
-    /// Per joint, the distance of the chosen solution to the nearer limit [rad].
+    /// Per joint, the distance of the chosen solution to the nearer limit \[rad\].
     pub limit_margins: Option<Joints>,
     /// Yoshikawa manipulability of the chosen solution, √det(J Jᵀ) (tool0 Jacobian, base frame).
     pub manipulability: Option<f64>,
     /// Condition number of that Jacobian (largest over smallest singular value).
     pub condition: Option<f64>,
     /// Least distance from the robot and gripper to the table, the bars and the fixtures (discs
-    /// left out) at the chosen joints [m]; a figure. The verdict's collision check follows the
+    /// left out) at the chosen joints \[m\]; a figure. The verdict's collision check follows the
     /// task with the discs where they stand ([`ReachReport::task`]). `None` when not computed.
     pub clearance: Option<f64>,
 }
@@ -419,7 +419,7 @@ pub struct DescentCheck {
     pub level: usize,
     /// Steps checked.
     pub steps: usize,
-    /// Largest joint change between two steps [rad].
+    /// Largest joint change between two steps \[rad\].
     pub largest_joint_step: f64,
     /// Every step reachable and no configuration change.
     pub continuous: bool,
@@ -436,7 +436,7 @@ pub struct BarVerdict {
     pub reason: Option<ReachFailure>,
     /// The reason as text.
     pub reason_text: Option<String>,
-    /// Least margin to a joint limit over this bar's poses [rad].
+    /// Least margin to a joint limit over this bar's poses \[rad\].
     pub worst_limit_margin: Option<f64>,
     /// Largest Jacobian condition number over this bar's poses.
     pub worst_condition: Option<f64>,
@@ -482,14 +482,14 @@ pub struct CycleTimeCheck {
 }
 
 impl CycleTimeCheck {
-    /// The predicted cycle time [s], if any.
+    /// The predicted cycle time \[s\], if any.
     pub fn seconds(&self) -> Option<f64> {
         self.predicted.as_ref().map(|p| p.cycle_time)
     }
 }
 
 impl ReachReport {
-    /// Least margin to a joint limit over all poses [rad].
+    /// Least margin to a joint limit over all poses \[rad\].
     pub fn worst_limit_margin(&self) -> Option<f64> {
         self.bars
             .iter()

@@ -13,9 +13,9 @@ use crate::KinematicsError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum JointKind {
-    /// Rotation about the axis (URDF `revolute` or `continuous`) [rad].
+    /// Rotation about the axis (URDF `revolute` or `continuous`) \[rad\].
     Revolute,
-    /// Translation along the axis (URDF `prismatic`) [m].
+    /// Translation along the axis (URDF `prismatic`) \[m\].
     Prismatic,
     /// No motion (URDF `fixed`); it still makes a frame.
     Fixed,

@@ -23,5 +23,5 @@ pub use error::KinematicsError;
 pub use numeric::{NumericIkOptions, NumericIkResult, NumericIkStatus};
 pub use opw::{IkSolution, IkSolutions, Opw, Singularities, Unreachable};
 
-/// Joint values of a six-axis arm [rad].
+/// Joint values of a six-axis arm \[rad\].
 pub type Joints = [f64; 6];

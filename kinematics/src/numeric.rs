@@ -21,11 +21,11 @@ pub struct NumericIkOptions {
     pub max_iterations: usize,
     /// Random restarts after the first attempt from the initial guess (default 8).
     pub restarts: usize,
-    /// Position tolerance [m] (default 1e-9).
+    /// Position tolerance \[m\] (default 1e-9).
     pub tolerance_m: f64,
-    /// Rotation tolerance [rad] (default 1e-9).
+    /// Rotation tolerance \[rad\] (default 1e-9).
     pub tolerance_rad: f64,
-    /// Initial damping λ [m] (default 1e-3); adapted per iteration.
+    /// Initial damping λ \[m\] (default 1e-3); adapted per iteration.
     pub damping: f64,
     /// Length that weighs rotation against position in the error [m/rad] (default 1).
     pub rotation_weight: f64,
@@ -72,9 +72,9 @@ pub struct NumericIkResult {
     pub status: NumericIkStatus,
     /// The best joint values found (within the limits) [rad or m].
     pub joints: Vec<f64>,
-    /// Position residual of `joints` [m].
+    /// Position residual of `joints` \[m\].
     pub error_m: f64,
-    /// Rotation residual of `joints` [rad].
+    /// Rotation residual of `joints` \[rad\].
     pub error_rad: f64,
     /// Iterations over all attempts.
     pub iterations: usize,
@@ -240,7 +240,7 @@ fn wrap_into_limits(q: &mut [f64], lower: &[f64], upper: &[f64]) -> bool {
 
 impl Chain {
     /// Levenberg–Marquardt iterations from `q` (updated in place); with `limits`, a box-constrained
-    /// step (joints pushed against a limit are frozen). Returns the residuals [m], [rad].
+    /// step (joints pushed against a limit are frozen). Returns the residuals \[m\], \[rad\].
     fn lm(
         &self,
         q: &mut [f64],

@@ -17,32 +17,32 @@ use crate::{Joints, KinematicsError};
 /// OPW parameters of a robot, with its joint limits.
 ///
 /// The joint values are `q[i] = (θ[i] + offsets[i]) · sign_corrections[i]` where θ are the
-/// angles of the OPW model. Lengths [m], angles [rad].
+/// angles of the OPW model. Lengths \[m\], angles \[rad\].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Opw {
-    /// Offset along x from the A1 axis to the A2 axis [m].
+    /// Offset along x from the A1 axis to the A2 axis \[m\].
     pub a1: f64,
-    /// Offset from the A3 axis to the forearm line (A4 axis) [m].
+    /// Offset from the A3 axis to the forearm line (A4 axis) \[m\].
     pub a2: f64,
-    /// Lateral offset (along y) of the arm plane [m].
+    /// Lateral offset (along y) of the arm plane \[m\].
     pub b: f64,
-    /// Height of the A2 axis above the base [m].
+    /// Height of the A2 axis above the base \[m\].
     pub c1: f64,
-    /// Length of the lower arm, A2 to A3 [m].
+    /// Length of the lower arm, A2 to A3 \[m\].
     pub c2: f64,
-    /// Length of the forearm, A3 to the wrist centre [m].
+    /// Length of the forearm, A3 to the wrist centre \[m\].
     pub c3: f64,
-    /// Wrist centre to the output frame (tool0) [m].
+    /// Wrist centre to the output frame (tool0) \[m\].
     pub c4: f64,
-    /// Offsets θ → joint [rad].
+    /// Offsets θ → joint \[rad\].
     pub offsets: Joints,
     /// Sign corrections θ → joint (each +1 or −1).
     pub sign_corrections: [i8; 6],
-    /// Lower joint limits [rad] (−∞ when not given).
+    /// Lower joint limits \[rad\] (−∞ when not given).
     #[serde(default = "unbounded_lower")]
     pub lower: Joints,
-    /// Upper joint limits [rad] (+∞ when not given).
+    /// Upper joint limits \[rad\] (+∞ when not given).
     #[serde(default = "unbounded_upper")]
     pub upper: Joints,
 }
@@ -74,22 +74,22 @@ impl Singularities {
 }
 
 /// How near a singularity must be to be reported: |sin A5|, distance of the wrist centre from the
-/// A1 axis [m], and 1 − |cos| of the elbow triangle.
+/// A1 axis \[m\], and 1 − |cos| of the elbow triangle.
 pub const SINGULARITY_TOLERANCE: f64 = 1e-3;
 
 /// One inverse-kinematics solution.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct IkSolution {
-    /// Joint values [rad].
+    /// Joint values \[rad\].
     pub joints: Joints,
     /// KUKA Status: bit 0 overhead area (wrist centre behind A1), bit 1 A3 ≥ φ (φ: the value of A3
     /// with the arm stretched), bit 2 A5 ≤ 0.
     pub status: u8,
     /// KUKA Turn: bit i set when axis A(i+1) < 0.
     pub turn: u8,
-    /// Position error of the forward kinematics of `joints` against the asked pose [m].
+    /// Position error of the forward kinematics of `joints` against the asked pose \[m\].
     pub error_m: f64,
-    /// Rotation error of the forward kinematics of `joints` against the asked pose [rad].
+    /// Rotation error of the forward kinematics of `joints` against the asked pose \[rad\].
     pub error_rad: f64,
     /// The OPW branch, 0..8: bit 2 back (overhead), bit 1 elbow, bit 0 wrist flip.
     pub branch: u8,
@@ -101,20 +101,20 @@ pub struct IkSolution {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[non_exhaustive]
 pub enum Unreachable {
-    /// The wrist centre is out of the arm's reach by `by_m` [m].
+    /// The wrist centre is out of the arm's reach by `by_m` \[m\].
     OutOfReach {
-        /// Distance by which the wrist centre misses the reachable shell [m].
+        /// Distance by which the wrist centre misses the reachable shell \[m\].
         by_m: f64,
     },
     /// Solutions exist but each violates a joint limit; this is the smallest violation.
     JointLimits {
         /// Joint index 0..6 (A1 = 0).
         joint: usize,
-        /// The joint value [rad].
+        /// The joint value \[rad\].
         value: f64,
-        /// Its lower limit [rad].
+        /// Its lower limit \[rad\].
         lower: f64,
-        /// Its upper limit [rad].
+        /// Its upper limit \[rad\].
         upper: f64,
     },
 }
@@ -183,7 +183,7 @@ impl IkSolutions {
     }
 }
 
-/// Euclidean distance between two joint vectors [rad].
+/// Euclidean distance between two joint vectors \[rad\].
 pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
     a.iter()
         .zip(b)
@@ -684,7 +684,7 @@ fn zyz(s4: f64, c4: f64, s5: f64, c5: f64, s6: f64, c6: f64) -> Matrix3<f64> {
     )
 }
 
-/// The angle of the rotation between two rotation matrices [rad], from the Frobenius norm of
+/// The angle of the rotation between two rotation matrices \[rad\], from the Frobenius norm of
 /// their difference (‖A − B‖ = 2√2 · sin(θ/2)), accurate for small angles.
 pub(crate) fn rotation_error(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
     let f = (a - b).norm() / (2.0 * std::f64::consts::SQRT_2);

@@ -6,7 +6,7 @@ use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::KinematicsError;
 
-/// The KUKA {X, Y, Z, A, B, C} of a pose: X, Y, Z [mm], A, B, C [deg], with A and C in (−180, 180]
+/// The KUKA {X, Y, Z, A, B, C} of a pose: X, Y, Z \[mm\], A, B, C \[deg\], with A and C in (−180, 180]
 /// and B in [−90, 90]. At B = ±90° (gimbal lock) C is set to 0 and A carries the rotation.
 ///
 /// # Example
@@ -41,7 +41,7 @@ pub fn kuka_xyzabc(pose: &Isometry3<f64>) -> [f64; 6] {
     ]
 }
 
-/// The pose of a KUKA {X, Y, Z, A, B, C}: X, Y, Z [mm], A, B, C [deg].
+/// The pose of a KUKA {X, Y, Z, A, B, C}: X, Y, Z \[mm\], A, B, C \[deg\].
 pub fn from_kuka_xyzabc(xyzabc: [f64; 6]) -> Isometry3<f64> {
     let [x, y, z, a, b, c] = xyzabc;
     from_xyz_abc_rad(
@@ -50,7 +50,7 @@ pub fn from_kuka_xyzabc(xyzabc: [f64; 6]) -> Isometry3<f64> {
     )
 }
 
-/// The pose of a position [m] and KUKA angles A, B, C [rad] (R = Rz(A) · Ry(B) · Rx(C)).
+/// The pose of a position \[m\] and KUKA angles A, B, C \[rad\] (R = Rz(A) · Ry(B) · Rx(C)).
 pub fn from_xyz_abc_rad(xyz: [f64; 3], abc: [f64; 3]) -> Isometry3<f64> {
     let r = Rotation3::from_axis_angle(&Vector3::z_axis(), abc[0])
         * Rotation3::from_axis_angle(&Vector3::y_axis(), abc[1])

@@ -6,22 +6,22 @@ use motion::world::{CollisionWorld, Joints, Obstacle, WorldOptions};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use robots::Robot;
 
-/// Cell dimensions [m].
+/// Cell dimensions \[m\].
 pub const BAR_X: f64 = 0.55;
-/// y of bars 1..=3 [m].
+/// y of bars 1..=3 \[m\].
 pub const BAR_Y: [f64; 3] = [-0.2, 0.0, 0.2];
-/// Bar radius and height above the table [m].
+/// Bar radius and height above the table \[m\].
 pub const BAR_RADIUS: f64 = 0.008;
-/// Bar height [m].
+/// Bar height \[m\].
 pub const BAR_HEIGHT: f64 = 0.10;
-/// Disc thickness [m].
+/// Disc thickness \[m\].
 pub const DISC_THICKNESS: f64 = 0.025;
-/// Disc hole radius [m].
+/// Disc hole radius \[m\].
 pub const DISC_HOLE: f64 = 0.016;
-/// TCP below the top face of a grasped disc [m].
+/// TCP below the top face of a grasped disc \[m\].
 pub const GRASP_DEPTH: f64 = 0.004;
 
-/// Outer radius of disc `k` (1 = smallest) [m].
+/// Outer radius of disc `k` (1 = smallest) \[m\].
 pub fn disc_radius(k: usize) -> f64 {
     0.018 + 0.0035 * k as f64
 }
@@ -33,12 +33,12 @@ pub fn down() -> UnitQuaternion<f64> {
         * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2)
 }
 
-/// TCP pose above bar `bar` (1..=3) at height `z` [m].
+/// TCP pose above bar `bar` (1..=3) at height `z` \[m\].
 pub fn tcp_at(bar: usize, z: f64) -> Isometry3<f64> {
     Isometry3::from_parts(Translation3::new(BAR_X, BAR_Y[bar - 1], z), down())
 }
 
-/// Height of the TCP when grasping a disc at `level` (0 = on the base) [m].
+/// Height of the TCP when grasping a disc at `level` (0 = on the base) \[m\].
 pub fn grasp_z(level: usize) -> f64 {
     (level + 1) as f64 * DISC_THICKNESS - GRASP_DEPTH
 }

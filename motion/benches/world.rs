@@ -47,7 +47,7 @@ fn full_check(c: &mut Criterion) {
     g.finish();
 }
 
-/// User + system CPU time of this process [s] (from /proc; 0 elsewhere), to tell the cost of
+/// User + system CPU time of this process \[s\] (from /proc; 0 elsewhere), to tell the cost of
 /// the work from the wait on a shared machine.
 fn cpu_seconds() -> f64 {
     let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();

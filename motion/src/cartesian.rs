@@ -26,18 +26,18 @@ pub trait TcpKinematics {
 /// Options of [`straight_line`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct LineOptions {
-    /// Largest distance of the TCP from the line [m] (default 1e-4).
+    /// Largest distance of the TCP from the line \[m\] (default 1e-4).
     pub position_tolerance: f64,
-    /// Largest rotation of the TCP away from the start orientation [rad] (default 1e-3).
+    /// Largest rotation of the TCP away from the start orientation \[rad\] (default 1e-3).
     pub orientation_tolerance: f64,
-    /// Spacing of the first IK waypoints along the line [m] (default 0.01).
+    /// Spacing of the first IK waypoints along the line \[m\] (default 0.01).
     pub max_step: f64,
     /// Halvings of a segment allowed before giving up (default 8).
     pub max_subdivisions: usize,
     /// Largest joint change between consecutive waypoints per metre of line [rad/m]
     /// (default 40: 0.4 rad for 1 cm); more is a change of configuration.
     pub max_joint_rate: f64,
-    /// Motion-check resolution [m] (default 0.002).
+    /// Motion-check resolution \[m\] (default 0.002).
     pub resolution: f64,
 }
 
@@ -61,7 +61,7 @@ pub struct LinePath {
     pub waypoints: Vec<Joints>,
     /// Fraction of the line of each waypoint (0 = start, 1 = end).
     pub fractions: Vec<f64>,
-    /// Largest TCP distance from the line seen at the checked points [m].
+    /// Largest TCP distance from the line seen at the checked points \[m\].
     pub max_deviation: f64,
     /// States checked for collision.
     pub collision_checks: usize,
@@ -79,7 +79,7 @@ pub enum LineError {
     Unreachable {
         /// Fraction of the line.
         fraction: f64,
-        /// TCP position there [m].
+        /// TCP position there \[m\].
         position: Point3<f64>,
     },
     /// The closest IK branch jumps: a change of configuration or a singularity.
@@ -87,11 +87,11 @@ pub enum LineError {
     ConfigurationChange {
         /// Fraction of the line.
         fraction: f64,
-        /// TCP position there [m].
+        /// TCP position there \[m\].
         position: Point3<f64>,
         /// Joint with the largest jump (0-based).
         joint: usize,
-        /// The jump [rad].
+        /// The jump \[rad\].
         jump: f64,
     },
     /// The TCP leaves the line between waypoints even after subdivision.
@@ -99,7 +99,7 @@ pub enum LineError {
     Deviation {
         /// Fraction of the line.
         fraction: f64,
-        /// Distance from the line [m] or orientation error [rad], whichever exceeded.
+        /// Distance from the line \[m\] or orientation error \[rad\], whichever exceeded.
         deviation: f64,
     },
     /// A collision along the line.
@@ -107,7 +107,7 @@ pub enum LineError {
     Collision {
         /// Fraction of the line.
         fraction: f64,
-        /// TCP position there [m].
+        /// TCP position there \[m\].
         position: Point3<f64>,
         /// The bodies.
         contact: Contact,
@@ -126,7 +126,7 @@ impl Line {
         Isometry3::from_parts(p.coords.into(), self.rotation)
     }
 
-    /// (distance from the segment [m], orientation error [rad]).
+    /// (distance from the segment \[m\], orientation error \[rad\]).
     fn deviation(&self, pose: &Isometry3<f64>) -> (f64, f64) {
         let p = Point3::from(pose.translation.vector);
         let d = self.to - self.from;
@@ -160,7 +160,7 @@ fn closest(solutions: Vec<Joints>, q: &Joints) -> Option<(Joints, usize, f64)> {
 }
 
 /// Moves the TCP on a straight line from its pose at `start` by `displacement` (base frame,
-/// [m]), keeping the start orientation.
+/// \[m\]), keeping the start orientation.
 ///
 /// # Errors
 /// A [`LineError`] saying where along the line the move fails and why.

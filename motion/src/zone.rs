@@ -35,16 +35,16 @@ use crate::Joints;
 pub struct SpeedZone {
     /// Its name (errors and summaries use it).
     pub name: String,
-    /// The corner with the smallest coordinates [m].
+    /// The corner with the smallest coordinates \[m\].
     pub min: Point3<f64>,
-    /// The corner with the largest coordinates [m].
+    /// The corner with the largest coordinates \[m\].
     pub max: Point3<f64>,
     /// The TCP's top speed inside [m/s].
     pub max_speed: f64,
 }
 
 impl SpeedZone {
-    /// The zone of the box with centre `center` and size `size` (along x, y, z) [m].
+    /// The zone of the box with centre `center` and size `size` (along x, y, z) \[m\].
     pub fn from_center_size(
         name: impl Into<String>,
         center: [f64; 3],
@@ -61,7 +61,7 @@ impl SpeedZone {
         }
     }
 
-    /// Distance from `p` to the box [m], 0 inside.
+    /// Distance from `p` to the box \[m\], 0 inside.
     pub fn distance(&self, p: &Point3<f64>) -> f64 {
         let mut d2 = 0.0;
         for i in 0..3 {
@@ -77,7 +77,7 @@ impl SpeedZone {
     }
 }
 
-/// The TCP's position [m] and linear velocity [m/s] in the base frame at joints `q` moving at
+/// The TCP's position \[m\] and linear velocity [m/s] in the base frame at joints `q` moving at
 /// `qd`, with `jac` as scratch space for the Jacobian.
 pub fn tcp_motion(
     robot: &Robot,
@@ -96,13 +96,13 @@ pub fn tcp_motion(
     (p, v + w.cross(&lever))
 }
 
-/// Step of the search for the fastest moment in a zone [s].
+/// Step of the search for the fastest moment in a zone \[s\].
 pub const SLOW_DOWN_STEP: f64 = 0.001;
 
 /// Speed kept in reserve below each zone's limit by [`slow_down_factor`] (1 %).
 pub const SLOW_DOWN_MARGIN: f64 = 0.01;
 
-/// How many times slower a motion of `duration` [s] must run so that the TCP keeps every
+/// How many times slower a motion of `duration` \[s\] must run so that the TCP keeps every
 /// zone's speed while in it: `state(t)` gives the joints and their velocities at `t`; the motion
 /// is sampled every [`SLOW_DOWN_STEP`], a sample counting as in a zone when its TCP lies within
 /// `speed · step + 1 mm` of the box (so that a moment in the zone between two samples is not
@@ -125,7 +125,7 @@ pub fn slow_down_factor(
     })
 }
 
-/// [`slow_down_factor`] for a motion whose TCP position [m] and speed [m/s] at `t` are known
+/// [`slow_down_factor`] for a motion whose TCP position \[m\] and speed [m/s] at `t` are known
 /// directly (a Cartesian line).
 pub fn slow_down_factor_tcp(
     zones: &[SpeedZone],
@@ -165,7 +165,7 @@ pub enum Slowed {
 }
 
 /// How far from a zone the capped interval of a straight section begins and ends, at least
-/// [m]: more than [`slow_down_factor`]'s allowance at the TCP speeds of these arms, so that the
+/// \[m\]: more than [`slow_down_factor`]'s allowance at the TCP speeds of these arms, so that the
 /// check does not count the fast part before the zone.
 const CAP_APPROACH: f64 = 0.005;
 
@@ -195,8 +195,8 @@ pub fn straight_limits(robot: &Robot, dir: &Joints, keep: f64) -> (f64, f64, f64
 /// A rest-to-rest profile of the parameter `s` ∈ [0, `length`] of the straight joint path
 /// `q0 + dir · s` within the parameter's `limits` (speed, acceleration, jerk; e.g.
 /// [`straight_limits`]), at full speed where the TCP is away from the zones and capped where it
-/// is within [`CAP_APPROACH`] of one; `None` when there is no such profile or it is not shorter
-/// than `whole` [s]. The caller checks the timed result with [`slow_down_factor`].
+/// is within `CAP_APPROACH` (5 mm) of one; `None` when there is no such profile or it is not shorter
+/// than `whole` \[s\]. The caller checks the timed result with [`slow_down_factor`].
 pub fn capped_straight(
     robot: &Robot,
     zones: &[SpeedZone],
@@ -243,7 +243,7 @@ pub fn capped_straight(
 
 /// The straight section `sec` with its speed capped near the zones ([`capped_straight`] with
 /// the timing layer's limit margin), if that passes [`slow_down_factor`] and is faster than
-/// `whole` (the section slowed as a whole) [s].
+/// `whole` (the section slowed as a whole) \[s\].
 fn capped_section(
     sec: &Section,
     robot: &Robot,

@@ -80,11 +80,11 @@ pub enum RobotError {
     OutsideLimits {
         /// Axis number 1..=6.
         axis: usize,
-        /// The value [deg].
+        /// The value \[deg\].
         value_deg: f64,
-        /// Lower limit [deg].
+        /// Lower limit \[deg\].
         lower_deg: f64,
-        /// Upper limit [deg].
+        /// Upper limit \[deg\].
         upper_deg: f64,
     },
 }

@@ -8,30 +8,30 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Primitive {
-    /// The points within `radius` of the segment `a`–`b` [m].
+    /// The points within `radius` of the segment `a`–`b` \[m\].
     Capsule {
-        /// One end of the segment [m].
+        /// One end of the segment \[m\].
         a: Point3<f64>,
-        /// The other end [m].
+        /// The other end \[m\].
         b: Point3<f64>,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// A box centred on the origin [m].
+    /// A box centred on the origin \[m\].
     Cuboid {
-        /// Half the size along x, y, z [m].
+        /// Half the size along x, y, z \[m\].
         half_extents: Vector3<f64>,
     },
-    /// A cylinder about the z axis, centred on the origin [m].
+    /// A cylinder about the z axis, centred on the origin \[m\].
     Cylinder {
-        /// Half the length along z [m].
+        /// Half the length along z \[m\].
         half_height: f64,
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// A ball centred on the origin [m].
+    /// A ball centred on the origin \[m\].
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
 }
@@ -54,7 +54,7 @@ impl Shape {
         }
     }
 
-    /// How deep `p` (in the owning frame) lies inside the shape [m]: positive inside, negative
+    /// How deep `p` (in the owning frame) lies inside the shape \[m\]: positive inside, negative
     /// outside (then minus the distance to the surface for balls, capsules and cylinder sides;
     /// a lower bound of it otherwise).
     pub fn depth(&self, p: &Point3<f64>) -> f64 {
@@ -96,7 +96,7 @@ impl Shape {
     }
 
     /// The axis-aligned bounding box (min, max corners) of the shape when its owning frame is at
-    /// `frame` [m].
+    /// `frame` \[m\].
     pub fn aabb(&self, frame: &Isometry3<f64>) -> (Point3<f64>, Point3<f64>) {
         let world = frame * self.pose;
         let r = world.rotation.to_rotation_matrix();
@@ -125,7 +125,7 @@ impl Shape {
         (Point3::from(centre - half), Point3::from(centre + half))
     }
 
-    /// The volume of the primitive [m³].
+    /// The volume of the primitive \[m³\].
     pub fn volume(&self) -> f64 {
         use std::f64::consts::PI;
         match self.primitive {

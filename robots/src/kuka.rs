@@ -1,19 +1,19 @@
 //! The one place where URDF joint values meet the KUKA controller's axis values A1…A6.
 //!
-//! `A_i [deg] = (sign_i · q_i + offset_i) in degrees`. For the built-in Agilus the description
+//! `A_i \[deg\] = (sign_i · q_i + offset_i) in degrees`. For the built-in Agilus the description
 //! was written so that the map is the identity (in radians): see the tests, which check the
 //! mastering pose and the direction of each axis against the robot's geometry.
 
 use kinematics::Joints;
 use serde::{Deserialize, Serialize};
 
-/// The map between URDF joint values [rad] and KUKA axis values A1…A6 [deg].
+/// The map between URDF joint values \[rad\] and KUKA axis values A1…A6 \[deg\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KukaAxisMap {
     /// Sign per axis (+1 or −1).
     pub signs: [f64; 6],
-    /// Offset per axis [rad].
+    /// Offset per axis \[rad\].
     pub offsets: Joints,
 }
 
@@ -28,12 +28,12 @@ impl Default for KukaAxisMap {
 }
 
 impl KukaAxisMap {
-    /// KUKA axis values A1…A6 [deg] of joint values [rad].
+    /// KUKA axis values A1…A6 \[deg\] of joint values \[rad\].
     pub fn to_kuka_deg(&self, q: &Joints) -> [f64; 6] {
         std::array::from_fn(|i| (self.signs[i] * q[i] + self.offsets[i]).to_degrees())
     }
 
-    /// Joint values [rad] of KUKA axis values A1…A6 [deg].
+    /// Joint values \[rad\] of KUKA axis values A1…A6 \[deg\].
     pub fn from_kuka_deg(&self, a: &[f64; 6]) -> Joints {
         std::array::from_fn(|i| (a[i].to_radians() - self.offsets[i]) * self.signs[i])
     }

@@ -8,9 +8,9 @@ use crate::RobotError;
 /// The limits of the six axes, in joint order A1..A6.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointLimits {
-    /// Lower position limits [rad].
+    /// Lower position limits \[rad\].
     pub lower: Joints,
-    /// Upper position limits [rad].
+    /// Upper position limits \[rad\].
     pub upper: Joints,
     /// Maximum speed [rad/s].
     pub max_velocity: Joints,

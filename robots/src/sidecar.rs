@@ -35,9 +35,9 @@ pub struct SidecarFile {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsSpec {
-    /// Lower position limits [rad], overriding the URDF's.
+    /// Lower position limits \[rad\], overriding the URDF's.
     pub lower: Option<[f64; 6]>,
-    /// Upper position limits [rad], overriding the URDF's.
+    /// Upper position limits \[rad\], overriding the URDF's.
     pub upper: Option<[f64; 6]>,
     /// Speeds [rad/s], overriding the URDF's.
     pub max_velocity: Option<[f64; 6]>,
@@ -55,10 +55,10 @@ pub struct LimitsSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ToolSpec {
-    /// TCP position in tool0 [m].
+    /// TCP position in tool0 \[m\].
     #[serde(default)]
     pub xyz: [f64; 3],
-    /// TCP roll, pitch, yaw in tool0 (URDF convention) [rad].
+    /// TCP roll, pitch, yaw in tool0 (URDF convention) \[rad\].
     #[serde(default)]
     pub rpy: [f64; 3],
     /// The gripper; the default one when absent.
@@ -83,10 +83,10 @@ pub struct ShapeSpec {
     /// `capsule`, `cuboid`, `cylinder` or `sphere`.
     #[serde(rename = "type")]
     pub kind: String,
-    /// Position in the link frame [m].
+    /// Position in the link frame \[m\].
     #[serde(default)]
     pub xyz: [f64; 3],
-    /// Roll, pitch, yaw in the link frame [rad].
+    /// Roll, pitch, yaw in the link frame \[rad\].
     #[serde(default)]
     pub rpy: [f64; 3],
     pub a: Option<[f64; 3]>,

@@ -6,23 +6,23 @@ use serde::{Deserialize, Serialize};
 use crate::geometry::{Primitive, Shape};
 
 /// A simple parallel gripper in the tool0 frame: a flat box on the flange and two box fingers
-/// below it that close along tool0 x. All lengths [m].
+/// below it that close along tool0 x. All lengths \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gripper {
-    /// Length of the body along tool0 z, from the flange [m].
+    /// Length of the body along tool0 z, from the flange \[m\].
     pub body_length: f64,
-    /// Half size of the body along x (the closing direction) [m].
+    /// Half size of the body along x (the closing direction) \[m\].
     pub body_half_x: f64,
-    /// Half size of the body along y [m].
+    /// Half size of the body along y \[m\].
     pub body_half_y: f64,
-    /// Length of each finger along z, from the body [m].
+    /// Length of each finger along z, from the body \[m\].
     pub finger_length: f64,
-    /// Thickness of a finger along x [m].
+    /// Thickness of a finger along x \[m\].
     pub finger_thickness: f64,
-    /// Width of a finger along y [m].
+    /// Width of a finger along y \[m\].
     pub finger_width: f64,
-    /// The largest opening (distance between the inner faces of the fingers) [m].
+    /// The largest opening (distance between the inner faces of the fingers) \[m\].
     pub max_opening: f64,
 }
 
@@ -47,7 +47,7 @@ pub const GRIPPER_PARTS: [&str; 3] = ["gripper_body", "finger_pos_x", "finger_ne
 
 impl Gripper {
     /// The body and the two fingers (in that order, see [`GRIPPER_PARTS`]) in the tool0 frame for
-    /// an opening [m] (clamped to 0..=`max_opening`).
+    /// an opening \[m\] (clamped to 0..=`max_opening`).
     pub fn shapes(&self, opening: f64) -> Vec<Shape> {
         let opening = if opening.is_finite() {
             opening.clamp(0.0, self.max_opening)
@@ -79,7 +79,7 @@ impl Gripper {
         vec![body, finger(finger_x), finger(-finger_x)]
     }
 
-    /// Distance from the flange to the finger tips along tool0 z [m].
+    /// Distance from the flange to the finger tips along tool0 z \[m\].
     pub fn length(&self) -> f64 {
         self.body_length + self.finger_length
     }
@@ -116,7 +116,7 @@ pub struct Tool {
     pub gripper: Gripper,
 }
 
-/// The default distance of the TCP from the flange along tool0 z [m].
+/// The default distance of the TCP from the flange along tool0 z \[m\].
 pub const DEFAULT_TCP_Z: f64 = 0.11;
 
 impl Default for Tool {

@@ -16,7 +16,7 @@ use tamp::cell::{Cell, LimitOverrides};
 #[derive(Debug, Clone, Default, Args)]
 #[command(next_help_heading = "Joint limits (override the cell and the robot file)")]
 pub struct LimitArgs {
-    /// Position limits `AXIS=MIN:MAX`, comma-separated or repeated, e.g. `A1=-1.5:1.5` [rad] or
+    /// Position limits `AXIS=MIN:MAX`, comma-separated or repeated, e.g. `A1=-1.5:1.5` \[rad\] or
     /// `A3=-90deg:120deg`.
     #[arg(
         long,
@@ -68,9 +68,9 @@ type Axes = [Option<f64>; 6];
 /// The parsed and validated overrides.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LimitOverride {
-    /// Lower position limits [rad].
+    /// Lower position limits \[rad\].
     pub lower: Axes,
-    /// Upper position limits [rad].
+    /// Upper position limits \[rad\].
     pub upper: Axes,
     /// Maximum speeds [rad/s].
     pub max_velocity: Axes,

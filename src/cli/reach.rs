@@ -19,7 +19,7 @@ pub struct Args {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Map a grid of layouts: `x=MIN:MAX:STEP,y=MIN:MAX:STEP` [m], base frame.
+    /// Map a grid of layouts: `x=MIN:MAX:STEP,y=MIN:MAX:STEP` \[m\], base frame.
     #[arg(long, value_name = "GRID")]
     pub sweep: Option<String>,
     /// With `--sweep`: move only this bar (1 … 3); without, the whole row moves (with the table).

@@ -13,19 +13,19 @@ use serde::{Deserialize, Serialize};
 /// Arguments of `tamp retime`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input JSON: `waypoints` (joint vectors [rad]), optional `stops` (booleans) and optional
+    /// Input JSON: `waypoints` (joint vectors \[rad\]), optional `stops` (booleans) and optional
     /// per-joint `max_velocity` [rad/s], `max_acceleration` [rad/s²], `max_jerk` [rad/s³].
     pub input: PathBuf,
     /// Output JSON file (written to a temporary file, then renamed); stdout when absent.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Sampling period [s] (0.004 = KUKA RSI, 0.012 = IPO).
+    /// Sampling period \[s\] (0.004 = KUKA RSI, 0.012 = IPO).
     #[arg(long, default_value_t = 0.004)]
     pub period: f64,
     /// Limit only velocity and acceleration.
     #[arg(long, conflicts_with_all = ["max_jerk", "jerk_scale"])]
     pub no_jerk_limit: bool,
-    /// How far a waypoint that is not a stop may be passed [rad].
+    /// How far a waypoint that is not a stop may be passed \[rad\].
     #[arg(long, default_value_t = 0.01)]
     pub via_tolerance: f64,
     /// Limits on the command line override those of the input file, which override the robot's.

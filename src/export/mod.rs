@@ -22,9 +22,9 @@ pub type Joints = [f64; 6];
 /// One sample of the timed trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Point {
-    /// Time from the start [s].
+    /// Time from the start \[s\].
     pub time: f64,
-    /// Joint positions [rad].
+    /// Joint positions \[rad\].
     pub positions: Joints,
     /// Joint velocities [rad/s].
     pub velocities: Joints,
@@ -48,7 +48,7 @@ pub enum EventKind {
 /// dwells.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Event {
-    /// When [s].
+    /// When \[s\].
     pub time: f64,
     /// Pick or place.
     pub kind: EventKind,
@@ -62,18 +62,18 @@ pub struct Event {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum Geometry {
-    /// A box of full size x, y, z [m].
+    /// A box of full size x, y, z \[m\].
     Box {
-        /// Full size [m].
+        /// Full size \[m\].
         size: [f64; 3],
     },
-    /// A cylinder, or a ring when `inner_radius` is given [m].
+    /// A cylinder, or a ring when `inner_radius` is given \[m\].
     Cylinder {
-        /// Outer radius [m].
+        /// Outer radius \[m\].
         radius: f64,
-        /// Height [m].
+        /// Height \[m\].
         height: f64,
-        /// Radius of the hole of a ring [m].
+        /// Radius of the hole of a ring \[m\].
         #[serde(skip_serializing_if = "Option::is_none")]
         inner_radius: Option<f64>,
     },
@@ -97,9 +97,9 @@ pub struct SceneObject {
 /// Where a disc is during one interval of time.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DiscPose {
-    /// Start of the interval [s].
+    /// Start of the interval \[s\].
     pub from: f64,
-    /// End of the interval [s].
+    /// End of the interval \[s\].
     pub to: f64,
     /// `Some("tool0")` while carried; then `pose` is relative to tool0.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -143,7 +143,7 @@ pub struct Scene {
 pub struct StageTime {
     /// Stage name.
     pub stage: String,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub seconds: f64,
 }
 
@@ -156,20 +156,20 @@ pub struct LimitMargin {
     pub joint: String,
     /// Fraction of the limit left unused (0 = at the limit, negative = beyond).
     pub margin: f64,
-    /// When [s].
+    /// When \[s\].
     pub time: f64,
 }
 
 /// The least distance between two bodies along the trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LeastClearance {
-    /// Distance [m].
+    /// Distance \[m\].
     pub distance: f64,
     /// One body.
     pub body_a: String,
     /// The other body.
     pub body_b: String,
-    /// When [s].
+    /// When \[s\].
     pub time: f64,
 }
 
@@ -180,28 +180,28 @@ pub struct Summary {
     pub discs: usize,
     /// Number of disc moves.
     pub moves: usize,
-    /// Duration of the planned trajectory [s].
+    /// Duration of the planned trajectory \[s\].
     pub cycle_time: f64,
     /// Duration of the same waypoints done point to point, stopping at every waypoint with
     /// synchronised jerk-limited S-curves at the same velocity, acceleration and jerk limits,
-    /// plus the same dwells [s].
+    /// plus the same dwells \[s\].
     pub point_to_point_cycle_time: f64,
     /// `cycle_time / point_to_point_cycle_time`.
     pub cycle_time_ratio: f64,
     /// The classic reference: the same waypoints point to point with a stop at each,
     /// synchronised trapezoidal profiles at the velocity and acceleration limits with the jerk
-    /// unbounded, plus the same dwells [s]. No trajectory within the jerk limits can be as
+    /// unbounded, plus the same dwells \[s\]. No trajectory within the jerk limits can be as
     /// fast; it is given for comparison with planners that do not limit the jerk.
     pub trapezoid_cycle_time: f64,
     /// `cycle_time / trapezoid_cycle_time`.
     pub trapezoid_ratio: f64,
-    /// Wall-clock planning time, all stages [s] (changes from run to run).
+    /// Wall-clock planning time, all stages \[s\] (changes from run to run).
     pub planning_time: f64,
-    /// Wall-clock time per stage [s] (changes from run to run).
+    /// Wall-clock time per stage \[s\] (changes from run to run).
     pub stages: Vec<StageTime>,
     /// Number of samples.
     pub samples: usize,
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub sample_period: f64,
     /// Number of joint waypoints (KRL points).
     pub waypoints: usize,
@@ -233,7 +233,7 @@ pub struct ZoneSpeed {
     pub max_speed: f64,
     /// The highest TCP speed at a sample inside [m/s] (0 when the TCP never entered).
     pub peak_speed: f64,
-    /// Time the TCP spent inside: samples inside × sample period [s].
+    /// Time the TCP spent inside: samples inside × sample period \[s\].
     pub time_inside: f64,
 }
 
@@ -251,7 +251,7 @@ pub enum GripperAction {
 pub enum KrlStep {
     /// A PTP motion to `target`.
     Ptp {
-        /// Target joints [rad].
+        /// Target joints \[rad\].
         target: Joints,
         /// Approximate (C_PTP): the robot does not stop at this point.
         approximate: bool,
@@ -268,7 +268,7 @@ pub enum KrlStep {
         disc: usize,
         /// The bar.
         bar: u8,
-        /// Wait [s].
+        /// Wait \[s\].
         dwell: f64,
     },
 }

@@ -20,11 +20,11 @@ pub const MAX_POINTS: u64 = 1_000_000;
 /// One axis of the grid: `min`, `min + step`, … up to `max` (inclusive, within 1e-9 step).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct GridAxis {
-    /// First value [m].
+    /// First value \[m\].
     pub min: f64,
-    /// Last value at most [m].
+    /// Last value at most \[m\].
     pub max: f64,
-    /// Step [m].
+    /// Step \[m\].
     pub step: f64,
 }
 
@@ -61,7 +61,7 @@ impl GridAxis {
         ((self.max - self.min) / self.step + 1e-9).floor() as u64 + 1
     }
 
-    /// The `i`-th value [m] (computed, not accumulated).
+    /// The `i`-th value \[m\] (computed, not accumulated).
     pub fn value(&self, i: u64) -> f64 {
         self.min + i as f64 * self.step
     }
@@ -113,9 +113,9 @@ pub fn parse_grid(text: &str) -> Result<(GridAxis, GridAxis), ReachError> {
 /// What to sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SweepSpec {
-    /// The x axis: the bar's x (or the row centre's) [m].
+    /// The x axis: the bar's x (or the row centre's) \[m\].
     pub x: GridAxis,
-    /// The y axis [m].
+    /// The y axis \[m\].
     pub y: GridAxis,
     /// The bar to move (1 … 3); `None` moves the whole row and the table with it, keeping the
     /// row's centre (mean of the bars' positions) at the grid point.
@@ -174,17 +174,17 @@ impl SweepSpec {
 /// One layout of the sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
-    /// Grid x [m].
+    /// Grid x \[m\].
     pub x: f64,
-    /// Grid y [m].
+    /// Grid y \[m\].
     pub y: f64,
     /// Workable.
     pub workable: bool,
-    /// Least margin to a joint limit over the layout's poses [rad].
+    /// Least margin to a joint limit over the layout's poses \[rad\].
     pub worst_limit_margin: Option<f64>,
     /// The first failure, as text.
     pub reason: Option<String>,
-    /// The predicted cycle time of a workable layout [s] (with
+    /// The predicted cycle time of a workable layout \[s\] (with
     /// [`ReachOptions::cycle_time`]).
     pub cycle_time: Option<f64>,
     /// Moves of the plan timed.
@@ -206,7 +206,7 @@ pub struct SweepResult {
     pub points: Vec<SweepPoint>,
     /// How many are workable.
     pub workable: usize,
-    /// Wall-clock time [s] (changes from run to run; not written into the CSV or SVG).
+    /// Wall-clock time \[s\] (changes from run to run; not written into the CSV or SVG).
     pub seconds: f64,
     /// The task costs of the plans timed, when cycle times were predicted
     /// ([`ReachOptions::cycle_time`]).
@@ -320,7 +320,7 @@ impl SweepResult {
             })
     }
 
-    /// The longest predicted cycle time of a workable layout [s].
+    /// The longest predicted cycle time of a workable layout \[s\].
     pub fn slowest_cycle_time(&self) -> Option<f64> {
         self.points
             .iter()

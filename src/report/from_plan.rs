@@ -15,7 +15,7 @@ use crate::export::PlanOutput;
 /// A sample as `trajectory.json` stores it.
 #[derive(Debug, Clone, Deserialize)]
 pub struct FilePoint {
-    /// Positions [rad].
+    /// Positions \[rad\].
     pub positions: [f64; 6],
     /// Velocities [rad/s].
     pub velocities: [f64; 6],
@@ -24,14 +24,14 @@ pub struct FilePoint {
     /// Jerks [rad/s³] (absent from files written before `tamp plan` limited the jerk).
     #[serde(default)]
     pub jerks: Option<[f64; 6]>,
-    /// Time [s].
+    /// Time \[s\].
     pub time_from_start: f64,
 }
 
 /// A gripper event as `trajectory.json` stores it.
 #[derive(Debug, Clone, Deserialize)]
 pub struct FileEvent {
-    /// When [s].
+    /// When \[s\].
     pub time: f64,
     /// `pick` or `place`.
     pub kind: String,
@@ -45,18 +45,18 @@ pub struct FileEvent {
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum FileGeometry {
-    /// A box of full size [m].
+    /// A box of full size \[m\].
     Box {
-        /// Full size [m].
+        /// Full size \[m\].
         size: [f64; 3],
     },
-    /// A cylinder or ring [m].
+    /// A cylinder or ring \[m\].
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Height [m].
+        /// Height \[m\].
         height: f64,
-        /// Hole radius [m].
+        /// Hole radius \[m\].
         #[serde(default)]
         inner_radius: Option<f64>,
     },
@@ -96,9 +96,9 @@ pub struct FileObject {
 /// A disc's pose over one interval.
 #[derive(Debug, Clone, Deserialize)]
 pub struct FileDiscPose {
-    /// Start [s].
+    /// Start \[s\].
     pub from: f64,
-    /// End [s].
+    /// End \[s\].
     pub to: f64,
     /// `tool0` while carried.
     #[serde(default)]

@@ -55,7 +55,7 @@ const STYLE: &str = include_str!("report.css");
 /// Options of the report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportOptions {
-    /// Period at which robot frame poses are computed for the 3D view [s].
+    /// Period at which robot frame poses are computed for the 3D view \[s\].
     pub frame_period: f64,
     /// Most points drawn per plot line (samples are thinned to this many, keeping each
     /// bucket's extremes; at least 8).
@@ -74,9 +74,9 @@ impl Default for ReportOptions {
 /// One trajectory sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ReportSample {
-    /// Time from the start [s].
+    /// Time from the start \[s\].
     pub time: f64,
-    /// Joint positions [rad].
+    /// Joint positions \[rad\].
     pub positions: Joints,
     /// Joint velocities [rad/s].
     pub velocities: Joints,
@@ -100,7 +100,7 @@ pub enum JerkSource {
 /// A moment worth marking on the plots (a pick, a place).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReportEvent {
-    /// When [s].
+    /// When \[s\].
     pub time: f64,
     /// What, e.g. `pick disc 1 at bar 1`.
     pub label: String,
@@ -110,33 +110,33 @@ pub struct ReportEvent {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum ReportShape {
-    /// A box [m].
+    /// A box \[m\].
     Box {
-        /// Half sizes along x, y, z [m].
+        /// Half sizes along x, y, z \[m\].
         half: [f64; 3],
     },
-    /// A cylinder, or a ring when `inner_radius` is given [m].
+    /// A cylinder, or a ring when `inner_radius` is given \[m\].
     Cylinder {
-        /// Outer radius [m].
+        /// Outer radius \[m\].
         radius: f64,
-        /// Half the height [m].
+        /// Half the height \[m\].
         half_height: f64,
-        /// Radius of the hole [m].
+        /// Radius of the hole \[m\].
         #[serde(skip_serializing_if = "Option::is_none")]
         inner_radius: Option<f64>,
     },
-    /// A capsule around the segment a–b [m].
+    /// A capsule around the segment a–b \[m\].
     Capsule {
-        /// One end [m].
+        /// One end \[m\].
         a: [f64; 3],
-        /// The other end [m].
+        /// The other end \[m\].
         b: [f64; 3],
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
-    /// A ball [m].
+    /// A ball \[m\].
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
 }
@@ -198,9 +198,9 @@ pub struct StaticBody {
 /// Where a disc is during one interval.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiscSpan {
-    /// Start [s].
+    /// Start \[s\].
     pub from: f64,
-    /// End [s].
+    /// End \[s\].
     pub to: f64,
     /// True while carried: `pose` is then in the tool0 frame.
     pub carried: bool,
@@ -226,9 +226,9 @@ pub struct DiscTrack {
 pub struct ZoneBox {
     /// Its name.
     pub name: String,
-    /// The corner with the smallest coordinates, base frame [m].
+    /// The corner with the smallest coordinates, base frame \[m\].
     pub min: [f64; 3],
-    /// The corner with the largest coordinates, base frame [m].
+    /// The corner with the largest coordinates, base frame \[m\].
     pub max: [f64; 3],
     /// The TCP's top speed inside [m/s].
     pub max_speed: f64,
@@ -237,7 +237,7 @@ pub struct ZoneBox {
 /// The robot's frame poses at one moment.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameSet {
-    /// When [s].
+    /// When \[s\].
     pub time: f64,
     /// The pose of every frame of [`ReportInput::frame_names`] in the base frame.
     pub poses: Vec<Isometry3<f64>>,
@@ -279,7 +279,7 @@ pub struct ReportInput {
     pub discs: Vec<DiscTrack>,
     /// Reduced-speed zones.
     pub zones: Vec<ZoneBox>,
-    /// Per sample, the TCP's position [m] and speed [m/s] (from the Jacobian and the joint
+    /// Per sample, the TCP's position \[m\] and speed [m/s] (from the Jacobian and the joint
     /// velocities).
     pub tcp: Vec<([f64; 3], f64)>,
 }
@@ -363,7 +363,7 @@ impl ReportInput {
             .unwrap_or_else(|| format!("A{}", joint + 1))
     }
 
-    /// Duration of the trajectory [s] (time of the last sample).
+    /// Duration of the trajectory \[s\] (time of the last sample).
     pub fn duration(&self) -> f64 {
         self.samples.last().map_or(0.0, |s| s.time)
     }

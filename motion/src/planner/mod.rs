@@ -21,9 +21,9 @@ pub struct PlanOptions {
     pub seed: u64,
     /// Budget: tree extensions before giving up.
     pub max_iterations: usize,
-    /// Longest tree edge, as the displacement bound of any robot point [m].
+    /// Longest tree edge, as the displacement bound of any robot point \[m\].
     pub step: f64,
-    /// Motion-check resolution [m] (see [`CollisionWorld::check_motion`]).
+    /// Motion-check resolution \[m\] (see [`CollisionWorld::check_motion`]).
     pub resolution: f64,
     /// Random shortcut attempts after a path is found.
     pub shortcut_iterations: usize,
@@ -64,9 +64,9 @@ pub struct PlanStats {
     pub iterations: usize,
     /// Waypoints before shortcutting.
     pub waypoints_before_shortcut: usize,
-    /// Wall-clock time [s].
+    /// Wall-clock time \[s\].
     pub time: f64,
-    /// Path length as the sum of displacement bounds of its segments [m].
+    /// Path length as the sum of displacement bounds of its segments \[m\].
     pub length: f64,
 }
 
@@ -208,7 +208,7 @@ pub fn plan_path(
     })
 }
 
-/// Sum of the displacement bounds of the segments of a path [m].
+/// Sum of the displacement bounds of the segments of a path \[m\].
 pub fn length(world: &CollisionWorld, path: &[Joints]) -> f64 {
     path.windows(2)
         .map(|w| world.displacement_bound(&w[0], &w[1]))

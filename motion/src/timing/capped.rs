@@ -26,7 +26,7 @@ pub struct CappedCurve {
     pub to: f64,
     /// Highest speed on the interval [unit/s].
     pub cap: f64,
-    /// Total duration [s].
+    /// Total duration \[s\].
     pub duration: f64,
     /// Per piece: start time, position, speed, acceleration there, and its jerk.
     pieces: Vec<[f64; 5]>,

@@ -23,11 +23,11 @@ pub struct SCurve {
     pub acceleration: f64,
     /// Jerk of the ramps [unit/s³].
     pub jerk: f64,
-    /// Duration of each acceleration ramp [s].
+    /// Duration of each acceleration ramp \[s\].
     pub ramp: f64,
-    /// Duration of the whole acceleration phase (ramp up, constant, ramp down) [s].
+    /// Duration of the whole acceleration phase (ramp up, constant, ramp down) \[s\].
     pub accelerating: f64,
-    /// Total duration [s].
+    /// Total duration \[s\].
     pub duration: f64,
 }
 

@@ -13,7 +13,7 @@ pub enum WorldError {
         body: String,
         /// Which size.
         what: &'static str,
-        /// The value given [m].
+        /// The value given \[m\].
         value: f64,
     },
     /// A pose has a NaN or infinite component, or a non-unit rotation.
@@ -27,9 +27,9 @@ pub enum WorldError {
     InvalidRing {
         /// The body.
         body: String,
-        /// Hole radius [m].
+        /// Hole radius \[m\].
         inner: f64,
-        /// Outer radius [m].
+        /// Outer radius \[m\].
         outer: f64,
     },
     /// Two bodies share a name.
@@ -51,7 +51,7 @@ pub enum WorldError {
         a: String,
         /// Second obstacle.
         b: String,
-        /// Penetration depth [m].
+        /// Penetration depth \[m\].
         depth: f64,
     },
     /// A clearance is negative or not finite.
@@ -61,7 +61,7 @@ pub enum WorldError {
         a: String,
         /// Second body.
         b: String,
-        /// The value [m].
+        /// The value \[m\].
         value: f64,
     },
     /// A joint value is NaN or infinite.
@@ -77,11 +77,11 @@ pub enum WorldError {
     JointOutOfLimits {
         /// Joint index (0-based).
         joint: usize,
-        /// The value [rad].
+        /// The value \[rad\].
         value: f64,
-        /// Lower limit [rad].
+        /// Lower limit \[rad\].
         lower: f64,
-        /// Upper limit [rad].
+        /// Upper limit \[rad\].
         upper: f64,
     },
     /// An option is out of range.
@@ -101,9 +101,9 @@ pub enum WorldError {
         a: String,
         /// Second body.
         b: String,
-        /// Signed distance [m].
+        /// Signed distance \[m\].
         distance: f64,
-        /// Required clearance [m].
+        /// Required clearance \[m\].
         clearance: f64,
     },
     /// The goal configuration of a path is in collision.
@@ -113,9 +113,9 @@ pub enum WorldError {
         a: String,
         /// Second body.
         b: String,
-        /// Signed distance [m].
+        /// Signed distance \[m\].
         distance: f64,
-        /// Required clearance [m].
+        /// Required clearance \[m\].
         clearance: f64,
     },
     /// The kinematic model is not a serial chain of revolute joints.
@@ -123,9 +123,9 @@ pub enum WorldError {
     UnsupportedChain {
         /// Frame index.
         frame: usize,
-        /// Smallest distance seen [m].
+        /// Smallest distance seen \[m\].
         min: f64,
-        /// Largest distance seen [m].
+        /// Largest distance seen \[m\].
         max: f64,
     },
 }

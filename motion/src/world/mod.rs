@@ -74,9 +74,9 @@ pub trait ArmModel: Send + Sync + std::fmt::Debug {
     fn frame_count(&self) -> usize;
     /// Pose of every frame in the base frame, in chain order (index 0 = base link).
     fn frames(&self, q: &Joints, out: &mut Vec<Isometry3<f64>>);
-    /// Lower joint limits [rad].
+    /// Lower joint limits \[rad\].
     fn lower_limits(&self) -> Joints;
-    /// Upper joint limits [rad].
+    /// Upper joint limits \[rad\].
     fn upper_limits(&self) -> Joints;
 }
 
@@ -109,7 +109,7 @@ impl Obstacle {
         }
     }
 
-    /// A box of the given half extents [m].
+    /// A box of the given half extents \[m\].
     pub fn cuboid(
         name: impl Into<String>,
         pose: Isometry3<f64>,
@@ -124,7 +124,7 @@ impl Obstacle {
         )
     }
 
-    /// A cylinder along the pose's z axis [m].
+    /// A cylinder along the pose's z axis \[m\].
     pub fn cylinder(
         name: impl Into<String>,
         pose: Isometry3<f64>,
@@ -192,7 +192,7 @@ impl Obstacle {
 /// Options of the collision world.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorldOptions {
-    /// Clearance of every pair without its own [m] (default 0.005).
+    /// Clearance of every pair without its own \[m\] (default 0.005).
     pub default_clearance: f64,
 }
 
@@ -216,17 +216,17 @@ pub struct Contact {
 /// Signed distance between two bodies with witness points, for an optimiser.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DistanceReport {
-    /// Signed distance [m]; negative = penetration depth.
+    /// Signed distance \[m\]; negative = penetration depth.
     pub distance: f64,
-    /// Clearance required between the two bodies [m].
+    /// Clearance required between the two bodies \[m\].
     pub clearance: f64,
     /// First body (always a robot or carried body).
     pub body_a: String,
     /// Second body.
     pub body_b: String,
-    /// Witness point on `body_a`, in the base frame [m].
+    /// Witness point on `body_a`, in the base frame \[m\].
     pub point_a: Point3<f64>,
-    /// Witness point on `body_b`, in the base frame [m].
+    /// Witness point on `body_b`, in the base frame \[m\].
     pub point_b: Point3<f64>,
     /// Frame of the chain `body_a` is fixed to (for the Jacobian at `point_a`).
     pub frame_a: usize,
@@ -303,7 +303,7 @@ impl Body {
         self.hull.as_ref().map_or(&self.parts, std::slice::from_ref)
     }
 
-    /// Largest distance of a point of the body from its frame origin [m].
+    /// Largest distance of a point of the body from its frame origin \[m\].
     fn reach(&self) -> f64 {
         self.parts
             .iter()
@@ -343,7 +343,7 @@ pub struct CollisionWorld {
     child_frame: [usize; 6],
     /// Each joint's axis in its child frame.
     joint_axes: [nalgebra::Vector3<f64>; 6],
-    /// Distance between consecutive frame origins (constant for revolute chains) [m].
+    /// Distance between consecutive frame origins (constant for revolute chains) \[m\].
     link_lengths: Vec<f64>,
     // Derived from the above by `rebuild`.
     static_pairs: Vec<Pair>,
@@ -455,7 +455,7 @@ impl CollisionWorld {
     }
 
     /// Builds the world of a robot: its links (from its description) and its gripper at the
-    /// given opening [m] (parts named as `robots::GRIPPER_PARTS`, fixed to tool0).
+    /// given opening \[m\] (parts named as `robots::GRIPPER_PARTS`, fixed to tool0).
     ///
     /// # Errors
     /// As [`from_model`](Self::from_model).
@@ -498,12 +498,12 @@ impl CollisionWorld {
         &self.options
     }
 
-    /// Lower joint limits [rad].
+    /// Lower joint limits \[rad\].
     pub fn lower_limits(&self) -> Joints {
         self.lower
     }
 
-    /// Upper joint limits [rad].
+    /// Upper joint limits \[rad\].
     pub fn upper_limits(&self) -> Joints {
         self.upper
     }
@@ -601,7 +601,7 @@ impl CollisionWorld {
         self.allowed.contains(&key(a, b))
     }
 
-    /// Sets the clearance of one pair [m].
+    /// Sets the clearance of one pair \[m\].
     ///
     /// # Errors
     /// Unknown bodies, or a negative or non-finite value.
@@ -625,7 +625,7 @@ impl CollisionWorld {
         Ok(())
     }
 
-    /// Clearance of a pair [m].
+    /// Clearance of a pair \[m\].
     pub fn clearance(&self, a: &str, b: &str) -> f64 {
         self.clearances
             .get(&key(a, b))
@@ -738,14 +738,14 @@ impl CollisionWorld {
     }
 
     /// Per joint, a bound on the distance of any point of the robot or the carried object
-    /// from that joint's axis [m] (configuration independent: the sum of the chain's link
+    /// from that joint's axis \[m\] (configuration independent: the sum of the chain's link
     /// lengths out to the body plus the body's reach).
     pub fn joint_reach(&self) -> Joints {
         self.joint_reach
     }
 
     /// Bound on how far any point of the robot or the carried object can move along the
-    /// straight joint-space segment from `q0` to `q1`: `Σ |Δq_j| · reach_j` [m].
+    /// straight joint-space segment from `q0` to `q1`: `Σ |Δq_j| · reach_j` \[m\].
     pub fn displacement_bound(&self, q0: &Joints, q1: &Joints) -> f64 {
         (0..6)
             .map(|j| (q1[j] - q0[j]).abs() * self.joint_reach[j])
@@ -911,7 +911,7 @@ impl CollisionWorld {
     }
 
     /// Every pair of bodies (not allowed to touch) whose signed distance is below
-    /// `max_distance` [m] at `q`, one entry per pair (its closest parts), sorted by distance.
+    /// `max_distance` \[m\] at `q`, one entry per pair (its closest parts), sorted by distance.
     /// This is the input of linearised distance constraints: the Jacobian of `frame_a` at
     /// `point_a` (and of `frame_b` at `point_b` for a robot–robot pair) gives the constraint
     /// gradient along `point_b - point_a`.
@@ -1035,7 +1035,7 @@ impl CollisionWorld {
     }
 
     /// The Jacobian of a point fixed to chain frame `frame` at configuration `q`: column `j`
-    /// is the velocity of `point` (base frame [m]) per unit velocity of joint `j` [m/rad];
+    /// is the velocity of `point` (base frame \[m\]) per unit velocity of joint `j` [m/rad];
     /// zero for the joints that do not move that frame. With a [`DistanceReport`], the
     /// gradient of its distance is `nᵀ (J_b − J_a)` with `n = (point_b − point_a)/|…|`
     /// (`J_b = 0` for an obstacle), which linearises `distance ≥ clearance` for an optimiser.

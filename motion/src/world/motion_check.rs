@@ -27,7 +27,7 @@ use super::{finite_joints, CollisionWorld, Contact, Joints, WorldError};
 pub struct MotionCollision {
     /// Fraction of the segment, 0 at `q0`, 1 at `q1`.
     pub fraction: f64,
-    /// The configuration in collision [rad].
+    /// The configuration in collision \[rad\].
     pub joints: Joints,
     /// The bodies in contact.
     pub contact: Contact,
@@ -40,7 +40,7 @@ pub struct MotionCheck {
     pub collision: Option<MotionCollision>,
     /// Number of states checked.
     pub states_checked: usize,
-    /// Bound on the displacement of any point over the whole segment [m].
+    /// Bound on the displacement of any point over the whole segment \[m\].
     pub displacement_bound: f64,
 }
 
@@ -53,8 +53,8 @@ impl MotionCheck {
 
 impl CollisionWorld {
     /// Checks the straight joint-space motion from `q0` to `q1` (both ends included) with the
-    /// guarantee of the [module docs](super::motion_check): no point of the robot or the carried
-    /// object moves more than `resolution` [m] between checked states.
+    /// guarantee of the module docs: no point of the robot or the carried
+    /// object moves more than `resolution` \[m\] between checked states.
     ///
     /// # Errors
     /// Non-finite joints, or a resolution that is not finite and positive.
@@ -146,15 +146,15 @@ impl CollisionWorld {
 /// the world changes (attach, detach, obstacles) or a new path begins.
 #[derive(Clone, Debug, Default)]
 pub struct PairCertificates {
-    /// Per pair (static pairs, then self pairs): the running variation at its anchor [rad].
+    /// Per pair (static pairs, then self pairs): the running variation at its anchor \[rad\].
     anchor: Vec<Joints>,
-    /// Per pair: the proven margin above its clearance at the anchor [m].
+    /// Per pair: the proven margin above its clearance at the anchor \[m\].
     margin: Vec<f64>,
     /// Per pair and joint: how far the pair can approach per radian of that joint [m/rad].
     weight: Vec<Joints>,
     /// Per pair: the sample of the path up to which a swept proof holds.
     until: Vec<usize>,
-    /// Running total variation `Σ |Δq_j|` of the path at each sample [rad].
+    /// Running total variation `Σ |Δq_j|` of the path at each sample \[rad\].
     variation: Vec<Joints>,
     /// Frames of the samples `window_start..` (`frame_count` per sample).
     window: Vec<Isometry3<f64>>,
@@ -188,7 +188,7 @@ impl PairCertificates {
 const MARGIN_LOOKAHEAD: usize = 64;
 
 /// How far the poses skipped by a swept proof may stray from the chords between its key poses
-/// [m] (the hull is grown by that much).
+/// \[m\] (the hull is grown by that much).
 const SWEPT_CHORD_TOLERANCE: f64 = 5e-5;
 
 /// Runs of samples a swept proof is tried over, longest first.
@@ -197,7 +197,7 @@ const SWEPT_RUNS: [usize; 3] = [32, 4, 1];
 impl CollisionWorld {
     /// Proves the motion along any path from sample `q` whose total joint variation stays
     /// within `next − here` free, pair by pair, reusing earlier certificates: `here` and `next`
-    /// are running totals `Σ |Δq_j|` of the samples [rad] at `q` and at the end of the segment.
+    /// are running totals `Σ |Δq_j|` of the samples \[rad\] at `q` and at the end of the segment.
     /// A pair whose margin, measured at an earlier sample (anchor), exceeds the bound on how far
     /// its bodies can approach over the variation since the anchor is still proven (the
     /// polyline of samples never leaves that variation); otherwise its margin is measured again
@@ -477,7 +477,7 @@ impl CollisionWorld {
     }
 
     /// A lower bound on the distance of pair `p` (static pairs, then self pairs) above its
-    /// clearance, exact where it is below `need` [m] and above `fail`.
+    /// clearance, exact where it is below `need` \[m\] and above `fail`.
     /// `fail`: a margin at or below it is not enough for the caller (the refinement may stop
     /// there with a smaller bound).
     fn pair_margin(&self, frames: &[Isometry3<f64>], p: usize, need: f64, fail: f64) -> f64 {

@@ -41,11 +41,11 @@ pub(crate) struct Part {
     pub local: Isometry3<f64>,
     /// The convex core.
     pub core: Core,
-    /// Rounding radius around the core [m].
+    /// Rounding radius around the core \[m\].
     pub margin: f64,
     /// Centre of a sphere enclosing the piece, in the owning frame.
     pub center: Point3<f64>,
-    /// Radius of that sphere [m].
+    /// Radius of that sphere \[m\].
     pub radius: f64,
 }
 

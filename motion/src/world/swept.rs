@@ -70,7 +70,7 @@ pub(crate) fn separated(
 }
 
 /// A lower bound on the distance between part `pb` (at `pose_b`) and the hull of part `pa` at
-/// `poses` grown by `grow` [m]: the largest gap between their projections onto a few axes (the
+/// `poses` grown by `grow` \[m\]: the largest gap between their projections onto a few axes (the
 /// line between the centres, the face normals of boxes, the axes of cylinders, of `pb` and of
 /// `pa` at its first pose), stopping at the first axis that shows `enough`. Along any unit
 /// axis the grown hull projects into the span of the projections of the poses, widened by
@@ -114,9 +114,9 @@ pub(crate) fn swept_projected_gap(
 }
 
 /// Bound on how far any point of a body strays from the straight chord between its positions
-/// at the two ends of the joint-space segment with increments `delta` [rad]: `max |p''| / 8`,
+/// at the two ends of the joint-space segment with increments `delta` \[rad\]: `max |p''| / 8`,
 /// where `|p''| ≤ Σ_j |Δ_j| (2 L_j S_j + Σ_{i ≥ j} |Δ_i| L_i)`, `L_j` the body's `reach` from
-/// joint `j`'s origin [m] and `S_j = Σ_{i < j} |Δ_i|`. Only the joints in `moving` count (the
+/// joint `j`'s origin \[m\] and `S_j = Σ_{i < j} |Δ_i|`. Only the joints in `moving` count (the
 /// joints between the two bodies of a pair: the relative motion is a chain of those alone).
 pub(crate) fn chord_deviation(delta: &Joints, reach: &Joints, moving: &[bool; 6]) -> f64 {
     let d: Joints = std::array::from_fn(|j| if moving[j] { delta[j].abs() } else { 0.0 });
@@ -135,7 +135,7 @@ pub(crate) fn chord_deviation(delta: &Joints, reach: &Joints, moving: &[bool; 6]
 /// key poses: returns the stride (key poses at `0, s, 2s, …` and the last) and `δ`, a bound on
 /// how far any point of the body (inside the sphere `centre`, `radius` of its frame) at a
 /// skipped pose lies from the chord between the matching points at the two key poses around it
-/// [m]. The largest stride whose `δ` is at most `tolerance` is chosen (stride 1 has `δ = 0`).
+/// \[m\]. The largest stride whose `δ` is at most `tolerance` is chosen (stride 1 has `δ = 0`).
 ///
 /// For a skipped pose `P_i` between key poses `P_a`, `P_b` and any `t`, the point `P_i p` is
 /// `|(P_i − (1−t) P_a − t P_b) p|` from `(1−t) P_a p + t P_b p`, a point of the chord; with
