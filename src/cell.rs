@@ -327,6 +327,11 @@ pub struct MotionSpec {
     pub line_speed: f64,
     /// TCP acceleration along an approach or retreat line [m/s²].
     pub line_acceleration: f64,
+    /// TCP jerk along an approach or retreat line in `--timing stops` [m/s³]; by default ten
+    /// times `line_acceleration` (per second), the ratio of the robot's own jerk and
+    /// acceleration limits. (The default blended timing times the lines at the joint limits.)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub line_jerk: Option<f64>,
     /// Period of the output samples [s] (4 ms = the KR C4's RSI cycle).
     pub sample_period: f64,
     /// Time the robot stands still while the gripper closes or opens [s].
@@ -348,6 +353,7 @@ impl Default for MotionSpec {
             approach_height: 0.02,
             line_speed: 0.25,
             line_acceleration: 2.0,
+            line_jerk: None,
             sample_period: 0.004,
             gripper_dwell: 0.3,
             check_resolution: 0.001,
@@ -1061,6 +1067,9 @@ impl Cell {
         positive("motion.approach_height", m.approach_height, 0.5)?;
         positive("motion.line_speed", m.line_speed, 2.0)?;
         positive("motion.line_acceleration", m.line_acceleration, 20.0)?;
+        if let Some(j) = m.line_jerk {
+            positive("motion.line_jerk", j, 2000.0)?;
+        }
         positive("motion.sample_period", m.sample_period, 0.1)?;
         range("motion.gripper_dwell", m.gripper_dwell, 0.0, 10.0, false)?;
         range(

@@ -26,7 +26,7 @@
 //! blends within `VIA_TOLERANCE` and its moving-average jerk filter take over.
 //! [`TimingMode::Stops`] stops
 //! at every waypoint: synchronised joint-space S-curves for transfers, S-curves along the line
-//! (the cell's `line_speed`, `line_acceleration` and ten times that as jerk) for approach and
+//! (the cell's `line_speed`, `line_acceleration` and `line_jerk`, by default ten times the acceleration, as jerk) for approach and
 //! retreat. The summary's `point_to_point_cycle_time` is the same waypoints with a stop at
 //! each, every segment (lines too) a synchronised joint-space S-curve at the robot's velocity,
 //! acceleration and jerk limits, plus the same gripper dwells. The validation checks every
@@ -251,7 +251,8 @@ pub fn joint_trapezoid_duration(q0: &Joints, q1: &Joints, limits: &JointLimits) 
         .fold(0.0, f64::max)
 }
 
-/// Jerk of the TCP along an approach or retreat line in the stop-everywhere timing, per unit
+/// Jerk of the TCP along an approach or retreat line in the stop-everywhere timing when the cell
+/// gives no `line_jerk`, per unit
 /// of the cell's `line_acceleration` [1/s]: ten, the ratio of the robot's own jerk and
 /// acceleration limits.
 const LINE_JERK_PER_ACCELERATION: f64 = 10.0;
@@ -690,7 +691,8 @@ impl Builder<'_> {
             length,
             m.line_speed,
             m.line_acceleration,
-            LINE_JERK_PER_ACCELERATION * m.line_acceleration,
+            m.line_jerk
+                .unwrap_or(LINE_JERK_PER_ACCELERATION * m.line_acceleration),
         );
         // The top of every line is a stop: the jerk filter then never mixes the line with the
         // transfer, so the robot keeps to the vertical line near the bar. The blended timing
@@ -2477,6 +2479,31 @@ mod tests {
             let again = validate_zones(&robot, &zones, &slow.points, period).unwrap();
             assert_eq!(&again[0], z);
         }
+    }
+
+    #[test]
+    fn the_cells_line_jerk_times_the_lines_of_the_stops_timing() {
+        let cell = Cell::default().with_discs(1);
+        let stops = PlanOptions {
+            timing: TimingMode::Stops,
+            ..PlanOptions::default()
+        };
+        let with = |jerk: Option<f64>| {
+            let mut c = cell.clone();
+            c.motion.line_jerk = jerk;
+            plan(&c, &stops).unwrap().output.summary.cycle_time
+        };
+        let default = with(None);
+        // the default is ten times the line acceleration, exactly
+        assert_eq!(with(Some(10.0 * cell.motion.line_acceleration)), default);
+        assert!(with(Some(2.0)) > default + 0.1, "a gentler jerk is slower");
+        let mut bad = cell.clone();
+        bad.motion.line_jerk = Some(0.0);
+        let e = plan(&bad, &stops).unwrap_err();
+        assert!(
+            crate::error_chain(&e).contains("motion.line_jerk = 0"),
+            "{e:?}"
+        );
     }
 
     #[test]
