@@ -670,7 +670,7 @@ fn fewest_moves_plan(
 fn sequence_time(
     model: &mut MotionModel,
     spec: &HanoiSpec,
-    plan: &Plan<HanoiState>,
+    plan: &[StateAction<HanoiState>],
 ) -> Option<f64> {
     let mut env = TimedCell::new(spec, model).ok()?;
     let mut s = env.start();
@@ -696,17 +696,8 @@ fn goal_blocked(model: &MotionModel, e: TaskError) -> PlanError {
     if !matches!(e, TaskError::GoalNotReached { .. }) {
         return e.into();
     }
-    let avoided: Vec<String> = model
-        .avoided()
-        .iter()
-        .map(|m| format!("{}: {}", m.example(), m.reason))
-        .collect();
     PlanError::GoalBlocked {
-        avoided: if avoided.is_empty() {
-            "none recorded".to_owned()
-        } else {
-            avoided.join("; ")
-        },
+        avoided: avoided_text(model),
         source: e,
     }
 }
@@ -821,18 +812,23 @@ pub enum PredictError {
     },
 }
 
-/// The moves `model` found impossible, `; `-separated.
+/// The moves `model` found impossible, `; `-separated (`none recorded` when none).
 fn avoided_text(model: &MotionModel) -> String {
-    let avoided: Vec<String> = model
-        .avoided()
-        .iter()
-        .map(|m| format!("{}: {}", m.example(), m.reason))
-        .collect();
+    let avoided = model.avoided();
     if avoided.is_empty() {
         "none recorded".to_owned()
     } else {
-        avoided.join("; ")
+        describe(&avoided)
     }
+}
+
+/// Each impossible move with its reason, `; `-separated.
+fn describe(avoided: &[AvoidedMove]) -> String {
+    avoided
+        .iter()
+        .map(|m| format!("{}: {}", m.example(), m.reason))
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// The cycle time the model predicts for the plan `tamp plan` makes of `cell` with task costs
@@ -867,12 +863,11 @@ pub fn predicted_cycle_time(
                 }
             };
             let mut model = MotionModel::new(cell, robot)?;
-            let cycle_time =
-                sequence_time(&mut model, spec, &sequence.to_vec()).ok_or_else(|| {
-                    PredictError::ImpossibleMove {
-                        avoided: avoided_text(&model),
-                    }
-                })?;
+            let cycle_time = sequence_time(&mut model, spec, sequence).ok_or_else(|| {
+                PredictError::ImpossibleMove {
+                    avoided: avoided_text(&model),
+                }
+            })?;
             Ok(PredictedCycle {
                 task_costs: costs,
                 moves: sequence.iter().filter(|p| p.action.is_some()).count(),
@@ -895,15 +890,7 @@ pub fn predicted_cycle_time(
                     calls: report.calls,
                 }),
                 (report, _) => Err(PredictError::ImpossibleMove {
-                    avoided: report
-                        .map(|r| {
-                            r.avoided
-                                .iter()
-                                .map(|m| format!("{}: {}", m.example(), m.reason))
-                                .collect::<Vec<_>>()
-                                .join("; ")
-                        })
-                        .unwrap_or_default(),
+                    avoided: report.map(|r| describe(&r.avoided)).unwrap_or_default(),
                 }),
             }
         }

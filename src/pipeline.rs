@@ -527,7 +527,8 @@ struct Builder<'a> {
     planned: usize,
     /// The cell's reduced-speed zones.
     zones: Vec<SpeedZone>,
-    /// Per segment, how many times slower it runs for the zones (1: not slowed).
+    /// Per segment, how many times slower it runs for the zones when slowed as a whole (1:
+    /// not slowed).
     zone_factors: Vec<f64>,
 }
 
@@ -561,17 +562,10 @@ impl Builder<'_> {
         ((value / limit * 100.0).ceil() as u32).clamp(1, 100)
     }
 
-    fn push(&mut self, mut seg: Segment, approximate: bool) {
-        let factor = zone_factor(self.robot, &self.zones, &seg);
-        // a straight joint motion capped near the zones when that is faster; the KRL speeds
-        // below are those of the motion slowed as a whole (a PTP motion has one speed)
-        let capped = capped_segment(self.robot, &self.zones, &seg, factor);
-        if let Segment::Joint { profile, .. } | Segment::Line { profile, .. } = &mut seg {
-            *profile = profile.stretched(factor);
-        }
-        if let Segment::Joint { capped: c, .. } = &mut seg {
-            *c = capped;
-        }
+    fn push(&mut self, seg: Segment, approximate: bool) {
+        // the KRL speeds below are those of the motion slowed as a whole (a PTP motion has
+        // one speed), also where a joint motion is capped near the zones only
+        let (seg, factor) = zoned(self.robot, &self.zones, seg);
         self.zone_factors.push(factor);
         let (vel, acc) = match &seg {
             Segment::Joint {
@@ -1067,6 +1061,22 @@ fn corner_at(
         &mut keeps,
     );
     (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
+}
+
+/// `seg` as it runs with the zones: a straight joint motion capped near them when that is
+/// faster ([`capped_segment`]), its profile (and a line's) slowed as a whole by the factor
+/// the zones need ([`zone_factor`], returned too; its KRL speeds and the stop-everywhere
+/// timing of a line use it).
+fn zoned(robot: &Robot, zones: &[SpeedZone], mut seg: Segment) -> (Segment, f64) {
+    let factor = zone_factor(robot, zones, &seg);
+    let capped = capped_segment(robot, zones, &seg, factor);
+    if let Segment::Joint { profile, .. } | Segment::Line { profile, .. } = &mut seg {
+        *profile = profile.stretched(factor);
+    }
+    if let Segment::Joint { capped: c, .. } = &mut seg {
+        *c = capped;
+    }
+    (seg, factor)
 }
 
 /// A capped profile for the straight joint segment `seg` that needs to run `factor` (> 1)
@@ -1928,30 +1938,33 @@ pub fn plan_with_progress(
         }
     };
     let (mut p2p, mut trapezoids) = (0.0, 0.0);
-    for seg in &b.segments {
+    for (seg, &factor) in b.segments.iter().zip(&b.zone_factors) {
         let (s_curve, trapezoid) = match seg {
             Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
                 // the references keep the zones too, as the planned motions do: each segment
-                // capped near the zones, or else slowed as a whole, as its own S-curve needs
+                // capped near the zones, or else slowed as a whole, as its own S-curve needs.
+                // A joint segment is that S-curve, zoned already; a line's is zoned here.
                 let profile = joint_s_curve(q0, q1, &robot.limits);
-                let mut reference = Segment::Joint {
-                    q0: *q0,
-                    q1: *q1,
-                    profile,
-                    capped: None,
+                let (capped, slower) = match seg {
+                    Segment::Joint { capped, .. } => (capped.clone(), factor),
+                    _ => match zoned(
+                        &robot,
+                        &b.zones,
+                        Segment::Joint {
+                            q0: *q0,
+                            q1: *q1,
+                            profile,
+                            capped: None,
+                        },
+                    ) {
+                        (Segment::Joint { capped, .. }, f) => (capped, f),
+                        (_, f) => (None, f),
+                    },
                 };
-                let slower = zone_factor(&robot, &b.zones, &reference);
-                let capped = capped_segment(&robot, &b.zones, &reference, slower);
                 let trapezoid = joint_trapezoid_duration(q0, q1, &robot.limits);
                 match capped {
                     // the trapezoid keeps its ratio to the S-curve
-                    Some(c) => {
-                        let ratio = c.duration / profile.duration;
-                        if let Segment::Joint { capped: slot, .. } = &mut reference {
-                            *slot = Some(c);
-                        }
-                        (reference.duration(), ratio * trapezoid)
-                    }
+                    Some(c) => (c.duration, c.duration / profile.duration * trapezoid),
                     None => (slower * profile.duration, slower * trapezoid),
                 }
             }

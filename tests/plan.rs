@@ -318,14 +318,17 @@ fn a_robot_of_ones_own_from_urdf_and_sidecar_plans_like_the_built_in_one() {
     )
     .unwrap();
     let (own, built_in) = (root.path().join("own"), root.path().join("built_in"));
-    let r = tamp(&[
-        "plan",
-        "--cell",
-        cell.to_str().unwrap(),
-        "-q",
-        "-o",
-        own.to_str().unwrap(),
-    ]);
+    let plan_own = || {
+        tamp(&[
+            "plan",
+            "--cell",
+            cell.to_str().unwrap(),
+            "-q",
+            "-o",
+            own.to_str().unwrap(),
+        ])
+    };
+    let r = plan_own();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let r = tamp(&[
         "plan",
@@ -342,14 +345,7 @@ fn a_robot_of_ones_own_from_urdf_and_sidecar_plans_like_the_built_in_one() {
     );
     // A sidecar that is not there is named.
     std::fs::remove_file(root.path().join("agilus.toml")).unwrap();
-    let r = tamp(&[
-        "plan",
-        "--cell",
-        cell.to_str().unwrap(),
-        "-q",
-        "-o",
-        own.to_str().unwrap(),
-    ]);
+    let r = plan_own();
     assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("agilus.toml"), "{err}");

@@ -328,6 +328,28 @@ impl SweepResult {
             .max_by(f64::total_cmp)
     }
 
+    /// The grid's first and last x and y values beside a map drawn from (`left`, `top`) to
+    /// (`x_end`, `y_end`).
+    fn axis_labels(&self, out: &mut String, (left, top): (f64, f64), (x_end, y_end): (f64, f64)) {
+        let _ = writeln!(
+            out,
+            "<text x=\"{left}\" y=\"{:.0}\">x {:.3} m</text><text x=\"{x_end:.0}\" y=\"{:.0}\" text-anchor=\"end\">x {:.3} m</text>",
+            y_end + 15.0,
+            self.spec.x.min,
+            y_end + 15.0,
+            self.spec.x.value(self.nx - 1)
+        );
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.0}\" y=\"{y_end:.0}\" text-anchor=\"end\">y {:.3}</text><text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">y {:.3}</text>",
+            left - 4.0,
+            self.spec.y.min,
+            left - 4.0,
+            top + 10.0,
+            self.spec.y.value(self.ny - 1)
+        );
+    }
+
     /// The SVG heat map: one square per layout, x to the right, y up (the base frame seen from
     /// above); workable layouts green, darker with a smaller margin to the joint limits,
     /// unworkable ones red, invalid layouts grey. The robot base is marked when on the map.
@@ -383,23 +405,7 @@ impl SweepResult {
         }
         let x_end = left + cell * self.nx as f64;
         let y_end = top + cell * self.ny as f64;
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"{:.0}\">x {:.3} m</text><text x=\"{x_end:.0}\" y=\"{:.0}\" text-anchor=\"end\">x {:.3} m</text>",
-            y_end + 15.0,
-            self.spec.x.min,
-            y_end + 15.0,
-            self.spec.x.value(self.nx - 1)
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.0}\" y=\"{y_end:.0}\" text-anchor=\"end\">y {:.3}</text><text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">y {:.3}</text>",
-            left - 4.0,
-            self.spec.y.min,
-            left - 4.0,
-            top + 10.0,
-            self.spec.y.value(self.ny - 1)
-        );
+        self.axis_labels(&mut out, (left, top), (x_end, y_end));
         let _ = writeln!(
             out,
             "<text x=\"{left}\" y=\"{:.0}\">green: workable (brighter = more margin to the joint limits) · red: unworkable · grey: invalid layout</text>",
@@ -545,23 +551,7 @@ impl SweepResult {
             );
         }
         let (x_end, y_end) = (left + map_w, top + map_h);
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"{:.0}\">x {:.3} m</text><text x=\"{x_end:.0}\" y=\"{:.0}\" text-anchor=\"end\">x {:.3} m</text>",
-            y_end + 15.0,
-            self.spec.x.min,
-            y_end + 15.0,
-            self.spec.x.value(self.nx - 1)
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.0}\" y=\"{y_end:.0}\" text-anchor=\"end\">y {:.3}</text><text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">y {:.3}</text>",
-            left - 4.0,
-            self.spec.y.min,
-            left - 4.0,
-            top + 10.0,
-            self.spec.y.value(self.ny - 1)
-        );
+        self.axis_labels(&mut out, (left, top), (x_end, y_end));
         // The scale: a bar of 50 steps, fastest at the top, with five labelled ticks.
         let (bx, bh) = (x_end + 20.0, map_h.max(160.0) - 20.0);
         let _ = writeln!(

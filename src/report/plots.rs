@@ -143,6 +143,28 @@ fn tick(v: f64) -> String {
     }
 }
 
+/// The start of a plot: the SVG element with the `data` attributes and `label` (escaped
+/// already), its frame and its `title` (escaped already).
+fn open_plot(data: &str, label: &str, title: &str) -> String {
+    let mut out = String::new();
+    let _ = write!(
+        out,
+        "<svg class=\"plot\" {data} viewBox=\"0 0 {W} {H}\" width=\"{W}\" height=\"{H}\" \
+         role=\"img\" aria-label=\"{label}\">"
+    );
+    let _ = write!(
+        out,
+        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{:.1}\" height=\"{:.1}\" class=\"frame\"/>",
+        W - LEFT - RIGHT,
+        H - TOP - BOTTOM
+    );
+    let _ = write!(
+        out,
+        "<text x=\"{LEFT}\" y=\"12\" class=\"title\">{title}</text>"
+    );
+    out
+}
+
 /// The end of a plot: value labels at `ticks`, the time range, the line of `value` over the
 /// samples (thinned; NaN left out) and the replay cursor; closes the SVG element.
 fn finish_plot(
@@ -205,32 +227,26 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
     let x = |t: f64| LEFT + (W - LEFT - RIGHT) * t / t_end;
     let y = |v: f64| TOP + (H - TOP - BOTTOM) * (hi - v) / (hi - lo);
     let name = input.joint_name(joint);
-    let mut out = String::new();
-    let _ = write!(
-        out,
-        "<svg class=\"plot\" data-joint=\"{joint}\" data-quantity=\"{}\" data-y-min=\"{}\" \
-         data-y-max=\"{}\" viewBox=\"0 0 {W} {H}\" width=\"{W}\" height=\"{H}\" role=\"img\" \
-         aria-label=\"{} {}{} against time\">",
-        q.name(),
-        r6(lo),
-        r6(hi),
-        esc(&name),
-        q.name(),
-        q.note(input.jerk_source)
-    );
-    let _ = write!(
-        out,
-        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{:.1}\" height=\"{:.1}\" class=\"frame\"/>",
-        W - LEFT - RIGHT,
-        H - TOP - BOTTOM
-    );
-    let _ = write!(
-        out,
-        "<text x=\"{LEFT}\" y=\"12\" class=\"title\">{} {} [{}]{}</text>",
-        esc(&name),
-        q.name(),
-        q.unit(),
-        q.note(input.jerk_source)
+    let mut out = open_plot(
+        &format!(
+            "data-joint=\"{joint}\" data-quantity=\"{}\" data-y-min=\"{}\" data-y-max=\"{}\"",
+            q.name(),
+            r6(lo),
+            r6(hi)
+        ),
+        &format!(
+            "{} {}{} against time",
+            esc(&name),
+            q.name(),
+            q.note(input.jerk_source)
+        ),
+        &format!(
+            "{} {} [{}]{}",
+            esc(&name),
+            q.name(),
+            q.unit(),
+            q.note(input.jerk_source)
+        ),
     );
     for e in &input.events {
         let _ = write!(
@@ -278,23 +294,13 @@ fn tcp_plot(input: &ReportInput) -> String {
     let t_end = input.duration().max(1e-9);
     let x = |t: f64| LEFT + (W - LEFT - RIGHT) * t / t_end;
     let y = |v: f64| TOP + (H - TOP - BOTTOM) * (hi - v) / hi;
-    let mut out = String::new();
-    let _ = write!(
-        out,
-        "<svg class=\"plot\" data-quantity=\"tcp-speed\" data-y-min=\"0\" data-y-max=\"{}\" \
-         viewBox=\"0 0 {W} {H}\" width=\"{W}\" height=\"{H}\" role=\"img\" \
-         aria-label=\"TCP speed against time\">",
-        r6(hi)
-    );
-    let _ = write!(
-        out,
-        "<rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{:.1}\" height=\"{:.1}\" class=\"frame\"/>",
-        W - LEFT - RIGHT,
-        H - TOP - BOTTOM
-    );
-    let _ = write!(
-        out,
-        "<text x=\"{LEFT}\" y=\"12\" class=\"title\">TCP speed [m/s]</text>"
+    let mut out = open_plot(
+        &format!(
+            "data-quantity=\"tcp-speed\" data-y-min=\"0\" data-y-max=\"{}\"",
+            r6(hi)
+        ),
+        "TCP speed against time",
+        "TCP speed [m/s]",
     );
     // the stretches of time with the TCP in a zone
     let inside = |i: usize| {
