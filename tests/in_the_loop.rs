@@ -3,9 +3,9 @@
 use std::path::Path;
 use std::process::Command;
 
-use tamp::cell::Cell;
-use tamp::feasibility::{Feasibility, MotionModel, TaskCosts};
-use tamp::pipeline::{plan, robot_for, PlanError, PlanOptions};
+use planner::cell::Cell;
+use planner::feasibility::{Feasibility, MotionModel, TaskCosts};
+use planner::pipeline::{plan, robot_for, PlanError, PlanOptions};
 use task::TaskStep;
 
 fn blocked_cell() -> Cell {
@@ -224,7 +224,7 @@ fn a_cell_whose_goal_every_way_is_blocked_fails_naming_the_impossible_moves() {
         };
         assert!(avoided.contains("-> bar 2 level 0"), "{avoided}");
         assert!(avoided.contains("`link_4` and `post`"), "{avoided}");
-        let text = tamp::error_chain(&err);
+        let text = planner::error_chain(&err);
         assert!(text.contains("the goal cannot be reached"), "{text}");
     }
 }
@@ -345,7 +345,7 @@ fn with_speed_zones_anywhere_time_costs_are_never_slower_than_fewest_moves() {
     let mut changed = 0;
     for (k, (center, size, max_speed)) in zones.into_iter().enumerate() {
         let mut cell = Cell::default();
-        cell.speed_zones.push(tamp::cell::SpeedZoneSpec {
+        cell.speed_zones.push(planner::cell::SpeedZoneSpec {
             name: format!("zone_{k}"),
             center,
             size,

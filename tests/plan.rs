@@ -68,7 +68,7 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     }
     // jerk-limited: the reported jerks, and the accelerations' finite differences at the
     // written sample period, within the robot's jerk limits (and the limit is used)
-    let max_jerk = tamp::pipeline::robot_for(&tamp::cell::Cell::default())
+    let max_jerk = planner::pipeline::robot_for(&planner::cell::Cell::default())
         .unwrap()
         .limits
         .max_jerk;
@@ -119,8 +119,8 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     }
     assert_eq!(events[0]["disc"], 1);
     assert_eq!(events[13]["bar"], 3);
-    let cell = tamp::cell::Cell::default().resolved();
-    let written: tamp::cell::Cell = serde_json::from_value(json["cell"].clone()).unwrap();
+    let cell = planner::cell::Cell::default().resolved();
+    let written: planner::cell::Cell = serde_json::from_value(json["cell"].clone()).unwrap();
     assert_eq!(written, cell);
     let scene = &json["scene"];
     let statics = scene["static"].as_array().unwrap();

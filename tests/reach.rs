@@ -168,9 +168,9 @@ fn reach_and_plan_agree_on_a_workable_and_an_unworkable_layout() {
 
 // ---- reach and plan agree, collisions included (library calls: no process per layout) ----
 
-use tamp::cell::Cell;
-use tamp::pipeline::{plan, PlanError, PlanOptions};
-use tamp::reach::{check_layout, robot_for_cell, ReachFailure, ReachOptions, SweepSpec};
+use planner::cell::Cell;
+use planner::pipeline::{plan, PlanError, PlanOptions};
+use planner::reach::{check_layout, robot_for_cell, ReachFailure, ReachOptions, SweepSpec};
 
 /// Whether reach's failure and plan's error are the same reason: the same bodies in contact,
 /// the same bar out of reach, the same transfer, the same world or cell error.
@@ -231,7 +231,7 @@ fn a_fixture_the_open_gripper_hits_is_unworkable_for_reach_and_plan() {
     // A small sensor block beside bar 3, lower than the bar: the fingers, open around a disc
     // going down to level 0, hit it.
     let mut cell = Cell::default();
-    cell.obstacles.push(tamp::cell::Fixture {
+    cell.obstacles.push(planner::cell::Fixture {
         name: "sensor".into(),
         center: [0.565, 0.2, 0.015],
         size: [0.02, 0.02, 0.03],
@@ -297,7 +297,7 @@ fn reach_and_plan_agree_over_a_grid_of_layouts() {
     // Bar 3 moved over points of a sweep grid: workable, a finger on a disc of a neighbouring
     // bar (in front of and behind bar 2), out of reach, off the table. n = 2 keeps it short.
     let cell = Cell::default().with_discs(2);
-    let (x, y) = tamp::reach::parse_grid("x=0.4:0.9:0.1,y=0:0.4:0.1").unwrap();
+    let (x, y) = planner::reach::parse_grid("x=0.4:0.9:0.1,y=0:0.4:0.1").unwrap();
     let spec = SweepSpec { x, y, bar: Some(3) };
     let mut kinds = std::collections::BTreeSet::new();
     let mut workable = 0;
@@ -333,14 +333,14 @@ fn reach_walks_from_the_approach_joints_plan_stands_at() {
     let cell = Cell::default();
     let robot = robot_for_cell(&cell).unwrap();
     let reach = check_layout(&cell, &robot, &ReachOptions::default());
-    let above = tamp::pipeline::approach_joints(&cell, &robot);
+    let above = planner::pipeline::approach_joints(&cell, &robot);
     let p = plan(&cell, &PlanOptions::default()).unwrap();
     let targets: Vec<[f64; 6]> = p
         .output
         .krl
         .iter()
         .filter_map(|s| match s {
-            tamp::export::KrlStep::Ptp { target, .. } => Some(*target),
+            planner::export::KrlStep::Ptp { target, .. } => Some(*target),
             _ => None,
         })
         .collect();

@@ -3,12 +3,12 @@
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use planner::cell::{Cell, Fixture, SpeedZoneSpec};
+use planner::feasibility::{Feasibility, TaskCosts};
+use planner::pipeline::{plan, robot_for, PlanOptions, TimingMode};
+use planner::reach::{check_layout, ReachOptions};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use tamp::cell::{Cell, Fixture, SpeedZoneSpec};
-use tamp::feasibility::{Feasibility, TaskCosts};
-use tamp::pipeline::{plan, robot_for, PlanOptions, TimingMode};
-use tamp::reach::{check_layout, ReachOptions};
 
 /// A layout near the default one, often broken: bars moved (overlapping, off the table, out of
 /// reach), a box dropped somewhere, a speed zone, other disc sizes and approach heights.
@@ -91,7 +91,7 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
             }
             Err(e) => {
                 refused += 1;
-                let text = tamp::error_chain(&e);
+                let text = planner::error_chain(&e);
                 eprintln!("case {case}: {text}");
                 assert!(text.len() > 20, "case {case}: a reason, not {text:?}");
             }
@@ -113,4 +113,19 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
         planned >= 5 && refused >= 5,
         "{planned} planned, {refused} refused"
     );
+}
+
+/// Writes eight random layouts (seed 8) as JSON cells into the folder `TAMP_CELLS_DIR` names:
+/// the cells `scripts/outputs_identical.sh` plans with two builds and compares.
+#[test]
+#[ignore = "a tool of scripts/outputs_identical.sh"]
+fn write_eight_random_cells() {
+    let dir = std::path::PathBuf::from(std::env::var("TAMP_CELLS_DIR").expect("TAMP_CELLS_DIR"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    for case in 0..8 {
+        let cell = random_cell(&mut rng);
+        let text = serde_json::to_string_pretty(&cell).unwrap();
+        std::fs::write(dir.join(format!("random_{case}.json")), text).unwrap();
+    }
 }

@@ -9,8 +9,8 @@
 
 use anyhow::{bail, Context};
 use clap::{ArgAction, Args};
+use planner::cell::{Cell, LimitOverrides};
 use robots::JointLimits;
-use tamp::cell::{Cell, LimitOverrides};
 
 /// Joint-limit overrides from the command line.
 #[derive(Debug, Clone, Default, Args)]
@@ -322,7 +322,7 @@ impl LimitArgs {
         }
         let mut bare = cell.clone();
         bare.limits = LimitOverrides::default();
-        let file = tamp::pipeline::robot_for(&bare)
+        let file = planner::pipeline::robot_for(&bare)
             .context("loading the cell's robot for the limit overrides")?
             .limits;
         merge_into_cell(&o, cell, &file)

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use tamp::cell::Cell;
-use tamp::export::{self, Summary};
-use tamp::feasibility::{Feasibility, LoopReport, TaskCosts};
-use tamp::pipeline::{self, PlanOptions, TimingMode};
+use planner::cell::Cell;
+use planner::export::{self, Summary};
+use planner::feasibility::{Feasibility, LoopReport, TaskCosts};
+use planner::pipeline::{self, PlanOptions, TimingMode};
 
 /// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
 #[derive(Debug, clap::Args)]
@@ -100,12 +100,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     export::write_all(&args.output, &plan.output)?;
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
-        let input = tamp::report::from_plan(
+        let input = planner::report::from_plan(
             &plan.output,
             &robot,
-            &tamp::report::ReportOptions::default(),
+            &planner::report::ReportOptions::default(),
         )?;
-        tamp::report::write(&args.output.join("report.html"), &input)?;
+        planner::report::write(&args.output.join("report.html"), &input)?;
     }
     let s = &plan.output.summary;
     if args.json {

@@ -7,9 +7,9 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
-use tamp::cell::Cell;
-use tamp::feasibility::TaskCosts;
-use tamp::reach::{self, CycleTimeCheck, ReachError, ReachOptions, ReachReport, SweepSpec};
+use planner::cell::Cell;
+use planner::feasibility::TaskCosts;
+use planner::reach::{self, CycleTimeCheck, ReachError, ReachOptions, ReachReport, SweepSpec};
 
 /// Arguments of `tamp reach`.
 #[derive(Debug, clap::Args)]

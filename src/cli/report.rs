@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context as _;
-use tamp::report::{self, ReportOptions, TrajectoryFile};
+use planner::report::{self, ReportOptions, TrajectoryFile};
 
 /// Arguments of `tamp report`.
 #[derive(Debug, clap::Args)]
@@ -35,7 +35,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.trajectory.display()
         )
     })?;
-    let robot = tamp::reach::robot_for_cell(&file.cell)?;
+    let robot = planner::reach::robot_for_cell(&file.cell)?;
     let options = ReportOptions {
         frame_period: args.frame_period,
         ..ReportOptions::default()

@@ -3,9 +3,9 @@
 //! --task-costs time`); and the prediction alone, split into learning and timing.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use tamp::cell::Cell;
-use tamp::feasibility::{predicted_cycle_time, TaskCosts};
-use tamp::reach::{check, robot_for_cell, ReachOptions};
+use planner::cell::Cell;
+use planner::feasibility::{predicted_cycle_time, TaskCosts};
+use planner::reach::{check, robot_for_cell, ReachOptions};
 
 fn reach(c: &mut Criterion) {
     let mut g = c.benchmark_group("reach");
@@ -23,7 +23,7 @@ fn reach(c: &mut Criterion) {
         };
         g.bench_function(name, |b| b.iter(|| check(&cell, &robot, &options)));
     }
-    let (spec, learn) = tamp::pipeline::task_spec(&cell);
+    let (spec, learn) = planner::pipeline::task_spec(&cell);
     g.bench_function("learn_fewest_moves", |b| {
         b.iter(|| task::solve(&spec, &learn).unwrap())
     });

@@ -7,9 +7,9 @@
 //! a change of IK branch (a flip of the wrist, the elbow) or a pose out of reach half-way shows.
 //!
 //! ```
-//! let cell = tamp::cell::Cell::default();
-//! let robot = tamp::reach::robot_for_cell(&cell).unwrap();
-//! let report = tamp::reach::check(&cell, &robot, &tamp::reach::ReachOptions::default());
+//! let cell = planner::cell::Cell::default();
+//! let robot = planner::reach::robot_for_cell(&cell).unwrap();
+//! let report = planner::reach::check(&cell, &robot, &planner::reach::ReachOptions::default());
 //! assert!(report.workable, "{:?}", report.reason);
 //! assert_eq!(report.bars.len(), 3);
 //! ```

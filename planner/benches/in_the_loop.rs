@@ -4,9 +4,9 @@
 //! fewest (and also learns the fewest-moves plan to report its cycle time).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use tamp::cell::Cell;
-use tamp::feasibility::{Feasibility, TaskCosts};
-use tamp::pipeline::{plan, PlanOptions};
+use planner::cell::Cell;
+use planner::feasibility::{Feasibility, TaskCosts};
+use planner::pipeline::{plan, PlanOptions};
 
 fn in_the_loop(c: &mut Criterion) {
     let mut g = c.benchmark_group("in_the_loop");
@@ -27,7 +27,7 @@ fn in_the_loop(c: &mut Criterion) {
     }
     let window = Cell::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/cells/hand_in_window.toml"
+        "/../cells/hand_in_window.toml"
     )))
     .unwrap();
     for n in [3, 4] {

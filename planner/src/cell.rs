@@ -5,7 +5,7 @@
 //! s) and, unless said otherwise, in the robot's base frame (`base_link`): x forward, z up.
 //!
 //! ```
-//! let cell = tamp::cell::Cell::default();
+//! let cell = planner::cell::Cell::default();
 //! cell.validate().unwrap();
 //! assert_eq!(cell.bars.len(), 3);
 //! assert_eq!(cell.disc_diameters().len(), 3);
@@ -1277,7 +1277,7 @@ mod tests {
     }
 
     fn repo_file(name: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(name)
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(name)
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! on the default cell, for 3 and 6 discs, on one thread; and rendering the files.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use tamp::cell::Cell;
-use tamp::pipeline::{plan, PlanOptions, TimingMode};
+use planner::cell::Cell;
+use planner::pipeline::{plan, PlanOptions, TimingMode};
 
 fn pipeline(c: &mut Criterion) {
     let mut g = c.benchmark_group("plan");
@@ -26,7 +26,7 @@ fn pipeline(c: &mut Criterion) {
     g.finish();
     let p = plan(&Cell::default(), &PlanOptions::default()).unwrap();
     c.bench_function("render_all/3", |b| {
-        b.iter(|| tamp::export::render_all(&p.output))
+        b.iter(|| planner::export::render_all(&p.output))
     });
 }
 

@@ -1,4 +1,4 @@
-//! The `tamp` library: the cell (layout file, defaults, validation, speed zones), the pipeline
+//! The planner library of tamp: the cell (layout file, defaults, validation, speed zones), the pipeline
 //! that turns a task program into one validated trajectory, motion in the loop (`feasibility`:
 //! the task layer learning from the motion layer's feasibility and cycle times), the exporters,
 //! the reachability and cycle-time check of a layout (`reach`) and the HTML plan report

@@ -12,11 +12,11 @@
 //! draws flat-shaded polygons on a 2D canvas (no WebGL, so it works headless without a GPU).
 //!
 //! ```
-//! use tamp::report::{ReportInput, ReportOptions};
+//! use planner::report::{ReportInput, ReportOptions};
 //! let robot = robots::Robot::agilus();
 //! let q0 = [0.0, -1.5, 1.5, 0.0, 1.0, 0.0];
 //! let samples: Vec<_> = (0..=50)
-//!     .map(|i| tamp::report::ReportSample {
+//!     .map(|i| planner::report::ReportSample {
 //!         time: 0.02 * i as f64,
 //!         positions: [0.02 * i as f64, -1.5, 1.5, 0.0, 1.0, 0.0],
 //!         velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -25,7 +25,7 @@
 //!     })
 //!     .collect();
 //! let input = ReportInput::new("demo", &robot, samples, &ReportOptions::default());
-//! let html = tamp::report::render(&input);
+//! let html = planner::report::render(&input);
 //! assert!(html.starts_with("<!DOCTYPE html>"));
 //! assert!(!html.contains("http://") && !html.contains("https://"));
 //! # let _ = q0;

@@ -3,8 +3,8 @@
 //! trajectory with gripper events and dwell → validation → [`PlanOutput`] for the exporters.
 //!
 //! ```no_run
-//! let cell = tamp::cell::Cell::default();
-//! let plan = tamp::pipeline::plan(&cell, &tamp::pipeline::PlanOptions::default()).unwrap();
+//! let cell = planner::cell::Cell::default();
+//! let plan = planner::pipeline::plan(&cell, &planner::pipeline::PlanOptions::default()).unwrap();
 //! assert_eq!(plan.output.summary.moves, 7);
 //! ```
 //!
