@@ -16,9 +16,11 @@ mkdir -p "$work"
 if [ ! -d "$work/base" ]; then git worktree add --detach "$work/base" "$base" >/dev/null; fi
 git -C "$work/base" checkout --quiet --detach "$base"
 echo "building $base and the working tree" >&2
-(cd "$work/base" && CARGO_TARGET_DIR="$PWD/../target" cargo build --release --quiet --bin tamp)
-cargo build --release --quiet --bin tamp
-TAMP_CELLS_DIR="$PWD/$work/cells" cargo test --release --quiet --test robustness \
+# one target folder for both builds: the dependencies are compiled once
+(cd "$work/base" && CARGO_TARGET_DIR="$OLDPWD/target" cargo build --quiet --bin tamp)
+cp target/debug/tamp "$work/tamp-base"
+cargo build --quiet --bin tamp
+TAMP_CELLS_DIR="$PWD/$work/cells" cargo test --quiet --test robustness \
   write_eight_random_cells -- --ignored >/dev/null 2>&1
 cat > "$work/path.json" <<'JSON'
 {"waypoints": [[0,0,0,0,0,0],[0.5,-0.4,0.6,0.2,0.3,-0.2],[1.0,-0.8,1.2,0.4,0.6,-0.4],[0.2,-0.2,0.3,-0.5,0.1,0.8],[-0.4,-1.0,1.5,0.0,-0.6,0.0],[0,0,0,0,0,0]]}
@@ -48,10 +50,12 @@ run_all() { # $1: binary, $2: output folder
   run retime retime "$PWD/$work/path.json" -o retimed.json
   # mask the wall-clock figures
   find "$out" -type f \( -name '*.json' -o -name '*.html' -o -name '*.stdout' \) -print0 |
-    xargs -0 sed -i -E 's/("(planning_time|seconds)": ?)[-0-9.eE+]+/\1T/g'
+    xargs -0 sed -i -E -e 's/("(planning_time|seconds)": ?)[-0-9.eE+]+/\1T/g' \
+      -e 's/^planning time: .*/planning time: T/' -e 's/ in [0-9.]+ s on / in T s on /' \
+      -e 's#<tr><th>(planning time|stages)</th><td>[^<]*</td></tr>#<tr><th>\1</th><td>T</td></tr>#'
 }
-run_all "$PWD/$work/target/release/tamp" "$work/out/base"
-run_all "$PWD/target/release/tamp" "$work/out/head"
+run_all "$PWD/$work/tamp-base" "$work/out/base"
+run_all "$PWD/target/debug/tamp" "$work/out/head"
 if diff -r "$work/out/base" "$work/out/head" >"$work/diff.txt"; then
   echo "identical: $(find "$work/out/head" -type f | wc -l) files and outputs"
 else
