@@ -1,0 +1,456 @@
+//! Every check of a layout, in one place: each field against its range, then the geometry
+//! (bars apart and on the table, discs fit, hole wider than the bars, stack shorter than the
+//! bars, gripper wide enough). Errors name the field, the value and what is allowed.
+
+use std::f64::consts::PI;
+
+use super::{Cell, CellError, DiscShape, BAR_COUNT, BUILT_IN_ROBOTS, MAX_DISCS};
+
+fn finite(field: &str, value: f64) -> Result<(), CellError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(CellError::NotFinite {
+            field: field.to_owned(),
+            value,
+        })
+    }
+}
+
+/// Checks `lo < value ≤ hi` (`open_low`) or `lo ≤ value ≤ hi`.
+fn range(field: &str, value: f64, lo: f64, hi: f64, open_low: bool) -> Result<(), CellError> {
+    finite(field, value)?;
+    let low_ok = if open_low { value > lo } else { value >= lo };
+    if low_ok && value <= hi {
+        Ok(())
+    } else {
+        let bracket = if open_low { "(" } else { "[" };
+        Err(CellError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            expected: format!("a value in {bracket}{lo}, {hi}]"),
+        })
+    }
+}
+
+fn positive(field: &str, value: f64, hi: f64) -> Result<(), CellError> {
+    range(field, value, 0.0, hi, true)
+}
+
+fn all_finite(field: &str, values: &[f64]) -> Result<(), CellError> {
+    for (i, v) in values.iter().enumerate() {
+        finite(&format!("{field}[{i}]"), *v)?;
+    }
+    Ok(())
+}
+
+impl Cell {
+    /// Checks every field and the geometry (bars apart, discs fit, hole wider than the bars,
+    /// stack shorter than the bars, gripper wide enough). Errors name the field, the value and
+    /// what is allowed.
+    pub fn validate(&self) -> Result<(), CellError> {
+        self.validate_robot()?;
+        self.validate_tool()?;
+        self.validate_table_and_bars()?;
+        self.validate_discs()?;
+        self.validate_motion()?;
+        Ok(())
+    }
+
+    fn validate_robot(&self) -> Result<(), CellError> {
+        let r = &self.robot;
+        match (&r.model, &r.urdf) {
+            (Some(model), Some(urdf)) => {
+                return Err(CellError::RobotConflict {
+                    model: model.clone(),
+                    urdf: urdf.clone(),
+                })
+            }
+            (Some(name), None) if !BUILT_IN_ROBOTS.contains(&name.as_str()) => {
+                return Err(CellError::UnknownModel { name: name.clone() })
+            }
+            _ => {}
+        }
+        if r.urdf.is_some() != r.sidecar.is_some() {
+            return Err(CellError::SidecarMismatch);
+        }
+        all_finite("robot.base_pose.xyz", &r.base_pose.xyz)?;
+        all_finite("robot.base_pose.rpy", &r.base_pose.rpy)
+    }
+
+    fn validate_tool(&self) -> Result<(), CellError> {
+        let t = &self.tool;
+        all_finite("tool.tcp.xyz", &t.tcp.xyz)?;
+        all_finite("tool.tcp.rpy", &t.tcp.rpy)?;
+        for (i, v) in t.tcp.xyz.iter().enumerate() {
+            range(&format!("tool.tcp.xyz[{i}]"), *v, -1.0, 1.0, false)?;
+        }
+        range("tool.grasp_yaw", t.grasp_yaw, -PI, PI, false)?;
+        let g = &t.gripper;
+        for (i, v) in g.body.iter().enumerate() {
+            positive(&format!("tool.gripper.body[{i}]"), *v, 1.0)?;
+        }
+        positive("tool.gripper.finger_length", g.finger_length, 1.0)?;
+        positive("tool.gripper.finger_width", g.finger_width, 0.5)?;
+        positive("tool.gripper.finger_thickness", g.finger_thickness, 0.5)?;
+        positive("tool.gripper.max_opening", g.max_opening, 1.0)?;
+        range(
+            "tool.gripper.opening_margin",
+            g.opening_margin,
+            0.0,
+            0.5,
+            false,
+        )
+    }
+
+    fn validate_table_and_bars(&self) -> Result<(), CellError> {
+        let t = &self.table;
+        all_finite("table.center", &t.center)?;
+        range("table.top", t.top, -2.0, 2.0, false)?;
+        for (i, v) in t.size.iter().enumerate() {
+            positive(&format!("table.size[{i}]"), *v, 10.0)?;
+        }
+        if self.bars.len() != BAR_COUNT {
+            return Err(CellError::Count {
+                field: "bars".into(),
+                count: self.bars.len(),
+                expected: format!("exactly {BAR_COUNT}"),
+            });
+        }
+        for (i, b) in self.bars.iter().enumerate() {
+            all_finite(&format!("bars[{i}].position"), &b.position)?;
+            positive(&format!("bars[{i}].radius"), b.radius, 0.2)?;
+            positive(&format!("bars[{i}].height"), b.height, 1.0)?;
+            let (x0, x1) = (t.center[0] - t.size[0] / 2.0, t.center[0] + t.size[0] / 2.0);
+            let (y0, y1) = (t.center[1] - t.size[1] / 2.0, t.center[1] + t.size[1] / 2.0);
+            let (x, y) = (b.position[0], b.position[1]);
+            if x < x0 || x > x1 || y < y0 || y > y1 {
+                return Err(CellError::BarOffTable {
+                    bar: i + 1,
+                    x,
+                    y,
+                    x0,
+                    x1,
+                    y0,
+                    y1,
+                });
+            }
+        }
+        for (a, b, distance) in self.bar_pairs() {
+            let min = self.bars[a - 1].radius + self.bars[b - 1].radius;
+            if distance <= min {
+                return Err(CellError::BarsOverlap {
+                    a,
+                    b,
+                    distance,
+                    min,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Every pair of bars (1-based) with the distance between their axes [m].
+    fn bar_pairs(&self) -> Vec<(usize, usize, f64)> {
+        let mut pairs = Vec::new();
+        for a in 0..self.bars.len() {
+            for b in a + 1..self.bars.len() {
+                let (pa, pb) = (self.bars[a].position, self.bars[b].position);
+                let d = ((pa[0] - pb[0]).powi(2) + (pa[1] - pb[1]).powi(2)).sqrt();
+                pairs.push((a + 1, b + 1, d));
+            }
+        }
+        pairs
+    }
+
+    fn validate_discs(&self) -> Result<(), CellError> {
+        let d = &self.discs;
+        if d.count == 0 || d.count > MAX_DISCS {
+            return Err(CellError::OutOfRange {
+                field: "discs.count".into(),
+                value: d.count as f64,
+                expected: format!("an integer in [1, {MAX_DISCS}]"),
+            });
+        }
+        positive("discs.thickness", d.thickness, 0.5)?;
+        range("discs.hole_clearance", d.hole_clearance, 0.0, 0.1, false)?;
+        match &d.diameters {
+            Some(list) => {
+                if list.len() != d.count {
+                    return Err(CellError::Count {
+                        field: "discs.diameters".into(),
+                        count: list.len(),
+                        expected: format!("discs.count = {}", d.count),
+                    });
+                }
+                for (i, v) in list.iter().enumerate() {
+                    positive(&format!("discs.diameters[{i}]"), *v, 1.0)?;
+                }
+            }
+            None => {
+                positive("discs.smallest", d.smallest, 1.0)?;
+                positive("discs.largest", d.largest, 1.0)?;
+                if d.count > 1 && d.largest <= d.smallest {
+                    return Err(CellError::OutOfRange {
+                        field: "discs.largest".into(),
+                        value: d.largest,
+                        expected: format!("more than discs.smallest = {}", d.smallest),
+                    });
+                }
+            }
+        }
+        let sizes = self.disc_diameters();
+        for i in 1..sizes.len() {
+            if sizes[i] <= sizes[i - 1] {
+                return Err(CellError::NotIncreasing {
+                    disc: i + 1,
+                    diameter: sizes[i],
+                    smaller: i,
+                    smaller_diameter: sizes[i - 1],
+                });
+            }
+        }
+        let (largest, widest) = (sizes.len(), sizes[sizes.len() - 1]);
+        for (a, b, distance) in self.bar_pairs() {
+            if widest >= distance {
+                return Err(CellError::DiscTooWide {
+                    disc: largest,
+                    diameter: widest,
+                    a,
+                    b,
+                    distance,
+                });
+            }
+        }
+        if d.shape == DiscShape::Ring {
+            let hole = self.hole_diameter();
+            if let Some(h) = d.hole_diameter {
+                positive("discs.hole_diameter", h, 1.0)?;
+            }
+            for (i, b) in self.bars.iter().enumerate() {
+                if hole <= 2.0 * b.radius {
+                    return Err(CellError::HoleTooSmall {
+                        hole,
+                        bar: i + 1,
+                        bar_diameter: 2.0 * b.radius,
+                    });
+                }
+                let stack = d.count as f64 * d.thickness;
+                if stack > b.height + 1e-9 {
+                    return Err(CellError::StackTooTall {
+                        count: d.count,
+                        stack,
+                        bar: i + 1,
+                        height: b.height,
+                    });
+                }
+            }
+            if hole >= sizes[0] {
+                return Err(CellError::HoleTooLarge {
+                    disc: 1,
+                    hole,
+                    diameter: sizes[0],
+                });
+            }
+        }
+        let g = &self.tool.gripper;
+        let needed = widest + g.opening_margin;
+        if needed > g.max_opening + 1e-9 {
+            return Err(CellError::GripperTooSmall {
+                max_opening: g.max_opening,
+                disc: largest,
+                needed,
+            });
+        }
+        Ok(())
+    }
+
+    fn validate_motion(&self) -> Result<(), CellError> {
+        let m = &self.motion;
+        positive("motion.approach_height", m.approach_height, 0.5)?;
+        positive("motion.line_speed", m.line_speed, 2.0)?;
+        positive("motion.line_acceleration", m.line_acceleration, 20.0)?;
+        if let Some(j) = m.line_jerk {
+            positive("motion.line_jerk", j, 2000.0)?;
+        }
+        positive("motion.sample_period", m.sample_period, 0.1)?;
+        range("motion.gripper_dwell", m.gripper_dwell, 0.0, 10.0, false)?;
+        range(
+            "motion.check_resolution",
+            m.check_resolution,
+            1e-4,
+            0.05,
+            false,
+        )?;
+        for (i, f) in self.obstacles.iter().enumerate() {
+            all_finite(&format!("obstacles[{i}].center"), &f.center)?;
+            for (k, &v) in f.size.iter().enumerate() {
+                positive(&format!("obstacles[{i}].size[{k}]"), v, 10.0)?;
+            }
+        }
+        for (i, z) in self.speed_zones.iter().enumerate() {
+            all_finite(&format!("speed_zones[{i}].center"), &z.center)?;
+            for (k, &v) in z.size.iter().enumerate() {
+                positive(&format!("speed_zones[{i}].size[{k}]"), v, 10.0)?;
+            }
+            // below 1 cm/s a motion through the zone would take hours of samples
+            range(
+                &format!("speed_zones[{i}].max_speed"),
+                z.max_speed,
+                0.01,
+                10.0,
+                false,
+            )?;
+            if z.name.trim().is_empty() || self.speed_zones[..i].iter().any(|o| o.name == z.name) {
+                return Err(CellError::ZoneName {
+                    index: i,
+                    name: z.name.clone(),
+                });
+            }
+        }
+        let c = &self.clearances;
+        range("clearances.robot", c.robot, 0.0, 0.1, false)?;
+        range("clearances.carried", c.carried, 0.0, 0.1, false)?;
+        range(
+            "clearances.self_collision",
+            c.self_collision,
+            0.0,
+            0.1,
+            false,
+        )?;
+        let l = &self.limits;
+        positive("limits.velocity_scale", l.velocity_scale, 1.0)?;
+        positive("limits.acceleration_scale", l.acceleration_scale, 1.0)?;
+        positive("limits.jerk_scale", l.jerk_scale, 1.0)?;
+        for (name, v) in [("lower", l.lower), ("upper", l.upper)] {
+            if let Some(v) = v {
+                all_finite(&format!("limits.{name}"), &v)?;
+            }
+        }
+        if let (Some(lo), Some(hi)) = (l.lower, l.upper) {
+            for i in 0..6 {
+                if lo[i] >= hi[i] {
+                    return Err(CellError::OutOfRange {
+                        field: format!("limits.upper[{i}]"),
+                        value: hi[i],
+                        expected: format!("more than limits.lower[{i}] = {}", lo[i]),
+                    });
+                }
+            }
+        }
+        for (name, v) in [
+            ("max_velocity", l.max_velocity),
+            ("max_acceleration", l.max_acceleration),
+            ("max_jerk", l.max_jerk),
+        ] {
+            if let Some(v) = v {
+                for (i, x) in v.iter().enumerate() {
+                    positive(&format!("limits.{name}[{i}]"), *x, 1e6)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::*;
+
+    fn err(cell: &Cell) -> String {
+        cell.validate().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn overlapping_bars_are_rejected() {
+        let mut cell = Cell::default();
+        cell.bars[1].position = [0.5, -0.195, 0.0];
+        assert!(
+            err(&cell).contains("bars 1 and 2 overlap"),
+            "{}",
+            err(&cell)
+        );
+    }
+
+    #[test]
+    fn disc_wider_than_the_gap_is_rejected() {
+        let mut cell = Cell::default();
+        cell.discs.largest = 0.25;
+        cell.tool.gripper.max_opening = 0.3;
+        let e = err(&cell);
+        assert!(e.contains("disc 3") && e.contains("does not fit"), "{e}");
+    }
+
+    #[test]
+    fn hole_smaller_than_bar_is_rejected() {
+        let mut cell = Cell::default();
+        cell.discs.hole_diameter = Some(0.01);
+        let e = err(&cell);
+        assert!(e.contains("not wider than bar 1"), "{e}");
+    }
+
+    #[test]
+    fn negative_and_nan_sizes_are_rejected_with_field_and_value() {
+        let mut cell = Cell::default();
+        cell.bars[2].radius = -0.01;
+        let e = err(&cell);
+        assert!(
+            e.contains("bars[2].radius = -0.01") && e.contains("(0, 0.2]"),
+            "{e}"
+        );
+        let mut cell = Cell::default();
+        cell.discs.thickness = f64::NAN;
+        assert!(err(&cell).contains("discs.thickness = NaN"));
+        let mut cell = Cell::default();
+        cell.motion.sample_period = 0.0;
+        assert!(err(&cell).contains("motion.sample_period"));
+    }
+
+    #[test]
+    fn too_tall_stack_and_small_gripper_are_rejected() {
+        let cell = Cell::default().with_discs(7);
+        assert!(err(&cell).contains("taller than bar 1"), "{}", err(&cell));
+        let mut cell = Cell::default();
+        cell.tool.gripper.max_opening = 0.08;
+        assert!(err(&cell).contains("max_opening"));
+    }
+
+    #[test]
+    fn speed_zones_are_checked_field_by_field() {
+        let zone = |name: &str, size: f64, max_speed: f64| SpeedZoneSpec {
+            name: name.into(),
+            center: [0.6, 0.0, 0.2],
+            size: [0.1, size, 0.1],
+            max_speed,
+        };
+        let mut cell = Cell {
+            speed_zones: vec![zone("a", 0.1, 0.25), zone("b", 0.1, 0.25)],
+            ..Cell::default()
+        };
+        cell.validate().unwrap();
+        for (zones, field) in [
+            (vec![zone("a", 0.0, 0.25)], "speed_zones[0].size[1]"),
+            (vec![zone("a", 0.1, -1.0)], "speed_zones[0].max_speed"),
+            (vec![zone("a", 0.1, 0.005)], "speed_zones[0].max_speed"),
+            (
+                vec![zone("a", 0.1, 0.25), zone("b", 0.1, f64::NAN)],
+                "speed_zones[1].max_speed",
+            ),
+            (
+                vec![zone("a", 0.1, 0.25), zone("a", 0.1, 0.25)],
+                "speed_zones[1].name",
+            ),
+            (vec![zone(" ", 0.1, 0.25)], "speed_zones[0].name"),
+        ] {
+            cell.speed_zones = zones;
+            let e = cell.validate().unwrap_err().to_string();
+            assert!(e.starts_with(field), "{field}: {e}");
+        }
+        let parsed = Cell::from_toml_str(
+            "[[speed_zones]]\nname = \"w\"\ncenter = [0.6, 0, 0.2]\nsize = [0.1, 0.1, 0.1]\nmax_speed = 0.1\n",
+        )
+        .unwrap();
+        assert_eq!(parsed.speed_zones[0].to_zone().max_speed, 0.1);
+        assert!(Cell::from_toml_str("[[speed_zones]]\nname = \"w\"\nspeed = 1\n").is_err());
+    }
+}
