@@ -43,6 +43,17 @@
 //! - [`Mode::Relative`] (`RSI_ON(#RELATIVE)`): `AK` is added to the previous correction each
 //!   cycle, so it carries the step since the previous cycle.
 //!
+//! # The controller side
+//! [`ControllerFiles`] writes what the controller needs: the Ethernet object's configuration
+//! ([`ETHERNET_FILE`], to `C:\KRC\ROBOTER\Config\User\Common\SensorInterface\`), the
+//! RSI context's signal flow as text ([`SIGNAL_FLOW_FILE`]: ETHERNET → AXISCORR, STOP,
+//! AXISCORRMON, to build in RSIVisual and save beside it as `tamp_rsi.rsix`) and the KRL
+//! program ([`KRL_FILE`], to `KRC:\R1\Program\`) that moves PTP to the first sample,
+//! switches RSI on in the server's mode and cycle, waits in `RSI_MOVECORR()` for `Stop` and
+//! switches RSI off. The corrections are kept on a missed cycle (`HOLDON="1"`): with
+//! `HOLDON="0"`, as in some public configurations, a lost reply in absolute mode would send
+//! the robot back to the switch-on position for one cycle.
+//!
 //! # Use
 //! ```no_run
 //! use rsi::{Cycle, Limits, Mode, Server, ServerOptions, Trajectory};
@@ -55,12 +66,17 @@
 //! ```
 #![warn(missing_docs)]
 
+mod controller;
 mod datagram;
 mod server;
 mod steps;
 mod summary;
 mod trajectory;
 
+pub use controller::{
+    ethernet_config, krl_program, signal_flow, ControllerFiles, UnspecifiedAddress, CONTEXT_NAME,
+    ETHERNET_FILE, KRL_FILE, SIGNAL_FLOW_FILE,
+};
 pub use datagram::{
     format_rob, format_sen, parse_rob, parse_sen, DatagramError, RobDatagram, SenDatagram,
     CORRECTION_DECIMALS, MAX_DATAGRAM, SEN_TYPE,

@@ -38,8 +38,9 @@ pub struct ServerOptions {
     /// How long at most to hold after the stream while the controller goes on sending, in
     /// [settle, 600 s]. Default 30 s.
     pub max_hold: Duration,
-    /// A reply slower than this counts as late and ends the stream, in (0, 1 s]; `None`: the
-    /// cycle. Default `None`.
+    /// A reply slower than this ends the stream (the controller may not have taken it), in
+    /// (0, 1 s]; `None`: the cycle. Default `None`. (Replies slower than the cycle are counted
+    /// as late whatever this is.)
     pub late_after: Option<Duration>,
 }
 
@@ -578,8 +579,10 @@ impl Run<'_> {
         self.stop_sent |= raise_stop;
         self.counts.cycles += 1;
         self.counts.hold_cycles += u64::from(holding);
-        if reply > self.options.late_after() {
+        if reply > Duration::from_secs_f64(self.options.cycle.period()) {
             self.counts.late_replies += 1;
+        }
+        if reply > self.options.late_after() {
             let last_sample = stream.last_sample();
             let reply_us = u64::try_from(reply.as_micros()).unwrap_or(u64::MAX);
             stream.finish(

@@ -28,7 +28,7 @@ pub enum End {
         /// By how much `Delay` grew.
         late: u64,
     },
-    /// A reply took longer than the cycle allows.
+    /// A reply took longer than the late threshold (by default the cycle).
     LateReply {
         /// The last sample sent (the late reply's).
         last_sample: usize,
@@ -186,7 +186,7 @@ pub struct Summary {
     pub cycles: u64,
     /// Of those, answered holding the last sample after the stream ended.
     pub hold_cycles: u64,
-    /// Replies slower than the late threshold.
+    /// Replies slower than the cycle.
     pub late_replies: u64,
     /// Cycles whose datagram never arrived (gaps in `IPOC`).
     pub missed_cycles: u64,

@@ -311,21 +311,36 @@ fn the_stop_flag_ends_the_stream_holding_what_was_sent() {
 
 /// The reply-time figures of the report: a 60 s stream. Run with
 /// `cargo test -p tamp-rsi --release --test stream -- --ignored --nocapture`.
+/// The simulator waits up to 1 s for each reply, so that a slow one is measured, not fatal;
+/// the server counts replies slower than the cycle (`late_replies`) and goes on.
 #[test]
 #[ignore = "takes a minute; prints the reply-time distribution"]
 fn sixty_second_stream_reply_times() {
     let t = cosine_move(60.0, Cycle::Fast);
     let n = t.positions.len();
     let options = ServerOptions {
-        late_after: None,
+        late_after: Some(Duration::from_secs(1)),
         ..options()
     };
     let (summary, record) = stream(&t, options, START, |sim| {
-        sim.reply_deadline = Duration::from_millis(4);
+        sim.reply_deadline = Duration::from_secs(1);
     });
     let s = summary.unwrap();
     println!("{s}");
-    println!("{}", serde_json::to_string_pretty(&s.reply_time).unwrap());
-    println!("simulator: {} datagrams, {} late", record.sent, record.late);
-    assert_eq!(s.samples, n);
+    println!("{}", serde_json::to_string(&s.reply_time).unwrap());
+    let mut trips = record.round_trips_us.clone();
+    trips.sort_unstable();
+    let at = |p: f64| trips[((p * trips.len() as f64) as usize).min(trips.len() - 1)];
+    println!(
+        "simulator round trips: {} replies, median {} µs, 99% {} µs, 99.9% {} µs, worst {} µs, \
+         {} over 4 ms",
+        trips.len(),
+        at(0.5),
+        at(0.99),
+        at(0.999),
+        trips.last().unwrap(),
+        trips.iter().filter(|&&us| us > 4000).count()
+    );
+    assert_eq!((s.samples, s.samples_sent), (n, n));
+    assert_prefix_then_hold(&record, &t, n - 1, n - 1);
 }

@@ -73,6 +73,8 @@ pub struct SimRecord {
     pub stop_at: Option<usize>,
     /// Replies that could not be read.
     pub unreadable: usize,
+    /// Each applied reply's round trip, from sending `<Rob>` to reading its reply \[µs\].
+    pub round_trips_us: Vec<u64>,
 }
 
 /// Starts the simulator on its own thread.
@@ -107,12 +109,17 @@ fn run(o: &SimOptions) -> SimRecord {
             record.late += 1;
         } else {
             let rob = format_rob(&position, &switch_on, record.late, ipoc);
+            let sent_at = Instant::now();
             socket
                 .send_to(rob.as_bytes(), o.server)
                 .expect("the simulator sends on loopback");
             record.sent += 1;
             match reply(&socket, &mut buffer, ipoc, o.reply_deadline, &mut record) {
                 Some(sen) if !o.lose_replies.contains(&cycle) => {
+                    let trip = sent_at.elapsed().as_micros();
+                    record
+                        .round_trips_us
+                        .push(u64::try_from(trip).unwrap_or(u64::MAX));
                     for axis in 0..6 {
                         position[axis] = match o.mode {
                             Mode::Absolute => switch_on[axis] + sen.correction[axis],
