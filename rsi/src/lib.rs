@@ -41,7 +41,22 @@
 //!   `AK` is the whole correction relative to the position where RSI was switched on, so the
 //!   robot stands at the switch-on position plus `AK`.
 //! - [`Mode::Relative`] (`RSI_ON(#RELATIVE)`): `AK` is added to the previous correction each
-//!   cycle, so it carries the step since the previous cycle.
+//!   cycle, so it carries the step since the previous cycle. A reply the controller never
+//!   takes (lost or late) is a step the robot never makes: the server then holds (`AK` = 0)
+//!   and the robot stands one step short of the sample the server last sent. Absolute mode
+//!   has no such drift, which is why it is the default.
+//!
+//! The trajectory's positions are the controller's axis values A1…A6 (in radians); a
+//! robot description whose joint values differ from them is mapped before (`tamp rsi` does).
+//!
+//! # Missed cycles and late replies
+//! The server sends one sample per datagram, in order, and never jumps ahead: a gap in
+//! `IPOC` (datagrams that never arrived), a growth of the controller's `Delay` (replies it
+//! did not take in time), a reply slower than the late threshold, a step that would break a
+//! limit, or the stop flag each end the stream. From then on the server answers every
+//! datagram with the last sample sent (the robot stands still), raises `Stop` after a short
+//! settling time and ends when the controller falls silent; the [`Summary`] says why and
+//! counts every event.
 //!
 //! # The controller side
 //! [`ControllerFiles`] writes what the controller needs: the Ethernet object's configuration

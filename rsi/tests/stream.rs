@@ -259,6 +259,33 @@ fn a_velocity_violating_trajectory_is_refused_before_streaming() {
 }
 
 #[test]
+fn a_step_beyond_a_limit_at_run_time_is_not_sent() {
+    // The trajectory keeps 5 rad/s² everywhere, but the robot stands 9e-5 rad (within the
+    // start tolerance) off the first sample on A2: stepping there in one cycle would take
+    // 5.6 rad/s². The server holds the switch-on position instead.
+    let mut t = cosine_move(1.2, Cycle::Fast);
+    t.limits.max_acceleration = [5.0; 6];
+    Server::check(&t, &options()).unwrap();
+    let mut start = START;
+    start[1] += 9e-5;
+    let (summary, record) = stream(&t, options(), start, |_| {});
+    let s = summary.unwrap();
+    match s.end {
+        End::Limit { violation } => {
+            assert_eq!((violation.sample, violation.axis), (0, 1));
+            assert_eq!(violation.quantity, Quantity::Acceleration);
+            assert!(
+                violation.value < -5.0 && violation.limit == -5.0,
+                "{violation:?}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(s.samples_sent, 0);
+    assert!(record.applied.iter().all(|q| distance(q, &start) < 1e-7));
+}
+
+#[test]
 fn a_trajectory_sampled_at_another_period_is_refused() {
     let mut t = cosine_move(0.6, Cycle::Fast);
     for (k, time) in t.times.iter_mut().enumerate() {
