@@ -60,8 +60,10 @@ impl Trajectory {
     }
 
     /// Checks everything before a stream starts: sizes, limits that are physical, one sample
-    /// per `cycle`, and every step (from rest at the first sample, through every sample, to
-    /// rest at the last) within the limits.
+    /// per `cycle` (the last interval may be shorter: a plan ending between two cycles ends at
+    /// rest, so its last sample is streamed one cycle after the one before, up to a cycle
+    /// later than planned), and every step (from rest at the first sample, through every
+    /// sample, to rest at the last, each over one cycle) within the limits.
     pub fn check(&self, cycle: Cycle) -> Result<(), TrajectoryError> {
         let n = self.positions.len();
         if n == 0 {
@@ -97,12 +99,18 @@ impl Trajectory {
         if !self.times[0].is_finite() {
             return Err(TrajectoryError::Time { sample: 0 });
         }
+        let last = self.times.len() - 1;
         for (k, pair) in self.times.windows(2).enumerate() {
             let dt = pair[1] - pair[0];
             if !dt.is_finite() {
                 return Err(TrajectoryError::Time { sample: k + 1 });
             }
-            if (dt - period).abs() > TIME_TOLERANCE {
+            // A plan's end time need not fall on the grid: its last interval may be shorter.
+            // The robot is at rest there (checked below), so one cycle after the previous
+            // sample it stands at the last one: streaming that sample one cycle later is the
+            // trajectory resampled on the cycle, exactly.
+            let short_end = k + 1 == last && dt > 0.0 && dt <= period + TIME_TOLERANCE;
+            if !short_end && (dt - period).abs() > TIME_TOLERANCE {
                 return Err(TrajectoryError::Period {
                     sample: k + 1,
                     found: dt,
@@ -252,6 +260,15 @@ mod tests {
         let e = rest.check(Cycle::Fast).unwrap_err();
         assert!(e.to_string().contains("12.000 ms after"), "{e}");
         assert!(rest.check(Cycle::Ipo).is_ok());
+        // A shorter last interval is the end of a plan between two cycles; a longer one is not.
+        let mut t = rest.clone();
+        *t.times.last_mut().unwrap() -= 0.005;
+        assert!(t.check(Cycle::Ipo).is_ok());
+        *t.times.last_mut().unwrap() += 0.010;
+        assert!(matches!(
+            t.check(Cycle::Ipo),
+            Err(TrajectoryError::Period { sample: 9, .. })
+        ));
         let mut t = rest.clone();
         t.times.pop();
         assert!(matches!(

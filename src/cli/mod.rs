@@ -13,6 +13,7 @@ pub mod reach;
 pub mod report;
 pub mod retime;
 pub mod robot_args;
+pub mod rsi;
 
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
@@ -41,6 +42,9 @@ pub enum Command {
     Reach(reach::Args),
     /// Write the HTML report of a planned trajectory (`trajectory.json`).
     Report(report::Args),
+    /// Stream a planned trajectory (`trajectory.json`) to a KUKA controller over Ethernet RSI.
+    /// Exit code 0: every sample streamed, 1: the stream ended early, 2: refused.
+    Rsi(rsi::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
@@ -53,5 +57,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Retime(args) => retime::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Report(args) => report::run(args),
+        Command::Rsi(args) => rsi::run(args),
     }
 }

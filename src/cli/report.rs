@@ -1,6 +1,6 @@
 //! `tamp report TRAJECTORY.json -o report.html`: the self-contained HTML report of a plan.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context as _;
@@ -19,6 +19,14 @@ pub struct Args {
     pub frame_period: f64,
 }
 
+/// Reads a `trajectory.json` written by `tamp plan`.
+pub fn read_trajectory(path: &Path) -> anyhow::Result<TrajectoryFile> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a tamp trajectory.json", path.display()))
+}
+
 /// Reads the trajectory, builds the report, writes it.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.frame_period.is_finite() && args.frame_period > 0.0) {
@@ -27,14 +35,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.frame_period
         );
     }
-    let text = std::fs::read_to_string(&args.trajectory)
-        .with_context(|| format!("cannot read {}", args.trajectory.display()))?;
-    let file: TrajectoryFile = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{} is not a tamp trajectory.json",
-            args.trajectory.display()
-        )
-    })?;
+    let file = read_trajectory(&args.trajectory)?;
     let robot = planner::reach::robot_for_cell(&file.cell)?;
     let options = ReportOptions {
         frame_period: args.frame_period,
