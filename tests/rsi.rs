@@ -15,12 +15,17 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 use sim::SimOptions;
 
-/// A plan of one disc, made once for every test here.
+/// A plan of one disc with the controller's files (`--rsi`), made once for every test here.
 fn planned() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = std::env::temp_dir().join(format!("tamp-rsi-e2e-{}", std::process::id()));
-        let out = tamp(&["plan", "--discs", "1", "-q", "-o", dir.to_str().unwrap()]);
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tamp-rsi-e2e");
+        let out = tamp(
+            &["plan", "--discs", "1", "-q", "-o", dir.to_str().unwrap()]
+                .into_iter()
+                .chain(["--rsi", "10.0.0.2:49152"])
+                .collect::<Vec<_>>(),
+        );
         assert!(
             out.status.success(),
             "{}",
@@ -200,4 +205,47 @@ fn a_trajectory_with_a_jump_is_refused_before_streaming() {
         err.contains(&format!("sample {middle}: A2 Velocity")),
         "{err}"
     );
+}
+
+#[test]
+fn plan_writes_the_controller_side_for_its_trajectory() {
+    let dir = planned();
+    let config = std::fs::read_to_string(dir.join("tamp_rsi_ethernet.xml")).unwrap();
+    assert!(
+        config.contains("<IP_NUMBER>10.0.0.2</IP_NUMBER>") && config.contains("<PORT>49152</PORT>")
+    );
+    let krl = std::fs::read_to_string(dir.join("tamp_rsi.src")).unwrap();
+    let first = positions(&trajectory_json())[0].map(f64::to_degrees);
+    let line = krl
+        .lines()
+        .find(|l| l.starts_with("PTP {"))
+        .expect("a PTP to the start");
+    let values: Vec<f64> = line
+        .trim_start_matches("PTP {")
+        .trim_end_matches('}')
+        .split(", ")
+        .map(|a| a[3..].parse().unwrap())
+        .collect();
+    assert_eq!(values.len(), 6, "{line}");
+    for (v, f) in values.iter().zip(first) {
+        assert!((v - f).abs() < 1e-5, "{line} vs {first:?}");
+    }
+    assert!(krl.contains("RSI_ON(#ABSOLUTE, #IPO_FAST)"));
+    let flow = std::fs::read_to_string(dir.join("tamp_rsi_context.txt")).unwrap();
+    assert!(flow.contains("ConfigFile = tamp_rsi_ethernet.xml"));
+    // An address the controller cannot reach is refused before anything is written.
+    let never = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tamp-rsi-never");
+    let out = tamp(&[
+        "plan",
+        "--discs",
+        "1",
+        "-q",
+        "-o",
+        never.to_str().unwrap(),
+        "--rsi",
+        "0.0.0.0:49152",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not 0.0.0.0:49152"));
+    assert!(!never.exists());
 }

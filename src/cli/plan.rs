@@ -52,6 +52,11 @@ pub struct Args {
     /// a 3D replay, in one self-contained file.
     #[arg(long)]
     pub report: bool,
+    /// Also write the controller's side of `tamp rsi` into the output folder: the RSI Ethernet
+    /// configuration naming this PC's address and port as the controller reaches it, the RSI
+    /// context's signal flow and the KRL program `tamp_rsi.src` (absolute mode).
+    #[arg(long, value_name = "PC_ADDRESS:PORT")]
+    pub rsi: Option<std::net::SocketAddr>,
     #[command(flatten)]
     pub limits: super::limit_args::LimitArgs,
 }
@@ -97,7 +102,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bar.finish_and_clear();
     }
     let plan = result.context("cannot plan the cell")?;
+    let rsi_files = args
+        .rsi
+        .map(|server| super::rsi::controller_files(&plan.output, server))
+        .transpose()?;
     export::write_all(&args.output, &plan.output)?;
+    if let Some(files) = &rsi_files {
+        super::rsi::write_controller_files(&args.output, files)?;
+    }
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
         let input = planner::report::from_plan(

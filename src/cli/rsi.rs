@@ -2,12 +2,13 @@
 //! RSI, one sample per cycle, and print what the stream did.
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
-use ::rsi::{Cycle, Limits, Mode, Server, ServerOptions, Trajectory};
+use ::rsi::{ControllerFiles, Cycle, Limits, Mode, Server, ServerOptions, Trajectory};
 use anyhow::Context as _;
+use planner::export::PlanOutput;
 use planner::report::TrajectoryFile;
 use robots::Robot;
 
@@ -57,9 +58,9 @@ pub enum ModeArg {
     Relative,
 }
 
-/// The trajectory in the controller's axis values A1…A6 \[rad\], with the robot's limits
-/// mapped alike.
-fn axis_trajectory(file: &TrajectoryFile, robot: &Robot) -> Trajectory {
+/// The trajectory of `(time, joints)` samples in the controller's axis values A1…A6 \[rad\],
+/// with the robot's limits mapped alike.
+fn axis_trajectory(samples: impl Iterator<Item = (f64, [f64; 6])>, robot: &Robot) -> Trajectory {
     let map = &robot.kuka_axes;
     let axis = |q: &[f64; 6]| map.to_kuka_deg(q).map(f64::to_radians);
     let l = &robot.limits;
@@ -70,11 +71,65 @@ fn axis_trajectory(file: &TrajectoryFile, robot: &Robot) -> Trajectory {
         max_velocity: l.max_velocity,
         max_acceleration: l.max_acceleration,
     };
+    let (times, positions) = samples.map(|(t, q)| (t, axis(&q))).unzip();
     Trajectory {
-        times: file.points.iter().map(|p| p.time_from_start).collect(),
-        positions: file.points.iter().map(|p| axis(&p.positions)).collect(),
+        times,
+        positions,
         limits,
     }
+}
+
+fn file_trajectory(file: &TrajectoryFile, robot: &Robot) -> Trajectory {
+    let samples = file.points.iter().map(|p| (p.time_from_start, p.positions));
+    axis_trajectory(samples, robot)
+}
+
+/// `tamp plan --rsi PC:PORT`: checks that the plan can be streamed (absolute mode, the cycle
+/// of the plan's sample period) and returns the controller's files for it, to be written
+/// with [`write_controller_files`].
+pub fn controller_files(plan: &PlanOutput, server: SocketAddr) -> anyhow::Result<ControllerFiles> {
+    let SocketAddr::V4(v4) = server else {
+        anyhow::bail!("--rsi {server}: the RSI Ethernet object speaks IPv4 only");
+    };
+    let period = plan.cell.motion.sample_period;
+    let cycle = if (period - 0.004).abs() < 1e-9 {
+        Cycle::Fast
+    } else if (period - 0.012).abs() < 1e-9 {
+        Cycle::Ipo
+    } else {
+        anyhow::bail!(
+            "--rsi: motion.sample_period is {period} s; RSI streams one sample per 4 ms or 12 ms cycle"
+        );
+    };
+    let robot = planner::pipeline::robot_for(&plan.cell)?;
+    let samples = plan.points.iter().map(|p| (p.time, p.positions));
+    let trajectory = axis_trajectory(samples, &robot);
+    let options = ServerOptions {
+        cycle,
+        ..ServerOptions::default()
+    };
+    Server::check(&trajectory, &options).context("--rsi: the plan is not streamable")?;
+    Ok(ControllerFiles::new(
+        &trajectory,
+        v4,
+        Mode::Absolute,
+        cycle,
+    )?)
+}
+
+/// Writes the controller's files into `dir` (each to a temporary file, then renamed).
+pub fn write_controller_files(dir: &Path, files: &ControllerFiles) -> anyhow::Result<()> {
+    for (name, text) in files.files() {
+        let path = dir.join(name);
+        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+        std::fs::write(&tmp, text)
+            .and_then(|()| std::fs::rename(&tmp, &path))
+            .with_context(|| format!("cannot write {}", path.display()))
+            .inspect_err(|_| {
+                let _ = std::fs::remove_file(&tmp);
+            })?;
+    }
+    Ok(())
 }
 
 fn options(args: &Args) -> anyhow::Result<ServerOptions> {
@@ -106,7 +161,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut file = super::report::read_trajectory(&args.trajectory)?;
     args.limits.apply_to_cell(&mut file.cell)?;
     let robot = planner::reach::robot_for_cell(&file.cell)?;
-    let trajectory = axis_trajectory(&file, &robot);
+    let trajectory = file_trajectory(&file, &robot);
     let name = args.trajectory.display();
     Server::check(&trajectory, &options).with_context(|| format!("{name}: not streamable"))?;
     let samples = trajectory.positions.len();
