@@ -42,6 +42,9 @@ pub struct ServerOptions {
     /// (0, 1 s]; `None`: the cycle. Default `None`. (Replies slower than the cycle are counted
     /// as late whatever this is.)
     pub late_after: Option<Duration>,
+    /// Run the server thread under the real-time FIFO scheduler at this priority (1…99;
+    /// Linux, needs CAP_SYS_NICE or root); `None` (the default): the normal scheduler.
+    pub realtime_priority: Option<u8>,
 }
 
 impl Default for ServerOptions {
@@ -56,6 +59,7 @@ impl Default for ServerOptions {
             settle: Duration::from_millis(200),
             max_hold: Duration::from_secs(30),
             late_after: None,
+            realtime_priority: None,
         }
     }
 }
@@ -83,6 +87,11 @@ impl ServerOptions {
         }
         if self.max_hold < self.settle || s(self.max_hold) > 600.0 {
             return bad("longest hold [s]", s(self.max_hold), "[settle time, 600]");
+        }
+        if let Some(p) = self.realtime_priority {
+            if !(1..=99).contains(&p) {
+                return bad("real-time priority", f64::from(p), "[1, 99]");
+            }
         }
         if let Some(late) = self.late_after {
             if late.is_zero() || s(late) > 1.0 {
@@ -157,6 +166,14 @@ pub enum StreamError {
     /// The stop flag was raised before the controller's first datagram.
     #[error("stopped before the controller connected")]
     Stopped,
+    /// The real-time scheduler was asked for and refused.
+    #[error("cannot run the RSI server at real-time priority {priority}: {source}")]
+    Realtime {
+        /// The priority asked for.
+        priority: u8,
+        /// Why.
+        source: io::Error,
+    },
     /// The server thread ended abnormally.
     #[error("the RSI server thread ended abnormally")]
     Thread,
@@ -401,6 +418,29 @@ fn first_datagram(
     }
 }
 
+/// Puts the calling thread under the FIFO real-time scheduler.
+#[cfg(target_os = "linux")]
+fn realtime(priority: u8) -> io::Result<()> {
+    let param = libc::sched_param {
+        sched_priority: i32::from(priority),
+    };
+    // SAFETY: `param` is a valid sched_param; pid 0 is the calling thread.
+    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(io::Error::last_os_error())
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn realtime(_priority: u8) -> io::Result<()> {
+    Err(io::Error::new(
+        io::ErrorKind::Unsupported,
+        "real-time scheduling is implemented for Linux only",
+    ))
+}
+
 /// The whole session: wait, check the start, stream, hold, summarise.
 fn serve(
     socket: &UdpSocket,
@@ -408,6 +448,9 @@ fn serve(
     options: &ServerOptions,
     stop: &AtomicBool,
 ) -> Result<Summary, StreamError> {
+    if let Some(priority) = options.realtime_priority {
+        realtime(priority).map_err(|source| StreamError::Realtime { priority, source })?;
+    }
     let mut ignored = Ignored::default();
     let (first, peer, first_at) = first_datagram(socket, options, stop, &mut ignored)?;
     let reference = match check_start(&first, &trajectory.positions[0], options.start_tolerance) {

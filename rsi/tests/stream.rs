@@ -345,13 +345,19 @@ fn the_stop_flag_ends_the_stream_holding_what_was_sent() {
 fn sixty_second_stream_reply_times() {
     let t = cosine_move(60.0, Cycle::Fast);
     let n = t.positions.len();
+    // RSI_PRIORITY=N: the server thread at real-time priority N.
+    let priority = std::env::var("RSI_PRIORITY")
+        .ok()
+        .map(|p| p.parse().unwrap());
     let options = ServerOptions {
         late_after: Some(Duration::from_secs(1)),
+        realtime_priority: priority,
         ..options()
     };
     let (summary, record) = stream(&t, options, START, |sim| {
         sim.reply_deadline = Duration::from_secs(1);
     });
+    println!("real-time priority: {priority:?}");
     let s = summary.unwrap();
     println!("{s}");
     println!("{}", serde_json::to_string(&s.reply_time).unwrap());

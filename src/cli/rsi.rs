@@ -38,6 +38,10 @@ pub struct Args {
     /// How long to wait for the controller's first datagram [s], in (0, 3600].
     #[arg(long, default_value_t = 120.0)]
     pub wait: f64,
+    /// Run the server thread under the real-time FIFO scheduler at this priority, 1…99
+    /// (Linux; needs CAP_SYS_NICE or root; refused with an error otherwise).
+    #[arg(long, value_name = "PRIORITY")]
+    pub realtime_priority: Option<u8>,
     /// Check the trajectory, the limits and the options without opening the socket.
     #[arg(long)]
     pub dry_run: bool,
@@ -150,6 +154,7 @@ fn options(args: &Args) -> anyhow::Result<ServerOptions> {
         cycle,
         start_tolerance: args.start_tolerance,
         first_datagram_timeout: Duration::from_secs_f64(args.wait),
+        realtime_priority: args.realtime_priority,
         ..ServerOptions::default()
     })
 }
