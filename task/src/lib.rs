@@ -26,9 +26,11 @@ pub mod agent;
 pub mod env;
 mod error;
 pub mod hanoi;
+pub mod learned;
 pub mod postopt;
 pub mod program;
 pub mod rollout;
+pub mod stacking;
 mod wide;
 
 use serde::{Deserialize, Serialize};
@@ -42,6 +44,7 @@ pub use error::{RolloutError, TaskError};
 pub use hanoi::{
     action_index, Hanoi, HanoiSpec, HanoiState, BYTES_PER_STATE, HANOI_ACTIONS, MAX_DISCS,
 };
+pub use learned::{learn_and_roll_out, Learned};
 pub use postopt::{post_optimise, PostOptimised, PostReport};
 pub use program::{MovePurpose, TaskProgram, TaskStep};
 pub use rollout::{rollout, rollout_policy, StateAction};
@@ -117,27 +120,14 @@ pub fn solve_with_progress(
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Solution, TaskError> {
     let mut env = Hanoi::new(spec)?;
-    options.validate()?;
-    let mut agent = Agent::new(&env);
-    let learning = agent.learn_with_progress(&mut env, options, progress)?;
-    let PostOptimised {
-        q: optimised_q,
-        policy,
-        report: post,
-    } = post_optimise(
-        &agent,
-        options.gamma,
-        options.post_optimisation,
-        options.scale,
-    );
-    let learned = rollout(&mut env, &agent, agent.q());
-    let optimised =
-        rollout_policy(&mut env, &agent, |row| usize::from(policy[row])).map_err(|source| {
-            TaskError::NoPlan {
-                status: learning.status,
-                source,
-            }
-        })?;
+    let Learned {
+        learning,
+        post,
+        agent,
+        optimised_q,
+        learned,
+        optimised,
+    } = learn_and_roll_out(&mut env, options, progress)?;
     let program = TaskProgram::from_sequence(spec.discs, &optimised);
     Ok(Solution {
         spec: *spec,
