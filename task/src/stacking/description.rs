@@ -74,7 +74,8 @@ pub struct Place {
     /// The largest part size it takes (e.g. a slot's size), if limited; 1..=[`MAX_SIZE`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_size: Option<u32>,
-    /// A supply (a feeder, an input stack): parts are only taken from it, never put on it.
+    /// A supply (a feeder, an input stack): parts are only taken from it, never put on it. Its
+    /// initial stack is given, not built, so the rest rule does not apply to it.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub supply: bool,
 }

@@ -306,7 +306,10 @@ fn initial(names: &Names, c: &mut Compiled) -> Result<(), StackingError> {
     let mut seen = vec![None; c.size.len()];
     for (place, stack) in resolve(names, &names.task.task.initial, INITIAL, &mut seen)? {
         check_stack(names, c, place, &stack, INITIAL)?;
-        check_rest(names, c, place, &stack, INITIAL)?;
+        // A supply's stack is given, never built by the robot: the rest rule is for moves.
+        if !c.supply[place] {
+            check_rest(names, c, place, &stack, INITIAL)?;
+        }
         c.initial[place] = stack;
     }
     if let Some(part) = seen.iter().position(Option::is_none) {
