@@ -15,6 +15,12 @@ pub enum StackingError {
         /// "places" or "parts".
         what: &'static str,
     },
+    /// A single place: no part can move.
+    #[error("the task has a single place ({place:?}): at least two are needed for a part to move")]
+    OnePlace {
+        /// The place.
+        place: String,
+    },
     /// More places or parts than the state encoding holds.
     #[error(
         "the task has {count} {what}, at most {max} are supported (4 bits each in the state code)"

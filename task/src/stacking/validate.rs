@@ -123,6 +123,11 @@ pub(crate) fn compile(task: &StackingTask) -> Result<Compiled, StackingError> {
             return Err(StackingError::TooMany { what, count, max });
         }
     }
+    if task.places.len() == 1 {
+        return Err(StackingError::OnePlace {
+            place: task.places[0].name.clone(),
+        });
+    }
     let names = Names {
         task,
         places: index(task.places.iter().map(|p| p.name.as_str()), "place")?,
