@@ -19,6 +19,11 @@
 //! - [`rollout()`]: Equation 5 with a cycle guard;
 //! - [`TaskProgram`]: the paper's Section 4.
 //!
+//! Beyond Hanoi, [`stacking`] declares any stacking pick-and-place task (places, parts, the
+//! initial arrangement, the goal and rules), checks it, and learns it with the same agent,
+//! post-optimisation and roll-out through [`learn_and_roll_out`], writing a
+//! [`stacking::StackProgram`] over places and parts; its module docs say how the cell plugs in.
+//!
 //! Episodes and steps needed by each stop criterion: see `task/LEARNING.md`.
 #![warn(missing_docs)]
 

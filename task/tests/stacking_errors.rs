@@ -4,7 +4,9 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use task::stacking::{breadth_first, solve, Limits, Search, Stacking, StackingError, StackingTask};
+use task::stacking::{
+    breadth_first, solve, solve_within, Limits, Search, Stacking, StackingError, StackingTask,
+};
 use task::LearnOptions;
 
 fn fixture_text(name: &str) -> String {
@@ -37,6 +39,23 @@ fn an_unreachable_goal_is_explained_by_search() {
         e.to_string().contains("all 5 arrangements reachable"),
         "{e}"
     );
+}
+
+#[test]
+fn an_unreachable_goal_too_large_to_search_first_is_found_by_learning() {
+    let text = fixture_text("unstacking").replacen(
+        "[[places]]\nname = \"buffer\"\nkind = \"flat\"\ncapacity = 4\n",
+        "",
+        1,
+    );
+    let task: StackingTask = toml::from_str(&text).unwrap();
+    let limits = Limits {
+        search_states: 0,
+        ..Limits::default()
+    };
+    assert!(Stacking::with_limits(&task, &limits).is_ok());
+    let e = solve_within(&task, &limits, &LearnOptions::default(), &mut |_| {}).unwrap_err();
+    assert_eq!(e, StackingError::Unreachable { explored: 5 });
 }
 
 #[test]

@@ -63,7 +63,9 @@ pub struct Limits {
     /// The most memory learning may need \[bytes\].
     pub memory_bytes: u64,
     /// Up to this many estimated arrangements, [`Stacking::new`] searches the arrangement graph
-    /// breadth-first to prove the goal reachable (or explain that it is not).
+    /// breadth-first to prove the goal reachable (or explain that it is not). Beyond, learning
+    /// to coverage is that search: [`crate::stacking::solve`] refuses the goal as unreachable
+    /// when coverage ends without having seen it.
     pub search_states: u128,
 }
 
@@ -71,7 +73,7 @@ impl Default for Limits {
     fn default() -> Self {
         Self {
             memory_bytes: 1 << 30,
-            search_states: 1 << 20,
+            search_states: 1 << 14,
         }
     }
 }
@@ -222,29 +224,37 @@ impl Stacking {
         if c.supply[to] {
             return None;
         }
-        let code = state.0;
-        let (mut top_from, mut top_to) = (None::<(usize, usize)>, None::<(usize, usize)>);
+        // One pass over the part bytes: the top part of `from` and the height of `to`.
+        let (from_hi, to_hi) = ((from as u8) << 4, (to as u8) << 4);
+        let (mut top, mut top_level, mut height, mut lower) = (usize::MAX, 0u8, 0u8, usize::MAX);
+        let mut code = state.0;
         for part in 0..self.parts() {
-            let byte = (code >> (8 * part)) as u8;
-            let (place, level) = (usize::from(byte >> 4), usize::from(byte & 0xf));
-            if place == from && top_from.is_none_or(|(_, l)| level > l) {
-                top_from = Some((part, level));
-            } else if place == to && top_to.is_none_or(|(_, l)| level > l) {
-                top_to = Some((part, level));
+            let byte = code as u8;
+            code >>= 8;
+            let level = byte & 0xf;
+            if byte & 0xf0 == from_hi {
+                if top == usize::MAX || level > top_level {
+                    top = part;
+                    top_level = level;
+                }
+            } else if byte & 0xf0 == to_hi && level + 1 > height {
+                height = level + 1;
+                lower = part;
             }
         }
-        let (part, pick_level) = top_from?;
-        let place_level = top_to.map_or(0, |(_, l)| l + 1);
+        if top == usize::MAX {
+            return None;
+        }
+        let (part, pick_level) = (top, usize::from(top_level));
+        let place_level = usize::from(height);
         if place_level >= usize::from(c.cap[to])
             || c.size[part] > c.max_size[to]
             || c.never[part] & (1 << to) != 0
         {
             return None;
         }
-        if let Some((lower, _)) = top_to {
-            if c.rest_on[part] & (1 << lower) == 0 {
-                return None;
-            }
+        if lower != usize::MAX && c.rest_on[part] & (1 << lower) == 0 {
+            return None;
         }
         if c.preds[part] != 0
             && usize::from(c.goal_place[part]) == to

@@ -61,7 +61,7 @@ pub use program::{moves_of, PartMove, PickPlace, StackProgram, StackStep};
 pub use search::{breadth_first, Search};
 
 use crate::learned::{learn_and_roll_out, Learned};
-use crate::{LearnOptions, Progress};
+use crate::{LearnOptions, LearnStatus, Progress, TaskError};
 
 /// The most places (P·(P−1) = 240 actions).
 pub const MAX_PLACES: usize = 16;
@@ -101,8 +101,33 @@ pub fn solve_with_progress(
     options: &LearnOptions,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<StackingSolution, StackingError> {
-    let mut env = Stacking::new(task)?;
-    let learned = learn_and_roll_out(&mut env, options, progress)?;
+    solve_within(task, &Limits::default(), options, progress)
+}
+
+/// [`solve_with_progress`] within `limits`. When the goal is unreachable but the task was too
+/// large for the search of [`Stacking::with_limits`], learning to coverage finds that out (it
+/// tries every action of every reachable arrangement) and a search counts the arrangements.
+pub fn solve_within(
+    task: &StackingTask,
+    limits: &Limits,
+    options: &LearnOptions,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<StackingSolution, StackingError> {
+    let mut env = Stacking::with_limits(task, limits)?;
+    let learned = match learn_and_roll_out(&mut env, options, progress) {
+        Err(
+            e @ TaskError::NoPlan {
+                status: LearnStatus::Covered,
+                ..
+            },
+        ) => {
+            return Err(match breadth_first(&mut env, usize::MAX) {
+                Search::Unreachable { explored } => StackingError::Unreachable { explored },
+                _ => StackingError::Learning(e),
+            })
+        }
+        other => other?,
+    };
     let moves = moves_of(&env, &learned.optimised);
     let program = StackProgram::from_sequence(&env, &learned.optimised);
     Ok(StackingSolution {
