@@ -2,7 +2,7 @@
 //! (fast), roll out and write the program — [`task::stacking::solve`] whole — for 4-peg Hanoi
 //! with 8 parts (65,536 arrangements) and the palletising example; and each example alone.
 //!
-//! `cargo bench -p task --bench stacking -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p tamp-task --bench stacking -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use task::stacking::{solve, Stacking, StackingTask};
