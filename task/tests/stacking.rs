@@ -35,6 +35,11 @@ fn learns_optimally(name: &str) -> usize {
     assert_eq!(learned.learning.status, LearnStatus::Covered, "{name}");
     assert!(learned.post.converged, "{name}");
     let optimum = bfs_moves(&task);
+    // Coverage reached every reachable arrangement: the bound checked before learning holds.
+    assert!(
+        learned.learning.states as u128 <= solution.env.state_estimate(),
+        "{name}"
+    );
     assert_eq!(solution.moves.len(), optimum, "{name}: not optimal");
     // Replay: every move allowed, only the last reaches the goal.
     let mut env = Stacking::new(&task).unwrap();
@@ -225,4 +230,85 @@ fn three_pegs_learn_the_same_plan_as_hanoi() {
         let generic = moves_of(&env, &hanoi.optimised);
         assert_eq!(generic, stacking.moves);
     }
+}
+
+/// Part and place indices of the assembly fixture.
+const BASE: usize = 0;
+const PIN_1: usize = 1;
+const PIN_2: usize = 2;
+const CAP: usize = 3;
+const FIXTURE: usize = 4;
+
+fn assembly_state(stacks: [&[usize]; 5]) -> Arrangement {
+    Arrangement::from_stacks(&stacks.map(<[usize]>::to_vec))
+}
+
+#[test]
+fn every_rule_forbids_its_moves_and_keeps_the_state() {
+    let mut env = Stacking::new(&fixture("assembly")).unwrap();
+    let forbidden = |env: &mut Stacking, s: Arrangement, from: usize, to: usize| {
+        let a = env.action_index(from, to).unwrap();
+        let out = env.step(&s, a);
+        (
+            out.reward == ILLEGAL && out.next == s,
+            env.pick_place(&s, a).is_none(),
+        )
+    };
+    let start = env.start();
+    // An empty place has no top part to pick.
+    let s = assembly_state([&[], &[PIN_1], &[PIN_2], &[CAP], &[BASE]]);
+    assert_eq!(forbidden(&mut env, s, 0, FIXTURE), (true, true));
+    // A slot holds one part (capacity), and a part larger than a slot's max_size never goes in.
+    assert_eq!(forbidden(&mut env, start, 1, 2), (true, true));
+    let s = assembly_state([&[], &[], &[PIN_2], &[CAP], &[BASE, PIN_1]]);
+    // The cap (size 2) does not fit a pin slot (max_size 1).
+    assert_eq!(forbidden(&mut env, s, 3, 1), (true, true));
+    // pin_2 fits the pin_1 slot.
+    assert_eq!(forbidden(&mut env, s, 2, 1), (false, false));
+    // Rest table: any part on a bare place, the cap on a pin only.
+    assert_eq!(forbidden(&mut env, start, 1, FIXTURE), (false, false));
+    let s = assembly_state([&[], &[PIN_1], &[PIN_2], &[CAP], &[BASE]]);
+    // The cap may not rest on the base.
+    assert_eq!(forbidden(&mut env, s, 3, FIXTURE), (true, true));
+    // Precedence: the cap goes to its goal only while both pins are at theirs …
+    let s = assembly_state([&[], &[], &[PIN_2], &[CAP], &[BASE, PIN_1]]);
+    assert_eq!(forbidden(&mut env, s, 3, FIXTURE), (true, true));
+    let s = assembly_state([&[], &[], &[], &[CAP], &[BASE, PIN_1, PIN_2]]);
+    let a = env.action_index(3, FIXTURE).unwrap();
+    // The goal.
+    assert_eq!(env.step(&s, a).reward, 1.0);
+    // … and a part may not leave its goal while one that comes after it is at its own.
+    let text = r#"
+        places = [{ name = "x", kind = "flat" }, { name = "y", kind = "flat" }]
+        parts = [{ name = "a" }, { name = "b" }]
+        [task]
+        initial = { y = ["b", "a"] }
+        goal.at = { x = ["a", "b"] }
+        rules.before = [{ first = "a", then = "b" }]
+    "#;
+    let mut order = Stacking::new(&toml::from_str(text).unwrap()).unwrap();
+    // x = [b, a]: a may not leave while b is at x.
+    let s = Arrangement::from_stacks(&[vec![1, 0], vec![]]);
+    assert_eq!(forbidden(&mut order, s, 0, 1), (true, true));
+    // x = [a, b]: b may leave.
+    let s = Arrangement::from_stacks(&[vec![0, 1], vec![]]);
+    assert_eq!(forbidden(&mut order, s, 0, 1), (false, false));
+    // y = [a, b]: b may not go to x before a is there.
+    let s = Arrangement::from_stacks(&[vec![], vec![0, 1]]);
+    assert_eq!(forbidden(&mut order, s, 1, 0), (true, true));
+    // A supply takes nothing, and a part never visits a place of rule never.
+    let mut text =
+        std::fs::read_to_string(format!("{}/tests/sorting.toml", env!("CARGO_MANIFEST_DIR")))
+            .unwrap();
+    text += "[task.rules]\nnever = [{ part = \"green_2\", place = \"bin_red\" }]\n";
+    let mut sorting = Stacking::new(&toml::from_str(&text).unwrap()).unwrap();
+    let start = sorting.start();
+    // Green_2 to bin_red.
+    assert_eq!(forbidden(&mut sorting, start, 0, 1), (true, true));
+    let one = sorting
+        .step(&start, sorting.action_index(0, 2).unwrap())
+        .next;
+    // Back onto the feeder.
+    assert_eq!(forbidden(&mut sorting, one, 2, 0), (true, true));
+    assert_eq!(forbidden(&mut sorting, one, 2, 3), (false, false));
 }
