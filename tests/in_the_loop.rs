@@ -137,7 +137,8 @@ fn tamp_plan_says_which_moves_it_avoided() {
             .unwrap()
     };
     let rules = run(&[]);
-    assert_eq!(rules.status.code(), Some(2));
+    // infeasible: a move the robot cannot do
+    assert_eq!(rules.status.code(), Some(1));
     let err = String::from_utf8_lossy(&rules.stderr);
     assert!(err.contains("no collision-free transfer to bar 3"), "{err}");
     let ok = run(&["--feasibility", "motion"]);

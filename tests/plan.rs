@@ -46,7 +46,9 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     assert_eq!(summary["moves"], 7);
     let cycle = summary["cycle_time"].as_f64().unwrap();
     let period = summary["sample_period"].as_f64().unwrap();
-    assert!(summary["planning_time"].as_f64().unwrap() > 0.0);
+    // wall-clock figures are printed, never written: same inputs, same bytes
+    assert!(summary.get("planning_time").is_none());
+    assert!(summary.get("stages").is_none());
     assert!(summary["point_to_point_cycle_time"].as_f64().unwrap() > 0.0);
     // validated: collision-free at 1 mm, within the limits
     assert!(summary["least_clearance"]["distance"].as_f64().unwrap() >= 0.0);
@@ -181,25 +183,25 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
         .map(|v| v.as_f64().unwrap().to_degrees())
         .collect();
     assert!(dat.contains(&format!("XP1={{A1 {:.4},A2 {:.4},", q0[0], q0[1])));
-    // nothing else in the folder, nothing left beside it
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 4);
+    // nothing else in the folder (the four files and tamp's manifest), nothing left beside it
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 5);
+    assert!(out.join(".tamp-manifest").is_file());
     assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
 
-    // same inputs, same bytes (the wall-clock planning time aside)
+    // same inputs, same bytes, every file
     let again = root.path().join("again");
     assert!(tamp(&["plan", "-q", "-o", again.to_str().unwrap()])
         .status
         .success());
-    for f in ["trajectory.csv", "HANOI.src", "HANOI.dat"] {
+    for f in [
+        "trajectory.json",
+        "trajectory.csv",
+        "HANOI.src",
+        "HANOI.dat",
+        ".tamp-manifest",
+    ] {
         assert_eq!(read(&out, f), read(&again, f), "{f} differs");
     }
-    let strip = |dir: &Path| {
-        let mut v: Value = serde_json::from_str(&read(dir, "trajectory.json")).unwrap();
-        v["summary"]["planning_time"] = Value::Null;
-        v["summary"]["stages"] = Value::Null;
-        v
-    };
-    assert_eq!(strip(&out), strip(&again));
 }
 
 #[test]
@@ -240,7 +242,7 @@ fn json_summary_and_disc_count() {
 }
 
 #[test]
-fn impossible_cells_exit_2_and_write_nothing() {
+fn impossible_cells_exit_2_or_1_when_infeasible_and_write_nothing() {
     let root = tempfile::tempdir().unwrap();
     let out = root.path().join("out");
     let cases = [
@@ -252,6 +254,7 @@ fn impossible_cells_exit_2_and_write_nothing() {
         ("wide.toml", "[discs]\nlargest = 0.3\n", "does not fit"),
         ("nan.toml", "[discs]\nthickness = nan\n", "discs.thickness = NaN"),
         ("typo.toml", "[discs]\ncuont = 3\n", "cuont"),
+        // infeasible, not bad input: exit code 1 (as `tamp reach` says of it)
         (
             "far.toml",
             "[table]\ncenter = [0.9, 0.0]\nsize = [1.2, 1.2, 0.04]\n[[bars]]\nposition = [0.5, -0.2, 0.0]\n[[bars]]\nposition = [0.5, 0.0, 0.0]\n[[bars]]\nposition = [1.4, 0.2, 0.0]\n",
@@ -274,7 +277,8 @@ fn impossible_cells_exit_2_and_write_nothing() {
             out.to_str().unwrap(),
         ]);
         let err = String::from_utf8_lossy(&run.stderr);
-        assert_eq!(run.status.code(), Some(2), "{name}: {err}");
+        let code = if name == "far.toml" { 1 } else { 2 };
+        assert_eq!(run.status.code(), Some(code), "{name}: {err}");
         assert!(err.contains(expect), "{name}: {err}");
         assert!(!out.exists(), "{name}: wrote output");
     }

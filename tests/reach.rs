@@ -161,7 +161,8 @@ fn reach_and_plan_agree_on_a_workable_and_an_unworkable_layout() {
         dir.path(),
     );
     let stderr = text(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    // the same exit code as reach's verdict: infeasible
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains(why), "reach: {verdict}\nplan: {stderr}");
     assert!(stderr.contains("bar 1"), "{stderr}");
 }

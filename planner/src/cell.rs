@@ -622,7 +622,7 @@ pub enum CellError {
         y1: f64,
     },
     /// Both a built-in model and a URDF were given.
-    #[error("robot: give either robot.model ({model:?}) or robot.urdf ({}), not both", urdf.display())]
+    #[error("robot: give either robot.model ({:?}) or robot.urdf ({}), not both", crate::failure::cut(model, 80), urdf.display())]
     RobotConflict {
         /// The model given.
         model: String,
@@ -630,7 +630,10 @@ pub enum CellError {
         urdf: PathBuf,
     },
     /// An unknown built-in robot name.
-    #[error("robot.model = {name:?}: expected one of {BUILT_IN_ROBOTS:?} (or give robot.urdf)")]
+    #[error(
+        "robot.model = {:?}: expected one of {BUILT_IN_ROBOTS:?} (or give robot.urdf)",
+        crate::failure::cut(name, 80)
+    )]
     UnknownModel {
         /// The name given.
         name: String,

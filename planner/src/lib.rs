@@ -7,6 +7,7 @@
 
 pub mod cell;
 pub mod export;
+pub mod failure;
 pub mod feasibility;
 pub mod pipeline;
 pub mod reach;

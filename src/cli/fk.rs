@@ -59,22 +59,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         status: config.map(|c| c.0),
         turn: config.map(|c| c.1),
     };
+    let mut text = super::output::Out::new();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!(text, "{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("robot    {}", robot.name);
-        println!("position [m]       {:.6} {:.6} {:.6}", t.x, t.y, t.z);
-        println!(
+        outln!(text, "robot    {}", robot.name);
+        outln!(text, "position [m]       {:.6} {:.6} {:.6}", t.x, t.y, t.z);
+        outln!(
+            text,
             "quaternion (xyzw)  {:.9} {:.9} {:.9} {:.9}",
-            r.x, r.y, r.z, r.w
+            r.x,
+            r.y,
+            r.z,
+            r.w
         );
-        println!(
+        outln!(
+            text,
             "KUKA {{X {:.3}, Y {:.3}, Z {:.3}, A {:.4}, B {:.4}, C {:.4}}} (mm, deg)",
-            xyzabc[0], xyzabc[1], xyzabc[2], xyzabc[3], xyzabc[4], xyzabc[5]
+            xyzabc[0],
+            xyzabc[1],
+            xyzabc[2],
+            xyzabc[3],
+            xyzabc[4],
+            xyzabc[5]
         );
         if let Some((s, tn)) = config {
-            println!("S {}  T {}", status_text(s), turn_text(tn));
+            outln!(text, "S {}  T {}", status_text(s), turn_text(tn));
         }
     }
+    text.finish()?;
     Ok(ExitCode::SUCCESS)
 }

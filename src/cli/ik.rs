@@ -126,27 +126,38 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     };
+    let mut text = super::output::Out::new();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        outln!(text, "{}", serde_json::to_string_pretty(&out)?);
     } else if out.solutions.is_empty() {
-        println!(
+        outln!(
+            text,
             "no solution: {}",
             out.reason.as_deref().unwrap_or("unknown")
         );
     } else {
-        println!("{} solutions (A1…A6 in deg)", out.solutions.len());
+        outln!(text, "{} solutions (A1…A6 in deg)", out.solutions.len());
         for s in &out.solutions {
             let a = robot.kuka_axes.to_kuka_deg(&s.joints);
             let config = match (s.status, s.turn) {
                 (Some(st), Some(t)) => format!("S {} T {}", status_text(st), turn_text(t)),
                 _ => String::new(),
             };
-            println!(
+            outln!(
+                text,
                 "{:9.3} {:9.3} {:9.3} {:9.3} {:9.3} {:9.3}  {config}  error {:.1e} m {:.1e} rad",
-                a[0], a[1], a[2], a[3], a[4], a[5], s.error_m, s.error_rad
+                a[0],
+                a[1],
+                a[2],
+                a[3],
+                a[4],
+                a[5],
+                s.error_m,
+                s.error_rad
             );
         }
     }
+    text.finish()?;
     Ok(if out.solutions.is_empty() {
         ExitCode::from(1)
     } else {

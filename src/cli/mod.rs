@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+#[macro_use]
+pub mod output;
 pub mod fk;
 pub mod ik;
 pub mod learn;
@@ -41,6 +43,21 @@ pub enum Command {
     Reach(reach::Args),
     /// Write the HTML report of a planned trajectory (`trajectory.json`).
     Report(report::Args),
+}
+
+impl Cli {
+    /// The subcommand was asked for JSON output (`--json`): failures are printed as JSON too.
+    pub fn json(&self) -> bool {
+        match &self.command {
+            Command::Learn(a) => a.json,
+            Command::Fk(a) => a.json,
+            Command::Ik(a) => a.json,
+            Command::Plan(a) => a.json,
+            Command::Retime(a) => a.json,
+            Command::Reach(a) => a.json,
+            Command::Report(_) => false,
+        }
+    }
 }
 
 /// Runs one subcommand and returns the process exit code.

@@ -1,14 +1,17 @@
 //! `tamp plan`: from a cell layout to a validated timed trajectory and a KUKA program.
 
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
 use planner::cell::Cell;
+use planner::export::folder::OutputFolder;
 use planner::export::{self, Summary};
 use planner::feasibility::{Feasibility, LoopReport, TaskCosts};
 use planner::pipeline::{self, PlanOptions, TimingMode};
+
+use super::output::Out;
 
 /// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
 #[derive(Debug, clap::Args)]
@@ -20,7 +23,9 @@ pub struct Args {
     /// Number of discs (overrides the cell's discs.count).
     #[arg(long, value_name = "N")]
     pub discs: Option<usize>,
-    /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat (replaced whole).
+    /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat and tamp's
+    /// manifest `.tamp-manifest`, written whole. An existing folder is replaced only when it is
+    /// empty or tamp wrote it (its manifest matches every file); anything else is refused.
     #[arg(
         short = 'o',
         long = "output",
@@ -52,6 +57,10 @@ pub struct Args {
     /// a 3D replay, in one self-contained file.
     #[arg(long)]
     pub report: bool,
+    /// Replace an output folder that tamp did not write (its contents are kept beside it as
+    /// `DIR.replaced-N`, never deleted).
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub limits: super::limit_args::LimitArgs,
 }
@@ -63,6 +72,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => Cell::default(),
     };
     args.limits.apply_to_cell(&mut cell)?;
+    let inputs: Vec<&std::path::Path> = [&args.cell, &cell.robot.urdf, &cell.robot.sidecar]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    let folder = OutputFolder::prepare(&args.output, &inputs, args.force)?;
     let options = PlanOptions {
         discs: args.discs,
         timing: if args.timing == "stops" {
@@ -97,7 +112,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bar.finish_and_clear();
     }
     let plan = result.context("cannot plan the cell")?;
-    export::write_all(&args.output, &plan.output)?;
+    let mut files: Vec<(String, String)> = export::render_all(&plan.output)
+        .into_iter()
+        .map(|(name, text)| (name.to_owned(), text))
+        .collect();
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
         let input = planner::report::from_plan(
@@ -105,21 +123,39 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             &robot,
             &planner::report::ReportOptions::default(),
         )?;
-        planner::report::write(&args.output.join("report.html"), &input)?;
+        files.push(("report.html".to_owned(), planner::report::render(&input)));
     }
+    let kept = folder.write(&files)?;
     let s = &plan.output.summary;
+    let mut out = Out::new();
     if args.json {
         let mut value = serde_json::to_value(s)?;
-        if let (Some(r), Some(map)) = (&plan.in_the_loop, value.as_object_mut()) {
-            map.insert("in_the_loop".into(), serde_json::to_value(r)?);
+        if let Some(map) = value.as_object_mut() {
+            // wall-clock figures: printed, never written into trajectory.json
+            map.insert("planning_time".into(), s.planning_time.into());
+            map.insert("stages".into(), serde_json::to_value(&s.stages)?);
+            if let Some(r) = &plan.in_the_loop {
+                map.insert("in_the_loop".into(), serde_json::to_value(r)?);
+            }
+            if let Some(k) = &kept {
+                map.insert("replaced_kept_in".into(), serde_json::to_value(k)?);
+            }
         }
-        println!("{}", serde_json::to_string_pretty(&value)?);
+        outln!(out, "{}", serde_json::to_string_pretty(&value)?);
     } else if !args.quiet {
-        print_summary(s, &args.output);
+        print_summary(&mut out, s, &args.output);
         if let Some(r) = &plan.in_the_loop {
-            print_loop(r);
+            print_loop(&mut out, r);
         }
     }
+    if let Some(k) = &kept {
+        eprintln!(
+            "note: {} was not tamp's output; its contents are kept in {}",
+            args.output.display(),
+            k.display()
+        );
+    }
+    out.finish()?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -132,18 +168,15 @@ fn count(n: usize, what: &str) -> String {
     }
 }
 
-fn print_summary(s: &Summary, dir: &std::path::Path) {
-    // a closed pipe (`tamp plan | head`) is not an error
-    let mut out = std::io::stdout().lock();
-    let _ = writeln!(
+fn print_summary(out: &mut Out, s: &Summary, dir: &std::path::Path) {
+    outln!(
         out,
         "plan: {}, {}, {}",
         count(s.discs, "disc"),
         count(s.moves, "move"),
         count(s.waypoints, "waypoint")
     );
-    let _ =
-        writeln!(out,
+    outln!(out,
         "cycle time: {:.3} s (point to point with a stop at every waypoint: {:.3} s with jerk-limited S-curves, ratio {:.3}; {:.3} s with trapezoids, jerk unbounded, ratio {:.3})",
         s.cycle_time,
         s.point_to_point_cycle_time,
@@ -156,14 +189,14 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
         .iter()
         .map(|t| format!("{} {:.1} ms", t.stage, t.seconds * 1e3))
         .collect();
-    let _ = writeln!(
+    outln!(
         out,
         "planning time: {:.1} ms ({})",
         s.planning_time * 1e3,
         stages.join(", ")
     );
     let m = &s.worst_limit_margin;
-    let _ = writeln!(
+    outln!(
         out,
         "worst limit margin: {:.1} % of the {} limit of {} at t = {:.3} s",
         m.margin * 100.0,
@@ -172,19 +205,19 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
         m.time
     );
     match &s.least_clearance {
-        Some(c) => drop(writeln!(
+        Some(c) => outln!(
             out,
             "least clearance: {:.1} mm between {} and {} at t = {:.3} s",
             c.distance * 1e3,
             c.body_a,
             c.body_b,
             c.time
-        )),
+        ),
         None => {
-            let _ = writeln!(out, "least clearance: not checked");
+            outln!(out, "least clearance: not checked");
         }
     }
-    let _ = writeln!(
+    outln!(
         out,
         "line tops: {} of {} passed without stopping{}",
         s.line_tops_passed,
@@ -196,13 +229,16 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
         }
     );
     for z in &s.speed_zones {
-        let _ = writeln!(
+        outln!(
             out,
             "speed zone {}: TCP at most {:.3} m/s inside (limit {:.3} m/s), {:.3} s inside",
-            z.zone, z.peak_speed, z.max_speed, z.time_inside
+            z.zone,
+            z.peak_speed,
+            z.max_speed,
+            z.time_inside
         );
     }
-    let _ = writeln!(
+    outln!(
         out,
         "samples: {} every {} ms; written to {}",
         s.samples,
@@ -211,9 +247,10 @@ fn print_summary(s: &Summary, dir: &std::path::Path) {
     );
 }
 
-fn print_loop(r: &LoopReport) {
+fn print_loop(out: &mut Out, r: &LoopReport) {
     let c = &r.calls;
-    println!(
+    outln!(
+ out,
         "motion in the loop: {} motion-layer calls ({} lines, {} transfers, {} timings), {} cache hits",
         c.total(),
         c.lines,
@@ -222,16 +259,21 @@ fn print_loop(r: &LoopReport) {
         c.cache_hits
     );
     if let Some(t) = r.predicted_cycle_time {
-        println!("predicted cycle time (task costs, blended timing): {t:.3} s");
+        outln!(
+            out,
+            "predicted cycle time (task costs, blended timing): {t:.3} s"
+        );
     }
     if let Some(f) = &r.fewest_moves {
         if f.same_plan {
-            println!(
+            outln!(
+                out,
                 "the fewest-moves plan is the same plan ({})",
                 count(f.moves, "move")
             );
         } else {
-            println!(
+            outln!(
+ out,
                 "the fewest-moves plan differs: {}, predicted cycle time {:.3} s (time costs: {}{})",
                 count(f.moves, "move"),
                 f.predicted_cycle_time,
@@ -243,14 +285,18 @@ fn print_loop(r: &LoopReport) {
         }
     }
     if !r.post_converged {
-        println!("warning: the post-optimisation stopped before its fixed point");
+        outln!(
+            out,
+            "warning: the post-optimisation stopped before its fixed point"
+        );
     }
     if r.avoided.is_empty() {
-        println!("avoided moves: none");
+        outln!(out, "avoided moves: none");
     } else {
-        println!("avoided moves ({}):", r.avoided.len());
+        outln!(out, "avoided moves ({}):", r.avoided.len());
         for m in &r.avoided {
-            println!(
+            outln!(
+                out,
                 "  {} ({} move geometr{}, e.g. {})",
                 m.reason,
                 m.count,

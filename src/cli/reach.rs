@@ -5,8 +5,9 @@ use std::io::IsTerminal as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context as _;
 use indicatif::{ProgressBar, ProgressStyle};
+
+use super::output::Out;
 use planner::cell::Cell;
 use planner::feasibility::TaskCosts;
 use planner::reach::{self, CycleTimeCheck, ReachError, ReachOptions, ReachReport, SweepSpec};
@@ -88,14 +89,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 anyhow::bail!("--bar {bar} needs --sweep: it chooses the bar the sweep moves");
             }
             let report = reach::check(&cell, &robot, &options);
+            let mut out = Out::new();
             if args.json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
+                outln!(out, "{}", serde_json::to_string_pretty(&report)?);
             } else {
-                print_report(&cell, &robot.name, &report);
+                print_report(&mut out, &cell, &robot.name, &report);
                 if let Some(c) = &report.cycle_time {
-                    print_cycle_time(c);
+                    print_cycle_time(&mut out, c);
                 }
             }
+            out.finish()?;
             Ok(if report.workable {
                 ExitCode::SUCCESS
             } else {
@@ -112,14 +115,16 @@ fn deg(q: &[f64; 6]) -> String {
         .join(" ")
 }
 
-fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
-    println!(
+fn print_report(out: &mut Out, cell: &Cell, robot: &str, r: &ReachReport) {
+    outln!(
+        out,
         "robot {robot}, {} discs, TCP heights in mm, joints in degrees (A1 … A6)",
         cell.discs.count
     );
     for b in &r.bars {
         let p = &cell.bars[usize::from(b.bar) - 1].position;
-        println!(
+        outln!(
+            out,
             "\nbar {} at x {:.3} m, y {:.3} m: {}",
             b.bar,
             p[0],
@@ -129,9 +134,17 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
                 Some(t) => format!("NOT workable: {t}"),
             }
         );
-        println!(
+        outln!(
+            out,
             "  {:<11} {:>7} {:>4}  {:<55} {:>10} {:>8} {:>9} {:>10}",
-            "pose", "z", "IK", "chosen joints", "margin [°]", "manip.", "cond.", "clear. mm"
+            "pose",
+            "z",
+            "IK",
+            "chosen joints",
+            "margin [°]",
+            "manip.",
+            "cond.",
+            "clear. mm"
         );
         for p in r.poses.iter().filter(|p| p.bar == b.bar) {
             let name = match p.level {
@@ -148,7 +161,8 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
                     .unwrap_or((0, 0.0));
                 format!("{:.1} A{}", v.to_degrees(), j + 1)
             });
-            println!(
+            outln!(
+                out,
                 "  {:<11} {:>7.1} {:>4}  {:<55} {:>10} {:>8} {:>9} {:>10}",
                 name,
                 p.tcp[2] * 1e3,
@@ -162,7 +176,8 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
             );
         }
         for d in r.descents.iter().filter(|d| d.bar == b.bar) {
-            println!(
+            outln!(
+                out,
                 "  descent to level {}: {} steps, largest joint step {:.2}°{}",
                 d.level,
                 d.steps,
@@ -171,20 +186,24 @@ fn print_report(cell: &Cell, robot: &str, r: &ReachReport) {
             );
         }
     }
-    println!();
+    outln!(out);
     if let Some(t) = &r.task {
-        println!(
+        outln!(
+            out,
             "task followed as `tamp plan` does: {} moves, {} direct transfers, {} detours, {} \
              states checked for collision along the lines (discs where they stand)",
-            t.moves, t.direct_transfers, t.detours, t.states_checked
+            t.moves,
+            t.direct_transfers,
+            t.detours,
+            t.states_checked
         );
     }
     for w in &r.warnings {
-        println!("warning: {w}");
+        outln!(out, "warning: {w}");
     }
     match &r.reason_text {
-        None => println!("verdict: workable"),
-        Some(t) => println!("verdict: NOT workable: {t}"),
+        None => outln!(out, "verdict: workable"),
+        Some(t) => outln!(out, "verdict: NOT workable: {t}"),
     }
 }
 
@@ -196,10 +215,11 @@ fn plan_words(costs: TaskCosts) -> &'static str {
     }
 }
 
-fn print_cycle_time(c: &CycleTimeCheck) {
+fn print_cycle_time(out: &mut Out, c: &CycleTimeCheck) {
     match (&c.predicted, &c.error) {
         (Some(p), _) => {
-            println!(
+            outln!(
+                out,
                 "predicted cycle time: {:.3} s ({}: {} moves, blended timing)",
                 p.cycle_time,
                 plan_words(c.task_costs),
@@ -207,17 +227,22 @@ fn print_cycle_time(c: &CycleTimeCheck) {
             );
             if let Some(f) = &p.fewest_moves {
                 if f.same_plan {
-                    println!("the fewest-moves plan is the same plan");
+                    outln!(out, "the fewest-moves plan is the same plan");
                 } else {
-                    println!(
+                    outln!(
+                        out,
                         "the fewest-moves plan differs: {} moves, predicted cycle time {:.3} s",
-                        f.moves, f.predicted_cycle_time
+                        f.moves,
+                        f.predicted_cycle_time
                     );
                 }
             }
         }
-        (None, Some(e)) => println!("predicted cycle time: none: {e}"),
-        (None, None) => println!("predicted cycle time: none (the layout is not workable)"),
+        (None, Some(e)) => outln!(out, "predicted cycle time: none: {e}"),
+        (None, None) => outln!(
+            out,
+            "predicted cycle time: none (the layout is not workable)"
+        ),
     }
 }
 
@@ -228,6 +253,20 @@ fn run_sweep(
     robot: &robots::Robot,
     options: &ReachOptions,
 ) -> anyhow::Result<ExitCode> {
+    let cycle_svg = args
+        .cycle_svg
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("reach-sweep-cycle-time.svg"));
+    let mut outputs = vec![args.svg.as_path(), args.csv.as_path()];
+    if options.cycle_time.is_some() {
+        outputs.push(&cycle_svg);
+    }
+    let inputs: Vec<&std::path::Path> = [&args.cell, &cell.robot.urdf, &cell.robot.sidecar]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    planner::export::file::check_outputs(&outputs, &inputs)?;
     let (x, y) = reach::parse_grid(grid)?;
     let bar = match args.bar {
         None => None,
@@ -249,19 +288,12 @@ fn run_sweep(
     };
     let result = reach::sweep(cell, robot, &spec, options, &|| bar_display.inc(1))?;
     bar_display.finish_and_clear();
-    std::fs::write(&args.svg, result.svg())
-        .with_context(|| format!("cannot write {}", args.svg.display()))?;
-    std::fs::write(&args.csv, result.csv())
-        .with_context(|| format!("cannot write {}", args.csv.display()))?;
-    let cycle_svg = args
-        .cycle_svg
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("reach-sweep-cycle-time.svg"));
+    planner::export::file::write(&args.svg, result.svg().as_bytes())?;
+    planner::export::file::write(&args.csv, result.csv().as_bytes())?;
     // The cell as given, timed the same way, for comparison with the fastest layout.
     let given = match options.cycle_time {
         Some(_) => {
-            std::fs::write(&cycle_svg, result.cycle_time_svg())
-                .with_context(|| format!("cannot write {}", cycle_svg.display()))?;
+            planner::export::file::write(&cycle_svg, result.cycle_time_svg().as_bytes())?;
             reach::check_layout(cell, robot, options).cycle_time
         }
         None => None,
@@ -277,6 +309,7 @@ fn run_sweep(
         args.svg.display(),
         args.csv.display()
     );
+    let mut out = Out::new();
     let point = |p: &reach::SweepPoint| serde_json::json!({"x": p.x, "y": p.y, "cycle_time": p.cycle_time, "moves": p.moves});
     if args.json {
         let mut value = serde_json::json!({
@@ -300,17 +333,19 @@ fn run_sweep(
                 }),
             );
         }
-        println!("{value}");
+        outln!(out, "{value}");
     } else {
-        println!("{summary}");
+        outln!(out, "{summary}");
         if let Some(costs) = result.cycle_time {
-            print_sweep_cycle_times(&result, costs, given.as_ref(), &cycle_svg);
+            print_sweep_cycle_times(&mut out, &result, costs, given.as_ref(), &cycle_svg);
         }
     }
+    out.finish()?;
     Ok(ExitCode::SUCCESS)
 }
 
 fn print_sweep_cycle_times(
+    out: &mut Out,
     result: &reach::SweepResult,
     costs: TaskCosts,
     given: Option<&CycleTimeCheck>,
@@ -321,25 +356,32 @@ fn print_sweep_cycle_times(
         .iter()
         .filter(|p| p.cycle_time.is_some())
         .count();
-    println!(
+    outln!(
+        out,
         "cycle times ({}, blended timing) of {timed} workable layouts; wrote {}",
         plan_words(costs),
         svg.display()
     );
     match result.fastest() {
-        Some(p) => println!(
+        Some(p) => {
+            outln!(
+ out,
             "fastest layout: x {:.3} m, y {:.3} m: {:.3} s ({} moves); slowest workable: {:.3} s",
             p.x,
             p.y,
             p.cycle_time.unwrap_or(f64::NAN),
             p.moves.map_or("?".to_owned(), |m| m.to_string()),
             result.slowest_cycle_time().unwrap_or(f64::NAN)
-        ),
-        None => println!("fastest layout: none (no workable layout was timed)"),
+        )
+        }
+        None => outln!(out, "fastest layout: none (no workable layout was timed)"),
     }
     let untimed = result.workable - timed;
     if untimed > 0 {
-        println!("warning: {untimed} workable layouts got no cycle time (see the CSV's reason)");
+        outln!(
+            out,
+            "warning: {untimed} workable layouts got no cycle time (see the CSV's reason)"
+        );
     }
     match given.map(|c| (c.seconds(), &c.error)) {
         Some((Some(t), _)) => {
@@ -348,9 +390,9 @@ fn print_sweep_cycle_times(
                 .and_then(|p| p.cycle_time)
                 .map(|f| format!(" (the fastest layout is {:.3} s shorter)", t - f))
                 .unwrap_or_default();
-            println!("the cell as given: {t:.3} s{gain}");
+            outln!(out, "the cell as given: {t:.3} s{gain}");
         }
-        Some((None, Some(e))) => println!("the cell as given: no cycle time: {e}"),
-        _ => println!("the cell as given: not workable"),
+        Some((None, Some(e))) => outln!(out, "the cell as given: no cycle time: {e}"),
+        _ => outln!(out, "the cell as given: not workable"),
     }
 }

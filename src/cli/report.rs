@@ -27,6 +27,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.frame_period
         );
     }
+    planner::export::file::check_outputs(&[&args.output], &[&args.trajectory])?;
     let text = std::fs::read_to_string(&args.trajectory)
         .with_context(|| format!("cannot read {}", args.trajectory.display()))?;
     let file: TrajectoryFile = serde_json::from_str(&text).with_context(|| {
@@ -42,11 +43,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let input = report::from_trajectory_json(&file, &robot, &options);
     report::write(&args.output, &input)?;
-    println!(
+    let mut out = super::output::Out::new();
+    outln!(
+        out,
         "wrote {} ({} samples, {} replay frames)",
         args.output.display(),
         input.samples.len(),
         input.frames.len()
     );
+    out.finish()?;
     Ok(ExitCode::SUCCESS)
 }

@@ -16,9 +16,13 @@ pub struct Args {
     /// Input JSON: `waypoints` (joint vectors \[rad\]), optional `stops` (booleans) and optional
     /// per-joint `max_velocity` [rad/s], `max_acceleration` [rad/s²], `max_jerk` [rad/s³].
     pub input: PathBuf,
-    /// Output JSON file (written to a temporary file, then renamed); stdout when absent.
+    /// Output JSON file (written to a temporary file, then renamed; an existing file is
+    /// replaced, the input never); stdout when absent.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Print the one-line summary (and a failure) as JSON.
+    #[arg(long)]
+    pub json: bool,
     /// Sampling period \[s\] (0.004 = KUKA RSI, 0.012 = IPO).
     #[arg(long, default_value_t = 0.004)]
     pub period: f64,
@@ -62,8 +66,21 @@ struct Output<'a> {
     points: Vec<Point>,
     duration: f64,
     period: f64,
-    stats: motion::timing::TimingStats,
+    /// The timing's figures without its wall-clock `solve_time` (same input, same bytes).
+    stats: serde_json::Value,
     validation: motion::validate::ValidationReport,
+}
+
+/// The one-line summary of a retime.
+#[derive(Debug, Serialize)]
+struct Done<'a> {
+    waypoints: usize,
+    duration: f64,
+    samples: usize,
+    period: f64,
+    output: Option<&'a std::path::Path>,
+    /// Wall-clock time of the timing \[s\] (changes from run to run).
+    solve_time: f64,
 }
 
 /// One value for all joints or six; `what` names the limit in errors.
@@ -113,6 +130,9 @@ fn limit_failure(report: &motion::validate::ValidationReport) -> Option<String> 
 
 /// Runs `tamp retime`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if let Some(out) = &args.output {
+        planner::export::file::check_outputs(&[out], &[&args.input])?;
+    }
     let text = std::fs::read_to_string(&args.input)
         .with_context(|| format!("reading {}", args.input.display()))?;
     let input: Input = serde_json::from_str(&text)
@@ -155,6 +175,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         waypoints.push(std::array::from_fn(|j| w[j]));
     }
+    let n_waypoints = waypoints.len();
     let path = match input.stops {
         Some(stops) => {
             if stops.len() != waypoints.len() {
@@ -177,7 +198,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let samples = timed.trajectory.sample(args.period);
     let validation = validate(&samples, &limits, options.limit_jerk, None);
     if let Some(failure) = limit_failure(&validation) {
-        bail!("the timed trajectory fails its own validation, nothing written: {failure}");
+        return Err(planner::failure::Failure {
+            kind: planner::failure::Kind::Infeasible,
+            message: format!(
+                "the timed trajectory fails its own validation, nothing written: {failure}"
+            ),
+        }
+        .into());
+    }
+    let mut stats = serde_json::to_value(&timed.stats)?;
+    if let Some(map) = stats.as_object_mut() {
+        map.remove("solve_time");
     }
     let out = Output {
         joint_names: robot.chain.joint_names(),
@@ -193,21 +224,46 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .collect(),
         duration: timed.trajectory.duration(),
         period: args.period,
-        stats: timed.stats,
+        stats,
         validation,
     };
-    let json = serde_json::to_string_pretty(&out)?;
+    let json = serde_json::to_string_pretty(&out)? + "\n";
+    let done = Done {
+        waypoints: n_waypoints,
+        duration: out.duration,
+        samples: out.points.len(),
+        period: args.period,
+        output: args.output.as_deref(),
+        solve_time: timed.stats.solve_time,
+    };
+    let line = format!(
+        "retimed {} waypoints: {:.3} s, {} samples every {} ms{} (timing took {:.1} ms)",
+        done.waypoints,
+        done.duration,
+        done.samples,
+        done.period * 1e3,
+        done.output
+            .map(|p| format!(", wrote {}", p.display()))
+            .unwrap_or_default(),
+        done.solve_time * 1e3
+    );
     match &args.output {
-        Some(path) => {
-            let mut tmp = path.clone().into_os_string();
-            tmp.push(".tmp");
-            let tmp = PathBuf::from(tmp);
-            std::fs::write(&tmp, json + "\n")
-                .with_context(|| format!("writing {}", tmp.display()))?;
-            std::fs::rename(&tmp, path)
-                .with_context(|| format!("renaming to {}", path.display()))?;
+        Some(file) => {
+            planner::export::file::write(file, json.as_bytes())?;
+            let mut text = super::output::Out::new();
+            if args.json {
+                outln!(text, "{}", serde_json::to_string(&done)?);
+            } else {
+                outln!(text, "{line}");
+            }
+            text.finish()?;
         }
-        None => println!("{json}"),
+        None => {
+            super::output::write_stdout(json.as_bytes())?;
+            if !args.json {
+                eprintln!("{line}");
+            }
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

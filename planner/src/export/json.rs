@@ -79,7 +79,9 @@ mod tests {
         assert_eq!(v["events"][0]["kind"], "pick");
         assert_eq!(v["events"][1]["bar"], 3);
         assert_eq!(v["summary"]["moves"], 1);
-        assert!(v["summary"]["planning_time"].is_number());
+        // wall-clock figures stay out of the file: same plan, same bytes
+        assert!(v["summary"].get("planning_time").is_none());
+        assert!(v["summary"].get("stages").is_none());
         assert_eq!(v["scene"]["static"][0]["type"], "box");
         assert_eq!(v["scene"]["discs"][0]["inner_radius"], 0.011);
         assert_eq!(v["scene"]["discs"][0]["poses"][1]["attached_to"], "tool0");

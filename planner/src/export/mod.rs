@@ -2,17 +2,19 @@
 //! [`PlanOutput`].
 //!
 //! [`write_all`] builds every file in a temporary folder beside the target and renames it into
-//! place, so that nothing is written when anything fails. Same output, same bytes: floats are
-//! rounded and printed in a fixed way, lists keep their order. The only field that changes from
-//! run to run is the wall-clock planning time in `summary` (`planning_time`, `stages`).
+//! place ([`folder`]), so that nothing is written when anything fails. Same output, same bytes:
+//! floats are rounded and printed in a fixed way, lists keep their order, and the wall-clock
+//! figures of `summary` (`planning_time`, `stages`) are not written.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 
 use crate::cell::Cell;
 
 pub mod csv;
+pub mod file;
+pub mod folder;
 pub mod json;
 pub mod krl;
 
@@ -195,9 +197,12 @@ pub struct Summary {
     pub trapezoid_cycle_time: f64,
     /// `cycle_time / trapezoid_cycle_time`.
     pub trapezoid_ratio: f64,
-    /// Wall-clock planning time, all stages \[s\] (changes from run to run).
+    /// Wall-clock planning time, all stages \[s\] (changes from run to run: not written to
+    /// `trajectory.json`, so that its bytes do not).
+    #[serde(skip)]
     pub planning_time: f64,
-    /// Wall-clock time per stage \[s\] (changes from run to run).
+    /// Wall-clock time per stage \[s\] (changes from run to run: not written either).
+    #[serde(skip)]
     pub stages: Vec<StageTime>,
     /// Number of samples.
     pub samples: usize,
@@ -296,31 +301,9 @@ pub struct PlanOutput {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ExportError {
-    /// A file system operation failed.
-    #[error("cannot {action} {}", path.display())]
-    Io {
-        /// What was being done.
-        action: &'static str,
-        /// On what.
-        path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The target exists and is not a folder.
-    #[error("output {} exists and is not a folder", path.display())]
-    NotAFolder {
-        /// The target.
-        path: PathBuf,
-    },
-}
-
-fn io<'a>(action: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -> ExportError + 'a {
-    move |source| ExportError::Io {
-        action,
-        path: path.to_owned(),
-        source,
-    }
+    /// The output folder cannot be used or written.
+    #[error(transparent)]
+    Folder(#[from] folder::FolderError),
 }
 
 /// The files [`write_all`] writes, by name.
@@ -342,52 +325,10 @@ pub fn render_all(plan: &PlanOutput) -> Vec<(&'static str, String)> {
     ]
 }
 
-/// Writes every file into `dir`: first into a temporary folder beside it, then renamed into
-/// place (an existing `dir` is replaced). On error nothing is left behind.
+/// Writes every file into `dir` through [`folder::OutputFolder`]: whole or not at all, replacing
+/// only an empty folder or one tamp wrote.
 pub fn write_all(dir: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(ExportError::NotAFolder {
-            path: dir.to_owned(),
-        });
-    }
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(io("create", &parent))?;
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = write_into(&tmp, plan).and_then(|()| swap_into_place(&tmp, dir));
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
-    }
-    result
-}
-
-fn write_into(tmp: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
-    if tmp.exists() {
-        std::fs::remove_dir_all(tmp).map_err(io("remove", tmp))?;
-    }
-    std::fs::create_dir(tmp).map_err(io("create", tmp))?;
-    for (name, text) in render_all(plan) {
-        let path = tmp.join(name);
-        std::fs::write(&path, text).map_err(io("write", &path))?;
-    }
-    Ok(())
-}
-
-fn swap_into_place(tmp: &Path, dir: &Path) -> Result<(), ExportError> {
-    if dir.exists() {
-        let old = tmp.with_extension("old");
-        std::fs::rename(dir, &old).map_err(io("move aside", dir))?;
-        std::fs::rename(tmp, dir).map_err(io("rename into place", dir))?;
-        std::fs::remove_dir_all(&old).map_err(io("remove", &old))?;
-    } else {
-        std::fs::rename(tmp, dir).map_err(io("rename into place", dir))?;
-    }
+    folder::OutputFolder::prepare(dir, &[], false)?.write(&render_all(plan))?;
     Ok(())
 }
 
@@ -562,31 +503,25 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn write_all_renames_into_place_and_replaces_an_old_folder() {
+    fn write_all_writes_every_file_and_refuses_a_folder_with_a_users_file() {
         let root = tempfile::tempdir().unwrap();
         let out = root.path().join("out");
-        std::fs::create_dir(&out).unwrap();
-        std::fs::write(out.join("stale.txt"), "old").unwrap();
         let plan = sample_plan();
+        write_all(&out, &plan).unwrap();
         write_all(&out, &plan).unwrap();
         for f in FILES {
             assert!(out.join(f).is_file(), "{f}");
         }
-        assert!(!out.join("stale.txt").exists());
+        std::fs::write(out.join("notes.txt"), "mine").unwrap();
+        assert!(matches!(
+            write_all(&out, &plan),
+            Err(ExportError::Folder(
+                folder::FolderError::NotTampOutput { .. }
+            ))
+        ));
+        assert!(out.join("notes.txt").is_file());
         let left: Vec<_> = std::fs::read_dir(root.path()).unwrap().collect();
         assert_eq!(left.len(), 1, "temporary folder left behind");
-    }
-
-    #[test]
-    fn write_all_onto_a_file_fails_and_writes_nothing() {
-        let root = tempfile::tempdir().unwrap();
-        let out = root.path().join("out");
-        std::fs::write(&out, "not a folder").unwrap();
-        assert!(matches!(
-            write_all(&out, &sample_plan()),
-            Err(ExportError::NotAFolder { .. })
-        ));
-        assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
     }
 
     #[test]

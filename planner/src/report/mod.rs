@@ -413,7 +413,7 @@ pub enum ReportError {
         path: PathBuf,
         /// Why.
         #[source]
-        source: std::io::Error,
+        source: crate::export::file::FileError,
     },
     /// The trajectory has no sample.
     #[error("the trajectory has no sample: nothing to report")]
@@ -423,14 +423,17 @@ pub enum ReportError {
 /// Renders the report and writes it to `path`.
 ///
 /// # Errors
-/// [`ReportError::Empty`] without samples, [`ReportError::Write`] when the file cannot be written.
+/// [`ReportError::Empty`] without samples, [`ReportError::Write`] when the file cannot be written
+/// (it is written whole or not at all: [`crate::export::file::write`]).
 pub fn write(path: &Path, input: &ReportInput) -> Result<(), ReportError> {
     if input.samples.is_empty() {
         return Err(ReportError::Empty);
     }
-    std::fs::write(path, render(input)).map_err(|source| ReportError::Write {
-        path: path.to_owned(),
-        source,
+    crate::export::file::write(path, render(input).as_bytes()).map_err(|source| {
+        ReportError::Write {
+            path: path.to_owned(),
+            source,
+        }
     })
 }
 
