@@ -120,7 +120,16 @@ fn as_classified<'a>(e: &'a (dyn std::error::Error + 'static)) -> Option<&'a dyn
     None
 }
 
-/// A JSON object of `pairs`.
+/// An output failure when the file system failed, else bad input (the path given).
+fn output_or_input(is_io: bool) -> Kind {
+    if is_io {
+        Kind::Output
+    } else {
+        Kind::Input
+    }
+}
+
+/// The JSON object `value` as a map (empty for anything else).
 fn obj(value: Value) -> Map<String, Value> {
     match value {
         Value::Object(m) => m,
@@ -260,11 +269,7 @@ impl Classify for ExportError {
 
 impl Classify for FolderError {
     fn kind(&self) -> Kind {
-        if self.is_io() {
-            Kind::Output
-        } else {
-            Kind::Input
-        }
+        output_or_input(self.is_io())
     }
 
     fn fields(&self) -> Map<String, Value> {
@@ -287,11 +292,7 @@ impl Classify for FolderError {
 
 impl Classify for FileError {
     fn kind(&self) -> Kind {
-        if self.is_io() {
-            Kind::Output
-        } else {
-            Kind::Input
-        }
+        output_or_input(self.is_io())
     }
 
     fn fields(&self) -> Map<String, Value> {

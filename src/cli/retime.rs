@@ -236,6 +236,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         output: args.output.as_deref(),
         solve_time: timed.stats.solve_time,
     };
+    write_output(&args, &json, &done)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes the trajectory (to `-o` or standard output) and the one-line summary (text, or JSON
+/// with `--json`; on standard error when standard output carries the trajectory).
+fn write_output(args: &Args, json: &str, done: &Done) -> anyhow::Result<()> {
     let line = format!(
         "retimed {} waypoints: {:.3} s, {} samples every {} ms{} (timing took {:.1} ms)",
         done.waypoints,
@@ -252,7 +259,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             planner::export::file::write(file, json.as_bytes())?;
             let mut text = super::output::Out::new();
             if args.json {
-                outln!(text, "{}", serde_json::to_string(&done)?);
+                outln!(text, "{}", serde_json::to_string(done)?);
             } else {
                 outln!(text, "{line}");
             }
@@ -265,7 +272,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 #[cfg(test)]

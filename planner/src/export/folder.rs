@@ -427,9 +427,11 @@ fn write_folder<N: AsRef<str>, S: AsRef<[u8]>>(
     tmp: &Path,
     files: &[(N, S)],
 ) -> Result<(), FolderError> {
+    // hashed before the folder exists: a killed run leaves it empty only for an instant
+    let listed = manifest(files);
     std::fs::create_dir(tmp).map_err(io("create", tmp))?;
     let path = tmp.join(MANIFEST);
-    std::fs::write(&path, manifest(files)).map_err(io("write", &path))?;
+    std::fs::write(&path, listed).map_err(io("write", &path))?;
     for (name, bytes) in files {
         let path = tmp.join(name.as_ref());
         let mut f = File::create_new(&path).map_err(io("create", &path))?;
