@@ -4,6 +4,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+#[macro_use]
+pub mod output;
 pub mod fk;
 pub mod ik;
 pub mod learn;
@@ -45,6 +47,22 @@ pub enum Command {
     /// Stream a planned trajectory (`trajectory.json`) to a KUKA controller over Ethernet RSI.
     /// Exit code 0: every sample streamed, 1: the stream ended early, 2: refused.
     Rsi(rsi::Args),
+}
+
+impl Cli {
+    /// The subcommand was asked for JSON output (`--json`): failures are printed as JSON too.
+    pub fn json(&self) -> bool {
+        match &self.command {
+            Command::Learn(a) => a.json,
+            Command::Fk(a) => a.json,
+            Command::Ik(a) => a.json,
+            Command::Plan(a) => a.json,
+            Command::Retime(a) => a.json,
+            Command::Reach(a) => a.json,
+            Command::Report(_) => false,
+            Command::Rsi(a) => a.json,
+        }
+    }
 }
 
 /// Runs one subcommand and returns the process exit code.

@@ -35,6 +35,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.frame_period
         );
     }
+    planner::export::file::check_outputs(&[&args.output], &[&args.trajectory])?;
     let file = read_trajectory(&args.trajectory)?;
     let robot = planner::reach::robot_for_cell(&file.cell)?;
     let options = ReportOptions {
@@ -43,11 +44,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let input = report::from_trajectory_json(&file, &robot, &options);
     report::write(&args.output, &input)?;
-    println!(
+    let mut out = super::output::Out::new();
+    outln!(
+        out,
         "wrote {} ({} samples, {} replay frames)",
         args.output.display(),
         input.samples.len(),
         input.frames.len()
     );
+    out.finish()?;
     Ok(ExitCode::SUCCESS)
 }

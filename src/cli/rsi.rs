@@ -2,7 +2,7 @@
 //! RSI, one sample per cycle, and print what the stream did.
 
 use std::net::SocketAddr;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -119,21 +119,6 @@ pub fn controller_files(plan: &PlanOutput, server: SocketAddr) -> anyhow::Result
         Mode::Absolute,
         cycle,
     )?)
-}
-
-/// Writes the controller's files into `dir` (each to a temporary file, then renamed).
-pub fn write_controller_files(dir: &Path, files: &ControllerFiles) -> anyhow::Result<()> {
-    for (name, text) in files.files() {
-        let path = dir.join(name);
-        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        std::fs::write(&tmp, text)
-            .and_then(|()| std::fs::rename(&tmp, &path))
-            .with_context(|| format!("cannot write {}", path.display()))
-            .inspect_err(|_| {
-                let _ = std::fs::remove_file(&tmp);
-            })?;
-    }
-    Ok(())
 }
 
 fn options(args: &Args) -> anyhow::Result<ServerOptions> {
