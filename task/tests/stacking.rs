@@ -189,6 +189,9 @@ fn three_pegs_step_like_hanoi_in_the_same_action_order() {
     for code in 0..81 {
         let s = HanoiState(code);
         let a = arrangement(s, discs);
+        let stacks = a.stacks(3, discs);
+        assert_eq!(Arrangement::from_stacks(&stacks), a);
+        assert_eq!(stacks.iter().map(Vec::len).sum::<usize>(), discs);
         // The dense key is the Hanoi code.
         assert_eq!(stacking.state_key(&a), Some(code as usize));
         assert_eq!(stacking.is_target(&a), hanoi.is_target(&s));
