@@ -1,6 +1,12 @@
 //! Validation of sampled trajectories, independent of how they were made: every sample against
 //! the limits, finite differences against the reported derivatives, rest at both ends, and the
 //! clearance through a [`SignedDistance`] callback.
+//!
+//! The motion as written is judged too: the first, second and third differences of the
+//! sampled positions at the sample period (velocity, acceleration and jerk by finite
+//! differences). Each is a weighted mean of the true derivative over the samples it spans, so
+//! a trajectory that keeps a limit everywhere keeps it in its differences; only rounding is
+//! allowed beyond it, [`FD_TOLERANCE`] of the limit. [`breach`] names the first limit broken.
 
 use crate::optimise::{DistanceGradient, SignedDistance};
 use crate::sample::Sample;
@@ -55,6 +61,12 @@ pub struct ValidationReport {
     pub jerk: Option<Margin>,
     /// Jerk from finite differences of the accelerations, against `max_jerk`.
     pub fd_jerk: Option<Margin>,
+    /// Velocity from first differences of the positions, against `max_velocity`.
+    pub fd_velocity: Margin,
+    /// Acceleration from second differences of the positions, against `max_acceleration`.
+    pub fd_acceleration: Margin,
+    /// Jerk from third differences of the positions, against `max_jerk` (when checked).
+    pub fd_position_jerk: Option<Margin>,
     /// Largest `|Δq/Δt (central) − q̇| / max_velocity`.
     pub fd_velocity_error: f64,
     /// Largest `|Δq̇/Δt − mean q̈| / max_acceleration` (forward difference against the mean of
@@ -99,6 +111,9 @@ pub fn validate(
         acceleration: Margin::default(),
         jerk: check_jerk.then(Margin::default),
         fd_jerk: check_jerk.then(Margin::default),
+        fd_velocity: Margin::default(),
+        fd_acceleration: Margin::default(),
+        fd_position_jerk: check_jerk.then(Margin::default),
         fd_velocity_error: 0.0,
         fd_acceleration_error: 0.0,
         end_motion: 0.0,
@@ -158,6 +173,7 @@ pub fn validate(
                 report.end_motion = report.end_motion.max(s.velocities[j].abs()).max(acc);
             }
         }
+        position_differences(samples, k, limits, &mut report);
         if let (Some((w, clearance)), Some(m)) = (world, report.clearance.as_mut()) {
             distances.clear();
             w.signed_distances(&s.positions, &mut distances);
@@ -167,4 +183,115 @@ pub fn validate(
         }
     }
     report
+}
+
+/// Rounding allowed beyond a limit in the finite differences of the positions, as a fraction
+/// of the limit.
+pub const FD_TOLERANCE: f64 = 1e-6;
+
+/// The first, second and third differences of the positions from sample `k` on (uniform
+/// period `h` taken from the first pair), against the limits.
+fn position_differences(
+    samples: &[Sample],
+    k: usize,
+    limits: &JointLimits,
+    report: &mut ValidationReport,
+) {
+    let (Some(s0), Some(s1)) = (samples.get(k), samples.get(k + 1)) else {
+        return;
+    };
+    let h = s1.time - s0.time;
+    if h <= 0.0 {
+        return;
+    }
+    let (p0, p1) = (&s0.positions, &s1.positions);
+    for j in 0..6 {
+        let v = limits.max_velocity[j];
+        let fd = (p1[j] - p0[j]) / h;
+        report
+            .fd_velocity
+            .take((v - fd.abs()) / v, j, 0.5 * (s0.time + s1.time));
+    }
+    let Some(s2) = samples.get(k + 2) else {
+        return;
+    };
+    let p2 = &s2.positions;
+    for j in 0..6 {
+        let a = limits.max_acceleration[j];
+        let fd = (p2[j] - 2.0 * p1[j] + p0[j]) / (h * h);
+        report.fd_acceleration.take((a - fd.abs()) / a, j, s1.time);
+    }
+    let (Some(m), Some(s3)) = (report.fd_position_jerk.as_mut(), samples.get(k + 3)) else {
+        return;
+    };
+    let p3 = &s3.positions;
+    for j in 0..6 {
+        let jm = limits.max_jerk[j];
+        let fd = (p3[j] - 3.0 * p2[j] + 3.0 * p1[j] - p0[j]) / (h * h * h);
+        m.take((jm - fd.abs()) / jm, j, 0.5 * (s1.time + s2.time));
+    }
+}
+
+/// A limit broken by sampled motion: which, where and by how much.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Breach {
+    /// The limit, e.g. "acceleration by finite differences".
+    pub limit: &'static str,
+    /// The joint (0-based) or, for clearance, the index of the distance.
+    pub joint: usize,
+    /// The time `[s]`.
+    pub time: f64,
+    /// By how much, as a fraction of the limit (for clearance, `[m]`).
+    pub excess: f64,
+}
+
+/// The first limit `report` finds broken, if any: a reported position, velocity,
+/// acceleration or jerk beyond its limit, a finite difference of the positions beyond it by
+/// more than [`FD_TOLERANCE`], a jerk between samples (from the reported accelerations) beyond
+/// it by more than `between` (a fraction), an end not at rest, or the clearance short. The
+/// other finite-difference figures (reported against differenced derivatives) measure how
+/// well the samples resolve the motion and are not judged here.
+pub fn breach(report: &ValidationReport, between: f64) -> Option<Breach> {
+    let checks: [(&'static str, Option<Margin>, f64); 10] = [
+        ("position", Some(report.position), 0.0),
+        ("velocity", Some(report.velocity), 0.0),
+        ("acceleration", Some(report.acceleration), 0.0),
+        ("jerk", report.jerk, 0.0),
+        (
+            "velocity by finite differences",
+            Some(report.fd_velocity),
+            FD_TOLERANCE,
+        ),
+        (
+            "acceleration by finite differences",
+            Some(report.fd_acceleration),
+            FD_TOLERANCE,
+        ),
+        (
+            "jerk by finite differences",
+            report.fd_position_jerk,
+            FD_TOLERANCE,
+        ),
+        ("jerk between samples", report.fd_jerk, between),
+        ("clearance", report.clearance, 0.0),
+        ("rest at the ends", None, 0.0),
+    ];
+    for (limit, margin, allowed) in checks {
+        if let Some(m) = margin {
+            if m.margin < -allowed || m.margin.is_nan() {
+                return Some(Breach {
+                    limit,
+                    joint: m.joint,
+                    time: m.time,
+                    excess: -m.margin,
+                });
+            }
+        }
+    }
+    (report.end_motion > 1e-9).then_some(Breach {
+        limit: "rest at the ends",
+        joint: 0,
+        time: 0.0,
+        excess: report.end_motion,
+    })
 }

@@ -96,3 +96,46 @@ fn obstacle_in_joint_space_is_avoided() {
     assert!(report.clearance.unwrap().margin >= 0.0);
     assert!(dev(&samples.last().unwrap().positions, &b) < 1e-6);
 }
+
+/// A thin wall in the (A1, A2) plane: the segment A1 = 0, |A2| ≤ 0.3, thickened by 5 mrad.
+struct ThinWall;
+
+impl motion::optimise::SignedDistance for ThinWall {
+    fn signed_distances(
+        &self,
+        q: &motion::Joints,
+        out: &mut Vec<motion::optimise::DistanceGradient>,
+    ) {
+        let closest = [0.0, q[1].clamp(-0.3, 0.3)];
+        let d = [q[0] - closest[0], q[1] - closest[1]];
+        let n = (d[0] * d[0] + d[1] * d[1]).sqrt().max(1e-12);
+        out.push(motion::optimise::DistanceGradient {
+            distance: n - 0.005,
+            gradient: [d[0] / n, d[1] / n, 0.0, 0.0, 0.0, 0.0],
+        });
+    }
+}
+
+#[test]
+fn a_seed_through_a_thin_wall_never_meets_contradictory_constraints() {
+    // The straight seed crosses the wall: the linearisations on either side push apart, which
+    // without the slacks made every program of the collision loop infeasible.
+    let limits = robots::Robot::agilus().limits;
+    let path = JointPath::new(vec![
+        [-0.6, 0.05, 0.0, 0.0, 0.0, 0.0],
+        [0.6, 0.05, 0.0, 0.0, 0.0, 0.0],
+    ]);
+    let options = OptimiseOptions {
+        clearance: 0.01,
+        ..OptimiseOptions::default()
+    };
+    let out = optimise(&path, &limits, Some(&ThinWall), &options).unwrap();
+    assert!(out.iterations > 0, "the seed was in collision: {out:?}");
+    assert_eq!(out.infeasible, 0, "{out:?}");
+    let seed_distance = -0.005;
+    assert!(
+        out.min_distance.unwrap() > seed_distance,
+        "no progress out of the wall: {:?}",
+        out.min_distance
+    );
+}

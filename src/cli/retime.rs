@@ -6,8 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use motion::sample::Timed;
-use motion::timing::{retime, JointLimits, JointPath, TimingOptions};
-use motion::validate::validate;
+use motion::timing::{retime_checked, JointLimits, JointPath, OptimalOptions};
 use serde::{Deserialize, Serialize};
 
 /// Arguments of `tamp retime`.
@@ -25,8 +24,9 @@ pub struct Args {
     /// Limit only velocity and acceleration.
     #[arg(long, conflicts_with_all = ["max_jerk", "jerk_scale"])]
     pub no_jerk_limit: bool,
-    /// How far a waypoint that is not a stop may be passed \[rad\].
-    #[arg(long, default_value_t = 0.01)]
+    /// How far a waypoint that is not a stop may be passed \[rad\]: 0 = exactly, along a C²
+    /// spline through the waypoints; more = blended corners where that validates.
+    #[arg(long, default_value_t = 0.0)]
     pub via_tolerance: f64,
     /// Limits on the command line override those of the input file, which override the robot's.
     #[command(flatten)]
@@ -62,7 +62,7 @@ struct Output<'a> {
     points: Vec<Point>,
     duration: f64,
     period: f64,
-    stats: motion::timing::TimingStats,
+    stats: motion::timing::optimal::OptimalStats,
     validation: motion::validate::ValidationReport,
 }
 
@@ -73,42 +73,6 @@ fn per_joint(values: &[f64], what: &str) -> anyhow::Result<[f64; 6]> {
         6 => Ok(std::array::from_fn(|j| values[j])),
         n => bail!("{what}: expected 1 or 6 values (one per joint), got {n}"),
     }
-}
-
-/// What breaks a limit in `report`, if anything: a position, velocity, acceleration or jerk
-/// (reported or between samples, beyond 1 % for the latter) beyond its limit, or an end not at
-/// rest. The other finite-difference figures measure how well the samples resolve the motion
-/// (they grow with the period) and are reported, not refused.
-fn limit_failure(report: &motion::validate::ValidationReport) -> Option<String> {
-    let names = ["A1", "A2", "A3", "A4", "A5", "A6"];
-    let at = |what: &str, m: &motion::validate::Margin, allowed: f64| {
-        (m.margin < -allowed).then(|| {
-            format!(
-                "{what} of {} at t = {:.3} s is {:.2} % beyond its limit",
-                names.get(m.joint).unwrap_or(&"?"),
-                m.time,
-                -100.0 * m.margin
-            )
-        })
-    };
-    at("position", &report.position, 0.0)
-        .or_else(|| at("velocity", &report.velocity, 0.0))
-        .or_else(|| at("acceleration", &report.acceleration, 0.0))
-        .or_else(|| report.jerk.as_ref().and_then(|m| at("jerk", m, 0.0)))
-        .or_else(|| {
-            report
-                .fd_jerk
-                .as_ref()
-                .and_then(|m| at("jerk between samples", m, 0.01))
-        })
-        .or_else(|| {
-            (report.end_motion > 1e-9).then(|| {
-                format!(
-                    "the trajectory does not start and end at rest ({:.3e})",
-                    report.end_motion
-                )
-            })
-        })
 }
 
 /// Runs `tamp retime`.
@@ -168,17 +132,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         None => JointPath::new(waypoints),
     };
-    let options = TimingOptions {
+    let options = OptimalOptions {
         limit_jerk: !args.no_jerk_limit,
         via_tolerance: args.via_tolerance,
-        ..TimingOptions::default()
+        period: args.period,
+        ..OptimalOptions::default()
     };
-    let timed = retime(&path, &limits, &options).context("timing the path")?;
-    let samples = timed.trajectory.sample(args.period);
-    let validation = validate(&samples, &limits, options.limit_jerk, None);
-    if let Some(failure) = limit_failure(&validation) {
-        bail!("the timed trajectory fails its own validation, nothing written: {failure}");
-    }
+    // Checked as written (finite differences included) before anything is written.
+    let timed =
+        retime_checked(&path, &limits, &options).context("timing the path (nothing written)")?;
+    let samples = &timed.samples;
+    let validation = timed.validation;
     let out = Output {
         joint_names: robot.chain.joint_names(),
         points: samples
@@ -210,68 +174,4 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => println!("{json}"),
     }
     Ok(ExitCode::SUCCESS)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use motion::validate::{Margin, ValidationReport};
-
-    fn report() -> ValidationReport {
-        let ok = Margin {
-            margin: 0.1,
-            joint: 0,
-            time: 0.0,
-        };
-        ValidationReport {
-            samples: 10,
-            position: ok,
-            velocity: ok,
-            acceleration: ok,
-            jerk: Some(ok),
-            fd_jerk: Some(ok),
-            fd_velocity_error: 0.05,
-            fd_acceleration_error: 0.2,
-            end_motion: 0.0,
-            clearance: None,
-        }
-    }
-
-    #[test]
-    fn a_limit_beyond_its_value_is_refused_and_coarse_sampling_is_not() {
-        // coarse sampling alone (large finite-difference errors) passes
-        assert_eq!(limit_failure(&report()), None);
-        let mut r = report();
-        r.acceleration = Margin {
-            margin: -0.02,
-            joint: 2,
-            time: 1.5,
-        };
-        assert_eq!(
-            limit_failure(&r).unwrap(),
-            "acceleration of A3 at t = 1.500 s is 2.00 % beyond its limit"
-        );
-        let mut r = report();
-        r.fd_jerk = Some(Margin {
-            margin: -0.005,
-            joint: 0,
-            time: 0.2,
-        });
-        assert_eq!(
-            limit_failure(&r),
-            None,
-            "within the 1 % allowed between samples"
-        );
-        r.fd_jerk = Some(Margin {
-            margin: -0.05,
-            joint: 5,
-            time: 0.2,
-        });
-        assert!(limit_failure(&r)
-            .unwrap()
-            .starts_with("jerk between samples of A6"));
-        let mut r = report();
-        r.end_motion = 1e-3;
-        assert!(limit_failure(&r).unwrap().contains("at rest"));
-    }
 }

@@ -91,6 +91,11 @@ pub struct OptimiseOptions {
     pub duration_tolerance: f64,
     /// Collision checks per spline interval.
     pub checks_per_interval: usize,
+    /// Weight `[1/m]` of the ℓ1 penalty on the slack of each linearised clearance constraint
+    /// (against a smoothness objective of the order of the duration): the linearisations of
+    /// a seed through a thin obstacle contradict each other, the slacks keep the program
+    /// feasible and the penalty drives them to 0 where the constraints agree.
+    pub clearance_penalty: f64,
 }
 
 impl Default for OptimiseOptions {
@@ -106,6 +111,7 @@ impl Default for OptimiseOptions {
             trust_region: 0.5,
             duration_tolerance: 0.01,
             checks_per_interval: 4,
+            clearance_penalty: 1e4,
         }
     }
 }
@@ -150,6 +156,8 @@ pub struct Optimised {
     pub solves: usize,
     /// Sequential convex iterations with collision constraints.
     pub iterations: usize,
+    /// Programs of those iterations the solver found infeasible.
+    pub infeasible: usize,
     /// Smallest signed distance at the checks `[m]` (if a callback was given).
     pub min_distance: Option<f64>,
     /// Wall-clock time `[s]`.
@@ -216,7 +224,8 @@ impl Problem<'_> {
     ) -> Result<Option<SplineTrajectory>, OptimiseError> {
         let k_int = self.intervals;
         let m = k_int + 3;
-        let n = 6 * m;
+        // the control points, then one slack per linearised clearance row (the ℓ1 penalty)
+        let n = 6 * m + collisions.len();
         let h = duration / k_int as f64;
         let l = self.limits;
         // Rates kept a hair inside the limits, so the solver's tolerance never shows.
@@ -245,7 +254,10 @@ impl Problem<'_> {
             }
         }
         let p = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
-        let q = vec![0.0; n];
+        let mut q = vec![0.0; n];
+        for slack in q.iter_mut().skip(6 * m) {
+            *slack = self.options.clearance_penalty;
+        }
         let mut eq = Rows::default();
         let mut ineq = Rows::default();
         // Rest at the ends and at stops: three equal control points at the waypoint.
@@ -308,7 +320,7 @@ impl Problem<'_> {
             control: vec![[0.0; 6]; m],
             spacing: h,
         };
-        for c in collisions {
+        for (ci, c) in collisions.iter().enumerate() {
             let (i, u) = probe.locate(c.time);
             let b = basis(u)[0];
             let mut coefs = Vec::with_capacity(24);
@@ -318,7 +330,11 @@ impl Problem<'_> {
                 }
             }
             let gp: f64 = (0..6).map(|j| c.gradient[j] * c.at[j]).sum();
+            // d + g·(p − p0) + σ ≥ clearance, σ ≥ 0: never contradictory, σ > 0 costs
+            let slack = 6 * m + ci;
+            coefs.push((slack, -1.0));
             ineq.push(&coefs, c.distance - gp - self.options.clearance);
+            ineq.push(&[(slack, -1.0)], 0.0);
         }
         if let Some((prev, radius)) = trust {
             for (k, cp) in prev.iter().enumerate() {
@@ -432,6 +448,7 @@ pub fn optimise(
             seed_duration: seed,
             solves,
             iterations: 0,
+            infeasible: 0,
             min_distance: None,
             solve_time: clock.elapsed().as_secs_f64(),
         });
@@ -451,6 +468,7 @@ pub fn optimise(
     // Sequential convex loop for the clearance.
     let mut status = OptimiseStatus::Converged;
     let mut iterations = 0;
+    let mut infeasible = 0;
     let mut min_distance = None;
     if let Some(world) = world {
         let mut radius = options.trust_region;
@@ -527,6 +545,7 @@ pub fn optimise(
                     radius = (radius * 1.5).min(options.trust_region * 4.0);
                 }
                 None => {
+                    infeasible += 1;
                     radius *= 0.5;
                     if radius < 1e-3 {
                         // Give the move more time and start over from the trust region.
@@ -547,6 +566,7 @@ pub fn optimise(
         seed_duration: seed,
         solves,
         iterations,
+        infeasible,
         min_distance,
         solve_time: clock.elapsed().as_secs_f64(),
     })

@@ -66,4 +66,58 @@ pub enum TimingError {
         /// The allowed range.
         expected: &'static str,
     },
+    /// The solver found no time parameterisation of a section.
+    #[error("no time parameterisation found for the section from waypoint {first} to {last}")]
+    NoSolution {
+        /// First waypoint of the section (0-based).
+        first: usize,
+        /// Last waypoint of the section.
+        last: usize,
+    },
+    /// A number is outside its physical range.
+    #[error("{quantity}{} = {value:.4e} {unit} is outside its range {lower:e} … {upper:e} {unit}", joint_name(*.joint))]
+    OutOfRange {
+        /// What the number is (a limit, the period, an option).
+        quantity: &'static str,
+        /// The joint (0-based) for a per-joint number.
+        joint: Option<usize>,
+        /// The value given.
+        value: f64,
+        /// Smallest allowed value.
+        lower: f64,
+        /// Largest allowed value.
+        upper: f64,
+        /// Its unit.
+        unit: &'static str,
+    },
+    /// The work or the output would exceed its budget; nothing was done.
+    #[error("{what}: the estimate {estimate:.3e} exceeds the budget of {budget:.3e} ({cause})")]
+    TooMuchWork {
+        /// What would be too large (samples, grid points).
+        what: &'static str,
+        /// The estimate.
+        estimate: f64,
+        /// The budget.
+        budget: f64,
+        /// Why it is that large.
+        cause: String,
+    },
+    /// The timed trajectory, as sampled, breaks a limit even after slowing down: nothing is
+    /// returned.
+    #[error("the trajectory as sampled breaks the {limit} limit of A{} at t = {time:.4} s by {:.3} %", .joint + 1, 100.0 * .excess)]
+    LimitBroken {
+        /// Which limit (e.g. "acceleration by finite differences").
+        limit: &'static str,
+        /// The joint (0-based).
+        joint: usize,
+        /// The time `[s]`.
+        time: f64,
+        /// By how much, as a fraction of the limit.
+        excess: f64,
+    },
+}
+
+/// ` of A{j+1}` for a per-joint number.
+fn joint_name(joint: Option<usize>) -> String {
+    joint.map(|j| format!(" of A{}", j + 1)).unwrap_or_default()
 }

@@ -34,18 +34,26 @@
 //! assert_eq!(samples.last().unwrap().velocities, [0.0; 6]);
 //! ```
 
+pub mod budget;
 pub mod capped;
+pub mod convex;
 mod error;
+pub mod exact;
+pub mod grid;
+pub mod jerk;
 mod limits;
+pub mod optimal;
 pub mod path;
 mod scurve;
 pub mod spline;
+pub mod timeline;
 pub mod topp;
 mod trajectory;
 
 pub use error::TimingError;
 pub(crate) use limits::check_limits;
 pub use limits::JointLimits;
+pub use optimal::{retime_checked, time_exact, OptimalOptions, Retimed};
 pub use scurve::SCurve;
 pub use trajectory::{Section, Trajectory};
 

@@ -79,6 +79,39 @@ impl JointSpline {
         self.knots.last().copied().unwrap_or(0.0)
     }
 
+    /// The smallest and largest value of joint `j` on the spline's interval `i` (between
+    /// knots `i` and `i + 1`), exactly: at the ends or where the cubic's derivative vanishes.
+    pub fn interval_range(&self, i: usize, j: usize) -> (f64, f64) {
+        let [a, b, c, d] = self.coefficients[i][j];
+        let h = self.knots[i + 1] - self.knots[i];
+        let at = |t: f64| a + t * (b + t * (c + t * d));
+        let mut lo = at(0.0).min(at(h));
+        let mut hi = at(0.0).max(at(h));
+        // b + 2c t + 3d t² = 0
+        let mut roots = [f64::NAN; 2];
+        if d.abs() > 1e-300 {
+            let disc = 4.0 * c * c - 12.0 * d * b;
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                roots = [(-2.0 * c + r) / (6.0 * d), (-2.0 * c - r) / (6.0 * d)];
+            }
+        } else if c.abs() > 1e-300 {
+            roots[0] = -b / (2.0 * c);
+        }
+        for t in roots {
+            if t > 0.0 && t < h {
+                lo = lo.min(at(t));
+                hi = hi.max(at(t));
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Number of intervals between knots.
+    pub fn intervals(&self) -> usize {
+        self.coefficients.len()
+    }
+
     /// Position and the first three derivatives in `u` at `u` (clamped).
     pub fn eval(&self, u: f64) -> [Joints; 4] {
         let last = self.coefficients.len() - 1;
