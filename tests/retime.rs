@@ -133,6 +133,32 @@ fn bad_input_exits_2_with_a_clear_message() {
             vec![],
             "expected 1 or 6 values",
         ),
+        // issue 19: tiny limits and periods panicked, aborted or hung
+        (
+            r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
+            vec!["--max-velocity", "1e-100"],
+            "max_velocity of A1 = 1.0000e-100 rad/s is outside its range",
+        ),
+        (
+            r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
+            vec!["--period", "1e-9"],
+            "sample period = 1.0000e-9 s is outside its range",
+        ),
+        (
+            r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
+            vec!["--max-jerk", "1e-100"],
+            "max_jerk of A1",
+        ),
+        (
+            r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]], "max_acceleration": [1e-12]}"#,
+            vec![],
+            "max_acceleration of A1",
+        ),
+        (
+            r#"{"waypoints": [[0,0,0,0,0,0],[2.0,-1.0,1.0,1.0,1.0,1.0]]}"#,
+            vec!["--max-velocity", "1e-3", "--period", "1e-3"],
+            "samples: the estimate",
+        ),
     ];
     for (i, (text, extra, expect)) in cases.iter().enumerate() {
         let input = write(&dir, &format!("bad{i}.json"), text);
@@ -145,5 +171,44 @@ fn bad_input_exits_2_with_a_clear_message() {
             err.contains(expect),
             "case {i}: expected {expect:?} in {err}"
         );
+    }
+}
+
+#[test]
+fn waypoints_passed_exactly_without_a_jerk_limit_stay_within_the_acceleration_limit() {
+    // issue 15: `--via-tolerance 0 --no-jerk-limit` wrote 100× the acceleration limit, exit 0
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(
+        &dir,
+        "corners.json",
+        r#"{"waypoints": [[0,0,0,0,0,0],[1,0,0,0,0,0],[1,-0.8,0.5,0,0,0],[0,-0.8,0.5,1,0,0]]}"#,
+    );
+    let out = dir.path().join("out.json");
+    let r = tamp(&[
+        "retime",
+        input.as_str(),
+        "--via-tolerance",
+        "0",
+        "--no-jerk-limit",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let fd = v["validation"]["fd_acceleration"]["margin"]
+        .as_f64()
+        .unwrap();
+    assert!(fd >= -1e-6, "second differences {fd} beyond the limit");
+    // and the written positions agree: the largest second difference against the limit
+    let points = v["points"].as_array().unwrap();
+    let a2 = robots::Robot::agilus().limits.max_acceleration;
+    let h = v["period"].as_f64().unwrap();
+    for w in points.windows(3) {
+        for j in 0..6 {
+            let q = |k: usize| w[k]["positions"][j].as_f64().unwrap();
+            let acc = (q(2) - 2.0 * q(1) + q(0)) / (h * h);
+            assert!(acc.abs() <= a2[j] * (1.0 + 1e-6), "A{}: {acc}", j + 1);
+        }
     }
 }

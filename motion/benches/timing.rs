@@ -1,12 +1,14 @@
-//! Timing benches: retime 6 joints × 10 waypoints (with and without jerk limits) and the
-//! collision-aware optimisation of one transfer move.
+//! Timing benches: retime 6 joints × 10 waypoints (with and without jerk limits; the blended
+//! timing and the convex one exactly through the waypoints, checked as sampled), the checked
+//! retiming of 10⁴ and 10⁵ dense waypoints without a jerk limit, and the collision-aware
+//! optimisation of one transfer move.
 
 mod cell;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions, WorldDistance};
 use motion::planner::{plan_path, PlanOptions};
-use motion::timing::{retime, JointPath, TimingOptions};
+use motion::timing::{retime, retime_checked, JointPath, OptimalOptions, TimingOptions};
 use rand::{Rng, SeedableRng};
 
 fn ten_waypoints(seed: u64) -> JointPath {
@@ -37,6 +39,58 @@ fn bench_retime(c: &mut Criterion) {
     c.bench_function("retime_10_waypoints_no_jerk", |b| {
         b.iter(|| retime(&path, &limits, &plain).unwrap())
     });
+}
+
+fn bench_convex(c: &mut Criterion) {
+    let limits = robots::Robot::agilus().limits;
+    let path = ten_waypoints(0);
+    let plain = OptimalOptions {
+        limit_jerk: false,
+        ..OptimalOptions::default()
+    };
+    c.bench_function("retime_checked_10_waypoints_no_jerk", |b| {
+        b.iter(|| retime_checked(&path, &limits, &plain).unwrap())
+    });
+    let jerk = OptimalOptions::default();
+    c.bench_function("retime_checked_10_waypoints_jerk", |b| {
+        b.iter(|| retime_checked(&path, &limits, &jerk).unwrap())
+    });
+}
+
+/// `n` waypoints 1 mrad apart along a smooth curve (an IK line's shape).
+fn dense(n: usize) -> JointPath {
+    JointPath::new(
+        (0..n)
+            .map(|i| {
+                let x = i as f64 * 1e-3;
+                [
+                    0.5 * (0.1 * x).sin(),
+                    -1.2 + 0.01 * x,
+                    1.0,
+                    0.3 * x.cos(),
+                    0.2,
+                    0.0,
+                ]
+            })
+            .collect(),
+    )
+}
+
+fn bench_dense(c: &mut Criterion) {
+    let limits = robots::Robot::agilus().limits;
+    let plain = OptimalOptions {
+        limit_jerk: false,
+        ..OptimalOptions::default()
+    };
+    let mut group = c.benchmark_group("retime_checked_dense");
+    group.sample_size(10);
+    for n in [10_000, 100_000] {
+        let path = dense(n);
+        group.bench_function(format!("{n}_waypoints_no_jerk"), |b| {
+            b.iter(|| retime_checked(&path, &limits, &plain).unwrap())
+        });
+    }
+    group.finish();
 }
 
 fn bench_optimise(c: &mut Criterion) {
@@ -109,5 +163,12 @@ fn bench_optimise_world(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_retime, bench_optimise, bench_optimise_world);
+criterion_group!(
+    benches,
+    bench_retime,
+    bench_convex,
+    bench_dense,
+    bench_optimise,
+    bench_optimise_world
+);
 criterion_main!(benches);

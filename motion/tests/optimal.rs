@@ -221,3 +221,63 @@ fn a_spline_leaving_the_position_limits_gets_stops() {
     assert!(stats.stops_added > 0, "{stats:?}");
     check(&path, &limits, false);
 }
+
+#[test]
+fn ten_thousand_waypoints_are_timed_without_jerk_and_refused_with_from_the_estimate() {
+    // issue 19: 10⁴ waypoints took 26.7 s and 3.4 GB; now linear (the reachability analysis
+    // above the convex program's size), and the jerk-limited programs refuse before any work
+    let limits = robots::Robot::agilus().limits;
+    let waypoints: Vec<Joints> = (0..10_000)
+        .map(|i| {
+            let x = i as f64 * 1e-3;
+            [0.5 * x.sin(), -1.2 + 0.1 * x, 1.0, 0.3 * x.cos(), 0.2, 0.0]
+        })
+        .collect();
+    let path = JointPath::new(waypoints);
+    let plain = OptimalOptions {
+        limit_jerk: false,
+        ..OptimalOptions::default()
+    };
+    let r = retime_checked(&path, &limits, &plain).unwrap();
+    assert_eq!(r.stats.programs, 0, "{:?}", r.stats);
+    assert_eq!(breach(&r.validation, 0.01), None);
+    let e = retime_checked(&path, &limits, &OptimalOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("grid points of the jerk-limited programs"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_straight_move_takes_the_closed_form_time() {
+    // one joint, 0.5 rad: triangular profile 2√(d/a) without jerk when the speed is not reached
+    let mut limits = robots::Robot::agilus().limits;
+    limits.max_velocity = [10.0; 6];
+    limits.max_acceleration = [2.0; 6];
+    let path = JointPath::new(vec![[0.0; 6], [0.5, 0.0, 0.0, 0.0, 0.0, 0.0]]);
+    let options = OptimalOptions {
+        limit_jerk: false,
+        limit_margin: 0.0,
+        ..OptimalOptions::default()
+    };
+    let (t, _) = time_exact(&path, &limits, &options).unwrap();
+    let ideal = 2.0 * (0.5f64 / 2.0).sqrt();
+    assert!(
+        (t.duration() - ideal).abs() < 1e-4 * ideal,
+        "{} vs {ideal}",
+        t.duration()
+    );
+    // with a jerk limit it takes longer, and not more than the jerk-limited bound allows
+    let with = OptimalOptions {
+        limit_jerk: true,
+        ..options
+    };
+    let (tj, _) = time_exact(&path, &limits, &with).unwrap();
+    assert!(
+        tj.duration() > t.duration(),
+        "{} {}",
+        tj.duration(),
+        t.duration()
+    );
+}

@@ -6,7 +6,9 @@
 //! the sample period 1e-4 … 1 s, the via tolerance 0 … 0.5 rad.
 //!
 //! Budgets ([`Budget`]): at most 10⁶ samples (over an hour at the RSI's 4 ms; about 200 B
-//! each in memory, 0.6 kB as JSON) and 2·10⁶ grid points of the path parameter. The sample
+//! each in memory, 0.6 kB as JSON) and 2·10⁶ grid points of the path parameter, 2·10⁴ with
+//! the jerk limited (a few thousand waypoints: each of the sequential convex programs is an
+//! interior-point solve over a whole section). The sample
 //! count is estimated before any timing from a lower bound of the duration (each joint's
 //! travel at its top speed, and the rest-to-rest time of the longest single move at its
 //! acceleration), and checked again from the actual duration before sampling.
@@ -34,6 +36,8 @@ pub struct Budget {
     pub samples: usize,
     /// Most grid points of the path parameter.
     pub grid_points: usize,
+    /// Most grid points with the jerk limited (the sequential convex programs grow fastest).
+    pub jerk_grid_points: usize,
 }
 
 impl Default for Budget {
@@ -41,6 +45,7 @@ impl Default for Budget {
         Self {
             samples: 1_000_000,
             grid_points: 2_000_000,
+            jerk_grid_points: 20_000,
         }
     }
 }
@@ -160,6 +165,7 @@ pub fn check_grid(
     step: f64,
     min_per_knot: usize,
     budget: &Budget,
+    with_jerk: bool,
 ) -> Result<usize, TimingError> {
     let mut points = 1usize;
     for w in path.waypoints.windows(2) {
@@ -169,14 +175,27 @@ pub fn check_grid(
             .sqrt();
         points = points.saturating_add(intervals_for(h, step, min_per_knot));
     }
-    if points > budget.grid_points {
+    let (most, what) = if with_jerk {
+        (
+            budget.jerk_grid_points,
+            "grid points of the jerk-limited programs",
+        )
+    } else {
+        (budget.grid_points, "grid points of the path parameter")
+    };
+    if points > most {
         return Err(TimingError::TooMuchWork {
-            what: "grid points of the path parameter",
+            what,
             estimate: points as f64,
-            budget: budget.grid_points as f64,
+            budget: most as f64,
             cause: format!(
-                "{} waypoints at a grid step of {step} rad",
-                path.waypoints.len()
+                "{} waypoints at a grid step of {step} rad{}",
+                path.waypoints.len(),
+                if with_jerk {
+                    "; without the jerk limit the budget is larger"
+                } else {
+                    ""
+                }
             ),
         });
     }

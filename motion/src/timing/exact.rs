@@ -1,15 +1,21 @@
 //! A trajectory exactly through its waypoints: per stop-to-stop section, a natural cubic
 //! spline through the section's points ([`JointSpline`], C²) followed in time by a
 //! [`Timeline`] of its parameter from the convex time-optimal program ([`super::convex`],
-//! with [`super::jerk`] for jerk limits).
+//! with [`super::jerk`] for jerk limits; where the jerk-limited programs find no solution, the
+//! fastest S-curve of the parameter that keeps the limits, [`spline_scurve`]).
 
 use super::convex::{self, Bounds};
 use super::grid::Grid;
 use super::spline::JointSpline;
 use super::timeline::Timeline;
-use super::JointLimits;
+use super::{JointLimits, SCurve};
 use crate::sample::{Sample, Timed};
 use crate::Joints;
+
+/// Most grid points of a section timed by the convex program without a jerk limit; larger
+/// sections are timed by the reachability analysis of the same discrete problem
+/// ([`super::topp::topp_grid`]), linear in their size.
+pub const CONVEX_MAX_NODES: usize = 4000;
 
 /// One section from a stop to the next.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,12 +23,102 @@ pub struct ExactSection {
     /// The spline through the section's points (`None`: the points are all one).
     pub spline: Option<JointSpline>,
     /// The spline's parameter against time.
-    pub timeline: Timeline,
+    pub timing: ParameterTiming,
     /// For each point given, the time `[s]` (before any slow-down) the section passes it.
     pub passages: Vec<f64>,
     start: Joints,
     end: Joints,
     stretch: f64,
+}
+
+/// How the spline's parameter runs in time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParameterTiming {
+    /// The convex program's solution.
+    Optimal(Timeline),
+    /// The fallback where the jerk-limited program finds no solution: the fastest S-curve of
+    /// the parameter whose joint rates keep the limits on a fine grid ([`spline_scurve`]).
+    SCurve(SCurve),
+}
+
+impl ParameterTiming {
+    /// Duration `[s]`.
+    pub fn duration(&self) -> f64 {
+        match self {
+            ParameterTiming::Optimal(t) => t.duration(),
+            ParameterTiming::SCurve(c) => c.duration,
+        }
+    }
+
+    /// `(s, ṡ, s̈, s⃛)` at `t`.
+    pub fn at(&self, t: f64) -> (f64, f64, f64, f64) {
+        match self {
+            ParameterTiming::Optimal(x) => x.at(t),
+            ParameterTiming::SCurve(c) => c.at(t),
+        }
+    }
+
+    /// The time the parameter reaches `s` (bisection: `s` grows monotonically).
+    fn time_at(&self, s: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, self.duration());
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if self.at(mid).0 < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    }
+}
+
+/// The fastest S-curve of the parameter of `spline` (speed, acceleration and jerk of the
+/// parameter scaled by one factor, found by bisection) whose joint velocities, accelerations
+/// and jerks keep `vmax`, `amax`, `jmax` on a grid of at least 200 points and 1 ms.
+pub fn spline_scurve(spline: &JointSpline, vmax: &Joints, amax: &Joints, jmax: &Joints) -> SCurve {
+    let (mut d1, mut v0, mut a0, mut j0) =
+        ([0.0f64; 6], f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    for k in 0..=256 {
+        let der = spline.eval(spline.length() * k as f64 / 256.0)[1];
+        for j in 0..6 {
+            d1[j] = d1[j].max(der[j].abs());
+        }
+    }
+    for j in 0..6 {
+        if d1[j] > 1e-12 {
+            v0 = v0.min(vmax[j] / d1[j]);
+            a0 = a0.min(amax[j] / d1[j]);
+            j0 = j0.min(jmax[j] / d1[j]);
+        }
+    }
+    let make = |c: f64| SCurve::new(spline.length(), c * v0, c * a0, c * j0);
+    let fits = |curve: &SCurve| {
+        let n = ((curve.duration / 1e-3).ceil() as usize).clamp(200, 200_000);
+        (0..=n).all(|k| {
+            let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
+            let [_, q1, q2, q3] = spline.eval(s);
+            (0..6).all(|j| {
+                (q1[j] * sd).abs() <= vmax[j]
+                    && (q1[j] * sdd + q2[j] * sd * sd).abs() <= amax[j]
+                    && (q1[j] * sddd + 3.0 * q2[j] * sd * sdd + q3[j] * sd * sd * sd).abs()
+                        <= jmax[j]
+            })
+        })
+    };
+    if fits(&make(1.0)) {
+        return make(1.0);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..14 {
+        let mid = 0.5 * (lo + hi);
+        if fits(&make(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    make(lo.max(1e-6))
 }
 
 /// Figures of building one section.
@@ -34,6 +130,8 @@ pub struct SectionFigures {
     pub programs: usize,
     /// Interior-point iterations, all programs together.
     pub iterations: u32,
+    /// Jerk-limited programs without a solution, timed by the S-curve fallback instead.
+    pub fallbacks: usize,
 }
 
 /// Why a section could not be built.
@@ -83,7 +181,11 @@ impl ExactSection {
         let still = |passages| {
             let section = Self {
                 spline: None,
-                timeline: Timeline::new(&[0.0], &convex::GridSolution::rest(), false),
+                timing: ParameterTiming::Optimal(Timeline::new(
+                    &[0.0],
+                    &convex::GridSolution::rest(),
+                    false,
+                )),
                 passages,
                 start,
                 end,
@@ -114,25 +216,61 @@ impl ExactSection {
             grid_points: grid.s.len(),
             programs: 1,
             iterations: 0,
+            fallbacks: 0,
         };
-        let plain = convex::solve(&grid, &bounds, None).ok_or(SectionProblem::Unsolved)?;
+        let plain = if grid.s.len() > CONVEX_MAX_NODES && options.jerk_margin.is_none() {
+            // linear in the grid: the reachability analysis of the same discrete problem
+            figures.programs = 0;
+            let p = super::topp::topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
+            convex::GridSolution {
+                time: p.duration(),
+                b: p.x,
+                a: p.u,
+                iterations: 0,
+            }
+        } else {
+            convex::solve(&grid, &bounds, None).ok_or(SectionProblem::Unsolved)?
+        };
         figures.iterations += plain.iterations;
-        let (solution, node_a) = match options.jerk_margin {
-            None => (plain, false),
+        let timing = match options.jerk_margin {
+            None => ParameterTiming::Optimal(Timeline::new(&grid.s, &plain, false)),
             Some(m) => {
                 let jerk = limits.max_jerk.map(|x| x * (1.0 - m));
-                let (sol, programs) = super::jerk::solve_with_jerk(&grid, &bounds, &jerk, &plain)
-                    .ok_or(SectionProblem::Unsolved)?;
-                figures.programs += programs;
-                figures.iterations += sol.iterations;
-                (sol, true)
+                match super::jerk::solve_with_jerk(&grid, &bounds, &jerk, &plain) {
+                    Some((sol, programs)) => {
+                        figures.programs += programs;
+                        figures.iterations += sol.iterations;
+                        ParameterTiming::Optimal(Timeline::new(&grid.s, &sol, true))
+                    }
+                    None => {
+                        figures.programs += 1;
+                        figures.fallbacks += 1;
+                        ParameterTiming::SCurve(spline_scurve(
+                            &spline,
+                            &bounds.velocity,
+                            &bounds.acceleration,
+                            &jerk,
+                        ))
+                    }
+                }
             }
         };
-        let timeline = Timeline::new(&grid.s, &solution, node_a);
-        let passages = which.iter().map(|&w| timeline.t[grid.knots[w]]).collect();
+        let passages = match &timing {
+            ParameterTiming::Optimal(t) => which.iter().map(|&w| t.t[grid.knots[w]]).collect(),
+            ParameterTiming::SCurve(c) => which
+                .iter()
+                .map(|&w| {
+                    if w + 1 == kept.len() {
+                        c.duration
+                    } else {
+                        timing.time_at(spline.knots[w])
+                    }
+                })
+                .collect(),
+        };
         let section = Self {
             spline: Some(spline),
-            timeline,
+            timing,
             passages,
             start,
             end,
@@ -156,7 +294,7 @@ impl ExactSection {
 
     /// Duration `[s]`.
     pub fn duration(&self) -> f64 {
-        self.stretch * self.timeline.duration()
+        self.stretch * self.timing.duration()
     }
 
     /// Position, velocity, acceleration and jerk at local time `t`.
@@ -168,7 +306,7 @@ impl ExactSection {
             return [self.end, [0.0; 6], [0.0; 6], [0.0; 6]];
         }
         let k = self.stretch;
-        let (s, sd, sdd, sddd) = self.timeline.at(t / k);
+        let (s, sd, sdd, sddd) = self.timing.at(t / k);
         let (sd, sdd, sddd) = (sd / k, sdd / (k * k), sddd / (k * k * k));
         let [q, d1, d2, d3] = spline.eval(s);
         let mut out = [q, [0.0; 6], [0.0; 6], [0.0; 6]];

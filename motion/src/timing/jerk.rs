@@ -36,14 +36,27 @@ pub fn solve_with_jerk(
     let mut solves = 0;
     for (k, delta) in std::iter::once(0.0).chain(TRUST).enumerate() {
         solves += 1;
-        let Some(sol) = solve(
-            grid,
-            bounds,
-            Some(JerkBound {
-                jerk: *jerk,
-                speed: &speed,
-            }),
-        ) else {
+        let mut found = None;
+        // a first program the solver stalls on is tried again from a slower reference
+        for retry in [1.0, 0.8, 0.6, 0.4] {
+            if retry < 1.0 && best.is_some() {
+                break;
+            }
+            let reference: Vec<f64> = speed.iter().map(|v| (v * retry).max(floor)).collect();
+            solves += usize::from(retry < 1.0);
+            found = solve(
+                grid,
+                bounds,
+                Some(JerkBound {
+                    jerk: *jerk,
+                    speed: &reference,
+                }),
+            );
+            if found.is_some() {
+                break;
+            }
+        }
+        let Some(sol) = found else {
             if best.is_some() {
                 break;
             }

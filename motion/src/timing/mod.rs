@@ -24,6 +24,17 @@
 //! limits and a caller's rule on the positions, and [`Trajectory::overlap_sections`] makes the
 //! two one section ([`Section::overlapped`]).
 //!
+//! Exactly through the waypoints, time-optimally ([`optimal`], what `tamp retime` uses): a
+//! natural C² spline through each stop-to-stop run ([`spline`]) on a grid ([`grid`]), timed
+//! by a second-order cone program in `b = ṡ²`, `a = s̈` with Clarabel ([`convex`]), jerk
+//! limits by sequential convex programming ([`jerk`]), `s(t)` by quintics between the grid's
+//! nodes ([`timeline`]), the sections in [`exact`]; ranges and budgets in [`budget`].
+//! [`retime_checked`] samples and validates what it returns (finite differences of the
+//! positions included) and falls back (blended → exact, stops where a spline would leave the
+//! position limits, slow-down) rather than return anything that breaks a limit; a caller
+//! that checks for itself (the planner's timing stage) can use [`time_exact`] and sample the
+//! [`exact::ExactTrajectory`] it returns (a [`Timed`]).
+//!
 //! ```
 //! use motion::timing::{retime, JointLimits, JointPath, TimingOptions};
 //! use motion::sample::Timed;

@@ -94,6 +94,8 @@ pub struct OptimalStats {
     pub programs: usize,
     /// Interior-point iterations, all programs together.
     pub iterations: u64,
+    /// Sections timed by the S-curve fallback (the jerk-limited programs found no solution).
+    pub fallbacks: usize,
     /// Waypoints made stops to keep the spline within the position limits.
     pub stops_added: usize,
     /// Largest slow-down of a section to pass the check as sampled (1 = none).
@@ -156,6 +158,7 @@ pub fn time_exact(
                 stats.grid_points += figures.grid_points;
                 stats.programs += figures.programs;
                 stats.iterations += u64::from(figures.iterations);
+                stats.fallbacks += figures.fallbacks;
                 sections.push(section);
                 begin = end;
                 end += 1;
@@ -240,6 +243,7 @@ pub fn retime_checked(
     limits: &JointLimits,
     options: &OptimalOptions,
 ) -> Result<Retimed, TimingError> {
+    super::check_limits(limits, options.limit_jerk)?;
     budget::check_ranges(limits, options.limit_jerk, options.period)?;
     budget::in_range(
         "via tolerance",
@@ -254,6 +258,7 @@ pub fn retime_checked(
         options.path_step,
         options.min_per_waypoint,
         &options.budget,
+        options.limit_jerk,
     )?;
     let least = budget::duration_lower_bound(path, limits);
     budget::check_samples(

@@ -76,6 +76,18 @@ struct Row {
 fn row(path: &BlendedPath, piece: usize, s0: f64, s1: f64, vmax: &Joints, amax: &Joints) -> Row {
     let (_, d1, d2) = path.eval_in(piece, s0);
     let (_, e1, e2) = path.eval_in(piece, s1);
+    row_from([d1, d2], [e1, e2], s0, s1, vmax, amax)
+}
+
+/// The row of an interval `[s0, s1]` from `q'`, `q''` at its start (`d`) and end (`e`).
+fn row_from(
+    [d1, d2]: [Joints; 2],
+    [e1, e2]: [Joints; 2],
+    s0: f64,
+    s1: f64,
+    vmax: &Joints,
+    amax: &Joints,
+) -> Row {
     let d2s = 2.0 * (s1 - s0);
     let mut x_max = f64::INFINITY;
     let mut r = Row {
@@ -171,6 +183,37 @@ pub fn topp(
     let rows: Vec<Row> = (0..n)
         .map(|i| row(path, piece[i], s[i], s[i + 1], vmax, amax))
         .collect();
+    passes(s, piece, &rows)
+}
+
+/// The time-optimal profile on the grid `grid` of a spline from rest to rest (the same
+/// reachability analysis as [`topp`], constraints at both ends of each interval): linear in
+/// the grid's size, for grids too large for the convex program.
+pub fn topp_grid(grid: &super::grid::Grid, vmax: &Joints, amax: &Joints) -> Profile {
+    let s = grid.s.clone();
+    let n = grid.intervals();
+    let piece = vec![0; n];
+    if n == 0 {
+        return Profile {
+            s,
+            x: vec![0.0],
+            u: vec![],
+            t: vec![0.0],
+            piece,
+        };
+    }
+    let rows: Vec<Row> = (0..n)
+        .map(|i| {
+            let (d, e) = (&grid.nodes[i], &grid.nodes[i + 1]);
+            row_from([d[1], d[2]], [e[1], e[2]], s[i], s[i + 1], vmax, amax)
+        })
+        .collect();
+    passes(s, piece, &rows)
+}
+
+/// The backward and forward passes over `rows` on the grid `s` (at least one interval).
+fn passes(s: Vec<f64>, piece: Vec<usize>, rows: &[Row]) -> Profile {
+    let n = piece.len();
     // Backward pass: largest controllable x at each grid point.
     let mut xc: Vec<f64> = vec![0.0; n + 1];
     for i in (0..n).rev() {
