@@ -318,7 +318,12 @@ impl Classify for ReportError {
 
 impl Classify for motion::timing::TimingError {
     fn kind(&self) -> Kind {
-        Kind::Input
+        use motion::timing::TimingError as T;
+        match self {
+            // valid input the limits cannot time, or a timing that breaks a limit as sampled
+            T::NoSolution { .. } | T::LimitBroken { .. } => Kind::Infeasible,
+            _ => Kind::Input,
+        }
     }
 }
 

@@ -1,0 +1,394 @@
+//! A trajectory exactly through its waypoints: per stop-to-stop section, a natural cubic
+//! spline through the section's points ([`JointSpline`], C²) followed in time by a
+//! [`Timeline`] of its parameter from the convex time-optimal program ([`super::convex`],
+//! with [`super::jerk`] for jerk limits; where the jerk-limited programs find no solution, the
+//! fastest S-curve of the parameter that keeps the limits, [`spline_scurve`]).
+
+use super::convex::{self, Bounds};
+use super::grid::Grid;
+use super::spline::JointSpline;
+use super::timeline::Timeline;
+use super::{JointLimits, SCurve};
+use crate::sample::{Sample, Timed};
+use crate::Joints;
+
+/// Most grid points of a section timed by the convex program without a jerk limit; larger
+/// sections are timed by the reachability analysis of the same discrete problem
+/// ([`super::topp::topp_grid`]), linear in their size.
+pub const CONVEX_MAX_NODES: usize = 4000;
+
+/// One section from a stop to the next.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactSection {
+    /// The spline through the section's points (`None`: the points are all one).
+    pub spline: Option<JointSpline>,
+    /// The spline's parameter against time.
+    pub timing: ParameterTiming,
+    /// For each point given, the time `[s]` (before any slow-down) the section passes it.
+    pub passages: Vec<f64>,
+    start: Joints,
+    end: Joints,
+    stretch: f64,
+}
+
+/// How the spline's parameter runs in time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParameterTiming {
+    /// The convex program's solution.
+    Optimal(Timeline),
+    /// The fallback where the jerk-limited program finds no solution: the fastest S-curve of
+    /// the parameter whose joint rates keep the limits on a fine grid ([`spline_scurve`]).
+    SCurve(SCurve),
+}
+
+impl ParameterTiming {
+    /// Duration `[s]`.
+    pub fn duration(&self) -> f64 {
+        match self {
+            ParameterTiming::Optimal(t) => t.duration(),
+            ParameterTiming::SCurve(c) => c.duration,
+        }
+    }
+
+    /// `(s, ṡ, s̈, s⃛)` at `t`.
+    pub fn at(&self, t: f64) -> (f64, f64, f64, f64) {
+        match self {
+            ParameterTiming::Optimal(x) => x.at(t),
+            ParameterTiming::SCurve(c) => c.at(t),
+        }
+    }
+
+    /// The time the parameter reaches `s` (bisection: `s` grows monotonically).
+    fn time_at(&self, s: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, self.duration());
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if self.at(mid).0 < s {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    }
+}
+
+/// The fastest S-curve of the parameter of `spline` (speed, acceleration and jerk of the
+/// parameter scaled by one factor, found by bisection) whose joint velocities, accelerations
+/// and jerks keep `vmax`, `amax`, `jmax` on a grid of at least 200 points and 1 ms.
+pub fn spline_scurve(spline: &JointSpline, vmax: &Joints, amax: &Joints, jmax: &Joints) -> SCurve {
+    let (mut d1, mut v0, mut a0, mut j0) =
+        ([0.0f64; 6], f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    for k in 0..=256 {
+        let der = spline.eval(spline.length() * k as f64 / 256.0)[1];
+        for j in 0..6 {
+            d1[j] = d1[j].max(der[j].abs());
+        }
+    }
+    for j in 0..6 {
+        if d1[j] > 1e-12 {
+            v0 = v0.min(vmax[j] / d1[j]);
+            a0 = a0.min(amax[j] / d1[j]);
+            j0 = j0.min(jmax[j] / d1[j]);
+        }
+    }
+    let make = |c: f64| SCurve::new(spline.length(), c * v0, c * a0, c * j0);
+    let fits = |curve: &SCurve| {
+        let n = ((curve.duration / 1e-3).ceil() as usize).clamp(200, 200_000);
+        (0..=n).all(|k| {
+            let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
+            let [_, q1, q2, q3] = spline.eval(s);
+            (0..6).all(|j| {
+                (q1[j] * sd).abs() <= vmax[j]
+                    && (q1[j] * sdd + q2[j] * sd * sd).abs() <= amax[j]
+                    && (q1[j] * sddd + 3.0 * q2[j] * sd * sdd + q3[j] * sd * sd * sd).abs()
+                        <= jmax[j]
+            })
+        })
+    };
+    if fits(&make(1.0)) {
+        return make(1.0);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..14 {
+        let mid = 0.5 * (lo + hi);
+        if fits(&make(mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    make(lo.max(1e-6))
+}
+
+/// Figures of building one section.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SectionFigures {
+    /// Grid points.
+    pub grid_points: usize,
+    /// Convex programs solved.
+    pub programs: usize,
+    /// Interior-point iterations, all programs together.
+    pub iterations: u32,
+    /// Jerk-limited programs without a solution, timed by the S-curve fallback instead.
+    pub fallbacks: usize,
+}
+
+/// Why a section could not be built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SectionProblem {
+    /// The spline leaves the position limits between points `k` and `k + 1` (of those given).
+    LeavesLimits(usize),
+    /// The solver found no solution.
+    Unsolved,
+}
+
+/// How a section is timed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectionOptions {
+    /// Largest grid step `[rad]`.
+    pub step: f64,
+    /// Fewest grid intervals between consecutive points.
+    pub min_per_knot: usize,
+    /// Velocity and acceleration limits kept, reduced by this fraction.
+    pub margin: f64,
+    /// Jerk limits kept, reduced by this fraction (`None`: no jerk limit).
+    pub jerk_margin: Option<f64>,
+}
+
+impl ExactSection {
+    /// Times the section through `points` (from rest to rest) within `limits`.
+    ///
+    /// # Errors
+    /// [`SectionProblem`] when the spline leaves the position limits or no solution is found.
+    pub fn new(
+        points: &[Joints],
+        limits: &JointLimits,
+        options: &SectionOptions,
+    ) -> Result<(Self, SectionFigures), SectionProblem> {
+        let mut kept: Vec<Joints> = Vec::with_capacity(points.len());
+        let mut which = Vec::with_capacity(points.len());
+        for p in points {
+            let same = kept.last().is_some_and(|l: &Joints| {
+                (0..6).map(|j| (p[j] - l[j]).powi(2)).sum::<f64>() < 1e-24
+            });
+            if !same {
+                kept.push(*p);
+            }
+            which.push(kept.len() - 1);
+        }
+        let (start, end) = (points[0], points[points.len() - 1]);
+        let still = |passages| {
+            let section = Self {
+                spline: None,
+                timing: ParameterTiming::Optimal(Timeline::new(
+                    &[0.0],
+                    &convex::GridSolution::rest(),
+                    false,
+                )),
+                passages,
+                start,
+                end,
+                stretch: 1.0,
+            };
+            Ok((section, SectionFigures::default()))
+        };
+        if kept.len() < 2 {
+            return still(vec![0.0; points.len()]);
+        }
+        let spline = JointSpline::new(&kept).ok_or(SectionProblem::Unsolved)?;
+        for i in 0..spline.intervals() {
+            for j in 0..6 {
+                let (lo, hi) = spline.interval_range(i, j);
+                if lo < limits.lower[j] || hi > limits.upper[j] {
+                    let k = which.iter().rposition(|&w| w == i).unwrap_or(0);
+                    return Err(SectionProblem::LeavesLimits(k));
+                }
+            }
+        }
+        let grid = Grid::new(&spline, options.step, options.min_per_knot);
+        let keep = 1.0 - options.margin;
+        let bounds = Bounds {
+            velocity: limits.max_velocity.map(|v| v * keep),
+            acceleration: limits.max_acceleration.map(|a| a * keep),
+        };
+        let mut figures = SectionFigures {
+            grid_points: grid.s.len(),
+            programs: 1,
+            iterations: 0,
+            fallbacks: 0,
+        };
+        let plain = if grid.s.len() > CONVEX_MAX_NODES && options.jerk_margin.is_none() {
+            // linear in the grid: the reachability analysis of the same discrete problem
+            figures.programs = 0;
+            let p = super::topp::topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
+            convex::GridSolution {
+                time: p.duration(),
+                b: p.x,
+                a: p.u,
+                iterations: 0,
+            }
+        } else {
+            convex::solve(&grid, &bounds, None).ok_or(SectionProblem::Unsolved)?
+        };
+        figures.iterations += plain.iterations;
+        let timing = match options.jerk_margin {
+            None => ParameterTiming::Optimal(Timeline::new(&grid.s, &plain, false)),
+            Some(m) => {
+                let jerk = limits.max_jerk.map(|x| x * (1.0 - m));
+                match super::jerk::solve_with_jerk(&grid, &bounds, &jerk, &plain) {
+                    Some((sol, programs)) => {
+                        figures.programs += programs;
+                        figures.iterations += sol.iterations;
+                        ParameterTiming::Optimal(Timeline::new(&grid.s, &sol, true))
+                    }
+                    None => {
+                        figures.programs += 1;
+                        figures.fallbacks += 1;
+                        ParameterTiming::SCurve(spline_scurve(
+                            &spline,
+                            &bounds.velocity,
+                            &bounds.acceleration,
+                            &jerk,
+                        ))
+                    }
+                }
+            }
+        };
+        let passages = match &timing {
+            ParameterTiming::Optimal(t) => which.iter().map(|&w| t.t[grid.knots[w]]).collect(),
+            ParameterTiming::SCurve(c) => which
+                .iter()
+                .map(|&w| {
+                    if w + 1 == kept.len() {
+                        c.duration
+                    } else {
+                        timing.time_at(spline.knots[w])
+                    }
+                })
+                .collect(),
+        };
+        let section = Self {
+            spline: Some(spline),
+            timing,
+            passages,
+            start,
+            end,
+            stretch: 1.0,
+        };
+        Ok((section, figures))
+    }
+
+    /// Runs the section `factor` (> 1) times slower: velocities shrink by the factor,
+    /// accelerations by its square, jerks by its cube.
+    pub fn slow_down(&mut self, factor: f64) {
+        if factor.is_finite() && factor > 1.0 {
+            self.stretch *= factor;
+        }
+    }
+
+    /// How many times slower than its program the section runs.
+    pub fn time_scale(&self) -> f64 {
+        self.stretch
+    }
+
+    /// Duration `[s]`.
+    pub fn duration(&self) -> f64 {
+        self.stretch * self.timing.duration()
+    }
+
+    /// Position, velocity, acceleration and jerk at local time `t`.
+    pub fn state(&self, t: f64) -> [Joints; 4] {
+        let Some(spline) = &self.spline else {
+            return [self.start, [0.0; 6], [0.0; 6], [0.0; 6]];
+        };
+        if t >= self.duration() {
+            return [self.end, [0.0; 6], [0.0; 6], [0.0; 6]];
+        }
+        let k = self.stretch;
+        let (s, sd, sdd, sddd) = self.timing.at(t / k);
+        let (sd, sdd, sddd) = (sd / k, sdd / (k * k), sddd / (k * k * k));
+        let [q, d1, d2, d3] = spline.eval(s);
+        let mut out = [q, [0.0; 6], [0.0; 6], [0.0; 6]];
+        for j in 0..6 {
+            out[1][j] = d1[j] * sd;
+            out[2][j] = d1[j] * sdd + d2[j] * sd * sd;
+            out[3][j] = d1[j] * sddd + 3.0 * d2[j] * sd * sdd + d3[j] * sd * sd * sd;
+        }
+        out
+    }
+}
+
+/// Sections one after the other, each from rest to rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExactTrajectory {
+    /// The sections.
+    pub sections: Vec<ExactSection>,
+    /// Start time of each section `[s]`.
+    pub starts: Vec<f64>,
+    /// The time `[s]` each waypoint is passed.
+    pub waypoint_times: Vec<f64>,
+}
+
+impl ExactTrajectory {
+    /// The trajectory of `sections` in order; each section's first point is the last of the
+    /// one before (its passage is not repeated in the waypoint times).
+    pub fn new(sections: Vec<ExactSection>) -> Self {
+        let mut out = Self {
+            sections,
+            starts: Vec::new(),
+            waypoint_times: Vec::new(),
+        };
+        out.update();
+        out
+    }
+
+    /// Start times and waypoint times after a section changed.
+    pub fn update(&mut self) {
+        self.starts.clear();
+        self.waypoint_times.clear();
+        let mut acc = 0.0;
+        for (i, sec) in self.sections.iter().enumerate() {
+            self.starts.push(acc);
+            let skip = usize::from(i > 0);
+            self.waypoint_times.extend(
+                sec.passages[skip..]
+                    .iter()
+                    .map(|p| acc + p * sec.time_scale()),
+            );
+            acc += sec.duration();
+        }
+    }
+
+    /// Index of the section running at `t`.
+    pub fn locate(&self, t: f64) -> usize {
+        self.starts
+            .partition_point(|&s| s <= t)
+            .saturating_sub(1)
+            .min(self.sections.len().saturating_sub(1))
+    }
+}
+
+impl Timed for ExactTrajectory {
+    fn duration(&self) -> f64 {
+        match (self.starts.last(), self.sections.last()) {
+            (Some(s), Some(sec)) => s + sec.duration(),
+            _ => 0.0,
+        }
+    }
+
+    fn sample_at(&self, t: f64) -> Sample {
+        let k = self.locate(t);
+        let st = match self.sections.get(k) {
+            Some(sec) => sec.state(t - self.starts[k]),
+            None => [[0.0; 6]; 4],
+        };
+        Sample {
+            time: t,
+            positions: st[0],
+            velocities: st[1],
+            accelerations: st[2],
+            jerks: st[3],
+        }
+    }
+}
