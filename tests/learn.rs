@@ -35,6 +35,13 @@ fn two_discs_json_is_figure_9() {
         .map(|m| (m[0].as_u64().unwrap(), m[1].as_u64().unwrap()))
         .collect();
     assert_eq!(moves, vec![(1, 3), (1, 2), (3, 2)]);
+    // snake_case like the rest of the JSON: statuses and task steps too
+    assert_eq!(v["status"], "covered");
+    assert_eq!(
+        v["program"]["steps"][0],
+        serde_json::json!({"move": {"bar": 1, "level": 1, "purpose": "pick"}})
+    );
+    assert_eq!(v["program"]["steps"][1]["pick"]["disc"], 1);
     // Figure 9, ninth iteration, as printed (two decimals, truncated); rows by the bars of the
     // (small, big) disc; None = −∞ (null in the JSON).
     let n = None;

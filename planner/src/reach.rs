@@ -302,6 +302,15 @@ impl ReachFailure {
     }
 }
 
+/// What a transfer carries, in words: `disc 2`, or `empty gripper` for disc 0 (none).
+fn carried(disc: usize) -> String {
+    if disc == 0 {
+        "empty gripper".to_owned()
+    } else {
+        format!("disc {disc}")
+    }
+}
+
 impl std::fmt::Display for ReachFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
@@ -363,9 +372,10 @@ impl std::fmt::Display for ReachFailure {
                 detours_forbidden,
             } => write!(
                 f,
-                "no collision-free transfer {} bar {bar} (disc {disc}) within {iterations} \
+                "no collision-free transfer {} bar {bar} ({}) within {iterations} \
                  planner iterations{}",
                 if *carrying { "to" } else { "empty to" },
+                carried(*disc),
                 if *detours_forbidden {
                     " (the direct motion collides and carried discs may not detour)"
                 } else {
@@ -374,7 +384,8 @@ impl std::fmt::Display for ReachFailure {
             ),
             ReachFailure::TransferBlocked { bar, disc, message } => write!(
                 f,
-                "the transfer to bar {bar} (disc {disc}) cannot start or end: {message}"
+                "the transfer to bar {bar} ({}) cannot start or end: {message}",
+                carried(*disc)
             ),
         }
     }
@@ -881,6 +892,32 @@ mod tests {
         let cell = Cell::default();
         let robot = robot_for_cell(&cell).unwrap();
         (cell, robot)
+    }
+
+    #[test]
+    fn a_transfer_without_a_disc_names_the_empty_gripper() {
+        let empty = ReachFailure::NoTransfer {
+            bar: 2,
+            disc: 0,
+            carrying: false,
+            iterations: 100,
+            detours_forbidden: false,
+        };
+        let text = empty.to_string();
+        assert!(text.contains("empty to bar 2 (empty gripper)"), "{text}");
+        assert!(!text.contains("disc 0"), "{text}");
+        let blocked = ReachFailure::TransferBlocked {
+            bar: 3,
+            disc: 2,
+            message: "m".into(),
+        };
+        assert!(blocked.to_string().contains("bar 3 (disc 2)"));
+        let blocked = ReachFailure::TransferBlocked {
+            bar: 3,
+            disc: 0,
+            message: "m".into(),
+        };
+        assert!(blocked.to_string().contains("bar 3 (empty gripper)"));
     }
 
     #[test]

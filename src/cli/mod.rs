@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod completions;
 pub mod fk;
 pub mod ik;
 pub mod learn;
@@ -41,6 +42,8 @@ pub enum Command {
     Reach(reach::Args),
     /// Write the HTML report of a planned trajectory (`trajectory.json`).
     Report(report::Args),
+    /// Print a shell completion script: `tamp completions bash > /etc/bash_completion.d/tamp`.
+    Completions(completions::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
@@ -53,5 +56,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Retime(args) => retime::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Report(args) => report::run(args),
+        Command::Completions(args) => completions::run(args),
     }
 }

@@ -52,6 +52,10 @@ pub struct Args {
     /// a 3D replay, in one self-contained file.
     #[arg(long)]
     pub report: bool,
+    /// Also write the trajectory as a ROS 2 `control_msgs/action/FollowJointTrajectory` goal
+    /// (YAML for `ros2 action send_goal`) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub ros2: Option<PathBuf>,
     #[command(flatten)]
     pub limits: super::limit_args::LimitArgs,
 }
@@ -106,6 +110,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             &planner::report::ReportOptions::default(),
         )?;
         planner::report::write(&args.output.join("report.html"), &input)?;
+    }
+    if let Some(path) = &args.ros2 {
+        export::ros2::write(path, &plan.output, &Default::default())?;
     }
     let s = &plan.output.summary;
     if args.json {

@@ -243,6 +243,7 @@ impl LearnOptions {
 
 /// How learning ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum LearnStatus {
     /// The paper's criterion was met.

@@ -9,6 +9,7 @@ use crate::rollout::StateAction;
 
 /// Why the robot moves: to pick a disc, or to place it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum MovePurpose {
     /// Moving above a disc to pick it.
     Pick,
@@ -22,6 +23,7 @@ pub enum MovePurpose {
 /// (discs on the bar before the pick − 1); for a place, the slot it will occupy (discs on the bar
 /// before the place).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum TaskStep {
     /// move(EulerC): go to `bar` at `level`.
     Move {

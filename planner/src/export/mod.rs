@@ -15,6 +15,7 @@ use crate::cell::Cell;
 pub mod csv;
 pub mod json;
 pub mod krl;
+pub mod ros2;
 
 /// Joint values, one per axis A1 … A6.
 pub type Joints = [f64; 6];
@@ -35,7 +36,7 @@ pub struct Point {
 }
 
 /// What the gripper does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum EventKind {
     /// The gripper closes on a disc.
@@ -46,7 +47,7 @@ pub enum EventKind {
 
 /// A gripper event: at `time` the gripper starts to close (pick) or open (place), then the robot
 /// dwells.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Event {
     /// When \[s\].
     pub time: f64,
@@ -59,7 +60,7 @@ pub struct Event {
 }
 
 /// A collision object's geometry, centred on its pose (cylinder axis along z).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum Geometry {
     /// A box of full size x, y, z \[m\].
@@ -83,7 +84,7 @@ pub enum Geometry {
 pub type Matrix4 = [[f64; 4]; 4];
 
 /// A named collision object with a fixed pose.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SceneObject {
     /// Name (`table`, `bar_1`, `gripper_body`, …).
     pub name: String,
@@ -95,7 +96,7 @@ pub struct SceneObject {
 }
 
 /// Where a disc is during one interval of time.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct DiscPose {
     /// Start of the interval \[s\].
     pub from: f64,
@@ -109,7 +110,7 @@ pub struct DiscPose {
 }
 
 /// A disc with its shape and its poses over the whole trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SceneDisc {
     /// Name (`disc_1` …).
     pub name: String,
@@ -123,7 +124,7 @@ pub struct SceneDisc {
 }
 
 /// The collision scene, for any other tool to rebuild the cell.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Scene {
     /// The frame of every pose: the robot base.
     pub frame: String,
@@ -139,7 +140,7 @@ pub struct Scene {
 }
 
 /// Time spent in one pipeline stage.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StageTime {
     /// Stage name.
     pub stage: String,
@@ -148,7 +149,7 @@ pub struct StageTime {
 }
 
 /// The tightest joint limit along the trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LimitMargin {
     /// `position`, `velocity`, `acceleration` or `jerk`.
     pub quantity: String,
@@ -161,7 +162,7 @@ pub struct LimitMargin {
 }
 
 /// The least distance between two bodies along the trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LeastClearance {
     /// Distance \[m\].
     pub distance: f64,
@@ -174,7 +175,7 @@ pub struct LeastClearance {
 }
 
 /// The figures of a plan.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Summary {
     /// Number of discs.
     pub discs: usize,
@@ -225,7 +226,7 @@ pub struct Summary {
 }
 
 /// How fast the TCP went in a reduced-speed zone, over the written samples.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ZoneSpeed {
     /// The zone's name.
     pub zone: String,
