@@ -14,6 +14,7 @@ pub mod reach;
 pub mod report;
 pub mod retime;
 pub mod robot_args;
+pub mod rsi;
 
 /// Task-and-motion planning for industrial joint-arm robots.
 #[derive(Debug, Parser)]
@@ -44,6 +45,9 @@ pub enum Command {
     Report(report::Args),
     /// Print a shell completion script: `tamp completions bash > /etc/bash_completion.d/tamp`.
     Completions(completions::Args),
+    /// Stream a planned trajectory (`trajectory.json`) to a KUKA controller over Ethernet RSI.
+    /// Exit code 0: every sample streamed, 1: the stream ended early, 2: refused.
+    Rsi(rsi::Args),
 }
 
 /// Runs one subcommand and returns the process exit code.
@@ -57,5 +61,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Reach(args) => reach::run(args),
         Command::Report(args) => report::run(args),
         Command::Completions(args) => completions::run(args),
+        Command::Rsi(args) => rsi::run(args),
     }
 }

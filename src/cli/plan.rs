@@ -56,6 +56,11 @@ pub struct Args {
     /// (YAML for `ros2 action send_goal`) to FILE.
     #[arg(long, value_name = "FILE")]
     pub ros2: Option<PathBuf>,
+    /// Also write the controller's side of `tamp rsi` into the output folder: the RSI Ethernet
+    /// configuration naming this PC's address and port as the controller reaches it, the RSI
+    /// context's signal flow and the KRL program `tamp_rsi.src` (absolute mode).
+    #[arg(long, value_name = "PC_ADDRESS:PORT")]
+    pub rsi: Option<std::net::SocketAddr>,
     #[command(flatten)]
     pub limits: super::limit_args::LimitArgs,
 }
@@ -101,7 +106,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bar.finish_and_clear();
     }
     let plan = result.context("cannot plan the cell")?;
+    let rsi_files = args
+        .rsi
+        .map(|server| super::rsi::controller_files(&plan.output, server))
+        .transpose()?;
     export::write_all(&args.output, &plan.output)?;
+    if let Some(files) = &rsi_files {
+        super::rsi::write_controller_files(&args.output, files)?;
+    }
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
         let input = planner::report::from_plan(
