@@ -257,12 +257,14 @@ impl Classify for ExportError {
     fn kind(&self) -> Kind {
         match self {
             ExportError::Folder(e) => e.kind(),
+            ExportError::File(e) => e.kind(),
         }
     }
 
     fn fields(&self) -> Map<String, Value> {
         match self {
             ExportError::Folder(e) => e.fields(),
+            ExportError::File(e) => e.fields(),
         }
     }
 }

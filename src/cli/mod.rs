@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub mod completions;
 #[macro_use]
 pub mod output;
 pub mod fk;
@@ -44,6 +45,8 @@ pub enum Command {
     Reach(reach::Args),
     /// Write the HTML report of a planned trajectory (`trajectory.json`).
     Report(report::Args),
+    /// Print a shell completion script: `tamp completions bash > /etc/bash_completion.d/tamp`.
+    Completions(completions::Args),
     /// Stream a planned trajectory (`trajectory.json`) to a KUKA controller over Ethernet RSI.
     /// Exit code 0: every sample streamed, 1: the stream ended early, 2: refused.
     Rsi(rsi::Args),
@@ -61,6 +64,7 @@ impl Cli {
             Command::Reach(a) => a.json,
             Command::Report(_) => false,
             Command::Rsi(a) => a.json,
+            Command::Completions(_) => false,
         }
     }
 }
@@ -75,6 +79,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Retime(args) => retime::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Report(args) => report::run(args),
+        Command::Completions(args) => completions::run(args),
         Command::Rsi(args) => rsi::run(args),
     }
 }

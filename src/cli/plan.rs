@@ -57,6 +57,10 @@ pub struct Args {
     /// a 3D replay, in one self-contained file.
     #[arg(long)]
     pub report: bool,
+    /// Also write the trajectory as a ROS 2 `control_msgs/action/FollowJointTrajectory` goal
+    /// (YAML for `ros2 action send_goal`) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub ros2: Option<PathBuf>,
     /// Also write the controller's side of `tamp rsi` into the output folder: the RSI Ethernet
     /// configuration naming this PC's address and port as the controller reaches it, the RSI
     /// context's signal flow and the KRL program `tamp_rsi.src` (absolute mode).
@@ -138,6 +142,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let kept = folder.write(&files)?;
+    if let Some(path) = &args.ros2 {
+        export::ros2::write(path, &plan.output, &Default::default())?;
+    }
     let s = &plan.output.summary;
     let mut out = Out::new();
     if args.json {

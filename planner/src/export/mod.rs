@@ -17,6 +17,7 @@ pub mod file;
 pub mod folder;
 pub mod json;
 pub mod krl;
+pub mod ros2;
 
 /// Joint values, one per axis A1 … A6.
 pub type Joints = [f64; 6];
@@ -37,7 +38,7 @@ pub struct Point {
 }
 
 /// What the gripper does.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum EventKind {
     /// The gripper closes on a disc.
@@ -48,7 +49,7 @@ pub enum EventKind {
 
 /// A gripper event: at `time` the gripper starts to close (pick) or open (place), then the robot
 /// dwells.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Event {
     /// When \[s\].
     pub time: f64,
@@ -61,7 +62,7 @@ pub struct Event {
 }
 
 /// A collision object's geometry, centred on its pose (cylinder axis along z).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum Geometry {
     /// A box of full size x, y, z \[m\].
@@ -85,7 +86,7 @@ pub enum Geometry {
 pub type Matrix4 = [[f64; 4]; 4];
 
 /// A named collision object with a fixed pose.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SceneObject {
     /// Name (`table`, `bar_1`, `gripper_body`, …).
     pub name: String,
@@ -97,7 +98,7 @@ pub struct SceneObject {
 }
 
 /// Where a disc is during one interval of time.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct DiscPose {
     /// Start of the interval \[s\].
     pub from: f64,
@@ -111,7 +112,7 @@ pub struct DiscPose {
 }
 
 /// A disc with its shape and its poses over the whole trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct SceneDisc {
     /// Name (`disc_1` …).
     pub name: String,
@@ -125,7 +126,7 @@ pub struct SceneDisc {
 }
 
 /// The collision scene, for any other tool to rebuild the cell.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Scene {
     /// The frame of every pose: the robot base.
     pub frame: String,
@@ -141,7 +142,7 @@ pub struct Scene {
 }
 
 /// Time spent in one pipeline stage.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct StageTime {
     /// Stage name.
     pub stage: String,
@@ -150,7 +151,7 @@ pub struct StageTime {
 }
 
 /// The tightest joint limit along the trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LimitMargin {
     /// `position`, `velocity`, `acceleration` or `jerk`.
     pub quantity: String,
@@ -163,7 +164,7 @@ pub struct LimitMargin {
 }
 
 /// The least distance between two bodies along the trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct LeastClearance {
     /// Distance \[m\].
     pub distance: f64,
@@ -176,7 +177,7 @@ pub struct LeastClearance {
 }
 
 /// The figures of a plan.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct Summary {
     /// Number of discs.
     pub discs: usize,
@@ -230,7 +231,7 @@ pub struct Summary {
 }
 
 /// How fast the TCP went in a reduced-speed zone, over the written samples.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct ZoneSpeed {
     /// The zone's name.
     pub zone: String,
@@ -304,6 +305,9 @@ pub enum ExportError {
     /// The output folder cannot be used or written.
     #[error(transparent)]
     Folder(#[from] folder::FolderError),
+    /// A single output file cannot be written.
+    #[error(transparent)]
+    File(#[from] file::FileError),
 }
 
 /// The files [`write_all`] writes, by name.
