@@ -1,0 +1,65 @@
+//! The poses stage: the joints above each bar (approach IK), solved once per run.
+
+use kinematics::Joints;
+use robots::Robot;
+
+use super::{PlanError, HOME};
+use crate::cell::Cell;
+
+/// The IK answer for one approach pose: the joints, or why there are none.
+pub type ApproachSolution = Result<Joints, Option<kinematics::Unreachable>>;
+
+/// The joints the robot stands at above each bar ([`Cell::approach_pose`]), as `tamp plan`,
+/// `tamp reach` and the in-the-loop model all take them: above bar 1 the IK solution nearest
+/// [`HOME`] (every plan starts there), above the other bars the solution nearest bar 1's
+/// (nearest [`HOME`] when bar 1 is out of reach). One choice per bar whatever the order of the
+/// moves, so every line of a bar is walked from the same configuration and a check of a bar
+/// holds for every visit. One entry per bar, bar 1 first.
+pub fn approach_joints(cell: &Cell, robot: &Robot) -> Vec<ApproachSolution> {
+    let solve = |bar: usize, near: &Joints| {
+        let sols = robot.inverse_near(&cell.approach_pose(bar), near);
+        sols.solutions
+            .first()
+            .map(|s| s.joints)
+            .ok_or(sols.unreachable)
+    };
+    let first = solve(1, &HOME);
+    let near = first.unwrap_or(HOME);
+    (1..=cell.bars.len())
+        .map(|bar| if bar == 1 { first } else { solve(bar, &near) })
+        .collect()
+}
+
+/// A [`PlanError::Unreachable`] for the approach pose above `bar`.
+pub(crate) fn approach_error(
+    above: &[ApproachSolution],
+    bar: u8,
+    disc: usize,
+    level: usize,
+) -> Result<Joints, PlanError> {
+    above[usize::from(bar) - 1].map_err(|why| PlanError::Unreachable {
+        what: "approach above",
+        disc,
+        bar,
+        level,
+        reason: why.map_or_else(|| "no IK solution".into(), |u| u.to_string()),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::cell::Cell;
+    use crate::pipeline::*;
+
+    #[test]
+    fn unreachable_bar_names_disc_bar_and_level() {
+        let mut cell = Cell::default();
+        cell.table.center = [0.9, 0.0];
+        cell.table.size = [1.2, 1.2, 0.04];
+        cell.bars[2].position = [1.3, 0.2, 0.0];
+        let e = plan(&cell, &PlanOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bar 3") && e.contains("out of reach"), "{e}");
+    }
+}

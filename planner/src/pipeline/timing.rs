@@ -1,0 +1,716 @@
+//! The timing stage: each gripper-to-gripper piece timed by `motion::timing`, line tops
+//! passed where the motions fit, the whole sampled on one grid.
+
+use kinematics::Joints;
+use motion::timing::JointPath;
+use motion::zone::SpeedZone;
+use nalgebra::Vector3;
+use robots::Robot;
+
+use super::builder::Builder;
+use super::sample::{joint_gap, rest};
+use super::PlanError;
+use crate::cell::Cell;
+use crate::export::{KrlStep, Point};
+
+/// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) \[rad\].
+/// The tops of the lines are stops for `retime` (passed afterwards, [`TopCorner`]), so this
+/// applies to the line's own intermediate IK points (nearly collinear, cut by far less) and to
+/// the transfer's waypoints.
+pub(crate) const VIA_TOLERANCE: f64 = 0.05;
+
+/// Fractions of the acceleration limits also tried for each section before the jerk filter
+/// (`motion::timing::TimingOptions::filter_acceleration_scales`): short sections come out
+/// shorter with a gentler base profile and a shorter filter window.
+pub(crate) const FILTER_ACCELERATION_SCALES: [f64; 4] = [0.85, 0.7, 0.55, 0.4];
+
+/// A gripper-to-gripper piece as the blended timing takes it: its waypoints with their stops,
+/// and which of the stops are line tops where a line meets a transfer (corners the timing may
+/// pass without stopping, [`TopCorner`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Piece {
+    /// The waypoints and stops.
+    pub(crate) path: JointPath,
+    /// Per waypoint: a line top that meets a transfer.
+    pub(crate) tops: Vec<bool>,
+}
+
+impl Piece {
+    /// A piece that starts (at rest) at `q`.
+    pub(crate) fn start(q: Joints) -> Self {
+        Self {
+            path: JointPath::with_stops(vec![q], vec![true]),
+            tops: vec![false],
+        }
+    }
+}
+
+/// How the blended timing passes the top of a line that meets a transfer: the transfer begins
+/// before the line ends, the two motions overlapping as one section
+/// ([`motion::timing::corner_overlap`]), as long as the TCP keeps within `lateral` of the
+/// line's vertical while it is more than `drop` below the top. At the top the carried disc's
+/// bottom clears every bar top and stack top by the cell's `approach_height`; with `drop` half
+/// of it the disc is still that far above them wherever it leaves the vertical line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TopCorner {
+    /// How far below the top \[m\] the TCP may leave the vertical line.
+    pub(crate) drop: f64,
+    /// How far \[m\] from the vertical line the TCP may be further down.
+    pub(crate) lateral: f64,
+}
+
+/// Fraction of the cell's `approach_height` the TCP may be below a line top while it leaves
+/// the vertical line ([`TopCorner::drop`]).
+pub(crate) const TOP_CORNER_DROP: f64 = 0.5;
+
+/// Horizontal distance \[m\] from the vertical line the TCP keeps further below the top
+/// ([`TopCorner::lateral`]): the 0.1 mm of the line's own spline and as much again for the
+/// transfer's start.
+pub(crate) const TOP_CORNER_LATERAL: f64 = 5e-4;
+
+impl TopCorner {
+    /// The rule for `cell`'s line tops.
+    pub(crate) fn for_cell(cell: &Cell) -> Self {
+        Self {
+            drop: TOP_CORNER_DROP * cell.motion.approach_height,
+            lateral: TOP_CORNER_LATERAL,
+        }
+    }
+
+    /// Whether the TCP at `tcp` keeps the rule for the top at `top`.
+    pub(crate) fn keeps(&self, top: &Vector3<f64>, tcp: &Vector3<f64>) -> bool {
+        tcp.z >= top.z - self.drop || (tcp.x - top.x).hypot(tcp.y - top.y) <= self.lateral
+    }
+}
+
+/// How many times slower the shorter section at a line top may run so that the two motions
+/// overlap more (tried in order by [`time_piece`]).
+pub(crate) const CORNER_SLOW_DOWNS: [f64; 6] = [1.0, 1.005, 1.01, 1.02, 1.04, 1.08];
+
+/// A timed piece: the trajectory, and per waypoint of the piece whether it is a line top
+/// passed without stopping.
+#[derive(Debug, Clone)]
+pub(crate) struct TimedPiece {
+    /// The trajectory.
+    pub(crate) timed: motion::timing::TimedPath,
+    /// Per waypoint of the piece: a top passed without stopping.
+    pub(crate) rounded: Vec<bool>,
+}
+
+/// Times one gripper-to-gripper piece (its waypoints and stops, repeats dropped) with the
+/// timing layer, jerk-limited section by section (stop to stop): a single segment as an
+/// S-curve, a gently turning line as a spline through its points with an S-curve of its
+/// parameter, anything else time-optimal with blends within [`VIA_TOLERANCE`] and the
+/// moving-average filter. The piece stops at the gripper and at each detour waypoint. At the
+/// top of a line that meets a transfer, with a `corner` rule, the transfer begins before the
+/// line ends by as much as the limits and the rule allow (one section through a smooth
+/// corner, the robot keeping to the vertical line while near the bar); without one, or where
+/// no overlap fits, the robot stops there. With speed zones, each section is slowed down as a
+/// whole, and the tops are passed only where that is faster. The pipeline and the in-the-loop
+/// time model both use it, so predicted and planned cycle times agree. `None` when the piece
+/// does not move.
+pub(crate) fn time_piece(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    corner: Option<&TopCorner>,
+    piece: &Piece,
+) -> Result<Option<TimedPiece>, motion::timing::TimingError> {
+    use motion::sample::Timed;
+    use motion::timing::{retime, TimingOptions};
+    let options = TimingOptions {
+        via_tolerance: VIA_TOLERANCE,
+        limit_jerk: true,
+        filter_acceleration_scales: FILTER_ACCELERATION_SCALES.to_vec(),
+        ..TimingOptions::default()
+    };
+    let n = piece.path.waypoints.len();
+    let mut pts: Vec<Joints> = Vec::with_capacity(n);
+    let mut stops: Vec<bool> = Vec::with_capacity(n);
+    // per kept point, the piece's waypoints it stands for
+    let mut owners: Vec<Vec<usize>> = Vec::with_capacity(n);
+    for (i, q) in piece.path.waypoints.iter().enumerate() {
+        let stop = piece.path.stops.get(i).copied().unwrap_or(false);
+        match (pts.last(), stops.last_mut(), owners.last_mut()) {
+            (Some(p), Some(s), Some(o)) if joint_gap(p, q) <= 1e-9 => {
+                *s |= stop;
+                o.push(i);
+            }
+            _ => {
+                pts.push(*q);
+                stops.push(stop);
+                owners.push(vec![i]);
+            }
+        }
+    }
+    if pts.len() < 2 {
+        return Ok(None);
+    }
+    let plain = retime(
+        &JointPath::with_stops(pts.clone(), stops),
+        &robot.limits,
+        &options,
+    )?;
+    // the kept points that are interior line tops: the corners the timing may pass
+    let tops: Vec<usize> = match corner {
+        Some(_) => (1..pts.len() - 1)
+            .filter(|&k| {
+                owners[k]
+                    .iter()
+                    .any(|&i| piece.tops.get(i).copied().unwrap_or(false))
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    // The zones first: a transfer through one is capped near it, and its ends, near the bars,
+    // can still be joined to the lines.
+    let mut zoned = plain;
+    if !zones.is_empty() {
+        motion::zone::slow_down_for_zones(&mut zoned.trajectory, robot, zones);
+    }
+    // The trajectory with the tops of `chosen` (a bit set over `tops`) passed where that
+    // gains time, one after the other, and which were passed.
+    let with = |chosen: usize| -> (motion::timing::TimedPath, Vec<bool>) {
+        let mut t = zoned.clone();
+        let mut rounded = vec![false; n];
+        for (c, &k) in tops.iter().enumerate() {
+            let Some(rule) = corner.filter(|_| chosen & (1 << c) != 0) else {
+                continue;
+            };
+            let traj = &t.trajectory;
+            let at = traj.waypoint_times[k];
+            let Some(s) = (1..traj.sections.len()).find(|&s| (traj.starts[s] - at).abs() < 1e-9)
+            else {
+                continue;
+            };
+            let top = robot.tcp_pose(&pts[k]).translation.vector;
+            if let Some((overlap, slowed, factor)) = corner_at(robot, &options, rule, &top, traj, s)
+            {
+                let mut factors = vec![1.0; traj.sections.len()];
+                factors[slowed] = factor;
+                t.trajectory.slow_down(&factors);
+                t.trajectory.overlap_sections(s, overlap);
+                for &i in &owners[k] {
+                    rounded[i] = true;
+                }
+            }
+        }
+        if !zones.is_empty() {
+            motion::zone::slow_down_for_zones(&mut t.trajectory, robot, zones);
+        }
+        (t, rounded)
+    };
+    let all = (1usize << tops.len()) - 1;
+    let mut best = with(all);
+    if !zones.is_empty() && tops.len() <= 3 {
+        // a passed top joins the line to the transfer: a zone that slows one slows both
+        for chosen in (0..all).rev() {
+            let t = with(chosen);
+            if t.0.trajectory.duration() < best.0.trajectory.duration() {
+                best = t;
+            }
+        }
+    }
+    Ok(Some(TimedPiece {
+        timed: best.0,
+        rounded: best.1,
+    }))
+}
+
+/// How section `s` of `traj` may begin before section `s − 1` ends at a line top at `top`
+/// (the TCP there): the overlap \[s\], the section slowed down for it (the shorter one) and by
+/// how much, when that gains time. The jerks add where both motions use a joint, and a
+/// slightly slower shorter section (the line) leaves room for the other's: the factors of
+/// [`CORNER_SLOW_DOWNS`] are tried in order until one gains no more than the best so far. The
+/// overlap never reaches back into an earlier overlap of section `s − 1`.
+pub(crate) fn corner_at(
+    robot: &Robot,
+    options: &motion::timing::TimingOptions,
+    rule: &TopCorner,
+    top: &Vector3<f64>,
+    traj: &motion::timing::Trajectory,
+    s: usize,
+) -> Option<(f64, usize, f64)> {
+    let (first, next) = (&traj.sections[s - 1], &traj.sections[s]);
+    let earlier = match first.parts().split_last() {
+        Some((_, before)) => before
+            .iter()
+            .map(|(begin, part)| begin + part.duration())
+            .fold(0.0, f64::max),
+        None => 0.0,
+    };
+    let own = first.duration() - earlier * first.time_scale();
+    let most = (0.5 * next.duration()).min(match first.parts().last() {
+        Some(_) => own,
+        None => 0.5 * own,
+    });
+    let slowed = if first.duration() <= next.duration() {
+        s - 1
+    } else {
+        s
+    };
+    let short = traj.sections[slowed].duration();
+    let pair = |factor: f64| {
+        let mut pair = [first.clone(), next.clone()];
+        pair[slowed + 1 - s].slow_down(factor);
+        pair
+    };
+    let mut keeps = |q: &Joints| rule.keeps(top, &robot.tcp_pose(q).translation.vector);
+    // (gain, overlap, factor), compared on the 1 ms grid; the best is confirmed
+    let mut best: Option<(f64, f64, f64)> = None;
+    for &factor in &CORNER_SLOW_DOWNS {
+        let [a, b] = pair(factor);
+        let margin = options.limit_margin;
+        let overlap =
+            motion::timing::rough_corner_overlap(&a, &b, &robot.limits, margin, most, &mut keeps);
+        let gain = overlap - (factor - 1.0) * short;
+        match best {
+            Some((g, _, _)) if gain <= g && g > 0.0 => break,
+            Some((g, _, _)) if gain <= g => {}
+            _ => best = Some((gain, overlap, factor)),
+        }
+    }
+    let (_, rough, factor) = best.filter(|b| b.0 > 0.0)?;
+    let [a, b] = pair(factor);
+    let overlap = motion::timing::confirm_corner_overlap(
+        &a,
+        &b,
+        &robot.limits,
+        options.limit_margin,
+        rough,
+        &mut keeps,
+    );
+    (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
+}
+
+/// What [`blended`] gives: the samples, the end time of every piece but the last (= the
+/// gripper events), the total duration, and per piece and waypoint whether it is a line top
+/// passed without stopping.
+pub(crate) type Blended = (Vec<Point>, Vec<f64>, f64, Vec<Vec<bool>>);
+
+/// Times every gripper-to-gripper piece with the timing layer ([`time_piece`]), joins them
+/// with the dwells and samples the whole on one grid.
+pub(crate) fn blended(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    corner: Option<&TopCorner>,
+    pieces: &[Piece],
+    dwell: f64,
+    period: f64,
+) -> Result<Blended, PlanError> {
+    use motion::sample::Timed;
+    // (start, trajectory or rest pose, duration)
+    let mut spans: Vec<(f64, Option<motion::timing::Trajectory>, Joints, f64)> = Vec::new();
+    let mut ends = Vec::new();
+    let mut t = 0.0;
+    // The same piece (bit for bit: same bars, levels and detour) recurs often; it is timed
+    // once. Only looked up, never iterated: the output does not depend on the map's order.
+    let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<TimedPiece>> =
+        std::collections::HashMap::new();
+    let mut rounded = Vec::with_capacity(pieces.len());
+    let debug = std::env::var_os("TAMP_DEBUG_TIMING").is_some();
+    for (i, piece) in pieces.iter().enumerate() {
+        let last = *piece.path.waypoints.last().unwrap_or(&[0.0; 6]);
+        let key: Vec<u64> = piece
+            .path
+            .waypoints
+            .iter()
+            .flat_map(|q| q.map(f64::to_bits))
+            .chain(piece.path.stops.iter().map(|&s| u64::from(s)))
+            .chain(piece.tops.iter().map(|&s| u64::from(s)))
+            .collect();
+        let timed = match timed_pieces.get(&key) {
+            Some(known) => known.clone(),
+            None => {
+                let fresh = time_piece(robot, zones, corner, piece)?;
+                timed_pieces.insert(key, fresh.clone());
+                fresh
+            }
+        };
+        rounded.push(
+            timed
+                .as_ref()
+                .map_or_else(|| vec![false; piece.tops.len()], |t| t.rounded.clone()),
+        );
+        if let Some(TimedPiece { timed, .. }) = timed {
+            let d = timed.trajectory.duration();
+            if debug {
+                eprintln!(
+                    "piece {i}: {d:.3} s {:?} stops {:?}",
+                    timed.stats, piece.path.stops
+                );
+                for (k, sec) in timed.trajectory.sections.iter().enumerate() {
+                    eprintln!(
+                        "  section {k} at {:.3}: {:.3} s, window {:.3}",
+                        t + timed.trajectory.starts[k],
+                        sec.duration(),
+                        sec.window
+                    );
+                }
+            }
+            spans.push((t, Some(timed.trajectory), last, d));
+            t += d;
+        }
+        if i + 1 < pieces.len() {
+            ends.push(t);
+            spans.push((t, None, last, dwell));
+            t += dwell;
+        }
+    }
+    let total = t;
+    let count = (total / period).floor() as usize;
+    let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * period).collect();
+    if total - count as f64 * period > 1e-6 {
+        times.push(total);
+    }
+    let mut out = Vec::with_capacity(times.len());
+    let mut k = 0;
+    for time in times {
+        while k + 1 < spans.len() && time > spans[k].0 + spans[k].3 + 1e-12 {
+            k += 1;
+        }
+        let (start, traj, at, _) = &spans[k];
+        let p = match traj {
+            Some(tr) => {
+                let s = tr.sample_at(time - start);
+                Point {
+                    time,
+                    positions: s.positions,
+                    velocities: s.velocities,
+                    accelerations: s.accelerations,
+                    jerks: s.jerks,
+                }
+            }
+            None => Point { time, ..rest(at) },
+        };
+        out.push(p);
+    }
+    Ok((out, ends, total, rounded))
+}
+
+/// The blended timing of `pieces` (the builder's, the current one last) with the top rule
+/// `corner` (none: stop at every line top): the samples and the cycle time; sets the gripper
+/// events' times and the KRL approximation of the tops (passed: approximated).
+pub(crate) fn timed_blended(
+    robot: &Robot,
+    cell: &Cell,
+    b: &mut Builder,
+    pieces: &[Piece],
+    corner: Option<&TopCorner>,
+) -> Result<(Vec<Point>, f64), PlanError> {
+    let (points, ends, total, rounded) = blended(
+        robot,
+        &b.zones,
+        corner,
+        pieces,
+        cell.motion.gripper_dwell,
+        cell.motion.sample_period,
+    )?;
+    for (e, t) in b.events.iter_mut().zip(ends) {
+        e.time = t;
+    }
+    // the robot does not stop at a top passed by the timing: approximated in KRL too
+    let last = b.krl.iter().rposition(|s| matches!(s, KrlStep::Ptp { .. }));
+    for &(piece, waypoint, step) in &b.top_steps {
+        let passed = rounded
+            .get(piece)
+            .and_then(|r| r.get(waypoint))
+            .copied()
+            .unwrap_or(false);
+        if let Some(KrlStep::Ptp { approximate, .. }) = b.krl.get_mut(step) {
+            *approximate = passed && Some(step) != last;
+        }
+    }
+    Ok((points, total))
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::cell::Cell;
+    use crate::export::{EventKind, PlanOutput};
+    use crate::pipeline::validation::validate_collisions;
+    use crate::pipeline::*;
+    use robots::Robot;
+
+    /// The largest |jerk| / limit over the samples: reported, and by finite differences of the
+    /// accelerations at the sample period.
+    pub(crate) fn jerk_ratios(plan: &Plan, robot: &Robot) -> (f64, f64) {
+        let j = &robot.limits.max_jerk;
+        let points = &plan.output.points;
+        let reported = points
+            .iter()
+            .flat_map(|p| (0..6).map(move |i| p.jerks[i].abs() / j[i]))
+            .fold(0.0, f64::max);
+        let between = points
+            .windows(2)
+            .flat_map(|w| {
+                let dt = w[1].time - w[0].time;
+                (0..6)
+                    .map(move |i| (w[1].accelerations[i] - w[0].accelerations[i]).abs() / dt / j[i])
+            })
+            .fold(0.0, f64::max);
+        (reported, between)
+    }
+
+    /// The largest horizontal distance of the TCP from a bar's axis while it is below the top
+    /// of the lines by more than a passed top's drop ([`TopCorner::drop`], plus 1 mm) and
+    /// within 3 cm of that axis \[m\].
+    fn off_the_line(plan: &Plan, robot: &Robot) -> f64 {
+        let cell = &plan.output.cell;
+        let top = cell.transfer_height() - TopCorner::for_cell(cell).drop - 1e-3;
+        let mut worst: f64 = 0.0;
+        for p in &plan.output.points {
+            let tcp = robot.tcp_pose(&p.positions).translation.vector;
+            for bar in &cell.bars {
+                let d = (tcp.x - bar.position[0]).hypot(tcp.y - bar.position[1]);
+                if tcp.z < top && d < 0.03 {
+                    worst = worst.max(d);
+                }
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn both_timings_keep_the_jerk_limit_and_the_vertical_lines() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        for timing in [TimingMode::Blended, TimingMode::Stops] {
+            let options = PlanOptions {
+                timing,
+                ..PlanOptions::default()
+            };
+            let plan = plan(&cell, &options).unwrap();
+            let (reported, between) = jerk_ratios(&plan, &robot);
+            assert!(
+                reported <= 1.0 + 1e-9,
+                "{timing:?}: reported jerk {reported}"
+            );
+            assert!(
+                between <= 1.0 + 1e-6,
+                "{timing:?}: jerk between samples {between}"
+            );
+            // the jerk is used, not just kept far below its limit
+            assert!(
+                reported > 0.5 && between > 0.5,
+                "{timing:?}: {reported} {between}"
+            );
+            let off = off_the_line(&plan, &robot);
+            assert!(
+                off < 5e-4,
+                "{timing:?}: {off} m off the vertical line near a bar"
+            );
+        }
+    }
+
+    /// Per piece (between the start, the end of each gripper dwell and the end), the least of
+    /// `max_j |q̇_j| / max_velocity_j` over its samples more than 30 ms from both its ends:
+    /// near 0 where the robot stops inside the piece.
+    fn least_speed_inside_pieces(plan: &Plan, robot: &Robot) -> Vec<f64> {
+        let out = &plan.output;
+        let end = out.points.last().map_or(0.0, |p| p.time);
+        let dwell = out.cell.motion.gripper_dwell;
+        let mut bounds = vec![(0.0, 0.0)];
+        bounds.extend(out.events.iter().map(|e| (e.time, e.time + dwell)));
+        bounds.push((end, end));
+        let vmax = &robot.limits.max_velocity;
+        bounds
+            .windows(2)
+            .map(|w| {
+                out.points
+                    .iter()
+                    .filter(|p| p.time > w[0].1 + 0.03 && p.time < w[1].0 - 0.03)
+                    .map(|p| {
+                        (0..6)
+                            .map(|j| p.velocities[j].abs() / vmax[j])
+                            .fold(0.0, f64::max)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .filter(|v| v.is_finite())
+            .collect()
+    }
+
+    #[test]
+    fn line_tops_are_passed_without_stopping_and_krl_approximates_them() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        let blended = plan(&cell, &PlanOptions::default()).unwrap();
+        let least = least_speed_inside_pieces(&blended, &robot);
+        // start, 3 moves of pick + place, the final retreat: 7 pieces, none at rest inside
+        assert_eq!(least.len(), 7, "{least:?}");
+        assert!(least.iter().all(|&v| v > 3e-3), "{least:?}");
+        // the same measure finds the stops of the stop-everywhere timing
+        let stops = PlanOptions {
+            timing: TimingMode::Stops,
+            ..PlanOptions::default()
+        };
+        let stopping = least_speed_inside_pieces(&plan(&cell, &stops).unwrap(), &robot);
+        assert!(stopping.iter().any(|&v| v < 1e-3), "{stopping:?}");
+        // KRL stops (no C_PTP) only where the robot does: the start, the repeated start
+        // above bar 1 before the first descent, each grasp, and the end
+        let exact = blended
+            .output
+            .krl
+            .iter()
+            .filter(|s| {
+                matches!(
+                    s,
+                    KrlStep::Ptp {
+                        approximate: false,
+                        ..
+                    }
+                )
+            })
+            .count();
+        assert_eq!(exact, blended.output.events.len() + 3);
+    }
+
+    /// Over a plan of `cell` (default timing): the least distance between the carried disc and
+    /// any bar \[m\], and the farthest the TCP is off a bar's axis (within 5 cm of it) while
+    /// more than 2 mm below the line tops \[m\].
+    fn carried_clearance(cell: &Cell, robot: &Robot) -> (f64, f64) {
+        let out = plan(cell, &PlanOptions::default()).unwrap().output;
+        let mut world = collision_world(cell, robot).unwrap();
+        let top = cell.transfer_height();
+        let (mut least, mut cut): (f64, f64) = (f64::INFINITY, 0.0);
+        let mut next = 0;
+        for p in &out.points {
+            while next < out.events.len() && out.events[next].time <= p.time + 1e-9 {
+                let e = &out.events[next];
+                match e.kind {
+                    EventKind::Pick => world
+                        .attach_obstacle(&format!("disc_{}", e.disc), &p.positions)
+                        .unwrap(),
+                    EventKind::Place => {
+                        world.detach_to_world(&p.positions).unwrap();
+                    }
+                }
+                next += 1;
+            }
+            let Some(carried) = world.attached().map(str::to_owned) else {
+                continue;
+            };
+            for d in world.closest_pairs(&p.positions, 0.05).unwrap() {
+                let bar = [&d.body_a, &d.body_b].iter().any(|b| b.starts_with("bar_"));
+                if bar && (d.body_a == carried || d.body_b == carried) {
+                    least = least.min(d.distance);
+                }
+            }
+            let tcp = robot.tcp_pose(&p.positions).translation.vector;
+            for b in &cell.bars {
+                let off = (tcp.x - b.position[0]).hypot(tcp.y - b.position[1]);
+                if tcp.z < top - 2e-3 && off < 0.05 {
+                    cut = cut.max(off);
+                }
+            }
+        }
+        (least, cut)
+    }
+
+    #[test]
+    fn the_carried_ring_clears_the_bars_through_the_passed_tops() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        let (least, cut) = carried_clearance(&cell, &robot);
+        // the corners are cut: the ring leaves the vertical line below the top ...
+        assert!(cut > 2e-3, "{cut}");
+        // ... and keeps clear of every bar meanwhile (the hole is 3 mm wider than the bar)
+        assert!(least > 2e-3 && least.is_finite(), "{least}");
+    }
+
+    /// Figures: `cargo test --release -p tamp --lib -- --ignored carried_clearance_figures
+    /// --nocapture`.
+    #[test]
+    #[ignore]
+    fn carried_clearance_figures() {
+        for n in 1..=6 {
+            let cell = Cell::default().with_discs(n);
+            let robot = robot_for(&cell).unwrap();
+            let (least, cut) = carried_clearance(&cell, &robot);
+            println!(
+                "n = {n}: carried disc to bar {:.2} mm, TCP off the axis below the top {:.1} mm",
+                least * 1e3,
+                cut * 1e3
+            );
+        }
+    }
+
+    #[test]
+    fn a_passed_top_that_does_not_validate_falls_back_to_the_stop() {
+        // A lip beside bar 1 towards bar 3, just outside the ring's rim (45 mm) and 4 to 8 mm
+        // below the carried ring's bottom at the top: the vertical line and a transfer from
+        // the top miss it, a corner that leaves the line below the top hits it.
+        let cell = Cell::default().with_discs(1);
+        let robot = robot_for(&cell).unwrap();
+        let bar = cell.bars[0].position;
+        let mut lipped = cell.clone();
+        lipped.obstacles.push(crate::cell::Fixture {
+            name: "lip".into(),
+            center: [bar[0], bar[1] + 0.052, 0.096],
+            size: [0.01, 0.01, 0.004],
+        });
+        let passed = plan(&cell, &PlanOptions::default()).unwrap().output;
+        match validate_collisions(&lipped, &robot, &passed.points, &passed.events) {
+            Err(PlanError::Collision { a, b, .. }) => assert!(a == "lip" || b == "lip"),
+            other => panic!("{other:?}"),
+        }
+        let stopping = plan(&lipped, &PlanOptions::default()).unwrap();
+        let stopped = &stopping.output;
+        let s = &stopped.summary;
+        assert!(
+            s.cycle_time > passed.summary.cycle_time + 0.2,
+            "{}",
+            s.cycle_time
+        );
+        // stopping at every top: the robot comes to rest inside the pieces, and KRL does not
+        // approximate the tops
+        let least = least_speed_inside_pieces(&stopping, &robot);
+        assert!(least.iter().any(|&v| v < 1e-3), "{least:?}");
+        let exact = |o: &PlanOutput| {
+            o.krl
+                .iter()
+                .filter(|s| {
+                    matches!(
+                        s,
+                        KrlStep::Ptp {
+                            approximate: false,
+                            ..
+                        }
+                    )
+                })
+                .count()
+        };
+        assert!(exact(stopped) > exact(&passed));
+        // the summary says so
+        assert!(s.line_tops_fallback && s.line_tops_passed == 0 && s.line_tops > 0);
+        let p = &passed.summary;
+        assert!(!p.line_tops_fallback && p.line_tops_passed > 0, "{p:?}");
+        assert!(p.line_tops_passed <= p.line_tops && p.line_tops == s.line_tops);
+    }
+
+    #[test]
+    fn the_cells_line_jerk_times_the_lines_of_the_stops_timing() {
+        let cell = Cell::default().with_discs(1);
+        let stops = PlanOptions {
+            timing: TimingMode::Stops,
+            ..PlanOptions::default()
+        };
+        let with = |jerk: Option<f64>| {
+            let mut c = cell.clone();
+            c.motion.line_jerk = jerk;
+            plan(&c, &stops).unwrap().output.summary.cycle_time
+        };
+        let default = with(None);
+        // the default is ten times the line acceleration, exactly
+        assert_eq!(with(Some(10.0 * cell.motion.line_acceleration)), default);
+        assert!(with(Some(2.0)) > default + 0.1, "a gentler jerk is slower");
+        let mut bad = cell.clone();
+        bad.motion.line_jerk = Some(0.0);
+        let e = plan(&bad, &stops).unwrap_err();
+        assert!(
+            crate::error_chain(&e).contains("motion.line_jerk = 0"),
+            "{e:?}"
+        );
+    }
+}
