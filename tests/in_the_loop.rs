@@ -139,7 +139,11 @@ fn tamp_plan_says_which_moves_it_avoided() {
     let rules = run(&[]);
     assert_eq!(rules.status.code(), Some(2));
     let err = String::from_utf8_lossy(&rules.stderr);
-    assert!(err.contains("no collision-free transfer to bar 3"), "{err}");
+    // the carried detour is forbidden by the cell, and the message says so
+    assert!(
+        err.contains("the direct transfer to bar 3") && err.contains("carry_detours = false"),
+        "{err}"
+    );
     let ok = run(&["--feasibility", "motion"]);
     assert!(
         ok.status.success(),

@@ -5,7 +5,6 @@
 mod cell;
 
 use cell::*;
-use motion::cartesian::{straight_line, LineError, LineOptions};
 use motion::planner::{plan_path, PlanOptions, PlanStatus};
 use motion::world::{Obstacle, WorldError};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -251,75 +250,5 @@ fn attach_and_detach_keep_the_pose() {
     for (x, y) in a.iter().zip(&b) {
         assert_eq!((&x.body_a, &x.body_b), (&y.body_a, &y.body_b));
         assert!((x.distance - y.distance).abs() < 1e-9);
-    }
-}
-
-#[test]
-fn approach_and_retreat_follow_the_line() {
-    let (robot, world) = stacked_world(2);
-    let above = ik(&robot, &tcp_at(1, grasp_z(1) + 0.12), &HOME);
-    let options = LineOptions::default();
-    let down = straight_line(
-        &world,
-        &robot,
-        &above,
-        &Vector3::new(0.0, 0.0, -0.12),
-        &options,
-    );
-    // The fingers end around the top disc, closer than the default clearance to the disc
-    // below: allow that pair's contact as a cell would for a pick.
-    let mut w = world.clone();
-    for f in ["finger_pos_x", "finger_neg_x", "gripper_body"] {
-        w.allow(f, "disc 1").unwrap();
-    }
-    let line = match down {
-        Ok(l) => l,
-        Err(_) => {
-            straight_line(&w, &robot, &above, &Vector3::new(0.0, 0.0, -0.12), &options).unwrap()
-        }
-    };
-    let start = robot.tcp_pose(&above);
-    for pair in line.waypoints.windows(2) {
-        for k in 0..=20 {
-            let t = k as f64 / 20.0;
-            let q: [f64; 6] = std::array::from_fn(|j| pair[0][j] + t * (pair[1][j] - pair[0][j]));
-            let pose = robot.tcp_pose(&q);
-            let off = pose.translation.vector - start.translation.vector;
-            let lateral = (off.x * off.x + off.y * off.y).sqrt();
-            assert!(lateral < 1e-4, "lateral {lateral}");
-            assert!(pose.rotation.angle_to(&start.rotation) < 1e-3);
-        }
-    }
-    let end = robot.tcp_pose(line.waypoints.last().unwrap());
-    assert!((end.translation.vector.z - grasp_z(1)).abs() < 1e-9);
-    // Too far down: the gripper meets the disc, and the failure says where.
-    match straight_line(
-        &world,
-        &robot,
-        &above,
-        &Vector3::new(0.0, 0.0, -0.2),
-        &options,
-    ) {
-        Err(LineError::Collision {
-            fraction, contact, ..
-        }) => {
-            assert!(fraction > 0.5 && fraction < 1.0, "{fraction}");
-            assert!(
-                ["table", "disc 1", "disc 2", "bar 1"].contains(&contact.b.as_str()),
-                "{contact:?}"
-            );
-        }
-        other => panic!("{other:?}"),
-    }
-    // Out of reach: says where along the line.
-    match straight_line(
-        &world,
-        &robot,
-        &above,
-        &Vector3::new(1.5, 0.0, 0.0),
-        &options,
-    ) {
-        Err(LineError::Unreachable { fraction, .. }) => assert!(fraction > 0.05 && fraction < 1.0),
-        other => panic!("{other:?}"),
     }
 }

@@ -56,7 +56,6 @@
 use std::collections::BTreeMap;
 
 use kinematics::Joints;
-use nalgebra::{Isometry3, Translation3};
 use robots::Robot;
 use serde::Serialize;
 use task::{
@@ -65,9 +64,12 @@ use task::{
 };
 
 use crate::cell::Cell;
-use crate::pipeline::{
-    approach_joints, disc_obstacle, planning_world, transfer_path, PlanError, TransferRefusal,
-};
+use crate::pipeline::lines::{walk_line, MAX_LINE_JUMP};
+use crate::pipeline::poses::{approach_error, approach_joints, ApproachSolution};
+use crate::pipeline::timing::{time_piece, Piece, TopCorner};
+use crate::pipeline::transfers::{transfer_path, TransferRefusal};
+use crate::pipeline::world::{disc_obstacle, planning_world};
+use crate::pipeline::PlanError;
 
 /// Which moves the task layer may use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -192,29 +194,30 @@ pub struct MotionModel {
     avoided: BTreeMap<(usize, u8, usize, u8, usize), String>,
     zones: Vec<motion::zone::SpeedZone>,
     /// How the line tops are passed, as in the pipeline.
-    corner: crate::pipeline::TopCorner,
+    corner: TopCorner,
     /// The calls so far.
     pub calls: MotionCalls,
 }
 
-/// Largest step of any joint between two IK points of a line \[rad\] (as the pipeline).
-const MAX_LINE_JUMP: f64 = 0.1;
-
 impl MotionModel {
     /// The model of `cell` (validated) with its `robot` ([`crate::pipeline::robot_for`]).
     pub fn new(cell: &Cell, robot: &Robot) -> Result<Self, PlanError> {
+        Self::with_approach(cell, robot, &approach_joints(cell, robot))
+    }
+
+    /// [`MotionModel::new`] with the approach joints solved already
+    /// ([`crate::pipeline::approach_joints`]).
+    pub fn with_approach(
+        cell: &Cell,
+        robot: &Robot,
+        approach: &[ApproachSolution],
+    ) -> Result<Self, PlanError> {
         let mut world = planning_world(cell, robot)?;
         for d in 1..=cell.discs.count {
             world.remove_obstacle(&format!("disc_{d}"))?;
         }
-        let approach = approach_joints(cell, robot);
-        let start = approach[0].map_err(|why| PlanError::Unreachable {
-            what: "approach above",
-            disc: cell.discs.count,
-            bar: 1,
-            level: cell.discs.count.saturating_sub(1),
-            reason: why.map_or_else(|| "no IK solution".into(), |u| u.to_string()),
-        })?;
+        let n = cell.discs.count;
+        let start = approach_error(approach, 1, n, n.saturating_sub(1))?;
         let above = [0, 1, 2].map(|i| approach[i].ok());
         Ok(Self {
             cell: cell.clone(),
@@ -229,7 +232,7 @@ impl MotionModel {
             empty_times: BTreeMap::new(),
             avoided: BTreeMap::new(),
             zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
-            corner: crate::pipeline::TopCorner::for_cell(cell),
+            corner: TopCorner::for_cell(cell),
             calls: MotionCalls::default(),
         })
     }
@@ -264,33 +267,13 @@ impl MotionModel {
             (grasp, top)
         };
         let what = if down { "approach" } else { "retreat" };
-        let delta = to.translation.vector - from.translation.vector;
-        let steps = ((delta.norm() / 0.002).ceil() as usize).max(1);
-        let mut walked = vec![q];
-        for k in 1..=steps {
-            let p = Isometry3::from_parts(
-                Translation3::from(from.translation.vector + delta * (k as f64 / steps as f64)),
-                from.rotation,
-            );
-            let next = self
-                .robot
-                .inverse_near(&p, &q)
-                .solutions
-                .first()
-                .map(|s| s.joints)
-                .ok_or_else(|| {
-                    format!("the {what} line at bar {bar}, level {level} leaves the reach")
-                })?;
-            if let Some(j) = (0..6).find(|&j| (next[j] - q[j]).abs() > MAX_LINE_JUMP) {
-                return Err(format!(
-                    "the {what} line at bar {bar}, level {level} changes configuration (A{})",
-                    j + 1
-                ));
-            }
-            q = next;
-            walked.push(q);
-        }
-        Ok(crate::pipeline::line_waypoints(&walked))
+        walk_line(&self.robot, &from, &to, q).map_err(|e| match e.first_jump(MAX_LINE_JUMP) {
+            Some((j, _)) => format!(
+                "the {what} line at bar {bar}, level {level} changes configuration (A{})",
+                j + 1
+            ),
+            None => format!("the {what} line at bar {bar}, level {level} leaves the reach"),
+        })
     }
 
     fn plan(&mut self, q0: &Joints, q1: &Joints, carrying: bool) -> Result<Vec<Joints>, String> {
@@ -389,16 +372,16 @@ impl MotionModel {
         }
         if points
             .windows(2)
-            .all(|w| crate::pipeline::joint_gap(&w[0], &w[1]) <= 1e-9)
+            .all(|w| crate::pipeline::sample::joint_gap(&w[0], &w[1]) <= 1e-9)
         {
             return Some(0.0);
         }
         self.calls.timings += 1;
-        let piece = crate::pipeline::Piece {
+        let piece = Piece {
             path: motion::timing::JointPath::with_stops(points, stops),
             tops: top_flags,
         };
-        match crate::pipeline::time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
+        match time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
             Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.timed.trajectory)),
             Ok(None) => Some(0.0),
             Err(_) => None,
@@ -711,6 +694,7 @@ fn goal_blocked(model: &MotionModel, e: TaskError) -> PlanError {
 pub fn task_program(
     cell: &Cell,
     robot: &Robot,
+    above: &[ApproachSolution],
     spec: &HanoiSpec,
     learn: &LearnOptions,
     feasibility: Feasibility,
@@ -719,7 +703,7 @@ pub fn task_program(
     if feasibility == Feasibility::Rules && costs == TaskCosts::Moves {
         return Ok((task::solve(spec, learn)?.program, None));
     }
-    let mut model = MotionModel::new(cell, robot)?;
+    let mut model = MotionModel::with_approach(cell, robot, above)?;
     let n = spec.discs;
     let mut fewest = None;
     let (sequence, predicted, post_converged) = match costs {
@@ -877,8 +861,15 @@ pub fn predicted_cycle_time(
             })
         }
         TaskCosts::Time => {
-            let (program, report) =
-                task_program(cell, robot, spec, learn, Feasibility::Motion, costs)?;
+            let (program, report) = task_program(
+                cell,
+                robot,
+                &approach_joints(cell, robot),
+                spec,
+                learn,
+                Feasibility::Motion,
+                costs,
+            )?;
             // Time costs always run the model, so the report and its prediction are there.
             let cycle_time = report.as_ref().and_then(|r| r.predicted_cycle_time);
             match (report, cycle_time) {

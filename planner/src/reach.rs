@@ -35,7 +35,7 @@ mod replay;
 pub mod sweep;
 
 use kinematics::Unreachable;
-use nalgebra::{Isometry3, Translation3};
+use nalgebra::Isometry3;
 use robots::Robot;
 use serde::Serialize;
 
@@ -568,16 +568,18 @@ fn walk_descent(
     start: Joints,
     options: &ReachOptions,
 ) -> (Vec<Joints>, DescentCheck, Option<ReachFailure>) {
-    let d = to.translation.vector - from.translation.vector;
+    use motion::cartesian::{walk, LineWalk, WalkError};
     let step = if options.descent_step > 0.0 {
         options.descent_step
     } else {
         ReachOptions::default().descent_step
     };
-    let n = ((d.norm() / step).ceil() as usize).max(1);
-    let mut q = start;
-    let mut path = Vec::with_capacity(n);
-    let mut largest = 0.0f64;
+    let line = LineWalk {
+        step,
+        max_joint_step: options.max_joint_step,
+    };
+    let n =
+        (((to.translation.vector - from.translation.vector).norm() / step).ceil() as usize).max(1);
     let mut check = DescentCheck {
         bar,
         level,
@@ -585,51 +587,48 @@ fn walk_descent(
         largest_joint_step: 0.0,
         continuous: false,
     };
-    for k in 1..=n {
-        let f = k as f64 / n as f64;
-        let p = Isometry3::from_parts(
-            Translation3::from(from.translation.vector + d * f),
-            from.rotation,
-        );
-        let sols = robot.inverse_near(&p, &q);
-        let Some(next) = sols.solutions.first() else {
-            check.largest_joint_step = largest;
-            return (
-                Vec::new(),
-                check,
-                Some(ReachFailure::Unreachable {
-                    bar,
-                    level: Some(level),
-                    phase: Phase::Descent,
-                    z: p.translation.vector.z,
-                    why: sols.unreachable,
-                }),
-            );
-        };
-        let (joint, jump) = (0..6)
-            .map(|i| (i, (next.joints[i] - q[i]).abs()))
-            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-        largest = largest.max(jump);
-        if jump > options.max_joint_step {
-            check.largest_joint_step = largest;
-            return (
-                Vec::new(),
-                check,
-                Some(ReachFailure::ConfigurationChange {
-                    bar,
-                    level,
-                    z: p.translation.vector.z,
-                    joint: joint + 1,
-                    step: jump,
-                }),
-            );
+    match walk(robot, from, to, start, &line) {
+        Ok(walked) => {
+            check.largest_joint_step = walked.largest_joint_step;
+            check.continuous = true;
+            (walked.joints[1..].to_vec(), check, None)
         }
-        q = next.joints;
-        path.push(q);
+        Err(e) => {
+            let failure = match e {
+                WalkError::Unreachable {
+                    z,
+                    why,
+                    largest_joint_step,
+                    ..
+                } => {
+                    check.largest_joint_step = largest_joint_step;
+                    ReachFailure::Unreachable {
+                        bar,
+                        level: Some(level),
+                        phase: Phase::Descent,
+                        z,
+                        why,
+                    }
+                }
+                WalkError::Jump {
+                    z,
+                    largest_joint_step,
+                    ..
+                } => {
+                    check.largest_joint_step = largest_joint_step;
+                    let (joint, step) = e.largest_jump().unwrap_or((0, 0.0));
+                    ReachFailure::ConfigurationChange {
+                        bar,
+                        level,
+                        z,
+                        joint: joint + 1,
+                        step,
+                    }
+                }
+            };
+            (Vec::new(), check, Some(failure))
+        }
     }
-    check.largest_joint_step = largest;
-    check.continuous = true;
-    (path, check, None)
 }
 
 /// Checks every pose the task needs (see [`task_poses`]) and gives a verdict per bar and for the

@@ -2,17 +2,25 @@
 //! blended timing takes.
 
 use kinematics::Joints;
+use motion::cartesian::WalkError;
 use motion::zone::SpeedZone;
-use nalgebra::{Isometry3, Translation3};
+use nalgebra::Isometry3;
 use robots::Robot;
 
-use super::lines::{line_waypoints, MAX_LINE_JUMP};
+use super::error::{Load, PoseKind};
+use super::lines::{walk_line, MAX_LINE_JUMP};
+use super::poses::{approach_error, ApproachSolution};
+use super::robot::HOME;
 use super::segments::{joint_s_curve, zoned, SCurve, Segment, LINE_JERK_PER_ACCELERATION};
 use super::timing::Piece;
 use super::transfers::{transfer_path, TransferRefusal};
+use super::world::planning_world;
+use super::LineKind;
 use super::PlanError;
 use crate::cell::Cell;
 use crate::export::{Event, EventKind, GripperAction, KrlStep};
+use motion::timing::JointPath;
+use task::{TaskProgram, TaskStep};
 
 pub(crate) struct Builder<'a> {
     pub(crate) cell: &'a Cell,
@@ -40,28 +48,108 @@ pub(crate) struct Builder<'a> {
     pub(crate) zone_factors: Vec<f64>,
 }
 
-impl Builder<'_> {
+impl<'a> Builder<'a> {
+    /// The motion stage: the path of `program` in `cell` — from the approach pose above bar 1
+    /// (`above`, [`super::approach_joints`]), its lines and transfers, gripper events and KRL
+    /// steps — and the number of moves.
+    pub(crate) fn for_program(
+        cell: &'a Cell,
+        robot: &'a Robot,
+        above: &[ApproachSolution],
+        program: &TaskProgram,
+    ) -> Result<(Self, usize), PlanError> {
+        let n = cell.discs.count;
+        let mut b = Builder {
+            cell,
+            robot,
+            segments: Vec::new(),
+            krl: Vec::new(),
+            events: Vec::new(),
+            time: 0.0,
+            q: HOME,
+            pieces: Vec::new(),
+            current: Piece {
+                path: JointPath::with_stops(Vec::new(), Vec::new()),
+                tops: Vec::new(),
+            },
+            top_steps: Vec::new(),
+            world: planning_world(cell, robot)?,
+            planned: 0,
+            zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
+            zone_factors: Vec::new(),
+        };
+        let start = approach_error(above, 1, n, n - 1)?;
+        b.q = start;
+        b.waypoint(start, true);
+        b.krl.push(KrlStep::Ptp {
+            target: start,
+            approximate: false,
+            vel_axis: [20; 6],
+            acc_axis: [20; 6],
+        });
+        let mut moves = 0;
+        let mut held: Option<usize> = None;
+        for step in &program.steps {
+            match *step {
+                TaskStep::Move { bar, level, .. } => {
+                    let disc = held.unwrap_or(0);
+                    let q1 = approach_error(above, bar, disc, level)?;
+                    b.transfer(q1, disc, bar, held.is_some())?;
+                }
+                TaskStep::Pick { disc, bar, level } | TaskStep::Place { disc, bar, level } => {
+                    let picking = matches!(step, TaskStep::Pick { .. });
+                    let kind = if picking {
+                        LineKind::Pick
+                    } else {
+                        LineKind::Place
+                    };
+                    let at = (disc, bar, level);
+                    let top = cell.approach_pose(bar.into());
+                    let grasp = cell.grasp_pose(bar.into(), level);
+                    b.ik(&grasp, &b.q, PoseKind::Line(kind), at)?;
+                    b.line(top, grasp, kind, at)?;
+                    if picking {
+                        b.gripper(EventKind::Pick, disc, bar);
+                        b.world.attach_obstacle(&format!("disc_{disc}"), &b.q)?;
+                        held = Some(disc);
+                    } else {
+                        b.gripper(EventKind::Place, disc, bar);
+                        b.world.detach_to_world(&b.q)?;
+                        held = None;
+                        moves += 1;
+                    }
+                    b.line(grasp, top, LineKind::Retreat, at)?;
+                }
+            }
+        }
+        if let Some(KrlStep::Ptp { approximate, .. }) = b
+            .krl
+            .iter_mut()
+            .rev()
+            .find(|s| matches!(s, KrlStep::Ptp { .. }))
+        {
+            *approximate = false;
+        }
+        Ok((b, moves))
+    }
+
+    /// The IK solution for `pose` nearest `near`, or why there is none.
     pub(crate) fn ik(
         &self,
         pose: &Isometry3<f64>,
         near: &Joints,
-        what: &'static str,
-        disc: usize,
-        bar: u8,
-        level: usize,
+        kind: PoseKind,
+        (disc, bar, level): (usize, u8, usize),
     ) -> Result<Joints, PlanError> {
         let sols = self.robot.inverse_near(pose, near);
         match sols.solutions.first() {
             Some(s) => Ok(s.joints),
             None => Err(PlanError::Unreachable {
-                what,
+                pose: kind,
                 disc,
                 bar,
                 level,
-                reason: sols
-                    .unreachable
-                    .map(|u| u.to_string())
-                    .unwrap_or_else(|| "no IK solution".into()),
+                why: sols.unreachable,
             }),
         }
     }
@@ -121,10 +209,15 @@ impl Builder<'_> {
         bar: u8,
         carrying: bool,
     ) -> Result<(), PlanError> {
+        let load = if carrying {
+            Load::Carrying
+        } else {
+            Load::Empty
+        };
         let planned =
             transfer_path(self.cell, &self.world, &self.q, &q1, carrying).map_err(|source| {
                 PlanError::TransferEnds {
-                    what: if carrying { "to" } else { "empty to" },
+                    load,
                     disc,
                     bar,
                     source,
@@ -149,16 +242,14 @@ impl Builder<'_> {
                 }
                 Ok(())
             }
-            Err(refusal) => Err(PlanError::NoTransfer {
-                what: if carrying { "to" } else { "empty to" },
+            Err(TransferRefusal::NoDetoursWithDisc) => {
+                Err(PlanError::CarriedDetourForbidden { disc, bar })
+            }
+            Err(TransferRefusal::NoPath { iterations }) => Err(PlanError::NoTransfer {
+                load,
                 disc,
                 bar,
-                iterations: match refusal {
-                    TransferRefusal::NoPath { iterations } => iterations,
-                    TransferRefusal::NoDetoursWithDisc => {
-                        motion::planner::PlanOptions::default().max_iterations
-                    }
-                },
+                iterations,
             }),
         }
     }
@@ -177,14 +268,14 @@ impl Builder<'_> {
         );
     }
 
+    /// The line from `from` to `to` ([`walk_line`]): its waypoints, one segment, and the stop
+    /// at its top (a corner the blended timing may pass where a transfer meets it).
     pub(crate) fn line(
         &mut self,
         from: Isometry3<f64>,
         to: Isometry3<f64>,
-        what: &'static str,
-        disc: usize,
-        bar: u8,
-        level: usize,
+        kind: LineKind,
+        (disc, bar, level): (usize, u8, usize),
     ) -> Result<(), PlanError> {
         let delta = to.translation.vector - from.translation.vector;
         let length = delta.norm();
@@ -199,7 +290,7 @@ impl Builder<'_> {
         // The top of every line is a stop: the jerk filter then never mixes the line with the
         // transfer, so the robot keeps to the vertical line near the bar. The blended timing
         // passes it where the line and the transfer fit together above the bar (`TopCorner`).
-        let retreat = what == "retreat";
+        let retreat = kind == LineKind::Retreat;
         if !retreat {
             if let Some(top) = self.current.path.stops.last_mut() {
                 *top = true;
@@ -214,32 +305,28 @@ impl Builder<'_> {
             }
         }
         // walk the line to check continuity and find the end configuration
-        let steps = ((length / 0.002).ceil() as usize).max(1);
-        let mut q = self.q;
-        let mut walked = vec![q];
-        for k in 1..=steps {
-            let p = Isometry3::from_parts(
-                Translation3::from(from.translation.vector + delta * (k as f64 / steps as f64)),
-                from.rotation,
-            );
-            let next = self.ik(&p, &q, what, disc, bar, level)?;
-            for j in 0..6 {
-                let jump = (next[j] - q[j]).abs();
-                if jump > MAX_LINE_JUMP {
-                    return Err(PlanError::ConfigurationJump {
-                        what,
-                        disc,
-                        bar,
-                        joint: j + 1,
-                        jump,
-                    });
-                }
+        let mut kept = walk_line(self.robot, &from, &to, self.q).map_err(|e| {
+            match e.first_jump(MAX_LINE_JUMP) {
+                Some((j, jump)) => PlanError::ConfigurationJump {
+                    line: kind,
+                    disc,
+                    bar,
+                    joint: j + 1,
+                    jump,
+                },
+                None => PlanError::Unreachable {
+                    pose: PoseKind::Line(kind),
+                    disc,
+                    bar,
+                    level,
+                    why: match e {
+                        WalkError::Unreachable { why, .. } => why,
+                        WalkError::Jump { .. } => None,
+                    },
+                },
             }
-            q = next;
-            walked.push(q);
-        }
-        let mut kept = line_waypoints(&walked);
-        kept.pop();
+        })?;
+        let q = kept.pop().unwrap_or(self.q);
         for w in kept {
             self.waypoint(w, false);
         }

@@ -20,27 +20,28 @@ pub enum PlanError {
     Task(#[from] TaskError),
     /// A pose of the program has no IK solution.
     #[error(
-        "the {what} pose of disc {disc} on bar {bar} at level {level} is out of reach: {reason}"
+        "the {pose} pose of disc {disc} on bar {bar} at level {level} is out of reach: {}",
+        ik_reason(.why)
     )]
     Unreachable {
-        /// `pick`, `place`, `approach above` …
-        what: &'static str,
+        /// Which pose.
+        pose: PoseKind,
         /// The disc.
         disc: usize,
         /// The bar.
         bar: u8,
         /// The level.
         level: usize,
-        /// Why, from the IK.
-        reason: String,
+        /// Why, from the IK (none when it gives no reason).
+        why: Option<kinematics::Unreachable>,
     },
     /// A straight line would need a change of configuration.
     #[error(
-        "the {what} line of disc {disc} on bar {bar} crosses a singularity: joint A{joint} jumps by {jump:.3} rad"
+        "the {line} line of disc {disc} on bar {bar} crosses a singularity: joint A{joint} jumps by {jump:.3} rad"
     )]
     ConfigurationJump {
-        /// Approach or retreat.
-        what: &'static str,
+        /// Which line.
+        line: LineKind,
         /// The disc.
         disc: usize,
         /// The bar.
@@ -57,10 +58,10 @@ pub enum PlanError {
     #[error("collision world")]
     World(#[from] motion::world::WorldError),
     /// No collision-free transfer was found.
-    #[error("no collision-free transfer {what} bar {bar} (disc {disc}) within {iterations} planner iterations")]
+    #[error("no collision-free transfer {} bar {bar} (disc {disc}) within {iterations} planner iterations", load.preposition())]
     NoTransfer {
-        /// `to` (carrying) or `empty to`.
-        what: &'static str,
+        /// Carrying a disc or empty.
+        load: Load,
         /// Disc carried, or the disc about to be picked.
         disc: usize,
         /// The bar moved to.
@@ -68,12 +69,21 @@ pub enum PlanError {
         /// The planner's budget.
         iterations: usize,
     },
+    /// The direct motion of a transfer carrying a disc collides, and the cell forbids carried
+    /// detours (`motion.carry_detours = false`).
+    #[error("the direct transfer to bar {bar} carrying disc {disc} collides, and the cell forbids detours with a disc (motion.carry_detours = false)")]
+    CarriedDetourForbidden {
+        /// The disc carried.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+    },
     /// A transfer cannot start or end where it must (its start or goal configuration is in
     /// collision, or too close to an obstacle).
-    #[error("the transfer {what} bar {bar} (disc {disc}) cannot be planned")]
+    #[error("the transfer {} bar {bar} (disc {disc}) cannot be planned", load.preposition())]
     TransferEnds {
-        /// `to` (carrying) or `empty to`.
-        what: &'static str,
+        /// Carrying a disc or empty.
+        load: Load,
         /// Disc carried, or the disc about to be picked.
         disc: usize,
         /// The bar moved to.
@@ -129,4 +139,67 @@ pub enum PlanError {
         #[source]
         source: TaskError,
     },
+}
+
+/// The IK's reason for an unreachable pose, as the messages give it.
+fn ik_reason(why: &Option<kinematics::Unreachable>) -> String {
+    why.map_or_else(|| "no IK solution".into(), |u| u.to_string())
+}
+
+/// A vertical line of a pick or a place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineKind {
+    /// Down onto a disc to pick it.
+    Pick,
+    /// Down onto a bar to place a disc.
+    Place,
+    /// Up from the grasp after a pick or a place.
+    Retreat,
+}
+
+impl std::fmt::Display for LineKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LineKind::Pick => "pick",
+            LineKind::Place => "place",
+            LineKind::Retreat => "retreat",
+        })
+    }
+}
+
+/// A pose of the program: the approach pose above a bar, or a pose on a line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseKind {
+    /// Above a bar, at the transfer height.
+    ApproachAbove,
+    /// On a line (its end, or a step of it).
+    Line(LineKind),
+}
+
+impl std::fmt::Display for PoseKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PoseKind::ApproachAbove => f.write_str("approach above"),
+            PoseKind::Line(l) => l.fmt(f),
+        }
+    }
+}
+
+/// Whether a transfer carries a disc.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Load {
+    /// Carrying a disc.
+    Carrying,
+    /// Empty (on the way to a pick).
+    Empty,
+}
+
+impl Load {
+    /// `to` or `empty to`, as the messages say.
+    fn preposition(self) -> &'static str {
+        match self {
+            Load::Carrying => "to",
+            Load::Empty => "empty to",
+        }
+    }
 }

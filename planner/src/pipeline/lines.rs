@@ -2,6 +2,9 @@
 //! their waypoints.
 
 use kinematics::Joints;
+use motion::cartesian::{walk, LineWalk, WalkError};
+use nalgebra::Isometry3;
+use robots::Robot;
 
 /// Largest step of any joint between two IK points of a straight line \[rad\]; more is a change
 /// of configuration.
@@ -42,4 +45,59 @@ pub(crate) fn line_waypoints(walked: &[Joints]) -> Vec<Joints> {
         out.push(end);
     }
     out
+}
+
+/// How every line of a plan is walked: 2 mm steps of the TCP, at most [`MAX_LINE_JUMP`] per
+/// joint and step.
+pub(crate) const LINE_WALK: LineWalk = LineWalk {
+    step: 0.002,
+    max_joint_step: MAX_LINE_JUMP,
+};
+
+/// The one line walk of `tamp plan` and motion in the loop: the straight line from `from`
+/// (the robot at `start`) to `to` walked by IK ([`motion::cartesian::walk`] with
+/// [`LINE_WALK`]), and its waypoints after the start ([`line_waypoints`]); the last is the end
+/// of the line.
+///
+/// # Errors
+/// Where the walk stops: a pose without IK, or a change of configuration
+/// ([`WalkError::first_jump`] with [`MAX_LINE_JUMP`] names the joint).
+pub(crate) fn walk_line(
+    robot: &Robot,
+    from: &Isometry3<f64>,
+    to: &Isometry3<f64>,
+    start: Joints,
+) -> Result<Vec<Joints>, WalkError> {
+    walk(robot, from, to, start, &LINE_WALK).map(|line| line_waypoints(&line.joints))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_straight_joint_line_is_one_waypoint_and_a_bent_one_more() {
+        let straight: Vec<Joints> = (0..5).map(|k| [0.01 * k as f64; 6]).collect();
+        assert_eq!(line_waypoints(&straight), vec![straight[4]]);
+        let mut bent = straight.clone();
+        bent[2][0] += 1e-3;
+        let kept = line_waypoints(&bent);
+        assert_eq!(kept.last(), Some(&bent[4]));
+        assert!(kept.len() > 1, "{kept:?}");
+        assert!(line_waypoints(&straight[..1]).is_empty());
+    }
+
+    #[test]
+    fn the_walk_of_a_vertical_line_ends_at_its_end() {
+        let robot = Robot::agilus();
+        let start = crate::pipeline::HOME;
+        let top = robot.tcp_pose(&[0.0, -1.2, 1.6, 0.0, 1.2, 0.0]);
+        let q0 = robot.inverse_near(&top, &start).solutions[0].joints;
+        let mut bottom = top;
+        bottom.translation.vector.z -= 0.04;
+        let line = walk_line(&robot, &top, &bottom, q0).unwrap();
+        let end = robot.tcp_pose(line.last().unwrap());
+        assert!((end.translation.vector - bottom.translation.vector).norm() < 1e-9);
+        assert!(line.len() < 20, "{} waypoints for 20 steps", line.len());
+    }
 }

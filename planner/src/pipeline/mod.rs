@@ -35,20 +35,20 @@
 
 mod builder;
 mod error;
-mod lines;
+pub(crate) mod lines;
 mod plan;
-mod poses;
+pub(crate) mod poses;
 mod robot;
-mod sample;
+pub(crate) mod sample;
 mod scene;
 mod segments;
 mod task;
-mod timing;
-mod transfers;
+pub(crate) mod timing;
+pub(crate) mod transfers;
 mod validation;
-mod world;
+pub(crate) mod world;
 
-pub use error::PlanError;
+pub use error::{LineKind, Load, PlanError, PoseKind};
 pub use plan::{plan, plan_with_progress, Plan, PlanOptions, TimingMode};
 pub use poses::{approach_joints, ApproachSolution};
 pub use robot::{robot_for, HOME};
@@ -56,8 +56,5 @@ pub use segments::{joint_s_curve, joint_trapezoid_duration, SCurve};
 pub use task::task_spec;
 pub use world::collision_world;
 
-pub(crate) use lines::line_waypoints;
-pub(crate) use sample::joint_gap;
-pub(crate) use timing::{time_piece, Piece, TopCorner};
 pub(crate) use transfers::{transfer_path, TransferRefusal};
-pub(crate) use world::{disc_obstacle, fixed_world, planning_world};
+pub(crate) use world::{fixed_world, planning_world};

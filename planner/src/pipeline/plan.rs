@@ -2,22 +2,23 @@
 
 use std::time::Instant;
 
-use motion::timing::JointPath;
-use task::{TaskProgram, TaskStep};
+use robots::Robot;
+use task::TaskProgram;
 
 use super::builder::Builder;
-use super::poses::{approach_error, approach_joints};
-use super::robot::{robot_for, HOME};
+use super::poses::approach_joints;
+use super::robot::robot_for;
 use super::sample::sample;
 use super::scene::build_scene;
 use super::segments::{joint_s_curve, joint_trapezoid_duration, zoned, Segment};
 use super::task::task_spec;
 use super::timing::{timed_blended, Piece, TopCorner};
 use super::validation::{validate_collisions, validate_limits, validate_zones};
-use super::world::planning_world;
 use super::PlanError;
 use crate::cell::Cell;
-use crate::export::{Event, EventKind, KrlStep, PlanOutput, Point, StageTime, Summary};
+use crate::export::{
+    Event, KrlStep, LeastClearance, LimitMargin, PlanOutput, Point, StageTime, Summary, ZoneSpeed,
+};
 
 /// How the joint path is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -66,22 +67,17 @@ pub fn plan(cell: &Cell, options: &PlanOptions) -> Result<Plan, PlanError> {
     plan_with_progress(cell, options, &mut |_| {})
 }
 
-/// [`plan`], calling `progress` with the name of each stage as it starts.
+/// [`plan`], calling `progress` with the name of each stage as it starts. The stage chain:
+/// cell (validated once, its robot) → poses (approach IK, once) → task (spec, program, with
+/// motion in the loop if asked) → motion (lines and transfers into one path) → timing →
+/// validation (falling back to stops at the line tops once) → scene → [`PlanOutput`].
 pub fn plan_with_progress(
     cell: &Cell,
     options: &PlanOptions,
     progress: &mut dyn FnMut(&str),
 ) -> Result<Plan, PlanError> {
     let started = Instant::now();
-    let mut stages = Vec::new();
-    let stage = |name: &str, since: &mut Instant, stages: &mut Vec<StageTime>| {
-        stages.push(StageTime {
-            stage: name.into(),
-            seconds: since.elapsed().as_secs_f64(),
-        });
-        *since = Instant::now();
-    };
-    let mut clock = Instant::now();
+    let mut clock = StageClock::default();
     progress("cell");
     let cell = match options.discs {
         Some(n) => cell.clone().with_discs(n),
@@ -89,106 +85,127 @@ pub fn plan_with_progress(
     };
     cell.validate()?;
     let robot = robot_for(&cell)?;
-    stage("cell", &mut clock, &mut stages);
+    let above = approach_joints(&cell, &robot);
+    clock.done("cell");
 
     progress("task");
-    let n = cell.discs.count;
     let (spec, learn) = task_spec(&cell);
     let (program, in_the_loop) = crate::feasibility::task_program(
         &cell,
         &robot,
+        &above,
         &spec,
         &learn,
         options.feasibility,
         options.task_costs,
     )?;
-    stage("task", &mut clock, &mut stages);
+    clock.done("task");
 
     progress("motion");
-    let mut b = Builder {
-        cell: &cell,
-        robot: &robot,
-        segments: Vec::new(),
-        krl: Vec::new(),
-        events: Vec::new(),
-        time: 0.0,
-        q: HOME,
-        pieces: Vec::new(),
-        current: Piece {
-            path: JointPath::with_stops(Vec::new(), Vec::new()),
-            tops: Vec::new(),
-        },
-        top_steps: Vec::new(),
-        world: planning_world(&cell, &robot)?,
-        planned: 0,
-        zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
-        zone_factors: Vec::new(),
+    let (mut b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
+    clock.done("motion");
+
+    progress("timing");
+    let corner = TopCorner::for_cell(&cell);
+    let (pieces, points, cycle_time) = time_path(&robot, &cell, &mut b, options.timing, &corner)?;
+    let (p2p, trapezoids) = reference_cycle_times(&robot, &b);
+    clock.done("timing");
+
+    progress("validation");
+    let validated = validate_with_fallback(
+        &robot,
+        &cell,
+        &mut b,
+        options.timing,
+        &pieces,
+        points,
+        cycle_time,
+    )?;
+    clock.done("validation");
+
+    progress("scene");
+    let scene = build_scene(&cell, &robot, &b.events, validated.cycle_time);
+    clock.done("scene");
+
+    let summary = summary(
+        &cell,
+        &b,
+        moves,
+        (p2p, trapezoids),
+        &validated,
+        started,
+        clock.stages,
+    );
+    let output = PlanOutput {
+        joint_names: robot.chain.joint_names().to_vec(),
+        points: validated.points,
+        events: b.events,
+        cell: cell.resolved(),
+        summary,
+        scene,
+        krl: b.krl,
     };
-    let above = approach_joints(&cell, &robot);
-    let start = approach_error(&above, 1, n, n - 1)?;
-    b.q = start;
-    b.waypoint(start, true);
-    b.krl.push(KrlStep::Ptp {
-        target: start,
-        approximate: false,
-        vel_axis: [20; 6],
-        acc_axis: [20; 6],
-    });
-    let mut moves = 0;
-    let mut held: Option<usize> = None;
-    for step in &program.steps {
-        match *step {
-            TaskStep::Move { bar, level, .. } => {
-                let disc = held.unwrap_or(0);
-                let q1 = approach_error(&above, bar, disc, level)?;
-                b.transfer(q1, disc, bar, held.is_some())?;
-            }
-            TaskStep::Pick { disc, bar, level } | TaskStep::Place { disc, bar, level } => {
-                let picking = matches!(step, TaskStep::Pick { .. });
-                let what = if picking { "pick" } else { "place" };
-                let top = cell.approach_pose(bar.into());
-                let grasp = cell.grasp_pose(bar.into(), level);
-                b.ik(&grasp, &b.q, what, disc, bar, level)?;
-                b.line(top, grasp, what, disc, bar, level)?;
-                if picking {
-                    b.gripper(EventKind::Pick, disc, bar);
-                    b.world.attach_obstacle(&format!("disc_{disc}"), &b.q)?;
-                    held = Some(disc);
-                } else {
-                    b.gripper(EventKind::Place, disc, bar);
-                    b.world.detach_to_world(&b.q)?;
-                    held = None;
-                    moves += 1;
-                }
-                b.line(grasp, top, "retreat", disc, bar, level)?;
-            }
+    Ok(Plan {
+        output,
+        program,
+        in_the_loop,
+    })
+}
+
+/// The wall-clock time of each stage, as the summary lists them.
+struct StageClock {
+    since: Instant,
+    stages: Vec<StageTime>,
+}
+
+impl Default for StageClock {
+    fn default() -> Self {
+        Self {
+            since: Instant::now(),
+            stages: Vec::new(),
         }
     }
-    stage("motion", &mut clock, &mut stages);
+}
 
-    if let Some(KrlStep::Ptp { approximate, .. }) = b
-        .krl
-        .iter_mut()
-        .rev()
-        .find(|s| matches!(s, KrlStep::Ptp { .. }))
-    {
-        *approximate = false;
+impl StageClock {
+    /// Ends the stage `name`; the next one starts now.
+    fn done(&mut self, name: &str) {
+        self.stages.push(StageTime {
+            stage: name.into(),
+            seconds: self.since.elapsed().as_secs_f64(),
+        });
+        self.since = Instant::now();
     }
-    progress("timing");
-    let period = cell.motion.sample_period;
-    let corner = TopCorner::for_cell(&cell);
-    let mut pieces = Vec::new();
-    let (mut points, mut cycle_time) = match options.timing {
+}
+
+/// The timing stage: the builder's path timed as `mode` says; the pieces it was timed in
+/// (blended), the samples and the cycle time. Sets the gripper events' times and the KRL
+/// approximation of the passed tops.
+fn time_path(
+    robot: &Robot,
+    cell: &Cell,
+    b: &mut Builder,
+    mode: TimingMode,
+    corner: &TopCorner,
+) -> Result<(Vec<Piece>, Vec<Point>, f64), PlanError> {
+    Ok(match mode {
         TimingMode::Stops => (
-            sample(&robot, &b.segments, period),
+            Vec::new(),
+            sample(robot, &b.segments, cell.motion.sample_period),
             b.segments.iter().map(Segment::duration).sum(),
         ),
         TimingMode::Blended => {
-            pieces = std::mem::take(&mut b.pieces);
+            let mut pieces = std::mem::take(&mut b.pieces);
             pieces.push(b.current.clone());
-            timed_blended(&robot, &cell, &mut b, &pieces, Some(&corner))?
+            let (points, total) = timed_blended(robot, cell, b, &pieces, Some(corner))?;
+            (pieces, points, total)
         }
-    };
+    })
+}
+
+/// The point-to-point references of the summary: the same waypoints with a stop at each,
+/// every segment a synchronised joint-space S-curve, and the same as trapezoids \[s\].
+fn reference_cycle_times(robot: &Robot, b: &Builder) -> (f64, f64) {
     let (mut p2p, mut trapezoids) = (0.0, 0.0);
     for (seg, &factor) in b.segments.iter().zip(&b.zone_factors) {
         let (s_curve, trapezoid) = match seg {
@@ -200,7 +217,7 @@ pub fn plan_with_progress(
                 let (capped, slower) = match seg {
                     Segment::Joint { capped, .. } => (capped.clone(), factor),
                     _ => match zoned(
-                        &robot,
+                        robot,
                         &b.zones,
                         Segment::Joint {
                             q0: *q0,
@@ -225,61 +242,95 @@ pub fn plan_with_progress(
         p2p += s_curve;
         trapezoids += trapezoid;
     }
-    stage("timing", &mut clock, &mut stages);
+    (p2p, trapezoids)
+}
 
-    progress("validation");
+/// What the validation stage passes on: the samples and cycle time it validated, and its
+/// figures.
+struct Validated {
+    points: Vec<Point>,
+    cycle_time: f64,
+    worst: LimitMargin,
+    speed_zones: Vec<ZoneSpeed>,
+    least: LeastClearance,
+    checks: usize,
+    fallback: bool,
+    line_tops_passed: usize,
+}
+
+/// The validation stage: limits, zones and collisions of the samples; should it refuse a
+/// blended plan with passed tops (a fixture the top rule knows nothing of), the plan is timed
+/// again stopping at every top and validated again.
+fn validate_with_fallback(
+    robot: &Robot,
+    cell: &Cell,
+    b: &mut Builder,
+    mode: TimingMode,
+    pieces: &[Piece],
+    mut points: Vec<Point>,
+    mut cycle_time: f64,
+) -> Result<Validated, PlanError> {
+    let period = cell.motion.sample_period;
     let zones = b.zones.clone();
     let validate = |points: &[Point], events: &[Event]| -> Result<_, PlanError> {
-        let worst = validate_limits(&robot, points)?;
-        let speed_zones = validate_zones(&robot, &zones, points, period)?;
-        let (least, checks) = validate_collisions(&cell, &robot, points, events)?;
+        let worst = validate_limits(robot, points)?;
+        let speed_zones = validate_zones(robot, &zones, points, period)?;
+        let (least, checks) = validate_collisions(cell, robot, points, events)?;
         Ok((worst, speed_zones, least, checks))
     };
     let mut validated = validate(&points, &b.events);
-    let passed_tops = b.krl.iter().enumerate().any(|(k, s)| {
-        matches!(
-            s,
-            KrlStep::Ptp {
-                approximate: true,
-                ..
-            }
-        ) && b.top_steps.iter().any(|t| t.2 == k)
-    });
+    let passed = |b: &Builder| {
+        b.top_steps
+            .iter()
+            .filter(|t| {
+                matches!(
+                    b.krl.get(t.2),
+                    Some(KrlStep::Ptp {
+                        approximate: true,
+                        ..
+                    })
+                )
+            })
+            .count()
+    };
     let mut fallback = false;
-    if validated.is_err() && options.timing == TimingMode::Blended && passed_tops {
-        // A passed top that the validation refuses (a fixture the top rule knows nothing
-        // of): the whole plan stops at the tops instead, and is validated again.
-        (points, cycle_time) = timed_blended(&robot, &cell, &mut b, &pieces, None)?;
+    if validated.is_err() && mode == TimingMode::Blended && passed(b) > 0 {
+        (points, cycle_time) = timed_blended(robot, cell, b, pieces, None)?;
         validated = validate(&points, &b.events);
         fallback = true;
     }
-    let line_tops_passed = b
-        .top_steps
-        .iter()
-        .filter(|t| {
-            matches!(
-                b.krl.get(t.2),
-                Some(KrlStep::Ptp {
-                    approximate: true,
-                    ..
-                })
-            )
-        })
-        .count();
+    let line_tops_passed = passed(b);
     let (worst, speed_zones, least, checks) = validated?;
-    stage("validation", &mut clock, &mut stages);
+    Ok(Validated {
+        points,
+        cycle_time,
+        worst,
+        speed_zones,
+        least,
+        checks,
+        fallback,
+        line_tops_passed,
+    })
+}
 
-    progress("scene");
-    let scene = build_scene(&cell, &robot, &b.events, cycle_time);
-    stage("scene", &mut clock, &mut stages);
-
+/// The summary of a validated plan.
+fn summary(
+    cell: &Cell,
+    b: &Builder,
+    moves: usize,
+    (p2p, trapezoids): (f64, f64),
+    v: &Validated,
+    started: Instant,
+    stages: Vec<StageTime>,
+) -> Summary {
+    let cycle_time = v.cycle_time;
     let waypoints = b
         .krl
         .iter()
         .filter(|s| matches!(s, KrlStep::Ptp { .. }))
         .count();
-    let summary = Summary {
-        discs: n,
+    Summary {
+        discs: cell.discs.count,
         moves,
         cycle_time,
         point_to_point_cycle_time: p2p,
@@ -292,38 +343,25 @@ pub fn plan_with_progress(
         },
         planning_time: started.elapsed().as_secs_f64(),
         stages,
-        samples: points.len(),
+        samples: v.points.len(),
         sample_period: cell.motion.sample_period,
         waypoints,
-        worst_limit_margin: worst,
-        least_clearance: Some(least),
-        collision_checks: checks,
+        worst_limit_margin: v.worst.clone(),
+        least_clearance: Some(v.least.clone()),
+        collision_checks: v.checks,
         line_tops: b.top_steps.len(),
-        line_tops_passed,
-        line_tops_fallback: fallback,
-        speed_zones,
-    };
-    let output = PlanOutput {
-        joint_names: robot.chain.joint_names().to_vec(),
-        points,
-        events: b.events,
-        cell: cell.resolved(),
-        summary,
-        scene,
-        krl: b.krl,
-    };
-    Ok(Plan {
-        output,
-        program,
-        in_the_loop,
-    })
+        line_tops_passed: v.line_tops_passed,
+        line_tops_fallback: v.fallback,
+        speed_zones: v.speed_zones.clone(),
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::timing::tests::jerk_ratios;
+    use crate::export::EventKind;
     use crate::pipeline::robot_for;
+    use crate::pipeline::timing::tests::jerk_ratios;
 
     #[test]
     fn default_cell_plans_seven_moves_within_limits() {

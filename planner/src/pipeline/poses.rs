@@ -3,6 +3,7 @@
 use kinematics::Joints;
 use robots::Robot;
 
+use super::error::PoseKind;
 use super::{PlanError, HOME};
 use crate::cell::Cell;
 
@@ -38,11 +39,11 @@ pub(crate) fn approach_error(
     level: usize,
 ) -> Result<Joints, PlanError> {
     above[usize::from(bar) - 1].map_err(|why| PlanError::Unreachable {
-        what: "approach above",
+        pose: PoseKind::ApproachAbove,
         disc,
         bar,
         level,
-        reason: why.map_or_else(|| "no IK solution".into(), |u| u.to_string()),
+        why,
     })
 }
 

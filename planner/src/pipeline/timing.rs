@@ -307,7 +307,6 @@ pub(crate) fn blended(
     let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<TimedPiece>> =
         std::collections::HashMap::new();
     let mut rounded = Vec::with_capacity(pieces.len());
-    let debug = std::env::var_os("TAMP_DEBUG_TIMING").is_some();
     for (i, piece) in pieces.iter().enumerate() {
         let last = *piece.path.waypoints.last().unwrap_or(&[0.0; 6]);
         let key: Vec<u64> = piece
@@ -333,20 +332,6 @@ pub(crate) fn blended(
         );
         if let Some(TimedPiece { timed, .. }) = timed {
             let d = timed.trajectory.duration();
-            if debug {
-                eprintln!(
-                    "piece {i}: {d:.3} s {:?} stops {:?}",
-                    timed.stats, piece.path.stops
-                );
-                for (k, sec) in timed.trajectory.sections.iter().enumerate() {
-                    eprintln!(
-                        "  section {k} at {:.3}: {:.3} s, window {:.3}",
-                        t + timed.trajectory.starts[k],
-                        sec.duration(),
-                        sec.window
-                    );
-                }
-            }
             spans.push((t, Some(timed.trajectory), last, d));
             t += d;
         }

@@ -149,7 +149,6 @@ pub(crate) fn validate_collisions(
     let mut checks = 0;
     let mut next_event = 0;
     let mut certificates = motion::world::PairCertificates::default();
-    let mut fallbacks = 0usize;
     let positions: Vec<Joints> = points.iter().map(|p| p.positions).collect();
     // The current stretch of samples the world stays the same along: `start..=end`.
     let (mut start, mut end) = (0, 0);
@@ -193,7 +192,6 @@ pub(crate) fn validate_collisions(
             if !world.certify_path(&mut certificates, &positions[start..=end], k - start)? {
                 // Near a contact: the 1 mm check of the segment.
                 let c = world.check_motion(&p.positions, &points[k + 1].positions, resolution)?;
-                fallbacks += 1;
                 checks += c.states_checked;
                 if let Some(c) = c.collision {
                     return Err(PlanError::Collision {
@@ -227,16 +225,6 @@ pub(crate) fn validate_collisions(
                 };
             }
         }
-    }
-    if std::env::var_os("TAMP_DEBUG_VALIDATION").is_some() {
-        eprintln!(
-            "validation: {} samples, {} fallbacks, {} margins, {} swept proofs, {} states",
-            points.len(),
-            fallbacks,
-            certificates.measured,
-            certificates.swept,
-            checks
-        );
     }
     Ok((least, checks))
 }
