@@ -44,7 +44,10 @@ fn blocked_direct_moves_give_the_adjacent_only_plan() {
     let cell = blocked_cell();
     // The rules-only plan needs a direct 1 -> 3 transfer with a disc: a clear error.
     let e = plan(&cell, &options(2, Feasibility::Rules, TaskCosts::Moves)).unwrap_err();
-    assert!(matches!(e, PlanError::NoTransfer { bar: 3, .. }), "{e}");
+    assert!(
+        matches!(e, PlanError::CarriedDetourForbidden { bar: 3, .. }),
+        "{e}"
+    );
     // With motion feasibility: 3^2 - 1 moves, only between adjacent bars, validated.
     let p = plan(&cell, &options(2, Feasibility::Motion, TaskCosts::Moves)).unwrap();
     let m = moves(&p.program);
