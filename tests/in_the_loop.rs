@@ -44,7 +44,10 @@ fn blocked_direct_moves_give_the_adjacent_only_plan() {
     let cell = blocked_cell();
     // The rules-only plan needs a direct 1 -> 3 transfer with a disc: a clear error.
     let e = plan(&cell, &options(2, Feasibility::Rules, TaskCosts::Moves)).unwrap_err();
-    assert!(matches!(e, PlanError::NoTransfer { bar: 3, .. }), "{e}");
+    assert!(
+        matches!(e, PlanError::CarriedDetourForbidden { bar: 3, .. }),
+        "{e}"
+    );
     // With motion feasibility: 3^2 - 1 moves, only between adjacent bars, validated.
     let p = plan(&cell, &options(2, Feasibility::Motion, TaskCosts::Moves)).unwrap();
     let m = moves(&p.program);
@@ -140,7 +143,11 @@ fn tamp_plan_says_which_moves_it_avoided() {
     // infeasible: a move the robot cannot do
     assert_eq!(rules.status.code(), Some(1));
     let err = String::from_utf8_lossy(&rules.stderr);
-    assert!(err.contains("no collision-free transfer to bar 3"), "{err}");
+    // the carried detour is forbidden by the cell, and the message says so
+    assert!(
+        err.contains("the direct transfer to bar 3") && err.contains("carry_detours = false"),
+        "{err}"
+    );
     let ok = run(&["--feasibility", "motion"]);
     assert!(
         ok.status.success(),

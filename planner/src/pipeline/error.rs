@@ -1,0 +1,205 @@
+//! Why no plan could be made: one error type for every stage.
+
+use robots::RobotError;
+use task::TaskError;
+
+use crate::cell::CellError;
+
+/// Why no plan could be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// The cell is invalid.
+    #[error("invalid cell")]
+    Cell(#[from] CellError),
+    /// The robot could not be loaded or its limits are bad.
+    #[error("robot")]
+    Robot(#[from] RobotError),
+    /// The task layer failed.
+    #[error("task")]
+    Task(#[from] TaskError),
+    /// A pose of the program has no IK solution.
+    #[error(
+        "the {pose} pose of disc {disc} on bar {bar} at level {level} is out of reach: {}",
+        ik_reason(.why)
+    )]
+    Unreachable {
+        /// Which pose.
+        pose: PoseKind,
+        /// The disc.
+        disc: usize,
+        /// The bar.
+        bar: u8,
+        /// The level.
+        level: usize,
+        /// Why, from the IK (none when it gives no reason).
+        why: Option<kinematics::Unreachable>,
+    },
+    /// A straight line would need a change of configuration.
+    #[error(
+        "the {line} line of disc {disc} on bar {bar} crosses a singularity: joint A{joint} jumps by {jump:.3} rad"
+    )]
+    ConfigurationJump {
+        /// Which line.
+        line: LineKind,
+        /// The disc.
+        disc: usize,
+        /// The bar.
+        bar: u8,
+        /// The joint (1-based).
+        joint: usize,
+        /// The jump \[rad\].
+        jump: f64,
+    },
+    /// The timing layer refused the path.
+    #[error("timing")]
+    Timing(#[from] motion::timing::TimingError),
+    /// The collision world refused the cell.
+    #[error("collision world")]
+    World(#[from] motion::world::WorldError),
+    /// No collision-free transfer was found.
+    #[error("no collision-free transfer {} bar {bar} (disc {disc}) within {iterations} planner iterations", load.preposition())]
+    NoTransfer {
+        /// Carrying a disc or empty.
+        load: Load,
+        /// Disc carried, or the disc about to be picked.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+        /// The planner's budget.
+        iterations: usize,
+    },
+    /// The direct motion of a transfer carrying a disc collides, and the cell forbids carried
+    /// detours (`motion.carry_detours = false`).
+    #[error("the direct transfer to bar {bar} carrying disc {disc} collides, and the cell forbids detours with a disc (motion.carry_detours = false)")]
+    CarriedDetourForbidden {
+        /// The disc carried.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+    },
+    /// A transfer cannot start or end where it must (its start or goal configuration is in
+    /// collision, or too close to an obstacle).
+    #[error("the transfer {} bar {bar} (disc {disc}) cannot be planned", load.preposition())]
+    TransferEnds {
+        /// Carrying a disc or empty.
+        load: Load,
+        /// Disc carried, or the disc about to be picked.
+        disc: usize,
+        /// The bar moved to.
+        bar: u8,
+        /// What the collision world says.
+        #[source]
+        source: motion::world::WorldError,
+    },
+    /// The final check found a collision.
+    #[error("validation: collision between {a} and {b} at t = {time:.3} s")]
+    Collision {
+        /// One body.
+        a: String,
+        /// The other.
+        b: String,
+        /// When \[s\].
+        time: f64,
+    },
+    /// A sample breaks a joint limit.
+    #[error("validation: {quantity} of joint {joint} at t = {time:.3} s is {value:.4}, limit {limit:.4}")]
+    LimitExceeded {
+        /// `position`, `velocity`, `acceleration`, `jerk` (as reported) or `jerk between
+        /// samples` (the finite difference of the accelerations at the sample period).
+        quantity: &'static str,
+        /// The joint name.
+        joint: String,
+        /// When \[s\].
+        time: f64,
+        /// The value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// A sample moves the TCP faster than a reduced-speed zone allows.
+    #[error("validation: the TCP moves at {speed:.4} m/s in speed zone {zone:?} at t = {time:.3} s, limit {limit:.4} m/s")]
+    ZoneSpeedExceeded {
+        /// The zone.
+        zone: String,
+        /// When \[s\].
+        time: f64,
+        /// The TCP's speed [m/s].
+        speed: f64,
+        /// The zone's limit [m/s].
+        limit: f64,
+    },
+    /// With motion in the loop, the goal cannot be reached: the moves the robot cannot make
+    /// cut every way to it.
+    #[error("motion in the loop forbids every way to the goal; impossible moves: {avoided}")]
+    GoalBlocked {
+        /// The impossible moves with their reasons, `; `-separated.
+        avoided: String,
+        /// What the task layer found.
+        #[source]
+        source: TaskError,
+    },
+}
+
+/// The IK's reason for an unreachable pose, as the messages give it.
+fn ik_reason(why: &Option<kinematics::Unreachable>) -> String {
+    why.map_or_else(|| "no IK solution".into(), |u| u.to_string())
+}
+
+/// A vertical line of a pick or a place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineKind {
+    /// Down onto a disc to pick it.
+    Pick,
+    /// Down onto a bar to place a disc.
+    Place,
+    /// Up from the grasp after a pick or a place.
+    Retreat,
+}
+
+impl std::fmt::Display for LineKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LineKind::Pick => "pick",
+            LineKind::Place => "place",
+            LineKind::Retreat => "retreat",
+        })
+    }
+}
+
+/// A pose of the program: the approach pose above a bar, or a pose on a line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PoseKind {
+    /// Above a bar, at the transfer height.
+    ApproachAbove,
+    /// On a line (its end, or a step of it).
+    Line(LineKind),
+}
+
+impl std::fmt::Display for PoseKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PoseKind::ApproachAbove => f.write_str("approach above"),
+            PoseKind::Line(l) => l.fmt(f),
+        }
+    }
+}
+
+/// Whether a transfer carries a disc.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Load {
+    /// Carrying a disc.
+    Carrying,
+    /// Empty (on the way to a pick).
+    Empty,
+}
+
+impl Load {
+    /// `to` or `empty to`, as the messages say.
+    fn preposition(self) -> &'static str {
+        match self {
+            Load::Carrying => "to",
+            Load::Empty => "empty to",
+        }
+    }
+}

@@ -1,0 +1,416 @@
+//! The orchestrator: the stage chain of `tamp plan`.
+
+use std::time::Instant;
+
+use robots::Robot;
+use task::TaskProgram;
+
+use super::builder::Builder;
+use super::poses::approach_joints;
+use super::robot::robot_for;
+use super::sample::sample;
+use super::scene::build_scene;
+use super::segments::{joint_s_curve, joint_trapezoid_duration, zoned, Segment};
+use super::task::task_spec;
+use super::timing::{timed_blended, Piece, TopCorner};
+use super::validation::{validate_collisions, validate_limits, validate_zones};
+use super::PlanError;
+use crate::cell::Cell;
+use crate::export::{
+    Event, KrlStep, LeastClearance, LimitMargin, PlanOutput, Point, StageTime, Summary, ZoneSpeed,
+};
+
+/// How the joint path is timed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimingMode {
+    /// The timing layer (`motion::timing::retime`): jerk-limited, stopping for the gripper and
+    /// at each detour waypoint, passing the tops of the lines without stopping where the
+    /// motions fit together near the top (`TopCorner`), not stopping at the waypoints in
+    /// between.
+    #[default]
+    Blended,
+    /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
+    /// for approach and retreat.
+    Stops,
+}
+
+/// Options of [`plan`] beyond the cell.
+#[derive(Debug, Clone, Default)]
+pub struct PlanOptions {
+    /// Override of the cell's disc count.
+    pub discs: Option<usize>,
+    /// How the path is timed.
+    pub timing: TimingMode,
+    /// Which moves the task layer may use: the rules only, or also what the motion layer can do.
+    pub feasibility: crate::feasibility::Feasibility,
+    /// What the task layer minimises: moves, or motion time.
+    pub task_costs: crate::feasibility::TaskCosts,
+}
+
+/// A finished plan: the files' content and the task program it came from.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Everything the exporters write.
+    pub output: PlanOutput,
+    /// The task program.
+    pub program: TaskProgram,
+    /// What motion in the loop did (`None` for rules-only, fewest moves).
+    pub in_the_loop: Option<crate::feasibility::LoopReport>,
+}
+
+/// Plans the whole cell: learning, poses, IK, segments, timing, validation, scene.
+///
+/// # Errors
+/// [`PlanError`] for an invalid cell, an unreachable pose (which disc, bar, level, why), a
+/// configuration change along a line, or a limit broken by a sample.
+pub fn plan(cell: &Cell, options: &PlanOptions) -> Result<Plan, PlanError> {
+    plan_with_progress(cell, options, &mut |_| {})
+}
+
+/// [`plan`], calling `progress` with the name of each stage as it starts. The stage chain:
+/// cell (validated once, its robot) → poses (approach IK, once) → task (spec, program, with
+/// motion in the loop if asked) → motion (lines and transfers into one path) → timing →
+/// validation (falling back to stops at the line tops once) → scene → [`PlanOutput`].
+pub fn plan_with_progress(
+    cell: &Cell,
+    options: &PlanOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Plan, PlanError> {
+    let started = Instant::now();
+    let mut clock = StageClock::default();
+    progress("cell");
+    let cell = match options.discs {
+        Some(n) => cell.clone().with_discs(n),
+        None => cell.clone(),
+    };
+    cell.validate()?;
+    let robot = robot_for(&cell)?;
+    let above = approach_joints(&cell, &robot);
+    clock.done("cell");
+
+    progress("task");
+    let (spec, learn) = task_spec(&cell);
+    let (program, in_the_loop) = crate::feasibility::task_program(
+        &cell,
+        &robot,
+        &above,
+        &spec,
+        &learn,
+        options.feasibility,
+        options.task_costs,
+    )?;
+    clock.done("task");
+
+    progress("motion");
+    let (mut b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
+    clock.done("motion");
+
+    progress("timing");
+    let corner = TopCorner::for_cell(&cell);
+    let (pieces, points, cycle_time) = time_path(&robot, &cell, &mut b, options.timing, &corner)?;
+    let (p2p, trapezoids) = reference_cycle_times(&robot, &b);
+    clock.done("timing");
+
+    progress("validation");
+    let validated = validate_with_fallback(
+        &robot,
+        &cell,
+        &mut b,
+        options.timing,
+        &pieces,
+        points,
+        cycle_time,
+    )?;
+    clock.done("validation");
+
+    progress("scene");
+    let scene = build_scene(&cell, &robot, &b.events, validated.cycle_time);
+    clock.done("scene");
+
+    let summary = summary(
+        &cell,
+        &b,
+        moves,
+        (p2p, trapezoids),
+        &validated,
+        started,
+        clock.stages,
+    );
+    let output = PlanOutput {
+        joint_names: robot.chain.joint_names().to_vec(),
+        points: validated.points,
+        events: b.events,
+        cell: cell.resolved(),
+        summary,
+        scene,
+        krl: b.krl,
+    };
+    Ok(Plan {
+        output,
+        program,
+        in_the_loop,
+    })
+}
+
+/// The wall-clock time of each stage, as the summary lists them.
+struct StageClock {
+    since: Instant,
+    stages: Vec<StageTime>,
+}
+
+impl Default for StageClock {
+    fn default() -> Self {
+        Self {
+            since: Instant::now(),
+            stages: Vec::new(),
+        }
+    }
+}
+
+impl StageClock {
+    /// Ends the stage `name`; the next one starts now.
+    fn done(&mut self, name: &str) {
+        self.stages.push(StageTime {
+            stage: name.into(),
+            seconds: self.since.elapsed().as_secs_f64(),
+        });
+        self.since = Instant::now();
+    }
+}
+
+/// The timing stage: the builder's path timed as `mode` says; the pieces it was timed in
+/// (blended), the samples and the cycle time. Sets the gripper events' times and the KRL
+/// approximation of the passed tops.
+fn time_path(
+    robot: &Robot,
+    cell: &Cell,
+    b: &mut Builder,
+    mode: TimingMode,
+    corner: &TopCorner,
+) -> Result<(Vec<Piece>, Vec<Point>, f64), PlanError> {
+    Ok(match mode {
+        TimingMode::Stops => (
+            Vec::new(),
+            sample(robot, &b.segments, cell.motion.sample_period),
+            b.segments.iter().map(Segment::duration).sum(),
+        ),
+        TimingMode::Blended => {
+            let mut pieces = std::mem::take(&mut b.pieces);
+            pieces.push(b.current.clone());
+            let (points, total) = timed_blended(robot, cell, b, &pieces, Some(corner))?;
+            (pieces, points, total)
+        }
+    })
+}
+
+/// The point-to-point references of the summary: the same waypoints with a stop at each,
+/// every segment a synchronised joint-space S-curve, and the same as trapezoids \[s\].
+fn reference_cycle_times(robot: &Robot, b: &Builder) -> (f64, f64) {
+    let (mut p2p, mut trapezoids) = (0.0, 0.0);
+    for (seg, &factor) in b.segments.iter().zip(&b.zone_factors) {
+        let (s_curve, trapezoid) = match seg {
+            Segment::Joint { q0, q1, .. } | Segment::Line { q0, q1, .. } => {
+                // the references keep the zones too, as the planned motions do: each segment
+                // capped near the zones, or else slowed as a whole, as its own S-curve needs.
+                // A joint segment is that S-curve, zoned already; a line's is zoned here.
+                let profile = joint_s_curve(q0, q1, &robot.limits);
+                let (capped, slower) = match seg {
+                    Segment::Joint { capped, .. } => (capped.clone(), factor),
+                    _ => match zoned(
+                        robot,
+                        &b.zones,
+                        Segment::Joint {
+                            q0: *q0,
+                            q1: *q1,
+                            profile,
+                            capped: None,
+                        },
+                    ) {
+                        (Segment::Joint { capped, .. }, f) => (capped, f),
+                        (_, f) => (None, f),
+                    },
+                };
+                let trapezoid = joint_trapezoid_duration(q0, q1, &robot.limits);
+                match capped {
+                    // the trapezoid keeps its ratio to the S-curve
+                    Some(c) => (c.duration, c.duration / profile.duration * trapezoid),
+                    None => (slower * profile.duration, slower * trapezoid),
+                }
+            }
+            Segment::Dwell { duration, .. } => (*duration, *duration),
+        };
+        p2p += s_curve;
+        trapezoids += trapezoid;
+    }
+    (p2p, trapezoids)
+}
+
+/// What the validation stage passes on: the samples and cycle time it validated, and its
+/// figures.
+struct Validated {
+    points: Vec<Point>,
+    cycle_time: f64,
+    worst: LimitMargin,
+    speed_zones: Vec<ZoneSpeed>,
+    least: LeastClearance,
+    checks: usize,
+    fallback: bool,
+    line_tops_passed: usize,
+}
+
+/// The validation stage: limits, zones and collisions of the samples; should it refuse a
+/// blended plan with passed tops (a fixture the top rule knows nothing of), the plan is timed
+/// again stopping at every top and validated again.
+fn validate_with_fallback(
+    robot: &Robot,
+    cell: &Cell,
+    b: &mut Builder,
+    mode: TimingMode,
+    pieces: &[Piece],
+    mut points: Vec<Point>,
+    mut cycle_time: f64,
+) -> Result<Validated, PlanError> {
+    let period = cell.motion.sample_period;
+    let zones = b.zones.clone();
+    let validate = |points: &[Point], events: &[Event]| -> Result<_, PlanError> {
+        let worst = validate_limits(robot, points)?;
+        let speed_zones = validate_zones(robot, &zones, points, period)?;
+        let (least, checks) = validate_collisions(cell, robot, points, events)?;
+        Ok((worst, speed_zones, least, checks))
+    };
+    let mut validated = validate(&points, &b.events);
+    let passed = |b: &Builder| {
+        b.top_steps
+            .iter()
+            .filter(|t| {
+                matches!(
+                    b.krl.get(t.2),
+                    Some(KrlStep::Ptp {
+                        approximate: true,
+                        ..
+                    })
+                )
+            })
+            .count()
+    };
+    let mut fallback = false;
+    if validated.is_err() && mode == TimingMode::Blended && passed(b) > 0 {
+        (points, cycle_time) = timed_blended(robot, cell, b, pieces, None)?;
+        validated = validate(&points, &b.events);
+        fallback = true;
+    }
+    let line_tops_passed = passed(b);
+    let (worst, speed_zones, least, checks) = validated?;
+    Ok(Validated {
+        points,
+        cycle_time,
+        worst,
+        speed_zones,
+        least,
+        checks,
+        fallback,
+        line_tops_passed,
+    })
+}
+
+/// The summary of a validated plan.
+fn summary(
+    cell: &Cell,
+    b: &Builder,
+    moves: usize,
+    (p2p, trapezoids): (f64, f64),
+    v: &Validated,
+    started: Instant,
+    stages: Vec<StageTime>,
+) -> Summary {
+    let cycle_time = v.cycle_time;
+    let waypoints = b
+        .krl
+        .iter()
+        .filter(|s| matches!(s, KrlStep::Ptp { .. }))
+        .count();
+    Summary {
+        discs: cell.discs.count,
+        moves,
+        cycle_time,
+        point_to_point_cycle_time: p2p,
+        cycle_time_ratio: if p2p > 0.0 { cycle_time / p2p } else { 1.0 },
+        trapezoid_cycle_time: trapezoids,
+        trapezoid_ratio: if trapezoids > 0.0 {
+            cycle_time / trapezoids
+        } else {
+            1.0
+        },
+        planning_time: started.elapsed().as_secs_f64(),
+        stages,
+        samples: v.points.len(),
+        sample_period: cell.motion.sample_period,
+        waypoints,
+        worst_limit_margin: v.worst.clone(),
+        least_clearance: Some(v.least.clone()),
+        collision_checks: v.checks,
+        line_tops: b.top_steps.len(),
+        line_tops_passed: v.line_tops_passed,
+        line_tops_fallback: v.fallback,
+        speed_zones: v.speed_zones.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::export::EventKind;
+    use crate::pipeline::robot_for;
+    use crate::pipeline::timing::tests::jerk_ratios;
+
+    #[test]
+    fn default_cell_plans_seven_moves_within_limits() {
+        let plan = plan(&Cell::default(), &PlanOptions::default()).unwrap();
+        let s = &plan.output.summary;
+        assert_eq!(s.moves, 7);
+        assert_eq!(plan.output.events.len(), 14);
+        assert!(s.worst_limit_margin.margin >= 0.0);
+        let (reported, between) = jerk_ratios(&plan, &robot_for(&plan.output.cell).unwrap());
+        assert!(
+            reported <= 1.0 + 1e-9 && between <= 1.0 + 1e-6,
+            "{reported} {between}"
+        );
+        assert!(
+            s.cycle_time > 1.0 && s.cycle_time < 60.0,
+            "{}",
+            s.cycle_time
+        );
+        // consecutive samples move every joint by little (no configuration jump)
+        for w in plan.output.points.windows(2) {
+            for i in 0..6 {
+                assert!((w[1].positions[i] - w[0].positions[i]).abs() < 0.05);
+            }
+        }
+        // every pick and place happens with the TCP on the disc's centre
+        let robot = robot_for(&plan.output.cell).unwrap();
+        let mut counts = [3usize, 0, 0];
+        for e in &plan.output.events {
+            let p = plan
+                .output
+                .points
+                .iter()
+                .find(|p| (p.time - e.time).abs() < 0.5 * s.sample_period + 1e-9 || p.time > e.time)
+                .unwrap();
+            let tcp = robot.tcp_pose(&p.positions).translation.vector;
+            let bar = usize::from(e.bar);
+            let level = match e.kind {
+                EventKind::Pick => {
+                    counts[bar - 1] -= 1;
+                    counts[bar - 1]
+                }
+                EventKind::Place => {
+                    counts[bar - 1] += 1;
+                    counts[bar - 1] - 1
+                }
+            };
+            let want = plan.output.cell.disc_center(bar, level).coords;
+            assert!((tcp - want).norm() < 2e-3, "{e:?}: {tcp} vs {want}");
+        }
+        assert_eq!(counts, [0, 0, 3]);
+    }
+}
