@@ -153,30 +153,48 @@ impl Classify for PlanError {
         match self {
             PlanError::Cell(e) => e.fields(),
             PlanError::Unreachable {
-                what,
+                pose,
                 disc,
                 bar,
                 level,
-                reason,
-            } => obj(
-                json!({"pose": what, "disc": disc, "bar": bar, "level": level, "reason": reason}),
-            ),
+                why,
+            } => obj(json!({
+                "pose": pose.to_string(),
+                "disc": disc,
+                "bar": bar,
+                "level": level,
+                "reason": why.as_ref().map(|w| w.to_string()),
+            })),
             PlanError::ConfigurationJump {
-                what,
+                line,
                 disc,
                 bar,
                 joint,
                 jump,
-            } => obj(json!({"line": what, "disc": disc, "bar": bar, "joint": joint, "jump": jump})),
+            } => obj(json!({
+                "line": line.to_string(),
+                "disc": disc,
+                "bar": bar,
+                "joint": joint,
+                "jump": jump,
+            })),
             PlanError::NoTransfer {
-                what,
+                load,
                 disc,
                 bar,
                 iterations,
-            } => obj(json!({"transfer": what, "disc": disc, "bar": bar, "iterations": iterations})),
+            } => obj(json!({
+                "carrying": *load == crate::pipeline::Load::Carrying,
+                "disc": disc,
+                "bar": bar,
+                "iterations": iterations,
+            })),
+            PlanError::CarriedDetourForbidden { disc, bar, .. } => {
+                obj(json!({"disc": disc, "bar": bar}))
+            }
             PlanError::TransferEnds {
-                what, disc, bar, ..
-            } => obj(json!({"transfer": what, "disc": disc, "bar": bar})),
+                load, disc, bar, ..
+            } => obj(json!({"carrying": *load == crate::pipeline::Load::Carrying, "disc": disc, "bar": bar})),
             PlanError::Collision { a, b, time } => {
                 obj(json!({"body_a": a, "body_b": b, "time": time}))
             }
@@ -375,11 +393,11 @@ mod tests {
     #[test]
     fn the_outermost_classified_error_gives_the_kind() {
         let unreachable = PlanError::Unreachable {
-            what: "pick",
+            pose: crate::pipeline::PoseKind::ApproachAbove,
             disc: 1,
             bar: 3,
             level: 0,
-            reason: "no IK solution".into(),
+            why: None,
         };
         let (kind, fields) = classify(&unreachable);
         assert_eq!((kind, kind.exit_code()), (Kind::Infeasible, 1));

@@ -218,56 +218,8 @@ pub fn cell_error(py: Python<'_>, e: &CellError) -> PyErr {
 pub fn plan_error(py: Python<'_>, e: &PlanError) -> PyErr {
     let details = match e {
         PlanError::Cell(c) => return cell_error(py, c),
-        PlanError::Unreachable {
-            what,
-            disc,
-            bar,
-            level,
-            reason,
-        } => {
-            json!({"what": what, "disc": disc, "bar": bar, "level": level, "reason": reason})
-        }
-        PlanError::ConfigurationJump {
-            what,
-            disc,
-            bar,
-            joint,
-            jump,
-        } => {
-            json!({"what": what, "disc": disc, "bar": bar, "joint": joint, "jump": jump})
-        }
-        PlanError::NoTransfer {
-            what,
-            disc,
-            bar,
-            iterations,
-        } => {
-            json!({"what": what, "disc": disc, "bar": bar, "iterations": iterations})
-        }
-        PlanError::TransferEnds {
-            what, disc, bar, ..
-        } => {
-            json!({"what": what, "disc": disc, "bar": bar})
-        }
-        PlanError::Collision { a, b, time } => json!({"a": a, "b": b, "time": time}),
-        PlanError::LimitExceeded {
-            quantity,
-            joint,
-            time,
-            value,
-            limit,
-        } => json!({
-            "quantity": quantity, "joint": joint, "time": time, "value": value, "limit": limit}),
-        PlanError::ZoneSpeedExceeded {
-            zone,
-            time,
-            speed,
-            limit,
-        } => {
-            json!({"zone": zone, "time": time, "speed": speed, "limit": limit})
-        }
-        PlanError::GoalBlocked { avoided, .. } => json!({"avoided": avoided}),
-        _ => json!({}),
+        // the same structured fields as `tamp plan --json` prints
+        _ => Value::Object(planner::failure::classify(e).1),
     };
     raise::<PlanError_>(py, planner::error_chain(e), kind_of(e), details)
 }
