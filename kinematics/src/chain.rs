@@ -90,19 +90,6 @@ pub struct Chain {
     velocity: Vec<f64>,
 }
 
-fn finite3(joint: &str, field: &'static str, v: [f64; 3]) -> Result<(), KinematicsError> {
-    for x in v {
-        if !x.is_finite() {
-            return Err(KinematicsError::NonFiniteUrdfValue {
-                joint: joint.to_string(),
-                field,
-                value: x,
-            });
-        }
-    }
-    Ok(())
-}
-
 /// Rotation of URDF roll-pitch-yaw (fixed axes x, y, z: R = Rz(yaw) Ry(pitch) Rx(roll)).
 fn rpy_rotation(rpy: [f64; 3]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2])
@@ -155,6 +142,7 @@ impl Chain {
             source_name: source_name.clone(),
             message: e.to_string(),
         })?;
+        crate::urdf_checks::unique_names(&robot)?;
         let links: BTreeMap<&str, ()> = robot.links.iter().map(|l| (l.name.as_str(), ())).collect();
         let known = || {
             robot
@@ -198,6 +186,7 @@ impl Chain {
                 });
             }
         }
+        crate::urdf_checks::no_cycles(&robot)?;
         // Walk up from the tip to the base.
         let mut path = Vec::new();
         let mut link = tip_link;
@@ -251,8 +240,7 @@ impl Chain {
                     })
                 }
             };
-            finite3(&j.name, "origin xyz", j.origin.xyz.0)?;
-            finite3(&j.name, "origin rpy", j.origin.rpy.0)?;
+            crate::urdf_checks::origin_in_range(j)?;
             let rot = rpy_rotation(j.origin.rpy.0);
             let origin =
                 Isometry3::from_parts(Translation3::from(Vector3::from(j.origin.xyz.0)), rot);
@@ -277,6 +265,9 @@ impl Chain {
                     }
                 }
                 let continuous = j.joint_type == urdf_rs::JointType::Continuous;
+                if !continuous {
+                    crate::urdf_checks::limit_in_range(j, kind == JointKind::Prismatic)?;
+                }
                 let (lo, hi) = if continuous {
                     (f64::NEG_INFINITY, f64::INFINITY)
                 } else {
@@ -289,7 +280,7 @@ impl Chain {
                         value: f64::NAN,
                     });
                 }
-                if lo > hi {
+                if lo >= hi {
                     return Err(KinematicsError::InvertedLimits {
                         joint: j.name.clone(),
                         lower: lo,
@@ -304,7 +295,9 @@ impl Chain {
                 });
                 lower.push(lo);
                 upper.push(hi);
-                velocity.push(if j.limit.velocity.is_nan() {
+                velocity.push(if continuous && j.limit.velocity.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+                    // A continuous joint's tag may be missing: no URDF speed (the sidecar
+                    // gives one or the robot is refused).
                     f64::INFINITY
                 } else {
                     j.limit.velocity

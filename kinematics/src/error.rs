@@ -73,7 +73,7 @@ pub enum KinematicsError {
         axis: [f64; 3],
     },
     /// A number of the URDF (origin, limit) is NaN or infinite where a finite one is needed.
-    #[error("joint `{joint}`: {field} is {value} (expected a finite number)")]
+    #[error("joint `{joint}`: {field} is {} (expected a finite number)", crate::Readable(*value))]
     NonFiniteUrdfValue {
         /// The joint.
         joint: String,
@@ -82,8 +82,46 @@ pub enum KinematicsError {
         /// The value found.
         value: f64,
     },
+    /// A number of the URDF is finite but outside its physical range.
+    #[error("joint `{joint}`: {field} = {} is out of range: expected {expected}", crate::Readable(*value))]
+    OutOfRange {
+        /// The joint.
+        joint: String,
+        /// Which field.
+        field: &'static str,
+        /// The value found.
+        value: f64,
+        /// The range allowed.
+        expected: &'static str,
+    },
+    /// A moving joint of the chain has no `<limit>` tag.
+    #[error("joint `{joint}` has no `<limit>` tag: a revolute or prismatic joint needs lower, upper and velocity")]
+    MissingLimit {
+        /// The joint.
+        joint: String,
+    },
+    /// Two joints or two links have the same name.
+    #[error("the URDF has {count} {kind}s named `{name}`: names must be unique")]
+    DuplicateName {
+        /// `joint` or `link`.
+        kind: &'static str,
+        /// The name.
+        name: String,
+        /// How often it appears.
+        count: usize,
+    },
+    /// Going from child to parent comes back to a link: the joints do not form a tree.
+    #[error(
+        "the URDF's joints form a cycle through link `{link}` (joint `{joint}`): a tree is needed"
+    )]
+    Cycle {
+        /// A link on the cycle.
+        link: String,
+        /// The joint that closes it.
+        joint: String,
+    },
     /// A joint has a lower limit above its upper limit.
-    #[error("joint `{joint}`: lower limit {lower} is above upper limit {upper}")]
+    #[error("joint `{joint}`: lower limit {} is not below upper limit {}", crate::Readable(*lower), crate::Readable(*upper))]
     InvertedLimits {
         /// The joint.
         joint: String,

@@ -16,12 +16,15 @@ mod error;
 pub mod numeric;
 pub mod opw;
 pub mod pose;
+mod readable;
 pub mod trig;
+mod urdf_checks;
 
 pub use chain::{Chain, ChainJoint, JointKind};
 pub use error::KinematicsError;
 pub use numeric::{NumericIkOptions, NumericIkResult, NumericIkStatus};
 pub use opw::{IkSolution, IkSolutions, Opw, Singularities, Unreachable};
+pub use readable::Readable;
 
 /// Joint values of a six-axis arm \[rad\].
 pub type Joints = [f64; 6];

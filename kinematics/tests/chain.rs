@@ -154,3 +154,79 @@ fn bad_urdfs_get_clear_errors() {
         Err(KinematicsError::OutsideLimits { index: 2, .. })
     ));
 }
+
+/// The Agilus URDF with one substring replaced (the first occurrence).
+fn agilus_with(from: &str, to: &str) -> String {
+    assert!(AGILUS.contains(from), "{from}");
+    AGILUS.replacen(from, to, 1)
+}
+
+#[test]
+fn a_urdf_checked_against_itself_names_the_joint_and_the_fault() {
+    let a1_limit = r#"<limit lower="-2.9670597283903604" upper="2.9670597283903604" velocity="6.283185307179586" effort="0"/>"#;
+    let cases: Vec<(String, &str)> = vec![
+        // NaN speed: named as NaN, not as an infinite limit.
+        (
+            agilus_with(
+                a1_limit,
+                r#"<limit lower="-2.9" upper="2.9" velocity="NaN" effort="0"/>"#,
+            ),
+            "joint `a1`: limit velocity is NaN",
+        ),
+        (agilus_with(a1_limit, ""), "joint `a1` has no `<limit>` tag"),
+        (
+            agilus_with(
+                a1_limit,
+                r#"<limit lower="-2.9" upper="2.9" velocity="0" effort="1"/>"#,
+            ),
+            "joint `a1`: limit velocity = 0 is out of range",
+        ),
+        (
+            agilus_with(
+                a1_limit,
+                r#"<limit lower="-1e9" upper="2.9" velocity="1" effort="1"/>"#,
+            ),
+            "joint `a1`: limit lower = -1e9 is out of range",
+        ),
+        (
+            agilus_with(
+                a1_limit,
+                r#"<limit lower="1" upper="1" velocity="1" effort="1"/>"#,
+            ),
+            "joint `a1`: lower limit 1 is not below upper limit 1",
+        ),
+        (
+            agilus_with(r#"<origin xyz="0 0 0.400""#, r#"<origin xyz="0 0 1e308""#),
+            "joint `a1`: origin xyz z = 1e308 is out of range",
+        ),
+        (
+            agilus_with(r#"<origin xyz="0 0 0.400""#, r#"<origin xyz="0 0 inf""#),
+            "joint `a1`: origin xyz z is inf",
+        ),
+        (
+            agilus_with(r#"<joint name="a2""#, r#"<joint name="a1""#),
+            "2 joints named `a1`",
+        ),
+        (
+            agilus_with(
+                r#"<link name="link_1"/>"#,
+                r#"<link name="link_1"/><link name="link_1"/>"#,
+            ),
+            "2 links named `link_1`",
+        ),
+    ];
+    for (urdf, needle) in cases {
+        let e = Chain::from_urdf_str(&urdf, "base_link", "tool0").unwrap_err();
+        assert!(e.to_string().contains(needle), "{e} (wanted {needle})");
+    }
+    // A cycle off the chain: two extra links that are each other's parent.
+    let cycle = AGILUS.replacen(
+        "</robot>",
+        r#"<link name="x"/><link name="y"/>
+        <joint name="jx" type="fixed"><parent link="y"/><child link="x"/></joint>
+        <joint name="jy" type="fixed"><parent link="x"/><child link="y"/></joint></robot>"#,
+        1,
+    );
+    let e = Chain::from_urdf_str(&cycle, "base_link", "tool0").unwrap_err();
+    assert!(matches!(e, KinematicsError::Cycle { .. }), "{e}");
+}

@@ -38,10 +38,12 @@ pub enum RobotError {
         dof: usize,
     },
     /// A limit is invalid.
-    #[error("joint {joint}: {field} = {value} is invalid: expected {expected}")]
+    #[error("joint A{} (`{name}`): {field} = {} is invalid: expected {expected}", joint + 1, kinematics::Readable(*value))]
     InvalidLimit {
         /// Joint index (0 = A1).
         joint: usize,
+        /// The joint's URDF name.
+        name: String,
         /// Which limit.
         field: &'static str,
         /// The value given.
@@ -50,7 +52,7 @@ pub enum RobotError {
         expected: &'static str,
     },
     /// A value of the sidecar is out of range.
-    #[error("sidecar field `{field}` = {value} is invalid: expected {expected}")]
+    #[error("sidecar field `{field}` = {} is invalid: expected {expected}", kinematics::Readable(*value))]
     InvalidField {
         /// The field, with its path (e.g. `links[2].shapes[0].radius`).
         field: String,
@@ -58,6 +60,34 @@ pub enum RobotError {
         value: f64,
         /// What is allowed.
         expected: &'static str,
+    },
+    /// A field of the sidecar that must be given for this case is missing.
+    #[error("sidecar field `{field}` is missing: {why}")]
+    MissingField {
+        /// The field, with its path.
+        field: String,
+        /// Why it is needed.
+        why: &'static str,
+    },
+    /// A text field of the sidecar has a value that is not one of those allowed.
+    #[error("sidecar field `{field}` = \"{found}\" is invalid: expected {expected}")]
+    InvalidText {
+        /// The field, with its path.
+        field: String,
+        /// The value found (cut to 40 characters).
+        found: String,
+        /// What is allowed.
+        expected: &'static str,
+    },
+    /// The OPW parameters of the sidecar and the URDF chain disagree.
+    #[error("the sidecar's [opw] parameters disagree with the URDF chain: at joints {joints_deg} (degrees) the OPW model puts tool0 {} mm and {}° away from the chain's; check a1 … c4, offsets and sign_corrections (or drop [opw] to use numeric IK)", kinematics::Readable((by_m * 1e4).round() / 10.0), kinematics::Readable((by_rad.to_degrees() * 1e4).round() / 1e4))]
+    OpwMismatch {
+        /// The joint vector where they differ most, formatted.
+        joints_deg: String,
+        /// Position difference \[m\].
+        by_m: f64,
+        /// Rotation difference \[rad\].
+        by_rad: f64,
     },
     /// The sidecar gives geometry for a link that is not on the chain.
     #[error("sidecar gives collision geometry for link `{link}`, which is not on the chain (frames: {known})")]

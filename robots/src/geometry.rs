@@ -148,17 +148,17 @@ impl Shape {
         let bad = |field: &str, value: f64| crate::RobotError::InvalidField {
             field: format!("{what}.{field}"),
             value,
-            expected: "a finite positive length [m]",
+            expected: "a length of 1e-4 … 10 m",
         };
         let pos = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+            if (1e-4..=10.0).contains(&v) {
                 Ok(())
             } else {
                 Err(bad(field, v))
             }
         };
         let fin = |field: &str, v: f64| {
-            if v.is_finite() {
+            if v.abs() <= 10.0 {
                 Ok(())
             } else {
                 Err(bad(field, v))

@@ -12,6 +12,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod consistency;
 mod error;
 pub mod geometry;
 pub mod kuka;
@@ -137,11 +138,11 @@ impl Robot {
             ("limits.acceleration_per_velocity", acc_factor),
             ("limits.jerk_per_acceleration", jerk_factor),
         ] {
-            if !(v.is_finite() && v > 0.0) {
+            if !(0.01..=1000.0).contains(&v) {
                 return Err(RobotError::InvalidField {
                     field: field.to_string(),
                     value: v,
-                    expected: "a finite positive factor [1/s]",
+                    expected: "a factor of 0.01 … 1000 [1/s]",
                 });
             }
         }
@@ -159,7 +160,7 @@ impl Robot {
         if let Some(j) = l.max_jerk {
             limits.max_jerk = j;
         }
-        limits.validate()?;
+        limits.validate_named(chain.joint_names())?;
 
         let opw = match &spec.opw {
             None => None,
@@ -168,6 +169,7 @@ impl Robot {
                 opw.lower = limits.lower;
                 opw.upper = limits.upper;
                 opw.validate()?;
+                consistency::opw_matches_chain(&opw, &chain)?;
                 Some(opw)
             }
         };

@@ -5,6 +5,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::RobotError;
 
+/// Largest magnitude of a position limit \[rad\] (two turns either way).
+pub const MAX_POSITION_RAD: f64 = 4.0 * std::f64::consts::PI;
+
+/// The physical ranges (lowest, highest, as said in errors) of the speed [rad/s], acceleration
+/// [rad/s²] and jerk [rad/s³] of a joint.
+pub const RANGES: [(f64, f64, &str); 3] = [
+    (1e-2, 50.0, "1e-2 … 50 rad/s"),
+    (1e-2, 1e4, "1e-2 … 1e4 rad/s²"),
+    (1e-2, 1e6, "1e-2 … 1e6 rad/s³"),
+];
+
 /// The limits of the six axes, in joint order A1..A6.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointLimits {
@@ -42,34 +53,45 @@ impl JointLimits {
         }
     }
 
-    /// Checks every limit: positions finite with lower < upper, the rest finite and positive.
+    /// Checks every limit against its physical range (see [`RANGES`]): positions within
+    /// ±4π with lower < upper, speeds, accelerations and jerks within their ranges. Joints are
+    /// named A1 … A6 in errors; see [`JointLimits::validate_named`].
     ///
     /// # Errors
     /// [`RobotError::InvalidLimit`] naming the joint and the field.
     pub fn validate(&self) -> Result<(), RobotError> {
+        let names: Vec<String> = (1..=6).map(|i| format!("A{i}")).collect();
+        self.validate_named(&names)
+    }
+
+    /// As [`JointLimits::validate`], the joints named by `names` (their URDF names).
+    ///
+    /// # Errors
+    /// [`RobotError::InvalidLimit`] naming the joint and the field.
+    pub fn validate_named(&self, names: &[String]) -> Result<(), RobotError> {
         for i in 0..6 {
             let bad = |field, value, expected| RobotError::InvalidLimit {
                 joint: i,
+                name: names.get(i).cloned().unwrap_or_default(),
                 field,
                 value,
                 expected,
             };
-            if !self.lower[i].is_finite() {
-                return Err(bad("lower", self.lower[i], "a finite angle [rad]"));
-            }
-            if !self.upper[i].is_finite() {
-                return Err(bad("upper", self.upper[i], "a finite angle [rad]"));
+            for (field, v) in [("lower", self.lower[i]), ("upper", self.upper[i])] {
+                if !(..=MAX_POSITION_RAD).contains(&v.abs()) {
+                    return Err(bad(field, v, "a finite angle within ±4π rad"));
+                }
             }
             if self.lower[i] >= self.upper[i] {
-                return Err(bad("lower", self.lower[i], "below the upper limit"));
+                return Err(bad("upper", self.upper[i], "above the lower limit"));
             }
-            for (field, v) in [
-                ("max_velocity", self.max_velocity[i]),
-                ("max_acceleration", self.max_acceleration[i]),
-                ("max_jerk", self.max_jerk[i]),
+            for (field, v, (lo, hi, expected)) in [
+                ("max_velocity", self.max_velocity[i], RANGES[0]),
+                ("max_acceleration", self.max_acceleration[i], RANGES[1]),
+                ("max_jerk", self.max_jerk[i], RANGES[2]),
             ] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(field, v, "a finite positive number"));
+                if !(lo..=hi).contains(&v) {
+                    return Err(bad(field, v, expected));
                 }
             }
         }

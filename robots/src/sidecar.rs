@@ -96,6 +96,21 @@ pub struct ShapeSpec {
     pub half_height: Option<f64>,
 }
 
+/// Largest offset of a shape in its link frame, or of the TCP in tool0 \[m\].
+pub const MAX_OFFSET_M: f64 = 10.0;
+
+/// Each of `v` finite with |v| ≤ `max`; the field is `name[i]` in errors.
+fn in_range(name: &str, v: &[f64; 3], max: f64, expected: &'static str) -> Result<(), RobotError> {
+    match v.iter().position(|x| !(..=max).contains(&x.abs())) {
+        Some(i) => Err(RobotError::InvalidField {
+            field: format!("{name}[{i}]"),
+            value: v[i],
+            expected,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// A pose from URDF-style xyz and roll-pitch-yaw.
 pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(
@@ -107,20 +122,22 @@ pub fn pose_from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
 impl ShapeSpec {
     /// The shape, validated; `what` names it in errors (e.g. `links[2].shapes[0]`).
     pub fn to_shape(&self, what: &str) -> Result<Shape, RobotError> {
-        let missing = |field: &str| RobotError::InvalidField {
+        let missing = |field: &str| RobotError::MissingField {
             field: format!("{what}.{field}"),
-            value: f64::NAN,
-            expected: "a value (missing for this shape type)",
+            why: "this shape type needs it",
         };
-        for v in self.xyz.iter().chain(self.rpy.iter()) {
-            if !v.is_finite() {
-                return Err(RobotError::InvalidField {
-                    field: format!("{what}.xyz/rpy"),
-                    value: *v,
-                    expected: "finite numbers",
-                });
-            }
-        }
+        in_range(
+            &format!("{what}.xyz"),
+            &self.xyz,
+            MAX_OFFSET_M,
+            "|x| ≤ 10 m",
+        )?;
+        in_range(
+            &format!("{what}.rpy"),
+            &self.rpy,
+            100.0,
+            "|angle| ≤ 100 rad",
+        )?;
         let primitive = match self.kind.as_str() {
             "capsule" => Primitive::Capsule {
                 a: Point3::from(self.a.ok_or_else(|| missing("a"))?),
@@ -140,10 +157,10 @@ impl ShapeSpec {
                 radius: self.radius.ok_or_else(|| missing("radius"))?,
             },
             _ => {
-                return Err(RobotError::InvalidField {
-                    field: format!("{what}.type = \"{}\"", self.kind),
-                    value: f64::NAN,
-                    expected: "one of capsule, cuboid, cylinder, sphere",
+                return Err(RobotError::InvalidText {
+                    field: format!("{what}.type"),
+                    found: self.kind.chars().take(40).collect(),
+                    expected: "one of capsule, cuboid, cylinder, sphere (meshes are not supported: enclose them in these)",
                 })
             }
         };
@@ -159,15 +176,8 @@ impl ShapeSpec {
 impl ToolSpec {
     /// The tool, validated.
     pub fn to_tool(&self) -> Result<Tool, RobotError> {
-        for v in self.xyz.iter().chain(self.rpy.iter()) {
-            if !v.is_finite() {
-                return Err(RobotError::InvalidField {
-                    field: "tool.xyz/rpy".to_string(),
-                    value: *v,
-                    expected: "finite numbers",
-                });
-            }
-        }
+        in_range("tool.xyz", &self.xyz, MAX_OFFSET_M, "|x| ≤ 10 m")?;
+        in_range("tool.rpy", &self.rpy, 100.0, "|angle| ≤ 100 rad")?;
         let gripper = self.gripper.unwrap_or_default();
         gripper.validate()?;
         Ok(Tool {

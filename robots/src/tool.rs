@@ -95,11 +95,11 @@ impl Gripper {
             ("tool.gripper.max_opening", self.max_opening),
         ];
         for (f, v) in fields {
-            if !(v.is_finite() && v > 0.0) {
+            if !(1e-4..=2.0).contains(&v) {
                 return Err(crate::RobotError::InvalidField {
                     field: f.to_string(),
                     value: v,
-                    expected: "a finite positive length [m]",
+                    expected: "a length of 1e-4 … 2 m",
                 });
             }
         }
