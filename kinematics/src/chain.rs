@@ -295,13 +295,17 @@ impl Chain {
                 });
                 lower.push(lo);
                 upper.push(hi);
-                velocity.push(if continuous && j.limit.velocity.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-                    // A continuous joint's tag may be missing: no URDF speed (the sidecar
-                    // gives one or the robot is refused).
-                    f64::INFINITY
-                } else {
-                    j.limit.velocity
-                });
+                velocity.push(
+                    if continuous
+                        && j.limit.velocity.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+                    {
+                        // A continuous joint's tag may be missing: no URDF speed (the sidecar
+                        // gives one or the robot is refused).
+                        f64::INFINITY
+                    } else {
+                        j.limit.velocity
+                    },
+                );
             }
             let v = j.origin.xyz.0;
             let nonzero: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();

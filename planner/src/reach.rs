@@ -235,8 +235,6 @@ pub enum ReachFailure {
         /// By how much \[rad\].
         step: f64,
     },
-    /// The robot has no analytic IK (no OPW parameters).
-    NoAnalyticIk,
     /// The layout itself is invalid (bars overlap, off the table, …).
     InvalidLayout {
         /// The validation error.
@@ -297,7 +295,7 @@ impl ReachFailure {
             | ReachFailure::Collision { bar, .. }
             | ReachFailure::NoTransfer { bar, .. }
             | ReachFailure::TransferBlocked { bar, .. } => Some(*bar),
-            ReachFailure::NoAnalyticIk | ReachFailure::InvalidLayout { .. } => None,
+            ReachFailure::InvalidLayout { .. } => None,
         }
     }
 }
@@ -336,9 +334,6 @@ impl std::fmt::Display for ReachFailure {
                 z * 1e3,
                 step.to_degrees()
             ),
-            ReachFailure::NoAnalyticIk => {
-                f.write_str("the robot has no analytic IK (no OPW parameters)")
-            }
             ReachFailure::InvalidLayout { message } => write!(f, "invalid layout: {message}"),
             ReachFailure::Collision {
                 bar,
@@ -650,12 +645,6 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
             error: None,
         }),
     };
-    if robot.opw.is_none() {
-        report.workable = false;
-        report.reason_text = Some(ReachFailure::NoAnalyticIk.to_string());
-        report.reason = Some(ReachFailure::NoAnalyticIk);
-        return report;
-    }
     // The program `tamp plan` follows by default, and the order in which it first visits the
     // bars: plan meets a bar's failure on its first visit.
     let (spec, learn) = crate::pipeline::task_spec(cell);

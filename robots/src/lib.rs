@@ -17,6 +17,7 @@ mod error;
 pub mod geometry;
 pub mod kuka;
 pub mod limits;
+pub mod numeric_ik;
 pub mod sidecar;
 pub mod tool;
 
@@ -231,26 +232,29 @@ impl Robot {
         self.chain.frames(q, out)
     }
 
-    /// Every analytic IK solution within the limits for a TCP pose in the base frame (the tool
-    /// accounted for). Without OPW parameters the result is empty and says so.
+    /// Every IK solution within the limits for a TCP pose in the base frame (the tool accounted
+    /// for): analytic with OPW parameters, else numeric over every branch (see [`numeric_ik`]).
     pub fn inverse(&self, tcp: &Isometry3<f64>) -> IkSolutions {
         self.inverse_tool0(&(tcp * self.tool.tcp.inverse()))
     }
 
     /// As [`Robot::inverse`], sorted nearest to `near` first; at a wrist singularity A4 keeps
-    /// `near`'s value.
+    /// `near`'s value. Without OPW parameters a solution found from `near` itself within
+    /// [`numeric_ik::NEAR_SHORTCUT_RAD`] is the only one given.
     pub fn inverse_near(&self, tcp: &Isometry3<f64>, near: &Joints) -> IkSolutions {
+        let tool0 = tcp * self.tool.tcp.inverse();
         match self.opw_with_limits() {
-            Some(opw) => opw.inverse_near(&(tcp * self.tool.tcp.inverse()), near),
-            None => IkSolutions::default(),
+            Some(opw) => opw.inverse_near(&tool0, near),
+            None => self.numeric_inverse(&tool0, Some(near)),
         }
     }
 
-    /// Every analytic IK solution within the limits for a tool0 pose.
+    /// Every IK solution within the limits for a tool0 pose (analytic or numeric as
+    /// [`Robot::inverse`]).
     pub fn inverse_tool0(&self, tool0: &Isometry3<f64>) -> IkSolutions {
         match self.opw_with_limits() {
             Some(opw) => opw.inverse(tool0),
-            None => IkSolutions::default(),
+            None => self.numeric_inverse(tool0, None),
         }
     }
 
