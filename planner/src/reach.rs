@@ -66,7 +66,7 @@ pub enum ReachError {
         max: f64,
     },
     /// A grid step that is zero, negative or not finite.
-    #[error("the grid axis {axis} has step {step}: expected a finite step > 0 [m]")]
+    #[error("the grid axis {axis} has step {}: expected a step of at least 1e-4 m", kinematics::Readable(*step))]
     BadStep {
         /// `x` or `y`.
         axis: String,

@@ -27,7 +27,7 @@ pub enum CellError {
         source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A number is not finite.
-    #[error("{field} = {value}: expected a finite number")]
+    #[error("{field} = {}: expected a finite number", kinematics::Readable(*value))]
     NotFinite {
         /// The field, as a path in the file (`bars[0].radius` is bar 1's radius).
         field: String,
@@ -35,7 +35,7 @@ pub enum CellError {
         value: f64,
     },
     /// A number is out of its allowed range.
-    #[error("{field} = {value}: expected {expected}")]
+    #[error("{field} = {}: expected {expected}", kinematics::Readable(*value))]
     OutOfRange {
         /// The field, as a path in the file.
         field: String,

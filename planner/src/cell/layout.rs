@@ -48,8 +48,10 @@ pub struct SpeedZoneSpec {
     /// Its name (errors and the summary use it).
     pub name: String,
     /// Centre of the box [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub center: [f64; 3],
     /// Size along x, y, z [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub size: [f64; 3],
     /// Top speed of the TCP inside [m/s], 0.01 … 10 (ISO 10218-1's reduced speed is 0.25).
     pub max_speed: f64,
@@ -74,8 +76,10 @@ pub struct Fixture {
     /// Its name (collision reports and the scene use it).
     pub name: String,
     /// Centre of the box [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub center: [f64; 3],
     /// Size along x, y, z [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub size: [f64; 3],
 }
 
@@ -85,8 +89,10 @@ pub struct Fixture {
 #[serde(default, deny_unknown_fields)]
 pub struct PoseSpec {
     /// Translation [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub xyz: [f64; 3],
     /// Roll, pitch, yaw [rad].
+    #[serde(deserialize_with = "super::exact::array")]
     pub rpy: [f64; 3],
 }
 
@@ -138,6 +144,7 @@ pub struct ToolSpec {
 #[serde(default, deny_unknown_fields)]
 pub struct GripperSpec {
     /// Body size along tool0 x, y, z [m]; the body spans z = 0 … size z from the flange.
+    #[serde(deserialize_with = "super::exact::array")]
     pub body: [f64; 3],
     /// Finger length below the body [m].
     pub finger_length: f64,
@@ -156,10 +163,12 @@ pub struct GripperSpec {
 #[serde(default, deny_unknown_fields)]
 pub struct Table {
     /// Centre of the table top in x, y [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub center: [f64; 2],
     /// Height of the table top [m].
     pub top: f64,
     /// Size along x, y and thickness [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub size: [f64; 3],
 }
 
@@ -168,6 +177,7 @@ pub struct Table {
 #[serde(default, deny_unknown_fields)]
 pub struct Bar {
     /// Centre of the bar's foot [m].
+    #[serde(deserialize_with = "super::exact::array")]
     pub position: [f64; 3],
     /// Radius [m].
     pub radius: f64,
@@ -275,17 +285,22 @@ pub struct LimitOverrides {
     pub jerk_scale: f64,
     /// Lower position limits A1 … A6 [rad].
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::exact::option_array")]
     pub lower: Option<[f64; 6]>,
     /// Upper position limits A1 … A6 [rad].
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::exact::option_array")]
     pub upper: Option<[f64; 6]>,
     /// Maximum joint speeds [rad/s].
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::exact::option_array")]
     pub max_velocity: Option<[f64; 6]>,
     /// Maximum joint accelerations [rad/s²].
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::exact::option_array")]
     pub max_acceleration: Option<[f64; 6]>,
     /// Maximum joint jerks [rad/s³].
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(deserialize_with = "super::exact::option_array")]
     pub max_jerk: Option<[f64; 6]>,
 }

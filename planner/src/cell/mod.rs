@@ -24,6 +24,7 @@
 
 mod defaults;
 mod error;
+mod exact;
 mod geometry;
 mod layout;
 mod load;
@@ -31,6 +32,7 @@ mod validate;
 
 pub use error::CellError;
 pub use layout::*;
+pub use validate::MAX_COORDINATE_M;
 
 /// How many bars a Hanoi cell has.
 pub const BAR_COUNT: usize = 3;

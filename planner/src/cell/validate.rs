@@ -28,18 +28,53 @@ fn range(field: &str, value: f64, lo: f64, hi: f64, open_low: bool) -> Result<()
         Err(CellError::OutOfRange {
             field: field.to_owned(),
             value,
-            expected: format!("a value in {bracket}{lo}, {hi}]"),
+            expected: format!(
+                "a value in {bracket}{}, {}]",
+                kinematics::Readable(lo),
+                kinematics::Readable(hi)
+            ),
         })
     }
 }
 
-fn positive(field: &str, value: f64, hi: f64) -> Result<(), CellError> {
-    range(field, value, 0.0, hi, true)
+/// Largest coordinate of a position in the cell \[m\].
+pub const MAX_COORDINATE_M: f64 = 100.0;
+
+/// Checks `lo ≤ value ≤ hi`, said as `lo … hi unit`.
+fn within(field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<(), CellError> {
+    finite(field, value)?;
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(CellError::OutOfRange {
+            field: field.to_owned(),
+            value,
+            expected: format!(
+                "{} … {}{unit}",
+                kinematics::Readable(lo),
+                kinematics::Readable(hi)
+            ),
+        })
+    }
 }
 
-fn all_finite(field: &str, values: &[f64]) -> Result<(), CellError> {
+/// Each coordinate finite and within ±[`MAX_COORDINATE_M`].
+fn coordinates(field: &str, values: &[f64]) -> Result<(), CellError> {
     for (i, v) in values.iter().enumerate() {
-        finite(&format!("{field}[{i}]"), *v)?;
+        within(
+            &format!("{field}[{i}]"),
+            *v,
+            -MAX_COORDINATE_M,
+            MAX_COORDINATE_M,
+            " m",
+        )?;
+    }
+    Ok(())
+}
+
+fn all_within(field: &str, values: &[f64], lo: f64, hi: f64, unit: &str) -> Result<(), CellError> {
+    for (i, v) in values.iter().enumerate() {
+        within(&format!("{field}[{i}]"), *v, lo, hi, unit)?;
     }
     Ok(())
 }
@@ -74,26 +109,43 @@ impl Cell {
         if r.urdf.is_some() != r.sidecar.is_some() {
             return Err(CellError::SidecarMismatch);
         }
-        all_finite("robot.base_pose.xyz", &r.base_pose.xyz)?;
-        all_finite("robot.base_pose.rpy", &r.base_pose.rpy)
+        coordinates("robot.base_pose.xyz", &r.base_pose.xyz)?;
+        all_within(
+            "robot.base_pose.rpy",
+            &r.base_pose.rpy,
+            -2.0 * PI,
+            2.0 * PI,
+            " rad",
+        )
     }
 
     fn validate_tool(&self) -> Result<(), CellError> {
         let t = &self.tool;
-        all_finite("tool.tcp.xyz", &t.tcp.xyz)?;
-        all_finite("tool.tcp.rpy", &t.tcp.rpy)?;
+        all_within("tool.tcp.rpy", &t.tcp.rpy, -2.0 * PI, 2.0 * PI, " rad")?;
         for (i, v) in t.tcp.xyz.iter().enumerate() {
             range(&format!("tool.tcp.xyz[{i}]"), *v, -1.0, 1.0, false)?;
         }
         range("tool.grasp_yaw", t.grasp_yaw, -PI, PI, false)?;
         let g = &t.gripper;
         for (i, v) in g.body.iter().enumerate() {
-            positive(&format!("tool.gripper.body[{i}]"), *v, 1.0)?;
+            within(&format!("tool.gripper.body[{i}]"), *v, 1e-4, 1.0, " m")?;
         }
-        positive("tool.gripper.finger_length", g.finger_length, 1.0)?;
-        positive("tool.gripper.finger_width", g.finger_width, 0.5)?;
-        positive("tool.gripper.finger_thickness", g.finger_thickness, 0.5)?;
-        positive("tool.gripper.max_opening", g.max_opening, 1.0)?;
+        within(
+            "tool.gripper.finger_length",
+            g.finger_length,
+            1e-3,
+            1.0,
+            " m",
+        )?;
+        within("tool.gripper.finger_width", g.finger_width, 1e-3, 0.5, " m")?;
+        within(
+            "tool.gripper.finger_thickness",
+            g.finger_thickness,
+            1e-3,
+            0.5,
+            " m",
+        )?;
+        within("tool.gripper.max_opening", g.max_opening, 1e-3, 1.0, " m")?;
         range(
             "tool.gripper.opening_margin",
             g.opening_margin,
@@ -105,10 +157,10 @@ impl Cell {
 
     fn validate_table_and_bars(&self) -> Result<(), CellError> {
         let t = &self.table;
-        all_finite("table.center", &t.center)?;
+        coordinates("table.center", &t.center)?;
         range("table.top", t.top, -2.0, 2.0, false)?;
         for (i, v) in t.size.iter().enumerate() {
-            positive(&format!("table.size[{i}]"), *v, 10.0)?;
+            within(&format!("table.size[{i}]"), *v, 1e-2, 10.0, " m")?;
         }
         if self.bars.len() != BAR_COUNT {
             return Err(CellError::Count {
@@ -118,9 +170,19 @@ impl Cell {
             });
         }
         for (i, b) in self.bars.iter().enumerate() {
-            all_finite(&format!("bars[{i}].position"), &b.position)?;
-            positive(&format!("bars[{i}].radius"), b.radius, 0.2)?;
-            positive(&format!("bars[{i}].height"), b.height, 1.0)?;
+            coordinates(&format!("bars[{i}].position"), &b.position)?;
+            if (b.position[2] - t.top).abs() > 1e-6 {
+                return Err(CellError::OutOfRange {
+                    field: format!("bars[{i}].position[2]"),
+                    value: b.position[2],
+                    expected: format!(
+                        "the height of the table top, table.top = {} m: a bar stands on the table",
+                        kinematics::Readable(t.top)
+                    ),
+                });
+            }
+            within(&format!("bars[{i}].radius"), b.radius, 1e-3, 0.2, " m")?;
+            within(&format!("bars[{i}].height"), b.height, 1e-2, 1.0, " m")?;
             let (x0, x1) = (t.center[0] - t.size[0] / 2.0, t.center[0] + t.size[0] / 2.0);
             let (y0, y1) = (t.center[1] - t.size[1] / 2.0, t.center[1] + t.size[1] / 2.0);
             let (x, y) = (b.position[0], b.position[1]);
@@ -172,7 +234,7 @@ impl Cell {
                 expected: format!("an integer in [1, {MAX_DISCS}]"),
             });
         }
-        positive("discs.thickness", d.thickness, 0.5)?;
+        within("discs.thickness", d.thickness, 1e-3, 0.5, " m")?;
         range("discs.hole_clearance", d.hole_clearance, 0.0, 0.1, false)?;
         match &d.diameters {
             Some(list) => {
@@ -184,12 +246,12 @@ impl Cell {
                     });
                 }
                 for (i, v) in list.iter().enumerate() {
-                    positive(&format!("discs.diameters[{i}]"), *v, 1.0)?;
+                    within(&format!("discs.diameters[{i}]"), *v, 1e-3, 1.0, " m")?;
                 }
             }
             None => {
-                positive("discs.smallest", d.smallest, 1.0)?;
-                positive("discs.largest", d.largest, 1.0)?;
+                within("discs.smallest", d.smallest, 1e-3, 1.0, " m")?;
+                within("discs.largest", d.largest, 1e-3, 1.0, " m")?;
                 if d.count > 1 && d.largest <= d.smallest {
                     return Err(CellError::OutOfRange {
                         field: "discs.largest".into(),
@@ -225,7 +287,7 @@ impl Cell {
         if d.shape == DiscShape::Ring {
             let hole = self.hole_diameter();
             if let Some(h) = d.hole_diameter {
-                positive("discs.hole_diameter", h, 1.0)?;
+                within("discs.hole_diameter", h, 1e-3, 1.0, " m")?;
             }
             for (i, b) in self.bars.iter().enumerate() {
                 if hole <= 2.0 * b.radius {
@@ -267,13 +329,19 @@ impl Cell {
 
     fn validate_motion(&self) -> Result<(), CellError> {
         let m = &self.motion;
-        positive("motion.approach_height", m.approach_height, 0.5)?;
-        positive("motion.line_speed", m.line_speed, 2.0)?;
-        positive("motion.line_acceleration", m.line_acceleration, 20.0)?;
+        within("motion.approach_height", m.approach_height, 1e-3, 0.5, " m")?;
+        within("motion.line_speed", m.line_speed, 1e-3, 2.0, " m/s")?;
+        within(
+            "motion.line_acceleration",
+            m.line_acceleration,
+            1e-2,
+            20.0,
+            " m/s²",
+        )?;
         if let Some(j) = m.line_jerk {
-            positive("motion.line_jerk", j, 2000.0)?;
+            within("motion.line_jerk", j, 0.1, 2000.0, " m/s³")?;
         }
-        positive("motion.sample_period", m.sample_period, 0.1)?;
+        within("motion.sample_period", m.sample_period, 1e-3, 0.1, " s")?;
         range("motion.gripper_dwell", m.gripper_dwell, 0.0, 10.0, false)?;
         range(
             "motion.check_resolution",
@@ -283,15 +351,15 @@ impl Cell {
             false,
         )?;
         for (i, f) in self.obstacles.iter().enumerate() {
-            all_finite(&format!("obstacles[{i}].center"), &f.center)?;
+            coordinates(&format!("obstacles[{i}].center"), &f.center)?;
             for (k, &v) in f.size.iter().enumerate() {
-                positive(&format!("obstacles[{i}].size[{k}]"), v, 10.0)?;
+                within(&format!("obstacles[{i}].size[{k}]"), v, 1e-3, 10.0, " m")?;
             }
         }
         for (i, z) in self.speed_zones.iter().enumerate() {
-            all_finite(&format!("speed_zones[{i}].center"), &z.center)?;
+            coordinates(&format!("speed_zones[{i}].center"), &z.center)?;
             for (k, &v) in z.size.iter().enumerate() {
-                positive(&format!("speed_zones[{i}].size[{k}]"), v, 10.0)?;
+                within(&format!("speed_zones[{i}].size[{k}]"), v, 1e-3, 10.0, " m")?;
             }
             // below 1 cm/s a motion through the zone would take hours of samples
             range(
@@ -319,12 +387,24 @@ impl Cell {
             false,
         )?;
         let l = &self.limits;
-        positive("limits.velocity_scale", l.velocity_scale, 1.0)?;
-        positive("limits.acceleration_scale", l.acceleration_scale, 1.0)?;
-        positive("limits.jerk_scale", l.jerk_scale, 1.0)?;
+        within("limits.velocity_scale", l.velocity_scale, 1e-3, 1.0, "")?;
+        within(
+            "limits.acceleration_scale",
+            l.acceleration_scale,
+            1e-3,
+            1.0,
+            "",
+        )?;
+        within("limits.jerk_scale", l.jerk_scale, 1e-3, 1.0, "")?;
         for (name, v) in [("lower", l.lower), ("upper", l.upper)] {
             if let Some(v) = v {
-                all_finite(&format!("limits.{name}"), &v)?;
+                all_within(
+                    &format!("limits.{name}"),
+                    &v,
+                    -robots::limits::MAX_POSITION_RAD,
+                    robots::limits::MAX_POSITION_RAD,
+                    " rad",
+                )?;
             }
         }
         if let (Some(lo), Some(hi)) = (l.lower, l.upper) {
@@ -338,15 +418,19 @@ impl Cell {
                 }
             }
         }
-        for (name, v) in [
-            ("max_velocity", l.max_velocity),
-            ("max_acceleration", l.max_acceleration),
-            ("max_jerk", l.max_jerk),
+        let [speed, acceleration, jerk] = robots::limits::RANGES;
+        for (name, v, (lo, hi, _)) in [
+            ("max_velocity", l.max_velocity, speed),
+            ("max_acceleration", l.max_acceleration, acceleration),
+            ("max_jerk", l.max_jerk, jerk),
         ] {
             if let Some(v) = v {
-                for (i, x) in v.iter().enumerate() {
-                    positive(&format!("limits.{name}[{i}]"), *x, 1e6)?;
-                }
+                let unit = match name {
+                    "max_velocity" => " rad/s",
+                    "max_acceleration" => " rad/s²",
+                    _ => " rad/s³",
+                };
+                all_within(&format!("limits.{name}"), &v, lo, hi, unit)?;
             }
         }
         Ok(())
@@ -395,7 +479,7 @@ mod tests {
         cell.bars[2].radius = -0.01;
         let e = err(&cell);
         assert!(
-            e.contains("bars[2].radius = -0.01") && e.contains("(0, 0.2]"),
+            e.contains("bars[2].radius = -0.01") && e.contains("0.001 … 0.2 m"),
             "{e}"
         );
         let mut cell = Cell::default();

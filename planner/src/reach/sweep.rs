@@ -34,13 +34,19 @@ impl GridAxis {
     /// # Errors
     /// [`ReachError::BadStep`], [`ReachError::EmptyGrid`], [`ReachError::BadGrid`].
     pub fn validate(&self, axis: &str) -> Result<(), ReachError> {
-        if !(self.min.is_finite() && self.max.is_finite()) {
+        let limit = crate::cell::MAX_COORDINATE_M;
+        if !((-limit..=limit).contains(&self.min) && (-limit..=limit).contains(&self.max)) {
             return Err(ReachError::BadGrid {
-                text: format!("{axis}={}:{}:{}", self.min, self.max, self.step),
-                expected: "finite MIN and MAX [m]",
+                text: format!(
+                    "{axis}={}:{}:{}",
+                    kinematics::Readable(self.min),
+                    kinematics::Readable(self.max),
+                    kinematics::Readable(self.step)
+                ),
+                expected: "MIN and MAX within ±100 m",
             });
         }
-        if !(self.step.is_finite() && self.step > 0.0) {
+        if !(self.step.is_finite() && self.step >= 1e-4) {
             return Err(ReachError::BadStep {
                 axis: axis.to_owned(),
                 step: self.step,
@@ -56,9 +62,11 @@ impl GridAxis {
         Ok(())
     }
 
-    /// Number of values.
+    /// Number of values (saturating: an axis too fine to count gives `u64::MAX`, which
+    /// [`SweepSpec::validate`] refuses).
     pub fn count(&self) -> u64 {
-        ((self.max - self.min) / self.step + 1e-9).floor() as u64 + 1
+        let steps = ((self.max - self.min) / self.step + 1e-9).floor();
+        (steps.min(u64::MAX as f64) as u64).saturating_add(1)
     }
 
     /// The `i`-th value \[m\] (computed, not accumulated).
