@@ -12,10 +12,12 @@
 //! ```
 #![warn(missing_docs)]
 
+mod consistency;
 mod error;
 pub mod geometry;
 pub mod kuka;
 pub mod limits;
+pub mod numeric_ik;
 pub mod sidecar;
 pub mod tool;
 
@@ -137,11 +139,11 @@ impl Robot {
             ("limits.acceleration_per_velocity", acc_factor),
             ("limits.jerk_per_acceleration", jerk_factor),
         ] {
-            if !(v.is_finite() && v > 0.0) {
+            if !(0.01..=1000.0).contains(&v) {
                 return Err(RobotError::InvalidField {
                     field: field.to_string(),
                     value: v,
-                    expected: "a finite positive factor [1/s]",
+                    expected: "a factor of 0.01 … 1000 [1/s]",
                 });
             }
         }
@@ -159,7 +161,7 @@ impl Robot {
         if let Some(j) = l.max_jerk {
             limits.max_jerk = j;
         }
-        limits.validate()?;
+        limits.validate_named(chain.joint_names())?;
 
         let opw = match &spec.opw {
             None => None,
@@ -168,6 +170,7 @@ impl Robot {
                 opw.lower = limits.lower;
                 opw.upper = limits.upper;
                 opw.validate()?;
+                consistency::opw_matches_chain(&opw, &chain)?;
                 Some(opw)
             }
         };
@@ -229,26 +232,29 @@ impl Robot {
         self.chain.frames(q, out)
     }
 
-    /// Every analytic IK solution within the limits for a TCP pose in the base frame (the tool
-    /// accounted for). Without OPW parameters the result is empty and says so.
+    /// Every IK solution within the limits for a TCP pose in the base frame (the tool accounted
+    /// for): analytic with OPW parameters, else numeric over every branch (see [`numeric_ik`]).
     pub fn inverse(&self, tcp: &Isometry3<f64>) -> IkSolutions {
         self.inverse_tool0(&(tcp * self.tool.tcp.inverse()))
     }
 
     /// As [`Robot::inverse`], sorted nearest to `near` first; at a wrist singularity A4 keeps
-    /// `near`'s value.
+    /// `near`'s value. Without OPW parameters a solution found from `near` itself within
+    /// [`numeric_ik::NEAR_SHORTCUT_RAD`] is the only one given.
     pub fn inverse_near(&self, tcp: &Isometry3<f64>, near: &Joints) -> IkSolutions {
+        let tool0 = tcp * self.tool.tcp.inverse();
         match self.opw_with_limits() {
-            Some(opw) => opw.inverse_near(&(tcp * self.tool.tcp.inverse()), near),
-            None => IkSolutions::default(),
+            Some(opw) => opw.inverse_near(&tool0, near),
+            None => self.numeric_inverse(&tool0, Some(near)),
         }
     }
 
-    /// Every analytic IK solution within the limits for a tool0 pose.
+    /// Every IK solution within the limits for a tool0 pose (analytic or numeric as
+    /// [`Robot::inverse`]).
     pub fn inverse_tool0(&self, tool0: &Isometry3<f64>) -> IkSolutions {
         match self.opw_with_limits() {
             Some(opw) => opw.inverse(tool0),
-            None => IkSolutions::default(),
+            None => self.numeric_inverse(tool0, None),
         }
     }
 
