@@ -162,27 +162,42 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     let closed = lines[1..].iter().filter(|l| l.ends_with(",1")).count();
     assert!(closed > 0 && closed < points.len());
 
-    // KRL
+    // KRL: the main program calls one module; lines are LIN to E6POS, transfers PTP
     let src = read(&out, "HANOI.src");
     let dat = read(&out, "HANOI.dat");
+    let module = read(&out, "HANOI_M01.src");
+    let module_dat = read(&out, "HANOI_M01.dat");
     let waypoints = summary["waypoints"].as_u64().unwrap() as usize;
-    assert_eq!(dat.matches("DECL E6AXIS XP").count(), waypoints);
-    assert_eq!(src.matches("  PTP XP").count(), waypoints);
-    assert_eq!(src.matches("= TRUE ; pick").count(), 7);
-    assert_eq!(src.matches("= FALSE ; place").count(), 7);
-    assert_eq!(src.matches("\n  WAIT SEC ").count(), 14);
+    let points_written =
+        module_dat.matches("DECL E6AXIS XP").count() + module_dat.matches("DECL E6POS XP").count();
+    assert_eq!(points_written, waypoints);
+    assert_eq!(module_dat.matches("DECL E6POS XP").count(), 28);
+    assert_eq!(module.matches("\nLIN XP").count(), 28);
+    assert_eq!(
+        module.matches("\nPTP XP").count() + module.matches("\nLIN XP").count(),
+        waypoints
+    );
+    assert_eq!(module.matches("$OUT[1] = TRUE").count(), 7);
+    assert_eq!(module.matches("$OUT[1] = FALSE").count(), 7);
+    assert_eq!(module.matches("\nWAIT SEC ").count(), 14);
     assert!(src.contains("DEF HANOI( )") && src.trim_end().ends_with("END"));
+    assert!(src.contains("\nHANOI_M01( )\n") && src.contains("\nPTP XHOME\n"));
     assert!(dat.contains("DEFDAT HANOI PUBLIC") && dat.trim_end().ends_with("ENDDAT"));
-    // the first KRL point is the first sample, in degrees
+    let krl = &summary["krl"];
+    assert_eq!(krl["modules"], 1);
+    assert!(krl["max_line_deviation"].as_f64().unwrap() <= 1e-4);
+    assert!(krl["least_clearance"].as_f64().unwrap() > 0.0);
+    // the first KRL point (HOME and XP1) is the first sample, in degrees
     let q0: Vec<f64> = points[0]["positions"]
         .as_array()
         .unwrap()
         .iter()
         .map(|v| v.as_f64().unwrap().to_degrees())
         .collect();
-    assert!(dat.contains(&format!("XP1={{A1 {:.4},A2 {:.4},", q0[0], q0[1])));
+    assert!(module_dat.contains(&format!("XP1={{A1 {:.4},A2 {:.4},", q0[0], q0[1])));
+    assert!(dat.contains(&format!("XHOME={{A1 {:.4},A2 {:.4},", q0[0], q0[1])));
     // nothing else in the folder, nothing left beside it
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 4);
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 6);
     assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
 
     // same inputs, same bytes (the wall-clock planning time aside)
@@ -190,7 +205,13 @@ fn plan_on_the_default_cell_writes_every_file_complete_and_consistent() {
     assert!(tamp(&["plan", "-q", "-o", again.to_str().unwrap()])
         .status
         .success());
-    for f in ["trajectory.csv", "HANOI.src", "HANOI.dat"] {
+    for f in [
+        "trajectory.csv",
+        "HANOI.src",
+        "HANOI.dat",
+        "HANOI_M01.src",
+        "HANOI_M01.dat",
+    ] {
         assert_eq!(read(&out, f), read(&again, f), "{f} differs");
     }
     let strip = |dir: &Path| {
@@ -349,4 +370,50 @@ fn a_robot_of_ones_own_from_urdf_and_sidecar_plans_like_the_built_in_one() {
     assert_eq!(r.status.code(), Some(2));
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("agilus.toml"), "{err}");
+}
+
+#[test]
+fn krl_names_are_checked_and_a_bad_one_writes_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("o");
+    let o = out.to_str().unwrap();
+    for name in ["bad-name", "A_NAME_OF_TWENTY_FIVE_CHR", "9LIVES"] {
+        let run = tamp(&["plan", "-q", "--discs", "1", "--krl-name", name, "-o", o]);
+        assert_eq!(run.status.code(), Some(2), "{name}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains("krl.name") && err.contains(name), "{err}");
+    }
+    // a speed zone's name with a newline would have injected a program line
+    let cell = root.path().join("cell.toml");
+    std::fs::write(
+        &cell,
+        "[[speed_zones]]\nname = \"window\\nPTP {A1 90}\"\ncenter = [0.6, 0.0, 0.2]\nsize = [0.1, 0.1, 0.1]\nmax_speed = 0.1\n",
+    )
+    .unwrap();
+    let run = tamp(&["plan", "-q", "--cell", cell.to_str().unwrap(), "-o", o]);
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("speed_zones[0].name"), "{err}");
+    assert!(!out.exists());
+    // a good name names the files
+    let run = tamp(&[
+        "plan",
+        "-q",
+        "--discs",
+        "1",
+        "--krl-name",
+        "TOWER_1",
+        "-o",
+        o,
+    ]);
+    assert!(run.status.success());
+    for f in [
+        "TOWER_1.src",
+        "TOWER_1.dat",
+        "TOWER_1_M01.src",
+        "TOWER_1_M01.dat",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    assert!(read(&out, "TOWER_1.src").contains("DEF TOWER_1( )"));
 }

@@ -1,5 +1,6 @@
 //! The whole pipeline of `tamp plan` (learning, IK, lines, timing, validation at 1 mm, scene)
-//! on the default cell, for 3 and 6 discs, on one thread; and rendering the files.
+//! on the default cell, for 3 and 6 discs, on one thread; rendering the files; and making the KRL
+//! program of 6 discs (written, read back, its motion checked).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use planner::cell::Cell;
@@ -26,7 +27,16 @@ fn pipeline(c: &mut Criterion) {
     g.finish();
     let p = plan(&Cell::default(), &PlanOptions::default()).unwrap();
     c.bench_function("render_all/3", |b| {
-        b.iter(|| planner::export::render_all(&p.output))
+        b.iter(|| planner::export::render_all(&p.output, None).unwrap())
+    });
+    // writing the KRL program of n = 6, reading it back and checking its motion
+    let six = PlanOptions {
+        discs: Some(6),
+        ..PlanOptions::default()
+    };
+    let p6 = plan(&Cell::default(), &six).unwrap();
+    c.bench_function("krl/6", |b| {
+        b.iter(|| planner::export::krl::from_plan(&p6.output).unwrap())
     });
 }
 

@@ -60,6 +60,9 @@ pub struct Cell {
     /// by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<SpeedZoneSpec>,
+    /// The KRL program: name, HOME, gripper I/O, modules, approximation, payload.
+    #[serde(default)]
+    pub krl: crate::export::krl::settings::KrlSettings,
 }
 
 /// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an
@@ -445,6 +448,7 @@ impl Default for Cell {
             limits: LimitOverrides::default(),
             obstacles: Vec::new(),
             speed_zones: Vec::new(),
+            krl: Default::default(),
         }
     }
 }
@@ -453,6 +457,9 @@ impl Default for Cell {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CellError {
+    /// A KRL setting, or a name that would reach the KRL program, is not allowed.
+    #[error(transparent)]
+    Krl(#[from] crate::export::krl::settings::KrlSettingsError),
     /// The file could not be read.
     #[error("cannot read cell file {}", path.display())]
     Read {
@@ -851,6 +858,7 @@ impl Cell {
         self.validate_table_and_bars()?;
         self.validate_discs()?;
         self.validate_motion()?;
+        self.krl.validate(self)?;
         Ok(())
     }
 

@@ -2050,6 +2050,7 @@ pub fn plan_with_progress(
         line_tops_passed,
         line_tops_fallback: fallback,
         speed_zones,
+        krl: None,
     };
     let output = PlanOutput {
         joint_names: robot.chain.joint_names().to_vec(),

@@ -20,7 +20,8 @@ pub struct Args {
     /// Number of discs (overrides the cell's discs.count).
     #[arg(long, value_name = "N")]
     pub discs: Option<usize>,
-    /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat (replaced whole).
+    /// Output folder: trajectory.json, trajectory.csv, the KRL program NAME.src/.dat and its
+    /// modules NAME_Mnn.src/.dat (replaced whole).
     #[arg(
         short = 'o',
         long = "output",
@@ -42,6 +43,10 @@ pub struct Args {
     /// moves, i.e. the cycle time; implies motion feasibility).
     #[arg(long, value_name = "COSTS", default_value = "moves", value_parser = ["moves", "time"])]
     pub task_costs: String,
+    /// Name of the KRL program (overrides the cell's krl.name): a letter, then letters,
+    /// digits or `_`, at most 24 characters.
+    #[arg(long, value_name = "NAME")]
+    pub krl_name: Option<String>,
     /// Print nothing on success.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -63,6 +68,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => Cell::default(),
     };
     args.limits.apply_to_cell(&mut cell)?;
+    if let Some(name) = &args.krl_name {
+        cell.krl.name = name.clone();
+    }
     let options = PlanOptions {
         discs: args.discs,
         timing: if args.timing == "stops" {
@@ -96,8 +104,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    let plan = result.context("cannot plan the cell")?;
-    export::write_all(&args.output, &plan.output)?;
+    let mut plan = result.context("cannot plan the cell")?;
+    let krl = export::krl::from_plan(&plan.output).context("cannot write the KRL program")?;
+    plan.output.summary.krl = Some(krl.summary.clone());
+    export::write_all(&args.output, &plan.output, Some(&krl))?;
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
         let input = planner::report::from_plan(

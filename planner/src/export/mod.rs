@@ -1,5 +1,5 @@
-//! The exporters: `trajectory.json`, `trajectory.csv`, `HANOI.src` and `HANOI.dat` from one
-//! [`PlanOutput`].
+//! The exporters: `trajectory.json`, `trajectory.csv` and the KRL program (`HANOI.src`,
+//! `HANOI.dat` and its modules, [`krl`]) from one [`PlanOutput`].
 //!
 //! [`write_all`] builds every file in a temporary folder beside the target and renames it into
 //! place, so that nothing is written when anything fails. Same output, same bytes: floats are
@@ -222,6 +222,9 @@ pub struct Summary {
     /// How fast the TCP went in each reduced-speed zone of the cell (none: no zones).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<ZoneSpeed>,
+    /// The KRL program's figures, once it is written and checked ([`krl::from_plan`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub krl: Option<krl::KrlSummary>,
 }
 
 /// How fast the TCP went in a reduced-speed zone, over the written samples.
@@ -307,6 +310,9 @@ pub enum ExportError {
         #[source]
         source: std::io::Error,
     },
+    /// The KRL program could not be made.
+    #[error("KRL program")]
+    Krl(#[from] krl::KrlError),
     /// The target exists and is not a folder.
     #[error("output {} exists and is not a folder", path.display())]
     NotAFolder {
@@ -323,28 +329,43 @@ fn io<'a>(action: &'static str, path: &'a Path) -> impl FnOnce(std::io::Error) -
     }
 }
 
-/// The files [`write_all`] writes, by name.
-pub const FILES: [&str; 4] = [
-    "trajectory.json",
-    "trajectory.csv",
-    "HANOI.src",
-    "HANOI.dat",
-];
+/// The files [`write_all`] writes besides the KRL program's.
+pub const FILES: [&str; 2] = ["trajectory.json", "trajectory.csv"];
 
-/// Every file's name and bytes.
-pub fn render_all(plan: &PlanOutput) -> Vec<(&'static str, String)> {
-    let (src, dat) = krl::render(plan);
-    vec![
-        (FILES[0], json::render(plan)),
-        (FILES[1], csv::render(plan)),
-        (FILES[2], src),
-        (FILES[3], dat),
-    ]
+/// Every file's name and bytes: the KRL program of `plan` (made and checked by
+/// [`krl::from_plan`] when `krl` is `None`), its figures also in the summary of
+/// `trajectory.json`.
+pub fn render_all(
+    plan: &PlanOutput,
+    krl: Option<&krl::KrlProgram>,
+) -> Result<Vec<(String, String)>, ExportError> {
+    let made;
+    let krl = match krl {
+        Some(k) => k,
+        None => {
+            made = krl::from_plan(plan)?;
+            &made
+        }
+    };
+    let mut with = plan.clone();
+    with.summary.krl = Some(krl.summary.clone());
+    let mut files = vec![
+        (FILES[0].to_string(), json::render(&with)),
+        (FILES[1].to_string(), csv::render(plan)),
+    ];
+    files.extend(krl.files.iter().cloned());
+    Ok(files)
 }
 
-/// Writes every file into `dir`: first into a temporary folder beside it, then renamed into
-/// place (an existing `dir` is replaced). On error nothing is left behind.
-pub fn write_all(dir: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
+/// Writes every file into `dir` (the KRL program `krl`, or made by [`krl::from_plan`]): first
+/// into a temporary folder beside it, then renamed into place (an existing `dir` is
+/// replaced). On error nothing is left behind.
+pub fn write_all(
+    dir: &Path,
+    plan: &PlanOutput,
+    krl: Option<&krl::KrlProgram>,
+) -> Result<(), ExportError> {
+    let files = render_all(plan, krl)?;
     if dir.exists() && !dir.is_dir() {
         return Err(ExportError::NotAFolder {
             path: dir.to_owned(),
@@ -360,19 +381,19 @@ pub fn write_all(dir: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = write_into(&tmp, plan).and_then(|()| swap_into_place(&tmp, dir));
+    let result = write_into(&tmp, &files).and_then(|()| swap_into_place(&tmp, dir));
     if result.is_err() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
     result
 }
 
-fn write_into(tmp: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
+fn write_into(tmp: &Path, files: &[(String, String)]) -> Result<(), ExportError> {
     if tmp.exists() {
         std::fs::remove_dir_all(tmp).map_err(io("remove", tmp))?;
     }
     std::fs::create_dir(tmp).map_err(io("create", tmp))?;
-    for (name, text) in render_all(plan) {
+    for (name, text) in files {
         let path = tmp.join(name);
         std::fs::write(&path, text).map_err(io("write", &path))?;
     }
@@ -494,6 +515,7 @@ pub(crate) mod tests {
                 line_tops_passed: 0,
                 line_tops_fallback: false,
                 speed_zones: Vec::new(),
+                krl: None,
             },
             scene: Scene {
                 frame: "base_link".into(),
@@ -561,6 +583,23 @@ pub(crate) mod tests {
         }
     }
 
+    /// A stand-in KRL program (the write path does not look into it).
+    fn sample_krl() -> krl::KrlProgram {
+        krl::KrlProgram {
+            files: vec![("HANOI.src".into(), "DEF HANOI( )\nEND\n".into())],
+            summary: krl::KrlSummary {
+                name: "HANOI".into(),
+                modules: 1,
+                motions: 2,
+                corners_approximated: 3,
+                corners_reduced: 0,
+                least_clearance: 0.004,
+                least_clearance_bodies: ["link_6".into(), "bar_1".into()],
+                max_line_deviation: 0.0,
+            },
+        }
+    }
+
     #[test]
     fn write_all_renames_into_place_and_replaces_an_old_folder() {
         let root = tempfile::tempdir().unwrap();
@@ -568,8 +607,8 @@ pub(crate) mod tests {
         std::fs::create_dir(&out).unwrap();
         std::fs::write(out.join("stale.txt"), "old").unwrap();
         let plan = sample_plan();
-        write_all(&out, &plan).unwrap();
-        for f in FILES {
+        write_all(&out, &plan, Some(&sample_krl())).unwrap();
+        for f in FILES.iter().chain(&["HANOI.src"]) {
             assert!(out.join(f).is_file(), "{f}");
         }
         assert!(!out.join("stale.txt").exists());
@@ -583,7 +622,7 @@ pub(crate) mod tests {
         let out = root.path().join("out");
         std::fs::write(&out, "not a folder").unwrap();
         assert!(matches!(
-            write_all(&out, &sample_plan()),
+            write_all(&out, &sample_plan(), Some(&sample_krl())),
             Err(ExportError::NotAFolder { .. })
         ));
         assert_eq!(std::fs::read_dir(root.path()).unwrap().count(), 1);
@@ -591,8 +630,10 @@ pub(crate) mod tests {
 
     #[test]
     fn same_plan_same_bytes() {
-        let a = render_all(&sample_plan());
-        let b = render_all(&sample_plan());
+        let a = render_all(&sample_plan(), Some(&sample_krl())).unwrap();
+        let b = render_all(&sample_plan(), Some(&sample_krl())).unwrap();
         assert_eq!(a, b);
+        let json = &a[0].1;
+        assert!(json.contains("\"corners_approximated\": 3"), "{json}");
     }
 }

@@ -1,0 +1,639 @@
+//! A model of the controller's motion for a [`Program`] read back from its files, checked
+//! against the cell's collision world.
+//!
+//! - `PTP` is joint-linear (a KR C4 synchronises the axes of a PTP motion: every axis starts and
+//!   stops together along the straight line in joint space).
+//! - `LIN` is Cartesian-linear with the start's orientation (`$ORI_TYPE = #CONSTANT`), walked
+//!   through the inverse kinematics every millimetre from the configuration the robot is in;
+//!   the configuration must stay the one of the target's Status (no jump of an axis; the
+//!   Turn may change where an axis passes 0, as the controller's does), the line must end in
+//!   the IK solution of the target's Status and Turn, and the target's orientation must be
+//!   the start's.
+//! - An approximated corner at `P` (the end of one motion, the start of the next) is the
+//!   region `{a + b − P}` for every `a` on the incoming motion from where blending may begin
+//!   to `P`, and every `b` on the outgoing one from `P` to where blending may end: whatever
+//!   mix of the two motions the controller runs, each axis between its values on the two
+//!   motions, is in it. Blending may begin, with `C_PTP`, no earlier than `$APO.CPTP` % of
+//!   half of the longer of the two PTP motions (in the largest axis) before `P`, and, with
+//!   `C_DIS`, `$APO.CDIS` before `P` along the line; it ends as far after `P`; and never
+//!   beyond half of either motion (the controller's own limit), which is also what is taken
+//!   for the other motion of a corner between a `LIN` and a `PTP`.
+//!
+//! What is checked: every PTP in the world with the cell's clearances; every LIN in the world
+//! the plan's own validation uses (no clearances: the fingers reach around the disc at the
+//! grasp); every corner region with the clearances, the carried disc attached (the carried
+//! disc with `clearances.carried`). A region is proven free by subdivision: at the centre
+//! of a part of it, every pair is further apart than its clearance plus twice the bound on
+//! how far any point moves within the part (each axis' spread times its reach), or the part
+//! is small enough that no point moves more than `motion.check_resolution` and its centre is
+//! free (the guarantee of `check_motion`).
+
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use robots::Robot;
+
+use super::program::{Approx, Program, Step, Target};
+use crate::cell::Cell;
+use crate::export::Joints;
+
+/// Largest joint step between two IK points of a LIN \[rad\]; more is a change of
+/// configuration.
+const MAX_LIN_JUMP: f64 = 0.1;
+
+/// Largest joint gap between the end of a walked LIN and its target's IK solution \[rad\]
+/// (the start's orientation is kept and the points are rounded to 1e-4°).
+const END_GAP: f64 = 1e-4;
+
+/// Step along a LIN when it is walked \[m\].
+const LIN_STEP: f64 = 0.001;
+
+/// Largest displacement bound of a part of a corner region at which its distances are
+/// measured \[m\].
+const QUERY_BOUND: f64 = 0.03;
+
+/// Most parts a corner region is cut into before it counts as not proven.
+const MAX_PARTS: usize = 4000;
+
+/// The flange frame of KUKA (x out of the flange) in tool0 (z out of the flange): tool0 =
+/// FLANGE · Ry(90°).
+pub fn flange_to_tool0() -> Isometry3<f64> {
+    Isometry3::from_parts(
+        nalgebra::Translation3::identity(),
+        UnitQuaternion::from_euler_angles(0.0, std::f64::consts::FRAC_PI_2, 0.0),
+    )
+}
+
+/// Why the program's motion is not safe, or cannot be modelled.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CheckError {
+    /// A motion's path touches something.
+    #[error("{module} XP{point}: the {kind} motion's path brings {a} within its clearance of {b}")]
+    Collision {
+        /// The module.
+        module: String,
+        /// The point (XPn) the motion goes to.
+        point: usize,
+        /// `PTP` or `LIN`.
+        kind: &'static str,
+        /// One body.
+        a: String,
+        /// The other.
+        b: String,
+    },
+    /// A LIN target or step has no IK solution in the target's configuration.
+    #[error("{module} XP{point}: {reason}")]
+    Kinematics {
+        /// The module.
+        module: String,
+        /// The point.
+        point: usize,
+        /// Why.
+        reason: String,
+    },
+    /// The collision world refused a state.
+    #[error("collision world")]
+    World(#[from] motion::world::WorldError),
+}
+
+/// What the check found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckReport {
+    /// The least distance along the motions (every PTP end and every tenth LIN point) and at
+    /// the corner regions' parts, between the robot (links, gripper) and anything else, the
+    /// carried disc's own pairs not counted (as the plan's validation) \[m\].
+    pub least_clearance: f64,
+    /// The two bodies of it.
+    pub least_pair: (String, String),
+    /// Corners written approximated and followed by a motion.
+    pub approximated: usize,
+    /// The approximated corners checked and not proven free: (module, step, whether a
+    /// smaller approximation gives the same region: go straight to an exact stop).
+    pub failed: Vec<(usize, usize, bool)>,
+    /// The largest horizontal distance of a LIN's TCP from the vertical through its target
+    /// \[m\] (every approach and retreat line is vertical).
+    pub max_line_deviation: f64,
+}
+
+/// A motion of the model: the joint path from the previous configuration, as a polyline.
+struct Path {
+    joints: Vec<Joints>,
+    lin: bool,
+    tcp: Vec<Vector3<f64>>,
+}
+
+/// The two worlds of the check, kept in step at the gripper.
+struct Worlds<'a> {
+    exact: motion::world::CollisionWorld,
+    clear: motion::world::CollisionWorld,
+    cell: &'a Cell,
+    robot_bodies: Vec<String>,
+    statics: Vec<String>,
+    discs: Vec<(String, Isometry3<f64>)>,
+    held: Option<usize>,
+    /// Where the held disc's centre is from the TCP.
+    offset: Vector3<f64>,
+}
+
+impl<'a> Worlds<'a> {
+    fn new(cell: &'a Cell, robot: &Robot) -> Result<Self, CheckError> {
+        let exact = crate::pipeline::collision_world(cell, robot).map_err(world_err)?;
+        let clear = crate::pipeline::planning_world(cell, robot).map_err(world_err)?;
+        let names: Vec<String> = exact.body_names().iter().map(|s| s.to_string()).collect();
+        let is_static = |n: &str| {
+            n == "table"
+                || n.starts_with("bar_")
+                || n.starts_with("disc_")
+                || cell.obstacles.iter().any(|f| f.name == n)
+        };
+        let n = cell.discs.count;
+        let discs = (1..=n)
+            .map(|d| {
+                let c = cell.disc_center(1, n - d);
+                (format!("disc_{d}"), Isometry3::translation(c.x, c.y, c.z))
+            })
+            .collect();
+        Ok(Self {
+            exact,
+            clear,
+            cell,
+            robot_bodies: names.iter().filter(|n| !is_static(n)).cloned().collect(),
+            statics: names.iter().filter(|n| is_static(n)).cloned().collect(),
+            discs,
+            held: None,
+            offset: Vector3::zeros(),
+        })
+    }
+
+    /// The gripper closes (picks the disc whose centre is nearest the TCP) or opens.
+    fn gripper(&mut self, close: bool, q: &Joints, tcp: &Vector3<f64>) -> Result<(), String> {
+        if close {
+            let (k, d) = self
+                .discs
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| Some(*k) != self.held)
+                .map(|(k, (_, p))| (k, (p.translation.vector - tcp).norm()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .ok_or("the gripper closes with no disc in the cell")?;
+            if d > self.cell.discs.thickness {
+                return Err(format!("the gripper closes {d:.4} m from the nearest disc"));
+            }
+            let name = self.discs[k].0.clone();
+            self.exact
+                .attach_obstacle(&name, q)
+                .map_err(|e| e.to_string())?;
+            self.clear
+                .attach_obstacle(&name, q)
+                .map_err(|e| e.to_string())?;
+            for s in self.statics.iter().filter(|s| **s != name) {
+                self.clear
+                    .set_clearance(&name, s, self.cell.clearances.carried)
+                    .map_err(|e| e.to_string())?;
+            }
+            self.held = Some(k);
+            self.offset = self.discs[k].1.translation.vector - tcp;
+        } else {
+            let k = self
+                .held
+                .take()
+                .ok_or("the gripper opens holding nothing")?;
+            let name = self.exact.detach_to_world(q).map_err(|e| e.to_string())?;
+            self.clear.detach_to_world(q).map_err(|e| e.to_string())?;
+            for r in &self.robot_bodies {
+                self.clear
+                    .set_clearance(r, &name, self.cell.clearances.robot)
+                    .map_err(|e| e.to_string())?;
+            }
+            let c = tcp + self.offset;
+            self.discs[k].1 = Isometry3::translation(c.x, c.y, c.z);
+        }
+        Ok(())
+    }
+
+    /// The least distance of the robot to anything but the carried disc's pairs, at `q`.
+    fn least(&self, q: &Joints, best: &mut (f64, (String, String))) -> Result<(), CheckError> {
+        let carried = self.exact.attached().map(str::to_owned);
+        for d in self.exact.closest_pairs(q, best.0.min(0.1))? {
+            if carried
+                .as_deref()
+                .is_some_and(|c| d.body_a == c || d.body_b == c)
+            {
+                continue;
+            }
+            if d.distance < best.0 {
+                *best = (d.distance, (d.body_a, d.body_b));
+            }
+            break;
+        }
+        Ok(())
+    }
+}
+
+fn world_err(e: crate::pipeline::PlanError) -> CheckError {
+    match e {
+        crate::pipeline::PlanError::World(w) => CheckError::World(w),
+        other => CheckError::Kinematics {
+            module: String::new(),
+            point: 0,
+            reason: crate::error_chain(&other),
+        },
+    }
+}
+
+fn rad(q: &[f64; 6]) -> Joints {
+    q.map(f64::to_radians)
+}
+
+/// The model's geometry: where TCP poses in `$BASE` are in the robot's frame, and tool0 → TCP.
+struct Geometry<'a> {
+    robot: &'a Robot,
+    opw: &'a kinematics::Opw,
+    base: Isometry3<f64>,
+    tcp: Isometry3<f64>,
+}
+
+impl Geometry<'_> {
+    fn tcp_of(&self, q: &Joints) -> Isometry3<f64> {
+        self.robot.tool0_pose(q) * self.tcp
+    }
+
+    /// IK of a TCP pose (robot frame) near `near`, with the program's tool.
+    fn ik_near(&self, pose: &Isometry3<f64>, near: &Joints) -> Option<Joints> {
+        let tool0 = pose * self.tcp.inverse();
+        let sols = self
+            .robot
+            .inverse_near(&(tool0 * self.robot.tool.tcp), near);
+        sols.solutions.first().map(|s| s.joints)
+    }
+
+    /// The joints of an E6POS target: the IK solution of its Status and Turn.
+    fn target_joints(&self, pose: &Isometry3<f64>, s: u32, t: u32) -> Option<Joints> {
+        let tool0 = pose * self.tcp.inverse();
+        self.robot
+            .inverse_tool0(&tool0)
+            .solutions
+            .into_iter()
+            .map(|sol| sol.joints)
+            .find(|q| {
+                let (st, tu) = self.opw.status_turn(q);
+                // a joint at 0 (within rounding) may carry either Turn bit
+                let free: u8 = (0..6).filter(|&j| q[j].abs() < 1e-7).map(|j| 1 << j).sum();
+                u32::from(st) == s && (u32::from(tu) ^ t) & !u32::from(free) == 0
+            })
+    }
+
+    /// The LIN from `q0` to the E6POS target, walked.
+    fn lin(&self, q0: &Joints, target: &Target) -> Result<(Path, f64), String> {
+        let Target::Pos { frame, s, t } = target else {
+            return Err("a LIN to an E6AXIS point".into());
+        };
+        let goal = self.base * frame.to_isometry();
+        let end = self
+            .target_joints(&goal, *s, *t)
+            .ok_or_else(|| format!("no IK solution with Status {s} and Turn {t}"))?;
+        let start = self.tcp_of(q0);
+        if start.rotation.angle_to(&goal.rotation) > 1e-3_f64.to_radians().max(2e-5) {
+            return Err(
+                "the LIN target's orientation is not the start's ($ORI_TYPE #CONSTANT)".into(),
+            );
+        }
+        let delta = goal.translation.vector - start.translation.vector;
+        let steps = ((delta.norm() / LIN_STEP).ceil() as usize).max(1);
+        let mut q = *q0;
+        let mut joints = vec![q];
+        let mut tcp = vec![start.translation.vector];
+        let vertical = goal.translation.vector;
+        let mut deviation: f64 = 0.0;
+        for k in 1..=steps {
+            let p = Isometry3::from_parts(
+                nalgebra::Translation3::from(
+                    start.translation.vector + delta * (k as f64 / steps as f64),
+                ),
+                start.rotation,
+            );
+            let next = self
+                .ik_near(&p, &q)
+                .ok_or("a point of the line is out of reach")?;
+            if (0..6).any(|j| (next[j] - q[j]).abs() > MAX_LIN_JUMP)
+                || u32::from(self.opw.status_turn(&next).0) != *s
+            {
+                return Err("the line changes the configuration".into());
+            }
+            q = next;
+            let at = self.tcp_of(&q).translation.vector;
+            deviation = deviation.max((at.x - vertical.x).hypot(at.y - vertical.y));
+            joints.push(q);
+            tcp.push(at);
+        }
+        let gap = (0..6).map(|j| (q[j] - end[j]).abs()).fold(0.0, f64::max);
+        if gap > END_GAP {
+            return Err(format!(
+                "the line ends {gap:.2e} rad from its target's configuration (Status {s}, Turn {t})"
+            ));
+        }
+        *joints.last_mut().expect("walked") = end;
+        let d0 = start.translation.vector;
+        deviation = deviation.max((d0.x - vertical.x).hypot(d0.y - vertical.y));
+        Ok((
+            Path {
+                joints,
+                lin: true,
+                tcp,
+            },
+            deviation,
+        ))
+    }
+}
+
+/// The value of a polyline at parameter `u` ∈ \[0, 1\] (uniform over its segments).
+fn at(poly: &[Joints], u: f64) -> Joints {
+    let n = poly.len() - 1;
+    if n == 0 {
+        return poly[0];
+    }
+    let x = (u * n as f64).clamp(0.0, n as f64);
+    let i = (x.floor() as usize).min(n - 1);
+    let f = x - i as f64;
+    std::array::from_fn(|j| poly[i][j] + f * (poly[i + 1][j] - poly[i][j]))
+}
+
+/// Per axis, how far the polyline strays from its value at `uc` over `[u0, u1]`.
+fn spread(poly: &[Joints], u0: f64, u1: f64, uc: f64) -> Joints {
+    let c = at(poly, uc);
+    let n = (poly.len() - 1).max(1) as f64;
+    let mut out = [0.0; 6];
+    let mut visit = |q: Joints| {
+        for j in 0..6 {
+            out[j] = f64::max(out[j], (q[j] - c[j]).abs());
+        }
+    };
+    visit(at(poly, u0));
+    visit(at(poly, u1));
+    let (i0, i1) = ((u0 * n).ceil() as usize, (u1 * n).floor() as usize);
+    for q in poly.iter().take(i1 + 1).skip(i0) {
+        visit(*q);
+    }
+    out
+}
+
+/// The largest clearance of any pair of `world`.
+fn max_clearance(world: &motion::world::CollisionWorld) -> f64 {
+    let names = world.body_names();
+    let mut c: f64 = 0.0;
+    for (i, a) in names.iter().enumerate() {
+        for b in &names[i + 1..] {
+            c = c.max(world.clearance(a, b));
+        }
+    }
+    c
+}
+
+/// Whether every state `a + b − p` (`a` on `inc`, `b` on `out`) is free in `world` with its
+/// clearances, and the least margin seen.
+fn region_free(
+    world: &motion::world::CollisionWorld,
+    inc: &[Joints],
+    out: &[Joints],
+    p: &Joints,
+    resolution: f64,
+) -> Result<bool, CheckError> {
+    let reach = world.joint_reach();
+    let max_clearance = max_clearance(world);
+    let mut stack = vec![(0.0, 1.0, 0.0, 1.0)];
+    let mut parts = 0;
+    while let Some((u0, u1, v0, v1)) = stack.pop() {
+        parts += 1;
+        if parts > MAX_PARTS {
+            return Ok(false);
+        }
+        let (uc, vc) = (0.5 * (u0 + u1), 0.5 * (v0 + v1));
+        let (a, b) = (at(inc, uc), at(out, vc));
+        let q: Joints = std::array::from_fn(|j| a[j] + b[j] - p[j]);
+        let (sa, sb) = (spread(inc, u0, u1, uc), spread(out, v0, v1, vc));
+        let ba: f64 = (0..6).map(|j| sa[j] * reach[j]).sum();
+        let bb: f64 = (0..6).map(|j| sb[j] * reach[j]).sum();
+        let bound = ba + bb;
+        if world.in_collision(&q).is_some() {
+            return Ok(false);
+        }
+        if bound <= resolution {
+            continue;
+        }
+        // a static pair moves apart by at most the bound, a self pair by twice it; a part
+        // that large is cut without asking (its pairs are rarely that far apart)
+        if bound <= QUERY_BOUND
+            && world
+                .closest_pairs(&q, 2.0 * bound + max_clearance)?
+                .iter()
+                .all(|d| {
+                    let k = if d.frame_b.is_some() { 2.0 } else { 1.0 };
+                    d.distance - d.clearance > k * bound
+                })
+        {
+            continue;
+        }
+        if ba >= bb {
+            stack.push((u0, uc, v0, v1));
+            stack.push((uc, u1, v0, v1));
+        } else {
+            stack.push((u0, u1, v0, vc));
+            stack.push((u0, u1, vc, v1));
+        }
+    }
+    Ok(true)
+}
+
+/// Where blending may begin on `inc` (ending at the corner) and end on `out` (starting
+/// there): the parts of the two paths, as polylines from the begin to the corner and from the
+/// corner to the end.
+fn blend_parts(inc: &Path, out: &Path, approx: Approx) -> (Vec<Joints>, Vec<Joints>) {
+    let axis_len = |p: &Path| {
+        let (a, b) = (p.joints[0], p.joints[p.joints.len() - 1]);
+        (0..6).map(|j| (b[j] - a[j]).abs()).fold(0.0, f64::max)
+    };
+    // fraction of each path (from the corner) the blend may use
+    let (fi, fo) = match approx {
+        Approx::Ptp(c) if !inc.lin && !out.lin => {
+            let d = c / 100.0 * 0.5 * axis_len(inc).max(axis_len(out));
+            let f = |p: &Path| {
+                let l = axis_len(p);
+                if l > 0.0 {
+                    (d / l).min(0.5)
+                } else {
+                    0.5
+                }
+            };
+            (f(inc), f(out))
+        }
+        Approx::Dis(d) if inc.lin => {
+            let len = (inc.tcp[inc.tcp.len() - 1] - inc.tcp[0]).norm();
+            let f = if len > 0.0 {
+                (d * 1e-3 / len).min(0.5)
+            } else {
+                0.5
+            };
+            (f, 0.5)
+        }
+        _ => (0.5, 0.5),
+    };
+    let cut = |poly: &[Joints], from: f64, to: f64| -> Vec<Joints> {
+        let n = poly.len() - 1;
+        let mut v = vec![at(poly, from)];
+        for (i, q) in poly.iter().enumerate() {
+            let u = i as f64 / n.max(1) as f64;
+            if u > from && u < to {
+                v.push(*q);
+            }
+        }
+        v.push(at(poly, to));
+        v
+    };
+    (cut(&inc.joints, 1.0 - fi, 1.0), cut(&out.joints, 0.0, fo))
+}
+
+/// What [`check`] checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scope<'a> {
+    /// Every motion and every approximated corner.
+    All,
+    /// Only these approximated corners, (module, step) (an earlier check of the same points
+    /// checked the motions and the other corners).
+    Corners(&'a [(usize, usize)]),
+}
+
+/// Checks `program` (read back from its files) in `cell` with `robot`, in `scope`.
+///
+/// # Errors
+/// [`CheckError`]: a motion that touches something, a LIN the robot cannot follow.
+pub fn check(
+    program: &Program,
+    robot: &Robot,
+    cell: &Cell,
+    scope: Scope,
+) -> Result<CheckReport, CheckError> {
+    let corners_only = scope != Scope::All;
+    let wanted = |m: usize, k: usize| match scope {
+        Scope::All => true,
+        Scope::Corners(c) => c.contains(&(m, k)),
+    };
+    let Some(opw) = robot.opw.as_ref() else {
+        return Err(CheckError::Kinematics {
+            module: program.name.clone(),
+            point: 0,
+            reason: "the robot has no analytic inverse kinematics for its LIN targets".into(),
+        });
+    };
+    let g = Geometry {
+        robot,
+        opw,
+        base: cell.robot.base_pose.to_isometry().inverse() * program.base.to_isometry(),
+        tcp: flange_to_tool0().inverse() * program.tool.to_isometry(),
+    };
+    let mut w = Worlds::new(cell, robot)?;
+    let resolution = cell.motion.check_resolution;
+    let mut q = rad(&program.home);
+    let mut least = (f64::INFINITY, (String::new(), String::new()));
+    let mut report = CheckReport {
+        least_clearance: 0.0,
+        least_pair: Default::default(),
+        approximated: 0,
+        failed: Vec::new(),
+        max_line_deviation: 0.0,
+    };
+    for (m, (module, steps)) in program.modules.iter().enumerate() {
+        let mut point = 0;
+        let mut prev: Option<(Path, Approx, usize)> = None;
+        for (k, step) in steps.iter().enumerate() {
+            match step {
+                Step::Move {
+                    lin,
+                    target,
+                    approx,
+                    ..
+                } => {
+                    point += 1;
+                    let kin = |reason: String| CheckError::Kinematics {
+                        module: module.clone(),
+                        point,
+                        reason,
+                    };
+                    let path = if *lin {
+                        let (path, dev) = g.lin(&q, target).map_err(kin)?;
+                        report.max_line_deviation = report.max_line_deviation.max(dev);
+                        path
+                    } else {
+                        let Target::Axis(t) = target else {
+                            return Err(kin("a PTP to an E6POS point".into()));
+                        };
+                        let q1 = rad(t);
+                        Path {
+                            joints: vec![q, q1],
+                            lin: false,
+                            tcp: vec![
+                                g.tcp_of(&q).translation.vector,
+                                g.tcp_of(&q1).translation.vector,
+                            ],
+                        }
+                    };
+                    if !corners_only {
+                        let world = if *lin { &w.exact } else { &w.clear };
+                        for (i, pair) in path.joints.windows(2).enumerate() {
+                            let c = world.check_motion(&pair[0], &pair[1], resolution)?;
+                            if let Some(c) = c.collision {
+                                return Err(CheckError::Collision {
+                                    module: module.clone(),
+                                    point,
+                                    kind: if *lin { "LIN" } else { "PTP" },
+                                    a: c.contact.a,
+                                    b: c.contact.b,
+                                });
+                            }
+                            if i % 10 == 0 {
+                                w.least(&pair[0], &mut least)?;
+                            }
+                        }
+                        w.least(&path.joints[path.joints.len() - 1], &mut least)?;
+                    }
+                    if let Some((inc, a, at_step)) = prev.take().filter(|p| wanted(m, p.2)) {
+                        let (pa, pb) = blend_parts(&inc, &path, a);
+                        let t0 = std::time::Instant::now();
+                        let free = region_free(&w.clear, &pa, &pb, &q, resolution)?;
+                        if std::env::var_os("TAMP_DEBUG_KRL").is_some() {
+                            eprintln!("corner {module} step {at_step} {a:?} lin {}->{}: free {free} in {:.1} ms", inc.lin, path.lin, t0.elapsed().as_secs_f64() * 1e3);
+                        }
+                        if !free {
+                            report.failed.push((m, at_step, !inc.lin && path.lin));
+                        }
+                    }
+                    q = path.joints[path.joints.len() - 1];
+                    if *approx != Approx::Exact {
+                        report.approximated += 1;
+                        prev = Some((path, *approx, k));
+                    }
+                }
+                Step::Gripper { close, .. } => {
+                    if let Some((_, _, at_step)) = prev.take() {
+                        // an approximation before an output: the controller stops there
+                        report.failed.push((m, at_step, true));
+                        report.approximated -= 1;
+                    }
+                    let tcp = g.tcp_of(&q).translation.vector;
+                    w.gripper(*close, &q, &tcp)
+                        .map_err(|reason| CheckError::Kinematics {
+                            module: module.clone(),
+                            point,
+                            reason,
+                        })?;
+                }
+            }
+        }
+        if let Some((_, _, at_step)) = prev {
+            // approximated into the end of a module: not modelled
+            report.failed.push((m, at_step, true));
+            report.approximated -= 1;
+        }
+    }
+    report.least_clearance = least.0;
+    report.least_pair = least.1;
+    Ok(report)
+}

@@ -1,0 +1,477 @@
+//! The KRL program for a KR C4: `NAME.src`/`NAME.dat` and its modules `NAME_Mnn.src`/`.dat`,
+//! whose motion is the checked path.
+//!
+//! - Approach and retreat lines are `LIN` motions to E6POS points (TCP in `$BASE`, with the
+//!   Status and Turn of the planned configuration, so the controller keeps it); transfers
+//!   are `PTP` motions to E6AXIS points (degrees).
+//! - `$BASE` is the cell's `robot.base_pose` (so that, with the controller's `$ROBROOT` set to
+//!   the same pose, `$BASE` is the robot's base frame the cell is described in); `$TOOL` the
+//!   cell's TCP in KUKA's FLANGE frame (x out of the flange: tool0 = FLANGE · Ry(90°), the
+//!   ROS-Industrial convention); `$LOAD` the cell's `krl.payload`, by default the gripper's
+//!   assumed mass halfway to the TCP plus the heaviest disc at the TCP.
+//! - Speeds from the plan: `$VEL_AXIS` of each PTP is the planned peak speed of its segment in
+//!   % of the axis limit (the controller's own limits are the published ones, so these
+//!   percentages mean the same to both); `$VEL.CP` of each LIN the cell's `line_speed` [m/s],
+//!   lower inside a speed zone the line passes. `$ACC.CP` is the cell's `line_acceleration`
+//!   [m/s²] (an absolute value). `$ACC_AXIS` is left at the controller's `BAS(#INITMOV)`
+//!   value: KUKA publishes no axis acceleration, so a percentage of one would mean
+//!   something different to the controller than to the plan. The controller times every
+//!   motion itself: the program's cycle time is not the planned one (stream
+//!   `trajectory.csv` over RSI for that); its PATH is the one checked here.
+//! - Approximation only where checked ([`check`]): a corner the plan passes without stopping
+//!   is written `C_PTP` (`krl.cptp`) between two PTP motions or `C_DIS` (`krl.cdis`) at the
+//!   top of a retreat; the program is written, read back ([`reader`]), and its motion
+//!   modelled and checked; a corner whose region is not proven free gets half, a quarter,
+//!   then an exact stop. The top of an approach (a PTP into a LIN) is an exact stop: the
+//!   published data bound the blend on the line's side by nothing smaller than half the
+//!   line, and that region reaches the bar (the check refused most such corners).
+//! - Structure: `BAS(#INITMOV, 0)`, the settings, a first PTP from wherever the robot stands
+//!   to HOME (`krl.home`, by default the plan's first configuration: that PTP is the only
+//!   motion not checked, start near HOME), then one call per module of at most
+//!   `krl.max_motion_lines` motions; modules end at a gripper step where they can, else
+//!   with an exact stop. The gripper is `$OUT[krl.gripper_output]` (TRUE closes), followed
+//!   by `WAIT FOR` the feedback input with a `$TIMER` timeout that halts the program, or by
+//!   `WAIT SEC` the dwell.
+
+pub mod check;
+pub mod program;
+pub mod reader;
+pub mod settings;
+pub mod writer;
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use self::program::{Approx, Frame, Load, Program, Step, Target, Wait};
+use super::{GripperAction, KrlStep, PlanOutput};
+
+/// Halvings of an approximation tried before an exact stop.
+const HALVINGS: usize = 2;
+
+/// The figures of the KRL program.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KrlSummary {
+    /// The main program's name.
+    pub name: String,
+    /// Modules called from it.
+    pub modules: usize,
+    /// Motion instructions (HOME's not counted).
+    pub motions: usize,
+    /// Corners the plan passes that the program approximates, as checked.
+    pub corners_approximated: usize,
+    /// Of the corners the plan passes, those written smaller or as exact stops because the
+    /// check did not prove the approximation free.
+    pub corners_reduced: usize,
+    /// The program's own least clearance (the model's motion) \[m\].
+    pub least_clearance: f64,
+    /// Its two bodies.
+    pub least_clearance_bodies: [String; 2],
+    /// The largest distance of a LIN's TCP from its vertical \[m\].
+    pub max_line_deviation: f64,
+}
+
+/// The files and figures of the KRL program.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KrlProgram {
+    /// File name and text, the main program first.
+    pub files: Vec<(String, String)>,
+    /// The figures.
+    pub summary: KrlSummary,
+}
+
+/// Why no KRL program was written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum KrlError {
+    /// The robot could not be loaded.
+    #[error("robot for the KRL program")]
+    Plan(#[from] crate::pipeline::PlanError),
+    /// The settings or a name are not allowed.
+    #[error("KRL settings")]
+    Settings(#[from] settings::KrlSettingsError),
+    /// The written text does not read back (a bug of the writer).
+    #[error("the written KRL does not read back")]
+    Read(#[from] reader::ReadError),
+    /// The program's motion is not safe even with exact stops.
+    #[error("the KRL program's motion fails its check")]
+    Check(#[from] check::CheckError),
+    /// The plan's steps are not the pattern the exporter knows.
+    #[error("the plan's KRL steps: {0}")]
+    Steps(String),
+}
+
+/// One motion as built from the plan, before it is written.
+struct Planned {
+    step: Step,
+    /// What the plan allows: the corner is passed.
+    wanted: Approx,
+}
+
+fn zone_speed(cell: &crate::cell::Cell, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let mut v = cell.motion.line_speed;
+    for z in &cell.speed_zones {
+        let inside = (0..=20).any(|k| {
+            let p = a + (b - a) * (k as f64 / 20.0);
+            (0..3).all(|i| (p[i] - z.center[i]).abs() <= z.size[i] / 2.0)
+        });
+        if inside {
+            v = v.min(z.max_speed);
+        }
+    }
+    v
+}
+
+/// The program's steps from the plan's: a step right before or after a gripper step is a line
+/// (it must be vertical: its ends' TCPs one above the other), written LIN to an E6POS point;
+/// every other is a PTP.
+fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned>, KrlError> {
+    let cell = &plan.cell;
+    let k = &cell.krl;
+    let opw = robot
+        .opw
+        .as_ref()
+        .ok_or_else(|| KrlError::Steps("the robot has no analytic IK (Status, Turn)".into()))?;
+    let base = cell.robot.base_pose.to_isometry();
+    let mut out = Vec::new();
+    let mut prev: Option<crate::export::Joints> = None;
+    let n = plan.krl.len();
+    for (i, s) in plan.krl.iter().enumerate() {
+        match s {
+            KrlStep::Ptp {
+                target,
+                approximate,
+                vel_axis,
+                ..
+            } => {
+                let near_gripper = |j: Option<usize>| {
+                    j.and_then(|j| plan.krl.get(j))
+                        .is_some_and(|s| matches!(s, KrlStep::Gripper { .. }))
+                };
+                let lin = near_gripper(Some(i + 1)) || near_gripper(i.checked_sub(1));
+                let last = i + 1 == n
+                    || plan.krl[i + 1..]
+                        .iter()
+                        .all(|s| !matches!(s, KrlStep::Ptp { .. }));
+                let step = if lin {
+                    let from = prev.ok_or_else(|| steps_error("a line with no start"))?;
+                    let (a, b) = (robot.tcp_pose(&from), robot.tcp_pose(target));
+                    let (ta, tb) = (a.translation.vector, b.translation.vector);
+                    if (ta.x - tb.x).hypot(ta.y - tb.y) > 1e-4 {
+                        return Err(steps_error("a line that is not vertical"));
+                    }
+                    let (st, tu) = opw.status_turn(target);
+                    Step::Move {
+                        lin: true,
+                        target: Target::Pos {
+                            frame: Frame::from_isometry(&(base.inverse() * base * b)),
+                            s: u32::from(st),
+                            t: u32::from(tu),
+                        },
+                        approx: Approx::Exact,
+                        vel_axis: [0.0; 6],
+                        vel_cp: zone_speed(cell, &ta, &tb),
+                    }
+                } else {
+                    Step::Move {
+                        lin: false,
+                        target: Target::Axis(target.map(f64::to_degrees)),
+                        approx: Approx::Exact,
+                        vel_axis: vel_axis.map(f64::from),
+                        vel_cp: 0.0,
+                    }
+                };
+                // the top of an approach: KUKA bounds the blend of a PTP into a LIN on the LIN's
+                // side by nothing smaller than half the line, a region that reaches down to the
+                // bar: an exact stop (see the module docs)
+                let into_line = !lin && near_gripper(Some(i + 2)) && !near_gripper(Some(i + 1));
+                let wanted = match (*approximate && !last && !into_line, lin) {
+                    (false, _) => Approx::Exact,
+                    (true, false) => Approx::Ptp(k.cptp),
+                    (true, true) => Approx::Dis(k.cdis * 1e3),
+                };
+                out.push(Planned { step, wanted });
+                prev = Some(*target);
+            }
+            KrlStep::Gripper { action, dwell, .. } => {
+                let close = *action == GripperAction::Close;
+                let input = if close { k.closed_input } else { k.open_input };
+                let wait = match input {
+                    Some(input) => Wait::Input {
+                        input,
+                        timeout: k.input_timeout,
+                        timer: k.timer,
+                    },
+                    None => Wait::Sec(*dwell),
+                };
+                out.push(Planned {
+                    step: Step::Gripper {
+                        output: k.gripper_output,
+                        close,
+                        wait,
+                    },
+                    wanted: Approx::Exact,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn steps_error(what: &str) -> KrlError {
+    KrlError::Steps(what.into())
+}
+
+/// Splits the steps into modules of at most `max` motions: at the last gripper step where
+/// one is in the module, else after an exact stop.
+fn split(steps: Vec<Planned>, max: usize) -> Vec<Vec<Planned>> {
+    let mut modules = Vec::new();
+    let mut cur: Vec<Planned> = Vec::new();
+    let moves = |v: &[Planned]| {
+        v.iter()
+            .filter(|p| matches!(p.step, Step::Move { .. }))
+            .count()
+    };
+    for p in steps {
+        if matches!(p.step, Step::Move { .. }) && moves(&cur) >= max {
+            match cur
+                .iter()
+                .rposition(|p| matches!(p.step, Step::Gripper { .. }))
+            {
+                Some(g) => {
+                    let tail = cur.split_off(g + 1);
+                    modules.push(cur);
+                    cur = tail;
+                }
+                None => {
+                    if let Some(last) = cur.last_mut() {
+                        last.wanted = Approx::Exact;
+                    }
+                    modules.push(std::mem::take(&mut cur));
+                }
+            }
+        }
+        cur.push(p);
+    }
+    if !cur.is_empty() {
+        modules.push(cur);
+    }
+    modules
+}
+
+/// The steps of a module with the approximation of each at its level.
+fn with_levels(steps: &[Planned], levels: &[usize]) -> Vec<Step> {
+    steps
+        .iter()
+        .zip(levels)
+        .map(|(p, &l)| match &p.step {
+            Step::Move {
+                lin,
+                target,
+                vel_axis,
+                vel_cp,
+                ..
+            } => Step::Move {
+                lin: *lin,
+                target: *target,
+                approx: with_level(p.wanted, l),
+                vel_axis: *vel_axis,
+                vel_cp: *vel_cp,
+            },
+            other => other.clone(),
+        })
+        .collect()
+}
+
+fn with_level(wanted: Approx, level: usize) -> Approx {
+    let f = 0.5f64.powi(level as i32);
+    match wanted {
+        _ if level > HALVINGS => Approx::Exact,
+        Approx::Exact => Approx::Exact,
+        Approx::Ptp(c) => Approx::Ptp((c * f).round().max(1.0)),
+        Approx::Dis(d) => Approx::Dis(((d * f) * 100.0).round() / 100.0),
+    }
+}
+
+/// The KRL program of `plan`: built from the plan's steps, written, read back and checked;
+/// the corners the check does not prove are reduced until it does.
+///
+/// # Errors
+/// [`KrlError`]: a setting or name not allowed, the robot, or a motion that fails its check
+/// with exact stops too.
+pub fn from_plan(plan: &PlanOutput) -> Result<KrlProgram, KrlError> {
+    let cell = &plan.cell;
+    cell.krl.validate(cell)?;
+    let robot = crate::pipeline::robot_for(cell)?;
+    let modules = split(planned_steps(plan, &robot)?, cell.krl.max_motion_lines);
+    let name = cell.krl.name.clone();
+    let first = modules
+        .iter()
+        .flatten()
+        .find_map(|p| match p.step {
+            Step::Move {
+                target: Target::Axis(q),
+                ..
+            } => Some(q),
+            _ => None,
+        })
+        .ok_or_else(|| steps_error("no motion"))?;
+    let tcp = robot.tool.tcp;
+    let payload = cell.krl.payload(cell, tcp.translation.vector.norm());
+    let f = check::flange_to_tool0();
+    let com = f * nalgebra::Point3::from(Vector3::from(payload.center_of_mass));
+    let j = f.rotation * Vector3::from(payload.inertia);
+    let mut program = Program {
+        name: name.clone(),
+        base: Frame::from_isometry(&cell.robot.base_pose.to_isometry()),
+        tool: Frame::from_isometry(&(f * tcp)),
+        load: Load {
+            mass: payload.mass,
+            center: Frame {
+                xyz: [com.x * 1e3, com.y * 1e3, com.z * 1e3],
+                abc: [0.0; 3],
+            },
+            inertia: [j.x.abs(), j.y.abs(), j.z.abs()],
+        },
+        acc_cp: cell.motion.line_acceleration,
+        home: cell
+            .krl
+            .home
+            .map(|h| h.map(f64::to_degrees))
+            .unwrap_or(first),
+        home_vel: 20.0,
+        modules: Vec::new(),
+    };
+    let mut levels: Vec<Vec<usize>> = modules.iter().map(|m| vec![0; m.len()]).collect();
+    let mut reduced = 0;
+    let mut first: Option<check::CheckReport> = None;
+    let mut recheck: Vec<(usize, usize)> = Vec::new();
+    let approximated = loop {
+        program.modules = modules
+            .iter()
+            .enumerate()
+            .map(|(m, steps)| {
+                (
+                    writer::module_name(&name, m),
+                    with_levels(steps, &levels[m]),
+                )
+            })
+            .collect();
+        let read = reader::read(&writer::render(&program, &[]), &name)?;
+        let scope = match first {
+            None => check::Scope::All,
+            Some(_) => check::Scope::Corners(&recheck),
+        };
+        let report = check::check(&read, &robot, cell, scope)?;
+        let failed = report.failed.clone();
+        let approximated = report.approximated;
+        first.get_or_insert(report);
+        if failed.is_empty() {
+            break approximated;
+        }
+        recheck.clear();
+        for (m, k, exact) in failed {
+            if levels[m][k] == 0 {
+                reduced += 1;
+            }
+            levels[m][k] = if exact {
+                HALVINGS + 1
+            } else {
+                levels[m][k] + 1
+            };
+            if levels[m][k] <= HALVINGS {
+                recheck.push((m, k));
+            }
+        }
+    };
+    // the motions' figures come from the first, full check (the same points throughout)
+    let full = first.ok_or_else(|| steps_error("not checked"))?;
+    let summary = KrlSummary {
+        name: name.clone(),
+        modules: program.modules.len(),
+        motions: program
+            .steps()
+            .filter(|s| matches!(s, Step::Move { .. }))
+            .count(),
+        corners_approximated: approximated,
+        corners_reduced: reduced,
+        least_clearance: full.least_clearance,
+        least_clearance_bodies: [full.least_pair.0, full.least_pair.1],
+        max_line_deviation: full.max_line_deviation,
+    };
+    let header = header_lines(plan, &summary);
+    let files = writer::render(&program, &header);
+    if reader::read(&files, &name)? != reader::read(&writer::render(&program, &[]), &name)? {
+        return Err(steps_error("the header changed the program"));
+    }
+    Ok(KrlProgram { files, summary })
+}
+
+/// The comment lines at the top of the main program.
+fn header_lines(plan: &PlanOutput, k: &KrlSummary) -> Vec<String> {
+    let s = &plan.summary;
+    let c = &plan.cell.krl;
+    let mut h = vec![
+        format!(
+            "Towers of Hanoi, {} discs, {} moves: generated by `tamp plan`.",
+            s.discs, s.moves
+        ),
+        format!(
+            "{} motions in {} modules; {} corners approximated (checked), {} reduced by the check.",
+            k.motions, k.modules, k.corners_approximated, k.corners_reduced
+        ),
+        format!(
+            "Checked motion (PTP joint-linear, LIN Cartesian, corners as regions): least clearance {:.1} mm ({} - {}).",
+            k.least_clearance * 1e3,
+            k.least_clearance_bodies[0],
+            k.least_clearance_bodies[1]
+        ),
+        "Set $ROBROOT to the cell's robot.base_pose: $BASE below is that pose, the E6POS points".into(),
+        "are in the robot's base frame. $TOOL is the TCP in FLANGE (x out of the flange).".into(),
+        "Speeds from the plan ($VEL_AXIS % of the axis limits, $VEL.CP m/s); $ACC_AXIS is the".into(),
+        "controller's (KUKA publishes no axis acceleration). The controller times the motions".into(),
+        format!(
+            "itself: planned cycle {:.3} s is that of trajectory.csv streamed over RSI.",
+            s.cycle_time
+        ),
+        format!(
+            "The first PTP goes to HOME from wherever the robot stands: start near HOME."
+        ),
+    ];
+    h.push(match (c.closed_input, c.open_input) {
+        (None, None) => format!(
+            "Gripper: $OUT[{}] TRUE closes, FALSE opens; WAIT SEC = dwell.",
+            c.gripper_output
+        ),
+        (a, b) => format!(
+            "Gripper: $OUT[{}] TRUE closes, FALSE opens; closed input {}, open input {} (HALT after {:.1} s).",
+            c.gripper_output,
+            a.map_or("none".into(), |i| format!("$IN[{i}]")),
+            b.map_or("none".into(), |i| format!("$IN[{i}]")),
+            c.input_timeout
+        ),
+    });
+    for z in &plan.cell.speed_zones {
+        let lo: Vec<String> = (0..3)
+            .map(|i| format!("{:.1}", 1e3 * (z.center[i] - z.size[i] / 2.0)))
+            .collect();
+        let hi: Vec<String> = (0..3)
+            .map(|i| format!("{:.1}", 1e3 * (z.center[i] + z.size[i] / 2.0)))
+            .collect();
+        h.push(format!(
+            "Speed zone {}: TCP at most {:.0} mm/s in X {} ... {}, Y {} ... {}, Z {} ... {} mm",
+            z.name,
+            1e3 * z.max_speed,
+            lo[0],
+            hi[0],
+            lo[1],
+            hi[1],
+            lo[2],
+            hi[2]
+        ));
+        h.push("  (robot base frame); configure it in the safety controller too.".into());
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests;
