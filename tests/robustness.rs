@@ -88,6 +88,12 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
                 for z in &s.speed_zones {
                     assert!(z.peak_speed <= z.max_speed * (1.0 + 1e-6), "case {case}");
                 }
+                // the KRL program: written, read back and its motion checked free, every
+                // line on its vertical
+                let krl = planner::export::krl::from_plan(&p.output)
+                    .unwrap_or_else(|e| panic!("case {case}: {}", planner::error_chain(&e)));
+                assert!(krl.summary.max_line_deviation <= 1e-4, "case {case}");
+                assert!(krl.summary.least_clearance > 0.0, "case {case}");
             }
             Err(e) => {
                 refused += 1;

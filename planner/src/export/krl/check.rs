@@ -210,6 +210,35 @@ impl<'a> Worlds<'a> {
         Ok(())
     }
 
+    /// Checks a motion's path: a PTP with the clearances, a LIN as the plan's validation does;
+    /// and the least distance along it.
+    fn check_path(
+        &self,
+        path: &Path,
+        module: &str,
+        point: usize,
+        resolution: f64,
+        least: &mut (f64, (String, String)),
+    ) -> Result<(), CheckError> {
+        let world = if path.lin { &self.exact } else { &self.clear };
+        for (i, pair) in path.joints.windows(2).enumerate() {
+            let c = world.check_motion(&pair[0], &pair[1], resolution)?;
+            if let Some(c) = c.collision {
+                return Err(CheckError::Collision {
+                    module: module.to_string(),
+                    point,
+                    kind: if path.lin { "LIN" } else { "PTP" },
+                    a: c.contact.a,
+                    b: c.contact.b,
+                });
+            }
+            if i % 10 == 0 {
+                self.least(&pair[0], least)?;
+            }
+        }
+        self.least(&path.joints[path.joints.len() - 1], least)
+    }
+
     /// The least distance of the robot to anything but the carried disc's pairs, at `q`.
     fn least(&self, q: &Joints, best: &mut (f64, (String, String))) -> Result<(), CheckError> {
         let carried = self.exact.attached().map(str::to_owned);
@@ -576,23 +605,7 @@ pub fn check(
                         }
                     };
                     if !corners_only {
-                        let world = if *lin { &w.exact } else { &w.clear };
-                        for (i, pair) in path.joints.windows(2).enumerate() {
-                            let c = world.check_motion(&pair[0], &pair[1], resolution)?;
-                            if let Some(c) = c.collision {
-                                return Err(CheckError::Collision {
-                                    module: module.clone(),
-                                    point,
-                                    kind: if *lin { "LIN" } else { "PTP" },
-                                    a: c.contact.a,
-                                    b: c.contact.b,
-                                });
-                            }
-                            if i % 10 == 0 {
-                                w.least(&pair[0], &mut least)?;
-                            }
-                        }
-                        w.least(&path.joints[path.joints.len() - 1], &mut least)?;
+                        w.check_path(&path, module, point, resolution, &mut least)?;
                     }
                     if let Some((inc, a, at_step)) = prev.take().filter(|p| wanted(m, p.2)) {
                         let (pa, pb) = blend_parts(&inc, &path, a);
