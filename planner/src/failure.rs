@@ -276,6 +276,7 @@ impl Classify for ExportError {
         match self {
             ExportError::Folder(e) => e.kind(),
             ExportError::File(e) => e.kind(),
+            ExportError::Krl(_) => Kind::Input,
         }
     }
 
@@ -283,6 +284,7 @@ impl Classify for ExportError {
         match self {
             ExportError::Folder(e) => e.fields(),
             ExportError::File(e) => e.fields(),
+            ExportError::Krl(_) => Map::new(),
         }
     }
 }

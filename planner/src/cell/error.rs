@@ -8,6 +8,9 @@ use super::BUILT_IN_ROBOTS;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CellError {
+    /// A KRL setting, or a name that would reach the KRL program, is not allowed.
+    #[error(transparent)]
+    Krl(#[from] crate::export::krl::settings::KrlSettingsError),
     /// The file could not be read.
     #[error("cannot read cell file {}", path.display())]
     Read {

@@ -89,6 +89,7 @@ impl Cell {
         self.validate_table_and_bars()?;
         self.validate_discs()?;
         self.validate_motion()?;
+        self.krl.validate(self)?;
         Ok(())
     }
 
