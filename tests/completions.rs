@@ -28,7 +28,11 @@ fn every_shell_gets_a_script_with_the_subcommands_and_their_options() {
             "--ros2",
             "--timing",
         ] {
-            assert!(text.contains(word), "{shell} script names {word}");
+            // fish names a long option `-l NAME`
+            let fish = word
+                .strip_prefix("--")
+                .is_some_and(|long| shell == "fish" && text.contains(&format!("-l {long} ")));
+            assert!(text.contains(word) || fish, "{shell} script names {word}");
         }
     }
 }

@@ -190,6 +190,15 @@ fn same_reason(f: &ReachFailure, e: &PlanError) -> bool {
                 bar: pb, disc: pd, ..
             },
         ) => (bar, disc) == (pb, pd),
+        (
+            ReachFailure::NoTransfer {
+                bar,
+                disc,
+                detours_forbidden: true,
+                ..
+            },
+            PlanError::CarriedDetourForbidden { bar: pb, disc: pd },
+        ) => (bar, disc) == (pb, pd),
         (ReachFailure::TransferBlocked { message, .. }, PlanError::World(w)) => {
             *message == w.to_string()
         }

@@ -137,7 +137,7 @@ fn bad_input_exits_2_with_a_clear_message() {
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
             vec!["--max-velocity", "1e-100"],
-            "max_velocity of A1 = 1.0000e-100 rad/s is outside its range",
+            "max_velocity = 1e-100 is invalid",
         ),
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
@@ -147,16 +147,16 @@ fn bad_input_exits_2_with_a_clear_message() {
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
             vec!["--max-jerk", "1e-100"],
-            "max_jerk of A1",
+            "max_jerk = 1e-100 is invalid",
         ),
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]], "max_acceleration": [1e-12]}"#,
             vec![],
-            "max_acceleration of A1",
+            "max_acceleration of A1 = 1.0000e-12 rad/s² is outside its range",
         ),
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[2.0,-1.0,1.0,1.0,1.0,1.0]]}"#,
-            vec!["--max-velocity", "1e-3", "--period", "1e-3"],
+            vec!["--max-velocity", "1e-2", "--period", "1e-4"],
             "samples: the estimate",
         ),
     ];

@@ -20,6 +20,8 @@ fn planned() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tamp-rsi-e2e");
+        // this test's own folder, from an earlier run (perhaps of an older tamp)
+        let _ = std::fs::remove_dir_all(&dir);
         let out = tamp(
             &["plan", "--discs", "1", "-q", "-o", dir.to_str().unwrap()]
                 .into_iter()

@@ -194,7 +194,9 @@ impl Classify for PlanError {
             }
             PlanError::TransferEnds {
                 load, disc, bar, ..
-            } => obj(json!({"carrying": *load == crate::pipeline::Load::Carrying, "disc": disc, "bar": bar})),
+            } => obj(
+                json!({"carrying": *load == crate::pipeline::Load::Carrying, "disc": disc, "bar": bar}),
+            ),
             PlanError::Collision { a, b, time } => {
                 obj(json!({"body_a": a, "body_b": b, "time": time}))
             }

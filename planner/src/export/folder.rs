@@ -507,6 +507,17 @@ fn remove_own(dir: &Path) {
         return;
     };
     let Some(entries) = parse_manifest(&text) else {
+        // killed while writing the manifest, which is written before any other file: a folder
+        // holding that manifest alone is still tamp's
+        let only_manifest = std::fs::read_dir(dir).is_ok_and(|listing| {
+            listing
+                .flatten()
+                .all(|e| e.file_name() == MANIFEST && e.file_type().is_ok_and(|t| t.is_file()))
+        });
+        if only_manifest {
+            let _ = std::fs::remove_file(dir.join(MANIFEST));
+            let _ = std::fs::remove_dir(dir);
+        }
         return;
     };
     let Ok(listing) = std::fs::read_dir(dir) else {
