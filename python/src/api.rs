@@ -254,7 +254,7 @@ pub fn retime(
         return Err(format!("period = {period}: expected a value in (0, 1] s"));
     }
     let robot = robots::Robot::agilus();
-    let mut l = robot.limits.clone();
+    let mut l = robot.limits;
     for (given, slot) in [
         (limits.max_velocity, &mut l.max_velocity),
         (limits.max_acceleration, &mut l.max_acceleration),
