@@ -55,15 +55,16 @@ def test_default_plan_has_the_samples_tamp_plan_writes_bit_for_bit(default_plan,
     assert default_plan.events == written["events"]
     summary = dict(default_plan.summary)
     for key in ("planning_time", "stages"):  # wall-clock figures differ from run to run
-        summary.pop(key)
-        written["summary"].pop(key)
+        summary.pop(key, None)
+        written["summary"].pop(key, None)
     assert summary == written["summary"]
 
 
 def test_plan_write_writes_the_files_of_tamp_plan(default_plan, tmp_path):
     default_plan.write(tmp_path / "out")
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert names == ["HANOI.dat", "HANOI.src", "trajectory.csv", "trajectory.json"]
+    # the four files and tamp's manifest of them
+    assert names == [".tamp-manifest", "HANOI.dat", "HANOI.src", "trajectory.csv", "trajectory.json"]
     text = (tmp_path / "out" / "trajectory.json").read_text()
     assert text == default_plan.to_json()
     rows = (tmp_path / "out" / "trajectory.csv").read_text().splitlines()
@@ -176,7 +177,7 @@ def test_cell_errors_carry_field_value_and_expected():
     e = info.value
     assert e.field == "motion.line_speed"
     assert e.value == -1.0
-    assert "(0" in e.expected
+    assert "0.001" in e.expected and "m/s" in e.expected
     assert e.kind == "out_of_range"
     assert isinstance(e, tamp.TampError) and "motion.line_speed" in str(e)
     with pytest.raises(tamp.CellError) as info:
