@@ -460,6 +460,7 @@ pub(crate) mod tests {
                 line_tops_passed: 0,
                 line_tops_fallback: false,
                 speed_zones: Vec::new(),
+                krl: None,
             },
             scene: Scene {
                 frame: "base_link".into(),

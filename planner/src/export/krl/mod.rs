@@ -49,7 +49,7 @@ use super::{GripperAction, KrlStep, PlanOutput};
 const HALVINGS: usize = 2;
 
 /// The figures of the KRL program.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct KrlSummary {
     /// The main program's name.
     pub name: String,
