@@ -9,7 +9,7 @@
 # --sweep (SVG + CSV, --cycle-time), tamp learn --json, tamp retime.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-base=${1:-main}
+base=$(git rev-parse --verify "${1:-main}^{commit}") # resolved here, not in the base worktree
 work=target/outputs-identical
 rm -rf "$work/out" "$work/cells"
 mkdir -p "$work"
@@ -51,7 +51,7 @@ run_all() { # $1: binary, $2: output folder
   # mask the wall-clock figures
   find "$out" -type f \( -name '*.json' -o -name '*.html' -o -name '*.stdout' \) -print0 |
     xargs -0 sed -i -E -e 's/("(planning_time|seconds)": ?)[-0-9.eE+]+/\1T/g' \
-      -e 's/^planning time: .*/planning time: T/' -e 's/ in [0-9.]+ s on / in T s on /' \
+      -e 's/^planning time: .*/planning time: T/' -e 's/\(timing took [0-9.]+ ms\)/(timing took T ms)/' -e 's/ in [0-9.]+ s on / in T s on /' \
       -e 's#<tr><th>(planning time|stages)</th><td>[^<]*</td></tr>#<tr><th>\1</th><td>T</td></tr>#'
 }
 run_all "$PWD/$work/tamp-base" "$work/out/base"

@@ -77,10 +77,38 @@ impl ParameterTiming {
 /// parameter scaled by one factor, found by bisection) whose joint velocities, accelerations
 /// and jerks keep `vmax`, `amax`, `jmax` on a grid of at least 200 points and 1 ms.
 pub fn spline_scurve(spline: &JointSpline, vmax: &Joints, amax: &Joints, jmax: &Joints) -> SCurve {
+    let search = ScurveSearch {
+        bound_samples: 256,
+        min_checks: 200,
+        max_checks: 200_000,
+        bisections: 14,
+    };
+    fastest_scurve(spline, [vmax, amax, jmax], &search)
+}
+
+/// How [`fastest_scurve`] searches: the samples of the parameter's derivative that bound the
+/// first try, the check grid's size (one point per ms, within these bounds) and the number of
+/// bisection steps.
+pub(crate) struct ScurveSearch {
+    pub bound_samples: usize,
+    pub min_checks: usize,
+    pub max_checks: usize,
+    pub bisections: usize,
+}
+
+/// The fastest S-curve of the parameter of `spline` keeping the joint limits `[vmax, amax,
+/// jmax]` on the check grid of `search`: the first try bounded by the largest joint
+/// derivative, then a bisection of one factor on speed, acceleration and jerk together.
+pub(crate) fn fastest_scurve(
+    spline: &JointSpline,
+    [vmax, amax, jmax]: [&Joints; 3],
+    search: &ScurveSearch,
+) -> SCurve {
     let (mut d1, mut v0, mut a0, mut j0) =
         ([0.0f64; 6], f64::INFINITY, f64::INFINITY, f64::INFINITY);
-    for k in 0..=256 {
-        let der = spline.eval(spline.length() * k as f64 / 256.0)[1];
+    let m = search.bound_samples;
+    for k in 0..=m {
+        let der = spline.eval(spline.length() * k as f64 / m as f64)[1];
         for j in 0..6 {
             d1[j] = d1[j].max(der[j].abs());
         }
@@ -94,7 +122,8 @@ pub fn spline_scurve(spline: &JointSpline, vmax: &Joints, amax: &Joints, jmax: &
     }
     let make = |c: f64| SCurve::new(spline.length(), c * v0, c * a0, c * j0);
     let fits = |curve: &SCurve| {
-        let n = ((curve.duration / 1e-3).ceil() as usize).clamp(200, 200_000);
+        let n =
+            ((curve.duration / 1e-3).ceil() as usize).clamp(search.min_checks, search.max_checks);
         (0..=n).all(|k| {
             let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
             let [_, q1, q2, q3] = spline.eval(s);
@@ -106,11 +135,12 @@ pub fn spline_scurve(spline: &JointSpline, vmax: &Joints, amax: &Joints, jmax: &
             })
         })
     };
-    if fits(&make(1.0)) {
-        return make(1.0);
+    let full = make(1.0);
+    if fits(&full) {
+        return full;
     }
     let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..14 {
+    for _ in 0..search.bisections {
         let mid = 0.5 * (lo + hi);
         if fits(&make(mid)) {
             lo = mid;

@@ -343,49 +343,13 @@ impl Ctx<'_> {
     fn spline_curve(&self, spline: &JointSpline) -> SCurve {
         let keep_jerk = (1.0 - self.options.limit_margin) * 0.98;
         let jmax = self.limits.max_jerk.map(|j| j * keep_jerk);
-        let (mut d1, mut v0, mut a0, mut j0) =
-            ([0.0f64; 6], f64::INFINITY, f64::INFINITY, f64::INFINITY);
-        for k in 0..=64 {
-            let der = spline.eval(spline.length() * k as f64 / 64.0)[1];
-            for j in 0..6 {
-                d1[j] = d1[j].max(der[j].abs());
-            }
-        }
-        for j in 0..6 {
-            if d1[j] > 1e-12 {
-                v0 = v0.min(self.vmax[j] / d1[j]);
-                a0 = a0.min(self.amax[j] / d1[j]);
-                j0 = j0.min(jmax[j] / d1[j]);
-            }
-        }
-        let make = |c: f64| SCurve::new(spline.length(), c * v0, c * a0, c * j0);
-        let fits = |curve: &SCurve| {
-            let n = ((curve.duration / 1e-3).ceil() as usize).max(150);
-            (0..=n).all(|k| {
-                let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
-                let [_, q1, q2, q3] = spline.eval(s);
-                (0..6).all(|j| {
-                    (q1[j] * sd).abs() <= self.vmax[j]
-                        && (q1[j] * sdd + q2[j] * sd * sd).abs() <= self.amax[j]
-                        && (q1[j] * sddd + 3.0 * q2[j] * sd * sdd + q3[j] * sd * sd * sd).abs()
-                            <= jmax[j]
-                })
-            })
+        let search = exact::ScurveSearch {
+            bound_samples: 64,
+            min_checks: 150,
+            max_checks: usize::MAX,
+            bisections: 10,
         };
-        let full = make(1.0);
-        if fits(&full) {
-            return full;
-        }
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..10 {
-            let mid = 0.5 * (lo + hi);
-            if fits(&make(mid)) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        make(lo.max(1e-6))
+        exact::fastest_scurve(spline, [&self.vmax, &self.amax, &jmax], &search)
     }
 
     /// The jerk-limited profile over `length` `[rad]` along the unit `direction`, as fast as
