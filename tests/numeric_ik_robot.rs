@@ -1,6 +1,6 @@
 //! The built-in Agilus written out as URDF + sidecar without its `[opw]` table, so that its IK
-//! is numeric: it plans the default cell as the built-in robot does (cycle time within 1 %), and
-//! `tamp reach` agrees on a sweep.
+//! is numeric: it plans the default cell as the built-in robot does (cycle time within 1 %, the
+//! same KRL program: Status and Turn from the chain), and `tamp reach` agrees on a sweep.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -65,6 +65,32 @@ fn the_agilus_without_opw_plans_the_default_cell_as_the_built_in_one() {
             (own - built_in).abs() <= 0.01 * built_in,
             "n = {discs}: {own} s against {built_in} s"
         );
+        // the same KRL program: Status and Turn from the chain are the analytic ones (the
+        // least clearance's pair of bodies may differ at a tie)
+        let krl = |dir: &str| {
+            let mut files: Vec<(String, String)> = std::fs::read_dir(root.path().join(dir))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.extension().is_some_and(|x| x == "src" || x == "dat"))
+                .map(|p| {
+                    let text = std::fs::read_to_string(&p).unwrap();
+                    let kept: Vec<&str> = text
+                        .lines()
+                        .filter(|l| !l.starts_with("; Checked motion"))
+                        .collect();
+                    (p.file_name().unwrap().to_string_lossy().into_owned(), kept.join("\n"))
+                })
+                .collect();
+            files.sort();
+            files
+        };
+        let (a, b) = (krl("own"), krl("built_in"));
+        assert!(a.len() >= 4, "{a:?}");
+        for ((na, ta), (nb, tb)) in a.iter().zip(&b) {
+            assert_eq!(na, nb);
+            assert!(ta == tb, "n = {discs}: {na} differs:\n{ta}\n---\n{tb}");
+        }
+        assert_eq!(a.len(), b.len());
     }
 }
 

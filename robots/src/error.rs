@@ -97,6 +97,14 @@ pub enum RobotError {
         /// The frames of the chain.
         known: String,
     },
+    /// KUKA's Status of a configuration cannot be derived from the robot's geometry.
+    #[error("robot `{robot}`: KUKA's Status and Turn need {missing}")]
+    NoKukaStatus {
+        /// The robot's name.
+        robot: String,
+        /// What its geometry lacks.
+        missing: String,
+    },
     /// A joint value is NaN or infinite.
     #[error("A{axis} is {value} (expected a finite number)")]
     NonFiniteJoint {

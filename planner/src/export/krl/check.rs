@@ -90,6 +90,9 @@ pub enum CheckError {
         /// Why.
         reason: String,
     },
+    /// The robot's geometry does not define KUKA's Status and Turn.
+    #[error("the robot's Status and Turn")]
+    Robot(#[from] robots::RobotError),
     /// The collision world refused a state.
     #[error("collision world")]
     World(#[from] motion::world::WorldError),
@@ -269,14 +272,11 @@ fn world_err(e: crate::pipeline::PlanError) -> CheckError {
     }
 }
 
-fn rad(q: &[f64; 6]) -> Joints {
-    q.map(f64::to_radians)
-}
 
 /// The model's geometry: where TCP poses in `$BASE` are in the robot's frame, and tool0 → TCP.
 struct Geometry<'a> {
     robot: &'a Robot,
-    opw: &'a kinematics::Opw,
+    status: &'a robots::KukaStatus,
     base: Isometry3<f64>,
     tcp: Isometry3<f64>,
 }
@@ -304,9 +304,10 @@ impl Geometry<'_> {
             .into_iter()
             .map(|sol| sol.joints)
             .find(|q| {
-                let (st, tu) = self.opw.status_turn(q);
+                let (st, tu) = self.status.status_turn(self.robot, q);
                 // a joint at 0 (within rounding) may carry either Turn bit
-                let free: u8 = (0..6).filter(|&j| q[j].abs() < 1e-7).map(|j| 1 << j).sum();
+                let a = self.robot.kuka_axes.to_kuka_deg(q);
+                let free: u8 = (0..6).filter(|&j| a[j].abs() < 1e-5).map(|j| 1 << j).sum();
                 u32::from(st) == s && (u32::from(tu) ^ t) & !u32::from(free) == 0
             })
     }
@@ -344,7 +345,7 @@ impl Geometry<'_> {
                 .ik_near(&p, &q)
                 .ok_or("a point of the line is out of reach")?;
             if (0..6).any(|j| (next[j] - q[j]).abs() > MAX_LIN_JUMP)
-                || u32::from(self.opw.status_turn(&next).0) != *s
+                || u32::from(self.status.status_turn(self.robot, &next).0) != *s
             {
                 return Err("the line changes the configuration".into());
             }
@@ -545,22 +546,16 @@ pub fn check(
         Scope::All => true,
         Scope::Corners(c) => c.contains(&(m, k)),
     };
-    let Some(opw) = robot.opw.as_ref() else {
-        return Err(CheckError::Kinematics {
-            module: program.name.clone(),
-            point: 0,
-            reason: "the robot has no analytic inverse kinematics for its LIN targets".into(),
-        });
-    };
+    let status = robots::KukaStatus::of(robot)?;
     let g = Geometry {
         robot,
-        opw,
+        status: &status,
         base: cell.robot.base_pose.to_isometry().inverse() * program.base.to_isometry(),
         tcp: flange_to_tool0().inverse() * program.tool.to_isometry(),
     };
     let mut w = Worlds::new(cell, robot)?;
     let resolution = cell.motion.check_resolution;
-    let mut q = rad(&program.home);
+    let mut q = robot.kuka_axes.from_kuka_deg(&program.home);
     let mut least = (f64::INFINITY, (String::new(), String::new()));
     let mut report = CheckReport {
         least_clearance: 0.0,
@@ -594,7 +589,7 @@ pub fn check(
                         let Target::Axis(t) = target else {
                             return Err(kin("a PTP to an E6POS point".into()));
                         };
-                        let q1 = rad(t);
+                        let q1 = robot.kuka_axes.from_kuka_deg(t);
                         Path {
                             joints: vec![q, q1],
                             lin: false,

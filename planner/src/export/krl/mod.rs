@@ -86,6 +86,9 @@ pub enum KrlError {
     /// The robot could not be loaded.
     #[error("robot for the KRL program")]
     Plan(#[from] crate::pipeline::PlanError),
+    /// The robot's geometry does not define KUKA's Status and Turn.
+    #[error("the robot's Status and Turn")]
+    Robot(#[from] robots::RobotError),
     /// The settings or a name are not allowed.
     #[error("KRL settings")]
     Settings(#[from] settings::KrlSettingsError),
@@ -127,10 +130,7 @@ fn zone_speed(cell: &crate::cell::Cell, a: &Vector3<f64>, b: &Vector3<f64>) -> f
 fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned>, KrlError> {
     let cell = &plan.cell;
     let k = &cell.krl;
-    let opw = robot
-        .opw
-        .as_ref()
-        .ok_or_else(|| KrlError::Steps("the robot has no analytic IK (Status, Turn)".into()))?;
+    let status = robots::KukaStatus::of(robot)?;
     let base = cell.robot.base_pose.to_isometry();
     let mut out = Vec::new();
     let mut prev: Option<crate::export::Joints> = None;
@@ -159,7 +159,7 @@ fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned
                     if (ta.x - tb.x).hypot(ta.y - tb.y) > 1e-4 {
                         return Err(steps_error("a line that is not vertical"));
                     }
-                    let (st, tu) = opw.status_turn(target);
+                    let (st, tu) = status.status_turn(robot, target);
                     Step::Move {
                         lin: true,
                         target: Target::Pos {
@@ -174,7 +174,7 @@ fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned
                 } else {
                     Step::Move {
                         lin: false,
-                        target: Target::Axis(target.map(f64::to_degrees)),
+                        target: Target::Axis(robot.kuka_axes.to_kuka_deg(target)),
                         approx: Approx::Exact,
                         vel_axis: vel_axis.map(f64::from),
                         vel_cp: 0.0,
@@ -336,7 +336,7 @@ pub fn from_plan(plan: &PlanOutput) -> Result<KrlProgram, KrlError> {
         home: cell
             .krl
             .home
-            .map(|h| h.map(f64::to_degrees))
+            .map(|h| robot.kuka_axes.to_kuka_deg(&h))
             .unwrap_or(first),
         home_vel: 20.0,
         modules: Vec::new(),

@@ -18,6 +18,11 @@ pub(crate) fn num(x: f64, digits: usize) -> String {
     }
 }
 
+/// An angle with 5 decimals in (−180°, 180°]: −180° (a rounding away from 180°) is 180°.
+fn angle(x: f64) -> String {
+    num(if x < -180.0 + 0.5e-5 { x + 360.0 } else { x }, 5)
+}
+
 /// A FRAME aggregate: mm with 4 decimals, degrees with 5.
 pub(crate) fn frame(f: &Frame) -> String {
     format!(
@@ -25,9 +30,9 @@ pub(crate) fn frame(f: &Frame) -> String {
         num(f.xyz[0], 4),
         num(f.xyz[1], 4),
         num(f.xyz[2], 4),
-        num(f.abc[0], 5),
-        num(f.abc[1], 5),
-        num(f.abc[2], 5)
+        angle(f.abc[0]),
+        angle(f.abc[1]),
+        angle(f.abc[2])
     )
 }
 
