@@ -1,32 +1,32 @@
 //! The independent KRL checker: `krllint` (PyPI, 0.1.8, a KRL style and syntax checker) on
-//! the programs `tamp plan` writes for the default cell (3 discs) and 8 thinner discs (12 discs:
-//! not yet, its plan and KRL check take minutes in the test profile).
+//! the programs `tamp plan` writes for the default cell (3 discs), 8 thinner discs and 12
+//! discs; and each module within the line limit, every name within 24 characters.
 //!
-//! `.ci/run` installs krllint into a virtual environment under `target/krllint-venv` and sets
-//! `TAMP_KRLLINT` to it. Without the tool this test FAILS (a plain `cargo test` never skips it
-//! silently); `TAMP_SKIP_KRLLINT=1` skips it explicitly.
+//! The test needs krllint, so a plain `cargo test` lists it as ignored (never a silent pass):
+//! `.ci/run` installs krllint into a virtual environment under `target/krllint-venv` and runs
+//! it with `TAMP_KRLLINT` set: `cargo test --test krl_lint -- --ignored`. Without the tool
+//! (`TAMP_KRLLINT` unset and no `target/krllint-venv`) the test fails.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-fn krllint() -> Option<PathBuf> {
+fn krllint() -> PathBuf {
     let path = match std::env::var_os("TAMP_KRLLINT") {
         Some(p) => PathBuf::from(p),
         None => Path::new(env!("CARGO_MANIFEST_DIR")).join("target/krllint-venv/bin/krllint"),
     };
-    if path.is_file() {
-        return Some(path);
-    }
-    if std::env::var("TAMP_SKIP_KRLLINT").as_deref() == Ok("1") {
-        eprintln!("krllint test skipped: TAMP_SKIP_KRLLINT=1");
-        return None;
-    }
-    panic!(
-        "krllint not found at {}: run .ci/run (it installs it), or \
+    let runs = Command::new(&path)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        runs,
+        "krllint does not run at {}: run .ci/run (it installs it), or \
          `python3 -m venv target/krllint-venv && target/krllint-venv/bin/pip install krllint==0.1.8`, \
-         or set TAMP_SKIP_KRLLINT=1 to skip this test explicitly",
+         or set TAMP_KRLLINT to it",
         path.display()
     );
+    path
 }
 
 fn plan(dir: &Path, cell: Option<&str>, name: &str) -> PathBuf {
@@ -50,12 +50,14 @@ fn plan(dir: &Path, cell: Option<&str>, name: &str) -> PathBuf {
 }
 
 #[test]
-fn krllint_finds_nothing_in_the_programs_of_3_and_8_discs() {
-    let Some(lint) = krllint() else { return };
+#[ignore = "needs krllint: run by .ci/run"]
+fn krllint_finds_nothing_in_the_programs_of_3_8_and_12_discs() {
+    let lint = krllint();
     let root = tempfile::tempdir().unwrap();
     let cases = [
         ("three", None),
         ("eight", Some("[discs]\ncount = 8\nthickness = 0.008\n")),
+        ("twelve", Some("[discs]\ncount = 12\nthickness = 0.006\n")),
     ];
     for (name, cell) in cases {
         let out = plan(root.path(), cell, name);
@@ -80,12 +82,18 @@ fn krllint_finds_nothing_in_the_programs_of_3_and_8_discs() {
                 let src = std::fs::read_to_string(&path).unwrap();
                 let motions = src
                     .lines()
-                    .filter(|l| l.starts_with("PTP XP") || l.starts_with("LIN XP"))
+                    .filter(|l| {
+                        ["PTP XP", "LIN XP", "PTP XL"]
+                            .iter()
+                            .any(|m| l.starts_with(m))
+                    })
                     .count();
                 assert!(motions <= 1400, "{stem}: {motions}");
                 modules += usize::from(stem.contains("_M"));
             }
         }
-        assert!(modules >= 1, "{name}");
+        // 12 discs: 4,095 moves, some 24,000 motions, in modules of at most 1,400
+        let least = if name == "twelve" { 17 } else { 1 };
+        assert!(modules >= least, "{name}: {modules} modules");
     }
 }

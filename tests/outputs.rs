@@ -29,10 +29,12 @@ fn names(dir: &Path) -> Vec<String> {
     n
 }
 
-const PLAN_FILES: [&str; 5] = [
+const PLAN_FILES: [&str; 7] = [
     ".tamp-manifest",
     "HANOI.dat",
     "HANOI.src",
+    "HANOI_M01.dat",
+    "HANOI_M01.src",
     "trajectory.csv",
     "trajectory.json",
 ];
@@ -47,9 +49,11 @@ fn complete_plan(dir: &Path) -> u64 {
     let samples = json["summary"]["samples"].as_u64().unwrap();
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert_eq!(csv.lines().count() as u64, samples + 1, "csv rows");
-    assert!(std::fs::read_to_string(dir.join("HANOI.src"))
-        .unwrap()
-        .contains("END"));
+    for program in ["HANOI.src", "HANOI_M01.src"] {
+        assert!(std::fs::read_to_string(dir.join(program))
+            .unwrap()
+            .ends_with("\nEND\n"));
+    }
     json["summary"]["discs"].as_u64().unwrap()
 }
 

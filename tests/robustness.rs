@@ -56,7 +56,7 @@ fn random_cell(rng: &mut ChaCha8Rng) -> Cell {
 #[test]
 fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
-    let (mut planned, mut refused) = (0, 0);
+    let (mut planned, mut refused, mut lines_as_ptp) = (0, 0, 0);
     for case in 0..36 {
         let cell = random_cell(&mut rng);
         let options = PlanOptions {
@@ -94,6 +94,7 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
                     .unwrap_or_else(|e| panic!("case {case}: {}", planner::error_chain(&e)));
                 assert!(krl.summary.max_line_deviation <= 1e-4, "case {case}");
                 assert!(krl.summary.least_clearance > 0.0, "case {case}");
+                lines_as_ptp += krl.summary.lines_as_ptp;
             }
             Err(e) => {
                 refused += 1;
@@ -113,7 +114,9 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
             );
         }
     }
-    eprintln!("{planned} planned, {refused} refused");
+    eprintln!("{planned} planned, {refused} refused, {lines_as_ptp} KRL lines as PTP segments");
+    // case 1's line crosses a change of configuration: written as PTP segments, checked
+    assert!(lines_as_ptp >= 1, "no line needed PTP segments: the fallback is not exercised");
     // both kinds occur, or the layouts were not random enough to mean anything
     assert!(
         planned >= 5 && refused >= 5,

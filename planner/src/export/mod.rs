@@ -541,6 +541,7 @@ pub(crate) mod tests {
                 least_clearance: 0.004,
                 least_clearance_bodies: ["link_6".into(), "bar_1".into()],
                 max_line_deviation: 0.0,
+                lines_as_ptp: 0,
             },
         }
     }

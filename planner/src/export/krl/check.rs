@@ -32,6 +32,7 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use robots::Robot;
 
 use super::program::{Approx, Program, Step, Target};
+use super::segments;
 use crate::cell::Cell;
 use crate::export::Joints;
 
@@ -80,7 +81,18 @@ pub enum CheckError {
         /// The other.
         b: String,
     },
-    /// A LIN target or step has no IK solution in the target's configuration.
+    /// A LIN the controller cannot run: a point of it out of reach, a change of the
+    /// configuration along it, an end that is not its target's configuration.
+    #[error("{module} XP{point}: {reason}")]
+    Line {
+        /// The module.
+        module: String,
+        /// The point.
+        point: usize,
+        /// Why.
+        reason: String,
+    },
+    /// A target, a gripper step or a line's PTP segment the model refuses.
     #[error("{module} XP{point}: {reason}")]
     Kinematics {
         /// The module.
@@ -120,7 +132,10 @@ pub struct CheckReport {
 /// A motion of the model: the joint path from the previous configuration, as a polyline.
 struct Path {
     joints: Vec<Joints>,
+    /// Checked as a line (a LIN, or a PTP segment of one): in the world without clearances.
     lin: bool,
+    /// `LIN`, `PTP`, or `PTP (line segment)`.
+    kind: &'static str,
     tcp: Vec<Vector3<f64>>,
 }
 
@@ -230,7 +245,7 @@ impl<'a> Worlds<'a> {
                 return Err(CheckError::Collision {
                     module: module.to_string(),
                     point,
-                    kind: if path.lin { "LIN" } else { "PTP" },
+                    kind: path.kind,
                     a: c.contact.a,
                     b: c.contact.b,
                 });
@@ -368,6 +383,7 @@ impl Geometry<'_> {
             Path {
                 joints,
                 lin: true,
+                kind: "LIN",
                 tcp,
             },
             deviation,
@@ -554,6 +570,7 @@ pub fn check(
         tcp: flange_to_tool0().inverse() * program.tool.to_isometry(),
     };
     let mut w = Worlds::new(cell, robot)?;
+    let reach = segments::reach(robot, &g.tcp);
     let resolution = cell.motion.check_resolution;
     let mut q = robot.kuka_axes.from_kuka_deg(&program.home);
     let mut least = (f64::INFINITY, (String::new(), String::new()));
@@ -571,6 +588,7 @@ pub fn check(
             match step {
                 Step::Move {
                     lin,
+                    on_line,
                     target,
                     approx,
                     ..
@@ -582,7 +600,11 @@ pub fn check(
                         reason,
                     };
                     let path = if *lin {
-                        let (path, dev) = g.lin(&q, target).map_err(kin)?;
+                        let (path, dev) = g.lin(&q, target).map_err(|reason| CheckError::Line {
+                            module: module.clone(),
+                            point,
+                            reason,
+                        })?;
                         report.max_line_deviation = report.max_line_deviation.max(dev);
                         path
                     } else {
@@ -590,13 +612,29 @@ pub fn check(
                             return Err(kin("a PTP to an E6POS point".into()));
                         };
                         let q1 = robot.kuka_axes.from_kuka_deg(t);
+                        let (a, b) = (
+                            g.tcp_of(&q).translation.vector,
+                            g.tcp_of(&q1).translation.vector,
+                        );
+                        if *on_line {
+                            // one segment of a vertical line: joint-linear, proven near the
+                            // vertical through its end
+                            if (a.x - b.x).hypot(a.y - b.y) > 1e-4 {
+                                return Err(kin("a line's PTP segment that is not vertical".into()));
+                            }
+                            let tcp_of = |q: &Joints| g.tcp_of(q).translation.vector;
+                            let dev = segments::deviation(&tcp_of, &reach, &q, &q1, [b.x, b.y]);
+                            report.max_line_deviation = report.max_line_deviation.max(dev);
+                        }
                         Path {
                             joints: vec![q, q1],
-                            lin: false,
-                            tcp: vec![
-                                g.tcp_of(&q).translation.vector,
-                                g.tcp_of(&q1).translation.vector,
-                            ],
+                            lin: *on_line,
+                            kind: if *on_line {
+                                "PTP (line segment)"
+                            } else {
+                                "PTP"
+                            },
+                            tcp: vec![a, b],
                         }
                     };
                     if !corners_only {

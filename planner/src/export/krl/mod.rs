@@ -36,6 +36,7 @@
 pub mod check;
 pub mod program;
 pub mod reader;
+pub mod segments;
 pub mod settings;
 pub mod writer;
 
@@ -66,8 +67,11 @@ pub struct KrlSummary {
     pub least_clearance: f64,
     /// Its two bodies.
     pub least_clearance_bodies: [String; 2],
-    /// The largest distance of a LIN's TCP from its vertical \[m\].
+    /// The largest distance of a LIN's TCP (or a line's PTP segment's) from its vertical \[m\].
     pub max_line_deviation: f64,
+    /// Vertical lines written as PTP segments along the line because a LIN would change the
+    /// configuration, which the controller cannot.
+    pub lines_as_ptp: usize,
 }
 
 /// The files and figures of the KRL program.
@@ -108,6 +112,8 @@ struct Planned {
     step: Step,
     /// What the plan allows: the corner is passed.
     wanted: Approx,
+    /// The plan's step (index in `PlanOutput::krl`) it comes from.
+    source: usize,
 }
 
 fn zone_speed(cell: &crate::cell::Cell, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
@@ -125,9 +131,14 @@ fn zone_speed(cell: &crate::cell::Cell, a: &Vector3<f64>, b: &Vector3<f64>) -> f
 }
 
 /// The program's steps from the plan's: a step right before or after a gripper step is a line
-/// (it must be vertical: its ends' TCPs one above the other), written LIN to an E6POS point;
-/// every other is a PTP.
-fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned>, KrlError> {
+/// (it must be vertical: its ends' TCPs one above the other), written LIN to an E6POS point,
+/// or, where `as_ptp` says so for its index, as PTP segments along it ([`segments`]); every
+/// other is a PTP.
+fn planned_steps(
+    plan: &PlanOutput,
+    robot: &robots::Robot,
+    as_ptp: &dyn Fn(usize) -> bool,
+) -> Result<Vec<Planned>, KrlError> {
     let cell = &plan.cell;
     let k = &cell.krl;
     let status = robots::KukaStatus::of(robot)?;
@@ -159,9 +170,31 @@ fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned
                     if (ta.x - tb.x).hypot(ta.y - tb.y) > 1e-4 {
                         return Err(steps_error("a line that is not vertical"));
                     }
+                    if as_ptp(i) {
+                        let chain = segments::split_line(robot, &from, target).map_err(|e| {
+                            KrlError::Steps(format!("a line as PTP segments: {e}"))
+                        })?;
+                        for q in chain {
+                            out.push(Planned {
+                                step: Step::Move {
+                                    lin: false,
+                                    on_line: true,
+                                    target: Target::Axis(robot.kuka_axes.to_kuka_deg(&q)),
+                                    approx: Approx::Exact,
+                                    vel_axis: vel_axis.map(|v| f64::from(v).max(1.0)),
+                                    vel_cp: 0.0,
+                                },
+                                wanted: Approx::Exact,
+                                source: i,
+                            });
+                        }
+                        prev = Some(*target);
+                        continue;
+                    }
                     let (st, tu) = status.status_turn(robot, target);
                     Step::Move {
                         lin: true,
+                        on_line: false,
                         target: Target::Pos {
                             frame: Frame::from_isometry(&(base.inverse() * base * b)),
                             s: u32::from(st),
@@ -174,6 +207,7 @@ fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned
                 } else {
                     Step::Move {
                         lin: false,
+                        on_line: false,
                         target: Target::Axis(robot.kuka_axes.to_kuka_deg(target)),
                         approx: Approx::Exact,
                         vel_axis: vel_axis.map(f64::from),
@@ -189,7 +223,11 @@ fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned
                     (true, false) => Approx::Ptp(k.cptp),
                     (true, true) => Approx::Dis(k.cdis * 1e3),
                 };
-                out.push(Planned { step, wanted });
+                out.push(Planned {
+                    step,
+                    wanted,
+                    source: i,
+                });
                 prev = Some(*target);
             }
             KrlStep::Gripper { action, dwell, .. } => {
@@ -210,6 +248,7 @@ fn planned_steps(plan: &PlanOutput, robot: &robots::Robot) -> Result<Vec<Planned
                         wait,
                     },
                     wanted: Approx::Exact,
+                    source: i,
                 });
             }
         }
@@ -266,12 +305,14 @@ fn with_levels(steps: &[Planned], levels: &[usize]) -> Vec<Step> {
         .map(|(p, &l)| match &p.step {
             Step::Move {
                 lin,
+                on_line,
                 target,
                 vel_axis,
                 vel_cp,
                 ..
             } => Step::Move {
                 lin: *lin,
+                on_line: *on_line,
                 target: *target,
                 approx: with_level(p.wanted, l),
                 vel_axis: *vel_axis,
@@ -299,10 +340,69 @@ fn with_level(wanted: Approx, level: usize) -> Approx {
 /// [`KrlError`]: a setting or name not allowed, the robot, or a motion that fails its check
 /// with exact stops too.
 pub fn from_plan(plan: &PlanOutput) -> Result<KrlProgram, KrlError> {
+    build(plan, false)
+}
+
+/// [`from_plan`], with every line written as PTP segments when `all_lines_as_ptp`; else only
+/// those whose LIN the check finds the controller cannot run.
+fn build(plan: &PlanOutput, all_lines_as_ptp: bool) -> Result<KrlProgram, KrlError> {
     let cell = &plan.cell;
     cell.krl.validate(cell)?;
     let robot = crate::pipeline::robot_for(cell)?;
-    let modules = split(planned_steps(plan, &robot)?, cell.krl.max_motion_lines);
+    let mut as_ptp = std::collections::BTreeSet::new();
+    loop {
+        let steps = planned_steps(plan, &robot, &|i| all_lines_as_ptp || as_ptp.contains(&i))?;
+        let lines_as_ptp = {
+            let mut s: Vec<usize> = steps
+                .iter()
+                .filter(|p| matches!(p.step, Step::Move { on_line: true, .. }))
+                .map(|p| p.source)
+                .collect();
+            s.dedup();
+            s.len()
+        };
+        let modules = split(steps, cell.krl.max_motion_lines);
+        match checked(plan, &robot, &modules, lines_as_ptp) {
+            Err(KrlError::Check(check::CheckError::Line {
+                module,
+                point,
+                reason,
+            })) => {
+                // the LIN the controller cannot run: that line as PTP segments
+                let source = modules.iter().enumerate().find_map(|(m, steps)| {
+                    (writer::module_name(&cell.krl.name, m) == module).then(|| {
+                        steps
+                            .iter()
+                            .filter(|p| matches!(p.step, Step::Move { .. }))
+                            .nth(point - 1)
+                            .map(|p| p.source)
+                    })?
+                });
+                match source {
+                    Some(i) if as_ptp.insert(i) => {}
+                    _ => {
+                        return Err(KrlError::Check(check::CheckError::Line {
+                            module,
+                            point,
+                            reason,
+                        }))
+                    }
+                }
+            }
+            other => return other,
+        }
+    }
+}
+
+/// The program of the modules' steps: written, read back and checked, the corners the check
+/// does not prove reduced until it does.
+fn checked(
+    plan: &PlanOutput,
+    robot: &robots::Robot,
+    modules: &[Vec<Planned>],
+    lines_as_ptp: usize,
+) -> Result<KrlProgram, KrlError> {
+    let cell = &plan.cell;
     let name = cell.krl.name.clone();
     let first = modules
         .iter()
@@ -361,7 +461,7 @@ pub fn from_plan(plan: &PlanOutput) -> Result<KrlProgram, KrlError> {
             None => check::Scope::All,
             Some(_) => check::Scope::Corners(&recheck),
         };
-        let report = check::check(&read, &robot, cell, scope)?;
+        let report = check::check(&read, robot, cell, scope)?;
         let failed = report.failed.clone();
         let approximated = report.approximated;
         first.get_or_insert(report);
@@ -397,6 +497,7 @@ pub fn from_plan(plan: &PlanOutput) -> Result<KrlProgram, KrlError> {
         least_clearance: full.least_clearance,
         least_clearance_bodies: [full.least_pair.0, full.least_pair.1],
         max_line_deviation: full.max_line_deviation,
+        lines_as_ptp,
     };
     let header = header_lines(plan, &summary);
     let files = writer::render(&program, &header);
@@ -424,6 +525,11 @@ fn header_lines(plan: &PlanOutput, k: &KrlSummary) -> Vec<String> {
             k.least_clearance * 1e3,
             k.least_clearance_bodies[0],
             k.least_clearance_bodies[1]
+        ),
+        format!(
+            "{} vertical lines as PTP segments to XL points (a LIN would change the configuration); lines within {:.3} mm.",
+            k.lines_as_ptp,
+            k.max_line_deviation * 1e3
         ),
         "Set $ROBROOT to the cell's robot.base_pose: $BASE below is that pose, the E6POS points".into(),
         "are in the robot's base frame. $TOOL is the TCP in FLANGE (x out of the flange).".into(),

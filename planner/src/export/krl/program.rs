@@ -92,6 +92,10 @@ pub enum Step {
     Move {
         /// LIN when true.
         lin: bool,
+        /// A PTP that is one segment of a vertical line written as short PTP motions (a line
+        /// the controller's LIN cannot run: it changes the configuration): its point is named
+        /// `XLn`, and it is checked as the line it stands for.
+        on_line: bool,
         /// The target.
         target: Target,
         /// Approximation.

@@ -227,6 +227,13 @@ fn read_module(
             (true, Some("C_DIS")) => Approx::Dis(st.cdis.ok_or_else(|| unset("$APO.CDIS"))?),
             _ => return Err(bad()),
         };
+        let on_line = point.is_some_and(|p| p.starts_with("XL"));
+        if on_line && (lin || approx != Approx::Exact) {
+            return Err(err(
+                at,
+                "a line's segment (XLn) is an exact-stop PTP".into(),
+            ));
+        }
         if lin != matches!(target, Target::Pos { .. }) {
             return Err(err(
                 at,
@@ -246,6 +253,7 @@ fn read_module(
         };
         steps.push(Step::Move {
             lin,
+            on_line,
             target,
             approx,
             vel_axis,

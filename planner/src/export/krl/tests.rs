@@ -55,7 +55,18 @@ pub(crate) fn assert_sound(out: &PlanOutput, k: &KrlProgram) {
             _ => None,
         })
         .collect();
-    assert_eq!(lins.len(), 4 * out.summary.moves);
+    // every line is a LIN or a chain of PTP segments (each ending where the next begins)
+    let mut runs = 0;
+    let mut in_run = false;
+    for s in read.steps() {
+        let on_line = matches!(s, Step::Move { on_line: true, .. });
+        if on_line && !in_run {
+            runs += 1;
+        }
+        in_run = on_line;
+    }
+    assert_eq!(runs, k.summary.lines_as_ptp);
+    assert_eq!(lins.len() + runs, 4 * out.summary.moves);
     for p in &lins {
         assert!(targets.iter().any(|t| (t - p).norm() < 1e-6), "{p}");
     }
@@ -135,6 +146,54 @@ fn an_unsafe_approximation_is_caught_and_falls_back() {
         "{dis:?}"
     );
     assert_sound(&asked, &k);
+}
+
+#[test]
+fn a_line_the_controller_cannot_run_as_lin_is_written_as_checked_ptp_segments() {
+    let out = planned(&Cell::default());
+    // every line as PTP segments, as the exporter writes a line whose LIN would change the
+    // configuration
+    let k = build(&out, true).unwrap();
+    assert_eq!(k.summary.lines_as_ptp, 4 * out.summary.moves);
+    assert_sound(&out, &k);
+    assert!(k.summary.max_line_deviation <= 1e-4, "{:?}", k.summary);
+    let m = file(&k, "HANOI_M01.src");
+    assert!(!m.contains("\nLIN "), "{m}");
+    let segments = m.matches("\nPTP XL").count();
+    assert!(segments >= 4 * out.summary.moves, "{segments}");
+    let main = file(&k, "HANOI.src");
+    assert!(
+        main.contains(&format!("{} vertical lines as PTP segments", 4 * out.summary.moves)),
+        "{main}"
+    );
+    // a segment point moved 1 mm off the vertical is seen
+    let dat = file(&k, "HANOI_M01.dat");
+    let line = dat.lines().find(|l| l.contains("E6AXIS XL")).unwrap();
+    let a1 = line.split("A1 ").nth(1).unwrap().split(',').next().unwrap();
+    let moved = line.replacen(
+        &format!("A1 {a1},"),
+        &format!("A1 {:.4},", a1.parse::<f64>().unwrap() + 0.2),
+        1,
+    );
+    let files: Vec<_> = k
+        .files
+        .iter()
+        .map(|(n, t)| (n.clone(), t.replace(line, &moved)))
+        .collect();
+    let robot = robot_for(&out.cell).unwrap();
+    let read = reader::read(&files, "HANOI").unwrap();
+    match check::check(&read, &robot, &out.cell, check::Scope::All) {
+        Ok(r) => assert!(r.max_line_deviation > 5e-4, "{}", r.max_line_deviation),
+        Err(e) => eprintln!("refused: {e}"),
+    }
+    // and a segment written approximated or as a LIN is refused by the reader
+    let seg = m.lines().find(|l| l.starts_with("PTP XL")).unwrap();
+    let files: Vec<_> = k
+        .files
+        .iter()
+        .map(|(n, t)| (n.clone(), t.replacen(seg, &format!("{seg} C_PTP"), 1)))
+        .collect();
+    assert!(reader::read(&files, "HANOI").is_err());
 }
 
 #[test]

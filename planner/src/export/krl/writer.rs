@@ -92,6 +92,7 @@ fn step_text(src: &mut String, dat: &mut String, w: &mut Written, step: &Step, n
     match step {
         Step::Move {
             lin,
+            on_line,
             target: t,
             approx,
             vel_axis,
@@ -99,7 +100,8 @@ fn step_text(src: &mut String, dat: &mut String, w: &mut Written, step: &Step, n
         } => {
             *n += 1;
             let (kind, value) = target(t);
-            let _ = writeln!(dat, "DECL {kind} XP{n}={value}");
+            let point = if *on_line { "XL" } else { "XP" };
+            let _ = writeln!(dat, "DECL {kind} {point}{n}={value}");
             if *lin {
                 set(src, &mut w.vel_cp, "$VEL.CP", *vel_cp, 4);
             } else {
@@ -124,7 +126,7 @@ fn step_text(src: &mut String, dat: &mut String, w: &mut Written, step: &Step, n
                     " C_DIS"
                 }
             };
-            let _ = writeln!(src, "{} XP{n}{c}", if *lin { "LIN" } else { "PTP" });
+            let _ = writeln!(src, "{} {point}{n}{c}", if *lin { "LIN" } else { "PTP" });
         }
         Step::Gripper {
             output,
