@@ -29,23 +29,19 @@ fn krllint() -> PathBuf {
     path
 }
 
-fn plan(dir: &Path, cell: Option<&str>, name: &str) -> PathBuf {
+/// The KRL files of the plan of `cell` (TOML), written into `dir/name`: through the library,
+/// as `tamp plan` makes them, without the trajectory files (1.6 GB for 12 discs).
+fn krl_files(dir: &Path, cell: &str, name: &str) -> PathBuf {
+    let cell = planner::cell::Cell::from_toml_str(cell).unwrap();
+    let plan = planner::pipeline::plan(&cell, &planner::pipeline::PlanOptions::default())
+        .unwrap_or_else(|e| panic!("{name}: {}", planner::error_chain(&e)));
+    let krl = planner::export::krl::from_plan(&plan.output)
+        .unwrap_or_else(|e| panic!("{name}: {}", planner::error_chain(&e)));
     let out = dir.join(name);
-    let mut args = vec!["plan", "-q", "-o", out.to_str().unwrap()];
-    let path = dir.join(format!("{name}.toml"));
-    if let Some(text) = cell {
-        std::fs::write(&path, text).unwrap();
-        args.extend(["--cell", path.to_str().unwrap()]);
+    std::fs::create_dir(&out).unwrap();
+    for (file, text) in &krl.files {
+        std::fs::write(out.join(file), text).unwrap();
     }
-    let run = Command::new(env!("CARGO_BIN_EXE_tamp"))
-        .args(&args)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
     out
 }
 
@@ -55,12 +51,12 @@ fn krllint_finds_nothing_in_the_programs_of_3_8_and_12_discs() {
     let lint = krllint();
     let root = tempfile::tempdir().unwrap();
     let cases = [
-        ("three", None),
-        ("eight", Some("[discs]\ncount = 8\nthickness = 0.008\n")),
-        ("twelve", Some("[discs]\ncount = 12\nthickness = 0.006\n")),
+        ("three", ""),
+        ("eight", "[discs]\ncount = 8\nthickness = 0.008\n"),
+        ("twelve", "[discs]\ncount = 12\nthickness = 0.006\n"),
     ];
     for (name, cell) in cases {
-        let out = plan(root.path(), cell, name);
+        let out = krl_files(root.path(), cell, name);
         let run = Command::new(&lint).arg(&out).output().unwrap();
         let text = String::from_utf8_lossy(&run.stdout);
         assert!(run.status.success(), "{name}: krllint failed: {text}");

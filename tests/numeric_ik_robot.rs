@@ -78,7 +78,10 @@ fn the_agilus_without_opw_plans_the_default_cell_as_the_built_in_one() {
                         .lines()
                         .filter(|l| !l.starts_with("; Checked motion"))
                         .collect();
-                    (p.file_name().unwrap().to_string_lossy().into_owned(), kept.join("\n"))
+                    (
+                        p.file_name().unwrap().to_string_lossy().into_owned(),
+                        kept.join("\n"),
+                    )
                 })
                 .collect();
             files.sort();

@@ -116,7 +116,10 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
     }
     eprintln!("{planned} planned, {refused} refused, {lines_as_ptp} KRL lines as PTP segments");
     // case 1's line crosses a change of configuration: written as PTP segments, checked
-    assert!(lines_as_ptp >= 1, "no line needed PTP segments: the fallback is not exercised");
+    assert!(
+        lines_as_ptp >= 1,
+        "no line needed PTP segments: the fallback is not exercised"
+    );
     // both kinds occur, or the layouts were not random enough to mean anything
     assert!(
         planned >= 5 && refused >= 5,

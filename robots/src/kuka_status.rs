@@ -17,7 +17,7 @@
 //! the signs of their values, and φ3 is a constant of the robot, found once.
 
 use kinematics::{JointKind, Joints};
-use nalgebra::{Isometry3, UnitQuaternion, Unit, Vector3};
+use nalgebra::{Isometry3, Unit, UnitQuaternion, Vector3};
 
 use crate::{KukaAxisMap, Robot, RobotError};
 
@@ -56,7 +56,12 @@ fn missing(robot: &Robot, what: &str) -> RobotError {
 }
 
 /// The point of line (p, u) nearest the line (r, v), if they are not parallel.
-fn nearest_on(p: &Vector3<f64>, u: &Vector3<f64>, r: &Vector3<f64>, v: &Vector3<f64>) -> Option<Vector3<f64>> {
+fn nearest_on(
+    p: &Vector3<f64>,
+    u: &Vector3<f64>,
+    r: &Vector3<f64>,
+    v: &Vector3<f64>,
+) -> Option<Vector3<f64>> {
     let c = u.dot(v);
     let den = 1.0 - c * c;
     if den < TOLERANCE * TOLERANCE {
@@ -130,7 +135,10 @@ impl KukaStatus {
         me.x_at_zero = x.normalize();
         let ((p2, z2), (p3, z3)) = (me.axis(&f, 1), me.axis(&f, 2));
         if z2.cross(&z3).norm() > TOLERANCE {
-            return Err(missing(robot, "the stretched arm of Status bit 1 (A2 and A3 are not parallel)"));
+            return Err(missing(
+                robot,
+                "the stretched arm of Status bit 1 (A2 and A3 are not parallel)",
+            ));
         }
         let w = me
             .wrist(&f)
@@ -178,8 +186,11 @@ impl KukaStatus {
         let mut f = Vec::with_capacity(self.frames[5] + 1);
         robot.frames(q, &mut f);
         // A4 and A5 were found not parallel: the angle between them is a constant
-        let w = self.wrist(&f).unwrap_or(f[self.frames[3]].translation.vector);
-        let x = UnitQuaternion::from_axis_angle(&self.a1_axis, q[0] - self.q1_at_zero) * self.x_at_zero;
+        let w = self
+            .wrist(&f)
+            .unwrap_or(f[self.frames[3]].translation.vector);
+        let x =
+            UnitQuaternion::from_axis_angle(&self.a1_axis, q[0] - self.q1_at_zero) * self.x_at_zero;
         let mut status = 0u8;
         if (w - self.a1_point).dot(&x) < 0.0 {
             status |= 1;
@@ -213,7 +224,8 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
         let mut seen = std::collections::BTreeSet::new();
         for _ in 0..20_000 {
-            let q: Joints = std::array::from_fn(|i| rng.gen_range(r.limits.lower[i]..r.limits.upper[i]));
+            let q: Joints =
+                std::array::from_fn(|i| rng.gen_range(r.limits.lower[i]..r.limits.upper[i]));
             let ours = s.status_turn(&r, &q);
             assert_eq!(ours, opw.status_turn(&q), "{q:?}");
             seen.insert(ours.0);
@@ -228,7 +240,10 @@ mod tests {
             r.frames(&q, &mut f);
             (s.wrist(&f).unwrap() - f[2].translation.vector).norm()
         };
-        assert!(reach(phi) > reach(phi + 1.0) && reach(phi) > reach(phi - 1.0), "{phi}");
+        assert!(
+            reach(phi) > reach(phi + 1.0) && reach(phi) > reach(phi - 1.0),
+            "{phi}"
+        );
     }
 
     #[test]

@@ -287,7 +287,6 @@ fn world_err(e: crate::pipeline::PlanError) -> CheckError {
     }
 }
 
-
 /// The model's geometry: where TCP poses in `$BASE` are in the robot's frame, and tool0 → TCP.
 struct Geometry<'a> {
     robot: &'a Robot,
@@ -620,7 +619,9 @@ pub fn check(
                             // one segment of a vertical line: joint-linear, proven near the
                             // vertical through its end
                             if (a.x - b.x).hypot(a.y - b.y) > 1e-4 {
-                                return Err(kin("a line's PTP segment that is not vertical".into()));
+                                return Err(
+                                    kin("a line's PTP segment that is not vertical".into()),
+                                );
                             }
                             let tcp_of = |q: &Joints| g.tcp_of(q).translation.vector;
                             let dev = segments::deviation(&tcp_of, &reach, &q, &q1, [b.x, b.y]);

@@ -171,9 +171,8 @@ fn planned_steps(
                         return Err(steps_error("a line that is not vertical"));
                     }
                     if as_ptp(i) {
-                        let chain = segments::split_line(robot, &from, target).map_err(|e| {
-                            KrlError::Steps(format!("a line as PTP segments: {e}"))
-                        })?;
+                        let chain = segments::split_line(robot, &from, target)
+                            .map_err(|e| KrlError::Steps(format!("a line as PTP segments: {e}")))?;
                         for q in chain {
                             out.push(Planned {
                                 step: Step::Move {

@@ -149,7 +149,12 @@ mod tests {
                 let axis = frame.rotation * r.chain.joints()[j].axis;
                 let d = tcp - frame.translation.vector;
                 let dist = (d - axis * d.dot(&axis)).norm();
-                assert!(dist <= reach[j] + 1e-12, "A{}: {dist} > {}", j + 1, reach[j]);
+                assert!(
+                    dist <= reach[j] + 1e-12,
+                    "A{}: {dist} > {}",
+                    j + 1,
+                    reach[j]
+                );
             }
         }
         // not far above: the arm is about 0.9 m long

@@ -163,7 +163,10 @@ fn a_line_the_controller_cannot_run_as_lin_is_written_as_checked_ptp_segments() 
     assert!(segments >= 4 * out.summary.moves, "{segments}");
     let main = file(&k, "HANOI.src");
     assert!(
-        main.contains(&format!("{} vertical lines as PTP segments", 4 * out.summary.moves)),
+        main.contains(&format!(
+            "{} vertical lines as PTP segments",
+            4 * out.summary.moves
+        )),
         "{main}"
     );
     // a segment point moved 1 mm off the vertical is seen
