@@ -35,6 +35,9 @@ pub struct Cell {
     /// by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<SpeedZoneSpec>,
+    /// The KRL program: name, HOME, gripper I/O, modules, approximation, payload.
+    #[serde(default)]
+    pub krl: crate::export::krl::settings::KrlSettings,
 }
 
 /// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an

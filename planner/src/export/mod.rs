@@ -1,5 +1,5 @@
-//! The exporters: `trajectory.json`, `trajectory.csv`, `HANOI.src` and `HANOI.dat` from one
-//! [`PlanOutput`].
+//! The exporters: `trajectory.json`, `trajectory.csv` and the KRL program (`HANOI.src`,
+//! `HANOI.dat` and its modules, [`krl`]) from one [`PlanOutput`].
 //!
 //! [`write_all`] builds every file in a temporary folder beside the target and renames it into
 //! place ([`folder`]), so that nothing is written when anything fails. Same output, same bytes:
@@ -228,6 +228,9 @@ pub struct Summary {
     /// How fast the TCP went in each reduced-speed zone of the cell (none: no zones).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<ZoneSpeed>,
+    /// The KRL program's figures, once it is written and checked ([`krl::from_plan`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub krl: Option<krl::KrlSummary>,
 }
 
 /// How fast the TCP went in a reduced-speed zone, over the written samples.
@@ -308,31 +311,49 @@ pub enum ExportError {
     /// A single output file cannot be written.
     #[error(transparent)]
     File(#[from] file::FileError),
+    /// The KRL program could not be made.
+    #[error("KRL program")]
+    Krl(#[from] krl::KrlError),
 }
 
-/// The files [`write_all`] writes, by name.
-pub const FILES: [&str; 4] = [
-    "trajectory.json",
-    "trajectory.csv",
-    "HANOI.src",
-    "HANOI.dat",
-];
+/// The files [`write_all`] writes besides the KRL program's.
+pub const FILES: [&str; 2] = ["trajectory.json", "trajectory.csv"];
 
-/// Every file's name and bytes.
-pub fn render_all(plan: &PlanOutput) -> Vec<(&'static str, String)> {
-    let (src, dat) = krl::render(plan);
-    vec![
-        (FILES[0], json::render(plan)),
-        (FILES[1], csv::render(plan)),
-        (FILES[2], src),
-        (FILES[3], dat),
-    ]
+/// Every file's name and bytes: the KRL program of `plan` (made and checked by
+/// [`krl::from_plan`] when `krl` is `None`), its figures also in the summary of
+/// `trajectory.json`.
+pub fn render_all(
+    plan: &PlanOutput,
+    krl: Option<&krl::KrlProgram>,
+) -> Result<Vec<(String, String)>, ExportError> {
+    let made;
+    let krl = match krl {
+        Some(k) => k,
+        None => {
+            made = krl::from_plan(plan)?;
+            &made
+        }
+    };
+    let mut with = plan.clone();
+    with.summary.krl = Some(krl.summary.clone());
+    let mut files = vec![
+        (FILES[0].to_string(), json::render(&with)),
+        (FILES[1].to_string(), csv::render(plan)),
+    ];
+    files.extend(krl.files.iter().cloned());
+    Ok(files)
 }
 
-/// Writes every file into `dir` through [`folder::OutputFolder`]: whole or not at all, replacing
-/// only an empty folder or one tamp wrote.
-pub fn write_all(dir: &Path, plan: &PlanOutput) -> Result<(), ExportError> {
-    folder::OutputFolder::prepare(dir, &[], false)?.write(&render_all(plan))?;
+/// Writes every file into `dir` (the KRL program `krl`, or made by [`krl::from_plan`]) through
+/// [`folder::OutputFolder`]: whole or not at all, replacing only an empty folder or one tamp
+/// wrote.
+pub fn write_all(
+    dir: &Path,
+    plan: &PlanOutput,
+    krl: Option<&krl::KrlProgram>,
+) -> Result<(), ExportError> {
+    let files = render_all(plan, krl)?;
+    folder::OutputFolder::prepare(dir, &[], false)?.write(&files)?;
     Ok(())
 }
 
@@ -439,6 +460,7 @@ pub(crate) mod tests {
                 line_tops_passed: 0,
                 line_tops_fallback: false,
                 speed_zones: Vec::new(),
+                krl: None,
             },
             scene: Scene {
                 frame: "base_link".into(),
@@ -506,19 +528,37 @@ pub(crate) mod tests {
         }
     }
 
+    /// A stand-in KRL program (the write path does not look into it).
+    fn sample_krl() -> krl::KrlProgram {
+        krl::KrlProgram {
+            files: vec![("HANOI.src".into(), "DEF HANOI( )\nEND\n".into())],
+            summary: krl::KrlSummary {
+                name: "HANOI".into(),
+                modules: 1,
+                motions: 2,
+                corners_approximated: 3,
+                corners_reduced: 0,
+                least_clearance: 0.004,
+                least_clearance_bodies: ["link_6".into(), "bar_1".into()],
+                max_line_deviation: 0.0,
+                lines_as_ptp: 0,
+            },
+        }
+    }
+
     #[test]
     fn write_all_writes_every_file_and_refuses_a_folder_with_a_users_file() {
         let root = tempfile::tempdir().unwrap();
         let out = root.path().join("out");
         let plan = sample_plan();
-        write_all(&out, &plan).unwrap();
-        write_all(&out, &plan).unwrap();
+        write_all(&out, &plan, Some(&sample_krl())).unwrap();
+        write_all(&out, &plan, Some(&sample_krl())).unwrap();
         for f in FILES {
             assert!(out.join(f).is_file(), "{f}");
         }
         std::fs::write(out.join("notes.txt"), "mine").unwrap();
         assert!(matches!(
-            write_all(&out, &plan),
+            write_all(&out, &plan, Some(&sample_krl())),
             Err(ExportError::Folder(
                 folder::FolderError::NotTampOutput { .. }
             ))
@@ -530,8 +570,8 @@ pub(crate) mod tests {
 
     #[test]
     fn same_plan_same_bytes() {
-        let a = render_all(&sample_plan());
-        let b = render_all(&sample_plan());
+        let a = render_all(&sample_plan(), Some(&sample_krl())).unwrap();
+        let b = render_all(&sample_plan(), Some(&sample_krl())).unwrap();
         assert_eq!(a, b);
     }
 }

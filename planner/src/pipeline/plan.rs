@@ -353,6 +353,7 @@ fn summary(
         line_tops_passed: v.line_tops_passed,
         line_tops_fallback: v.fallback,
         speed_zones: v.speed_zones.clone(),
+        krl: None,
     }
 }
 
