@@ -16,12 +16,14 @@
 //!
 //! One idea per file: `layout.rs` (the file's types), `defaults.rs` (the built-in cell),
 //! `load.rs` (parsing and reading a file, the schema), `validate.rs` (every check of a layout,
-//! in one place), `geometry.rs` (poses and sizes derived from a layout) and `error.rs`.
+//! in one place), `geometry.rs` (poses and sizes derived from a layout), `bodies.rs` (the
+//! bodies the collision world and the exported scene are both built from) and `error.rs`.
 
 // The doc comments here are also the JSON Schema's descriptions (schemars), read by people
 // editing a layout file: they keep units plain, `[m]`, which rustdoc would take for links.
 #![allow(rustdoc::broken_intra_doc_links)]
 
+mod bodies;
 mod defaults;
 mod error;
 mod exact;
@@ -30,6 +32,7 @@ mod layout;
 mod load;
 mod validate;
 
+pub use bodies::{Body, BodyShape};
 pub use error::CellError;
 pub use layout::*;
 pub use validate::MAX_COORDINATE_M;

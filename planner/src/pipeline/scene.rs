@@ -3,19 +3,27 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use robots::{Primitive, Robot};
 
-use crate::cell::{Cell, DiscShape};
+use crate::cell::{BodyShape, Cell};
 use crate::export::{matrix4, DiscPose, Event, EventKind, Geometry, Scene, SceneDisc, SceneObject};
 
-pub(crate) fn geometry_of(cell: &Cell, disc: usize) -> Geometry {
-    let d = cell.disc_diameters()[disc - 1];
-    let t = cell.discs.thickness;
-    match cell.discs.shape {
-        DiscShape::Ring => Geometry::Cylinder {
-            radius: d / 2.0,
-            height: t,
-            inner_radius: Some(cell.hole_diameter() / 2.0),
+/// A body's shape as the scene writes it.
+fn geometry(shape: BodyShape) -> Geometry {
+    match shape {
+        BodyShape::Box { size } => Geometry::Box { size },
+        BodyShape::Cylinder { radius, height } => Geometry::Cylinder {
+            radius,
+            height,
+            inner_radius: None,
         },
-        DiscShape::Cube => Geometry::Box { size: [d, d, t] },
+        BodyShape::Ring {
+            inner_radius,
+            radius,
+            height,
+        } => Geometry::Cylinder {
+            radius,
+            height,
+            inner_radius: Some(inner_radius),
+        },
     }
 }
 
@@ -40,44 +48,16 @@ pub(crate) fn primitive_geometry(p: &Primitive) -> Option<Geometry> {
     }
 }
 
+/// The cell's fixed bodies ([`Cell::bodies`]) as scene objects.
 pub(crate) fn static_scene(cell: &Cell) -> Vec<SceneObject> {
-    let t = &cell.table;
-    let mut out = vec![SceneObject {
-        name: "table".into(),
-        geometry: Geometry::Box { size: t.size },
-        pose: matrix4(&Isometry3::translation(
-            t.center[0],
-            t.center[1],
-            t.top - t.size[2] / 2.0,
-        )),
-    }];
-    for (i, b) in cell.bars.iter().enumerate() {
-        out.push(SceneObject {
-            name: format!("bar_{}", i + 1),
-            geometry: Geometry::Cylinder {
-                radius: b.radius,
-                height: b.height,
-                inner_radius: None,
-            },
-            pose: matrix4(&Isometry3::translation(
-                b.position[0],
-                b.position[1],
-                b.position[2] + b.height / 2.0,
-            )),
-        });
-    }
-    for f in &cell.obstacles {
-        out.push(SceneObject {
-            name: f.name.clone(),
-            geometry: Geometry::Box { size: f.size },
-            pose: matrix4(&Isometry3::translation(
-                f.center[0],
-                f.center[1],
-                f.center[2],
-            )),
-        });
-    }
-    out
+    cell.bodies()
+        .into_iter()
+        .map(|b| SceneObject {
+            name: b.name,
+            geometry: geometry(b.shape),
+            pose: matrix4(&b.pose),
+        })
+        .collect()
 }
 
 pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) -> Scene {
@@ -136,7 +116,7 @@ pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_ti
         .map(|(i, poses)| SceneDisc {
             name: format!("disc_{}", i + 1),
             disc: i + 1,
-            geometry: geometry_of(cell, i + 1),
+            geometry: geometry(cell.disc_shape(i + 1)),
             poses,
         })
         .collect();

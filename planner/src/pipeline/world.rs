@@ -1,10 +1,10 @@
 //! The collision worlds of a cell: for validation (no clearances) and for planning.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 use robots::Robot;
 
 use super::PlanError;
-use crate::cell::{Cell, DiscShape};
+use crate::cell::{Body, BodyShape, Cell};
 
 /// Gap left between stacked discs, and between a disc and what it stands on, in the collision
 /// model only: resting contact is not a collision \[m\].
@@ -24,13 +24,14 @@ pub fn collision_world(
     Ok(world)
 }
 
-/// The robot with its open gripper and the cell's fixed bodies: table, bars and fixtures, no
-/// discs, no clearances. [`collision_world`] adds the discs; `reach` measures clearance in it.
+/// The robot with its open gripper and the cell's fixed bodies ([`Cell::bodies`]: table, bars
+/// and fixtures), no discs, no clearances. [`collision_world`] adds the discs; `reach`
+/// measures clearance in it.
 pub(crate) fn fixed_world(
     cell: &Cell,
     robot: &Robot,
 ) -> Result<motion::world::CollisionWorld, PlanError> {
-    use motion::world::{CollisionWorld, Obstacle, WorldOptions};
+    use motion::world::{CollisionWorld, WorldOptions};
     let mut world = CollisionWorld::new(
         robot,
         cell.open_opening(cell.discs.count.max(1)),
@@ -38,50 +39,41 @@ pub(crate) fn fixed_world(
             default_clearance: 0.0,
         },
     )?;
-    let t = &cell.table;
-    world.add_obstacle(Obstacle::cuboid(
-        "table",
-        Isometry3::translation(t.center[0], t.center[1], t.top - t.size[2] / 2.0),
-        Vector3::new(t.size[0] / 2.0, t.size[1] / 2.0, t.size[2] / 2.0),
-    ))?;
-    for (i, b) in cell.bars.iter().enumerate() {
-        world.add_obstacle(Obstacle::cylinder(
-            format!("bar_{}", i + 1),
-            Isometry3::translation(b.position[0], b.position[1], b.position[2] + b.height / 2.0),
-            b.height / 2.0,
-            b.radius,
-        ))?;
-    }
-    for f in &cell.obstacles {
-        world.add_obstacle(Obstacle::cuboid(
-            f.name.clone(),
-            Isometry3::translation(f.center[0], f.center[1], f.center[2]),
-            Vector3::new(f.size[0] / 2.0, f.size[1] / 2.0, f.size[2] / 2.0),
-        ))?;
+    for body in cell.bodies() {
+        world.add_obstacle(obstacle(body, 0.0)?)?;
     }
     Ok(world)
 }
 
+/// Disc `disc` resting on `bar` at `level` as an obstacle, [`CONTACT_GAP`] thinner on each
+/// face so that resting contact is not a collision.
 pub(crate) fn disc_obstacle(
     cell: &Cell,
     disc: usize,
     bar: usize,
     level: usize,
 ) -> Result<motion::world::Obstacle, PlanError> {
+    obstacle(cell.disc_body(disc, bar, level), CONTACT_GAP)
+}
+
+/// A body as an obstacle, its height less `gap` top and bottom.
+fn obstacle(body: Body, gap: f64) -> Result<motion::world::Obstacle, PlanError> {
     use motion::world::Obstacle;
-    let c = cell.disc_center(bar, level);
-    let pose = Isometry3::translation(c.x, c.y, c.z);
-    let half = cell.discs.thickness / 2.0 - CONTACT_GAP;
-    let r = cell.disc_diameters()[disc - 1] / 2.0;
-    Ok(match cell.discs.shape {
-        DiscShape::Ring => Obstacle::ring(
-            format!("disc_{disc}"),
+    let Body { name, shape, pose } = body;
+    Ok(match shape {
+        BodyShape::Box { size } => Obstacle::cuboid(
+            name,
             pose,
-            half,
-            cell.hole_diameter() / 2.0,
-            r,
-        )?,
-        DiscShape::Cube => Obstacle::cuboid(format!("disc_{disc}"), pose, Vector3::new(r, r, half)),
+            Vector3::new(size[0] / 2.0, size[1] / 2.0, size[2] / 2.0 - gap),
+        ),
+        BodyShape::Cylinder { radius, height } => {
+            Obstacle::cylinder(name, pose, height / 2.0 - gap, radius)
+        }
+        BodyShape::Ring {
+            inner_radius,
+            radius,
+            height,
+        } => Obstacle::ring(name, pose, height / 2.0 - gap, inner_radius, radius)?,
     })
 }
 
@@ -93,14 +85,10 @@ pub(crate) fn planning_world(
     let mut world = collision_world(cell, robot)?;
     let c = &cell.clearances;
     let names: Vec<String> = world.body_names().iter().map(|s| s.to_string()).collect();
+    let fixed: Vec<String> = cell.bodies().into_iter().map(|b| b.name).collect();
     let statics: Vec<&String> = names
         .iter()
-        .filter(|n| {
-            *n == "table"
-                || n.starts_with("bar_")
-                || n.starts_with("disc_")
-                || cell.obstacles.iter().any(|f| &f.name == *n)
-        })
+        .filter(|n| fixed.contains(n) || n.starts_with("disc_"))
         .collect();
     let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();
     for r in &robot_bodies {
