@@ -9,7 +9,8 @@
 
 use anyhow::{bail, Context};
 use clap::{ArgAction, Args};
-use planner::cell::{Cell, LimitOverrides};
+use planner::cell::Cell;
+use planner::pipeline::{Axes, LimitOverride};
 use robots::JointLimits;
 
 /// Joint-limit overrides from the command line.
@@ -59,30 +60,6 @@ pub struct LimitArgs {
     pub acceleration_scale: Option<f64>,
     /// Fraction of the maximum joint jerks used (0 < s ≤ 1).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub jerk_scale: Option<f64>,
-}
-
-/// Per-axis values, `None` where the command line leaves the axis alone.
-type Axes = [Option<f64>; 6];
-
-/// The parsed and validated overrides.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct LimitOverride {
-    /// Lower position limits \[rad\].
-    pub lower: Axes,
-    /// Upper position limits \[rad\].
-    pub upper: Axes,
-    /// Maximum speeds [rad/s].
-    pub max_velocity: Axes,
-    /// Maximum accelerations [rad/s²].
-    pub max_acceleration: Axes,
-    /// Maximum jerks [rad/s³].
-    pub max_jerk: Axes,
-    /// Speed scale.
-    pub velocity_scale: Option<f64>,
-    /// Acceleration scale.
-    pub acceleration_scale: Option<f64>,
-    /// Jerk scale.
     pub jerk_scale: Option<f64>,
 }
 
@@ -283,84 +260,30 @@ impl LimitArgs {
     }
 
     /// Applies the flags to limits that have no scale of their own (a robot file's, or a
-    /// retime input's): values replace, then the scales multiply.
+    /// retime input's): values replace, then the scales multiply ([`LimitOverride::apply`]).
     ///
     /// # Errors
     /// As [`LimitArgs::parse`], and when a narrowed range leaves a lower limit at or above the
     /// upper one.
     pub fn apply(&self, limits: &mut JointLimits) -> anyhow::Result<()> {
         let o = self.parse()?;
-        if o == LimitOverride::default() {
+        if o.is_empty() {
             return Ok(());
         }
-        replace(&mut limits.lower, &o.lower);
-        replace(&mut limits.upper, &o.upper);
-        replace(&mut limits.max_velocity, &o.max_velocity);
-        replace(&mut limits.max_acceleration, &o.max_acceleration);
-        replace(&mut limits.max_jerk, &o.max_jerk);
-        let scale = |v: &mut [f64; 6], s: Option<f64>| {
-            v.iter_mut().for_each(|x| *x *= s.unwrap_or(1.0));
-        };
-        scale(&mut limits.max_velocity, o.velocity_scale);
-        scale(&mut limits.max_acceleration, o.acceleration_scale);
-        scale(&mut limits.max_jerk, o.jerk_scale);
-        limits
-            .validate()
+        o.apply(limits)
             .context("the joint limits after the command-line overrides")
     }
 
     /// Writes the flags into the cell's limit overrides, on top of the cell's own values and
-    /// the robot file's (loaded from the cell's robot when a flag is given).
+    /// the robot file's ([`LimitOverride::apply_to_cell`]).
     ///
     /// # Errors
     /// As [`LimitArgs::parse`], when the cell's robot does not load, and when the cell's limits
     /// are no longer valid.
     pub fn apply_to_cell(&self, cell: &mut Cell) -> anyhow::Result<()> {
-        let o = self.parse()?;
-        if o == LimitOverride::default() {
-            return Ok(());
-        }
-        let mut bare = cell.clone();
-        bare.limits = LimitOverrides::default();
-        let file = planner::pipeline::robot_for(&bare)
-            .context("loading the cell's robot for the limit overrides")?
-            .limits;
-        merge_into_cell(&o, cell, &file)
-    }
-}
-
-/// Writes `o` into the cell's limit overrides; `file` are the robot file's limits, which an
-/// axis the cell does not override starts from.
-fn merge_into_cell(o: &LimitOverride, cell: &mut Cell, file: &JointLimits) -> anyhow::Result<()> {
-    let l: &mut LimitOverrides = &mut cell.limits;
-    let merge = |cell_value: &mut Option<[f64; 6]>, file_value: &[f64; 6], cli: &Axes| {
-        if cli.iter().any(Option::is_some) {
-            let mut v = cell_value.unwrap_or(*file_value);
-            replace(&mut v, cli);
-            *cell_value = Some(v);
-        }
-    };
-    merge(&mut l.lower, &file.lower, &o.lower);
-    merge(&mut l.upper, &file.upper, &o.upper);
-    merge(&mut l.max_velocity, &file.max_velocity, &o.max_velocity);
-    merge(
-        &mut l.max_acceleration,
-        &file.max_acceleration,
-        &o.max_acceleration,
-    );
-    merge(&mut l.max_jerk, &file.max_jerk, &o.max_jerk);
-    l.velocity_scale = o.velocity_scale.unwrap_or(l.velocity_scale);
-    l.acceleration_scale = o.acceleration_scale.unwrap_or(l.acceleration_scale);
-    l.jerk_scale = o.jerk_scale.unwrap_or(l.jerk_scale);
-    cell.validate()
-        .context("the cell's limits after the command-line overrides")
-}
-
-fn replace(values: &mut [f64; 6], with: &Axes) {
-    for (v, w) in values.iter_mut().zip(with) {
-        if let Some(w) = w {
-            *v = *w;
-        }
+        self.parse()?
+            .apply_to_cell(cell)
+            .context("the cell's limits after the command-line overrides")
     }
 }
 
@@ -443,47 +366,5 @@ mod tests {
             let e = format!("{:#}", a.parse().unwrap_err());
             assert!(e.contains(expect), "expected {expect:?} in {e:?}");
         }
-    }
-
-    #[test]
-    fn command_line_values_replace_then_scale() {
-        let mut limits = robots::Robot::agilus().limits;
-        let before = limits;
-        args(|a| {
-            a.max_velocity = vec!["A1=2".into()];
-            a.velocity_scale = Some(0.5);
-            a.position_limit = vec!["A2=-2:0".into()];
-        })
-        .apply(&mut limits)
-        .unwrap();
-        assert_eq!(limits.max_velocity[0], 1.0);
-        assert_eq!(limits.max_velocity[1], before.max_velocity[1] * 0.5);
-        assert_eq!((limits.lower[1], limits.upper[1]), (-2.0, 0.0));
-        assert_eq!(limits.max_acceleration, before.max_acceleration);
-        assert_eq!(limits.lower[0], before.lower[0]);
-    }
-
-    #[test]
-    fn the_command_line_overrides_the_cell() {
-        let file = robots::Robot::agilus().limits;
-        let mut cell = Cell::default();
-        cell.limits.max_velocity = Some([1.0; 6]);
-        cell.limits.velocity_scale = 0.8;
-        let o = args(|a| {
-            a.max_velocity = vec!["A3=2".into()];
-            a.max_jerk = vec!["A5=50".into()];
-            a.acceleration_scale = Some(0.25);
-        })
-        .parse()
-        .unwrap();
-        merge_into_cell(&o, &mut cell, &file).unwrap();
-        let l = &cell.limits;
-        assert_eq!(l.max_velocity, Some([1.0, 1.0, 2.0, 1.0, 1.0, 1.0]));
-        assert_eq!(l.velocity_scale, 0.8);
-        assert_eq!(l.acceleration_scale, 0.25);
-        let mut jerk = file.max_jerk;
-        jerk[4] = 50.0;
-        assert_eq!(l.max_jerk, Some(jerk));
-        assert_eq!(l.max_acceleration, None);
     }
 }

@@ -51,7 +51,7 @@ pub(crate) mod world;
 pub use error::{LineKind, Load, PlanError, PoseKind};
 pub use plan::{plan, plan_with_progress, Plan, PlanOptions, TimingMode};
 pub use poses::{approach_joints, ApproachSolution};
-pub use robot::{robot_for, HOME};
+pub use robot::{robot_for, Axes, LimitOverride, HOME};
 pub use segments::{joint_s_curve, joint_trapezoid_duration, SCurve};
 pub use task::task_spec;
 pub use world::collision_world;
