@@ -4,7 +4,7 @@ use std::path::Path;
 use std::process::Command;
 
 use planner::cell::Cell;
-use planner::feasibility::{Feasibility, MotionModel, TaskCosts};
+use planner::feasibility::{Feasibility, MotionModel, MoveRefusal, TaskCosts};
 use planner::pipeline::{plan, robot_for, PlanError, PlanOptions};
 use task::TaskStep;
 
@@ -58,7 +58,13 @@ fn blocked_direct_moves_give_the_adjacent_only_plan() {
     assert!(!report.avoided.is_empty());
     for a in &report.avoided {
         assert_eq!(a.from.0.abs_diff(a.to.0), 2, "{a:?}");
-        assert!(a.reason.contains("transfer"), "{a:?}");
+        // the blocked cell forbids carried detours: the direct 1 <-> 3 carry collides
+        assert!(
+            matches!(&a.reason, MoveRefusal::Transfer { why, .. }
+                if **why == MoveRefusal::CarriedDetourForbidden),
+            "{a:?}"
+        );
+        assert!(a.reason.to_string().contains("transfer"), "{a:?}");
     }
 }
 

@@ -207,7 +207,7 @@ impl Classify for PlanError {
                 value,
                 limit,
             } => obj(
-                json!({"quantity": quantity, "joint": joint, "time": time, "value": value, "limit": limit}),
+                json!({"quantity": quantity.to_string(), "joint": joint, "time": time, "value": value, "limit": limit}),
             ),
             PlanError::ZoneSpeedExceeded {
                 zone,
@@ -302,7 +302,7 @@ impl Classify for FolderError {
                 obj(json!({"path": path, "parent": parent}))
             }
             FolderError::NotTampOutput { path, reason } => {
-                obj(json!({"path": path, "reason": reason}))
+                obj(json!({"path": path, "reason": reason.to_string()}))
             }
             FolderError::WorkingDirectory { path }
             | FolderError::NotAFolder { path, .. }

@@ -113,9 +113,101 @@ impl MotionCalls {
     }
 }
 
+/// Which way a vertical line is walked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// Down from the approach pose to the grasp.
+    Approach,
+    /// Up from the grasp to the approach pose.
+    Retreat,
+}
+
+impl std::fmt::Display for Direction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Direction::Approach => "approach",
+            Direction::Retreat => "retreat",
+        })
+    }
+}
+
+/// Why [`MotionModel`] judges a move, or a part of one, impossible for the robot.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MoveRefusal {
+    /// The IK has no solution for the approach pose above the bar.
+    #[error("the approach pose above bar {bar} is out of reach")]
+    ApproachUnreachable {
+        /// The bar (1..=3).
+        bar: u8,
+    },
+    /// A vertical line needs a change of configuration.
+    #[error("the {direction} line at bar {bar}, level {level} changes configuration (A{joint})")]
+    ConfigurationJump {
+        /// Down or up.
+        direction: Direction,
+        /// The bar.
+        bar: u8,
+        /// The level.
+        level: usize,
+        /// The joint that jumps (1-based).
+        joint: usize,
+    },
+    /// A vertical line leaves the robot's reach.
+    #[error("the {direction} line at bar {bar}, level {level} leaves the reach")]
+    LineOutOfReach {
+        /// Down or up.
+        direction: Direction,
+        /// The bar.
+        bar: u8,
+        /// The level.
+        level: usize,
+    },
+    /// The direct transfer carrying a disc collides, and the cell forbids carried detours.
+    #[error("the direct transfer collides (no detours with a disc)")]
+    CarriedDetourForbidden,
+    /// The planner found no collision-free transfer within its budget.
+    #[error("no collision-free transfer within {iterations} planner iterations")]
+    NoPath {
+        /// The planner's budget.
+        iterations: usize,
+    },
+    /// The collision world refused a question (a start or goal in collision, a bad body).
+    #[error(transparent)]
+    World(#[from] motion::world::WorldError),
+    /// The transfer of a disc is impossible.
+    #[error("transfer of disc {disc} from bar {from} to bar {to}: {why}")]
+    Transfer {
+        /// The disc.
+        disc: usize,
+        /// From bar.
+        from: u8,
+        /// To bar.
+        to: u8,
+        /// Why.
+        why: Box<MoveRefusal>,
+    },
+    /// The empty transfer to a bar is impossible.
+    #[error("empty transfer to bar {to}: {why}")]
+    EmptyTransfer {
+        /// To bar.
+        to: u8,
+        /// Why.
+        why: Box<MoveRefusal>,
+    },
+    /// No empty piece (retreat, empty transfer, approach) could be timed between two bars.
+    #[error("no empty motion from bar {from} to bar {to}")]
+    NoEmptyMotion {
+        /// The bar the robot stands above (0: the start).
+        from: u8,
+        /// The bar of the next pick.
+        to: u8,
+    },
+}
+
 /// A reason why moves allowed by the rules were impossible for the robot, with the first move
 /// (by geometry) it forbade and how many distinct geometries it forbade.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AvoidedMove {
     /// Distinct move geometries forbidden for this reason.
     pub count: usize,
@@ -125,8 +217,13 @@ pub struct AvoidedMove {
     pub from: (u8, usize),
     /// Bar and level of the place.
     pub to: (u8, usize),
-    /// Why.
-    pub reason: String,
+    /// Why (written as its message).
+    #[serde(serialize_with = "as_text")]
+    pub reason: MoveRefusal,
+}
+
+fn as_text<S: serde::Serializer>(r: &MoveRefusal, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(r)
 }
 
 impl AvoidedMove {
@@ -186,12 +283,12 @@ pub struct MotionModel {
     world: motion::world::CollisionWorld,
     start: Joints,
     above: [Option<Joints>; 3],
-    lines: BTreeMap<(u8, usize, bool), Result<Vec<Joints>, String>>,
-    transfers: BTreeMap<(usize, u8, u8), Result<Vec<Joints>, String>>,
-    empty: BTreeMap<(u8, u8), Result<Vec<Joints>, String>>,
+    lines: BTreeMap<(u8, usize, bool), Result<Vec<Joints>, MoveRefusal>>,
+    transfers: BTreeMap<(usize, u8, u8), Result<Vec<Joints>, MoveRefusal>>,
+    empty: BTreeMap<(u8, u8), Result<Vec<Joints>, MoveRefusal>>,
     loaded_times: BTreeMap<(usize, u8, usize, u8, usize), Option<f64>>,
     empty_times: BTreeMap<(u8, usize, u8, usize), Option<f64>>,
-    avoided: BTreeMap<(usize, u8, usize, u8, usize), String>,
+    avoided: BTreeMap<(usize, u8, usize, u8, usize), MoveRefusal>,
     zones: Vec<motion::zone::SpeedZone>,
     /// How the line tops are passed, as in the pipeline.
     corner: TopCorner,
@@ -237,15 +334,14 @@ impl MotionModel {
         })
     }
 
-    fn above(&self, bar: u8) -> Result<Joints, String> {
-        self.above[usize::from(bar - 1)]
-            .ok_or_else(|| format!("the approach pose above bar {bar} is out of reach"))
+    fn above(&self, bar: u8) -> Result<Joints, MoveRefusal> {
+        self.above[usize::from(bar - 1)].ok_or(MoveRefusal::ApproachUnreachable { bar })
     }
 
     /// The IK waypoints of the line at (`bar`, `level`): down from the approach pose (`down`) or
     /// up from the grasp, as the pipeline records them (`pipeline::line_waypoints` of the 2 mm
     /// steps).
-    fn line(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, String> {
+    fn line(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
         if let Some(r) = self.lines.get(&(bar, level, down)) {
             self.calls.cache_hits += 1;
             return r.clone();
@@ -256,7 +352,7 @@ impl MotionModel {
         r
     }
 
-    fn walk(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, String> {
+    fn walk(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
         let top = self.cell.approach_pose(bar.into());
         let grasp = self.cell.grasp_pose(bar.into(), level);
         let mut q = self.above(bar)?;
@@ -266,58 +362,74 @@ impl MotionModel {
             q = self.line(bar, level, true)?.last().copied().unwrap_or(q);
             (grasp, top)
         };
-        let what = if down { "approach" } else { "retreat" };
+        let direction = if down {
+            Direction::Approach
+        } else {
+            Direction::Retreat
+        };
         walk_line(&self.robot, &from, &to, q).map_err(|e| match e.first_jump(MAX_LINE_JUMP) {
-            Some((j, _)) => format!(
-                "the {what} line at bar {bar}, level {level} changes configuration (A{})",
-                j + 1
-            ),
-            None => format!("the {what} line at bar {bar}, level {level} leaves the reach"),
+            Some((j, _)) => MoveRefusal::ConfigurationJump {
+                direction,
+                bar,
+                level,
+                joint: j + 1,
+            },
+            None => MoveRefusal::LineOutOfReach {
+                direction,
+                bar,
+                level,
+            },
         })
     }
 
-    fn plan(&mut self, q0: &Joints, q1: &Joints, carrying: bool) -> Result<Vec<Joints>, String> {
+    fn plan(
+        &mut self,
+        q0: &Joints,
+        q1: &Joints,
+        carrying: bool,
+    ) -> Result<Vec<Joints>, MoveRefusal> {
         self.calls.transfers += 1;
-        match transfer_path(&self.cell, &self.world, q0, q1, carrying) {
-            Err(e) => Err(e.to_string()),
-            Ok(Ok(t)) => Ok(t.waypoints),
-            Ok(Err(TransferRefusal::NoDetoursWithDisc)) => {
-                Err("the direct transfer collides (no detours with a disc)".into())
-            }
-            Ok(Err(TransferRefusal::NoPath { iterations })) => Err(format!(
-                "no collision-free transfer within {iterations} planner iterations"
-            )),
+        match transfer_path(&self.cell, &self.world, q0, q1, carrying)? {
+            Ok(t) => Ok(t.waypoints),
+            Err(TransferRefusal::NoDetoursWithDisc) => Err(MoveRefusal::CarriedDetourForbidden),
+            Err(TransferRefusal::NoPath { iterations }) => Err(MoveRefusal::NoPath { iterations }),
         }
     }
 
     /// The transfer of `disc` between the approach poses of `from` and `to` (waypoints after
     /// the start).
-    fn transfer(&mut self, disc: usize, from: u8, to: u8) -> Result<Vec<Joints>, String> {
+    fn transfer(&mut self, disc: usize, from: u8, to: u8) -> Result<Vec<Joints>, MoveRefusal> {
         if let Some(r) = self.transfers.get(&(disc, from, to)) {
             self.calls.cache_hits += 1;
             return r.clone();
         }
         let r = (|| {
-            let grasp = *self.line(from, 0, true)?.last().ok_or("empty line")?;
+            let grasp = self.line(from, 0, true)?.last().copied();
+            // a line that walks holds its end at least
+            let grasp = grasp.ok_or(MoveRefusal::LineOutOfReach {
+                direction: Direction::Approach,
+                bar: from,
+                level: 0,
+            })?;
             let (q0, q1) = (self.above(from)?, self.above(to)?);
-            let obstacle =
-                disc_obstacle(&self.cell, disc, from.into(), 0).map_err(|e| e.to_string())?;
+            let obstacle = disc_obstacle(&self.cell, disc, from.into(), 0)?;
             let name = obstacle.name.clone();
-            self.world
-                .add_obstacle(obstacle)
-                .map_err(|e| e.to_string())?;
-            self.world
-                .attach_obstacle(&name, &grasp)
-                .map_err(|e| e.to_string())?;
+            self.world.add_obstacle(obstacle)?;
+            self.world.attach_obstacle(&name, &grasp)?;
             let r = self.plan(&q0, &q1, true);
             self.world.detach();
-            r.map_err(|e| format!("transfer of disc {disc} from bar {from} to bar {to}: {e}"))
+            r.map_err(|why| MoveRefusal::Transfer {
+                disc,
+                from,
+                to,
+                why: Box::new(why),
+            })
         })();
         self.transfers.insert((disc, from, to), r.clone());
         r
     }
 
-    fn empty_transfer(&mut self, from: u8, to: u8) -> Result<Vec<Joints>, String> {
+    fn empty_transfer(&mut self, from: u8, to: u8) -> Result<Vec<Joints>, MoveRefusal> {
         if let Some(r) = self.empty.get(&(from, to)) {
             self.calls.cache_hits += 1;
             return r.clone();
@@ -331,7 +443,10 @@ impl MotionModel {
             let q1 = self.above(to)?;
             self.plan(&q0, &q1, false)
         });
-        let r = r.map_err(|e| format!("empty transfer to bar {to}: {e}"));
+        let r = r.map_err(|why| MoveRefusal::EmptyTransfer {
+            to,
+            why: Box::new(why),
+        });
         self.empty.insert((from, to), r.clone());
         r
     }
@@ -343,7 +458,7 @@ impl MotionModel {
         disc: usize,
         from: (u8, usize),
         to: (u8, usize),
-    ) -> Result<(), String> {
+    ) -> Result<(), MoveRefusal> {
         let r = self
             .line(from.0, from.1, true)
             .and_then(|_| self.line(from.0, from.1, false))
@@ -437,7 +552,10 @@ impl MotionModel {
         if t.is_none() {
             self.avoided
                 .entry((0, at.0, at.1, to.0, to.1))
-                .or_insert_with(|| format!("no empty motion from bar {} to bar {}", at.0, to.0));
+                .or_insert(MoveRefusal::NoEmptyMotion {
+                    from: at.0,
+                    to: to.0,
+                });
         }
         self.empty_times.insert(key, t);
         t
@@ -452,10 +570,11 @@ impl MotionModel {
 
     /// Every reason a move was judged impossible so far, with its first move and count.
     pub fn avoided(&self) -> Vec<AvoidedMove> {
-        let mut by_reason: BTreeMap<&str, AvoidedMove> = BTreeMap::new();
+        // one entry per message, in the messages' order
+        let mut by_reason: BTreeMap<String, AvoidedMove> = BTreeMap::new();
         for (&(disc, f, fl, t, tl), reason) in &self.avoided {
             by_reason
-                .entry(reason)
+                .entry(reason.to_string())
                 .or_insert_with(|| AvoidedMove {
                     count: 0,
                     disc,

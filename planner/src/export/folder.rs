@@ -82,7 +82,7 @@ pub enum FolderError {
         /// The target.
         path: PathBuf,
         /// What differs from tamp's manifest.
-        reason: String,
+        reason: NotTamps,
     },
     /// A file system operation failed.
     #[error("cannot {action} {}", path.display())]
@@ -95,6 +95,29 @@ pub enum FolderError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// Why a folder is not one tamp wrote, or no longer as tamp wrote it.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NotTamps {
+    /// It has no manifest that can be read.
+    #[error("no readable {MANIFEST}")]
+    NoManifest,
+    /// Its manifest is not in tamp's format.
+    #[error("{MANIFEST} is not tamp's")]
+    ForeignManifest,
+    /// It holds a file the manifest does not list.
+    #[error("{0} is not a file tamp wrote")]
+    Unlisted(String),
+    /// A file the manifest lists is gone.
+    #[error("{0} is missing")]
+    Missing(String),
+    /// A file the manifest lists cannot be read.
+    #[error("{0} cannot be read")]
+    Unreadable(String),
+    /// A file differs from what the manifest says (size, hash, or not a file).
+    #[error("{0} was changed")]
+    Changed(String),
 }
 
 impl FolderError {
@@ -135,7 +158,7 @@ enum Existing {
     /// A folder tamp wrote: the files its manifest lists.
     Tamp(Vec<String>),
     /// Anything else, with the reason.
-    Foreign(String),
+    Foreign(NotTamps),
 }
 
 impl OutputFolder {
@@ -475,24 +498,23 @@ fn inspect(dir: &Path) -> Result<Existing, Inspect> {
 
 /// The files of tamp's manifest in `dir` when they are exactly what is there (`names`), same
 /// sizes and hashes; else why not.
-fn matches_manifest(dir: &Path, names: &[String]) -> Result<Vec<String>, String> {
-    let text = std::fs::read_to_string(dir.join(MANIFEST))
-        .map_err(|_| format!("no readable {MANIFEST}"))?;
-    let entries = parse_manifest(&text).ok_or_else(|| format!("{MANIFEST} is not tamp's"))?;
+fn matches_manifest(dir: &Path, names: &[String]) -> Result<Vec<String>, NotTamps> {
+    let text = std::fs::read_to_string(dir.join(MANIFEST)).map_err(|_| NotTamps::NoManifest)?;
+    let entries = parse_manifest(&text).ok_or(NotTamps::ForeignManifest)?;
     for name in names {
         if name != MANIFEST && !entries.iter().any(|e| &e.2 == name) {
-            return Err(format!("{name} is not a file tamp wrote"));
+            return Err(NotTamps::Unlisted(name.clone()));
         }
     }
     for (h, size, name) in &entries {
         let path = dir.join(name);
-        let meta = std::fs::symlink_metadata(&path).map_err(|_| format!("{name} is missing"))?;
+        let meta = std::fs::symlink_metadata(&path).map_err(|_| NotTamps::Missing(name.clone()))?;
         if !meta.is_file() || meta.len() != *size {
-            return Err(format!("{name} was changed"));
+            return Err(NotTamps::Changed(name.clone()));
         }
-        let bytes = std::fs::read(&path).map_err(|_| format!("{name} cannot be read"))?;
+        let bytes = std::fs::read(&path).map_err(|_| NotTamps::Unreadable(name.clone()))?;
         if hash(&bytes) != *h {
-            return Err(format!("{name} was changed"));
+            return Err(NotTamps::Changed(name.clone()));
         }
     }
     Ok(entries.into_iter().map(|e| e.2).collect())

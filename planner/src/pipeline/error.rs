@@ -105,9 +105,8 @@ pub enum PlanError {
     /// A sample breaks a joint limit.
     #[error("validation: {quantity} of joint {joint} at t = {time:.3} s is {value:.4}, limit {limit:.4}")]
     LimitExceeded {
-        /// `position`, `velocity`, `acceleration`, `jerk` (as reported) or `jerk between
-        /// samples` (the finite difference of the accelerations at the sample period).
-        quantity: &'static str,
+        /// Which limit.
+        quantity: LimitQuantity,
         /// The joint name.
         joint: String,
         /// When \[s\].
@@ -144,6 +143,34 @@ pub enum PlanError {
 /// The IK's reason for an unreachable pose, as the messages give it.
 fn ik_reason(why: &Option<kinematics::Unreachable>) -> String {
     why.map_or_else(|| "no IK solution".into(), |u| u.to_string())
+}
+
+/// Which joint limit a sample breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitQuantity {
+    /// The position range.
+    Position,
+    /// The maximum speed.
+    Velocity,
+    /// The maximum acceleration.
+    Acceleration,
+    /// The maximum jerk, as the timing reports it.
+    Jerk,
+    /// The maximum jerk, as the finite difference of the accelerations between consecutive
+    /// samples (what a controller replaying the samples sees).
+    JerkBetweenSamples,
+}
+
+impl std::fmt::Display for LimitQuantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LimitQuantity::Position => "position",
+            LimitQuantity::Velocity => "velocity",
+            LimitQuantity::Acceleration => "acceleration",
+            LimitQuantity::Jerk => "jerk",
+            LimitQuantity::JerkBetweenSamples => "jerk between samples",
+        })
+    }
 }
 
 /// A vertical line of a pick or a place.

@@ -48,7 +48,7 @@ pub(crate) mod transfers;
 mod validation;
 pub(crate) mod world;
 
-pub use error::{LineKind, Load, PlanError, PoseKind};
+pub use error::{LimitQuantity, LineKind, Load, PlanError, PoseKind};
 pub use plan::{plan, plan_with_progress, Plan, PlanOptions, TimingMode};
 pub use poses::{approach_joints, ApproachSolution};
 pub use robot::{robot_for, Axes, LimitOverride, HOME};

@@ -6,7 +6,7 @@ use motion::zone::SpeedZone;
 use robots::Robot;
 
 use super::world::collision_world;
-use super::PlanError;
+use super::{LimitQuantity, PlanError};
 use crate::cell::Cell;
 use crate::export::{Event, EventKind, LimitMargin, Point, ZoneSpeed};
 
@@ -31,12 +31,12 @@ pub(crate) fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMa
             let fd = next.map_or(0.0, |n| {
                 (n.accelerations[i] - p.accelerations[i]) / (n.time - p.time)
             });
-            let rate = |quantity: &'static str, value: f64, limit: f64| {
+            let rate = |quantity: LimitQuantity, value: f64, limit: f64| {
                 (quantity, 1.0 - value.abs() / limit, value, limit)
             };
             let checks = [
                 (
-                    "position",
+                    LimitQuantity::Position,
                     (q - l.lower[i]).min(l.upper[i] - q) / range,
                     q,
                     if q < l.lower[i] {
@@ -45,10 +45,14 @@ pub(crate) fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMa
                         l.upper[i]
                     },
                 ),
-                rate("velocity", p.velocities[i], l.max_velocity[i]),
-                rate("acceleration", p.accelerations[i], l.max_acceleration[i]),
-                rate("jerk", p.jerks[i], l.max_jerk[i]),
-                rate("jerk between samples", fd, l.max_jerk[i]),
+                rate(LimitQuantity::Velocity, p.velocities[i], l.max_velocity[i]),
+                rate(
+                    LimitQuantity::Acceleration,
+                    p.accelerations[i],
+                    l.max_acceleration[i],
+                ),
+                rate(LimitQuantity::Jerk, p.jerks[i], l.max_jerk[i]),
+                rate(LimitQuantity::JerkBetweenSamples, fd, l.max_jerk[i]),
             ];
             for (quantity, margin, value, limit) in checks {
                 if margin < -tol {
@@ -62,7 +66,7 @@ pub(crate) fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMa
                 }
                 if margin < worst.margin {
                     worst = LimitMargin {
-                        quantity: quantity.into(),
+                        quantity: quantity.to_string(),
                         joint: name.clone(),
                         margin,
                         time: p.time,

@@ -52,12 +52,12 @@ pub(crate) fn disc_obstacle(
     disc: usize,
     bar: usize,
     level: usize,
-) -> Result<motion::world::Obstacle, PlanError> {
+) -> Result<motion::world::Obstacle, motion::world::WorldError> {
     obstacle(cell.disc_body(disc, bar, level), CONTACT_GAP)
 }
 
 /// A body as an obstacle, its height less `gap` top and bottom.
-fn obstacle(body: Body, gap: f64) -> Result<motion::world::Obstacle, PlanError> {
+fn obstacle(body: Body, gap: f64) -> Result<motion::world::Obstacle, motion::world::WorldError> {
     use motion::world::Obstacle;
     let Body { name, shape, pose } = body;
     Ok(match shape {
