@@ -207,7 +207,7 @@ pub enum DiscShape {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Discs {
-    /// How many (1 … 12).
+    /// How many (1 … 13, the most the task layer can learn).
     pub count: usize,
     /// Rings or cubes.
     pub shape: DiscShape,

@@ -39,7 +39,8 @@ pub use validate::MAX_COORDINATE_M;
 
 /// How many bars a Hanoi cell has.
 pub const BAR_COUNT: usize = 3;
-/// The most discs a cell may hold.
-pub const MAX_DISCS: usize = 12;
+/// The most discs a cell may hold: the most the task layer can learn ([`task::MAX_DISCS`],
+/// bounded by memory).
+pub const MAX_DISCS: usize = task::MAX_DISCS;
 /// The built-in robot models, by the name `robot.model` takes.
 pub const BUILT_IN_ROBOTS: &[&str] = &["agilus"];

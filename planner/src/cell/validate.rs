@@ -446,6 +446,23 @@ mod tests {
     }
 
     #[test]
+    fn the_disc_count_goes_up_to_what_the_task_layer_can_learn() {
+        let mut cell = Cell::default().with_discs(MAX_DISCS + 1);
+        let e = err(&cell);
+        assert!(e.contains("discs.count") && e.contains("[1, 13]"), "{e}");
+        // the most discs: thin enough to fit the bars, they pass
+        cell = Cell::default().with_discs(MAX_DISCS);
+        cell.discs.thickness = 0.005;
+        cell.validate().unwrap();
+        assert!(task::HanoiSpec {
+            discs: MAX_DISCS,
+            ..task::HanoiSpec::default()
+        }
+        .validate()
+        .is_ok());
+    }
+
+    #[test]
     fn overlapping_bars_are_rejected() {
         let mut cell = Cell::default();
         cell.bars[1].position = [0.5, -0.195, 0.0];
