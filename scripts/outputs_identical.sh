@@ -16,10 +16,22 @@ mkdir -p "$work"
 if [ ! -d "$work/base" ]; then git worktree add --detach "$work/base" "$base" >/dev/null; fi
 git -C "$work/base" checkout --quiet --detach "$base"
 echo "building $base and the working tree" >&2
-# one target folder for both builds: the dependencies are compiled once
+# One target folder for both builds: the dependencies are compiled once. Cargo hashes a path
+# package relative to its workspace root, so the base's workspace crates and the working tree's
+# get the same artifacts and fingerprints: each build would find the other's and call itself
+# fresh (comparing a build with itself). Forget the workspace crates' fingerprints before each.
+forget() { rm -rf target/debug/.fingerprint/tamp-*; }
+forget
+trap forget EXIT # until the working tree's build is done: never leave the base's fingerprints
 (cd "$work/base" && CARGO_TARGET_DIR="$OLDPWD/target" cargo build --quiet --bin tamp)
 cp target/debug/tamp "$work/tamp-base"
+forget
 cargo build --quiet --bin tamp
+trap - EXIT
+if cmp -s target/debug/tamp "$work/tamp-base"; then
+  echo "the working tree's tamp is the base's binary, byte for byte: nothing to compare" >&2
+  exit 1
+fi
 TAMP_CELLS_DIR="$PWD/$work/cells" cargo test --quiet --test robustness \
   write_eight_random_cells -- --ignored >/dev/null 2>&1
 cat > "$work/path.json" <<'JSON'

@@ -18,7 +18,7 @@ pub struct Args {
     /// The joint values are in degrees.
     #[arg(long)]
     pub deg: bool,
-    /// Print JSON: {"position": \[m\], "quaternion_xyzw": [...], "kuka_xyzabc": [mm, deg], …}.
+    /// Print JSON: {"position": [m], "quaternion_xyzw": [...], "kuka_xyzabc": [mm, deg], …}.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]

@@ -22,7 +22,7 @@ pub struct Args {
     /// The pose is in metres and radians (and `--near` in radians).
     #[arg(long = "m-rad")]
     pub m_rad: bool,
-    /// Print JSON: {"solutions": [{"joints": \[rad\], "status", "turn", "error_m"}, …], "reason"}.
+    /// Print JSON: {"solutions": [{"joints": [rad], "status", "turn", "error_m"}, …], "reason"}.
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]

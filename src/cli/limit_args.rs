@@ -17,7 +17,7 @@ use robots::JointLimits;
 #[derive(Debug, Clone, Default, Args)]
 #[command(next_help_heading = "Joint limits (override the cell and the robot file)")]
 pub struct LimitArgs {
-    /// Position limits `AXIS=MIN:MAX`, comma-separated or repeated, e.g. `A1=-1.5:1.5` \[rad\] or
+    /// Position limits `AXIS=MIN:MAX`, comma-separated or repeated, e.g. `A1=-1.5:1.5` [rad] or
     /// `A3=-90deg:120deg`.
     #[arg(
         long,

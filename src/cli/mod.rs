@@ -1,5 +1,9 @@
 //! Argument parsing: one module per subcommand, each with its `Args` and its `run`.
 
+// The doc comments of the arguments are the `--help` texts: they keep units plain, `[m]`,
+// which rustdoc would take for links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -11,6 +15,7 @@ pub mod fk;
 pub mod ik;
 pub mod learn;
 pub mod limit_args;
+pub mod modes;
 pub mod plan;
 pub mod reach;
 pub mod report;
@@ -81,5 +86,35 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Report(args) => report::run(args),
         Command::Completions(args) => completions::run(args),
         Command::Rsi(args) => rsi::run(args),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory as _;
+
+    #[test]
+    fn every_help_text_is_plain_without_rustdoc_escapes() {
+        let mut cli = super::Cli::command();
+        cli.build();
+        let mut checked = 0;
+        for sub in cli.get_subcommands_mut() {
+            let long = sub.render_long_help().to_string();
+            let short = sub.render_help().to_string();
+            for text in [&long, &short] {
+                assert!(
+                    !text.contains("\\[") && !text.contains("\\]"),
+                    "tamp {} --help:\n{text}",
+                    sub.get_name()
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked >= 9, "{checked} subcommands");
+        // the modes are value enums: clap lists them
+        let plan = cli.find_subcommand_mut("plan").unwrap();
+        let help = plan.render_help().to_string();
+        assert!(help.contains("possible values: blended, stops"), "{help}");
+        assert!(help.contains("possible values: rules, motion"), "{help}");
     }
 }

@@ -8,9 +8,10 @@ use anyhow::Context;
 use planner::cell::Cell;
 use planner::export::folder::OutputFolder;
 use planner::export::{self, Summary};
-use planner::feasibility::{Feasibility, LoopReport, TaskCosts};
-use planner::pipeline::{self, PlanOptions, TimingMode};
+use planner::feasibility::LoopReport;
+use planner::pipeline::{self, PlanOptions};
 
+use super::modes::{FeasibilityArg, TaskCostsArg, TimingArg};
 use super::output::Out;
 
 /// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
@@ -37,16 +38,16 @@ pub struct Args {
     /// gripper and at detour waypoints; each line top passed without stopping where the line
     /// and the transfer fit together above the bar) or `stops` (stop at every waypoint,
     /// S-curves).
-    #[arg(long, value_name = "MODE", default_value = "blended", value_parser = ["blended", "stops"])]
-    pub timing: String,
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = TimingArg::Blended)]
+    pub timing: TimingArg,
     /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also
     /// asks the motion layer: reach and collision-free transfers in this cell).
-    #[arg(long, value_name = "MODE", default_value = "rules", value_parser = ["rules", "motion"])]
-    pub feasibility: String,
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = FeasibilityArg::Rules)]
+    pub feasibility: FeasibilityArg,
     /// What the task plan minimises: `moves` (fewest moves) or `time` (the motion time of the
     /// moves, i.e. the cycle time; implies motion feasibility).
-    #[arg(long, value_name = "COSTS", default_value = "moves", value_parser = ["moves", "time"])]
-    pub task_costs: String,
+    #[arg(long, value_name = "COSTS", value_enum, default_value_t = TaskCostsArg::Moves)]
+    pub task_costs: TaskCostsArg,
     /// Print nothing on success.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -89,21 +90,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let folder = OutputFolder::prepare(&args.output, &inputs, args.force)?;
     let options = PlanOptions {
         discs: args.discs,
-        timing: if args.timing == "stops" {
-            TimingMode::Stops
-        } else {
-            TimingMode::Blended
-        },
-        feasibility: if args.feasibility == "motion" {
-            Feasibility::Motion
-        } else {
-            Feasibility::Rules
-        },
-        task_costs: if args.task_costs == "time" {
-            TaskCosts::Time
-        } else {
-            TaskCosts::Moves
-        },
+        timing: args.timing.into(),
+        feasibility: args.feasibility.into(),
+        task_costs: args.task_costs.into(),
     };
     let bar = if !args.quiet && !args.json && std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new_spinner();

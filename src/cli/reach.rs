@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::modes::TaskCostsArg;
 use super::output::Out;
 use planner::cell::Cell;
 use planner::feasibility::TaskCosts;
@@ -20,7 +21,7 @@ pub struct Args {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Map a grid of layouts: `x=MIN:MAX:STEP,y=MIN:MAX:STEP` \[m\], base frame.
+    /// Map a grid of layouts: `x=MIN:MAX:STEP,y=MIN:MAX:STEP` [m], base frame.
     #[arg(long, value_name = "GRID")]
     pub sweep: Option<String>,
     /// With `--sweep`: move only this bar (1 … 3); without, the whole row moves (with the table).
@@ -41,8 +42,8 @@ pub struct Args {
     pub cycle_time: bool,
     /// With `--cycle-time`: whose plan is timed: `moves` (fewest moves, `tamp plan`'s default)
     /// or `time` (the plan of `tamp plan --task-costs time`, motion in the loop).
-    #[arg(long, value_name = "COSTS", value_parser = ["moves", "time"])]
-    pub task_costs: Option<String>,
+    #[arg(long, value_name = "COSTS", value_enum)]
+    pub task_costs: Option<TaskCostsArg>,
     /// With `--sweep --cycle-time`: where to write the cycle-time heat map
     /// [default: reach-sweep-cycle-time.svg].
     #[arg(long, value_name = "PATH")]
@@ -65,8 +66,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let robot = reach::robot_for_cell(&cell)?;
     if let (false, Some(costs)) = (args.cycle_time, &args.task_costs) {
         anyhow::bail!(
-            "--task-costs {costs} needs --cycle-time: it chooses the plan whose cycle time is \
-             predicted"
+            "--task-costs {} needs --cycle-time: it chooses the plan whose cycle time is \
+             predicted",
+            super::modes::name(costs)
         );
     }
     if let (true, Some(path)) = (!args.cycle_time || args.sweep.is_none(), &args.cycle_svg) {
@@ -76,10 +78,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let options = ReachOptions {
-        cycle_time: args.cycle_time.then_some(match args.task_costs.as_deref() {
-            Some("time") => TaskCosts::Time,
-            _ => TaskCosts::Moves,
-        }),
+        cycle_time: args
+            .cycle_time
+            .then_some(args.task_costs.map_or(TaskCosts::Moves, TaskCosts::from)),
         ..ReachOptions::default()
     };
     match &args.sweep {

@@ -14,7 +14,7 @@ pub struct Args {
     /// Where to write the report.
     #[arg(short, long, default_value = "report.html")]
     pub output: PathBuf,
-    /// Period of the robot poses replayed in the 3D view \[s\].
+    /// Period of the robot poses replayed in the 3D view [s].
     #[arg(long, default_value_t = ReportOptions::default().frame_period)]
     pub frame_period: f64,
 }

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// Arguments of `tamp retime`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Input JSON: `waypoints` (joint vectors \[rad\]), optional `stops` (booleans) and optional
+    /// Input JSON: `waypoints` (joint vectors [rad]), optional `stops` (booleans) and optional
     /// per-joint `max_velocity` [rad/s], `max_acceleration` [rad/s²], `max_jerk` [rad/s³].
     pub input: PathBuf,
     /// Output JSON file (written to a temporary file, then renamed; an existing file is
@@ -22,13 +22,13 @@ pub struct Args {
     /// Print the one-line summary (and a failure) as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Sampling period \[s\] (0.004 = KUKA RSI, 0.012 = IPO).
+    /// Sampling period [s] (0.004 = KUKA RSI, 0.012 = IPO).
     #[arg(long, default_value_t = 0.004)]
     pub period: f64,
     /// Limit only velocity and acceleration.
     #[arg(long, conflicts_with_all = ["max_jerk", "jerk_scale"])]
     pub no_jerk_limit: bool,
-    /// How far a waypoint that is not a stop may be passed \[rad\]: 0 = exactly, along a C²
+    /// How far a waypoint that is not a stop may be passed [rad]: 0 = exactly, along a C²
     /// spline through the waypoints; more = blended corners where that validates.
     #[arg(long, default_value_t = 0.0)]
     pub via_tolerance: f64,
@@ -78,7 +78,7 @@ struct Done<'a> {
     samples: usize,
     period: f64,
     output: Option<&'a std::path::Path>,
-    /// Wall-clock time of the timing \[s\] (changes from run to run).
+    /// Wall-clock time of the timing [s] (changes from run to run).
     solve_time: f64,
 }
 

@@ -28,14 +28,14 @@ pub struct Args {
     /// (RSI_ON(#RELATIVE): AK is the step since the previous cycle).
     #[arg(long, value_enum, default_value = "absolute")]
     pub mode: ModeArg,
-    /// The RSI cycle \[ms\]: 4 (RSI_ON(…, #IPO_FAST)) or 12 (#IPO).
+    /// The RSI cycle [ms]: 4 (RSI_ON(…, #IPO_FAST)) or 12 (#IPO).
     #[arg(long, default_value_t = 4)]
     pub cycle: u32,
     /// How far the robot may stand from the first sample on any axis for the stream to
-    /// start \[rad\], in (0, 0.005].
+    /// start [rad], in (0, 0.005].
     #[arg(long, default_value_t = ServerOptions::default().start_tolerance)]
     pub start_tolerance: f64,
-    /// How long to wait for the controller's first datagram \[s\], in (0, 3600].
+    /// How long to wait for the controller's first datagram [s], in (0, 3600].
     #[arg(long, default_value_t = 120.0)]
     pub wait: f64,
     /// Run the server thread under the real-time FIFO scheduler at this priority, 1…99
@@ -62,7 +62,7 @@ pub enum ModeArg {
     Relative,
 }
 
-/// The trajectory of `(time, joints)` samples in the controller's axis values A1…A6 \[rad\],
+/// The trajectory of `(time, joints)` samples in the controller's axis values A1…A6 [rad],
 /// with the robot's limits mapped alike.
 fn axis_trajectory(samples: impl Iterator<Item = (f64, [f64; 6])>, robot: &Robot) -> Trajectory {
     let map = &robot.kuka_axes;
