@@ -12,7 +12,7 @@ use super::sample::sample;
 use super::scene::build_scene;
 use super::segments::{joint_s_curve, joint_trapezoid_duration, zoned, Segment};
 use super::task::task_spec;
-use super::timing::{timed_blended, Piece, TopCorner};
+use super::timing::{timed_blended, Piece, Timed, TopCorner};
 use super::validation::{validate_collisions, validate_limits, validate_zones};
 use super::PlanError;
 use crate::cell::Cell;
@@ -102,29 +102,26 @@ pub fn plan_with_progress(
     clock.done("task");
 
     progress("motion");
-    let (mut b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
+    let (b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
     clock.done("motion");
 
     progress("timing");
     let corner = TopCorner::for_cell(&cell);
-    let (pieces, points, cycle_time) = time_path(&robot, &cell, &mut b, options.timing, &corner)?;
+    let (pieces, timed) = time_path(&robot, &cell, &b, options.timing, &corner)?;
     let (p2p, trapezoids) = reference_cycle_times(&robot, &b);
     clock.done("timing");
 
     progress("validation");
-    let validated = validate_with_fallback(
-        &robot,
-        &cell,
-        &mut b,
-        options.timing,
-        &pieces,
-        points,
-        cycle_time,
-    )?;
+    let validated = validate_with_fallback(&robot, &cell, &b, options.timing, &pieces, timed)?;
     clock.done("validation");
 
     progress("scene");
-    let scene = build_scene(&cell, &robot, &b.events, validated.cycle_time);
+    let scene = build_scene(
+        &cell,
+        &robot,
+        &validated.timed.events,
+        validated.timed.cycle_time,
+    );
     clock.done("scene");
 
     let summary = summary(
@@ -136,14 +133,20 @@ pub fn plan_with_progress(
         started,
         clock.stages,
     );
+    let Timed {
+        points,
+        events,
+        krl,
+        ..
+    } = validated.timed;
     let output = PlanOutput {
         joint_names: robot.chain.joint_names().to_vec(),
-        points: validated.points,
-        events: b.events,
+        points,
+        events,
         cell: cell.resolved(),
         summary,
         scene,
-        krl: b.krl,
+        krl,
     };
     Ok(Plan {
         output,
@@ -179,26 +182,30 @@ impl StageClock {
 }
 
 /// The timing stage: the builder's path timed as `mode` says; the pieces it was timed in
-/// (blended), the samples and the cycle time. Sets the gripper events' times and the KRL
-/// approximation of the passed tops.
+/// (blended) and what the timing gives ([`Timed`]: samples, cycle time, the events and KRL
+/// steps as timed). The builder is not changed.
 fn time_path(
     robot: &Robot,
     cell: &Cell,
-    b: &mut Builder,
+    b: &Builder,
     mode: TimingMode,
     corner: &TopCorner,
-) -> Result<(Vec<Piece>, Vec<Point>, f64), PlanError> {
+) -> Result<(Vec<Piece>, Timed), PlanError> {
     Ok(match mode {
         TimingMode::Stops => (
             Vec::new(),
-            sample(robot, &b.segments, cell.motion.sample_period),
-            b.segments.iter().map(Segment::duration).sum(),
+            Timed {
+                points: sample(robot, &b.segments, cell.motion.sample_period),
+                cycle_time: b.segments.iter().map(Segment::duration).sum(),
+                events: b.events.clone(),
+                krl: b.krl.clone(),
+            },
         ),
         TimingMode::Blended => {
-            let mut pieces = std::mem::take(&mut b.pieces);
+            let mut pieces = b.pieces.clone();
             pieces.push(b.current.clone());
-            let (points, total) = timed_blended(robot, cell, b, &pieces, Some(corner))?;
-            (pieces, points, total)
+            let timed = timed_blended(robot, cell, b, &pieces, Some(corner))?;
+            (pieces, timed)
         }
     })
 }
@@ -245,11 +252,9 @@ fn reference_cycle_times(robot: &Robot, b: &Builder) -> (f64, f64) {
     (p2p, trapezoids)
 }
 
-/// What the validation stage passes on: the samples and cycle time it validated, and its
-/// figures.
+/// What the validation stage passes on: the timing it validated, and its figures.
 struct Validated {
-    points: Vec<Point>,
-    cycle_time: f64,
+    timed: Timed,
     worst: LimitMargin,
     speed_zones: Vec<ZoneSpeed>,
     least: LeastClearance,
@@ -264,11 +269,10 @@ struct Validated {
 fn validate_with_fallback(
     robot: &Robot,
     cell: &Cell,
-    b: &mut Builder,
+    b: &Builder,
     mode: TimingMode,
     pieces: &[Piece],
-    mut points: Vec<Point>,
-    mut cycle_time: f64,
+    mut timed: Timed,
 ) -> Result<Validated, PlanError> {
     let period = cell.motion.sample_period;
     let zones = b.zones.clone();
@@ -278,32 +282,17 @@ fn validate_with_fallback(
         let (least, checks) = validate_collisions(cell, robot, points, events)?;
         Ok((worst, speed_zones, least, checks))
     };
-    let mut validated = validate(&points, &b.events);
-    let passed = |b: &Builder| {
-        b.top_steps
-            .iter()
-            .filter(|t| {
-                matches!(
-                    b.krl.get(t.2),
-                    Some(KrlStep::Ptp {
-                        approximate: true,
-                        ..
-                    })
-                )
-            })
-            .count()
-    };
+    let mut validated = validate(&timed.points, &timed.events);
     let mut fallback = false;
-    if validated.is_err() && mode == TimingMode::Blended && passed(b) > 0 {
-        (points, cycle_time) = timed_blended(robot, cell, b, pieces, None)?;
-        validated = validate(&points, &b.events);
+    if validated.is_err() && mode == TimingMode::Blended && timed.tops_passed(b) > 0 {
+        timed = timed_blended(robot, cell, b, pieces, None)?;
+        validated = validate(&timed.points, &timed.events);
         fallback = true;
     }
-    let line_tops_passed = passed(b);
+    let line_tops_passed = timed.tops_passed(b);
     let (worst, speed_zones, least, checks) = validated?;
     Ok(Validated {
-        points,
-        cycle_time,
+        timed,
         worst,
         speed_zones,
         least,
@@ -323,8 +312,9 @@ fn summary(
     started: Instant,
     stages: Vec<StageTime>,
 ) -> Summary {
-    let cycle_time = v.cycle_time;
-    let waypoints = b
+    let cycle_time = v.timed.cycle_time;
+    let waypoints = v
+        .timed
         .krl
         .iter()
         .filter(|s| matches!(s, KrlStep::Ptp { .. }))
@@ -343,7 +333,7 @@ fn summary(
         },
         planning_time: started.elapsed().as_secs_f64(),
         stages,
-        samples: v.points.len(),
+        samples: v.timed.points.len(),
         sample_period: cell.motion.sample_period,
         waypoints,
         worst_limit_margin: v.worst.clone(),
@@ -360,8 +350,38 @@ fn summary(
 mod tests {
     use super::*;
     use crate::export::EventKind;
-    use crate::pipeline::robot_for;
     use crate::pipeline::timing::tests::jerk_ratios;
+    use crate::pipeline::{approach_joints, robot_for, task_spec};
+
+    /// The timing stage leaves the builder as it was and gives the events and KRL steps timed.
+    #[test]
+    fn timing_gives_its_result_without_writing_back() {
+        let cell = Cell::default().with_discs(2);
+        let robot = robot_for(&cell).unwrap();
+        let above = approach_joints(&cell, &robot);
+        let (spec, learn) = task_spec(&cell);
+        let sequence = task::solve(&spec, &learn).unwrap().optimised;
+        let program = task::TaskProgram::from_sequence(2, &sequence);
+        let (b, moves) = Builder::for_program(&cell, &robot, &above, &program).unwrap();
+        assert_eq!(moves, 3);
+        let (events, krl) = (b.events.clone(), b.krl.clone());
+        let corner = TopCorner::for_cell(&cell);
+        let (pieces, timed) = time_path(&robot, &cell, &b, TimingMode::Blended, &corner).unwrap();
+        assert_eq!((b.events.clone(), b.krl.clone()), (events.clone(), krl));
+        assert_eq!(pieces.len(), events.len() + 1);
+        // the events at the ends of the timed pieces, in order, within the cycle
+        assert_eq!(timed.events.len(), events.len());
+        assert!(timed.events.windows(2).all(|w| w[0].time < w[1].time));
+        assert!(timed.events.last().unwrap().time < timed.cycle_time);
+        assert!(timed.tops_passed(&b) <= b.top_steps.len());
+        let last = timed.points.last().unwrap();
+        assert!((last.time - timed.cycle_time).abs() < 1e-9);
+        // stopping at every waypoint takes longer, and keeps the builder's events
+        let (none, stops) = time_path(&robot, &cell, &b, TimingMode::Stops, &corner).unwrap();
+        assert!(none.is_empty());
+        assert_eq!(stops.events, events);
+        assert!(stops.cycle_time > timed.cycle_time);
+    }
 
     #[test]
     fn default_cell_plans_seven_moves_within_limits() {

@@ -11,7 +11,7 @@ use super::builder::Builder;
 use super::sample::{joint_gap, rest};
 use super::PlanError;
 use crate::cell::Cell;
-use crate::export::{KrlStep, Point};
+use crate::export::{Event, KrlStep, Point};
 
 /// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) \[rad\].
 /// The tops of the lines are stops for `retime` (passed afterwards, [`TopCorner`]), so this
@@ -372,16 +372,48 @@ pub(crate) fn blended(
     Ok((out, ends, total, rounded))
 }
 
+/// What the timing stage gives the stages after it: the samples, the cycle time, and the
+/// builder's gripper events and KRL steps as timed (the events at their times, a line top
+/// the timing passes approximated in KRL too). The builder itself is left as it was.
+pub(crate) struct Timed {
+    /// The samples.
+    pub(crate) points: Vec<Point>,
+    /// The cycle time \[s\].
+    pub(crate) cycle_time: f64,
+    /// The gripper events at their times.
+    pub(crate) events: Vec<Event>,
+    /// The KRL steps, the passed tops approximated.
+    pub(crate) krl: Vec<KrlStep>,
+}
+
+impl Timed {
+    /// How many line tops the KRL program approximates (the timing passes them).
+    pub(crate) fn tops_passed(&self, b: &Builder) -> usize {
+        b.top_steps
+            .iter()
+            .filter(|t| {
+                matches!(
+                    self.krl.get(t.2),
+                    Some(KrlStep::Ptp {
+                        approximate: true,
+                        ..
+                    })
+                )
+            })
+            .count()
+    }
+}
+
 /// The blended timing of `pieces` (the builder's, the current one last) with the top rule
-/// `corner` (none: stop at every line top): the samples and the cycle time; sets the gripper
-/// events' times and the KRL approximation of the tops (passed: approximated).
+/// `corner` (none: stop at every line top): the samples and the cycle time, the gripper
+/// events at their times and the KRL approximation of the tops (passed: approximated).
 pub(crate) fn timed_blended(
     robot: &Robot,
     cell: &Cell,
-    b: &mut Builder,
+    b: &Builder,
     pieces: &[Piece],
     corner: Option<&TopCorner>,
-) -> Result<(Vec<Point>, f64), PlanError> {
+) -> Result<Timed, PlanError> {
     let (points, ends, total, rounded) = blended(
         robot,
         &b.zones,
@@ -390,22 +422,29 @@ pub(crate) fn timed_blended(
         cell.motion.gripper_dwell,
         cell.motion.sample_period,
     )?;
-    for (e, t) in b.events.iter_mut().zip(ends) {
+    let mut events = b.events.clone();
+    for (e, t) in events.iter_mut().zip(ends) {
         e.time = t;
     }
     // the robot does not stop at a top passed by the timing: approximated in KRL too
-    let last = b.krl.iter().rposition(|s| matches!(s, KrlStep::Ptp { .. }));
+    let mut krl = b.krl.clone();
+    let last = krl.iter().rposition(|s| matches!(s, KrlStep::Ptp { .. }));
     for &(piece, waypoint, step) in &b.top_steps {
         let passed = rounded
             .get(piece)
             .and_then(|r| r.get(waypoint))
             .copied()
             .unwrap_or(false);
-        if let Some(KrlStep::Ptp { approximate, .. }) = b.krl.get_mut(step) {
+        if let Some(KrlStep::Ptp { approximate, .. }) = krl.get_mut(step) {
             *approximate = passed && Some(step) != last;
         }
     }
-    Ok((points, total))
+    Ok(Timed {
+        points,
+        cycle_time: total,
+        events,
+        krl,
+    })
 }
 
 #[cfg(test)]
