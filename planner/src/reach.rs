@@ -31,10 +31,10 @@
 //! (learned per layout with motion in the loop). The sweep then names the fastest layout and
 //! draws a second map ([`SweepResult::cycle_time_svg`]).
 
+mod failure;
 mod replay;
 pub mod sweep;
 
-use kinematics::Unreachable;
 use nalgebra::Isometry3;
 use robots::Robot;
 use serde::Serialize;
@@ -42,11 +42,12 @@ use serde::Serialize;
 use crate::cell::{Cell, CellError};
 use crate::feasibility::{PredictedCycle, TaskCosts};
 
+pub use failure::ReachFailure;
 pub use replay::TaskCheck;
 pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
 
 /// Joint values A1 … A6 \[rad\].
-pub type Joints = [f64; 6];
+pub use kinematics::Joints;
 
 /// Why a reach check could not start.
 #[derive(Debug, thiserror::Error)]
@@ -200,188 +201,6 @@ impl Default for ReachOptions {
             reference: crate::pipeline::HOME,
             singular_condition: 1e3,
             cycle_time: None,
-        }
-    }
-}
-
-/// Why a layout is not workable.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-#[non_exhaustive]
-pub enum ReachFailure {
-    /// A pose has no IK solution within the limits.
-    Unreachable {
-        /// The bar.
-        bar: u8,
-        /// The level (`None`: the approach).
-        level: Option<usize>,
-        /// Approach, descent or grasp.
-        phase: Phase,
-        /// Height of the TCP where it fails \[m\].
-        z: f64,
-        /// Why, from the IK.
-        why: Option<Unreachable>,
-    },
-    /// Along a descent the nearest solution jumps: the arm would change configuration.
-    ConfigurationChange {
-        /// The bar.
-        bar: u8,
-        /// The level the descent goes to.
-        level: usize,
-        /// Height of the TCP where it jumps \[m\].
-        z: f64,
-        /// The joint (1 … 6) that jumps most.
-        joint: usize,
-        /// By how much \[rad\].
-        step: f64,
-    },
-    /// The layout itself is invalid (bars overlap, off the table, …).
-    InvalidLayout {
-        /// The validation error.
-        message: String,
-    },
-    /// Along a pick or a place of the task, the robot, its gripper or the carried disc hits
-    /// another body (a bar, a fixture, the table, a disc, or the robot itself).
-    Collision {
-        /// The bar of the pick or place.
-        bar: u8,
-        /// Its level.
-        level: usize,
-        /// The disc picked or placed.
-        disc: usize,
-        /// `pick` or `place`.
-        action: &'static str,
-        /// Down to the grasp ([`Phase::Descent`]) or back up ([`Phase::Retreat`]).
-        phase: Phase,
-        /// Height of the TCP at the contact \[m\].
-        z: f64,
-        /// One body (a robot body or the carried disc).
-        a: String,
-        /// The other.
-        b: String,
-    },
-    /// A transfer of the task finds no collision-free motion (as `tamp plan` plans it).
-    NoTransfer {
-        /// The bar it goes to.
-        bar: u8,
-        /// The disc carried (0: none).
-        disc: usize,
-        /// Whether a disc is carried.
-        carrying: bool,
-        /// The planner's budget.
-        iterations: usize,
-        /// The direct motion collides and the cell forbids detours with a disc
-        /// (`motion.carry_detours = false`).
-        detours_forbidden: bool,
-    },
-    /// The planner refuses a transfer: its start or goal is in collision within the cell's
-    /// clearances (the approach pose itself is too close to something).
-    TransferBlocked {
-        /// The bar it goes to.
-        bar: u8,
-        /// The disc carried (0: none).
-        disc: usize,
-        /// The planner's error.
-        message: String,
-    },
-}
-
-impl ReachFailure {
-    /// The bar this failure belongs to (`None`: the whole layout).
-    pub fn bar(&self) -> Option<u8> {
-        match self {
-            ReachFailure::Unreachable { bar, .. }
-            | ReachFailure::ConfigurationChange { bar, .. }
-            | ReachFailure::Collision { bar, .. }
-            | ReachFailure::NoTransfer { bar, .. }
-            | ReachFailure::TransferBlocked { bar, .. } => Some(*bar),
-            ReachFailure::InvalidLayout { .. } => None,
-        }
-    }
-}
-
-/// What a transfer carries, in words: `disc 2`, or `empty gripper` for disc 0 (none).
-fn carried(disc: usize) -> String {
-    if disc == 0 {
-        "empty gripper".to_owned()
-    } else {
-        format!("disc {disc}")
-    }
-}
-
-impl std::fmt::Display for ReachFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ReachFailure::Unreachable {
-                bar,
-                level,
-                phase,
-                z,
-                why,
-            } => {
-                let at = match level {
-                    Some(l) => format!("bar {bar}, level {l}, {phase}"),
-                    None => format!("bar {bar}, {phase}"),
-                };
-                let why = why.map_or_else(|| "no IK solution".to_owned(), |w| w.to_string());
-                write!(
-                    f,
-                    "{at}: unreachable at TCP height {:.1} mm: {why}",
-                    z * 1e3
-                )
-            }
-            ReachFailure::ConfigurationChange {
-                bar,
-                level,
-                z,
-                joint,
-                step,
-            } => write!(
-                f,
-                "bar {bar}, descent to level {level}: the arm changes configuration at TCP height \
-                 {:.1} mm (A{joint} jumps {:.1}°)",
-                z * 1e3,
-                step.to_degrees()
-            ),
-            ReachFailure::InvalidLayout { message } => write!(f, "invalid layout: {message}"),
-            ReachFailure::Collision {
-                bar,
-                level,
-                disc,
-                action,
-                phase,
-                z,
-                a,
-                b,
-            } => write!(
-                f,
-                "bar {bar}, level {level}, {action} of disc {disc} ({phase} at TCP height \
-                 {:.1} mm): collision between {a} and {b}",
-                z * 1e3
-            ),
-            ReachFailure::NoTransfer {
-                bar,
-                disc,
-                carrying,
-                iterations,
-                detours_forbidden,
-            } => write!(
-                f,
-                "no collision-free transfer {} bar {bar} ({}) within {iterations} \
-                 planner iterations{}",
-                if *carrying { "to" } else { "empty to" },
-                carried(*disc),
-                if *detours_forbidden {
-                    " (the direct motion collides and carried discs may not detour)"
-                } else {
-                    ""
-                }
-            ),
-            ReachFailure::TransferBlocked { bar, disc, message } => write!(
-                f,
-                "the transfer to bar {bar} ({}) cannot start or end: {message}",
-                carried(*disc)
-            ),
         }
     }
 }
@@ -683,100 +502,20 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
     let above = crate::pipeline::approach_joints(cell, robot);
     let mut descents = replay::Descents::new();
     for bar in 1..=cell.bars.len() as u8 {
-        let mut failure: Option<ReachFailure> = None;
-        let mut bar_checks: Vec<PoseCheck> = Vec::new();
-        let mine: Vec<&TaskPose> = poses.iter().filter(|p| p.bar == bar).collect();
-        let approach = mine
-            .iter()
-            .find(|p| p.phase == Phase::Approach)
-            .copied()
-            .copied();
-        let mut start = None;
-        if let Some(a) = &approach {
-            let solutions = robot.inverse(&a.pose).len();
-            match above[usize::from(bar) - 1] {
-                Ok(q) => start = Some(q),
-                Err(why) => {
-                    failure = Some(ReachFailure::Unreachable {
-                        bar,
-                        level: None,
-                        phase: Phase::Approach,
-                        z: a.pose.translation.vector.z,
-                        why,
-                    })
-                }
-            }
-            bar_checks.push(pose_check(robot, world.as_ref(), a, start, solutions));
-        }
-        for g in mine.iter().filter(|p| p.phase == Phase::Grasp) {
-            let level = g.level.unwrap_or(0);
-            let sols = robot.inverse(&g.pose);
-            let mut end = None;
-            if let (Some(a), Some(q0)) = (&approach, start) {
-                let (path, dc, fail) =
-                    walk_descent(robot, bar, level, &a.pose, &g.pose, q0, options);
-                end = path.last().copied();
-                if fail.is_none() {
-                    descents.insert((bar, level), path);
-                }
-                report.descents.push(dc);
-                if failure.is_none() {
-                    failure = fail;
-                }
-            }
-            if sols.is_empty() && failure.is_none() {
-                failure = Some(ReachFailure::Unreachable {
-                    bar,
-                    level: Some(level),
-                    phase: Phase::Grasp,
-                    z: g.pose.translation.vector.z,
-                    why: sols.unreachable,
-                });
-            }
-            // Without a continuous descent, report the grasp's own nearest solution.
-            let chosen = end.or_else(|| {
-                sols.nearest(&start.unwrap_or(options.reference))
-                    .map(|s| s.joints)
-            });
-            bar_checks.push(pose_check(robot, world.as_ref(), g, chosen, sols.len()));
-        }
-        let worst_margin = bar_checks
-            .iter()
-            .filter_map(|p| p.limit_margins)
-            .flat_map(|m| m.into_iter())
-            .min_by(f64::total_cmp);
-        let worst_condition = bar_checks
-            .iter()
-            .filter_map(|p| p.condition)
-            .max_by(f64::total_cmp);
-        for p in &bar_checks {
-            if let Some(d) = p.clearance.filter(|d| *d < 0.0) {
-                report.warnings.push(format!(
-                    "bar {}, {}{}: the robot touches the table or a bar ({:.1} mm deep)",
-                    p.bar,
-                    p.level.map_or(String::new(), |l| format!("level {l}, ")),
-                    p.phase,
-                    -d * 1e3
-                ));
-            }
-            if let Some(c) = p.condition.filter(|c| *c > options.singular_condition) {
-                report.warnings.push(format!(
-                    "bar {}, {}{}: near a singularity (condition number {:.0})",
-                    p.bar,
-                    p.level.map_or(String::new(), |l| format!("level {l}, ")),
-                    p.phase,
-                    c
-                ));
-            }
-        }
-        report.bars.push(BarVerdict {
+        let (verdict, bar_checks, bar_descents) = check_bar(
+            robot,
+            world.as_ref(),
+            &poses,
+            &above,
             bar,
-            workable: failure.is_none(),
-            reason_text: failure.as_ref().map(ToString::to_string),
-            reason: failure,
-            worst_limit_margin: worst_margin,
-            worst_condition,
-        });
+            options,
+            &mut descents,
+        );
+        report.descents.extend(bar_descents);
+        for p in &bar_checks {
+            report.warnings.extend(pose_warnings(p, options));
+        }
+        report.bars.push(verdict);
         report.poses.extend(bar_checks);
     }
     for b in &report.bars {
@@ -792,56 +531,199 @@ pub fn check(cell: &Cell, robot: &Robot, options: &ReachOptions) -> ReachReport 
         .find_map(|&bar| report.bars.get(usize::from(bar) - 1)?.reason.clone());
     if report.reason.is_none() {
         // Every pose the task visits reachable: follow it for collisions and transfers.
-        let above: Vec<Joints> = above
-            .iter()
-            .map(|a| a.unwrap_or(crate::pipeline::HOME))
-            .collect();
-        let failure = match replay::follow_task(cell, robot, &program, &above, &descents) {
-            Ok((task, failure)) => {
-                report.task = Some(task);
-                failure
-            }
-            Err(e) => Some(ReachFailure::InvalidLayout {
-                message: crate::error_chain(&e),
-            }),
-        };
-        if let Some(f) = failure {
-            if let Some(b) = f
-                .bar()
-                .and_then(|b| report.bars.get_mut(usize::from(b) - 1))
-            {
-                b.workable = false;
-                b.reason_text = Some(f.to_string());
-                b.reason = Some(f.clone());
-            }
-            report.reason = Some(f);
-        }
+        follow_task(&mut report, cell, robot, &program, &above, &descents);
     }
     report.workable = report.reason.is_none();
     report.reason_text = report.reason.as_ref().map(ToString::to_string);
     if let Some(costs) = options.cycle_time {
-        let mut c = CycleTimeCheck {
-            task_costs: costs,
-            predicted: None,
-            error: None,
-        };
-        if report.workable {
-            // The fewest-moves plan is the rules-only solution learned above: timed as it is.
-            match crate::feasibility::predicted_cycle_time(
-                cell,
-                robot,
-                &spec,
-                &learn,
-                costs,
-                Some(&sequence),
-            ) {
-                Ok(p) => c.predicted = Some(p),
-                Err(e) => c.error = Some(crate::error_chain(&e)),
-            }
-        }
-        report.cycle_time = Some(c);
+        let workable = report.workable;
+        report.cycle_time = Some(cycle_time_check(
+            cell, robot, &spec, &learn, costs, &sequence, workable,
+        ));
     }
     report
+}
+/// The poses of `bar` (its approach, then every grasp with its descent): their checks, the
+/// bar's verdict (the first failure), and the descents walked (kept in `descents` when whole).
+fn check_bar(
+    robot: &Robot,
+    world: Option<&motion::world::CollisionWorld>,
+    poses: &[TaskPose],
+    above: &[crate::pipeline::ApproachSolution],
+    bar: u8,
+    options: &ReachOptions,
+    descents: &mut replay::Descents,
+) -> (BarVerdict, Vec<PoseCheck>, Vec<DescentCheck>) {
+    let mut failure: Option<ReachFailure> = None;
+    let mut bar_checks: Vec<PoseCheck> = Vec::new();
+    let mut walked = Vec::new();
+    let mine: Vec<&TaskPose> = poses.iter().filter(|p| p.bar == bar).collect();
+    let approach = mine
+        .iter()
+        .find(|p| p.phase == Phase::Approach)
+        .copied()
+        .copied();
+    let mut start = None;
+    if let Some(a) = &approach {
+        let solutions = robot.inverse(&a.pose).len();
+        match above[usize::from(bar) - 1] {
+            Ok(q) => start = Some(q),
+            Err(why) => {
+                failure = Some(ReachFailure::Unreachable {
+                    bar,
+                    level: None,
+                    phase: Phase::Approach,
+                    z: a.pose.translation.vector.z,
+                    why,
+                })
+            }
+        }
+        bar_checks.push(pose_check(robot, world, a, start, solutions));
+    }
+    for g in mine.iter().filter(|p| p.phase == Phase::Grasp) {
+        let level = g.level.unwrap_or(0);
+        let sols = robot.inverse(&g.pose);
+        let mut end = None;
+        if let (Some(a), Some(q0)) = (&approach, start) {
+            let (path, dc, fail) = walk_descent(robot, bar, level, &a.pose, &g.pose, q0, options);
+            end = path.last().copied();
+            if fail.is_none() {
+                descents.insert((bar, level), path);
+            }
+            walked.push(dc);
+            if failure.is_none() {
+                failure = fail;
+            }
+        }
+        if sols.is_empty() && failure.is_none() {
+            failure = Some(ReachFailure::Unreachable {
+                bar,
+                level: Some(level),
+                phase: Phase::Grasp,
+                z: g.pose.translation.vector.z,
+                why: sols.unreachable,
+            });
+        }
+        // Without a continuous descent, report the grasp's own nearest solution.
+        let chosen = end.or_else(|| {
+            sols.nearest(&start.unwrap_or(options.reference))
+                .map(|s| s.joints)
+        });
+        bar_checks.push(pose_check(robot, world, g, chosen, sols.len()));
+    }
+    let verdict = BarVerdict {
+        bar,
+        workable: failure.is_none(),
+        reason_text: failure.as_ref().map(ToString::to_string),
+        reason: failure,
+        worst_limit_margin: bar_checks
+            .iter()
+            .filter_map(|p| p.limit_margins)
+            .flat_map(|m| m.into_iter())
+            .min_by(f64::total_cmp),
+        worst_condition: bar_checks
+            .iter()
+            .filter_map(|p| p.condition)
+            .max_by(f64::total_cmp),
+    };
+    (verdict, bar_checks, walked)
+}
+
+/// The warnings of one pose: the robot touching the table or a bar, a near singularity.
+fn pose_warnings(p: &PoseCheck, options: &ReachOptions) -> Vec<String> {
+    let mut out = Vec::new();
+    let at = || {
+        format!(
+            "bar {}, {}{}",
+            p.bar,
+            p.level.map_or(String::new(), |l| format!("level {l}, ")),
+            p.phase
+        )
+    };
+    if let Some(d) = p.clearance.filter(|d| *d < 0.0) {
+        out.push(format!(
+            "{}: the robot touches the table or a bar ({:.1} mm deep)",
+            at(),
+            -d * 1e3
+        ));
+    }
+    if let Some(c) = p.condition.filter(|c| *c > options.singular_condition) {
+        out.push(format!(
+            "{}: near a singularity (condition number {:.0})",
+            at(),
+            c
+        ));
+    }
+    out
+}
+
+/// Follows the task program through the cell (collisions, transfers), every pose it visits
+/// being reachable; a failure is the report's reason and its bar's.
+fn follow_task(
+    report: &mut ReachReport,
+    cell: &Cell,
+    robot: &Robot,
+    program: &task::TaskProgram,
+    above: &[crate::pipeline::ApproachSolution],
+    descents: &replay::Descents,
+) {
+    let above: Vec<Joints> = above
+        .iter()
+        .map(|a| a.unwrap_or(crate::pipeline::HOME))
+        .collect();
+    let failure = match replay::follow_task(cell, robot, program, &above, descents) {
+        Ok((task, failure)) => {
+            report.task = Some(task);
+            failure
+        }
+        Err(e) => Some(ReachFailure::InvalidLayout {
+            message: crate::error_chain(&e),
+        }),
+    };
+    if let Some(f) = failure {
+        if let Some(b) = f
+            .bar()
+            .and_then(|b| report.bars.get_mut(usize::from(b) - 1))
+        {
+            b.workable = false;
+            b.reason_text = Some(f.to_string());
+            b.reason = Some(f.clone());
+        }
+        report.reason = Some(f);
+    }
+}
+
+/// The cycle time the model predicts for the plan of a `workable` layout (none for another);
+/// the fewest-moves plan is the rules-only `sequence` learned already, timed as it is.
+fn cycle_time_check(
+    cell: &Cell,
+    robot: &Robot,
+    spec: &task::HanoiSpec,
+    learn: &task::LearnOptions,
+    costs: TaskCosts,
+    sequence: &[task::StateAction<task::HanoiState>],
+    workable: bool,
+) -> CycleTimeCheck {
+    let mut c = CycleTimeCheck {
+        task_costs: costs,
+        predicted: None,
+        error: None,
+    };
+    if workable {
+        let predicted = crate::feasibility::predicted_cycle_time(
+            cell,
+            robot,
+            spec,
+            learn,
+            costs,
+            Some(sequence),
+        );
+        match predicted {
+            Ok(p) => c.predicted = Some(p),
+            Err(e) => c.error = Some(crate::error_chain(&e)),
+        }
+    }
+    c
 }
 
 /// As [`check`], after validating the cell: an invalid layout is not workable, with the

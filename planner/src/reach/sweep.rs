@@ -452,6 +452,70 @@ fn xml_text(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;")
 }
 
+/// The fill and the hover text of one layout's square in the cycle-time map; `scale` maps a
+/// cycle time to the colour scale's 0 … 1.
+fn cycle_time_square(p: &SweepPoint, scale: &dyn Fn(f64) -> f64) -> (String, String) {
+    match (p.workable, p.cycle_time) {
+        (true, Some(t)) => (
+            viridis(scale(t)),
+            format!(
+                "{t:.3} s ({} moves)",
+                p.moves.map_or("?".to_owned(), |m| m.to_string())
+            ),
+        ),
+        (true, None) => (
+            "rgb(0,0,0)".to_owned(),
+            format!(
+                "workable, no cycle time: {}",
+                p.cycle_time_error.as_deref().unwrap_or("not predicted")
+            ),
+        ),
+        (false, _) => (
+            if p.reason
+                .as_deref()
+                .is_some_and(|r| r.starts_with("invalid layout"))
+            {
+                "rgb(170,170,170)".to_owned()
+            } else {
+                "rgb(225,225,225)".to_owned()
+            },
+            p.reason.clone().unwrap_or_default(),
+        ),
+    }
+}
+
+/// The cycle-time map's colour scale at (`bx`, `top`), `bh` high; with a (fastest, slowest)
+/// range, five labelled ticks.
+fn cycle_time_scale(out: &mut String, (bx, top, bh): (f64, f64, f64), ticks: Option<(f64, f64)>) {
+    let _ = writeln!(
+        out,
+        "<text x=\"{bx:.0}\" y=\"{:.0}\">cycle time</text>",
+        top - 4.0
+    );
+    for s in 0..50 {
+        let f = f64::from(s) / 49.0;
+        let _ = writeln!(
+            out,
+            "<rect x=\"{bx:.0}\" y=\"{:.1}\" width=\"16\" height=\"{:.2}\" fill=\"{}\"/>",
+            top + 4.0 + bh * f64::from(s) / 50.0,
+            bh / 50.0 + 0.3,
+            viridis(1.0 - f)
+        );
+    }
+    if let Some((lo, hi)) = ticks {
+        for tick in 0..5 {
+            let f = f64::from(tick) / 4.0;
+            let _ = writeln!(
+                out,
+                "<text x=\"{:.0}\" y=\"{:.1}\">{:.2} s</text>",
+                bx + 20.0,
+                top + 8.0 + bh * f,
+                lo + f * (hi - lo)
+            );
+        }
+    }
+}
+
 impl SweepResult {
     /// The cycle-time heat map (with [`ReachOptions::cycle_time`]): one square per layout as in
     /// [`SweepResult::svg`], workable layouts coloured by their predicted cycle time on the
@@ -510,33 +574,7 @@ impl SweepResult {
             let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
             let x = left + cell * i as f64;
             let y = top + cell * (self.ny - 1 - j) as f64;
-            let (fill, label) = match (p.workable, p.cycle_time) {
-                (true, Some(t)) => (
-                    viridis(scale(t)),
-                    format!(
-                        "{t:.3} s ({} moves)",
-                        p.moves.map_or("?".to_owned(), |m| m.to_string())
-                    ),
-                ),
-                (true, None) => (
-                    "rgb(0,0,0)".to_owned(),
-                    format!(
-                        "workable, no cycle time: {}",
-                        p.cycle_time_error.as_deref().unwrap_or("not predicted")
-                    ),
-                ),
-                (false, _) => (
-                    if p.reason
-                        .as_deref()
-                        .is_some_and(|r| r.starts_with("invalid layout"))
-                    {
-                        "rgb(170,170,170)".to_owned()
-                    } else {
-                        "rgb(225,225,225)".to_owned()
-                    },
-                    p.reason.clone().unwrap_or_default(),
-                ),
-            };
+            let (fill, label) = cycle_time_square(p, &scale);
             let _ = writeln!(
                 out,
                 "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell:.1}\" height=\"{cell:.1}\" fill=\"{fill}\"><title>x {:.3} m, y {:.3} m: {}</title></rect>",
@@ -562,33 +600,8 @@ impl SweepResult {
         self.axis_labels(&mut out, (left, top), (x_end, y_end));
         // The scale: a bar of 50 steps, fastest at the top, with five labelled ticks.
         let (bx, bh) = (x_end + 20.0, map_h.max(160.0) - 20.0);
-        let _ = writeln!(
-            out,
-            "<text x=\"{bx:.0}\" y=\"{:.0}\">cycle time</text>",
-            top - 4.0
-        );
-        for s in 0..50 {
-            let f = f64::from(s) / 49.0;
-            let _ = writeln!(
-                out,
-                "<rect x=\"{bx:.0}\" y=\"{:.1}\" width=\"16\" height=\"{:.2}\" fill=\"{}\"/>",
-                top + 4.0 + bh * f64::from(s) / 50.0,
-                bh / 50.0 + 0.3,
-                viridis(1.0 - f)
-            );
-        }
-        if fastest.is_some() {
-            for tick in 0..5 {
-                let f = f64::from(tick) / 4.0;
-                let _ = writeln!(
-                    out,
-                    "<text x=\"{:.0}\" y=\"{:.1}\">{:.2} s</text>",
-                    bx + 20.0,
-                    top + 8.0 + bh * f,
-                    lo + f * (hi - lo)
-                );
-            }
-        }
+        let ticks = fastest.map(|_| (lo, hi));
+        cycle_time_scale(&mut out, (bx, top, bh), ticks);
         for (k, line) in [
             "colour: the cycle time of a workable layout (yellow = fastest, framed in red)",
             "light grey: unworkable · mid grey: invalid layout · black: workable, not timed",

@@ -1,0 +1,503 @@
+//! The motion layer as the task layer sees it ([`MotionModel`]): whether the robot can make a
+//! move of the top disc in the cell, how long its motion takes, and why not ([`MoveRefusal`]),
+//! every answer cached (the cache keys: the module documentation of [`crate::feasibility`]).
+
+use std::collections::BTreeMap;
+
+use kinematics::Joints;
+use robots::Robot;
+use serde::Serialize;
+
+use crate::cell::Cell;
+use crate::pipeline::lines::{walk_line, MAX_LINE_JUMP};
+use crate::pipeline::poses::{approach_error, approach_joints, ApproachSolution};
+use crate::pipeline::timing::{time_piece, Piece, TopCorner};
+use crate::pipeline::transfers::{transfer_path, TransferRefusal};
+use crate::pipeline::world::{disc_obstacle, planning_world};
+use crate::pipeline::PlanError;
+
+/// How often the motion layer was asked, and how often the cache answered instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct MotionCalls {
+    /// IK walks along an approach or retreat line.
+    pub lines: usize,
+    /// Transfer planner calls (`motion::planner::plan_path`).
+    pub transfers: usize,
+    /// Timing-layer calls (`motion::timing::retime`).
+    pub timings: usize,
+    /// Questions answered from the cache.
+    pub cache_hits: usize,
+}
+
+impl MotionCalls {
+    /// Calls into the motion layer (lines + transfers + timings).
+    pub fn total(&self) -> usize {
+        self.lines + self.transfers + self.timings
+    }
+}
+
+/// Which way a vertical line is walked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    /// Down from the approach pose to the grasp.
+    Approach,
+    /// Up from the grasp to the approach pose.
+    Retreat,
+}
+
+impl std::fmt::Display for Direction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Direction::Approach => "approach",
+            Direction::Retreat => "retreat",
+        })
+    }
+}
+
+/// Why [`MotionModel`] judges a move, or a part of one, impossible for the robot.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MoveRefusal {
+    /// The IK has no solution for the approach pose above the bar.
+    #[error("the approach pose above bar {bar} is out of reach")]
+    ApproachUnreachable {
+        /// The bar (1..=3).
+        bar: u8,
+    },
+    /// A vertical line needs a change of configuration.
+    #[error("the {direction} line at bar {bar}, level {level} changes configuration (A{joint})")]
+    ConfigurationJump {
+        /// Down or up.
+        direction: Direction,
+        /// The bar.
+        bar: u8,
+        /// The level.
+        level: usize,
+        /// The joint that jumps (1-based).
+        joint: usize,
+    },
+    /// A vertical line leaves the robot's reach.
+    #[error("the {direction} line at bar {bar}, level {level} leaves the reach")]
+    LineOutOfReach {
+        /// Down or up.
+        direction: Direction,
+        /// The bar.
+        bar: u8,
+        /// The level.
+        level: usize,
+    },
+    /// The direct transfer carrying a disc collides, and the cell forbids carried detours.
+    #[error("the direct transfer collides (no detours with a disc)")]
+    CarriedDetourForbidden,
+    /// The planner found no collision-free transfer within its budget.
+    #[error("no collision-free transfer within {iterations} planner iterations")]
+    NoPath {
+        /// The planner's budget.
+        iterations: usize,
+    },
+    /// The collision world refused a question (a start or goal in collision, a bad body).
+    #[error(transparent)]
+    World(#[from] motion::world::WorldError),
+    /// The transfer of a disc is impossible.
+    #[error("transfer of disc {disc} from bar {from} to bar {to}: {why}")]
+    Transfer {
+        /// The disc.
+        disc: usize,
+        /// From bar.
+        from: u8,
+        /// To bar.
+        to: u8,
+        /// Why.
+        why: Box<MoveRefusal>,
+    },
+    /// The empty transfer to a bar is impossible.
+    #[error("empty transfer to bar {to}: {why}")]
+    EmptyTransfer {
+        /// To bar.
+        to: u8,
+        /// Why.
+        why: Box<MoveRefusal>,
+    },
+    /// No empty piece (retreat, empty transfer, approach) could be timed between two bars.
+    #[error("no empty motion from bar {from} to bar {to}")]
+    NoEmptyMotion {
+        /// The bar the robot stands above (0: the start).
+        from: u8,
+        /// The bar of the next pick.
+        to: u8,
+    },
+}
+
+/// A reason why moves allowed by the rules were impossible for the robot, with the first move
+/// (by geometry) it forbade and how many distinct geometries it forbade.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AvoidedMove {
+    /// Distinct move geometries forbidden for this reason.
+    pub count: usize,
+    /// The disc (0: an empty motion).
+    pub disc: usize,
+    /// Bar and level of the pick.
+    pub from: (u8, usize),
+    /// Bar and level of the place.
+    pub to: (u8, usize),
+    /// Why (written as its message).
+    #[serde(serialize_with = "as_text")]
+    pub reason: MoveRefusal,
+}
+
+fn as_text<S: serde::Serializer>(r: &MoveRefusal, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(r)
+}
+
+impl AvoidedMove {
+    /// The move as `disc 2 bar 1 level 0 -> bar 3 level 0` (`empty` for a motion without a
+    /// disc).
+    pub fn example(&self) -> String {
+        let what = if self.disc == 0 {
+            "empty".to_owned()
+        } else {
+            format!("disc {}", self.disc)
+        };
+        format!(
+            "{what} bar {} level {} -> bar {} level {}",
+            self.from.0, self.from.1, self.to.0, self.to.1
+        )
+    }
+}
+
+/// The motion layer as the task layer sees it: feasibility and duration of moves, cached.
+pub struct MotionModel {
+    cell: Cell,
+    robot: Robot,
+    world: motion::world::CollisionWorld,
+    start: Joints,
+    above: [Option<Joints>; 3],
+    lines: BTreeMap<(u8, usize, bool), Result<Vec<Joints>, MoveRefusal>>,
+    transfers: BTreeMap<(usize, u8, u8), Result<Vec<Joints>, MoveRefusal>>,
+    empty: BTreeMap<(u8, u8), Result<Vec<Joints>, MoveRefusal>>,
+    loaded_times: BTreeMap<(usize, u8, usize, u8, usize), Option<f64>>,
+    empty_times: BTreeMap<(u8, usize, u8, usize), Option<f64>>,
+    avoided: BTreeMap<(usize, u8, usize, u8, usize), MoveRefusal>,
+    zones: Vec<motion::zone::SpeedZone>,
+    /// How the line tops are passed, as in the pipeline.
+    corner: TopCorner,
+    /// The calls so far.
+    pub calls: MotionCalls,
+}
+
+impl MotionModel {
+    /// The model of `cell` (validated) with its `robot` ([`crate::pipeline::robot_for`]).
+    pub fn new(cell: &Cell, robot: &Robot) -> Result<Self, PlanError> {
+        Self::with_approach(cell, robot, &approach_joints(cell, robot))
+    }
+
+    /// [`MotionModel::new`] with the approach joints solved already
+    /// ([`crate::pipeline::approach_joints`]).
+    pub fn with_approach(
+        cell: &Cell,
+        robot: &Robot,
+        approach: &[ApproachSolution],
+    ) -> Result<Self, PlanError> {
+        let mut world = planning_world(cell, robot)?;
+        for d in 1..=cell.discs.count {
+            world.remove_obstacle(&format!("disc_{d}"))?;
+        }
+        let n = cell.discs.count;
+        let start = approach_error(approach, 1, n, n.saturating_sub(1))?;
+        let above = [0, 1, 2].map(|i| approach[i].ok());
+        Ok(Self {
+            cell: cell.clone(),
+            robot: robot.clone(),
+            world,
+            start,
+            above,
+            lines: BTreeMap::new(),
+            transfers: BTreeMap::new(),
+            empty: BTreeMap::new(),
+            loaded_times: BTreeMap::new(),
+            empty_times: BTreeMap::new(),
+            avoided: BTreeMap::new(),
+            zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
+            corner: TopCorner::for_cell(cell),
+            calls: MotionCalls::default(),
+        })
+    }
+
+    fn above(&self, bar: u8) -> Result<Joints, MoveRefusal> {
+        self.above[usize::from(bar - 1)].ok_or(MoveRefusal::ApproachUnreachable { bar })
+    }
+
+    /// The IK waypoints of the line at (`bar`, `level`): down from the approach pose (`down`) or
+    /// up from the grasp, as the pipeline records them (`pipeline::line_waypoints` of the 2 mm
+    /// steps).
+    fn line(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
+        if let Some(r) = self.lines.get(&(bar, level, down)) {
+            self.calls.cache_hits += 1;
+            return r.clone();
+        }
+        self.calls.lines += 1;
+        let r = self.walk(bar, level, down);
+        self.lines.insert((bar, level, down), r.clone());
+        r
+    }
+
+    fn walk(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
+        let top = self.cell.approach_pose(bar.into());
+        let grasp = self.cell.grasp_pose(bar.into(), level);
+        let mut q = self.above(bar)?;
+        let (from, to) = if down {
+            (top, grasp)
+        } else {
+            q = self.line(bar, level, true)?.last().copied().unwrap_or(q);
+            (grasp, top)
+        };
+        let direction = if down {
+            Direction::Approach
+        } else {
+            Direction::Retreat
+        };
+        walk_line(&self.robot, &from, &to, q).map_err(|e| match e.first_jump(MAX_LINE_JUMP) {
+            Some((j, _)) => MoveRefusal::ConfigurationJump {
+                direction,
+                bar,
+                level,
+                joint: j + 1,
+            },
+            None => MoveRefusal::LineOutOfReach {
+                direction,
+                bar,
+                level,
+            },
+        })
+    }
+
+    fn plan(
+        &mut self,
+        q0: &Joints,
+        q1: &Joints,
+        carrying: bool,
+    ) -> Result<Vec<Joints>, MoveRefusal> {
+        self.calls.transfers += 1;
+        match transfer_path(&self.cell, &self.world, q0, q1, carrying)? {
+            Ok(t) => Ok(t.waypoints),
+            Err(TransferRefusal::NoDetoursWithDisc) => Err(MoveRefusal::CarriedDetourForbidden),
+            Err(TransferRefusal::NoPath { iterations }) => Err(MoveRefusal::NoPath { iterations }),
+        }
+    }
+
+    /// The transfer of `disc` between the approach poses of `from` and `to` (waypoints after
+    /// the start).
+    fn transfer(&mut self, disc: usize, from: u8, to: u8) -> Result<Vec<Joints>, MoveRefusal> {
+        if let Some(r) = self.transfers.get(&(disc, from, to)) {
+            self.calls.cache_hits += 1;
+            return r.clone();
+        }
+        let r = (|| {
+            let grasp = self.line(from, 0, true)?.last().copied();
+            // a line that walks holds its end at least
+            let grasp = grasp.ok_or(MoveRefusal::LineOutOfReach {
+                direction: Direction::Approach,
+                bar: from,
+                level: 0,
+            })?;
+            let (q0, q1) = (self.above(from)?, self.above(to)?);
+            let obstacle = disc_obstacle(&self.cell, disc, from.into(), 0)?;
+            let name = obstacle.name.clone();
+            self.world.add_obstacle(obstacle)?;
+            self.world.attach_obstacle(&name, &grasp)?;
+            let r = self.plan(&q0, &q1, true);
+            self.world.detach();
+            r.map_err(|why| MoveRefusal::Transfer {
+                disc,
+                from,
+                to,
+                why: Box::new(why),
+            })
+        })();
+        self.transfers.insert((disc, from, to), r.clone());
+        r
+    }
+
+    fn empty_transfer(&mut self, from: u8, to: u8) -> Result<Vec<Joints>, MoveRefusal> {
+        if let Some(r) = self.empty.get(&(from, to)) {
+            self.calls.cache_hits += 1;
+            return r.clone();
+        }
+        let q0 = if from == 0 {
+            Ok(self.start)
+        } else {
+            self.above(from)
+        };
+        let r = q0.and_then(|q0| {
+            let q1 = self.above(to)?;
+            self.plan(&q0, &q1, false)
+        });
+        let r = r.map_err(|why| MoveRefusal::EmptyTransfer {
+            to,
+            why: Box::new(why),
+        });
+        self.empty.insert((from, to), r.clone());
+        r
+    }
+
+    /// Whether `disc` can be moved from (`from`, `from_level`) to (`to`, `to_level`): the
+    /// reason if not.
+    pub fn check_move(
+        &mut self,
+        disc: usize,
+        from: (u8, usize),
+        to: (u8, usize),
+    ) -> Result<(), MoveRefusal> {
+        let r = self
+            .line(from.0, from.1, true)
+            .and_then(|_| self.line(from.0, from.1, false))
+            .and_then(|_| self.transfer(disc, from.0, to.0))
+            .and_then(|_| self.line(to.0, to.1, true))
+            .map(|_| ());
+        if let Err(reason) = &r {
+            self.avoided
+                .entry((disc, from.0, from.1, to.0, to.1))
+                .or_insert_with(|| reason.clone());
+        }
+        r
+    }
+
+    /// Times the piece made of `parts` one after the other as the pipeline does: the end of
+    /// every part stops (the tops of the lines, the detour waypoints and the gripper), and the
+    /// ends of the parts in `tops` are line tops the timing may pass.
+    fn retime(&mut self, parts: &[&[Joints]], tops: &[usize]) -> Option<f64> {
+        let mut points = Vec::new();
+        let mut stops = Vec::new();
+        let mut top_flags = Vec::new();
+        for (p, part) in parts.iter().enumerate() {
+            points.extend_from_slice(part);
+            stops.extend((0..part.len()).map(|i| i + 1 == part.len()));
+            top_flags.extend((0..part.len()).map(|i| i + 1 == part.len() && tops.contains(&p)));
+        }
+        if points
+            .windows(2)
+            .all(|w| crate::pipeline::sample::joint_gap(&w[0], &w[1]) <= 1e-9)
+        {
+            return Some(0.0);
+        }
+        self.calls.timings += 1;
+        let piece = Piece {
+            path: motion::timing::JointPath::with_stops(points, stops),
+            tops: top_flags,
+        };
+        match time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
+            Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.timed.trajectory)),
+            Ok(None) => Some(0.0),
+            Err(_) => None,
+        }
+    }
+
+    /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`
+    /// (retreat, transfer, approach) \[s\], or `None` if impossible.
+    pub fn loaded_time(&mut self, disc: usize, from: (u8, usize), to: (u8, usize)) -> Option<f64> {
+        let key = (disc, from.0, from.1, to.0, to.1);
+        if let Some(t) = self.loaded_times.get(&key) {
+            self.calls.cache_hits += 1;
+            return *t;
+        }
+        let t = self.check_move(disc, from, to).ok().and_then(|_| {
+            let up = self.line(from.0, from.1, false).ok()?;
+            let start = *self.line(from.0, from.1, true).ok()?.last()?;
+            let mid = self.transfer(disc, from.0, to.0).ok()?;
+            let down = self.line(to.0, to.1, true).ok()?;
+            {
+                let (parts, tops) = piece_parts(&start, &up, &mid, &down);
+                self.retime(&parts, &tops)
+            }
+        });
+        self.loaded_times.insert(key, t);
+        t
+    }
+
+    /// The duration of the empty piece from the place at (`at`, `at_level`) (`at` = 0: the start
+    /// above bar 1) to the grasp at `to` \[s\], or `None` if impossible.
+    pub fn empty_time(&mut self, at: (u8, usize), to: (u8, usize)) -> Option<f64> {
+        let key = (at.0, at.1, to.0, to.1);
+        if let Some(t) = self.empty_times.get(&key) {
+            self.calls.cache_hits += 1;
+            return *t;
+        }
+        let t = (|| {
+            let (start, up) = if at.0 == 0 {
+                (self.start, Vec::new())
+            } else {
+                (
+                    *self.line(at.0, at.1, true).ok()?.last()?,
+                    self.line(at.0, at.1, false).ok()?,
+                )
+            };
+            let mid = self.empty_transfer(at.0, to.0).ok()?;
+            let down = self.line(to.0, to.1, true).ok()?;
+            {
+                let (parts, tops) = piece_parts(&start, &up, &mid, &down);
+                self.retime(&parts, &tops)
+            }
+        })();
+        if t.is_none() {
+            self.avoided
+                .entry((0, at.0, at.1, to.0, to.1))
+                .or_insert(MoveRefusal::NoEmptyMotion {
+                    from: at.0,
+                    to: to.0,
+                });
+        }
+        self.empty_times.insert(key, t);
+        t
+    }
+
+    /// The gripper's dwell at each pick and place \[s\].
+    pub(crate) fn gripper_dwell(&self) -> f64 {
+        self.cell.motion.gripper_dwell
+    }
+
+    /// The final piece: the retreat after the last place at (`bar`, `level`) \[s\].
+    pub fn final_time(&mut self, bar: u8, level: usize) -> Option<f64> {
+        let start = *self.line(bar, level, true).ok()?.last()?;
+        let up = self.line(bar, level, false).ok()?;
+        self.retime(&[&[start], &up], &[])
+    }
+
+    /// Every reason a move was judged impossible so far, with its first move and count.
+    pub fn avoided(&self) -> Vec<AvoidedMove> {
+        // one entry per message, in the messages' order
+        let mut by_reason: BTreeMap<String, AvoidedMove> = BTreeMap::new();
+        for (&(disc, f, fl, t, tl), reason) in &self.avoided {
+            by_reason
+                .entry(reason.to_string())
+                .or_insert_with(|| AvoidedMove {
+                    count: 0,
+                    disc,
+                    from: (f, fl),
+                    to: (t, tl),
+                    reason: reason.clone(),
+                })
+                .count += 1;
+        }
+        by_reason.into_values().collect()
+    }
+}
+
+/// The parts of a piece that each end in a stop, as the pipeline times them: the start, the
+/// retreat line, every waypoint of the transfer (a detour stops at each), the approach line;
+/// and which parts end at a line top that meets the transfer (the retreat line and the
+/// transfer's last waypoint).
+fn piece_parts<'a>(
+    start: &'a Joints,
+    up: &'a [Joints],
+    mid: &'a [Joints],
+    down: &'a [Joints],
+) -> (Vec<&'a [Joints]>, Vec<usize>) {
+    let mut parts = vec![std::slice::from_ref(start), up];
+    let mut tops = if up.is_empty() { vec![] } else { vec![1] };
+    parts.extend(mid.chunks(1));
+    if !mid.is_empty() {
+        tops.push(parts.len() - 1);
+    }
+    parts.push(down);
+    (parts, tops)
+}
