@@ -1,6 +1,6 @@
 //! The pipeline of `tamp plan`: cell → task program → poses → IK with configuration
 //! continuity → vertical straight-line approach and retreat, joint transfers → timing → one
-//! trajectory with gripper events and dwell → validation → [`PlanOutput`] for the exporters.
+//! trajectory with gripper events and dwell → validation → [`PlanOutput`](crate::export::PlanOutput) for the exporters.
 //!
 //! ```no_run
 //! let cell = planner::cell::Cell::default();
