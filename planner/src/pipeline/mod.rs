@@ -1,6 +1,6 @@
 //! The pipeline of `tamp plan`: cell → task program → poses → IK with configuration
 //! continuity → vertical straight-line approach and retreat, joint transfers → timing → one
-//! trajectory with gripper events and dwell → validation → [`PlanOutput`] for the exporters.
+//! trajectory with gripper events and dwell → validation → [`PlanOutput`](crate::export::PlanOutput) for the exporters.
 //!
 //! ```no_run
 //! let cell = planner::cell::Cell::default();
@@ -48,10 +48,10 @@ pub(crate) mod transfers;
 mod validation;
 pub(crate) mod world;
 
-pub use error::{LineKind, Load, PlanError, PoseKind};
+pub use error::{LimitQuantity, LineKind, Load, PlanError, PoseKind};
 pub use plan::{plan, plan_with_progress, Plan, PlanOptions, TimingMode};
 pub use poses::{approach_joints, ApproachSolution};
-pub use robot::{robot_for, HOME};
+pub use robot::{robot_for, Axes, LimitOverride, HOME};
 pub use segments::{joint_s_curve, joint_trapezoid_duration, SCurve};
 pub use task::task_spec;
 pub use world::collision_world;
