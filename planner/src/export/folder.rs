@@ -226,7 +226,12 @@ impl OutputFolder {
                 }
             }
         }
-        folder.replaceable()?;
+        {
+            // under the lock, so that another run's exchange is not seen half done
+            let lock = File::open(&folder.parent).map_err(io("open", &folder.parent))?;
+            lock.lock().map_err(io("lock", &folder.parent))?;
+            folder.replaceable()?;
+        }
         folder.check_writable()?;
         Ok(folder)
     }
