@@ -249,10 +249,7 @@ pub fn retime(
     via_tolerance: f64,
 ) -> Result<Retimed, String> {
     use motion::sample::Timed as _;
-    use motion::timing::{JointPath, TimingOptions};
-    if !(period > 0.0 && period <= 1.0) {
-        return Err(format!("period = {period}: expected a value in (0, 1] s"));
-    }
+    use motion::timing::{JointPath, OptimalOptions};
     let robot = robots::Robot::agilus();
     let mut l = robot.limits;
     for (given, slot) in [
@@ -268,37 +265,21 @@ pub fn retime(
         Some(s) => JointPath::with_stops(waypoints, s),
         None => JointPath::new(waypoints),
     };
-    let options = TimingOptions {
+    let options = OptimalOptions {
         limit_jerk,
         via_tolerance,
-        ..TimingOptions::default()
+        period,
+        ..OptimalOptions::default()
     };
-    let timed =
-        motion::timing::retime(&path, &l, &options).map_err(|e| planner::error_chain(&e))?;
-    let samples = timed.trajectory.sample(period);
-    let report = motion::validate::validate(&samples, &l, limit_jerk, None);
-    let broken = [
-        ("position", Some(report.position), 0.0),
-        ("velocity", Some(report.velocity), 0.0),
-        ("acceleration", Some(report.acceleration), 0.0),
-        ("jerk", report.jerk, 0.0),
-        ("jerk between samples", report.fd_jerk, 0.01),
-    ]
-    .into_iter()
-    .find_map(|(what, m, allowed)| m.filter(|m| m.margin < -allowed).map(|m| (what, m)));
-    if let Some((what, m)) = broken {
-        return Err(format!(
-            "the timed trajectory fails its own validation: {what} of joint {} at t = {:.3} s is {:.2} % beyond its limit",
-            m.joint + 1,
-            m.time,
-            -100.0 * m.margin
-        ));
-    }
+    // As `tamp retime`: the ranges, the size budget, and the samples checked as written
+    // (finite differences included) before anything is returned.
+    let timed = motion::timing::retime_checked(&path, &l, &options)
+        .map_err(|e| planner::error_chain(&e))?;
     Ok(Retimed {
         duration: timed.trajectory.duration(),
-        validation: serde_json::to_value(&report).unwrap_or_default(),
+        validation: serde_json::to_value(&timed.validation).unwrap_or_default(),
         joint_names: robot.chain.joint_names().to_vec(),
-        samples,
+        samples: timed.samples,
     })
 }
 
