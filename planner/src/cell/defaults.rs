@@ -133,6 +133,9 @@ impl Default for Cell {
             limits: LimitOverrides::default(),
             obstacles: Vec::new(),
             speed_zones: Vec::new(),
+            places: Vec::new(),
+            parts: Vec::new(),
+            task: None,
         }
     }
 }

@@ -193,6 +193,17 @@ pub enum CellError {
         /// The name given.
         name: String,
     },
+    /// A stacking cell's place, part or task is impossible.
+    #[error("{subject}: {message}")]
+    Stacking {
+        /// What it is about: `place bin_a`, `part cap at place slot_1`, `places a and b`.
+        subject: String,
+        /// What is wrong and what is expected.
+        message: String,
+    },
+    /// The task layer refuses the stacking task (names, stacks, rules, an unreachable goal).
+    #[error("task: {0}")]
+    Task(#[source] task::stacking::StackingError),
     /// A URDF without its sidecar, or a sidecar without a URDF.
     #[error("robot.urdf and robot.sidecar go together: give both or neither")]
     SidecarMismatch,

@@ -35,6 +35,20 @@ pub struct Cell {
     /// by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<SpeedZoneSpec>,
+    /// A stacking cell's places (pegs, flat fixtures or bins, slots), each with its pose; when
+    /// given, `bars` and `discs` are not used and `parts` and `task` are needed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub places: Vec<super::PlaceSpec>,
+    /// A stacking cell's parts (rings, cubes, boxes, cylinders).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<super::PartSpec>,
+    /// A stacking cell's task: `initial` (each place's stack, bottom first), `goal` (`stacks`:
+    /// exact stacks; `at`: parts at places in any order) and `rules` (`rest`: `any`,
+    /// `smaller_on_larger`, `not_larger_on_smaller` or `{ table = [{ part, on }] }`; `before`:
+    /// `[{ first, then }]`; `never`: `[{ part, place }]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<serde_json::Value>")]
+    pub task: Option<task::stacking::TaskSection>,
 }
 
 /// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an

@@ -28,10 +28,14 @@ mod exact;
 mod geometry;
 mod layout;
 mod load;
+mod stacking;
+mod stacking_check;
+mod stations;
 mod validate;
 
 pub use error::CellError;
 pub use layout::*;
+pub use stacking::*;
 pub use validate::MAX_COORDINATE_M;
 
 /// How many bars a Hanoi cell has.

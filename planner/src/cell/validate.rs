@@ -41,7 +41,13 @@ fn range(field: &str, value: f64, lo: f64, hi: f64, open_low: bool) -> Result<()
 pub const MAX_COORDINATE_M: f64 = 100.0;
 
 /// Checks `lo ≤ value ≤ hi`, said as `lo … hi unit`.
-fn within(field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<(), CellError> {
+pub(super) fn within(
+    field: &str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<(), CellError> {
     finite(field, value)?;
     if (lo..=hi).contains(&value) {
         Ok(())
@@ -59,7 +65,7 @@ fn within(field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<(), C
 }
 
 /// Each coordinate finite and within ±[`MAX_COORDINATE_M`].
-fn coordinates(field: &str, values: &[f64]) -> Result<(), CellError> {
+pub(super) fn coordinates(field: &str, values: &[f64]) -> Result<(), CellError> {
     for (i, v) in values.iter().enumerate() {
         within(
             &format!("{field}[{i}]"),
@@ -89,6 +95,7 @@ impl Cell {
         self.validate_table_and_bars()?;
         self.validate_discs()?;
         self.validate_motion()?;
+        self.validate_stacking()?;
         Ok(())
     }
 
@@ -169,6 +176,10 @@ impl Cell {
                 expected: format!("exactly {BAR_COUNT}"),
             });
         }
+        if self.is_stacking() {
+            // the places replace the bars (checked in validate_stacking)
+            return Ok(());
+        }
         for (i, b) in self.bars.iter().enumerate() {
             coordinates(&format!("bars[{i}].position"), &b.position)?;
             if (b.position[2] - t.top).abs() > 1e-6 {
@@ -226,6 +237,9 @@ impl Cell {
     }
 
     fn validate_discs(&self) -> Result<(), CellError> {
+        if self.is_stacking() {
+            return Ok(());
+        }
         let d = &self.discs;
         if d.count == 0 || d.count > MAX_DISCS {
             return Err(CellError::OutOfRange {

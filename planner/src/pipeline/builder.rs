@@ -58,7 +58,10 @@ impl<'a> Builder<'a> {
         above: &[ApproachSolution],
         program: &TaskProgram,
     ) -> Result<(Self, usize), PlanError> {
-        let n = cell.discs.count;
+        let n = cell.part_count();
+        // what rests on each place (1-based parts, bottom first): a part's height depends on
+        // the parts below it
+        let mut stacks = cell.initial_stacks();
         let mut b = Builder {
             cell,
             robot,
@@ -104,13 +107,19 @@ impl<'a> Builder<'a> {
                         LineKind::Place
                     };
                     let at = (disc, bar, level);
-                    let top = cell.approach_pose(bar.into());
-                    let grasp = cell.grasp_pose(bar.into(), level);
+                    let on = &mut stacks[usize::from(bar) - 1];
+                    let top = cell.place_approach(bar.into());
+                    let grasp = cell.part_grasp(bar.into(), &on[..level.min(on.len())], disc);
+                    if picking {
+                        on.truncate(level);
+                    } else {
+                        on.push(disc);
+                    }
                     b.ik(&grasp, &b.q, PoseKind::Line(kind), at)?;
                     b.line(top, grasp, kind, at)?;
                     if picking {
                         b.gripper(EventKind::Pick, disc, bar);
-                        b.world.attach_obstacle(&format!("disc_{disc}"), &b.q)?;
+                        b.world.attach_obstacle(&cell.part_name(disc), &b.q)?;
                         held = Some(disc);
                     } else {
                         b.gripper(EventKind::Place, disc, bar);

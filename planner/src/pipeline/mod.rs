@@ -36,6 +36,7 @@
 mod builder;
 mod error;
 pub(crate) mod lines;
+mod parts;
 mod plan;
 pub(crate) mod poses;
 mod robot;
@@ -53,7 +54,7 @@ pub use plan::{plan, plan_with_progress, Plan, PlanOptions, TimingMode};
 pub use poses::{approach_joints, ApproachSolution};
 pub use robot::{robot_for, HOME};
 pub use segments::{joint_s_curve, joint_trapezoid_duration, SCurve};
-pub use task::task_spec;
+pub use task::{stacking_program, task_spec};
 pub use world::collision_world;
 
 pub(crate) use transfers::{transfer_path, TransferRefusal};

@@ -56,6 +56,8 @@ pub struct Plan {
     pub program: TaskProgram,
     /// What motion in the loop did (`None` for rules-only, fewest moves).
     pub in_the_loop: Option<crate::feasibility::LoopReport>,
+    /// A stacking cell's program with the names of its places and parts (`None` for Hanoi).
+    pub stack_program: Option<task::stacking::StackProgram>,
 }
 
 /// Plans the whole cell: learning, poses, IK, segments, timing, validation, scene.
@@ -89,16 +91,30 @@ pub fn plan_with_progress(
     clock.done("cell");
 
     progress("task");
-    let (spec, learn) = task_spec(&cell);
-    let (program, in_the_loop) = crate::feasibility::task_program(
-        &cell,
-        &robot,
-        &above,
-        &spec,
-        &learn,
-        options.feasibility,
-        options.task_costs,
-    )?;
+    let (program, in_the_loop, stack_program) = if cell.is_stacking() {
+        let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
+            && options.task_costs == crate::feasibility::TaskCosts::Moves;
+        if !rules_only {
+            return Err(PlanError::Cell(crate::cell::CellError::Stacking {
+                subject: "--feasibility motion / --task-costs time".into(),
+                message: "motion in the loop is not built for stacking cells yet: plan with the rules and the fewest moves (the defaults)".into(),
+            }));
+        }
+        let (program, stack) = super::task::stacking_program(&cell)?;
+        (program, None, Some(stack))
+    } else {
+        let (spec, learn) = task_spec(&cell);
+        let (program, in_the_loop) = crate::feasibility::task_program(
+            &cell,
+            &robot,
+            &above,
+            &spec,
+            &learn,
+            options.feasibility,
+            options.task_costs,
+        )?;
+        (program, in_the_loop, None)
+    };
     clock.done("task");
 
     progress("motion");
@@ -149,6 +165,7 @@ pub fn plan_with_progress(
         output,
         program,
         in_the_loop,
+        stack_program,
     })
 }
 
@@ -330,7 +347,7 @@ fn summary(
         .filter(|s| matches!(s, KrlStep::Ptp { .. }))
         .count();
     Summary {
-        discs: cell.discs.count,
+        discs: cell.part_count(),
         moves,
         cycle_time,
         point_to_point_cycle_time: p2p,

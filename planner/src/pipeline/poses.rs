@@ -18,7 +18,7 @@ pub type ApproachSolution = Result<Joints, Option<kinematics::Unreachable>>;
 /// holds for every visit. One entry per bar, bar 1 first.
 pub fn approach_joints(cell: &Cell, robot: &Robot) -> Vec<ApproachSolution> {
     let solve = |bar: usize, near: &Joints| {
-        let sols = robot.inverse_near(&cell.approach_pose(bar), near);
+        let sols = robot.inverse_near(&cell.place_approach(bar), near);
         sols.solutions
             .first()
             .map(|s| s.joints)
@@ -26,7 +26,7 @@ pub fn approach_joints(cell: &Cell, robot: &Robot) -> Vec<ApproachSolution> {
     };
     let first = solve(1, &HOME);
     let near = first.unwrap_or(HOME);
-    (1..=cell.bars.len())
+    (1..=cell.place_count())
         .map(|bar| if bar == 1 { first } else { solve(bar, &near) })
         .collect()
 }

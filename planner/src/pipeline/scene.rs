@@ -51,7 +51,13 @@ pub(crate) fn static_scene(cell: &Cell) -> Vec<SceneObject> {
             t.top - t.size[2] / 2.0,
         )),
     }];
-    for (i, b) in cell.bars.iter().enumerate() {
+    out.extend(super::parts::place_scene(cell));
+    let bars = if cell.is_stacking() {
+        &[][..]
+    } else {
+        &cell.bars[..]
+    };
+    for (i, b) in bars.iter().enumerate() {
         out.push(SceneObject {
             name: format!("bar_{}", i + 1),
             geometry: Geometry::Cylinder {
@@ -81,6 +87,41 @@ pub(crate) fn static_scene(cell: &Cell) -> Vec<SceneObject> {
 }
 
 pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) -> Scene {
+    let discs = if cell.is_stacking() {
+        super::parts::scene_parts(cell, robot, events, cycle_time)
+    } else {
+        scene_discs(cell, robot, events, cycle_time)
+    };
+    let opening = if cell.part_count() > 0 {
+        cell.widest_open()
+    } else {
+        0.0
+    };
+    let tool = robot
+        .tool
+        .gripper
+        .shapes(opening)
+        .iter()
+        .zip(robots::GRIPPER_PARTS)
+        .filter_map(|(s, name)| {
+            primitive_geometry(&s.primitive).map(|geometry| SceneObject {
+                name: name.into(),
+                geometry,
+                pose: matrix4(&s.pose),
+            })
+        })
+        .collect();
+    Scene {
+        frame: "base_link".into(),
+        base_pose: matrix4(&cell.robot.base_pose.to_isometry()),
+        static_objects: static_scene(cell),
+        discs,
+        tool,
+    }
+}
+
+/// A Hanoi cell's discs over time.
+fn scene_discs(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) -> Vec<SceneDisc> {
     let n = cell.discs.count;
     // where each disc rests: (bar, level); all on bar 1, disc n at the bottom
     let mut rest: Vec<(usize, usize)> = (1..=n).map(|d| (1, n - d)).collect();
@@ -130,7 +171,7 @@ pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_ti
             pose: resting(cell, bar, level),
         });
     }
-    let discs = poses
+    poses
         .into_iter()
         .enumerate()
         .map(|(i, poses)| SceneDisc {
@@ -139,27 +180,5 @@ pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_ti
             geometry: geometry_of(cell, i + 1),
             poses,
         })
-        .collect();
-    let opening = if n > 0 { cell.open_opening(n) } else { 0.0 };
-    let tool = robot
-        .tool
-        .gripper
-        .shapes(opening)
-        .iter()
-        .zip(robots::GRIPPER_PARTS)
-        .filter_map(|(s, name)| {
-            primitive_geometry(&s.primitive).map(|geometry| SceneObject {
-                name: name.into(),
-                geometry,
-                pose: matrix4(&s.pose),
-            })
-        })
-        .collect();
-    Scene {
-        frame: "base_link".into(),
-        base_pose: matrix4(&cell.robot.base_pose.to_isometry()),
-        static_objects: static_scene(cell),
-        discs,
-        tool,
-    }
+        .collect()
 }

@@ -157,9 +157,7 @@ pub(crate) fn validate_collisions(
         while next_event < events.len() && events[next_event].time <= p.time + 1e-9 {
             let e = &events[next_event];
             match e.kind {
-                EventKind::Pick => {
-                    world.attach_obstacle(&format!("disc_{}", e.disc), &p.positions)?
-                }
+                EventKind::Pick => world.attach_obstacle(&cell.part_name(e.disc), &p.positions)?,
                 EventKind::Place => {
                     world.detach_to_world(&p.positions)?;
                 }

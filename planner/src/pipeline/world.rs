@@ -16,8 +16,14 @@ pub fn collision_world(
     cell: &Cell,
     robot: &Robot,
 ) -> Result<motion::world::CollisionWorld, PlanError> {
-    let n = cell.discs.count;
     let mut world = fixed_world(cell, robot)?;
+    if cell.is_stacking() {
+        for part in super::parts::initial_part_obstacles(cell)? {
+            world.add_obstacle(part)?;
+        }
+        return Ok(world);
+    }
+    let n = cell.discs.count;
     for d in 1..=n {
         world.add_obstacle(disc_obstacle(cell, d, 1, n - d)?)?;
     }
@@ -33,7 +39,7 @@ pub(crate) fn fixed_world(
     use motion::world::{CollisionWorld, Obstacle, WorldOptions};
     let mut world = CollisionWorld::new(
         robot,
-        cell.open_opening(cell.discs.count.max(1)),
+        cell.widest_open(),
         WorldOptions {
             default_clearance: 0.0,
         },
@@ -44,7 +50,15 @@ pub(crate) fn fixed_world(
         Isometry3::translation(t.center[0], t.center[1], t.top - t.size[2] / 2.0),
         Vector3::new(t.size[0] / 2.0, t.size[1] / 2.0, t.size[2] / 2.0),
     ))?;
-    for (i, b) in cell.bars.iter().enumerate() {
+    for place in super::parts::place_obstacles(cell) {
+        world.add_obstacle(place)?;
+    }
+    let bars = if cell.is_stacking() {
+        &[][..]
+    } else {
+        &cell.bars[..]
+    };
+    for (i, b) in bars.iter().enumerate() {
         world.add_obstacle(Obstacle::cylinder(
             format!("bar_{}", i + 1),
             Isometry3::translation(b.position[0], b.position[1], b.position[2] + b.height / 2.0),
@@ -100,6 +114,8 @@ pub(crate) fn planning_world(
                 || n.starts_with("bar_")
                 || n.starts_with("disc_")
                 || cell.obstacles.iter().any(|f| &f.name == *n)
+                || cell.places.iter().any(|p| &p.name == *n)
+                || cell.parts.iter().any(|p| &p.name == *n)
         })
         .collect();
     let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();

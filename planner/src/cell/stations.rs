@@ -1,0 +1,165 @@
+//! Poses and sizes at the places, for both kinds of cell: a Hanoi cell's bars and discs (the
+//! functions of `geometry.rs`, unchanged) or a stacking cell's places and parts. Places and parts
+//! are numbered from 1 as bars and discs are; a part's height on a place depends on the parts
+//! below it (`below`, bottom first), which the caller tracks.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use super::{Cell, PlaceShape};
+
+impl Cell {
+    /// Each place's stack at the start, bottom first (1-based parts; index 0 is place 1): a
+    /// Hanoi cell has every disc on bar 1, the largest at the bottom.
+    pub fn initial_stacks(&self) -> Vec<Vec<usize>> {
+        let mut stacks = vec![Vec::new(); self.place_count()];
+        match (&self.task, self.is_stacking()) {
+            (Some(task), true) => {
+                for (i, place) in self.places.iter().enumerate() {
+                    for name in task.initial.get(&place.name).into_iter().flatten() {
+                        if let Some(k) = self.parts.iter().position(|p| &p.name == name) {
+                            stacks[i].push(k + 1);
+                        }
+                    }
+                }
+            }
+            _ => {
+                if let Some(first) = stacks.first_mut() {
+                    first.extend((1..=self.discs.count).rev());
+                }
+            }
+        }
+        stacks
+    }
+
+    /// Height of a part's bottom at level 0 of `place` (1-based): a peg's foot, a flat place's or
+    /// slot's surface.
+    pub fn place_base(&self, place: usize) -> f64 {
+        self.places[place - 1].position[2]
+    }
+
+    /// Centre of part `part` resting on `place` on top of the parts `below` (1-based) [m]. A
+    /// Hanoi cell: [`Cell::disc_center`] at level `below.len()`.
+    pub fn part_center(&self, place: usize, below: &[usize], part: usize) -> Point3<f64> {
+        if !self.is_stacking() {
+            return self.disc_center(place, below.len());
+        }
+        let p = &self.places[place - 1];
+        let under: f64 = below.iter().map(|&b| self.parts[b - 1].height()).sum();
+        let z = p.position[2] + under + 0.5 * self.parts[part - 1].height();
+        Point3::new(p.position[0], p.position[1], z)
+    }
+
+    /// Orientation of the TCP at `place`: tool z pointing down, turned by the place's yaw and
+    /// the tool's `grasp_yaw`. A Hanoi cell: [`Cell::grasp_rotation`].
+    pub fn place_rotation(&self, place: usize) -> UnitQuaternion<f64> {
+        if !self.is_stacking() {
+            return self.grasp_rotation();
+        }
+        let yaw = self.places[place - 1].yaw + self.tool.grasp_yaw;
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+            * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI)
+    }
+
+    /// The orientation of a part resting on `place` (its x along the gripper's opening).
+    pub fn part_rotation(&self, place: usize) -> UnitQuaternion<f64> {
+        if !self.is_stacking() {
+            return UnitQuaternion::identity();
+        }
+        let yaw = self.places[place - 1].yaw + self.tool.grasp_yaw;
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+    }
+
+    /// The top-down grasp of `part` on `place` on top of `below`: the TCP at the part's centre.
+    pub fn part_grasp(&self, place: usize, below: &[usize], part: usize) -> Isometry3<f64> {
+        if !self.is_stacking() {
+            return self.grasp_pose(place, below.len());
+        }
+        Isometry3::from_parts(
+            self.part_center(place, below, part).into(),
+            self.place_rotation(place),
+        )
+    }
+
+    /// The TCP pose above `place` at the transfer height, where every approach begins and every
+    /// retreat ends. A Hanoi cell: [`Cell::approach_pose`].
+    pub fn place_approach(&self, place: usize) -> Isometry3<f64> {
+        if !self.is_stacking() {
+            return self.approach_pose(place);
+        }
+        let p = &self.places[place - 1];
+        Isometry3::from_parts(
+            Translation3::new(
+                p.position[0],
+                p.position[1],
+                self.stacking_transfer_height(),
+            ),
+            self.place_rotation(place),
+        )
+    }
+
+    /// The tallest stack `place` (1-based) can hold while the robot carries a part [m] (from its
+    /// surface): a supply its initial stack, any other place its capacity of the tallest parts
+    /// but one.
+    pub fn tallest_stack(&self, place: usize) -> f64 {
+        let p = &self.places[place - 1];
+        if p.supply {
+            let stacks = self.initial_stacks();
+            return stacks[place - 1]
+                .iter()
+                .map(|&k| self.parts[k - 1].height())
+                .sum();
+        }
+        let mut heights: Vec<f64> = self.parts.iter().map(|q| q.height()).collect();
+        heights.sort_by(|a, b| b.total_cmp(a));
+        let n = self.parts.len();
+        let capacity = p.capacity.unwrap_or(n).min(n.saturating_sub(1));
+        heights.iter().take(capacity).sum()
+    }
+
+    /// The TCP height at the top of every line of a stacking cell [m]: the bottom of the
+    /// tallest carried part clears every peg top and every stack a place can hold by the
+    /// cell's `approach_height`.
+    pub fn stacking_transfer_height(&self) -> f64 {
+        let highest = (1..=self.places.len())
+            .map(|i| {
+                let p = &self.places[i - 1];
+                let stack = p.position[2] + self.tallest_stack(i);
+                match p.kind {
+                    PlaceShape::Peg => stack.max(p.position[2] + p.peg_height()),
+                    _ => stack,
+                }
+            })
+            .fold(f64::NEG_INFINITY, f64::max);
+        let tallest = self.parts.iter().map(|p| p.height()).fold(0.0, f64::max);
+        highest + self.motion.approach_height + 0.5 * tallest
+    }
+
+    /// The gripper's opening while it holds `part` (1-based) [m].
+    pub fn part_grip(&self, part: usize) -> f64 {
+        if !self.is_stacking() {
+            return self.grip_opening(part);
+        }
+        self.parts[part - 1].grip_width()
+    }
+
+    /// The gripper's opening before a pick and after a place of `part` [m].
+    pub fn part_open(&self, part: usize) -> f64 {
+        if !self.is_stacking() {
+            return self.open_opening(part);
+        }
+        (self.part_grip(part) + self.tool.gripper.opening_margin).min(self.tool.gripper.max_opening)
+    }
+
+    /// The opening of the gripper in the collision world: open for the widest part (a Hanoi
+    /// cell: the largest disc).
+    pub fn widest_open(&self) -> f64 {
+        if !self.is_stacking() {
+            return self.open_opening(self.discs.count.max(1));
+        }
+        (1..=self.parts.len())
+            .map(|k| self.part_open(k))
+            .fold(0.0, f64::max)
+    }
+}
