@@ -1,4 +1,5 @@
-//! `tamp learn`: learn the Towers of Hanoi by Q-learning, post-optimise, print the plan.
+//! `tamp learn`: learn the Towers of Hanoi (or a stacking cell's task, `learn_cell.rs`) by
+//! Q-learning, post-optimise, print the plan.
 
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
@@ -18,8 +19,12 @@ use task::{
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Number of discs n (1..=13: 3^n states at about 240 bytes each must fit in 1 GiB).
-    #[arg(long)]
-    pub discs: usize,
+    #[arg(long, required_unless_present = "cell", conflicts_with = "cell")]
+    pub discs: Option<usize>,
+    /// A stacking cell (TOML, or JSON by extension): learn its [task] over its places and parts
+    /// instead of the Towers of Hanoi (the start and goal are the cell's).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["start_bar", "goal_bar"])]
+    pub cell: Option<std::path::PathBuf>,
     /// The bar the discs start on (1..=3).
     #[arg(long, default_value_t = 1)]
     pub start_bar: u8,
@@ -151,38 +156,14 @@ fn pairs(moves: &[task::DiscMove]) -> Vec<[u8; 2]> {
 
 /// Runs `tamp learn`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let options = options_of(&args);
+    let Some(discs) = args.discs else {
+        return super::learn_cell::run(&args, &options);
+    };
     let spec = HanoiSpec {
-        discs: args.discs,
+        discs,
         start_bar: args.start_bar,
         goal_bar: args.goal_bar,
-    };
-    let defaults = LearnOptions::default();
-    let any_epsilon =
-        args.epsilon.is_some() || args.epsilon_end.is_some() || args.epsilon_decay.is_some();
-    let exploration = match args.exploration {
-        Some(ExplorationArg::UntriedFirst) => Exploration::UntriedFirst,
-        Some(ExplorationArg::LeastTried) => Exploration::LeastTried,
-        Some(ExplorationArg::EpsilonGreedy) => Exploration::EpsilonGreedy,
-        None if any_epsilon => Exploration::EpsilonGreedy,
-        None => defaults.exploration,
-    };
-    let options = LearnOptions {
-        gamma: args.gamma,
-        alpha: args.alpha,
-        exploration,
-        epsilon: EpsilonSchedule {
-            start: args.epsilon.unwrap_or(defaults.epsilon.start),
-            end: args.epsilon_end.unwrap_or(defaults.epsilon.end),
-            decay: args.epsilon_decay.unwrap_or(defaults.epsilon.decay),
-        },
-        stop: args.stop,
-        max_steps: args.max_steps,
-        seed: args.seed,
-        post_optimisation: match args.post {
-            PostArg::Fast => PostOptimisation::Fast,
-            PostArg::Listing1 => PostOptimisation::Listing1,
-        },
-        scale: args.scale,
     };
     spec.validate().context("bad Hanoi problem")?;
     options.validate().context("bad learning options")?;
@@ -212,7 +193,47 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pb.finish_and_clear();
     }
     let solution = result.context("learning failed")?;
+    report_hanoi(&args, &spec, &options, &solution)
+}
 
+/// The learning options the arguments give.
+pub(crate) fn options_of(args: &Args) -> LearnOptions {
+    let defaults = LearnOptions::default();
+    let any_epsilon =
+        args.epsilon.is_some() || args.epsilon_end.is_some() || args.epsilon_decay.is_some();
+    let exploration = match args.exploration {
+        Some(ExplorationArg::UntriedFirst) => Exploration::UntriedFirst,
+        Some(ExplorationArg::LeastTried) => Exploration::LeastTried,
+        Some(ExplorationArg::EpsilonGreedy) => Exploration::EpsilonGreedy,
+        None if any_epsilon => Exploration::EpsilonGreedy,
+        None => defaults.exploration,
+    };
+    LearnOptions {
+        gamma: args.gamma,
+        alpha: args.alpha,
+        exploration,
+        epsilon: EpsilonSchedule {
+            start: args.epsilon.unwrap_or(defaults.epsilon.start),
+            end: args.epsilon_end.unwrap_or(defaults.epsilon.end),
+            decay: args.epsilon_decay.unwrap_or(defaults.epsilon.decay),
+        },
+        stop: args.stop,
+        max_steps: args.max_steps,
+        seed: args.seed,
+        post_optimisation: match args.post {
+            PostArg::Fast => PostOptimisation::Fast,
+            PostArg::Listing1 => PostOptimisation::Listing1,
+        },
+        scale: args.scale,
+    }
+}
+
+fn report_hanoi(
+    args: &Args,
+    spec: &HanoiSpec,
+    options: &LearnOptions,
+    solution: &task::Solution,
+) -> anyhow::Result<ExitCode> {
     let mut out = String::new();
     if args.json {
         let show_q = match args.q_matrix {
@@ -302,6 +323,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             writeln!(out, "plan: {}", text.join(" "))?;
         }
     }
+    write_out(&out)
+}
+
+/// Writes `out` to standard output (a closed pipe is not an error).
+pub(crate) fn write_out(out: &str) -> anyhow::Result<ExitCode> {
     let mut stdout = std::io::stdout().lock();
     match stdout
         .write_all(out.as_bytes())
@@ -324,7 +350,7 @@ fn bar_update(pb: &ProgressBar, p: &task::Progress) {
     ));
 }
 
-fn seconds(s: f64) -> String {
+pub(crate) fn seconds(s: f64) -> String {
     if s < 1.0 {
         format!("{:.3} ms", s * 1e3)
     } else {

@@ -10,6 +10,7 @@ pub mod output;
 pub mod fk;
 pub mod ik;
 pub mod learn;
+mod learn_cell;
 pub mod limit_args;
 pub mod plan;
 pub mod reach;

@@ -13,14 +13,14 @@ use planner::pipeline::{self, PlanOptions, TimingMode};
 
 use super::output::Out;
 
-/// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
+/// Plan the cell (Hanoi, or a stacking cell's places and parts): learn the task, plan, time and validate the motion, write the files.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Cell layout file (TOML, or JSON by extension); the built-in default cell without it
     /// (cells/default.toml is a commented copy).
     #[arg(long, value_name = "FILE")]
     pub cell: Option<PathBuf>,
-    /// Number of discs (overrides the cell's discs.count).
+    /// Number of discs (overrides the cell's discs.count; a Hanoi cell only).
     #[arg(long, value_name = "N")]
     pub discs: Option<usize>,
     /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat and tamp's
@@ -156,13 +156,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             if let Some(r) = &plan.in_the_loop {
                 map.insert("in_the_loop".into(), serde_json::to_value(r)?);
             }
+            if let Some(p) = &plan.stack_program {
+                map.insert("part_moves".into(), serde_json::to_value(part_moves(p))?);
+            }
             if let Some(k) = &kept {
                 map.insert("replaced_kept_in".into(), serde_json::to_value(k)?);
             }
         }
         outln!(out, "{}", serde_json::to_string_pretty(&value)?);
     } else if !args.quiet {
-        print_summary(&mut out, s, &args.output);
+        print_summary(&mut out, s, &args.output, plan.stack_program.as_ref());
         if let Some(r) = &plan.in_the_loop {
             print_loop(&mut out, r);
         }
@@ -187,14 +190,49 @@ fn count(n: usize, what: &str) -> String {
     }
 }
 
-fn print_summary(out: &mut Out, s: &Summary, dir: &std::path::Path) {
+/// A stacking program's moves by name: `part_4 input -> buffer`.
+fn part_moves(p: &task::stacking::StackProgram) -> Vec<String> {
+    let name = |list: &[String], i: usize| list.get(i).cloned().unwrap_or_default();
+    p.steps
+        .chunks(4)
+        .filter_map(|c| match c {
+            [_, task::stacking::StackStep::Pick { part, place, .. }, _, task::stacking::StackStep::Place { place: to, .. }] => {
+                Some(format!(
+                    "{} {} -> {}",
+                    name(&p.parts, *part),
+                    name(&p.places, *place),
+                    name(&p.places, *to)
+                ))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+fn print_summary(
+    out: &mut Out,
+    s: &Summary,
+    dir: &std::path::Path,
+    stacking: Option<&task::stacking::StackProgram>,
+) {
+    let pieces = match stacking {
+        Some(p) => format!(
+            "{} on {}",
+            count(p.parts.len(), "part"),
+            count(p.places.len(), "place")
+        ),
+        None => count(s.discs, "disc"),
+    };
     outln!(
         out,
         "plan: {}, {}, {}",
-        count(s.discs, "disc"),
+        pieces,
         count(s.moves, "move"),
         count(s.waypoints, "waypoint")
     );
+    if let Some(p) = stacking {
+        outln!(out, "moves: {}", part_moves(p).join(", "));
+    }
     outln!(out,
         "cycle time: {:.3} s (point to point with a stop at every waypoint: {:.3} s with jerk-limited S-curves, ratio {:.3}; {:.3} s with trapezoids, jerk unbounded, ratio {:.3})",
         s.cycle_time,

@@ -81,6 +81,13 @@ pub fn plan_with_progress(
     let started = Instant::now();
     let mut clock = StageClock::default();
     progress("cell");
+    if options.discs.is_some() && cell.is_stacking() {
+        return Err(PlanError::Cell(crate::cell::CellError::Stacking {
+            subject: "--discs".into(),
+            message: "a stacking cell's parts are its [[parts]]; the disc count is a Hanoi cell's"
+                .into(),
+        }));
+    }
     let cell = match options.discs {
         Some(n) => cell.clone().with_discs(n),
         None => cell.clone(),
