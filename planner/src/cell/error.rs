@@ -202,7 +202,7 @@ pub enum CellError {
         message: String,
     },
     /// The task layer refuses the stacking task (names, stacks, rules, an unreachable goal).
-    #[error("task: {0}")]
+    #[error("[task]")]
     Task(#[source] task::stacking::StackingError),
     /// A URDF without its sidecar, or a sidecar without a URDF.
     #[error("robot.urdf and robot.sidecar go together: give both or neither")]

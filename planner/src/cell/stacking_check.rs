@@ -145,7 +145,7 @@ impl Cell {
                 if self.footprint_rect(a).overlaps(&self.footprint_rect(b)) {
                     return Err(bad(
                         format!("places {} and {}", self.places[a].name, self.places[b].name),
-                        "overlap: their footprints (a flat place's or slot's size, a peg's widest ring) meet; move them apart",
+                        "their footprints overlap (a flat place's or slot's size, a peg's widest ring); move them apart",
                     ));
                 }
             }

@@ -95,6 +95,7 @@ pub fn plan_with_progress(
     cell.validate()?;
     let robot = robot_for(&cell)?;
     let above = approach_joints(&cell, &robot);
+    super::poses::places_in_reach(&cell, &robot, &above)?;
     clock.done("cell");
 
     progress("task");

@@ -5,7 +5,7 @@ use robots::Robot;
 
 use super::error::PoseKind;
 use super::{PlanError, HOME};
-use crate::cell::Cell;
+use crate::cell::{Cell, CellError};
 
 /// The IK answer for one approach pose: the joints, or why there are none.
 pub type ApproachSolution = Result<Joints, Option<kinematics::Unreachable>>;
@@ -63,4 +63,50 @@ mod tests {
             .to_string();
         assert!(e.contains("bar 3") && e.contains("out of reach"), "{e}");
     }
+}
+
+/// A stacking cell's places within reach: the pose above each place ([`approach_joints`]'s
+/// answer) and the grasp of the thinnest part on its bare surface have IK solutions; else the
+/// place named, with the pose and the IK's reason.
+pub(crate) fn places_in_reach(
+    cell: &Cell,
+    robot: &Robot,
+    above: &[ApproachSolution],
+) -> Result<(), CellError> {
+    if !cell.is_stacking() {
+        return Ok(());
+    }
+    let thinnest = (1..=cell.part_count())
+        .min_by(|&a, &b| {
+            cell.parts[a - 1]
+                .height()
+                .total_cmp(&cell.parts[b - 1].height())
+        })
+        .unwrap_or(1);
+    for (i, answer) in above.iter().enumerate() {
+        let place = i + 1;
+        let grasp = cell.part_grasp(place, &[], thinnest);
+        let (pose, why) = match answer {
+            Err(why) => ("the pose above it", *why),
+            Ok(q) => match robot.inverse_near(&grasp, q).solutions.first() {
+                Some(_) => continue,
+                None => (
+                    "the grasp on its surface",
+                    robot.inverse_near(&grasp, q).unreachable,
+                ),
+            },
+        };
+        let p = &cell.places[i].position;
+        return Err(CellError::Stacking {
+            subject: format!("place {}", cell.place_name(place)),
+            message: format!(
+                "out of reach at ({:.3}, {:.3}, {:.3}) m: {pose} has no IK solution ({}); move the place nearer the robot",
+                p[0],
+                p[1],
+                p[2],
+                why.map_or_else(|| "no reason given".into(), |u| u.to_string())
+            ),
+        });
+    }
+    Ok(())
 }
