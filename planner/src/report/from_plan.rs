@@ -230,10 +230,26 @@ pub fn from_trajectory_json(
             jerks,
         })
         .collect();
-    let title = format!(
-        "tamp plan: {} discs on the {}",
-        file.cell.discs.count, robot.name
-    );
+    let c = &file.cell;
+    let title = if c.is_stacking() {
+        format!(
+            "tamp plan: {} parts on {} places on the {}",
+            c.parts.len(),
+            c.places.len(),
+            robot.name
+        )
+    } else {
+        format!("tamp plan: {} discs on the {}", c.discs.count, robot.name)
+    };
+    // a stacking cell's parts and places by name, a Hanoi cell's discs and bars by number
+    let part = |d: usize| match c.is_stacking() {
+        true => c.part_name(d),
+        false => format!("disc {d}"),
+    };
+    let place = |b: u8| match c.is_stacking() {
+        true => c.place_name(usize::from(b)),
+        false => format!("bar {b}"),
+    };
     let mut input = ReportInput::new(&title, robot, samples, options);
     input.jerk_source = jerk_source;
     if !file.joint_names.is_empty() {
@@ -250,7 +266,7 @@ pub fn from_trajectory_json(
         .iter()
         .map(|e| ReportEvent {
             time: e.time,
-            label: format!("{} disc {} at bar {}", e.kind, e.disc, e.bar),
+            label: format!("{} {} at {}", e.kind, part(e.disc), place(e.bar)),
         })
         .collect();
     // The task sequence: each pick with the place that follows it.
@@ -260,8 +276,12 @@ pub fn from_trajectory_json(
             ("pick", _) => pending = Some(e),
             ("place", Some(p)) if p.disc == e.disc => {
                 input.task_sequence.push(format!(
-                    "disc {} from bar {} to bar {} ({:.2} s – {:.2} s)",
-                    e.disc, p.bar, e.bar, p.time, e.time
+                    "{} from {} to {} ({:.2} s – {:.2} s)",
+                    part(e.disc),
+                    place(p.bar),
+                    place(e.bar),
+                    p.time,
+                    e.time
                 ));
                 pending = None;
             }
