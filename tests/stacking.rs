@@ -260,3 +260,48 @@ fn bad_stacking_cells_are_refused_with_exit_2_naming_part_place_and_rule() {
         assert!(!message.contains("panicked"), "{message}");
     }
 }
+
+#[test]
+fn reach_checks_every_place_of_a_stacking_cell() {
+    let cell = cell_path("palletising");
+    let run = tamp(&["reach", cell.to_str().unwrap(), "--json"]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(report["workable"], true);
+    let places = report["places"].as_array().unwrap();
+    assert_eq!(places.len(), 5);
+    assert_eq!(places[1]["place"], "column_1");
+    assert_eq!(places[0]["poses"].as_array().unwrap().len(), 3);
+    // a place too far is not workable (exit 1), and named
+    let root = tempfile::tempdir().unwrap();
+    let far = root.path().join("far.toml");
+    let text = example("palletising")
+        .replace(
+            "position = [0.6, 0.18, 0.02]",
+            "position = [1.0, 0.18, 0.02]",
+        )
+        .replace(
+            "\n[task]\n",
+            "\n[table]\ncenter = [0.7, 0.0]\nsize = [1.0, 0.8, 0.04]\n\n[task]\n",
+        );
+    std::fs::write(&far, text).unwrap();
+    let run = tamp(&["reach", far.to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        text.contains("place column_4 at x 1.000 m") && text.contains("NOT workable"),
+        "{text}"
+    );
+    // sweeps are a Hanoi cell's
+    let run = tamp(&[
+        "reach",
+        cell.to_str().unwrap(),
+        "--sweep",
+        "x=0.4:0.5:0.1,y=0:0:1",
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+}

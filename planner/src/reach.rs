@@ -31,6 +31,7 @@
 //! (learned per layout with motion in the loop). The sweep then names the fastest layout and
 //! draws a second map ([`SweepResult::cycle_time_svg`]).
 
+pub mod places;
 mod replay;
 pub mod sweep;
 

@@ -82,6 +82,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }),
         ..ReachOptions::default()
     };
+    if cell.is_stacking() {
+        return places_reach(&args, &cell, &robot);
+    }
     match &args.sweep {
         Some(grid) => run_sweep(&args, grid, &cell, &robot, &options),
         None => {
@@ -395,4 +398,73 @@ fn print_sweep_cycle_times(
         Some((None, Some(e))) => outln!(out, "the cell as given: no cycle time: {e}"),
         _ => outln!(out, "the cell as given: not workable"),
     }
+}
+
+/// `tamp reach` on a stacking cell: every place's poses (`planner::reach::places`). Exit 1 when
+/// a place is not workable.
+fn places_reach(args: &Args, cell: &Cell, robot: &robots::Robot) -> anyhow::Result<ExitCode> {
+    if args.sweep.is_some() || args.bar.is_some() || args.cycle_time {
+        return Err(planner::cell::CellError::Stacking {
+            subject: "tamp reach on a stacking cell".into(),
+            message: "--sweep, --bar and --cycle-time work on a Hanoi cell's bars; a stacking cell's places are checked one by one (tamp plan checks every motion)".into(),
+        }
+        .into());
+    }
+    let verdicts = reach::places::check_places(cell, robot);
+    let workable = verdicts.iter().all(|v| v.workable);
+    let mut out = Out::new();
+    if args.json {
+        let value = serde_json::json!({ "workable": workable, "places": verdicts });
+        outln!(out, "{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        outln!(
+            out,
+            "robot {}, {} parts on {} places, TCP heights in mm",
+            robot.name,
+            cell.parts.len(),
+            cell.places.len()
+        );
+        for v in &verdicts {
+            outln!(
+                out,
+                "place {} at x {:.3} m, y {:.3} m, z {:.3} m: {}",
+                v.place,
+                v.position[0],
+                v.position[1],
+                v.position[2],
+                if v.workable {
+                    "workable"
+                } else {
+                    "NOT workable"
+                }
+            );
+            for p in &v.poses {
+                outln!(
+                    out,
+                    "  {:<13} z {:7.1}  {} IK solutions{}",
+                    p.pose,
+                    p.z * 1e3,
+                    p.solutions,
+                    p.failure
+                        .as_ref()
+                        .map_or(String::new(), |f| format!(": {f}"))
+                );
+            }
+        }
+        outln!(
+            out,
+            "{}",
+            if workable {
+                "every place workable"
+            } else {
+                "NOT workable"
+            }
+        );
+    }
+    out.finish()?;
+    Ok(if workable {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
