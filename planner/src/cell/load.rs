@@ -129,9 +129,31 @@ mod tests {
             "motion",
             "clearances",
             "limits",
+            "places",
+            "parts",
+            "task",
         ] {
             assert!(schema["properties"].get(key).is_some(), "{key} missing");
         }
+    }
+
+    #[test]
+    fn a_stacking_cell_reads_from_toml_and_json_alike() {
+        let cell = Cell::load(&repo_file("cells/assembly.toml")).unwrap();
+        assert!(cell.is_stacking());
+        assert_eq!(cell.parts[3].name, "cap");
+        assert_eq!(cell.places[4].kind, PlaceShape::Flat);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("assembly.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&cell).unwrap()).unwrap();
+        assert_eq!(Cell::load(&path).unwrap(), cell);
+        let task = cell.stacking_task().unwrap();
+        assert_eq!(task.parts[0].size, 60, "the base's rank is its width in mm");
+        assert_eq!(task.task.rules.before.len(), 2);
+        // a key of the task section that does not exist is an error
+        let text = std::fs::read_to_string(repo_file("cells/assembly.toml")).unwrap();
+        let bad = text.replace("goal.at", "goal.somewhere");
+        assert!(Cell::from_toml_str(&bad).is_err());
     }
 
     #[test]

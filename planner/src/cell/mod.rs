@@ -17,6 +17,11 @@
 //! One idea per file: `layout.rs` (the file's types), `defaults.rs` (the built-in cell),
 //! `load.rs` (parsing and reading a file, the schema), `validate.rs` (every check of a layout,
 //! in one place), `geometry.rs` (poses and sizes derived from a layout) and `error.rs`.
+//!
+//! A stacking cell declares `[[places]]`, `[[parts]]` and `[task]` instead of the Hanoi of its
+//! bars and discs: `stacking.rs` (their types and the task they give the task layer),
+//! `stacking_check.rs` (their checks), `stations.rs` (poses at the places for both kinds of
+//! cell, places and parts numbered from 1 as bars and discs are).
 
 // The doc comments here are also the JSON Schema's descriptions (schemars), read by people
 // editing a layout file: they keep units plain, `[m]`, which rustdoc would take for links.
