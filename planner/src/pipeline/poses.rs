@@ -47,24 +47,6 @@ pub(crate) fn approach_error(
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use crate::cell::Cell;
-    use crate::pipeline::*;
-
-    #[test]
-    fn unreachable_bar_names_disc_bar_and_level() {
-        let mut cell = Cell::default();
-        cell.table.center = [0.9, 0.0];
-        cell.table.size = [1.2, 1.2, 0.04];
-        cell.bars[2].position = [1.3, 0.2, 0.0];
-        let e = plan(&cell, &PlanOptions::default())
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("bar 3") && e.contains("out of reach"), "{e}");
-    }
-}
-
 /// A stacking cell's places within reach: the pose above each place ([`approach_joints`]'s
 /// answer) and the grasp of the thinnest part on its bare surface have IK solutions; else the
 /// place named, with the pose and the IK's reason.
@@ -109,4 +91,22 @@ pub(crate) fn places_in_reach(
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::cell::Cell;
+    use crate::pipeline::*;
+
+    #[test]
+    fn unreachable_bar_names_disc_bar_and_level() {
+        let mut cell = Cell::default();
+        cell.table.center = [0.9, 0.0];
+        cell.table.size = [1.2, 1.2, 0.04];
+        cell.bars[2].position = [1.3, 0.2, 0.0];
+        let e = plan(&cell, &PlanOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bar 3") && e.contains("out of reach"), "{e}");
+    }
 }
