@@ -305,3 +305,20 @@ fn reach_checks_every_place_of_a_stacking_cell() {
     ]);
     assert_eq!(run.status.code(), Some(2));
 }
+
+#[test]
+fn a_plan_that_fails_on_a_stacking_cell_names_its_places_and_parts() {
+    // pegs taller than the gripper clears over the lowest ring: the gripper body hits a peg
+    let text = example("hanoi_4_pegs").replace("height = 0.085", "height = 0.1");
+    let (code, message) = plan_text(&text);
+    assert_eq!(code, Some(1), "{message}");
+    assert!(
+        message.contains("gripper_body") && message.contains("peg_"),
+        "{message}"
+    );
+    assert!(
+        message.contains("bar numbers are its places: 1 peg_1, 2 peg_2")
+            && message.contains("disc numbers its parts: 1 disc_1"),
+        "{message}"
+    );
+}

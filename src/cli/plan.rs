@@ -120,7 +120,29 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    let plan = result.context("cannot plan the cell")?;
+    let plan = result.with_context(|| {
+        if !cell.is_stacking() {
+            return "cannot plan the cell".to_owned();
+        }
+        // the plan's messages number places as bars and parts as discs, from 1
+        let list = |names: Vec<String>| {
+            names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| format!("{} {n}", i + 1))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!(
+            "cannot plan the cell (bar numbers are its places: {}; disc numbers its parts: {})",
+            list(
+                (1..=cell.place_count())
+                    .map(|i| cell.place_name(i))
+                    .collect()
+            ),
+            list((1..=cell.part_count()).map(|i| cell.part_name(i)).collect())
+        )
+    })?;
     let mut files: Vec<(String, String)> = export::render_all(&plan.output)
         .into_iter()
         .map(|(name, text)| (name.to_owned(), text))
