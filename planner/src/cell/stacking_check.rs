@@ -417,3 +417,29 @@ impl Cell {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(x: f64, y: f64, yaw: f64, sx: f64, sy: f64) -> Rect {
+        Rect {
+            c: [x, y],
+            yaw,
+            half: [sx / 2.0, sy / 2.0],
+        }
+    }
+
+    #[test]
+    fn footprints_overlap_by_their_turned_rectangles() {
+        // side by side, touching: no overlap; a little closer: overlap
+        assert!(!rect(0.0, 0.0, 0.0, 0.1, 0.1).overlaps(&rect(0.1, 0.0, 0.0, 0.1, 0.1)));
+        assert!(rect(0.0, 0.0, 0.0, 0.1, 0.1).overlaps(&rect(0.099, 0.0, 0.0, 0.1, 0.1)));
+        // a long thin place turned by 45° reaches a square off its unturned line...
+        let thin = rect(0.0, 0.0, PI / 4.0, 0.3, 0.01);
+        assert!(thin.overlaps(&rect(0.1, 0.1, 0.0, 0.02, 0.02)));
+        // ...misses the mirrored one, and unturned it meets a square on its line
+        assert!(!thin.overlaps(&rect(0.1, -0.1, 0.0, 0.02, 0.02)));
+        assert!(rect(0.0, 0.0, 0.0, 0.3, 0.01).overlaps(&rect(0.1, 0.0, 0.0, 0.02, 0.02)));
+    }
+}

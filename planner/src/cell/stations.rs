@@ -163,3 +163,64 @@ impl Cell {
             .fold(0.0, f64::max)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::*;
+    use nalgebra::Vector3;
+    use std::path::Path;
+
+    fn example(name: &str) -> Cell {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../cells")
+            .join(format!("{name}.toml"));
+        Cell::load(&path).unwrap()
+    }
+
+    #[test]
+    fn a_part_stands_on_the_parts_below_it_and_the_grasp_turns_with_the_place() {
+        let cell = example("assembly");
+        // fixture (place 5) at z 0.03: the base (0.02), a pin (0.03) on it, the cap (0.015) on top
+        let on_base = cell.part_center(5, &[1], 2);
+        assert!(
+            (on_base.z - (0.03 + 0.02 + 0.015)).abs() < 1e-12,
+            "{on_base}"
+        );
+        let cap = cell.part_center(5, &[1, 2, 3], 4);
+        assert!((cap.z - (0.03 + 0.08 + 0.0075)).abs() < 1e-12, "{cap}");
+        let grasp = cell.part_grasp(5, &[1], 2);
+        assert!(
+            (grasp.rotation * Vector3::z() + Vector3::z()).norm() < 1e-12,
+            "points down"
+        );
+        // the fingers open along the place's x axis, turned by its yaw 0.5
+        let x = grasp.rotation * Vector3::x();
+        assert!((x.y.atan2(x.x) - 0.5).abs() < 1e-12, "{x}");
+        // every approach is at one height, above the tallest stack any place can hold
+        let top = cell.place_approach(1).translation.vector.z;
+        assert_eq!(top, cell.place_approach(5).translation.vector.z);
+        assert!(top >= 0.03 + 0.095 + cell.motion.approach_height, "{top}");
+        assert_eq!(cell.initial_stacks()[4], Vec::<usize>::new());
+        assert_eq!(cell.initial_stacks()[3], vec![4]);
+    }
+
+    #[test]
+    fn a_hanoi_cell_keeps_its_bar_and_disc_poses() {
+        let cell = Cell::default();
+        assert_eq!(cell.initial_stacks(), vec![vec![3, 2, 1], vec![], vec![]]);
+        assert_eq!(cell.part_grasp(2, &[3], 1), cell.grasp_pose(2, 1));
+        assert_eq!(cell.place_approach(3), cell.approach_pose(3));
+        assert_eq!(cell.widest_open(), cell.open_opening(3));
+        assert_eq!(
+            (cell.part_name(2), cell.place_name(1)),
+            ("disc_2".into(), "bar_1".into())
+        );
+    }
+
+    #[test]
+    fn a_supply_holds_only_its_initial_stack() {
+        let cell = example("palletising");
+        assert!((cell.tallest_stack(1) - 8.0 * 0.03).abs() < 1e-12);
+        assert!((cell.tallest_stack(2) - 2.0 * 0.03).abs() < 1e-12);
+    }
+}
