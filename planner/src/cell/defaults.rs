@@ -136,6 +136,7 @@ impl Default for Cell {
             places: Vec::new(),
             parts: Vec::new(),
             task: None,
+            krl: Default::default(),
         }
     }
 }

@@ -49,6 +49,9 @@ pub struct Cell {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schemars(with = "Option<serde_json::Value>")]
     pub task: Option<task::stacking::TaskSection>,
+    /// The KRL program: name, HOME, gripper I/O, modules, approximation, payload.
+    #[serde(default)]
+    pub krl: crate::export::krl::settings::KrlSettings,
 }
 
 /// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an
@@ -221,7 +224,7 @@ pub enum DiscShape {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Discs {
-    /// How many (1 … 12).
+    /// How many (1 … 13, the most the task layer can learn).
     pub count: usize,
     /// Rings or cubes.
     pub shape: DiscShape,

@@ -16,7 +16,8 @@
 //!
 //! One idea per file: `layout.rs` (the file's types), `defaults.rs` (the built-in cell),
 //! `load.rs` (parsing and reading a file, the schema), `validate.rs` (every check of a layout,
-//! in one place), `geometry.rs` (poses and sizes derived from a layout) and `error.rs`.
+//! in one place), `geometry.rs` (poses and sizes derived from a layout), `bodies.rs` (the
+//! bodies the collision world and the exported scene are both built from) and `error.rs`.
 //!
 //! A stacking cell declares `[[places]]`, `[[parts]]` and `[task]` instead of the Hanoi of its
 //! bars and discs: `stacking.rs` (their types and the task they give the task layer),
@@ -27,6 +28,7 @@
 // editing a layout file: they keep units plain, `[m]`, which rustdoc would take for links.
 #![allow(rustdoc::broken_intra_doc_links)]
 
+mod bodies;
 mod defaults;
 mod error;
 mod exact;
@@ -38,6 +40,7 @@ mod stacking_check;
 mod stations;
 mod validate;
 
+pub use bodies::{Body, BodyShape};
 pub use error::CellError;
 pub use layout::*;
 pub use stacking::*;
@@ -45,7 +48,8 @@ pub use validate::MAX_COORDINATE_M;
 
 /// How many bars a Hanoi cell has.
 pub const BAR_COUNT: usize = 3;
-/// The most discs a cell may hold.
-pub const MAX_DISCS: usize = 12;
+/// The most discs a cell may hold: the most the task layer can learn ([`task::MAX_DISCS`],
+/// bounded by memory).
+pub const MAX_DISCS: usize = task::MAX_DISCS;
 /// The built-in robot models, by the name `robot.model` takes.
 pub const BUILT_IN_ROBOTS: &[&str] = &["agilus"];

@@ -7,9 +7,54 @@ use std::f64::consts::PI;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
-use super::{Cell, PlaceShape};
+use super::{Body, BodyShape, Cell, PlaceShape};
+
+/// How much lower a fixture block is than the surface it carries, so that the parts resting on
+/// it do not touch it in the collision model [m].
+const BLOCK_GAP: f64 = 1e-4;
 
 impl Cell {
+    /// A stacking cell's places as fixed bodies, by their names: a peg's cylinder, and the block
+    /// under a flat place or slot that stands above the table (from the table top to just under
+    /// its surface). None for a Hanoi cell.
+    pub fn place_bodies(&self) -> Vec<Body> {
+        if !self.is_stacking() {
+            return Vec::new();
+        }
+        self.places
+            .iter()
+            .filter_map(|p| {
+                let [x, y, z] = p.position;
+                match p.kind {
+                    PlaceShape::Peg => Some(Body {
+                        name: p.name.clone(),
+                        shape: BodyShape::Cylinder {
+                            radius: p.peg_radius(),
+                            height: p.peg_height(),
+                        },
+                        pose: Isometry3::translation(x, y, z + p.peg_height() / 2.0),
+                    }),
+                    PlaceShape::Flat | PlaceShape::Slot => {
+                        let height = z - self.table.top;
+                        (height > 1e-3).then(|| {
+                            let [sx, sy] = p.footprint();
+                            Body {
+                                name: p.name.clone(),
+                                shape: BodyShape::Box {
+                                    size: [sx, sy, height - BLOCK_GAP],
+                                },
+                                pose: Isometry3::from_parts(
+                                    Translation3::new(x, y, self.table.top + height / 2.0),
+                                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), p.yaw),
+                                ),
+                            }
+                        })
+                    }
+                }
+            })
+            .collect()
+    }
+
     /// Each place's stack at the start, bottom first (1-based parts; index 0 is place 1): a
     /// Hanoi cell has every disc on bar 1, the largest at the bottom.
     pub fn initial_stacks(&self) -> Vec<Vec<usize>> {

@@ -1,48 +1,13 @@
-//! The bodies of a stacking cell: its places (a peg a cylinder, a raised flat place or slot the
-//! fixture block under its surface) and its parts where they rest, for the collision worlds
-//! and the exported scene. A Hanoi cell's bars and discs are in `world.rs` and `scene.rs`.
+//! The parts of a stacking cell where they rest, for the collision worlds and the exported
+//! scene (its places are fixed bodies among [`Cell::bodies`]; a Hanoi cell's discs are in
+//! `world.rs` and `scene.rs`).
 
 use motion::world::{Obstacle, WorldError};
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 use super::world::CONTACT_GAP;
-use crate::cell::{Cell, PartShape, PlaceShape};
-use crate::export::{
-    matrix4, round9, DiscPose, Event, EventKind, Geometry, SceneDisc, SceneObject,
-};
-
-/// A place's fixed body, if it has one: a peg, or the block under a flat place or slot that
-/// stands above the table (from the table top to just under its surface). Its pose is the
-/// body's centre.
-fn place_body(cell: &Cell, place: usize) -> Option<(Isometry3<f64>, Geometry)> {
-    let p = &cell.places[place - 1];
-    let [x, y, z] = p.position;
-    match p.kind {
-        PlaceShape::Peg => Some((
-            Isometry3::translation(x, y, z + p.peg_height() / 2.0),
-            Geometry::Cylinder {
-                radius: p.peg_radius(),
-                height: p.peg_height(),
-                inner_radius: None,
-            },
-        )),
-        PlaceShape::Flat | PlaceShape::Slot => {
-            let height = z - cell.table.top;
-            (height > 1e-3).then(|| {
-                let [sx, sy] = p.footprint();
-                (
-                    Isometry3::from_parts(
-                        Translation3::new(x, y, cell.table.top + height / 2.0),
-                        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), p.yaw),
-                    ),
-                    Geometry::Box {
-                        size: [sx, sy, height - CONTACT_GAP],
-                    },
-                )
-            })
-        }
-    }
-}
+use crate::cell::{Cell, PartShape};
+use crate::export::{matrix4, round9, DiscPose, Event, EventKind, Geometry, SceneDisc};
 
 /// The obstacle of a geometry.
 fn obstacle(
@@ -67,30 +32,6 @@ fn obstacle(
             inner_radius: Some(inner),
         } => Obstacle::ring(name, pose, height / 2.0, inner, radius)?,
     })
-}
-
-/// The places' fixed bodies, for the collision world.
-pub(crate) fn place_obstacles(cell: &Cell) -> Vec<Obstacle> {
-    (1..=cell.places.len())
-        .filter_map(|i| {
-            let (pose, g) = place_body(cell, i)?;
-            obstacle(cell.place_name(i), pose, &g).ok()
-        })
-        .collect()
-}
-
-/// The places' fixed bodies, for the scene.
-pub(crate) fn place_scene(cell: &Cell) -> Vec<SceneObject> {
-    (1..=cell.places.len())
-        .filter_map(|i| {
-            let (pose, geometry) = place_body(cell, i)?;
-            Some(SceneObject {
-                name: cell.place_name(i),
-                geometry,
-                pose: matrix4(&pose),
-            })
-        })
-        .collect()
 }
 
 /// Part `part`'s shape (1-based), centred on its centre, as the scene and the world take it
