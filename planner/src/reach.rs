@@ -32,6 +32,7 @@
 //! draws a second map ([`SweepResult::cycle_time_svg`]).
 
 mod failure;
+pub mod places;
 mod replay;
 pub mod sweep;
 

@@ -44,8 +44,9 @@ pub struct Body {
 }
 
 impl Cell {
-    /// The fixed bodies of the cell, in this order: the table, the bars (`bar_1` …), the
-    /// fixtures (`obstacles`, by their names). No discs: see [`Cell::disc_body`].
+    /// The fixed bodies of the cell, in this order: the table, a stacking cell's places
+    /// ([`Cell::place_bodies`]) or else the bars (`bar_1` …), the fixtures (`obstacles`, by
+    /// their names). No discs: see [`Cell::disc_body`].
     pub fn bodies(&self) -> Vec<Body> {
         let t = &self.table;
         let mut out = vec![Body {
@@ -53,7 +54,14 @@ impl Cell {
             shape: BodyShape::Box { size: t.size },
             pose: Isometry3::translation(t.center[0], t.center[1], t.top - t.size[2] / 2.0),
         }];
-        for (i, b) in self.bars.iter().enumerate() {
+        // a stacking cell's places replace the bars
+        out.extend(self.place_bodies());
+        let bars = if self.is_stacking() {
+            &[][..]
+        } else {
+            &self.bars[..]
+        };
+        for (i, b) in bars.iter().enumerate() {
             out.push(Body {
                 name: format!("bar_{}", i + 1),
                 shape: BodyShape::Cylinder {

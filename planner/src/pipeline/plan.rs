@@ -56,6 +56,8 @@ pub struct Plan {
     pub program: TaskProgram,
     /// What motion in the loop did (`None` for rules-only, fewest moves).
     pub in_the_loop: Option<crate::feasibility::LoopReport>,
+    /// A stacking cell's program with the names of its places and parts (`None` for Hanoi).
+    pub stack_program: Option<task::stacking::StackProgram>,
 }
 
 /// Plans the whole cell: learning, poses, IK, segments, timing, validation, scene.
@@ -79,6 +81,13 @@ pub fn plan_with_progress(
     let started = Instant::now();
     let mut clock = StageClock::default();
     progress("cell");
+    if options.discs.is_some() && cell.is_stacking() {
+        return Err(PlanError::Cell(crate::cell::CellError::Stacking {
+            subject: "--discs".into(),
+            message: "a stacking cell's parts are its [[parts]]; the disc count is a Hanoi cell's"
+                .into(),
+        }));
+    }
     let cell = match options.discs {
         Some(n) => cell.clone().with_discs(n),
         None => cell.clone(),
@@ -86,19 +95,34 @@ pub fn plan_with_progress(
     cell.validate()?;
     let robot = robot_for(&cell)?;
     let above = approach_joints(&cell, &robot);
+    super::poses::places_in_reach(&cell, &robot, &above)?;
     clock.done("cell");
 
     progress("task");
-    let (spec, learn) = task_spec(&cell);
-    let (program, in_the_loop) = crate::feasibility::task_program(
-        &cell,
-        &robot,
-        &above,
-        &spec,
-        &learn,
-        options.feasibility,
-        options.task_costs,
-    )?;
+    let (program, in_the_loop, stack_program) = if cell.is_stacking() {
+        let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
+            && options.task_costs == crate::feasibility::TaskCosts::Moves;
+        if !rules_only {
+            return Err(PlanError::Cell(crate::cell::CellError::Stacking {
+                subject: "--feasibility motion / --task-costs time".into(),
+                message: "motion in the loop is not built for stacking cells yet: plan with the rules and the fewest moves (the defaults)".into(),
+            }));
+        }
+        let (program, stack) = super::task::stacking_program(&cell)?;
+        (program, None, Some(stack))
+    } else {
+        let (spec, learn) = task_spec(&cell);
+        let (program, in_the_loop) = crate::feasibility::task_program(
+            &cell,
+            &robot,
+            &above,
+            &spec,
+            &learn,
+            options.feasibility,
+            options.task_costs,
+        )?;
+        (program, in_the_loop, None)
+    };
     clock.done("task");
 
     progress("motion");
@@ -152,6 +176,7 @@ pub fn plan_with_progress(
         output,
         program,
         in_the_loop,
+        stack_program,
     })
 }
 
@@ -320,7 +345,7 @@ fn summary(
         .filter(|s| matches!(s, KrlStep::Ptp { .. }))
         .count();
     Summary {
-        discs: cell.discs.count,
+        discs: cell.part_count(),
         moves,
         cycle_time,
         point_to_point_cycle_time: p2p,

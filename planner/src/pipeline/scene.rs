@@ -61,6 +61,15 @@ pub(crate) fn static_scene(cell: &Cell) -> Vec<SceneObject> {
 }
 
 pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_time: f64) -> Scene {
+    if cell.is_stacking() {
+        return Scene {
+            frame: "base_link".into(),
+            base_pose: matrix4(&cell.robot.base_pose.to_isometry()),
+            static_objects: static_scene(cell),
+            discs: super::parts::scene_parts(cell, robot, events, cycle_time),
+            tool: tool_scene(robot, cell.widest_open()),
+        };
+    }
     let n = cell.discs.count;
     // where each disc rests: (bar, level); all on bar 1, disc n at the bottom
     let mut rest: Vec<(usize, usize)> = (1..=n).map(|d| (1, n - d)).collect();
@@ -121,7 +130,19 @@ pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_ti
         })
         .collect();
     let opening = if n > 0 { cell.open_opening(n) } else { 0.0 };
-    let tool = robot
+    let tool = tool_scene(robot, opening);
+    Scene {
+        frame: "base_link".into(),
+        base_pose: matrix4(&cell.robot.base_pose.to_isometry()),
+        static_objects: static_scene(cell),
+        discs,
+        tool,
+    }
+}
+
+/// The gripper's shapes in tool0, open `opening`.
+fn tool_scene(robot: &Robot, opening: f64) -> Vec<SceneObject> {
+    robot
         .tool
         .gripper
         .shapes(opening)
@@ -134,12 +155,5 @@ pub(crate) fn build_scene(cell: &Cell, robot: &Robot, events: &[Event], cycle_ti
                 pose: matrix4(&s.pose),
             })
         })
-        .collect();
-    Scene {
-        frame: "base_link".into(),
-        base_pose: matrix4(&cell.robot.base_pose.to_isometry()),
-        static_objects: static_scene(cell),
-        discs,
-        tool,
-    }
+        .collect()
 }

@@ -16,8 +16,14 @@ pub fn collision_world(
     cell: &Cell,
     robot: &Robot,
 ) -> Result<motion::world::CollisionWorld, PlanError> {
-    let n = cell.discs.count;
     let mut world = fixed_world(cell, robot)?;
+    if cell.is_stacking() {
+        for part in super::parts::initial_part_obstacles(cell)? {
+            world.add_obstacle(part)?;
+        }
+        return Ok(world);
+    }
+    let n = cell.discs.count;
     for d in 1..=n {
         world.add_obstacle(disc_obstacle(cell, d, 1, n - d)?)?;
     }
@@ -34,7 +40,7 @@ pub(crate) fn fixed_world(
     use motion::world::{CollisionWorld, WorldOptions};
     let mut world = CollisionWorld::new(
         robot,
-        cell.open_opening(cell.discs.count.max(1)),
+        cell.widest_open(),
         WorldOptions {
             default_clearance: 0.0,
         },
@@ -88,7 +94,9 @@ pub(crate) fn planning_world(
     let fixed: Vec<String> = cell.bodies().into_iter().map(|b| b.name).collect();
     let statics: Vec<&String> = names
         .iter()
-        .filter(|n| fixed.contains(n) || n.starts_with("disc_"))
+        .filter(|n| {
+            fixed.contains(n) || n.starts_with("disc_") || cell.parts.iter().any(|p| &p.name == *n)
+        })
         .collect();
     let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();
     for r in &robot_bodies {

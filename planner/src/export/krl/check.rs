@@ -162,12 +162,19 @@ impl<'a> Worlds<'a> {
                 || n.starts_with("bar_")
                 || n.starts_with("disc_")
                 || cell.obstacles.iter().any(|f| f.name == n)
+                || cell.places.iter().any(|p| p.name == n)
+                || cell.parts.iter().any(|p| p.name == n)
         };
-        let n = cell.discs.count;
-        let discs = (1..=n)
-            .map(|d| {
-                let c = cell.disc_center(1, n - d);
-                (format!("disc_{d}"), Isometry3::translation(c.x, c.y, c.z))
+        // every disc (a stacking cell's part) where it starts, by number
+        let stacks = cell.initial_stacks();
+        let discs = (1..=cell.part_count())
+            .filter_map(|d| {
+                let (i, k) = stacks
+                    .iter()
+                    .enumerate()
+                    .find_map(|(i, s)| s.iter().position(|&p| p == d).map(|k| (i, k)))?;
+                let c = cell.part_center(i + 1, &stacks[i][..k], d);
+                Some((cell.part_name(d), Isometry3::translation(c.x, c.y, c.z)))
             })
             .collect();
         Ok(Self {
@@ -193,7 +200,11 @@ impl<'a> Worlds<'a> {
                 .map(|(k, (_, p))| (k, (p.translation.vector - tcp).norm()))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
                 .ok_or("the gripper closes with no disc in the cell")?;
-            if d > self.cell.discs.thickness {
+            let reach = match self.cell.is_stacking() {
+                true => 0.5 * self.cell.parts[k].height(),
+                false => self.cell.discs.thickness,
+            };
+            if d > reach {
                 return Err(format!("the gripper closes {d:.4} m from the nearest disc"));
             }
             let name = self.discs[k].0.clone();
