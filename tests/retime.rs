@@ -106,7 +106,7 @@ fn bad_input_exits_2_with_a_clear_message() {
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[0,1.0,0,0,0,0]]}"#,
             vec![],
-            "waypoint 1, joint 1",
+            "waypoint 1, joint A2: 1 rad is outside",
         ),
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[0,0,0,0,0]]}"#,
@@ -142,7 +142,7 @@ fn bad_input_exits_2_with_a_clear_message() {
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,
             vec!["--period", "1e-9"],
-            "sample period = 1.0000e-9 s is outside its range",
+            "--period 1e-9: expected 0.0001 … 1 s",
         ),
         (
             r#"{"waypoints": [[0,0,0,0,0,0],[1.0,0,0,0,0,0]]}"#,

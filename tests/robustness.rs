@@ -129,3 +129,189 @@ fn write_eight_random_cells() {
         std::fs::write(dir.join(format!("random_{case}.json")), text).unwrap();
     }
 }
+
+/// One random edit of a TOML value: a number replaced by an extreme or nearby one, a string by
+/// an odd one, a key removed or a stray one added, an array grown or cut, a type changed.
+fn mutate(value: &mut toml::Value, rng: &mut ChaCha8Rng) {
+    use toml::Value;
+    match value {
+        Value::Table(t) if !t.is_empty() && rng.gen_bool(0.85) => {
+            let keys: Vec<String> = t.keys().cloned().collect();
+            let key = &keys[rng.gen_range(0..keys.len())];
+            match rng.gen_range(0..20) {
+                0 => {
+                    t.remove(key);
+                }
+                1 => {
+                    t.insert("stray".into(), Value::Integer(1));
+                }
+                _ => mutate(t.get_mut(key).unwrap(), rng),
+            }
+        }
+        Value::Array(a) if !a.is_empty() && rng.gen_bool(0.8) => match rng.gen_range(0..10) {
+            0 => {
+                let first = a[0].clone();
+                a.push(first);
+            }
+            1 => {
+                a.pop();
+            }
+            _ => {
+                let i = rng.gen_range(0..a.len());
+                mutate(&mut a[i], rng);
+            }
+        },
+        Value::Float(_) | Value::Integer(_) => {
+            let old = match value {
+                Value::Float(f) => *f,
+                Value::Integer(i) => *i as f64,
+                _ => 0.0,
+            };
+            let new = match rng.gen_range(0..12) {
+                0 => 0.0,
+                1 => -old,
+                2 => 1e-9,
+                3 => 1e308,
+                4 => -1e308,
+                5 => f64::NAN,
+                6 => f64::INFINITY,
+                7 => old * 1e6,
+                8 => old * 1e-6,
+                _ => old * rng.gen_range(0.5..1.5) + rng.gen_range(-0.05..0.05),
+            };
+            *value = if matches!(value, Value::Integer(_)) && rng.gen_bool(0.7) {
+                Value::Integer(if new.is_finite() { new as i64 } else { -1 })
+            } else {
+                Value::Float(new)
+            };
+        }
+        Value::String(s) => {
+            *s = match rng.gen_range(0..4) {
+                0 => String::new(),
+                1 => "x".repeat(10_000),
+                2 => format!("{s}{s}"),
+                _ => "cube".into(),
+            }
+        }
+        other => {
+            *other = match rng.gen_range(0..3) {
+                0 => Value::String("7".into()),
+                1 => Value::Array(Vec::new()),
+                _ => Value::Boolean(true),
+            }
+        }
+    }
+}
+
+/// 1,600 mutations of `cells/default.toml` (one to three edits each) never panic: each is read
+/// and checked as `tamp plan` reads it (parse, validate, the robot with its limits, the
+/// collision world), and every refusal is a typed error of bad input that names what is wrong.
+/// Every 10th valid cell is also checked by `tamp reach` (its poses, IK and collisions).
+#[test]
+fn a_thousand_mutated_default_cells_load_or_fail_typed_and_never_panic() {
+    let text = include_str!("../cells/default.toml");
+    let base: toml::Value = toml::from_str(text).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(19);
+    let (mut parse, mut invalid, mut valid, mut reached) = (0, 0, 0, 0);
+    let mut unwritable = 0;
+    for case in 0..1600 {
+        let mut value = base.clone();
+        for _ in 0..rng.gen_range(1..=3) {
+            mutate(&mut value, &mut rng);
+        }
+        let Ok(mutated) = toml::to_string(&value) else {
+            // no TOML text holds it (e.g. a list of tables turned into a list of numbers)
+            unwritable += 1;
+            continue;
+        };
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            let cell = match Cell::from_toml_str(&mutated) {
+                Ok(c) => c,
+                Err(e) => return Err((0, e.to_string(), planner::failure::classify(&e).0)),
+            };
+            if let Err(e) = cell.validate() {
+                let text = e.to_string();
+                return Err((1, text, planner::failure::classify(&e).0));
+            }
+            let robot = robot_for(&cell).map_err(|e| {
+                (
+                    1,
+                    planner::error_chain(&e),
+                    planner::failure::classify(&e).0,
+                )
+            })?;
+            planner::pipeline::collision_world(&cell, &robot).map_err(|e| {
+                (
+                    1,
+                    planner::error_chain(&e),
+                    planner::failure::classify(&e).0,
+                )
+            })?;
+            Ok((cell, robot))
+        }))
+        .unwrap_or_else(|_| panic!("case {case}: panicked on\n{mutated}"));
+        match outcome {
+            Ok((cell, robot)) => {
+                valid += 1;
+                if valid % 10 == 1 {
+                    reached += 1;
+                    let report = catch_unwind(AssertUnwindSafe(|| {
+                        check_layout(&cell, &robot, &ReachOptions::default())
+                    }))
+                    .unwrap_or_else(|_| panic!("case {case}: reach panicked on\n{mutated}"));
+                    assert!(
+                        report.workable || report.reason_text.is_some(),
+                        "case {case}"
+                    );
+                }
+            }
+            Err((stage, message, kind)) => {
+                if stage == 0 {
+                    parse += 1;
+                } else {
+                    invalid += 1;
+                    // what is wrong is named: a field of the file, a bar or a disc
+                    let named = [
+                        "robot",
+                        "tool",
+                        "table",
+                        "bars",
+                        "bar ",
+                        "disc",
+                        "motion",
+                        "clearances",
+                        "limits",
+                        "obstacles",
+                        "speed_zones",
+                        "joint",
+                    ];
+                    assert!(
+                        named.iter().any(|n| message.contains(n)),
+                        "case {case}: {message}\n{mutated}"
+                    );
+                }
+                assert_eq!(
+                    kind,
+                    planner::failure::Kind::Input,
+                    "case {case}: {message}"
+                );
+                assert!(
+                    message.len() > 10 && message.len() < 2000,
+                    "case {case}: {message}"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "{parse} unreadable, {invalid} refused, {valid} valid ({reached} reach-checked), \
+         {unwritable} not writable as TOML"
+    );
+    assert!(
+        parse + invalid + valid >= 1000,
+        "{parse} + {invalid} + {valid}"
+    );
+    assert!(
+        parse >= 50 && invalid >= 200 && valid >= 100,
+        "{parse} / {invalid} / {valid}"
+    );
+}

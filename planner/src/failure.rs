@@ -242,6 +242,8 @@ impl Classify for CellError {
                 count,
                 expected,
             } => obj(json!({"field": field, "count": count, "expected": expected})),
+            CellError::ObstacleName { index, name, why } => obj(json!({
+                "field": format!("obstacles[{index}].name"), "value": name, "expected": why})),
             _ => Map::new(),
         }
     }

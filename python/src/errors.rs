@@ -126,6 +126,8 @@ fn cell_fields(e: &CellError) -> Value {
         } => {
             json!({"field": field, "value": count, "expected": expected})
         }
+        CellError::ObstacleName { index, name, why } => json!({
+            "field": format!("obstacles[{index}].name"), "value": name, "expected": why}),
         CellError::BarsOverlap {
             a,
             b,

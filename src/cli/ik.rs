@@ -52,6 +52,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut robot = args.robot.load()?;
     args.limits.apply(&mut robot.limits)?;
     let p = parse_six(&args.pose, "--pose")?;
+    // a position within ±100 m, angles within ±360°
+    let (length, angle, units) = if args.m_rad {
+        (100.0, std::f64::consts::TAU, ("m", "rad"))
+    } else {
+        (1e5, 360.0, ("mm", "deg"))
+    };
+    for (i, (name, v)) in ["X", "Y", "Z", "A", "B", "C"].iter().zip(p).enumerate() {
+        let (bound, unit) = if i < 3 {
+            (length, units.0)
+        } else {
+            (angle, units.1)
+        };
+        if v.abs() > bound {
+            anyhow::bail!(
+                "--pose: {name} = {}: expected -{bound} … {bound} {unit}",
+                kinematics::Readable(v)
+            );
+        }
+    }
     let pose = if args.m_rad {
         kinematics::pose::from_xyz_abc_rad([p[0], p[1], p[2]], [p[3], p[4], p[5]])
     } else {

@@ -18,39 +18,39 @@ use task::{
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Number of discs n (1..=13: 3^n states at about 240 bytes each must fit in 1 GiB).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub discs: usize,
     /// The bar the discs start on (1..=3).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub start_bar: u8,
     /// The bar the discs must end on (1..=3, not the start bar).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, allow_negative_numbers = true)]
     pub goal_bar: u8,
     /// Discount factor γ of Equation 4, in (0, 1).
-    #[arg(long, default_value_t = 0.8)]
+    #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
     pub gamma: f64,
     /// Learning rate α of the extended Equation 4, in (0, 1]; 1 = the plain Equation 4.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub alpha: f64,
     /// How actions are chosen while learning [default: untried-first, or epsilon-greedy when an
     /// --epsilon option is given].
     #[arg(long, value_enum)]
     pub exploration: Option<ExplorationArg>,
     /// ε of ε-greedy in the first episode, in [0, 1] (1 = the paper's random exploration).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
     /// The floor of ε, in [0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub epsilon_end: Option<f64>,
     /// Factor applied to ε after each episode, in [0, 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub epsilon_decay: Option<f64>,
     /// When learning stops: `paper` (a positive value in the start row), `coverage` (every action
     /// of every reached state tried; yields optimal plans), `episodes:N` or `steps:N`.
     #[arg(long, default_value = "coverage", value_parser = parse_stop)]
     pub stop: StopCriterion,
     /// Safety budget of steps for every stop criterion.
-    #[arg(long, default_value_t = LearnOptions::default().max_steps)]
+    #[arg(long, default_value_t = LearnOptions::default().max_steps, allow_negative_numbers = true)]
     pub max_steps: u64,
     /// The post-optimisation: `fast`, or `listing1` (the paper's, O(|S|²): small n only).
     #[arg(long, value_enum, default_value_t = PostArg::Fast)]
@@ -59,7 +59,7 @@ pub struct Args {
     #[arg(long)]
     pub scale: bool,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true)]
     pub seed: u64,
     /// Include the Q-matrix in the JSON output: `auto` = for n ≤ 6.
     #[arg(long, value_enum, default_value_t = QMatrixArg::Auto)]

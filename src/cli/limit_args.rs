@@ -235,8 +235,12 @@ fn parse_rate(given: &[String], rate: &Rate, out: &mut Axes) -> anyhow::Result<(
 
 fn parse_scale(flag: &str, value: Option<f64>) -> anyhow::Result<Option<f64>> {
     match value {
-        Some(s) if !(s.is_finite() && s > 0.0 && s <= 1.0) => {
-            bail!("{flag} {s}: expected a fraction 0 < s ≤ 1")
+        // the same range as the cell's scales (limits.velocity_scale …)
+        Some(s) if !(1e-3..=1.0).contains(&s) => {
+            bail!(
+                "{flag} {}: expected a fraction 0.001 … 1",
+                kinematics::Readable(s)
+            )
         }
         other => Ok(other),
     }

@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub cell: Option<PathBuf>,
     /// Number of discs (overrides the cell's discs.count).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub discs: Option<usize>,
     /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat and tamp's
     /// manifest `.tamp-manifest`, written whole. An existing folder is replaced only when it is

@@ -63,6 +63,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     args.limits.apply_to_cell(&mut cell)?;
     let robot = reach::robot_for_cell(&cell)?;
+    // The cell's collision world, built once up front: a body it cannot hold is bad input
+    // (exit 2), not an unworkable layout.
+    planner::pipeline::collision_world(&cell, &robot)?;
     if let (false, Some(costs)) = (args.cycle_time, &args.task_costs) {
         anyhow::bail!(
             "--task-costs {costs} needs --cycle-time: it chooses the plan whose cycle time is \

@@ -14,10 +14,17 @@ pub struct Args {
     /// Where to write the report.
     #[arg(short, long, default_value = "report.html")]
     pub output: PathBuf,
-    /// Period of the robot poses replayed in the 3D view \[s\].
-    #[arg(long, default_value_t = ReportOptions::default().frame_period)]
+    /// Period of the robot poses replayed in the 3D view \[s\] (0.001 … 10; at most
+    /// 100,000 poses over the trajectory).
+    #[arg(long, default_value_t = ReportOptions::default().frame_period, allow_negative_numbers = true)]
     pub frame_period: f64,
 }
+
+/// The range of `--frame-period` \[s\].
+const FRAME_PERIOD_RANGE: (f64, f64) = (1e-3, 10.0);
+
+/// Most replay poses in one report (each about 1.5 kB in the page).
+const MAX_FRAMES: usize = 100_000;
 
 /// Reads a `trajectory.json` written by `tamp plan`.
 pub fn read_trajectory(path: &Path) -> anyhow::Result<TrajectoryFile> {
@@ -29,14 +36,26 @@ pub fn read_trajectory(path: &Path) -> anyhow::Result<TrajectoryFile> {
 
 /// Reads the trajectory, builds the report, writes it.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    if !(args.frame_period.is_finite() && args.frame_period > 0.0) {
+    let (lo, hi) = FRAME_PERIOD_RANGE;
+    if !(lo..=hi).contains(&args.frame_period) {
         anyhow::bail!(
-            "--frame-period {} is not a positive number of seconds",
-            args.frame_period
+            "--frame-period {}: expected {lo} … {hi} s",
+            kinematics::Readable(args.frame_period)
         );
     }
     planner::export::file::check_outputs(&[&args.output], &[&args.trajectory])?;
     let file = read_trajectory(&args.trajectory)?;
+    let duration = file.points.last().map_or(0.0, |p| p.time_from_start);
+    let frames = (duration / args.frame_period).ceil() + 1.0;
+    if !(frames <= MAX_FRAMES as f64) {
+        anyhow::bail!(
+            "--frame-period {} s: the replay of {} would take {frames:.3e} poses ({} s of \
+             motion), more than the budget of {MAX_FRAMES}; give a longer --frame-period",
+            kinematics::Readable(args.frame_period),
+            args.trajectory.display(),
+            kinematics::Readable(duration)
+        );
+    }
     let robot = planner::reach::robot_for_cell(&file.cell)?;
     let options = ReportOptions {
         frame_period: args.frame_period,

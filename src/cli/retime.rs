@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use motion::sample::Timed;
-use motion::timing::{retime_checked, JointLimits, JointPath, OptimalOptions};
+use motion::timing::{budget, retime_checked, JointLimits, JointPath, OptimalOptions};
 use serde::{Deserialize, Serialize};
 
 /// Arguments of `tamp retime`.
@@ -22,15 +22,15 @@ pub struct Args {
     /// Print the one-line summary (and a failure) as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Sampling period \[s\] (0.004 = KUKA RSI, 0.012 = IPO).
-    #[arg(long, default_value_t = 0.004)]
+    /// Sampling period \[s\] (0.004 = KUKA RSI, 0.012 = IPO; 0.0001 … 1).
+    #[arg(long, default_value_t = 0.004, allow_negative_numbers = true)]
     pub period: f64,
     /// Limit only velocity and acceleration.
     #[arg(long, conflicts_with_all = ["max_jerk", "jerk_scale"])]
     pub no_jerk_limit: bool,
     /// How far a waypoint that is not a stop may be passed \[rad\]: 0 = exactly, along a C²
-    /// spline through the waypoints; more = blended corners where that validates.
-    #[arg(long, default_value_t = 0.0)]
+    /// spline through the waypoints; more = blended corners where that validates (0 … 0.5).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub via_tolerance: f64,
     /// Limits on the command line override those of the input file, which override the robot's.
     #[command(flatten)]
@@ -72,7 +72,7 @@ struct Output<'a> {
 
 /// The one-line summary of a retime.
 #[derive(Debug, Serialize)]
-struct Done<'a> {
+pub struct Done<'a> {
     waypoints: usize,
     duration: f64,
     samples: usize,
@@ -98,13 +98,37 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let text = std::fs::read_to_string(&args.input)
         .with_context(|| format!("reading {}", args.input.display()))?;
-    let input: Input = serde_json::from_str(&text)
+    let (json, done) = retime_text(&args, &text)?;
+    write_output(&args, &json, &done)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The retiming of the input file's `text` with the flags of `args`: the output JSON and the
+/// summary; reads and writes no file (the fuzz target `retime_input` runs this).
+///
+/// # Errors
+/// A malformed input, a flag or limit out of range, work over the budget, or a timing that
+/// fails (as `tamp retime` reports them).
+pub fn retime_text<'a>(args: &'a Args, text: &str) -> anyhow::Result<(String, Done<'a>)> {
+    let input: Input = serde_json::from_str(text)
         .with_context(|| format!("parsing {} as retime input", args.input.display()))?;
-    if !(args.period > 0.0 && args.period.is_finite()) {
-        bail!(
-            "--period {} must be a positive number of seconds",
-            args.period
-        );
+    for (flag, value, (lo, hi)) in [
+        ("--period", args.period, budget::PERIOD_RANGE),
+        (
+            "--via-tolerance",
+            args.via_tolerance,
+            budget::VIA_TOLERANCE_RANGE,
+        ),
+    ] {
+        if !(lo..=hi).contains(&value) {
+            bail!(
+                "{flag} {}: expected {} … {} {}",
+                kinematics::Readable(value),
+                kinematics::Readable(lo),
+                kinematics::Readable(hi),
+                if flag == "--period" { "s" } else { "rad" }
+            );
+        }
     }
     let robot = robots::Robot::agilus();
     let mut limits: JointLimits = robot.limits;
@@ -191,8 +215,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         output: args.output.as_deref(),
         solve_time,
     };
-    write_output(&args, &json, &done)?;
-    Ok(ExitCode::SUCCESS)
+    Ok((json, done))
 }
 
 /// Writes the trajectory (to `-o` or standard output) and the one-line summary (text, or JSON

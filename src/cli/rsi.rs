@@ -29,18 +29,18 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "absolute")]
     pub mode: ModeArg,
     /// The RSI cycle \[ms\]: 4 (RSI_ON(…, #IPO_FAST)) or 12 (#IPO).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true)]
     pub cycle: u32,
     /// How far the robot may stand from the first sample on any axis for the stream to
     /// start \[rad\], in (0, 0.005].
-    #[arg(long, default_value_t = ServerOptions::default().start_tolerance)]
+    #[arg(long, default_value_t = ServerOptions::default().start_tolerance, allow_negative_numbers = true)]
     pub start_tolerance: f64,
     /// How long to wait for the controller's first datagram \[s\], in (0, 3600].
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, allow_negative_numbers = true)]
     pub wait: f64,
     /// Run the server thread under the real-time FIFO scheduler at this priority, 1…99
     /// (Linux; needs CAP_SYS_NICE or root; refused with an error otherwise).
-    #[arg(long, value_name = "PRIORITY")]
+    #[arg(long, value_name = "PRIORITY", allow_negative_numbers = true)]
     pub realtime_priority: Option<u8>,
     /// Check the trajectory, the limits and the options without opening the socket.
     #[arg(long)]

@@ -30,7 +30,12 @@ pub enum TimingError {
     },
     /// A waypoint lies outside the position limits.
     #[error(
-        "waypoint {waypoint}, joint {joint}: {value} rad is outside [{lower}, {upper}] rad by {excess} rad"
+        "waypoint {waypoint}, joint A{}: {} rad is outside [{}, {}] rad by {} rad",
+        .joint + 1,
+        kinematics::Readable(*value),
+        kinematics::Readable(*lower),
+        kinematics::Readable(*upper),
+        kinematics::Readable(*excess)
     )]
     WaypointOutOfLimits {
         /// Index of the waypoint (0-based).

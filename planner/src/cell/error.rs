@@ -54,6 +54,17 @@ pub enum CellError {
         /// The name given.
         name: String,
     },
+    /// An obstacle's name is empty, taken by an earlier obstacle, or the name of one of the
+    /// cell's own bodies or of the robot's.
+    #[error("obstacles[{index}].name = {:?}: {why}", crate::failure::cut(name, 80))]
+    ObstacleName {
+        /// The obstacle (0-based, as in the file's list).
+        index: usize,
+        /// The name given.
+        name: String,
+        /// What is wrong with it and what is expected.
+        why: String,
+    },
     /// A list has the wrong length.
     #[error("{field}: {count} given, expected {expected}")]
     Count {

@@ -5,20 +5,47 @@ use std::path::{Path, PathBuf};
 
 use super::{Cell, CellError};
 
+/// A parser's error, with the path of the field it met it in (`limits.max_velocity: invalid
+/// length 7, …`) when it has one.
+type ParseError = Box<dyn std::error::Error + Send + Sync>;
+
+fn with_path<E: std::error::Error + Send + Sync + 'static>(
+    e: serde_path_to_error::Error<E>,
+) -> ParseError {
+    let path = e.path().to_string();
+    let inner = e.into_inner();
+    if path.is_empty() || path == "." {
+        Box::new(inner)
+    } else {
+        format!("{path}: {inner}").into()
+    }
+}
+
+fn parse_toml(text: &str) -> Result<Cell, ParseError> {
+    serde_path_to_error::deserialize(toml::Deserializer::new(text)).map_err(with_path)
+}
+
+fn parse_json(text: &str) -> Result<Cell, ParseError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let cell = serde_path_to_error::deserialize(&mut de).map_err(with_path)?;
+    de.end()?;
+    Ok(cell)
+}
+
 impl Cell {
     /// Parses a layout from TOML text (unknown fields are errors) without validating it.
     pub fn from_toml_str(text: &str) -> Result<Cell, CellError> {
-        toml::from_str(text).map_err(|e| CellError::Parse {
+        parse_toml(text).map_err(|source| CellError::Parse {
             path: PathBuf::from("<toml>"),
-            source: Box::new(e),
+            source,
         })
     }
 
     /// Parses a layout from JSON text without validating it.
     pub fn from_json_str(text: &str) -> Result<Cell, CellError> {
-        serde_json::from_str(text).map_err(|e| CellError::Parse {
+        parse_json(text).map_err(|source| CellError::Parse {
             path: PathBuf::from("<json>"),
-            source: Box::new(e),
+            source,
         })
     }
 
@@ -33,9 +60,9 @@ impl Cell {
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         let parsed = if is_json {
-            serde_json::from_str(&text).map_err(|e| Box::new(e) as Box<_>)
+            parse_json(&text)
         } else {
-            toml::from_str(&text).map_err(|e| Box::new(e) as Box<_>)
+            parse_toml(&text)
         };
         let mut cell: Cell = parsed.map_err(|source| CellError::Parse {
             path: path.to_owned(),

@@ -327,6 +327,43 @@ impl Cell {
         Ok(())
     }
 
+    /// Obstacle `index`'s name: not empty, not an earlier obstacle's, not a name of the cell's
+    /// own bodies (`table`, `bar_N`, `disc_N`) or of the gripper's parts.
+    fn check_obstacle_name(&self, index: usize) -> Result<(), CellError> {
+        let name = &self.obstacles[index].name;
+        let numbered = |prefix: &str| {
+            name.strip_prefix(prefix)
+                .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+        };
+        let why = if name.trim().is_empty() {
+            Some("expected a name, not empty".to_owned())
+        } else if let Some(j) = self.obstacles[..index].iter().position(|o| &o.name == name) {
+            Some(format!(
+                "obstacles[{j}] has that name already: expected a name no other obstacle has"
+            ))
+        } else if name == "table"
+            || numbered("bar_")
+            || numbered("disc_")
+            || robots::GRIPPER_PARTS.contains(&name.as_str())
+        {
+            Some(
+                "the name of one of the cell's own bodies (table, bar_N, disc_N, gripper_body, \
+                 finger_pos_x, finger_neg_x): expected another name"
+                    .to_owned(),
+            )
+        } else {
+            None
+        };
+        match why {
+            Some(why) => Err(CellError::ObstacleName {
+                index,
+                name: name.clone(),
+                why,
+            }),
+            None => Ok(()),
+        }
+    }
+
     fn validate_motion(&self) -> Result<(), CellError> {
         let m = &self.motion;
         within("motion.approach_height", m.approach_height, 1e-3, 0.5, " m")?;
@@ -351,6 +388,7 @@ impl Cell {
             false,
         )?;
         for (i, f) in self.obstacles.iter().enumerate() {
+            self.check_obstacle_name(i)?;
             coordinates(&format!("obstacles[{i}].center"), &f.center)?;
             for (k, &v) in f.size.iter().enumerate() {
                 within(&format!("obstacles[{i}].size[{k}]"), v, 1e-3, 10.0, " m")?;

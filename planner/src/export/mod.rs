@@ -359,6 +359,9 @@ pub fn matrix4(pose: &nalgebra::Isometry3<f64>) -> Matrix4 {
 }
 
 #[cfg(test)]
+mod round_trip_props;
+
+#[cfg(test)]
 pub(crate) mod tests {
     use super::*;
 

@@ -33,6 +33,7 @@
 //! sample against all four limits, the jerk both as reported and as the finite difference of
 //! the accelerations at the sample period.
 
+pub mod budget;
 mod builder;
 mod error;
 pub(crate) mod lines;

@@ -84,6 +84,7 @@ pub fn plan_with_progress(
         None => cell.clone(),
     };
     cell.validate()?;
+    super::budget::check_before(&cell)?;
     let robot = robot_for(&cell)?;
     let above = approach_joints(&cell, &robot);
     clock.done("cell");
@@ -189,11 +190,15 @@ fn time_path(
     corner: &TopCorner,
 ) -> Result<(Vec<Piece>, Vec<Point>, f64), PlanError> {
     Ok(match mode {
-        TimingMode::Stops => (
-            Vec::new(),
-            sample(robot, &b.segments, cell.motion.sample_period),
-            b.segments.iter().map(Segment::duration).sum(),
-        ),
+        TimingMode::Stops => {
+            let total: f64 = b.segments.iter().map(Segment::duration).sum();
+            super::budget::check_duration(total, cell.motion.sample_period)?;
+            (
+                Vec::new(),
+                sample(robot, &b.segments, cell.motion.sample_period),
+                total,
+            )
+        }
         TimingMode::Blended => {
             let mut pieces = std::mem::take(&mut b.pieces);
             pieces.push(b.current.clone());

@@ -342,6 +342,7 @@ pub(crate) fn blended(
         }
     }
     let total = t;
+    super::budget::check_duration(total, period)?;
     let count = (total / period).floor() as usize;
     let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * period).collect();
     if total - count as f64 * period > 1e-6 {

@@ -52,7 +52,18 @@ pub(crate) fn fixed_world(
             b.radius,
         ))?;
     }
-    for f in &cell.obstacles {
+    for (index, f) in cell.obstacles.iter().enumerate() {
+        if world.body_names().iter().any(|n| *n == f.name) {
+            return Err(crate::cell::CellError::ObstacleName {
+                index,
+                name: f.name.clone(),
+                why: format!(
+                    "a body of the robot ({}) has that name: expected another",
+                    robot.name
+                ),
+            }
+            .into());
+        }
         world.add_obstacle(Obstacle::cuboid(
             f.name.clone(),
             Isometry3::translation(f.center[0], f.center[1], f.center[2]),
