@@ -379,6 +379,11 @@ fn bad_flags_exit_2_naming_the_flag() {
     );
     let retime =
         |extra: &[&'static str]| [&["retime", "in.json", "-o", "o.json"][..], extra].concat();
+    put(
+        r,
+        "slow.toml",
+        "[discs]\ncount = 12\nthickness = 0.005\n[motion]\nline_speed = 0.001\napproach_height = 0.5\nsample_period = 0.001\n",
+    );
     let cases = vec![
         case(&retime(&["--period", "-1"]), 2, &["--period", "-1"]),
         case(&retime(&["--period", "1e-9"]), 2, &["period"]),
@@ -432,6 +437,23 @@ fn bad_flags_exit_2_naming_the_flag() {
             &["report", "in.json", "--frame-period", "-1"],
             2,
             &["--frame-period", "-1"],
+        ),
+        case(
+            &["report", "in.json", "--frame-period", "1e-5"],
+            2,
+            &["--frame-period", "1e-5"],
+        ),
+        // work over the budget, refused before it starts, naming the cause and the estimate
+        case(
+            &["plan", "-q", "-o", "p", "--cell", "slow.toml"],
+            2,
+            &[
+                "samples of the plan",
+                "estimate",
+                "budget",
+                "motion.line_speed",
+                "12 discs",
+            ],
         ),
     ];
     run_table(r, &cases);

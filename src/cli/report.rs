@@ -47,7 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let file = read_trajectory(&args.trajectory)?;
     let duration = file.points.last().map_or(0.0, |p| p.time_from_start);
     let frames = (duration / args.frame_period).ceil() + 1.0;
-    if !(frames <= MAX_FRAMES as f64) {
+    if frames.is_nan() || frames > MAX_FRAMES as f64 {
         anyhow::bail!(
             "--frame-period {} s: the replay of {} would take {frames:.3e} poses ({} s of \
              motion), more than the budget of {MAX_FRAMES}; give a longer --frame-period",
