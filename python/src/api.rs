@@ -78,7 +78,7 @@ pub fn plan(cell: &Cell, options: &planner::pipeline::PlanOptions) -> Result<Pla
 /// `report` is set.
 pub fn write(dir: &Path, output: &PlanOutput, report: bool) -> Result<(), String> {
     let chain = |e: &dyn std::error::Error| planner::error_chain(e);
-    planner::export::write_all(dir, output).map_err(|e| chain(&e))?;
+    planner::export::write_all(dir, output, None).map_err(|e| chain(&e))?;
     if report {
         let robot = planner::pipeline::robot_for(&output.cell).map_err(|e| chain(&e))?;
         let input =

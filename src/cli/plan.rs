@@ -8,9 +8,10 @@ use anyhow::Context;
 use planner::cell::Cell;
 use planner::export::folder::OutputFolder;
 use planner::export::{self, Summary};
-use planner::feasibility::{Feasibility, LoopReport, TaskCosts};
-use planner::pipeline::{self, PlanOptions, TimingMode};
+use planner::feasibility::LoopReport;
+use planner::pipeline::{self, PlanOptions};
 
+use super::modes::{FeasibilityArg, TaskCostsArg, TimingArg};
 use super::output::Out;
 
 /// Plan the Hanoi cell: learn the task, plan, time and validate the motion, write the files.
@@ -23,9 +24,10 @@ pub struct Args {
     /// Number of discs (overrides the cell's discs.count).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub discs: Option<usize>,
-    /// Output folder: trajectory.json, trajectory.csv, HANOI.src, HANOI.dat and tamp's
-    /// manifest `.tamp-manifest`, written whole. An existing folder is replaced only when it is
-    /// empty or tamp wrote it (its manifest matches every file); anything else is refused.
+    /// Output folder: trajectory.json, trajectory.csv, the KRL program NAME.src/.dat and its
+    /// modules NAME_Mnn.src/.dat, and tamp's manifest `.tamp-manifest`, written whole. An
+    /// existing folder is replaced only when it is empty or tamp wrote it (its manifest matches
+    /// every file); anything else is refused.
     #[arg(
         short = 'o',
         long = "output",
@@ -37,16 +39,20 @@ pub struct Args {
     /// gripper and at detour waypoints; each line top passed without stopping where the line
     /// and the transfer fit together above the bar) or `stops` (stop at every waypoint,
     /// S-curves).
-    #[arg(long, value_name = "MODE", default_value = "blended", value_parser = ["blended", "stops"])]
-    pub timing: String,
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = TimingArg::Blended)]
+    pub timing: TimingArg,
     /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also
     /// asks the motion layer: reach and collision-free transfers in this cell).
-    #[arg(long, value_name = "MODE", default_value = "rules", value_parser = ["rules", "motion"])]
-    pub feasibility: String,
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = FeasibilityArg::Rules)]
+    pub feasibility: FeasibilityArg,
     /// What the task plan minimises: `moves` (fewest moves) or `time` (the motion time of the
     /// moves, i.e. the cycle time; implies motion feasibility).
-    #[arg(long, value_name = "COSTS", default_value = "moves", value_parser = ["moves", "time"])]
-    pub task_costs: String,
+    #[arg(long, value_name = "COSTS", value_enum, default_value_t = TaskCostsArg::Moves)]
+    pub task_costs: TaskCostsArg,
+    /// Name of the KRL program (overrides the cell's krl.name): a letter, then letters,
+    /// digits or `_`, at most 24 characters.
+    #[arg(long, value_name = "NAME")]
+    pub krl_name: Option<String>,
     /// Print nothing on success.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -81,6 +87,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => Cell::default(),
     };
     args.limits.apply_to_cell(&mut cell)?;
+    if let Some(name) = &args.krl_name {
+        cell.krl.name = name.clone();
+    }
     let inputs: Vec<&std::path::Path> = [&args.cell, &cell.robot.urdf, &cell.robot.sidecar]
         .into_iter()
         .flatten()
@@ -89,21 +98,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let folder = OutputFolder::prepare(&args.output, &inputs, args.force)?;
     let options = PlanOptions {
         discs: args.discs,
-        timing: if args.timing == "stops" {
-            TimingMode::Stops
-        } else {
-            TimingMode::Blended
-        },
-        feasibility: if args.feasibility == "motion" {
-            Feasibility::Motion
-        } else {
-            Feasibility::Rules
-        },
-        task_costs: if args.task_costs == "time" {
-            TaskCosts::Time
-        } else {
-            TaskCosts::Moves
-        },
+        timing: args.timing.into(),
+        feasibility: args.feasibility.into(),
+        task_costs: args.task_costs.into(),
     };
     let bar = if !args.quiet && !args.json && std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new_spinner();
@@ -120,11 +117,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(bar) = &bar {
         bar.finish_and_clear();
     }
-    let plan = result.context("cannot plan the cell")?;
-    let mut files: Vec<(String, String)> = export::render_all(&plan.output)
-        .into_iter()
-        .map(|(name, text)| (name.to_owned(), text))
-        .collect();
+    let mut plan = result.context("cannot plan the cell")?;
+    let krl = export::krl::from_plan(&plan.output).context("cannot write the KRL program")?;
+    plan.output.summary.krl = Some(krl.summary.clone());
+    let mut files = export::render_all(&plan.output, Some(&krl))?;
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
         let input = planner::report::from_plan(

@@ -14,7 +14,7 @@ pub struct Args {
     /// Where to write the report.
     #[arg(short, long, default_value = "report.html")]
     pub output: PathBuf,
-    /// Period of the robot poses replayed in the 3D view \[s\] (0.001 … 10; at most
+    /// Period of the robot poses replayed in the 3D view [s] (0.001 … 10; at most
     /// 100,000 poses over the trajectory).
     #[arg(long, default_value_t = ReportOptions::default().frame_period, allow_negative_numbers = true)]
     pub frame_period: f64,
