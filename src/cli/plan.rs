@@ -22,7 +22,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub cell: Option<PathBuf>,
     /// Number of discs (overrides the cell's discs.count; a Hanoi cell only).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub discs: Option<usize>,
     /// Output folder: trajectory.json, trajectory.csv, the KRL program NAME.src/.dat and its
     /// modules NAME_Mnn.src/.dat, and tamp's manifest `.tamp-manifest`, written whole. An

@@ -93,6 +93,7 @@ pub fn plan_with_progress(
         None => cell.clone(),
     };
     cell.validate()?;
+    super::budget::check_before(&cell)?;
     let robot = robot_for(&cell)?;
     let above = approach_joints(&cell, &robot);
     super::poses::places_in_reach(&cell, &robot, &above)?;
@@ -217,15 +218,19 @@ fn time_path(
     corner: &TopCorner,
 ) -> Result<(Vec<Piece>, Timed), PlanError> {
     Ok(match mode {
-        TimingMode::Stops => (
-            Vec::new(),
-            Timed {
-                points: sample(robot, &b.segments, cell.motion.sample_period),
-                cycle_time: b.segments.iter().map(Segment::duration).sum(),
-                events: b.events.clone(),
-                krl: b.krl.clone(),
-            },
-        ),
+        TimingMode::Stops => {
+            let total: f64 = b.segments.iter().map(Segment::duration).sum();
+            super::budget::check_duration(total, cell.motion.sample_period)?;
+            (
+                Vec::new(),
+                Timed {
+                    points: sample(robot, &b.segments, cell.motion.sample_period),
+                    cycle_time: total,
+                    events: b.events.clone(),
+                    krl: b.krl.clone(),
+                },
+            )
+        }
         TimingMode::Blended => {
             let mut pieces = b.pieces.clone();
             pieces.push(b.current.clone());

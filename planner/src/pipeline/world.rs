@@ -45,6 +45,19 @@ pub(crate) fn fixed_world(
             default_clearance: 0.0,
         },
     )?;
+    for (index, f) in cell.obstacles.iter().enumerate() {
+        if world.body_names().iter().any(|n| *n == f.name) {
+            return Err(crate::cell::CellError::ObstacleName {
+                index,
+                name: f.name.clone(),
+                why: format!(
+                    "a body of the robot ({}) has that name: expected another",
+                    robot.name
+                ),
+            }
+            .into());
+        }
+    }
     for body in cell.bodies() {
         world.add_obstacle(obstacle(body, 0.0)?)?;
     }
