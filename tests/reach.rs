@@ -105,7 +105,7 @@ fn the_sweep_writes_a_heat_map_and_a_csv() {
     assert!(rows.iter().any(|r| r.contains(",1,")), "{csv}");
     let svg = std::fs::read_to_string(dir.path().join("reach-sweep.svg")).unwrap();
     assert!(svg.starts_with("<svg"));
-    assert_eq!(svg.matches("<rect").count(), 12);
+    assert_eq!(svg.matches("<rect class=\"layout\"").count(), 12);
 }
 
 #[test]

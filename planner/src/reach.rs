@@ -30,8 +30,13 @@
 //! solution the check follows anyway, timed without learning again) or the time-cost plan
 //! (learned per layout with motion in the loop). The sweep then names the fastest layout and
 //! draws a second map ([`SweepResult::cycle_time_svg`]).
+//!
+//! A sweep too large for one machine is split into interleaved shards ([`sweep_shard`], one
+//! part file each) and merged back ([`merge`]) into the same CSV and maps, byte for byte.
 
+mod map;
 mod replay;
+pub mod shard;
 pub mod sweep;
 
 use kinematics::Unreachable;
@@ -43,6 +48,7 @@ use crate::cell::{Cell, CellError};
 use crate::feasibility::{PredictedCycle, TaskCosts};
 
 pub use replay::TaskCheck;
+pub use shard::{merge, sweep_shard, Shard, ShardError, SweepPart};
 pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
 
 /// Joint values A1 … A6 \[rad\].

@@ -26,12 +26,23 @@ pub struct Args {
     /// With `--sweep`: move only this bar (1 … 3); without, the whole row moves (with the table).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub bar: Option<i64>,
-    /// With `--sweep`: where to write the SVG heat map.
-    #[arg(long, default_value = "reach-sweep.svg")]
-    pub svg: PathBuf,
-    /// With `--sweep`: where to write the CSV.
-    #[arg(long, default_value = "reach-sweep.csv")]
-    pub csv: PathBuf,
+    /// With `--sweep` or `--merge`: where to write the SVG heat map [default: reach-sweep.svg].
+    #[arg(long, value_name = "PATH")]
+    pub svg: Option<PathBuf>,
+    /// With `--sweep` or `--merge`: where to write the CSV [default: reach-sweep.csv; with
+    /// `--shard K/N`, the part file reach-sweep.part-K-of-N.csv].
+    #[arg(long, value_name = "PATH")]
+    pub csv: Option<PathBuf>,
+    /// With `--sweep`: check only the K-th of N interleaved parts of the grid (the layouts whose
+    /// index, row by row, is K − 1 modulo N) and write them as a part file (`--csv`), for
+    /// `--merge`; no map. K from 1 to N.
+    #[arg(long, value_name = "K/N", requires = "sweep")]
+    pub shard: Option<String>,
+    /// Join the part files of every shard 1 … N of one sweep (any order) into the CSV and maps
+    /// of the whole sweep, byte for byte as the sweep done whole; the cell, grid and options
+    /// come from the parts.
+    #[arg(long, value_name = "PART.csv", num_args = 1.., conflicts_with_all = ["sweep", "cell", "bar", "cycle_time", "task_costs", "json"])]
+    pub merge: Vec<PathBuf>,
     /// Also predict, for every workable layout, the cycle time of the plan `tamp plan` would
     /// make for it (its default blended timing, same limits): the fewest-moves plan by default,
     /// the time-cost plan with `--task-costs time`. A sweep adds the `cycle_time_s` and `moves`
@@ -51,8 +62,11 @@ pub struct Args {
     pub limits: super::limit_args::LimitArgs,
 }
 
-/// Runs the check or the sweep.
+/// Runs the check, the sweep, a shard of it or the merge.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    if !args.merge.is_empty() {
+        return run_merge(&args);
+    }
     let mut cell = match &args.cell {
         Some(path) => Cell::load(path)?,
         None => {
@@ -246,6 +260,177 @@ fn print_cycle_time(out: &mut Out, c: &CycleTimeCheck) {
     }
 }
 
+/// The sweep's grid and bar.
+fn sweep_spec(args: &Args, grid: &str) -> anyhow::Result<SweepSpec> {
+    let (x, y) = reach::parse_grid(grid)?;
+    let bar = match args.bar {
+        None => None,
+        Some(b) if (1..=3).contains(&b) => Some(b as u8),
+        Some(b) => return Err(ReachError::BarOutOfRange { bar: b }.into()),
+    };
+    let spec = SweepSpec { x, y, bar };
+    spec.validate()?;
+    Ok(spec)
+}
+
+/// A progress bar of `total` layouts on a terminal; hidden otherwise.
+fn progress_bar(total: u64) -> ProgressBar {
+    if std::io::stderr().is_terminal() {
+        let pb = ProgressBar::new(total);
+        pb.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} layouts, {eta} left")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        pb
+    } else {
+        ProgressBar::hidden()
+    }
+}
+
+/// `--svg` and `--csv`, or their defaults.
+fn map_paths(args: &Args) -> (PathBuf, PathBuf) {
+    (
+        args.svg
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("reach-sweep.svg")),
+        args.csv
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("reach-sweep.csv")),
+    )
+}
+
+/// `--sweep GRID --shard K/N`: one part file.
+fn run_shard(
+    args: &Args,
+    grid: &str,
+    text: &str,
+    cell: &Cell,
+    robot: &robots::Robot,
+    options: &ReachOptions,
+) -> anyhow::Result<ExitCode> {
+    let shard = reach::Shard::parse(text)?;
+    for (given, flag) in [(&args.svg, "--svg"), (&args.cycle_svg, "--cycle-svg")] {
+        if let Some(path) = given {
+            anyhow::bail!(
+                "{flag} {} with --shard {text}: a shard writes no map, only its part file \
+                 (--csv); `tamp reach --merge` draws the maps of the whole sweep",
+                path.display()
+            );
+        }
+    }
+    let csv = args.csv.clone().unwrap_or_else(|| {
+        PathBuf::from(format!(
+            "reach-sweep.part-{}-of-{}.csv",
+            shard.index, shard.count
+        ))
+    });
+    let inputs: Vec<&std::path::Path> = [&args.cell, &cell.robot.urdf, &cell.robot.sidecar]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    planner::export::file::check_outputs(&[csv.as_path()], &inputs)?;
+    let spec = sweep_spec(args, grid)?;
+    let total = spec.x.count() * spec.y.count();
+    let bar_display = progress_bar(shard.indices(total).count() as u64);
+    let part = reach::sweep_shard(cell, robot, &spec, shard, options, &|| bar_display.inc(1))?;
+    bar_display.finish_and_clear();
+    planner::export::file::write(&csv, part.to_csv().as_bytes())?;
+    let workable = part.points.iter().filter(|p| p.1.workable).count();
+    let mut out = Out::new();
+    if args.json {
+        outln!(
+            out,
+            "{}",
+            serde_json::json!({
+                "shard": [shard.index, shard.count],
+                "layouts": part.points.len(),
+                "of": total,
+                "workable": workable,
+                "seconds": part.seconds,
+                "threads": rayon::current_num_threads(),
+                "csv": csv,
+            })
+        );
+    } else {
+        outln!(
+            out,
+            "shard {}/{}: checked {} of the {total} layouts in {:.3} s on {} threads: {workable} \
+             workable; wrote {} (join the parts with `tamp reach --merge`)",
+            shard.index,
+            shard.count,
+            part.points.len(),
+            part.seconds,
+            rayon::current_num_threads(),
+            csv.display()
+        );
+    }
+    out.finish()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--merge PART.csv…`: the CSV and maps of the whole sweep.
+fn run_merge(args: &Args) -> anyhow::Result<ExitCode> {
+    if let Some(s) = &args.shard {
+        anyhow::bail!("--shard {s} with --merge: a merge joins every shard's part file");
+    }
+    if args.limits.parse()? != super::limit_args::LimitOverride::default() {
+        anyhow::bail!(
+            "joint-limit flags with --merge: the limits are those of the sweep whose parts \
+             are merged"
+        );
+    }
+    let mut parts = Vec::with_capacity(args.merge.len());
+    for path in &args.merge {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("cannot read the part file {}: {e}", path.display()))?;
+        parts.push(reach::SweepPart::from_csv(
+            &path.display().to_string(),
+            &text,
+        )?);
+    }
+    let result = reach::merge(&parts)?;
+    let (svg, csv) = map_paths(args);
+    let cycle_svg = match (result.cycle_time, &args.cycle_svg) {
+        (Some(_), path) => Some(
+            path.clone()
+                .unwrap_or_else(|| PathBuf::from("reach-sweep-cycle-time.svg")),
+        ),
+        (None, Some(path)) => anyhow::bail!(
+            "--cycle-svg {}: the parts have no cycle times (their sweep ran without \
+             --cycle-time)",
+            path.display()
+        ),
+        (None, None) => None,
+    };
+    let mut outputs = vec![svg.as_path(), csv.as_path()];
+    outputs.extend(cycle_svg.as_deref());
+    let inputs: Vec<&std::path::Path> = args.merge.iter().map(PathBuf::as_path).collect();
+    planner::export::file::check_outputs(&outputs, &inputs)?;
+    planner::export::file::write(&svg, result.svg().as_bytes())?;
+    planner::export::file::write(&csv, result.csv().as_bytes())?;
+    if let Some(path) = &cycle_svg {
+        planner::export::file::write(path, result.cycle_time_svg().as_bytes())?;
+    }
+    let mut out = Out::new();
+    outln!(
+        out,
+        "merged {} parts: {} layouts ({} × {}), {} workable; wrote {} and {}{}",
+        parts.len(),
+        result.points.len(),
+        result.nx,
+        result.ny,
+        result.workable,
+        svg.display(),
+        csv.display(),
+        cycle_svg
+            .map(|p| format!(" and {}", p.display()))
+            .unwrap_or_default()
+    );
+    out.finish()?;
+    Ok(ExitCode::SUCCESS)
+}
+
 fn run_sweep(
     args: &Args,
     grid: &str,
@@ -253,11 +438,15 @@ fn run_sweep(
     robot: &robots::Robot,
     options: &ReachOptions,
 ) -> anyhow::Result<ExitCode> {
+    if let Some(text) = &args.shard {
+        return run_shard(args, grid, text, cell, robot, options);
+    }
     let cycle_svg = args
         .cycle_svg
         .clone()
         .unwrap_or_else(|| PathBuf::from("reach-sweep-cycle-time.svg"));
-    let mut outputs = vec![args.svg.as_path(), args.csv.as_path()];
+    let (svg, csv) = map_paths(args);
+    let mut outputs = vec![svg.as_path(), csv.as_path()];
     if options.cycle_time.is_some() {
         outputs.push(&cycle_svg);
     }
@@ -267,29 +456,12 @@ fn run_sweep(
         .map(PathBuf::as_path)
         .collect();
     planner::export::file::check_outputs(&outputs, &inputs)?;
-    let (x, y) = reach::parse_grid(grid)?;
-    let bar = match args.bar {
-        None => None,
-        Some(b) if (1..=3).contains(&b) => Some(b as u8),
-        Some(b) => return Err(ReachError::BarOutOfRange { bar: b }.into()),
-    };
-    let spec = SweepSpec { x, y, bar };
-    spec.validate()?;
-    let total = x.count() * y.count();
-    let bar_display = if std::io::stderr().is_terminal() {
-        let pb = ProgressBar::new(total);
-        pb.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} layouts, {eta} left")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        pb
-    } else {
-        ProgressBar::hidden()
-    };
+    let spec = sweep_spec(args, grid)?;
+    let bar_display = progress_bar(spec.x.count() * spec.y.count());
     let result = reach::sweep(cell, robot, &spec, options, &|| bar_display.inc(1))?;
     bar_display.finish_and_clear();
-    planner::export::file::write(&args.svg, result.svg().as_bytes())?;
-    planner::export::file::write(&args.csv, result.csv().as_bytes())?;
+    planner::export::file::write(&svg, result.svg().as_bytes())?;
+    planner::export::file::write(&csv, result.csv().as_bytes())?;
     // The cell as given, timed the same way, for comparison with the fastest layout.
     let given = match options.cycle_time {
         Some(_) => {
@@ -306,8 +478,8 @@ fn run_sweep(
         result.seconds,
         rayon::current_num_threads(),
         result.workable,
-        args.svg.display(),
-        args.csv.display()
+        svg.display(),
+        csv.display()
     );
     let mut out = Out::new();
     let point = |p: &reach::SweepPoint| serde_json::json!({"x": p.x, "y": p.y, "cycle_time": p.cycle_time, "moves": p.moves});
@@ -317,8 +489,8 @@ fn run_sweep(
             "workable": result.workable,
             "seconds": result.seconds,
             "threads": rayon::current_num_threads(),
-            "svg": args.svg,
-            "csv": args.csv,
+            "svg": svg,
+            "csv": csv,
         });
         if let (Some(costs), Some(map)) = (result.cycle_time, value.as_object_mut()) {
             map.insert(

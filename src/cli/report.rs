@@ -23,8 +23,17 @@ pub struct Args {
 pub fn read_trajectory(path: &Path) -> anyhow::Result<TrajectoryFile> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a tamp trajectory.json", path.display()))
+    let file: TrajectoryFile = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a tamp trajectory.json", path.display()))?;
+    let known = planner::export::json::FORMAT_VERSION;
+    match file.format_version {
+        Some(v) if v > known => anyhow::bail!(
+            "{} has format_version {v}: this tamp reads format versions up to {known} \
+             (a newer tamp wrote it)",
+            path.display()
+        ),
+        _ => Ok(file),
+    }
 }
 
 /// Reads the trajectory, builds the report, writes it.

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use robots::Robot;
 use serde::Serialize;
 
+use super::map::{viridis, xml_text, MapFrame, INVALID, NO_FIGURE, UNWORKABLE};
 use super::{check_layout, ReachError, ReachOptions};
 use crate::cell::Cell;
 
@@ -219,6 +220,8 @@ pub struct SweepResult {
     /// The task costs of the plans timed, when cycle times were predicted
     /// ([`ReachOptions::cycle_time`]).
     pub cycle_time: Option<crate::feasibility::TaskCosts>,
+    /// The cell as given: the layout the sweep moves its bar (or row) from, drawn on the maps.
+    pub cell: Cell,
 }
 
 /// Checks every layout of the grid, in parallel, in grid order. `progress` is called once per
@@ -239,21 +242,9 @@ pub fn sweep(
     let points: Vec<SweepPoint> = (0..nx * ny)
         .into_par_iter()
         .map(|k| {
-            let (x, y) = (spec.x.value(k % nx), spec.y.value(k / nx));
-            let layout = spec.layout(cell, x, y);
-            let r = check_layout(&layout, robot, options);
+            let p = check_point(cell, robot, spec, options, k);
             progress();
-            let cycle = r.cycle_time.as_ref();
-            SweepPoint {
-                x,
-                y,
-                workable: r.workable,
-                worst_limit_margin: r.worst_limit_margin(),
-                cycle_time: cycle.and_then(|c| c.seconds()),
-                moves: cycle.and_then(|c| c.predicted.as_ref()).map(|p| p.moves),
-                cycle_time_error: cycle.and_then(|c| c.error.clone()),
-                reason: r.reason_text,
-            }
+            p
         })
         .collect();
     let workable = points.iter().filter(|p| p.workable).count();
@@ -265,7 +256,33 @@ pub fn sweep(
         workable,
         seconds: start.elapsed().as_secs_f64(),
         cycle_time: options.cycle_time,
+        cell: cell.clone(),
     })
+}
+
+/// Checks the layout at grid index `k` (row by row: y outer, x inner) of a validated `spec`.
+pub(super) fn check_point(
+    cell: &Cell,
+    robot: &Robot,
+    spec: &SweepSpec,
+    options: &ReachOptions,
+    k: u64,
+) -> SweepPoint {
+    let nx = spec.x.count();
+    let (x, y) = (spec.x.value(k % nx), spec.y.value(k / nx));
+    let layout = spec.layout(cell, x, y);
+    let r = check_layout(&layout, robot, options);
+    let cycle = r.cycle_time.as_ref();
+    SweepPoint {
+        x,
+        y,
+        workable: r.workable,
+        worst_limit_margin: r.worst_limit_margin(),
+        cycle_time: cycle.and_then(|c| c.seconds()),
+        moves: cycle.and_then(|c| c.predicted.as_ref()).map(|p| p.moves),
+        cycle_time_error: cycle.and_then(|c| c.error.clone()),
+        reason: r.reason_text,
+    }
 }
 
 fn csv_field(s: &str) -> String {
@@ -336,138 +353,127 @@ impl SweepResult {
             .max_by(f64::total_cmp)
     }
 
-    /// The grid's first and last x and y values beside a map drawn from (`left`, `top`) to
-    /// (`x_end`, `y_end`).
-    fn axis_labels(&self, out: &mut String, (left, top): (f64, f64), (x_end, y_end): (f64, f64)) {
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"{:.0}\">x {:.3} m</text><text x=\"{x_end:.0}\" y=\"{:.0}\" text-anchor=\"end\">x {:.3} m</text>",
-            y_end + 15.0,
-            self.spec.x.min,
-            y_end + 15.0,
-            self.spec.x.value(self.nx - 1)
+    /// What the sweep moved, in words.
+    fn what(&self) -> String {
+        match self.spec.bar {
+            Some(b) => format!("bar {b}"),
+            None => "the row of bars".to_owned(),
+        }
+    }
+
+    /// Whether point `p` failed as an invalid layout (rather than an unreachable one).
+    fn invalid(p: &SweepPoint) -> bool {
+        p.reason
+            .as_deref()
+            .is_some_and(|r| r.starts_with("invalid layout"))
+    }
+
+    /// The squares, axes, cell outline, scale and legend of a map; `fill` gives each point's
+    /// colour and hover text.
+    fn map(
+        &self,
+        title: &[&str],
+        fill: impl Fn(&SweepPoint) -> (String, String),
+        scale: (&str, Vec<(f64, String)>),
+        swatches: &[(&str, &str)],
+        legend: &[&str],
+        extra: impl Fn(&MapFrame, &mut String),
+    ) -> String {
+        let frame = MapFrame::new(self, title);
+        let mut body = String::new();
+        for (k, p) in self.points.iter().enumerate() {
+            let (x, y) = frame.square(k);
+            let (colour, label) = fill(p);
+            let _ = writeln!(
+                body,
+                "<rect class=\"layout\" x=\"{x:.1}\" y=\"{y:.1}\" width=\"{c:.1}\" height=\"{c:.1}\" fill=\"{colour}\"><title>x {:.3} m, y {:.3} m: {}</title></rect>",
+                p.x,
+                p.y,
+                xml_text(&label),
+                c = frame.cell
+            );
+        }
+        extra(&frame, &mut body);
+        let mut notes = frame.cell_outline(&mut body, self);
+        let below_axes = frame.axes(&mut body);
+        let below_scale = frame.scale(&mut body, scale.0, &scale.1);
+        notes.extend(legend.iter().map(|l| (*l).to_owned()));
+        let height = frame.legend(
+            &mut body,
+            below_axes.max(below_scale + 8.0),
+            swatches,
+            &notes,
         );
-        let _ = writeln!(
-            out,
-            "<text x=\"{:.0}\" y=\"{y_end:.0}\" text-anchor=\"end\">y {:.3}</text><text x=\"{:.0}\" y=\"{:.0}\" text-anchor=\"end\">y {:.3}</text>",
-            left - 4.0,
-            self.spec.y.min,
-            left - 4.0,
-            top + 10.0,
-            self.spec.y.value(self.ny - 1)
-        );
+        let mut out = frame.open(height);
+        out.push_str(&body);
+        out
     }
 
     /// The SVG heat map: one square per layout, x to the right, y up (the base frame seen from
-    /// above); workable layouts green, darker with a smaller margin to the joint limits,
-    /// unworkable ones red, invalid layouts grey. The robot base is marked when on the map.
+    /// above), with axis ticks in metres; workable layouts coloured on the viridis scale by
+    /// their least margin to a joint limit (yellow the most, with the scale drawn at the right
+    /// in degrees), unworkable ones light grey, invalid layouts mid grey; over them the cell as
+    /// given (the table's outline, the bars, the place the sweep moves from ringed) and the
+    /// robot base.
     pub fn svg(&self) -> String {
-        let cell = 24.0_f64.min(640.0 / self.nx.max(self.ny) as f64).max(2.0);
-        let (left, top, right, bottom) = (60.0, 40.0, 20.0, 50.0);
-        let w = left + right + cell * self.nx as f64;
-        let h = top + bottom + cell * self.ny as f64;
-        let what = match self.spec.bar {
-            Some(b) => format!("bar {b}"),
-            None => "the row of bars".to_owned(),
-        };
-        let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\" font-family=\"sans-serif\" font-size=\"11\">"
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"18\" font-size=\"13\">Where {what} may stand: {} of {} layouts workable</text>",
-            self.workable,
-            self.points.len()
-        );
         let best = self
             .points
             .iter()
             .filter_map(|p| p.worst_limit_margin)
             .fold(1e-9, f64::max);
-        for (k, p) in self.points.iter().enumerate() {
-            let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
-            let x = left + cell * i as f64;
-            let y = top + cell * (self.ny - 1 - j) as f64;
-            let fill = if p.workable {
-                let f = p.worst_limit_margin.unwrap_or(0.0) / best;
-                let g = (110.0 + 110.0 * f.clamp(0.0, 1.0)) as u8;
-                format!("rgb(40,{g},70)")
-            } else if p
-                .reason
-                .as_deref()
-                .is_some_and(|r| r.starts_with("invalid layout"))
-            {
-                "rgb(180,180,180)".to_owned()
-            } else {
-                "rgb(205,70,60)".to_owned()
-            };
-            let _ = writeln!(
-                out,
-                "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell:.1}\" height=\"{cell:.1}\" fill=\"{fill}\"><title>x {:.3} m, y {:.3} m: {}</title></rect>",
-                p.x,
-                p.y,
-                p.reason.as_deref().unwrap_or("workable").replace('&', "&amp;").replace('<', "&lt;")
-            );
-        }
-        let x_end = left + cell * self.nx as f64;
-        let y_end = top + cell * self.ny as f64;
-        self.axis_labels(&mut out, (left, top), (x_end, y_end));
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"{:.0}\">green: workable (brighter = more margin to the joint limits) · red: unworkable · grey: invalid layout</text>",
-            h - 10.0
+        let title = format!(
+            "Where {} may stand: {} of {} layouts workable",
+            self.what(),
+            self.workable,
+            self.points.len()
         );
-        out.push_str("</svg>\n");
-        out
+        let labels = [0.0, 0.5, 1.0]
+            .iter()
+            .map(|f| (*f, format!("{:.1}°", (f * best).to_degrees())))
+            .collect();
+        self.map(
+            &[
+                &title,
+                "colour: a workable layout's least margin to a joint limit over the task's poses",
+            ],
+            |p| {
+                if p.workable {
+                    let m = p.worst_limit_margin.unwrap_or(0.0);
+                    (
+                        viridis(m / best),
+                        format!("workable, least joint-limit margin {:.1}°", m.to_degrees()),
+                    )
+                } else if Self::invalid(p) {
+                    (INVALID.to_owned(), p.reason.clone().unwrap_or_default())
+                } else {
+                    (UNWORKABLE.to_owned(), p.reason.clone().unwrap_or_default())
+                }
+            },
+            ("limit margin", labels),
+            &[(UNWORKABLE, "unworkable"), (INVALID, "invalid layout")],
+            &[
+                OUTLINE_LEGEND[0],
+                OUTLINE_LEGEND[1],
+                "hover a square for its figures (the reason, where unworkable)",
+            ],
+            |_, _| {},
+        )
     }
 }
 
-/// A colour of the viridis scale at `t` ∈ [0, 1] (dark purple … yellow), as `rgb(r,g,b)`.
-fn viridis(t: f64) -> String {
-    const STOPS: [(f64, [f64; 3]); 5] = [
-        (0.0, [68.0, 1.0, 84.0]),
-        (0.25, [59.0, 82.0, 139.0]),
-        (0.5, [33.0, 145.0, 140.0]),
-        (0.75, [94.0, 201.0, 98.0]),
-        (1.0, [253.0, 231.0, 37.0]),
-    ];
-    let t = if t.is_finite() {
-        t.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let k = STOPS
-        .windows(2)
-        .position(|w| t <= w[1].0)
-        .unwrap_or(STOPS.len() - 2);
-    let ((t0, c0), (t1, c1)) = (STOPS[k], STOPS[k + 1]);
-    let f = (t - t0) / (t1 - t0);
-    let c: [u8; 3] = std::array::from_fn(|i| (c0[i] + f * (c1[i] - c0[i])).round() as u8);
-    format!("rgb({},{},{})", c[0], c[1], c[2])
-}
-
-fn xml_text(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;")
-}
+/// What the outline of the cell as given means, on both maps.
+const OUTLINE_LEGEND: [&str; 2] = [
+    "dashed: the table as given · white circles: the bars as given",
+    "orange ring: the layout as given · crossed circle: the robot base (A1 axis)",
+];
 
 impl SweepResult {
     /// The cycle-time heat map (with [`ReachOptions::cycle_time`]): one square per layout as in
     /// [`SweepResult::svg`], workable layouts coloured by their predicted cycle time on the
     /// viridis scale (yellow the fastest, dark purple the slowest, with the scale drawn at the
     /// right), unworkable layouts light grey, invalid ones mid grey, workable ones without a
-    /// prediction black; the fastest layout framed in red.
+    /// prediction black; the fastest layout framed in red; the cell as given over them.
     pub fn cycle_time_svg(&self) -> String {
-        let cell = 24.0_f64.min(640.0 / self.nx.max(self.ny) as f64).max(2.0);
-        let (left, top, right, bottom) = (60.0, 56.0, 110.0, 82.0);
-        let (map_w, map_h) = (cell * self.nx as f64, cell * self.ny as f64);
-        let w = left + right + map_w;
-        let h = top + bottom + map_h.max(160.0);
-        let what = match self.spec.bar {
-            Some(b) => format!("bar {b}"),
-            None => "the row of bars".to_owned(),
-        };
         let plan = match self.cycle_time {
             Some(crate::feasibility::TaskCosts::Time) => "time-cost plan (--task-costs time)",
             _ => "fewest-moves plan (tamp plan's default)",
@@ -484,11 +490,6 @@ impl SweepResult {
                 1.0
             }
         };
-        let mut out = String::new();
-        let _ = writeln!(
-            out,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\" font-family=\"sans-serif\" font-size=\"11\">"
-        );
         let headline = match fastest {
             Some(p) => format!(
                 "fastest {:.3} s at x {:.3} m, y {:.3} m",
@@ -498,19 +499,22 @@ impl SweepResult {
             ),
             None => "no workable layout".to_owned(),
         };
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"17\" font-size=\"13\">Predicted cycle time where {what} may stand: {headline}</text>"
-        );
-        let _ = writeln!(
-            out,
-            "<text x=\"{left}\" y=\"33\">the {plan}, as tamp plan times it (blended timing)</text>"
-        );
-        for (k, p) in self.points.iter().enumerate() {
-            let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
-            let x = left + cell * i as f64;
-            let y = top + cell * (self.ny - 1 - j) as f64;
-            let (fill, label) = match (p.workable, p.cycle_time) {
+        let title = format!("Predicted cycle time where {} may stand", self.what());
+        let subtitle = format!("the {plan}, as tamp plan times it (blended timing)");
+        let labels = if fastest.is_some() {
+            (0..5)
+                .map(|tick| {
+                    let f = f64::from(tick) / 4.0;
+                    (1.0 - f, format!("{:.2} s", lo + f * (hi - lo)))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let fastest_at = fastest.and_then(|f| self.points.iter().position(|p| std::ptr::eq(p, f)));
+        self.map(
+            &[&title, &headline, &subtitle],
+            |p| match (p.workable, p.cycle_time) {
                 (true, Some(t)) => (
                     viridis(scale(t)),
                     format!(
@@ -519,92 +523,44 @@ impl SweepResult {
                     ),
                 ),
                 (true, None) => (
-                    "rgb(0,0,0)".to_owned(),
+                    NO_FIGURE.to_owned(),
                     format!(
                         "workable, no cycle time: {}",
                         p.cycle_time_error.as_deref().unwrap_or("not predicted")
                     ),
                 ),
                 (false, _) => (
-                    if p.reason
-                        .as_deref()
-                        .is_some_and(|r| r.starts_with("invalid layout"))
-                    {
-                        "rgb(170,170,170)".to_owned()
-                    } else {
-                        "rgb(225,225,225)".to_owned()
-                    },
+                    if Self::invalid(p) { INVALID } else { UNWORKABLE }.to_owned(),
                     p.reason.clone().unwrap_or_default(),
                 ),
-            };
-            let _ = writeln!(
-                out,
-                "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell:.1}\" height=\"{cell:.1}\" fill=\"{fill}\"><title>x {:.3} m, y {:.3} m: {}</title></rect>",
-                p.x,
-                p.y,
-                xml_text(&label)
-            );
-        }
-        if let Some(k) = fastest.and_then(|f| self.points.iter().position(|p| std::ptr::eq(p, f))) {
-            let (i, j) = (k as u64 % self.nx, k as u64 / self.nx);
-            let x = left + cell * i as f64;
-            let y = top + cell * (self.ny - 1 - j) as f64;
-            let _ = writeln!(
-                out,
-                "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"rgb(220,0,0)\" stroke-width=\"2\"><title>fastest</title></rect>",
-                x - 1.0,
-                y - 1.0,
-                cell + 2.0,
-                cell + 2.0
-            );
-        }
-        let (x_end, y_end) = (left + map_w, top + map_h);
-        self.axis_labels(&mut out, (left, top), (x_end, y_end));
-        // The scale: a bar of 50 steps, fastest at the top, with five labelled ticks.
-        let (bx, bh) = (x_end + 20.0, map_h.max(160.0) - 20.0);
-        let _ = writeln!(
-            out,
-            "<text x=\"{bx:.0}\" y=\"{:.0}\">cycle time</text>",
-            top - 4.0
-        );
-        for s in 0..50 {
-            let f = f64::from(s) / 49.0;
-            let _ = writeln!(
-                out,
-                "<rect x=\"{bx:.0}\" y=\"{:.1}\" width=\"16\" height=\"{:.2}\" fill=\"{}\"/>",
-                top + 4.0 + bh * f64::from(s) / 50.0,
-                bh / 50.0 + 0.3,
-                viridis(1.0 - f)
-            );
-        }
-        if fastest.is_some() {
-            for tick in 0..5 {
-                let f = f64::from(tick) / 4.0;
-                let _ = writeln!(
-                    out,
-                    "<text x=\"{:.0}\" y=\"{:.1}\">{:.2} s</text>",
-                    bx + 20.0,
-                    top + 8.0 + bh * f,
-                    lo + f * (hi - lo)
-                );
-            }
-        }
-        for (k, line) in [
-            "colour: the cycle time of a workable layout (yellow = fastest, framed in red)",
-            "light grey: unworkable · mid grey: invalid layout · black: workable, not timed",
-            "hover a square for its figures (the reason, where unworkable)",
-        ]
-        .iter()
-        .enumerate()
-        {
-            let _ = writeln!(
-                out,
-                "<text x=\"{left}\" y=\"{:.0}\">{line}</text>",
-                h - 42.0 + 16.0 * k as f64
-            );
-        }
-        out.push_str("</svg>\n");
-        out
+            },
+            ("cycle time", labels),
+            &[
+                (UNWORKABLE, "unworkable"),
+                (INVALID, "invalid layout"),
+                (NO_FIGURE, "workable, not timed"),
+            ],
+            &[
+                "colour: the cycle time of a workable layout (yellow = fastest, framed in red)",
+                OUTLINE_LEGEND[0],
+                OUTLINE_LEGEND[1],
+                "hover a square for its figures (the reason, where unworkable)",
+            ],
+            |frame, out| {
+                if let Some(k) = fastest_at {
+                    let (x, y) = frame.square(k);
+                    let c = frame.cell;
+                    let _ = writeln!(
+                        out,
+                        "<rect class=\"fastest\" x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"rgb(220,0,0)\" stroke-width=\"2\"><title>fastest</title></rect>",
+                        x - 1.0,
+                        y - 1.0,
+                        c + 2.0,
+                        c + 2.0
+                    );
+                }
+            },
+        )
     }
 }
 
@@ -709,6 +665,7 @@ mod tests {
             workable: 3,
             seconds: 0.0,
             cycle_time: Some(crate::feasibility::TaskCosts::Moves),
+            cell: Cell::default(),
         };
         let fastest = result.fastest().unwrap();
         assert_eq!((fastest.x, fastest.cycle_time), (0.5, Some(21.25)));
@@ -734,6 +691,111 @@ mod tests {
             csv.contains("\n0.600000,0.000000,0,,,,\"bar 1, approach: unreachable\"\n"),
             "{csv}"
         );
+    }
+
+    /// The number in attribute `name` of the first tag of `text` that has it.
+    fn attr(text: &str, name: &str) -> f64 {
+        let key = format!(" {name}=\"");
+        let at = text.find(&key).unwrap_or_else(|| panic!("no {name}")) + key.len();
+        let len = text[at..].find('"').expect("closed attribute");
+        text[at..at + len].parse().expect("a number")
+    }
+
+    /// The `(x, y)` attributes named of every tag of `svg` with `class="{class}"`.
+    fn placed(svg: &str, class: &str, x: &str, y: &str) -> Vec<(f64, f64)> {
+        svg.match_indices(&format!("class=\"{class}\""))
+            .map(|(i, _)| {
+                let start = svg[..i].rfind('<').unwrap();
+                let tag = &svg[start..start + svg[start..].find('>').unwrap()];
+                (attr(tag, x), attr(tag, y))
+            })
+            .collect()
+    }
+
+    /// Both maps of a bar sweep and a row sweep: every text inside the viewBox, ticks at round
+    /// metres where the squares of those values are, the bars as given and the place the sweep
+    /// moves from drawn at their coordinates, the robot base at the origin, the colour scale.
+    #[test]
+    fn the_maps_keep_their_text_inside_and_draw_axes_cell_and_base_where_they_are() {
+        use crate::reach::map::tests::texts_inside_the_view_box;
+        let cell = Cell::default();
+        let robot = robot_for_cell(&cell).unwrap();
+        for (grid, bar) in [
+            ("x=-0.2:1.0:0.1,y=-0.6:0.6:0.1", Some(3)),
+            ("x=0.45:0.65:0.1,y=0:0:1", None),
+        ] {
+            let (x, y) = parse_grid(grid).unwrap();
+            let spec = SweepSpec { x, y, bar };
+            let options = ReachOptions {
+                cycle_time: Some(crate::feasibility::TaskCosts::Moves),
+                ..ReachOptions::default()
+            };
+            let result = sweep(&cell, &robot, &spec, &options, &|| {}).unwrap();
+            for svg in [result.svg(), result.cycle_time_svg()] {
+                let texts = texts_inside_the_view_box(&svg);
+                for name in ["x [m], robot base frame", "y [m]"] {
+                    assert!(texts.iter().any(|t| t == name), "{name}: {texts:?}");
+                }
+                assert!(texts
+                    .iter()
+                    .any(|t| t.contains("orange ring: the layout as given")));
+                // the squares: grid point k's centre is where the ticks put its x and y
+                let squares = placed(&svg, "layout", "x", "y");
+                assert_eq!(squares.len(), result.points.len());
+                let side = attr(&svg[svg.find("class=\"layout\"").unwrap()..], "width");
+                let column = |v: f64| {
+                    let (i, p) = result
+                        .points
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| (a.1.x - v).abs().total_cmp(&(b.1.x - v).abs()))
+                        .unwrap();
+                    squares[i].0 + side / 2.0 + (v - p.x) / spec.x.step * side
+                };
+                assert!(placed(&svg, "tick-label", "x", "data-value").len() >= 3);
+                let x_ticks: Vec<&str> = svg
+                    .match_indices("data-axis=\"x\"")
+                    .map(|(i, _)| &svg[i..i + svg[i..].find('>').unwrap()])
+                    .collect();
+                assert!(!x_ticks.is_empty());
+                for tag in x_ticks {
+                    let (px, v) = (attr(tag, "x"), attr(tag, "data-value"));
+                    assert!((v * 10.0 - (v * 10.0).round()).abs() < 1e-9, "round: {v}");
+                    assert!(
+                        (px - column(v)).abs() < 0.11,
+                        "tick {v} at {px}, not {}",
+                        column(v)
+                    );
+                }
+                // the bars as given: three, bar 3 at its place; the ring where the sweep starts
+                let bars = placed(&svg, "bar-as-given", "cx", "cy");
+                assert_eq!(bars.len(), 3);
+                let ring = placed(&svg, "as-given", "data-x", "data-y")[0];
+                let want = match bar {
+                    Some(b) => {
+                        let p = cell.bars[usize::from(b) - 1].position;
+                        (p[0], p[1])
+                    }
+                    None => (cell.bars[1].position[0], cell.bars[1].position[1]),
+                };
+                assert!((ring.0 - want.0).abs() < 1e-12 && (ring.1 - want.1).abs() < 1e-12);
+                let at = placed(&svg, "as-given", "cx", "cy")[0];
+                assert!((at.0 - column(want.0)).abs() < 0.11, "{at:?}");
+                assert!(svg.contains("class=\"table-outline\""));
+                assert!(svg.contains("class=\"robot-base\""));
+                let base_on_map = x.min <= 0.0 && bar.is_some();
+                assert_eq!(
+                    !texts
+                        .iter()
+                        .any(|t| t.contains("robot base (x 0, y 0) lies off the map")),
+                    base_on_map,
+                    "{grid}"
+                );
+                // no red or green: the scale is viridis
+                assert!(svg.matches("class=\"scale\"").count() == 50);
+                assert!(!svg.contains("rgb(205,70,60)"), "the old red is gone");
+            }
+        }
     }
 
     #[test]

@@ -137,6 +137,10 @@ pub struct FileScene {
 /// The parts of `trajectory.json` the report reads.
 #[derive(Debug, Clone, Deserialize)]
 pub struct TrajectoryFile {
+    /// The format version (absent from files written before it was given; see
+    /// [`crate::export::json::FORMAT_VERSION`]).
+    #[serde(default)]
+    pub format_version: Option<u32>,
     /// Joint names.
     pub joint_names: Vec<String>,
     /// Samples.
@@ -164,7 +168,7 @@ fn iso(m: &[[f64; 4]; 4]) -> Isometry3<f64> {
 }
 
 /// A JSON value as a short text.
-fn text(v: &serde_json::Value) -> String {
+pub(super) fn text(v: &serde_json::Value) -> String {
     match v {
         serde_json::Value::String(s) => s.clone(),
         serde_json::Value::Number(n) => match n.as_f64() {
@@ -239,12 +243,7 @@ pub fn from_trajectory_json(
     if !file.joint_names.is_empty() {
         input.joint_names.clone_from(&file.joint_names);
     }
-    if let Some(o) = file.summary.as_object() {
-        input.summary = o
-            .iter()
-            .map(|(k, v)| (k.replace('_', " "), text(v)))
-            .collect();
-    }
+    input.summary = super::summary::rows(&file.summary);
     input.events = file
         .events
         .iter()
@@ -366,7 +365,7 @@ mod tests {
         assert!(input
             .summary
             .iter()
-            .any(|(k, v)| k == "cycle time" && v == "1"));
+            .any(|(k, v)| k == "Cycle time" && v == "1.000 s"));
         let html = crate::report::render(&input);
         assert!(html.contains("disc 1 from bar 1 to bar 3"));
         assert!(input.zones.is_empty() && html.contains("\"zones\":[]"));

@@ -36,6 +36,7 @@
 mod from_plan;
 mod peaks;
 mod plots;
+mod summary;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
