@@ -176,14 +176,16 @@ pub struct Swept {
     pub threads: usize,
 }
 
-/// The sweep of `tamp reach --sweep` on the Rust thread pool.
+/// The sweep of `tamp reach --sweep` on the Rust thread pool, whole or one shard of it
+/// (`shard` = (K, N), as `--shard K/N`).
 pub fn sweep(
     cell: &Cell,
     x: Axis,
     y: Axis,
     bar: Option<u8>,
     cycle_time: Option<&str>,
-) -> Result<Swept, SweepFailure> {
+    shard: Option<(u64, u64)>,
+) -> Result<Sweep, SweepFailure> {
     use planner::reach::{GridAxis, SweepSpec};
     let axis = |(min, max, step): Axis| GridAxis { min, max, step };
     let spec = SweepSpec {
@@ -193,18 +195,70 @@ pub fn sweep(
     };
     let options = reach_options(cycle_time).map_err(SweepFailure::Option)?;
     let robot = planner::reach::robot_for_cell(cell).map_err(SweepFailure::Reach)?;
+    if let Some((index, count)) = shard {
+        let shard = planner::reach::Shard { index, count };
+        let part = planner::reach::sweep_shard(cell, &robot, &spec, shard, &options, &|| {})
+            .map_err(|e| match e {
+                planner::reach::ShardError::Reach(r) => SweepFailure::Reach(r),
+                other => SweepFailure::Option(other.to_string()),
+            })?;
+        return Ok(Sweep::Part(Box::new(part)));
+    }
     let result = planner::reach::sweep(cell, &robot, &spec, &options, &|| {})
         .map_err(SweepFailure::Reach)?;
-    Ok(Swept {
+    Ok(Sweep::Whole(swept(result)))
+}
+
+/// A whole sweep's figures and files.
+fn swept(result: planner::reach::SweepResult) -> Swept {
+    let spec = result.spec;
+    Swept {
         xs: (0..result.nx).map(|i| spec.x.value(i)).collect(),
         ys: (0..result.ny).map(|i| spec.y.value(i)).collect(),
         csv: result.csv(),
         svg: result.svg(),
-        cycle_time_svg: options.cycle_time.map(|_| result.cycle_time_svg()),
+        cycle_time_svg: result.cycle_time.map(|_| result.cycle_time_svg()),
         seconds: result.seconds,
         threads: rayon::current_num_threads(),
         points: result.points,
-    })
+    }
+}
+
+/// A sweep done whole, or one shard of it.
+pub enum Sweep {
+    /// The whole grid.
+    Whole(Swept),
+    /// One shard: its layouts and its part file.
+    Part(Box<planner::reach::SweepPart>),
+}
+
+/// The merge of part files (name, text) into the whole sweep, as `tamp reach --merge`.
+pub fn merge_sweep(parts: &[(String, String)]) -> Result<Swept, String> {
+    let parts = parts
+        .iter()
+        .map(|(name, text)| planner::reach::SweepPart::from_csv(name, text))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    planner::reach::merge(&parts)
+        .map(swept)
+        .map_err(|e| e.to_string())
+}
+
+/// The version of the format of `trajectory.json` that this package writes and reads.
+pub const TRAJECTORY_FORMAT_VERSION: u32 = planner::export::json::FORMAT_VERSION;
+
+/// The `format_version` of a `trajectory.json` text; `Err` names what is wrong.
+pub fn trajectory_format_version(name: &str, text: &str) -> Result<u64, String> {
+    let v: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("{name} is not JSON: {e}"))?;
+    v.get("format_version")
+        .and_then(serde_json::Value::as_u64)
+        .ok_or_else(|| {
+            format!(
+                "{name} has no format_version: expected a trajectory.json written by tamp \
+                 (format {TRAJECTORY_FORMAT_VERSION}; files written before versions have none)"
+            )
+        })
 }
 
 /// Why a sweep did not run.

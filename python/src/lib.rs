@@ -10,6 +10,8 @@ mod convert;
 mod errors;
 mod plan;
 
+use std::path::PathBuf;
+
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -44,8 +46,15 @@ fn reach<'py>(
 /// `workable` (ny, nx) bool, `worst_limit_margin` (ny, nx) \[rad\], `cycle_time` (ny, nx) \[s\]
 /// (NaN where none), `moves` (ny, nx, -1 where none), `reason` (list of ny lists of str or
 /// None), `csv` and `svg` (the files' text), `cycle_time_svg`, `seconds`, `threads`.
+///
+/// With `shard=(k, n)` (1 ≤ k ≤ n), only the k-th of n interleaved parts of the grid is
+/// checked (as `tamp reach --shard k/n`): the dict then holds `shard` (k, n), `index` (grid
+/// indices, row by row), `workable`, `worst_limit_margin`, `cycle_time`, `moves` (one value per
+/// layout of the shard), `part_csv` (the part file's text, for `merge_sweep` or `tamp reach
+/// --merge`), `seconds`, `threads`.
 #[pyfunction]
-#[pyo3(signature = (cell = None, *, x, y, bar = None, cycle_time = None))]
+#[pyo3(signature = (cell = None, *, x, y, bar = None, cycle_time = None, shard = None))]
+#[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
     cell: Option<&Bound<'py, PyAny>>,
@@ -53,6 +62,7 @@ fn sweep<'py>(
     y: (f64, f64, f64),
     bar: Option<i64>,
     cycle_time: Option<&str>,
+    shard: Option<(i64, i64)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cell = cell_arg(py, cell)?;
     cell.validate().map_err(|e| errors::cell_error(py, &e))?;
@@ -61,12 +71,90 @@ fn sweep<'py>(
         Some(b @ 1..=3) => Some(b as u8),
         Some(b) => return Err(reach_error(py, &api::ReachError::BarOutOfRange { bar: b })),
     };
+    let shard = match shard {
+        None => None,
+        Some((k, n)) if k >= 1 && n >= k => Some((k as u64, n as u64)),
+        Some((k, n)) => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "shard = ({k}, {n}): expected (k, n) with 1 ≤ k ≤ n, the k-th of n parts"
+            )))
+        }
+    };
     let swept = py
-        .allow_threads(|| api::sweep(&cell, x, y, bar, cycle_time))
+        .allow_threads(|| api::sweep(&cell, x, y, bar, cycle_time, shard))
         .map_err(|f| match f {
             api::SweepFailure::Option(m) => pyo3::exceptions::PyValueError::new_err(m),
             api::SweepFailure::Reach(e) => reach_error(py, &e),
         })?;
+    match swept {
+        api::Sweep::Whole(s) => sweep_dict(py, &s),
+        api::Sweep::Part(p) => part_dict(py, &p),
+    }
+}
+
+/// Joins the part files of every shard of one sweep (their texts, in any order, e.g. the
+/// `part_csv` of `sweep(..., shard=(k, n))` for k = 1 … n) into the whole sweep's dict, as
+/// `sweep()` without a shard returns it: its `csv` and `svg` byte for byte the whole sweep's.
+#[pyfunction]
+fn merge_sweep<'py>(py: Python<'py>, parts: Vec<String>) -> PyResult<Bound<'py, PyDict>> {
+    let named: Vec<(String, String)> = parts
+        .into_iter()
+        .enumerate()
+        .map(|(i, t)| (format!("part {}", i + 1), t))
+        .collect();
+    let swept = py
+        .allow_threads(|| api::merge_sweep(&named))
+        .map_err(pyo3::exceptions::PyValueError::new_err)?;
+    sweep_dict(py, &swept)
+}
+
+/// The `format_version` of the `trajectory.json` at `path` (ValueError naming the file when
+/// it has none or is not JSON); this package writes `TRAJECTORY_FORMAT_VERSION`.
+#[pyfunction]
+fn trajectory_format_version(path: PathBuf) -> PyResult<u64> {
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        pyo3::exceptions::PyOSError::new_err(format!("cannot read {}: {e}", path.display()))
+    })?;
+    api::trajectory_format_version(&path.display().to_string(), &text)
+        .map_err(pyo3::exceptions::PyValueError::new_err)
+}
+
+/// One shard's figures, one value per layout of the shard.
+fn part_dict<'py>(
+    py: Python<'py>,
+    part: &planner::reach::SweepPart,
+) -> PyResult<Bound<'py, PyDict>> {
+    use numpy::IntoPyArray;
+    let out = PyDict::new(py);
+    let column = |f: &dyn Fn(&planner::reach::SweepPoint) -> f64| -> Vec<f64> {
+        part.points.iter().map(|(_, p)| f(p)).collect()
+    };
+    let nan = f64::NAN;
+    out.set_item("shard", (part.shard.index, part.shard.count))?;
+    let index: Vec<i64> = part.points.iter().map(|(k, _)| *k as i64).collect();
+    out.set_item("index", index.into_pyarray(py))?;
+    let workable: Vec<bool> = part.points.iter().map(|(_, p)| p.workable).collect();
+    out.set_item("workable", workable.into_pyarray(py))?;
+    let margin = column(&|p| p.worst_limit_margin.unwrap_or(nan));
+    out.set_item("worst_limit_margin", vector(py, margin))?;
+    out.set_item(
+        "cycle_time",
+        vector(py, column(&|p| p.cycle_time.unwrap_or(nan))),
+    )?;
+    let moves: Vec<i64> = part
+        .points
+        .iter()
+        .map(|(_, p)| p.moves.map_or(-1, |m| m as i64))
+        .collect();
+    out.set_item("moves", moves.into_pyarray(py))?;
+    out.set_item("part_csv", part.to_csv())?;
+    out.set_item("seconds", part.seconds)?;
+    out.set_item("threads", rayon::current_num_threads())?;
+    Ok(out)
+}
+
+/// A whole sweep's dict (see `sweep`).
+fn sweep_dict<'py>(py: Python<'py>, swept: &api::Swept) -> PyResult<Bound<'py, PyDict>> {
     let (nx, ny) = (swept.xs.len(), swept.ys.len());
     let grid = |f: &dyn Fn(&planner::reach::SweepPoint) -> f64| {
         let v: Vec<f64> = swept.points.iter().map(f).collect();
@@ -301,6 +389,9 @@ fn _tamp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(reach, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(merge_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory_format_version, m)?)?;
+    m.add("TRAJECTORY_FORMAT_VERSION", api::TRAJECTORY_FORMAT_VERSION)?;
     m.add_function(wrap_pyfunction!(retime, m)?)?;
     m.add_function(wrap_pyfunction!(fk, m)?)?;
     m.add_function(wrap_pyfunction!(ik, m)?)?;

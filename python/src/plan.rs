@@ -87,12 +87,22 @@ impl PyPlan {
         Ok(list)
     }
 
-    /// The summary as `trajectory.json` holds it: discs, moves, cycle_time \[s\], the
-    /// point-to-point references, planning time per stage, worst limit margin, least
-    /// clearance, line tops, speed zones.
+    /// The summary as `trajectory.json` holds it (discs, moves, cycle_time \[s\], the
+    /// point-to-point references, worst limit margin, least clearance, line tops, speed zones),
+    /// and the wall-clock figures the file leaves out: `planning_time` \[s\] and `stages`
+    /// (per stage, `stage` and `seconds`).
     #[getter]
     fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let v = serde_json::to_value(&self.planned.output.summary).unwrap_or_default();
+        let s = &self.planned.output.summary;
+        let mut v = serde_json::to_value(s).unwrap_or_default();
+        // the wall-clock figures trajectory.json leaves out (they change from run to run)
+        if let Some(o) = v.as_object_mut() {
+            o.insert("planning_time".into(), serde_json::json!(s.planning_time));
+            o.insert(
+                "stages".into(),
+                serde_json::to_value(&s.stages).unwrap_or_default(),
+            );
+        }
         to_py(py, &v)
     }
 
@@ -122,6 +132,13 @@ impl PyPlan {
         let output = &self.planned.output;
         py.allow_threads(|| api::write(&dir, output, report))
             .map_err(|m| export_error(py, m))
+    }
+
+    /// The `format_version` of the `trajectory.json` this plan writes
+    /// (`tamp.TRAJECTORY_FORMAT_VERSION`).
+    #[getter]
+    fn format_version(&self) -> u32 {
+        api::TRAJECTORY_FORMAT_VERSION
     }
 
     /// The text of `trajectory.json`.

@@ -54,9 +54,10 @@ def test_default_plan_has_the_samples_tamp_plan_writes_bit_for_bit(default_plan,
     assert default_plan.joint_names == written["joint_names"]
     assert default_plan.events == written["events"]
     summary = dict(default_plan.summary)
-    for key in ("planning_time", "stages"):  # wall-clock figures differ from run to run
-        summary.pop(key, None)
-        written["summary"].pop(key, None)
+    # wall-clock figures differ from run to run: in the Python summary, not in the file
+    assert summary.pop("planning_time") > 0 and "planning_time" not in written["summary"]
+    stages = summary.pop("stages")
+    assert stages and all(s["seconds"] >= 0 for s in stages) and "stages" not in written["summary"]
     assert summary == written["summary"]
 
 
@@ -245,6 +246,42 @@ def test_reach_and_sweep():
     with pytest.raises(tamp.ReachError) as info:
         tamp.sweep(x=(0.5, 0.4, 0.1), y=(0, 0, 0.1))
     assert info.value.kind == "empty_grid" and info.value.axis == "x"
+
+
+def test_sweep_shards_merge_to_the_whole_sweep(tmp_path):
+    grid = dict(x=(0.35, 1.15, 0.2), y=(-0.1, 0.1, 0.1))
+    whole = tamp.sweep(**grid)
+    assert whole["workable"].any() and not whole["workable"].all()
+    parts = [tamp.sweep(**grid, shard=(k, 3)) for k in (3, 1, 2)]
+    assert list(parts[1]["index"]) == [0, 3, 6, 9, 12]
+    assert parts[1]["workable"].shape == (5,) and parts[1]["shard"] == (1, 3)
+    merged = tamp.merge_sweep([p["part_csv"] for p in parts])
+    assert merged["csv"] == whole["csv"] and merged["svg"] == whole["svg"]
+    assert (merged["workable"] == whole["workable"]).all()
+    # the CLI merges the same part files into the same bytes
+    names = []
+    for p in parts:
+        k, n = p["shard"]
+        names.append(f"part-{k}.csv")
+        (tmp_path / names[-1]).write_text(p["part_csv"])
+    subprocess.run([str(tamp_binary()), "reach", "--merge", *names], cwd=tmp_path, check=True,
+                   capture_output=True)
+    assert (tmp_path / "reach-sweep.csv").read_text() == whole["csv"]
+    with pytest.raises(ValueError, match="part 2/3 is missing"):
+        tamp.merge_sweep([parts[0]["part_csv"], parts[1]["part_csv"]])
+    with pytest.raises(ValueError, match="shard"):
+        tamp.sweep(**grid, shard=(4, 3))
+
+
+def test_trajectory_json_carries_its_format_version(tmp_path):
+    plan = tamp.plan(discs=1)
+    assert tamp.TRAJECTORY_FORMAT_VERSION == 1 and plan.format_version == 1
+    assert json.loads(plan.to_json())["format_version"] == 1
+    plan.write(tmp_path / "out")
+    assert tamp.trajectory_format_version(tmp_path / "out" / "trajectory.json") == 1
+    (tmp_path / "old.json").write_text('{"joint_names": []}')
+    with pytest.raises(ValueError, match="old.json has no format_version"):
+        tamp.trajectory_format_version(tmp_path / "old.json")
 
 
 def test_planning_releases_the_gil():

@@ -460,6 +460,6 @@ mod tests {
             "the first takes the first"
         );
         let html = crate::report::render(&input);
-        assert!(html.contains("jerk [rad/s³] (Δa/Δt)</text>"));
+        assert!(html.contains("jerk [rad/s³] (Δa/Δt)</tspan>"));
     }
 }

@@ -478,6 +478,39 @@ fn placed_json(p: &PlacedShape) -> serde_json::Value {
     v
 }
 
+/// The TCP's position at every replay frame (the sample at or before it) \[m\].
+fn tcp_at_frames(input: &ReportInput) -> Vec<[f64; 3]> {
+    let mut i = 0usize;
+    input
+        .frames
+        .iter()
+        .filter_map(|f| {
+            while i + 1 < input.samples.len() && input.samples[i + 1].time <= f.time + 1e-12 {
+                i += 1;
+            }
+            input.tcp.get(i).map(|(p, _)| p.map(r6))
+        })
+        .collect()
+}
+
+/// The number of each bar (`bar_N`), placed 3 cm above its top, base frame \[m\].
+fn bar_labels(input: &ReportInput) -> Vec<serde_json::Value> {
+    input
+        .statics
+        .iter()
+        .filter_map(|s| {
+            let n = s.name.strip_prefix("bar_")?;
+            let up = match s.shape.shape {
+                ReportShape::Cylinder { half_height, .. } => half_height,
+                ReportShape::Box { half } => half[2],
+                _ => 0.0,
+            };
+            let p = s.shape.pose * Point3::new(0.0, 0.0, up + 0.03);
+            Some(serde_json::json!({"label": n, "at": [r6(p.x), r6(p.y), r6(p.z)]}))
+        })
+        .collect()
+}
+
 /// The data the page's script reads, as JSON.
 fn scene_json(input: &ReportInput) -> String {
     use serde_json::json;
@@ -529,6 +562,9 @@ fn scene_json(input: &ReportInput) -> String {
         })).collect::<Vec<_>>(),
         "times": times,
         "poses": poses,
+        "tcp": tcp_at_frames(input),
+        "bar_labels": bar_labels(input),
+        "events": input.events.iter().map(|e| json!({"time": r6(e.time), "label": e.label})).collect::<Vec<_>>(),
     });
     // Never let the data close the script element.
     serde_json::to_string(&v)
@@ -574,7 +610,10 @@ pub fn render(input: &ReportInput) -> String {
          <button id=\"pause\" type=\"button\">Pause</button>\n\
          <input id=\"slider\" type=\"range\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" aria-label=\"time\">\n\
          <span id=\"clock\">0.000 s</span>\n</div>\n\
-         <p class=\"hint\">Drag to orbit, wheel to zoom.</p>\n</section>\n",
+         <p>Now: <span id=\"event\">start</span></p>\n\
+         <p class=\"hint\">Drag to orbit, wheel to zoom. Blue: the TCP's path (strong: done so far); \
+         the bars are numbered 1 … 3; the robot is drawn from the capsules and boxes the planner \
+         checks for collisions.</p>\n</section>\n",
     );
     h.push_str("<section id=\"summary\">\n<h2>Summary</h2>\n<table>\n");
     for (k, v) in &input.summary {
@@ -586,7 +625,13 @@ pub fn render(input: &ReportInput) -> String {
     }
     h.push_str("</ol>\n</section>\n<section id=\"peaks\">\n<h2>Limit usage</h2>\n");
     h.push_str(&peaks::render(input));
-    h.push_str("</section>\n<section id=\"plots\">\n<h2>Joints against time</h2>\n");
+    h.push_str(
+        "</section>\n<section id=\"plots\">\n<h2>Joints against time</h2>\n\
+         <div class=\"plot-controls\"><label><input type=\"checkbox\" id=\"units-rad\"> show rad \
+         (degrees by default)</label><button id=\"zoom-reset\" type=\"button\">Whole time range</button>\
+         <span id=\"range\"></span><span class=\"hint\">Wheel over a plot to zoom the time, drag to pan, \
+         double-click to reset: every plot follows.</span></div>\n",
+    );
     h.push_str(&plots::render(input));
     h.push_str("</section>\n</main>\n<pre id=\"selftest\"></pre>\n");
     let _ = write!(
@@ -657,7 +702,7 @@ mod tests {
                 .count();
             assert_eq!(cells, 1, "{q} in the limit table");
         }
-        assert!(html.contains("a6 jerk [rad/s³]</text>"));
+        assert!(html.contains("a6 jerk [rad/s³]</tspan>"));
     }
 
     #[test]

@@ -55,6 +55,16 @@ impl Quantity {
         }
     }
 
+    /// The unit in degrees (the page's default; `unit` on the rad toggle).
+    pub(super) fn unit_deg(self) -> &'static str {
+        match self {
+            Quantity::Position => "°",
+            Quantity::Velocity => "°/s",
+            Quantity::Acceleration => "°/s²",
+            Quantity::Jerk => "°/s³",
+        }
+    }
+
     /// The value of `joint` at sample `s`.
     pub(super) fn value(self, s: &ReportSample, joint: usize) -> f64 {
         match self {
@@ -145,7 +155,7 @@ fn tick(v: f64) -> String {
 
 /// The start of a plot: the SVG element with the `data` attributes and `label` (escaped
 /// already), its frame and its `title` (escaped already).
-fn open_plot(data: &str, label: &str, title: &str) -> String {
+fn open_plot(id: &str, data: &str, label: &str, title: &str) -> String {
     let mut out = String::new();
     let _ = write!(
         out,
@@ -162,37 +172,74 @@ fn open_plot(data: &str, label: &str, title: &str) -> String {
         out,
         "<text x=\"{LEFT}\" y=\"12\" class=\"title\">{title}</text>"
     );
+    // What the time zoom moves: drawn in the full time range, scaled along x by the page's
+    // script, clipped to the frame.
+    let _ = write!(
+        out,
+        "<clipPath id=\"{id}\"><rect x=\"{LEFT}\" y=\"{TOP}\" width=\"{:.1}\" height=\"{:.1}\"/></clipPath><g clip-path=\"url(#{id})\"><g class=\"zoom\">",
+        W - LEFT - RIGHT,
+        H - TOP - BOTTOM
+    );
     out
 }
 
-/// The end of a plot: value labels at `ticks`, the time range, the line of `value` over the
-/// samples (thinned; NaN left out) and the replay cursor; closes the SVG element.
+/// Round values from `lo` to `hi`, at most about `most` of them: a step of 1, 2 or 5 times a
+/// power of ten.
+pub(super) fn nice_ticks(lo: f64, hi: f64, most: f64) -> Vec<f64> {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Vec::new();
+    }
+    let raw = (hi - lo) / most.max(1.0);
+    let p = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|st| *st >= raw * (1.0 - 1e-9))
+        .unwrap_or(10.0 * p);
+    let (first, last) = ((lo / step).ceil() as i64, (hi / step).floor() as i64);
+    (first..=last)
+        .map(|k| {
+            let v = k as f64 * step;
+            if v.abs() < 1e-12 * step.max(1.0) {
+                0.0
+            } else {
+                v
+            }
+        })
+        .collect()
+}
+
+/// Value ticks of a plot from `lo` to `hi` (its units), shown in `scale` × those units
+/// (180/π for degrees), as a group of class `class`: a grid line and a label each.
+fn value_ticks(lo: f64, hi: f64, scale: f64, class: &str, y: impl Fn(f64) -> f64) -> String {
+    let mut out = format!("<g class=\"yticks {class}\">");
+    for v in nice_ticks(lo * scale, hi * scale, 5.0) {
+        let row = y(v / scale);
+        let _ = write!(
+            out,
+            "<line class=\"grid\" x1=\"{LEFT}\" x2=\"{:.1}\" y1=\"{row:.1}\" y2=\"{row:.1}\"/><text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\" data-value=\"{v}\">{}</text>",
+            W - RIGHT,
+            LEFT - 3.0,
+            row + 3.0,
+            tick(v)
+        );
+    }
+    out.push_str("</g>");
+    out
+}
+
+/// The end of a plot: the line of `value` over the samples (thinned; NaN left out), the end
+/// of the zoomed group, the value ticks (`yticks`, rendered already), the time ticks (rebuilt
+/// by the page's script when the time range is zoomed) and the replay cursor; closes the SVG.
 fn finish_plot(
     out: &mut String,
     input: &ReportInput,
-    ticks: [f64; 2],
+    yticks: &str,
     value: impl Fn(usize) -> f64,
     x: impl Fn(f64) -> f64,
     y: impl Fn(f64) -> f64,
 ) {
     let s = &input.samples;
-    for v in ticks {
-        let _ = write!(
-            out,
-            "<text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">{}</text>",
-            LEFT - 3.0,
-            y(v) + 3.0,
-            tick(v)
-        );
-    }
-    let _ = write!(
-        out,
-        "<text x=\"{LEFT}\" y=\"{:.1}\" class=\"tick\">0 s</text><text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">{:.2} s</text>",
-        H - 6.0,
-        W - RIGHT,
-        H - 6.0,
-        input.duration().max(1e-9)
-    );
     out.push_str("<polyline class=\"line\" points=\"");
     for i in thin(s.len(), input.max_plot_points, &value) {
         // A NaN would void the whole line.
@@ -200,12 +247,38 @@ fn finish_plot(
             let _ = write!(out, "{:.1},{:.1} ", x(s[i].time), y(value(i)));
         }
     }
-    out.push_str("\"/>");
+    out.push_str("\"/></g></g>");
+    out.push_str(yticks);
+    out.push_str(&time_ticks(0.0, input.duration().max(1e-9), x));
     let _ = write!(
         out,
         "<line class=\"cursor\" x1=\"{LEFT}\" x2=\"{LEFT}\" y1=\"{TOP}\" y2=\"{:.1}\"/></svg>",
         H - BOTTOM
     );
+}
+
+/// The time ticks of the range `t0` … `t1` \[s\] mapped by `x`: tick marks and labels in s
+/// (the page's script draws the same for a zoomed range).
+fn time_ticks(t0: f64, t1: f64, x: impl Fn(f64) -> f64) -> String {
+    let mut out = String::from("<g class=\"xticks\">");
+    for t in nice_ticks(t0, t1, 5.0) {
+        let col = x(t);
+        let _ = write!(
+            out,
+            "<line class=\"tickmark\" x1=\"{col:.1}\" x2=\"{col:.1}\" y1=\"{:.1}\" y2=\"{:.1}\"/><text x=\"{col:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"middle\" data-value=\"{t}\">{}</text>",
+            H - BOTTOM,
+            H - BOTTOM + 3.0,
+            H - BOTTOM + 12.0,
+            tick(t)
+        );
+    }
+    let _ = write!(
+        out,
+        "</g><text x=\"{:.1}\" y=\"{:.1}\" class=\"tick\" text-anchor=\"end\">t [s]</text>",
+        W - RIGHT,
+        H - 2.0
+    );
+    out
 }
 
 /// One plot as an SVG element.
@@ -228,6 +301,7 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
     let y = |v: f64| TOP + (H - TOP - BOTTOM) * (hi - v) / (hi - lo);
     let name = input.joint_name(joint);
     let mut out = open_plot(
+        &format!("clip-{joint}-{}", q.name()),
         &format!(
             "data-joint=\"{joint}\" data-quantity=\"{}\" data-y-min=\"{}\" data-y-max=\"{}\"",
             q.name(),
@@ -241,9 +315,10 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
             q.note(input.jerk_source)
         ),
         &format!(
-            "{} {} [{}]{}",
+            "<tspan class=\"deg\">{0} {1} [{2}]{4}</tspan><tspan class=\"rad\">{0} {1} [{3}]{4}</tspan>",
             esc(&name),
             q.name(),
+            q.unit_deg(),
             q.unit(),
             q.note(input.jerk_source)
         ),
@@ -274,8 +349,9 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
             y(0.0)
         );
     }
-    // Axis labels: the limits and the time range; the line.
-    finish_plot(&mut out, input, [hi - pad, lo + pad], value, x, y);
+    let yticks = value_ticks(lo, hi, 180.0 / std::f64::consts::PI, "deg", &y)
+        + &value_ticks(lo, hi, 1.0, "rad", &y);
+    finish_plot(&mut out, input, &yticks, value, x, y);
     out
 }
 
@@ -295,6 +371,7 @@ fn tcp_plot(input: &ReportInput) -> String {
     let x = |t: f64| LEFT + (W - LEFT - RIGHT) * t / t_end;
     let y = |v: f64| TOP + (H - TOP - BOTTOM) * (hi - v) / hi;
     let mut out = open_plot(
+        "clip-tcp",
         &format!(
             "data-quantity=\"tcp-speed\" data-y-min=\"0\" data-y-max=\"{}\"",
             r6(hi)
@@ -340,7 +417,8 @@ fn tcp_plot(input: &ReportInput) -> String {
             tick(z.max_speed)
         );
     }
-    finish_plot(&mut out, input, [hi / 1.05, 0.0], speed, x, y);
+    let yticks = value_ticks(0.0, hi, 1.0, "ms", &y);
+    finish_plot(&mut out, input, &yticks, speed, x, y);
     out
 }
 
@@ -354,8 +432,9 @@ pub(super) fn render(input: &ReportInput) -> String {
     }
     let _ = writeln!(
         out,
-        "<div class=\"plot-area\" data-left=\"{LEFT}\" data-right=\"{:.1}\" data-duration=\"{}\">",
+        "<div class=\"plot-area\" data-left=\"{LEFT}\" data-right=\"{:.1}\" data-bottom=\"{:.1}\" data-duration=\"{}\">",
         W - RIGHT,
+        H - BOTTOM,
         input.duration()
     );
     for j in 0..6 {
@@ -542,7 +621,7 @@ pub(super) mod tests {
         let l = &input.limits;
         for j in 0..6 {
             let svg = svg(&html, j, "jerk");
-            assert!(svg.contains(&format!("{} jerk [rad/s³]</text>", input.joint_name(j))));
+            assert!(svg.contains(&format!("{} jerk [rad/s³]</tspan>", input.joint_name(j))));
             let rows = limit_rows(svg);
             assert_eq!(rows.len(), 2, "joint {j}: two limit lines");
             assert!(
@@ -608,13 +687,71 @@ pub(super) mod tests {
         assert!(line.len().abs_diff(before) <= 1, "{before} {}", line.len());
     }
 
+    /// The `data-value` and attribute `coord` of every tick label inside the group opened by
+    /// `group` in `svg`.
+    fn ticks_of(svg: &str, group: &str, coord: &str) -> Vec<(f64, f64)> {
+        let at = svg.find(group).unwrap_or_else(|| panic!("no {group}"));
+        let g = &svg[at..at + svg[at..].find("</g>").unwrap()];
+        g.match_indices("<text ")
+            .map(|(i, _)| {
+                let tag = &g[i..i + g[i..].find('>').unwrap()];
+                (attr(tag, "data-value"), attr(tag, coord))
+            })
+            .collect()
+    }
+
+    /// Degrees by default with rad on the toggle: both titles, and value ticks at round
+    /// numbers of each unit placed where those values are; time ticks at round seconds.
+    #[test]
+    fn ticks_are_round_in_degrees_and_rad_and_stand_at_their_values() {
+        let input = long_input();
+        let html = render(&input);
+        for (j, q, deg) in [
+            (0, "position", "°"),
+            (3, "velocity", "°/s"),
+            (1, "jerk", "°/s³"),
+        ] {
+            let svg = svg(&html, j, q);
+            let name = input.joint_name(j);
+            assert!(svg.contains(&format!("<tspan class=\"deg\">{name} {q} [{deg}]</tspan>")));
+            assert!(svg.contains(&format!("<tspan class=\"rad\">{name} {q} [")));
+            for (group, per_rad) in [
+                ("<g class=\"yticks deg\">", 180.0 / std::f64::consts::PI),
+                ("<g class=\"yticks rad\">", 1.0),
+            ] {
+                let ticks = ticks_of(svg, group, "y");
+                assert!(ticks.len() >= 3, "{q} {group}: {ticks:?}");
+                let step = ticks[1].0 - ticks[0].0;
+                let mantissa = step / 10f64.powf(step.log10().floor());
+                assert!(
+                    [1.0, 2.0, 5.0].iter().any(|m| (mantissa - m).abs() < 1e-6),
+                    "{q}: step {step}"
+                );
+                for (v, y) in ticks {
+                    assert!(
+                        (y - 3.0 - row_of(svg, v / per_rad)).abs() < 0.051,
+                        "{q} {v}"
+                    );
+                }
+            }
+            let times = ticks_of(svg, "<g class=\"xticks\">", "x");
+            assert_eq!(
+                times.iter().map(|t| t.0).collect::<Vec<_>>(),
+                [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]
+            );
+            for (t, x) in times {
+                assert!((x - (LEFT + (W - LEFT - RIGHT) * t / 10.0)).abs() < 0.051);
+            }
+        }
+    }
+
     #[test]
     fn differenced_jerks_are_said_on_their_plots() {
         let mut input = long_input();
         assert!(!render(&input).contains("Δa/Δt"));
         input.jerk_source = JerkSource::Differenced;
         let html = render(&input);
-        assert!(svg(&html, 0, "jerk").contains("jerk [rad/s³] (Δa/Δt)</text>"));
+        assert!(svg(&html, 0, "jerk").contains("jerk [rad/s³] (Δa/Δt)</tspan>"));
         assert!(!svg(&html, 0, "acceleration").contains("Δa/Δt"));
     }
 }

@@ -228,19 +228,130 @@
       if (corners[7]) { ctx.fillText(z.name + ' ≤ ' + z.max_speed + ' m/s', corners[7][0] + 4, corners[7][1] - 4); }
     });
     ctx.restore();
+    // The TCP's path: the whole of it faint, the part done so far strong.
+    var trace = D.tcp || [];
+    [[trace.length, 'rgba(33,96,196,0.25)'], [frame + 1, 'rgba(33,96,196,0.95)']].forEach(function (pass) {
+      ctx.strokeStyle = pass[1];
+      ctx.lineWidth = 2;
+      ctx.beginPath();
+      var started = false;
+      for (var i = 0; i < Math.min(pass[0], trace.length); i++) {
+        var p = project(c, trace[i]);
+        if (!p) { started = false; continue; }
+        if (started) { ctx.lineTo(p[0], p[1]); } else { ctx.moveTo(p[0], p[1]); started = true; }
+      }
+      ctx.stroke();
+    });
+    // The bars' numbers above their tops.
+    ctx.font = 'bold 16px sans-serif';
+    ctx.textAlign = 'center';
+    (D.bar_labels || []).forEach(function (b) {
+      var p = project(c, b.at);
+      if (!p) { return; }
+      ctx.lineWidth = 4;
+      ctx.strokeStyle = 'rgba(255,255,255,0.9)';
+      ctx.strokeText(b.label, p[0], p[1]);
+      ctx.fillStyle = '#1d2330';
+      ctx.fillText(b.label, p[0], p[1]);
+    });
+    ctx.textAlign = 'start';
     clock.textContent = t.toFixed(3) + ' s';
+    var ev = null;
+    (D.events || []).forEach(function (e) { if (e.time <= t + 1e-9) { ev = e; } });
+    eventName.textContent = ev ? ev.label + ' (at ' + ev.time.toFixed(2) + ' s)' : 'start';
     moveCursors(t);
   }
 
+  var eventName = document.getElementById('event');
   var area = document.querySelector('.plot-area');
+  var plots = Array.prototype.slice.call(document.querySelectorAll('svg.plot'));
   var cursors = Array.prototype.slice.call(document.querySelectorAll('svg.plot .cursor'));
+  var LEFT = area ? parseFloat(area.getAttribute('data-left')) : 0;
+  var RIGHT = area ? parseFloat(area.getAttribute('data-right')) : 1;
+  var DUR = area ? (parseFloat(area.getAttribute('data-duration')) || 1) : 1;
+  var BOTTOM = area ? parseFloat(area.getAttribute('data-bottom')) : 0;
+  // The time range every plot shows: zoomed with the wheel, panned by dragging, reset by a
+  // double click or the button; all plots follow.
+  var view = { t0: 0, t1: DUR };
+  function xOf(t) { return LEFT + (RIGHT - LEFT) * (t - view.t0) / (view.t1 - view.t0); }
   function moveCursors(t) {
     if (!area) { return; }
-    var left = parseFloat(area.getAttribute('data-left')), right = parseFloat(area.getAttribute('data-right'));
-    var dur = parseFloat(area.getAttribute('data-duration')) || 1;
-    var x = (left + (right - left) * t / dur).toFixed(1);
-    cursors.forEach(function (l) { l.setAttribute('x1', x); l.setAttribute('x2', x); });
+    var x = xOf(t);
+    var shown = x >= LEFT - 0.01 && x <= RIGHT + 0.01;
+    cursors.forEach(function (l) {
+      l.setAttribute('x1', x.toFixed(1)); l.setAttribute('x2', x.toFixed(1));
+      l.style.display = shown ? '' : 'none';
+    });
   }
+  function niceTicks(lo, hi, most) {
+    if (!(hi > lo)) { return []; }
+    var raw = (hi - lo) / most, p = Math.pow(10, Math.floor(Math.log10(raw))), step = 10 * p;
+    [1, 2, 5, 10].some(function (m) { if (m * p >= raw * (1 - 1e-9)) { step = m * p; return true; } return false; });
+    var out = [];
+    for (var k = Math.ceil(lo / step); k <= Math.floor(hi / step); k++) { out.push(Math.abs(k * step) < 1e-12 ? 0 : k * step); }
+    return out;
+  }
+  function tickText(v) {
+    var a = Math.abs(v);
+    return v === 0 ? '0' : a >= 100 ? v.toFixed(0) : a >= 10 ? v.toFixed(1) : v.toFixed(2);
+  }
+  var NS = plots.length ? plots[0].namespaceURI : null; // the SVG namespace, without a URL in the page
+  function setView(t0, t1) {
+    var span = Math.max(Math.min(t1 - t0, DUR), Math.min(DUR, 0.02));
+    t0 = Math.max(0, Math.min(DUR - span, t0));
+    view = { t0: t0, t1: t0 + span };
+    var k = DUR / span, tx = LEFT * (1 - k) - (RIGHT - LEFT) * t0 / span;
+    var transform = 'translate(' + tx.toFixed(3) + ',0) scale(' + k.toFixed(6) + ',1)';
+    plots.forEach(function (svg) {
+      var g = svg.querySelector('g.zoom');
+      if (g) { g.setAttribute('transform', transform); }
+      var ticks = svg.querySelector('g.xticks');
+      if (!ticks) { return; }
+      while (ticks.firstChild) { ticks.removeChild(ticks.firstChild); }
+      niceTicks(view.t0, view.t1, 5).forEach(function (t) {
+        var x = xOf(t).toFixed(1);
+        var line = document.createElementNS(NS, 'line');
+        line.setAttribute('class', 'tickmark');
+        line.setAttribute('x1', x); line.setAttribute('x2', x);
+        line.setAttribute('y1', String(BOTTOM)); line.setAttribute('y2', String(BOTTOM + 3));
+        var text = document.createElementNS(NS, 'text');
+        text.setAttribute('class', 'tick'); text.setAttribute('x', x); text.setAttribute('y', String(BOTTOM + 12));
+        text.setAttribute('text-anchor', 'middle'); text.setAttribute('data-value', String(t));
+        text.textContent = tickText(t);
+        ticks.appendChild(line); ticks.appendChild(text);
+      });
+    });
+    var range = document.getElementById('range');
+    if (range) { range.textContent = view.t0.toFixed(2) + ' s – ' + view.t1.toFixed(2) + ' s'; }
+    moveCursors(D.times[frame] || 0);
+  }
+  function svgX(svg, clientX) {
+    var r = svg.getBoundingClientRect();
+    return (clientX - r.left) * svg.viewBox.baseVal.width / (r.width || 1);
+  }
+  var pan = null;
+  plots.forEach(function (svg) {
+    svg.addEventListener('wheel', function (e) {
+      e.preventDefault();
+      var span = view.t1 - view.t0;
+      var tm = view.t0 + span * Math.max(0, Math.min(1, (svgX(svg, e.clientX) - LEFT) / (RIGHT - LEFT)));
+      var f = Math.exp(e.deltaY * 0.002);
+      setView(tm - (tm - view.t0) * f, tm + (view.t1 - tm) * f);
+    }, { passive: false });
+    svg.addEventListener('pointerdown', function (e) { pan = { svg: svg, x: svgX(svg, e.clientX), t0: view.t0, t1: view.t1 }; });
+    svg.addEventListener('dblclick', function () { setView(0, DUR); });
+  });
+  window.addEventListener('pointermove', function (e) {
+    if (!pan) { return; }
+    var dt = -(svgX(pan.svg, e.clientX) - pan.x) / (RIGHT - LEFT) * (pan.t1 - pan.t0);
+    setView(pan.t0 + dt, pan.t1 + dt);
+  });
+  window.addEventListener('pointerup', function () { pan = null; });
+  var reset = document.getElementById('zoom-reset');
+  if (reset) { reset.addEventListener('click', function () { setView(0, DUR); }); }
+  var radBox = document.getElementById('units-rad');
+  function setUnits() { document.body.classList.toggle('units-rad', !!(radBox && radBox.checked)); }
+  if (radBox) { radBox.addEventListener('change', setUnits); }
 
   function setFrame(k) {
     frame = Math.max(0, Math.min(D.times.length - 1, k | 0));
@@ -289,7 +400,7 @@
     var m = poses[D.tool_frame] || IDENTITY;
     return project(cameraBasis(), [m[3], m[7], m[11]]);
   }
-  window.__tamp = { setFrame: setFrame, toolScreen: toolScreen, frames: D.times.length };
+  window.__tamp = { setFrame: setFrame, toolScreen: toolScreen, frames: D.times.length, setView: setView };
   draw();
 
   // ---- self-test ---------------------------------------------------------------------------
@@ -335,7 +446,28 @@
         });
       });
       out.checks.plots = plots;
-      plotsOk = plotsOk && plots.jerk > 0 && plots.jerk === plots.position && plots.jerk === plots.velocity &&
+      // Zooming to the second quarter of the time range moves every plot and its time ticks.
+      setView(DUR / 4, DUR / 2);
+      var zoomed = 0, ticksIn = true;
+      Array.prototype.forEach.call(document.querySelectorAll('svg.plot'), function (svg) {
+        var g = svg.querySelector('g.zoom');
+        if (g && /scale\(4(\.0*)?,1\)/.test(g.getAttribute('transform') || '')) { zoomed++; }
+        Array.prototype.forEach.call(svg.querySelectorAll('g.xticks text'), function (t) {
+          var v = parseFloat(t.getAttribute('data-value'));
+          if (!(v >= DUR / 4 - 1e-9 && v <= DUR / 2 + 1e-9)) { ticksIn = false; }
+        });
+      });
+      out.checks.zoomed_plots = zoomed;
+      setView(0, DUR);
+      // Degrees by default; the rad toggle swaps the titles and ticks.
+      var degShown = document.querySelector('svg.plot tspan.deg').getBoundingClientRect().width > 0;
+      if (radBox) { radBox.checked = true; setUnits(); }
+      var radShown = document.querySelector('svg.plot tspan.rad').getBoundingClientRect().width > 0 &&
+        document.querySelector('svg.plot tspan.deg').getBoundingClientRect().width === 0;
+      if (radBox) { radBox.checked = false; setUnits(); }
+      out.checks.units = { deg_default: degShown, rad_toggle: radShown };
+      out.checks.event = eventName.textContent;
+      plotsOk = plotsOk && zoomed === document.querySelectorAll('svg.plot').length && ticksIn && degShown && radShown && plots.jerk > 0 && plots.jerk === plots.position && plots.jerk === plots.velocity &&
         plots.jerk === plots.acceleration;
       ok = frame === best && best > 0 && out.checks.tool_moved_px >= 3 && changed >= 100 && drawn / total > 0.02 && plotsOk;
     } catch (e) {

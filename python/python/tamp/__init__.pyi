@@ -107,6 +107,9 @@ class Plan:
         """The resolved cell."""
     def write(self, dir: _Path, report: bool = False) -> None:
         """Writes what `tamp plan` writes into dir (replaced whole)."""
+    @property
+    def format_version(self) -> int:
+        """The format_version of the trajectory.json it writes (TRAJECTORY_FORMAT_VERSION)."""
     def to_json(self) -> str:
         """The text of trajectory.json."""
     def to_ros2(
@@ -139,8 +142,21 @@ def sweep(
     y: Tuple[float, float, float],
     bar: Optional[int] = None,
     cycle_time: Optional[Literal["moves", "time"]] = None,
+    shard: Optional[Tuple[int, int]] = None,
 ) -> Dict[str, Any]:
-    """A grid of layouts checked on the Rust thread pool; arrays of shape (ny, nx)."""
+    """A grid of layouts checked on the Rust thread pool; arrays of shape (ny, nx).
+
+    With shard=(k, n): only the k-th of n interleaved parts, one value per layout of it, and
+    its part file's text as "part_csv" (for merge_sweep or `tamp reach --merge`)."""
+
+def merge_sweep(parts: Sequence[str]) -> Dict[str, Any]:
+    """The whole sweep from the part_csv texts of its shards (any order), as sweep() returns it."""
+
+TRAJECTORY_FORMAT_VERSION: int
+"""The format_version of the trajectory.json this package writes."""
+
+def trajectory_format_version(path: _Path) -> int:
+    """The format_version of a trajectory.json file (ValueError when it has none)."""
 
 def retime(
     waypoints: Sequence[Sequence[float]],
