@@ -207,7 +207,7 @@ impl Classify for PlanError {
                 value,
                 limit,
             } => obj(
-                json!({"quantity": quantity, "joint": joint, "time": time, "value": value, "limit": limit}),
+                json!({"quantity": quantity.to_string(), "joint": joint, "time": time, "value": value, "limit": limit}),
             ),
             PlanError::ZoneSpeedExceeded {
                 zone,
@@ -278,6 +278,7 @@ impl Classify for ExportError {
         match self {
             ExportError::Folder(e) => e.kind(),
             ExportError::File(e) => e.kind(),
+            ExportError::Krl(_) => Kind::Input,
         }
     }
 
@@ -285,6 +286,7 @@ impl Classify for ExportError {
         match self {
             ExportError::Folder(e) => e.fields(),
             ExportError::File(e) => e.fields(),
+            ExportError::Krl(_) => Map::new(),
         }
     }
 }
@@ -302,7 +304,7 @@ impl Classify for FolderError {
                 obj(json!({"path": path, "parent": parent}))
             }
             FolderError::NotTampOutput { path, reason } => {
-                obj(json!({"path": path, "reason": reason}))
+                obj(json!({"path": path, "reason": reason.to_string()}))
             }
             FolderError::WorkingDirectory { path }
             | FolderError::NotAFolder { path, .. }

@@ -133,6 +133,7 @@ impl Default for Cell {
             limits: LimitOverrides::default(),
             obstacles: Vec::new(),
             speed_zones: Vec::new(),
+            krl: Default::default(),
         }
     }
 }

@@ -35,6 +35,9 @@ pub struct Cell {
     /// by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<SpeedZoneSpec>,
+    /// The KRL program: name, HOME, gripper I/O, modules, approximation, payload.
+    #[serde(default)]
+    pub krl: crate::export::krl::settings::KrlSettings,
 }
 
 /// A reduced-speed zone (an operator's hand-in window, a light-curtain-guarded area): an
@@ -207,7 +210,7 @@ pub enum DiscShape {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Discs {
-    /// How many (1 … 12).
+    /// How many (1 … 13, the most the task layer can learn).
     pub count: usize,
     /// Rings or cubes.
     pub shape: DiscShape,

@@ -89,6 +89,7 @@ impl Cell {
         self.validate_table_and_bars()?;
         self.validate_discs()?;
         self.validate_motion()?;
+        self.krl.validate(self)?;
         Ok(())
     }
 
@@ -443,6 +444,23 @@ mod tests {
 
     fn err(cell: &Cell) -> String {
         cell.validate().unwrap_err().to_string()
+    }
+
+    #[test]
+    fn the_disc_count_goes_up_to_what_the_task_layer_can_learn() {
+        let mut cell = Cell::default().with_discs(MAX_DISCS + 1);
+        let e = err(&cell);
+        assert!(e.contains("discs.count") && e.contains("[1, 13]"), "{e}");
+        // the most discs: thin enough to fit the bars, they pass
+        cell = Cell::default().with_discs(MAX_DISCS);
+        cell.discs.thickness = 0.005;
+        cell.validate().unwrap();
+        assert!(task::HanoiSpec {
+            discs: MAX_DISCS,
+            ..task::HanoiSpec::default()
+        }
+        .validate()
+        .is_ok());
     }
 
     #[test]

@@ -467,6 +467,36 @@ const OUTLINE_LEGEND: [&str; 2] = [
     "orange ring: the layout as given · crossed circle: the robot base (A1 axis)",
 ];
 
+/// The fill and the hover text of one layout's square in the cycle-time map; `scale` maps a
+/// cycle time to the colour scale's 0 … 1.
+fn cycle_time_square(p: &SweepPoint, scale: &dyn Fn(f64) -> f64) -> (String, String) {
+    match (p.workable, p.cycle_time) {
+        (true, Some(t)) => (
+            viridis(scale(t)),
+            format!(
+                "{t:.3} s ({} moves)",
+                p.moves.map_or("?".to_owned(), |m| m.to_string())
+            ),
+        ),
+        (true, None) => (
+            NO_FIGURE.to_owned(),
+            format!(
+                "workable, no cycle time: {}",
+                p.cycle_time_error.as_deref().unwrap_or("not predicted")
+            ),
+        ),
+        (false, _) => (
+            if SweepResult::invalid(p) {
+                INVALID
+            } else {
+                UNWORKABLE
+            }
+            .to_owned(),
+            p.reason.clone().unwrap_or_default(),
+        ),
+    }
+}
+
 impl SweepResult {
     /// The cycle-time heat map (with [`ReachOptions::cycle_time`]): one square per layout as in
     /// [`SweepResult::svg`], workable layouts coloured by their predicted cycle time on the
@@ -514,26 +544,7 @@ impl SweepResult {
         let fastest_at = fastest.and_then(|f| self.points.iter().position(|p| std::ptr::eq(p, f)));
         self.map(
             &[&title, &headline, &subtitle],
-            |p| match (p.workable, p.cycle_time) {
-                (true, Some(t)) => (
-                    viridis(scale(t)),
-                    format!(
-                        "{t:.3} s ({} moves)",
-                        p.moves.map_or("?".to_owned(), |m| m.to_string())
-                    ),
-                ),
-                (true, None) => (
-                    NO_FIGURE.to_owned(),
-                    format!(
-                        "workable, no cycle time: {}",
-                        p.cycle_time_error.as_deref().unwrap_or("not predicted")
-                    ),
-                ),
-                (false, _) => (
-                    if Self::invalid(p) { INVALID } else { UNWORKABLE }.to_owned(),
-                    p.reason.clone().unwrap_or_default(),
-                ),
-            },
+            |p| cycle_time_square(p, &scale),
             ("cycle time", labels),
             &[
                 (UNWORKABLE, "unworkable"),
