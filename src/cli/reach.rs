@@ -375,7 +375,7 @@ fn run_merge(args: &Args) -> anyhow::Result<ExitCode> {
     if let Some(s) = &args.shard {
         anyhow::bail!("--shard {s} with --merge: a merge joins every shard's part file");
     }
-    if args.limits.parse()? != super::limit_args::LimitOverride::default() {
+    if args.limits.parse()? != planner::pipeline::LimitOverride::default() {
         anyhow::bail!(
             "joint-limit flags with --merge: the limits are those of the sweep whose parts \
              are merged"
