@@ -21,7 +21,9 @@
 //!
 //! What is checked: every PTP in the world with the cell's clearances; every LIN in the world
 //! the plan's own validation uses (no clearances: the fingers reach around the disc at the
-//! grasp); every corner region with the clearances, the carried disc attached (the carried
+//! grasp); each segment of a motion as the plan's validation does (`certify_path`: pair by
+//! pair every state proven free by a margin measured at an earlier point of the same motion
+//! or by a swept proof, else `check_motion` at `motion.check_resolution`); every corner region with the clearances, the carried disc attached (the carried
 //! disc with `clearances.carried`). A region is proven free by subdivision: at the centre
 //! of a part of it, every pair is further apart than its clearance plus twice the bound on
 //! how far any point moves within the part (each axis' spread times its reach), or the part
@@ -239,9 +241,16 @@ impl<'a> Worlds<'a> {
         least: &mut (f64, (String, String)),
     ) -> Result<(), CheckError> {
         let world = if path.lin { &self.exact } else { &self.clear };
+        // the world stays the same along one motion: the certificates of its earlier
+        // segments carry over (the plan's validation does the same)
+        let mut certificates = motion::world::PairCertificates::default();
         for (i, pair) in path.joints.windows(2).enumerate() {
-            let c = world.check_motion(&pair[0], &pair[1], resolution)?;
-            if let Some(c) = c.collision {
+            if world.certify_path(&mut certificates, &path.joints, i)? {
+                // every state of the segment proven free, pair by pair
+            } else if let Some(c) = world
+                .check_motion(&pair[0], &pair[1], resolution)?
+                .collision
+            {
                 return Err(CheckError::Collision {
                     module: module.to_string(),
                     point,
