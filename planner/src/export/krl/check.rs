@@ -467,15 +467,12 @@ fn region_free(
         let ba: f64 = (0..6).map(|j| sa[j] * reach[j]).sum();
         let bb: f64 = (0..6).map(|j| sb[j] * reach[j]).sum();
         let bound = ba + bb;
-        if world.in_collision(&q).is_some() {
-            return Ok(false);
-        }
-        if bound <= resolution {
-            continue;
-        }
         // a static pair moves apart by at most the bound, a self pair by twice it; a part
-        // that large is cut without asking (its pairs are rarely that far apart)
-        if bound <= QUERY_BOUND
+        // that large is cut without asking (its pairs are rarely that far apart). Proven so,
+        // its centre is free too (every pair more than a resolution beyond its clearance):
+        // the collision test is only needed where the distances do not prove the part.
+        if bound > resolution
+            && bound <= QUERY_BOUND
             && world
                 .closest_pairs(&q, 2.0 * bound + max_clearance)?
                 .iter()
@@ -484,6 +481,12 @@ fn region_free(
                     d.distance - d.clearance > k * bound
                 })
         {
+            continue;
+        }
+        if world.in_collision(&q).is_some() {
+            return Ok(false);
+        }
+        if bound <= resolution {
             continue;
         }
         if ba >= bb {
