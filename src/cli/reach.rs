@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::modes::TaskCostsArg;
 use super::output::Out;
 use planner::cell::Cell;
 use planner::feasibility::TaskCosts;
@@ -20,7 +21,7 @@ pub struct Args {
     /// Print the result as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Map a grid of layouts: `x=MIN:MAX:STEP,y=MIN:MAX:STEP` \[m\], base frame.
+    /// Map a grid of layouts: `x=MIN:MAX:STEP,y=MIN:MAX:STEP` [m], base frame.
     #[arg(long, value_name = "GRID")]
     pub sweep: Option<String>,
     /// With `--sweep`: move only this bar (1 … 3); without, the whole row moves (with the table).
@@ -41,8 +42,8 @@ pub struct Args {
     pub cycle_time: bool,
     /// With `--cycle-time`: whose plan is timed: `moves` (fewest moves, `tamp plan`'s default)
     /// or `time` (the plan of `tamp plan --task-costs time`, motion in the loop).
-    #[arg(long, value_name = "COSTS", value_parser = ["moves", "time"])]
-    pub task_costs: Option<String>,
+    #[arg(long, value_name = "COSTS", value_enum)]
+    pub task_costs: Option<TaskCostsArg>,
     /// With `--sweep --cycle-time`: where to write the cycle-time heat map
     /// [default: reach-sweep-cycle-time.svg].
     #[arg(long, value_name = "PATH")]
@@ -65,8 +66,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let robot = reach::robot_for_cell(&cell)?;
     if let (false, Some(costs)) = (args.cycle_time, &args.task_costs) {
         anyhow::bail!(
-            "--task-costs {costs} needs --cycle-time: it chooses the plan whose cycle time is \
-             predicted"
+            "--task-costs {} needs --cycle-time: it chooses the plan whose cycle time is \
+             predicted",
+            super::modes::name(costs)
         );
     }
     if let (true, Some(path)) = (!args.cycle_time || args.sweep.is_none(), &args.cycle_svg) {
@@ -76,12 +78,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     let options = ReachOptions {
-        cycle_time: args.cycle_time.then_some(match args.task_costs.as_deref() {
-            Some("time") => TaskCosts::Time,
-            _ => TaskCosts::Moves,
-        }),
+        cycle_time: args
+            .cycle_time
+            .then_some(args.task_costs.map_or(TaskCosts::Moves, TaskCosts::from)),
         ..ReachOptions::default()
     };
+    if cell.is_stacking() {
+        return places_reach(&args, &cell, &robot);
+    }
     match &args.sweep {
         Some(grid) => run_sweep(&args, grid, &cell, &robot, &options),
         None => {
@@ -395,4 +399,73 @@ fn print_sweep_cycle_times(
         Some((None, Some(e))) => outln!(out, "the cell as given: no cycle time: {e}"),
         _ => outln!(out, "the cell as given: not workable"),
     }
+}
+
+/// `tamp reach` on a stacking cell: every place's poses (`planner::reach::places`). Exit 1 when
+/// a place is not workable.
+fn places_reach(args: &Args, cell: &Cell, robot: &robots::Robot) -> anyhow::Result<ExitCode> {
+    if args.sweep.is_some() || args.bar.is_some() || args.cycle_time {
+        return Err(planner::cell::CellError::Stacking {
+            subject: "tamp reach on a stacking cell".into(),
+            message: "--sweep, --bar and --cycle-time work on a Hanoi cell's bars; a stacking cell's places are checked one by one (tamp plan checks every motion)".into(),
+        }
+        .into());
+    }
+    let verdicts = reach::places::check_places(cell, robot);
+    let workable = verdicts.iter().all(|v| v.workable);
+    let mut out = Out::new();
+    if args.json {
+        let value = serde_json::json!({ "workable": workable, "places": verdicts });
+        outln!(out, "{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        outln!(
+            out,
+            "robot {}, {} parts on {} places, TCP heights in mm",
+            robot.name,
+            cell.parts.len(),
+            cell.places.len()
+        );
+        for v in &verdicts {
+            outln!(
+                out,
+                "place {} at x {:.3} m, y {:.3} m, z {:.3} m: {}",
+                v.place,
+                v.position[0],
+                v.position[1],
+                v.position[2],
+                if v.workable {
+                    "workable"
+                } else {
+                    "NOT workable"
+                }
+            );
+            for p in &v.poses {
+                outln!(
+                    out,
+                    "  {:<13} z {:7.1}  {} IK solutions{}",
+                    p.pose,
+                    p.z * 1e3,
+                    p.solutions,
+                    p.failure
+                        .as_ref()
+                        .map_or(String::new(), |f| format!(": {f}"))
+                );
+            }
+        }
+        outln!(
+            out,
+            "{}",
+            if workable {
+                "every place workable"
+            } else {
+                "NOT workable"
+            }
+        );
+    }
+    out.finish()?;
+    Ok(if workable {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }

@@ -35,6 +35,20 @@ pub struct Cell {
     /// by default.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<SpeedZoneSpec>,
+    /// A stacking cell's places (pegs, flat fixtures or bins, slots), each with its pose; when
+    /// given, `bars` and `discs` are not used and `parts` and `task` are needed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub places: Vec<super::PlaceSpec>,
+    /// A stacking cell's parts (rings, cubes, boxes, cylinders).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<super::PartSpec>,
+    /// A stacking cell's task: `initial` (each place's stack, bottom first), `goal` (`stacks`:
+    /// exact stacks; `at`: parts at places in any order) and `rules` (`rest`: `any`,
+    /// `smaller_on_larger`, `not_larger_on_smaller` or `{ table = [{ part, on }] }`; `before`:
+    /// `[{ first, then }]`; `never`: `[{ part, place }]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<serde_json::Value>")]
+    pub task: Option<task::stacking::TaskSection>,
     /// The KRL program: name, HOME, gripper I/O, modules, approximation, payload.
     #[serde(default)]
     pub krl: crate::export::krl::settings::KrlSettings,
@@ -210,7 +224,7 @@ pub enum DiscShape {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Discs {
-    /// How many (1 … 12).
+    /// How many (1 … 13, the most the task layer can learn).
     pub count: usize,
     /// Rings or cubes.
     pub shape: DiscShape,
