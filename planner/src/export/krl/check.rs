@@ -21,7 +21,9 @@
 //!
 //! What is checked: every PTP in the world with the cell's clearances; every LIN in the world
 //! the plan's own validation uses (no clearances: the fingers reach around the disc at the
-//! grasp); every corner region with the clearances, the carried disc attached (the carried
+//! grasp); each segment of a motion as the plan's validation does (`certify_path`: pair by
+//! pair every state proven free by a margin measured at an earlier point of the same motion
+//! or by a swept proof, else `check_motion` at `motion.check_resolution`); every corner region with the clearances, the carried disc attached (the carried
 //! disc with `clearances.carried`). A region is proven free by subdivision: at the centre
 //! of a part of it, every pair is further apart than its clearance plus twice the bound on
 //! how far any point moves within the part (each axis' spread times its reach), or the part
@@ -250,9 +252,16 @@ impl<'a> Worlds<'a> {
         least: &mut (f64, (String, String)),
     ) -> Result<(), CheckError> {
         let world = if path.lin { &self.exact } else { &self.clear };
+        // the world stays the same along one motion: the certificates of its earlier
+        // segments carry over (the plan's validation does the same)
+        let mut certificates = motion::world::PairCertificates::default();
         for (i, pair) in path.joints.windows(2).enumerate() {
-            let c = world.check_motion(&pair[0], &pair[1], resolution)?;
-            if let Some(c) = c.collision {
+            if world.certify_path(&mut certificates, &path.joints, i)? {
+                // every state of the segment proven free, pair by pair
+            } else if let Some(c) = world
+                .check_motion(&pair[0], &pair[1], resolution)?
+                .collision
+            {
                 return Err(CheckError::Collision {
                     module: module.to_string(),
                     point,
@@ -469,15 +478,12 @@ fn region_free(
         let ba: f64 = (0..6).map(|j| sa[j] * reach[j]).sum();
         let bb: f64 = (0..6).map(|j| sb[j] * reach[j]).sum();
         let bound = ba + bb;
-        if world.in_collision(&q).is_some() {
-            return Ok(false);
-        }
-        if bound <= resolution {
-            continue;
-        }
         // a static pair moves apart by at most the bound, a self pair by twice it; a part
-        // that large is cut without asking (its pairs are rarely that far apart)
-        if bound <= QUERY_BOUND
+        // that large is cut without asking (its pairs are rarely that far apart). Proven so,
+        // its centre is free too (every pair more than a resolution beyond its clearance):
+        // the collision test is only needed where the distances do not prove the part.
+        if bound > resolution
+            && bound <= QUERY_BOUND
             && world
                 .closest_pairs(&q, 2.0 * bound + max_clearance)?
                 .iter()
@@ -486,6 +492,12 @@ fn region_free(
                     d.distance - d.clearance > k * bound
                 })
         {
+            continue;
+        }
+        if world.in_collision(&q).is_some() {
+            return Ok(false);
+        }
+        if bound <= resolution {
             continue;
         }
         if ba >= bb {
