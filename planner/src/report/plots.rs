@@ -349,8 +349,8 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
             y(0.0)
         );
     }
-    let yticks = value_ticks(lo, hi, 180.0 / std::f64::consts::PI, "deg", &y)
-        + &value_ticks(lo, hi, 1.0, "rad", &y);
+    let yticks = value_ticks(lo, hi, 180.0 / std::f64::consts::PI, "deg", y)
+        + &value_ticks(lo, hi, 1.0, "rad", y);
     finish_plot(&mut out, input, &yticks, value, x, y);
     out
 }
@@ -417,7 +417,7 @@ fn tcp_plot(input: &ReportInput) -> String {
             tick(z.max_speed)
         );
     }
-    let yticks = value_ticks(0.0, hi, 1.0, "ms", &y);
+    let yticks = value_ticks(0.0, hi, 1.0, "ms", y);
     finish_plot(&mut out, input, &yticks, speed, x, y);
     out
 }
