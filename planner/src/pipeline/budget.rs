@@ -1,8 +1,9 @@
 //! The size of a plan, estimated before any work and bounded: the samples it writes.
 //!
-//! Budget: [`MAX_SAMPLES`] samples (at the default 4 ms, 2.2 hours of motion). A sample takes
-//! 200 B in memory and about 0.6 kB in `trajectory.json` and `trajectory.csv`, so the
-//! budget bounds the samples to about 0.4 GB in memory and 1.2 GB of files. Before any work
+//! Budget: [`MAX_SAMPLES`] samples (at the default 4 ms, 6.7 hours of motion: the default cell
+//! with 13 discs fits, 12 discs take 2.7·10⁶). A sample takes 200 B in memory and about
+//! 0.6 kB in `trajectory.json` and `trajectory.csv`, so the budget bounds the samples to about
+//! 1.2 GB in memory and 3.6 GB of files. Before any work
 //! the cycle time is bounded from below by what every plan of the cell must do: at least
 //! 2ⁿ − 1 moves for n discs, each with two gripper dwells and four approach or retreat lines
 //! of at least `motion.approach_height` at most `motion.line_speed`. After the timing, the
@@ -14,7 +15,7 @@ use super::PlanError;
 use crate::cell::Cell;
 
 /// Most samples one plan writes.
-pub const MAX_SAMPLES: usize = 2_000_000;
+pub const MAX_SAMPLES: usize = 6_000_000;
 
 /// A lower bound of the cycle time of any plan of `cell` \[s\] (see the module docs).
 pub fn cycle_time_lower_bound(cell: &Cell) -> f64 {
