@@ -58,16 +58,31 @@ def test_default_plan_has_the_samples_tamp_plan_writes_bit_for_bit(default_plan,
     assert summary.pop("planning_time") > 0 and "planning_time" not in written["summary"]
     stages = summary.pop("stages")
     assert stages and all(s["seconds"] >= 0 for s in stages) and "stages" not in written["summary"]
-    assert summary == written["summary"]
+    # the KRL program's own figures are known once it is written and checked (tamp plan does)
+    written_summary = dict(written["summary"])
+    krl = written_summary.pop("krl")
+    assert krl["corners_approximated"] >= 0 and krl["least_clearance"] > 0
+    assert summary == written_summary
 
 
 def test_plan_write_writes_the_files_of_tamp_plan(default_plan, tmp_path):
     default_plan.write(tmp_path / "out")
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    # the four files and tamp's manifest of them
-    assert names == [".tamp-manifest", "HANOI.dat", "HANOI.src", "trajectory.csv", "trajectory.json"]
-    text = (tmp_path / "out" / "trajectory.json").read_text()
-    assert text == default_plan.to_json()
+    # the files of tamp plan (the KRL main program and its module) and tamp's manifest of them
+    assert names == [
+        ".tamp-manifest",
+        "HANOI.dat",
+        "HANOI.src",
+        "HANOI_M01.dat",
+        "HANOI_M01.src",
+        "trajectory.csv",
+        "trajectory.json",
+    ]
+    written = json.loads((tmp_path / "out" / "trajectory.json").read_text())
+    # the same file as to_json(), plus the written KRL program's own figures
+    assert "krl" not in json.loads(default_plan.to_json())["summary"]
+    assert written["summary"].pop("krl")["corners_approximated"] >= 0
+    assert written == json.loads(default_plan.to_json())
     rows = (tmp_path / "out" / "trajectory.csv").read_text().splitlines()
     assert len(rows) == len(default_plan) + 1
 
