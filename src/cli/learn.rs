@@ -291,22 +291,7 @@ fn report_hanoi(
             "tamp learn: {} discs, bar {} -> bar {}, gamma {}, alpha {}, seed {}",
             spec.discs, spec.start_bar, spec.goal_bar, options.gamma, options.alpha, options.seed
         )?;
-        writeln!(
-            out,
-            "learning: {} states, {} episodes, {} steps, {} pairs tried ({:?}) in {}",
-            l.states,
-            l.episodes,
-            l.steps,
-            l.tried_pairs,
-            l.status,
-            seconds(l.seconds)
-        )?;
-        writeln!(
-            out,
-            "post-optimisation ({:?}): {}",
-            solution.post.method,
-            seconds(solution.post.seconds)
-        )?;
+        learning_lines(&mut out, l, &solution.post)?;
         let optimised = solution.optimised_moves();
         let before = match &solution.learned {
             Ok(sequence) => format!("{} learned", sequence.len() - 1),
@@ -353,6 +338,31 @@ fn bar_update(pb: &ProgressBar, p: &task::Progress) {
         "{} states, {} episodes, {} steps",
         p.states, p.episodes, p.steps
     ));
+}
+
+/// The two lines every text report of `tamp learn` gives: the learning and the
+/// post-optimisation.
+pub(crate) fn learning_lines(
+    out: &mut String,
+    l: &task::LearnReport,
+    post: &task::PostReport,
+) -> std::fmt::Result {
+    writeln!(
+        out,
+        "learning: {} states, {} episodes, {} steps, {} pairs tried ({:?}) in {}",
+        l.states,
+        l.episodes,
+        l.steps,
+        l.tried_pairs,
+        l.status,
+        seconds(l.seconds)
+    )?;
+    writeln!(
+        out,
+        "post-optimisation ({:?}): {}",
+        post.method,
+        seconds(post.seconds)
+    )
 }
 
 pub(crate) fn seconds(s: f64) -> String {

@@ -11,7 +11,7 @@ use serde::Serialize;
 use task::stacking::{breadth_first, Search};
 use task::LearnOptions;
 
-use super::learn::{seconds, write_out, Args};
+use super::learn::{learning_lines, write_out, Args};
 
 /// Arrangements searched at most for the fewest moves printed next to the plan.
 const SEARCH_LIMIT: usize = 2_000_000;
@@ -107,22 +107,7 @@ pub(crate) fn run(args: &Args, options: &LearnOptions) -> anyhow::Result<ExitCod
             options.alpha,
             options.seed
         )?;
-        writeln!(
-            out,
-            "learning: {} states, {} episodes, {} steps, {} pairs tried ({:?}) in {}",
-            l.states,
-            l.episodes,
-            l.steps,
-            l.tried_pairs,
-            l.status,
-            seconds(l.seconds)
-        )?;
-        writeln!(
-            out,
-            "post-optimisation ({:?}): {}",
-            solution.learned.post.method,
-            seconds(solution.learned.post.seconds)
-        )?;
+        learning_lines(&mut out, l, &solution.learned.post)?;
         let fewest = optimal.map_or("not searched: too many arrangements".to_owned(), |n| {
             n.to_string()
         });
