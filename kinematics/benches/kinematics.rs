@@ -80,7 +80,18 @@ fn cpu_per_call(n: usize, mut f: impl FnMut(usize)) -> Option<f64> {
     Some(rounds[5])
 }
 
-fn benches(c: &mut Criterion) {
+/// The robots and the 1024 configurations and poses every benchmark uses.
+struct Data {
+    chain: Chain,
+    tool: Isometry3<f64>,
+    opw: Opw,
+    rs: OPWKinematics,
+    qs: Vec<Joints>,
+    poses: Vec<Isometry3<f64>>,
+    rs_poses: Vec<Pose>,
+}
+
+fn data() -> Data {
     let chain = Chain::from_urdf_str(AGILUS, "base_link", "tool0").unwrap();
     let tool = Isometry3::from(Translation3::new(0.0, 0.0, 0.11));
     let opw = Opw::kuka_kr6_r900_sixx();
@@ -89,6 +100,28 @@ fn benches(c: &mut Criterion) {
     let poses: Vec<Isometry3<f64>> = qs.iter().map(|q| chain.forward(q)).collect();
     let rs_poses: Vec<Pose> = poses.iter().map(to_pose).collect();
 
+    Data {
+        chain,
+        tool,
+        opw,
+        rs,
+        qs,
+        poses,
+        rs_poses,
+    }
+}
+
+/// Checks that both libraries agree and prints the solution counts and CPU times per call.
+fn compare(d: &Data) {
+    let Data {
+        chain,
+        tool,
+        opw,
+        rs,
+        qs,
+        poses,
+        rs_poses,
+    } = d;
     // Both libraries agree on the forward kinematics with these parameters.
     for q in qs.iter().take(50) {
         let a = chain.forward(q);
@@ -126,7 +159,19 @@ fn benches(c: &mut Criterion) {
             ik / rs_ik
         );
     }
+}
 
+/// Forward kinematics and analytic IK with all solutions, ours and rs-opw-kinematics.
+fn analytic(c: &mut Criterion, d: &Data) {
+    let Data {
+        chain,
+        tool,
+        opw,
+        rs,
+        qs,
+        poses,
+        rs_poses,
+    } = d;
     let mut g = c.benchmark_group("fk");
     let mut i = 0;
     g.bench_function("chain_to_tcp", |b| {
@@ -177,7 +222,12 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
+}
 
+/// Numeric IK from HOME: the median over poses, then the criterion figure.
+fn numeric(c: &mut Criterion, d: &Data) {
+    let Data { chain, poses, .. } = d;
+    let mut i = 0;
     // The median over poses of one numeric IK call, from HOME.
     let options = NumericIkOptions::default();
     let mut times: Vec<f64> = Vec::with_capacity(1000);
@@ -208,6 +258,13 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let d = data();
+    compare(&d);
+    analytic(c, &d);
+    numeric(c, &d);
 }
 
 criterion_group!(kinematics_benches, benches);

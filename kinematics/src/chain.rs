@@ -95,6 +95,86 @@ fn rpy_rotation(rpy: [f64; 3]) -> UnitQuaternion<f64> {
     UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2])
 }
 
+/// The indices of the URDF joints from `base_link` down to `tip_link`, in that order; refuses
+/// unknown links, dangling joints, links with several parents, cycles, and a tip not below the
+/// base.
+fn serial_path(
+    robot: &urdf_rs::Robot,
+    base_link: &str,
+    tip_link: &str,
+) -> Result<Vec<usize>, KinematicsError> {
+    let links: BTreeMap<&str, ()> = robot.links.iter().map(|l| (l.name.as_str(), ())).collect();
+    let known = || {
+        robot
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for link in [base_link, tip_link] {
+        if !links.contains_key(link) {
+            return Err(KinematicsError::UnknownLink {
+                link: link.to_string(),
+                known: known(),
+            });
+        }
+    }
+    // Parent joint of every link; refuse loops.
+    let mut parent_of: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
+    for (i, j) in robot.joints.iter().enumerate() {
+        for link in [&j.parent.link, &j.child.link] {
+            if !links.contains_key(link.as_str()) {
+                return Err(KinematicsError::DanglingJoint {
+                    joint: j.name.clone(),
+                    link: link.clone(),
+                });
+            }
+        }
+        parent_of.entry(j.child.link.as_str()).or_default().push(i);
+    }
+    for (link, js) in &parent_of {
+        if js.len() > 1 {
+            return Err(KinematicsError::Loop {
+                link: link.to_string(),
+                parents: js.len(),
+                joints: js
+                    .iter()
+                    .map(|&i| robot.joints[i].name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            });
+        }
+    }
+    crate::urdf_checks::no_cycles(&robot)?;
+    // Walk up from the tip to the base.
+    let mut path = Vec::new();
+    let mut link = tip_link;
+    let mut steps = 0;
+    while link != base_link {
+        let Some(js) = parent_of.get(link) else {
+            return Err(KinematicsError::NotSerial {
+                base: base_link.to_string(),
+                tip: tip_link.to_string(),
+            });
+        };
+        let j = js[0];
+        path.push(j);
+        link = robot.joints[j].parent.link.as_str();
+        steps += 1;
+        if steps > robot.joints.len() {
+            // A cycle through parents: only possible without a root.
+            return Err(KinematicsError::Loop {
+                link: link.to_string(),
+                parents: 1,
+                joints: robot.joints[j].name.clone(),
+            });
+        }
+    }
+    path.reverse();
+    Ok(path)
+}
+
 impl Chain {
     /// Loads the chain from `base_link` to `tip_link` out of a URDF text.
     ///
@@ -143,206 +223,147 @@ impl Chain {
             message: e.to_string(),
         })?;
         crate::urdf_checks::unique_names(&robot)?;
-        let links: BTreeMap<&str, ()> = robot.links.iter().map(|l| (l.name.as_str(), ())).collect();
-        let known = || {
-            robot
-                .links
-                .iter()
-                .map(|l| l.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
+        let path = serial_path(&robot, base_link, tip_link)?;
+        let mut chain = Chain {
+            joints: Vec::with_capacity(path.len()),
+            ops: Vec::new(),
+            joint_names: Vec::new(),
+            angle_sign: Vec::new(),
+            frame_names: vec![base_link.to_string()],
+            lower: Vec::new(),
+            upper: Vec::new(),
+            velocity: Vec::new(),
         };
-        for link in [base_link, tip_link] {
-            if !links.contains_key(link) {
-                return Err(KinematicsError::UnknownLink {
-                    link: link.to_string(),
-                    known: known(),
-                });
-            }
-        }
-        // Parent joint of every link; refuse loops.
-        let mut parent_of: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
-        for (i, j) in robot.joints.iter().enumerate() {
-            for link in [&j.parent.link, &j.child.link] {
-                if !links.contains_key(link.as_str()) {
-                    return Err(KinematicsError::DanglingJoint {
-                        joint: j.name.clone(),
-                        link: link.clone(),
-                    });
-                }
-            }
-            parent_of.entry(j.child.link.as_str()).or_default().push(i);
-        }
-        for (link, js) in &parent_of {
-            if js.len() > 1 {
-                return Err(KinematicsError::Loop {
-                    link: link.to_string(),
-                    parents: js.len(),
-                    joints: js
-                        .iter()
-                        .map(|&i| robot.joints[i].name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                });
-            }
-        }
-        crate::urdf_checks::no_cycles(&robot)?;
-        // Walk up from the tip to the base.
-        let mut path = Vec::new();
-        let mut link = tip_link;
-        let mut steps = 0;
-        while link != base_link {
-            let Some(js) = parent_of.get(link) else {
-                return Err(KinematicsError::NotSerial {
-                    base: base_link.to_string(),
-                    tip: tip_link.to_string(),
-                });
-            };
-            let j = js[0];
-            path.push(j);
-            link = robot.joints[j].parent.link.as_str();
-            steps += 1;
-            if steps > robot.joints.len() {
-                // A cycle through parents: only possible without a root.
-                return Err(KinematicsError::Loop {
-                    link: link.to_string(),
-                    parents: 1,
-                    joints: robot.joints[j].name.clone(),
-                });
-            }
-        }
-        path.reverse();
-
-        let mut joints = Vec::with_capacity(path.len());
-        let mut ops = Vec::new();
-        let mut joint_names = Vec::new();
-        let mut angle_sign = Vec::new();
-        let mut frame_names = vec![base_link.to_string()];
-        let (mut lower, mut upper, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
         for &i in &path {
-            let j = &robot.joints[i];
-            if let Some(m) = &j.mimic {
-                return Err(KinematicsError::MimicJoint {
-                    joint: j.name.clone(),
-                    mimicked: m.joint.clone(),
-                });
-            }
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                    JointKind::Revolute
-                }
-                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-                urdf_rs::JointType::Fixed => JointKind::Fixed,
-                ref other => {
-                    return Err(KinematicsError::UnsupportedJoint {
-                        joint: j.name.clone(),
-                        kind: format!("{other:?}").to_lowercase(),
-                    })
-                }
-            };
-            crate::urdf_checks::origin_in_range(j)?;
-            let rot = rpy_rotation(j.origin.rpy.0);
-            let origin =
-                Isometry3::from_parts(Translation3::from(Vector3::from(j.origin.xyz.0)), rot);
-            let mut axis = Vector3::from(j.axis.xyz.0);
-            let mut principal = None;
-            if kind != JointKind::Fixed {
-                let n = axis.norm();
-                if !n.is_finite() || n < 1e-12 {
-                    return Err(KinematicsError::InvalidAxis {
-                        joint: j.name.clone(),
-                        axis: j.axis.xyz.0,
-                    });
-                }
-                axis /= n;
-                for k in 0..3 {
-                    if (axis[k].abs() - 1.0).abs() < 1e-15 {
-                        let sign = axis[k].signum();
-                        axis = Vector3::zeros();
-                        axis[k] = sign;
-                        principal = Some((k, sign));
-                        break;
-                    }
-                }
-                let continuous = j.joint_type == urdf_rs::JointType::Continuous;
-                if !continuous {
-                    crate::urdf_checks::limit_in_range(j, kind == JointKind::Prismatic)?;
-                }
-                let (lo, hi) = if continuous {
-                    (f64::NEG_INFINITY, f64::INFINITY)
-                } else {
-                    (j.limit.lower, j.limit.upper)
-                };
-                if lo.is_nan() || hi.is_nan() {
-                    return Err(KinematicsError::NonFiniteUrdfValue {
-                        joint: j.name.clone(),
-                        field: "limit",
-                        value: f64::NAN,
-                    });
-                }
-                if lo >= hi {
-                    return Err(KinematicsError::InvertedLimits {
-                        joint: j.name.clone(),
-                        lower: lo,
-                        upper: hi,
-                    });
-                }
-                joint_names.push(j.name.clone());
-                angle_sign.push(match (kind, principal) {
-                    (JointKind::Prismatic, _) => 1.0,
-                    (_, Some((_, sign))) => 0.5 * sign,
-                    (_, None) => 0.5,
-                });
-                lower.push(lo);
-                upper.push(hi);
-                velocity.push(
-                    if continuous
-                        && j.limit.velocity.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
-                    {
-                        // A continuous joint's tag may be missing: no URDF speed (the sidecar
-                        // gives one or the robot is refused).
-                        f64::INFINITY
-                    } else {
-                        j.limit.velocity
-                    },
-                );
-            }
-            let v = j.origin.xyz.0;
-            let nonzero: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
-            match nonzero[..] {
-                [] => {}
-                [k] => ops.push(Op::Shift(k, v[k])),
-                _ => ops.push(Op::Translate(Vector3::from(v))),
-            }
-            if j.origin.rpy.0 != [0.0; 3] {
-                ops.push(Op::Rotate(rot.into_inner()));
-            }
-            match (kind, principal) {
-                (JointKind::Fixed, _) => {}
-                (JointKind::Prismatic, _) => ops.push(Op::Slide(axis)),
-                (JointKind::Revolute, Some((k, _))) => ops.push(Op::Turn(k)),
-                (JointKind::Revolute, None) => ops.push(Op::TurnGeneral(axis)),
-            }
-            ops.push(Op::Frame);
-            frame_names.push(j.child.link.clone());
-            joints.push(ChainJoint {
-                name: j.name.clone(),
-                child: j.child.link.clone(),
-                kind,
-                origin,
-                axis,
+            chain.push_joint(&robot.joints[i])?;
+        }
+        Ok(chain)
+    }
+
+    /// Appends URDF joint `j` (the next one from the base) to the chain: its kind, origin,
+    /// axis and limits checked, its forward-kinematics ops compiled.
+    fn push_joint(&mut self, j: &urdf_rs::Joint) -> Result<(), KinematicsError> {
+        if let Some(m) = &j.mimic {
+            return Err(KinematicsError::MimicJoint {
+                joint: j.name.clone(),
+                mimicked: m.joint.clone(),
             });
         }
-        Ok(Chain {
-            joints,
-            ops,
-            joint_names,
-            angle_sign,
-            frame_names,
-            lower,
-            upper,
-            velocity,
-        })
+        let kind = match j.joint_type {
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
+            urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+            urdf_rs::JointType::Fixed => JointKind::Fixed,
+            ref other => {
+                return Err(KinematicsError::UnsupportedJoint {
+                    joint: j.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                })
+            }
+        };
+        crate::urdf_checks::origin_in_range(j)?;
+        let rot = rpy_rotation(j.origin.rpy.0);
+        let origin = Isometry3::from_parts(Translation3::from(Vector3::from(j.origin.xyz.0)), rot);
+        let (axis, principal) = match kind {
+            JointKind::Fixed => (Vector3::from(j.axis.xyz.0), None),
+            _ => self.push_moving(j, kind)?,
+        };
+        let v = j.origin.xyz.0;
+        let nonzero: Vec<usize> = (0..3).filter(|&k| v[k] != 0.0).collect();
+        match nonzero[..] {
+            [] => {}
+            [k] => self.ops.push(Op::Shift(k, v[k])),
+            _ => self.ops.push(Op::Translate(Vector3::from(v))),
+        }
+        if j.origin.rpy.0 != [0.0; 3] {
+            self.ops.push(Op::Rotate(rot.into_inner()));
+        }
+        match (kind, principal) {
+            (JointKind::Fixed, _) => {}
+            (JointKind::Prismatic, _) => self.ops.push(Op::Slide(axis)),
+            (JointKind::Revolute, Some((k, _))) => self.ops.push(Op::Turn(k)),
+            (JointKind::Revolute, None) => self.ops.push(Op::TurnGeneral(axis)),
+        }
+        self.ops.push(Op::Frame);
+        self.frame_names.push(j.child.link.clone());
+        self.joints.push(ChainJoint {
+            name: j.name.clone(),
+            child: j.child.link.clone(),
+            kind,
+            origin,
+            axis,
+        });
+        Ok(())
+    }
+
+    /// Records moving joint `j`'s name, angle sign and limits; returns its unit axis and, for
+    /// an axis along ±x, ±y or ±z, which one and its sign.
+    #[allow(clippy::type_complexity)]
+    fn push_moving(
+        &mut self,
+        j: &urdf_rs::Joint,
+        kind: JointKind,
+    ) -> Result<(Vector3<f64>, Option<(usize, f64)>), KinematicsError> {
+        let mut axis = Vector3::from(j.axis.xyz.0);
+        let mut principal = None;
+        let n = axis.norm();
+        if !n.is_finite() || n < 1e-12 {
+            return Err(KinematicsError::InvalidAxis {
+                joint: j.name.clone(),
+                axis: j.axis.xyz.0,
+            });
+        }
+        axis /= n;
+        for k in 0..3 {
+            if (axis[k].abs() - 1.0).abs() < 1e-15 {
+                let sign = axis[k].signum();
+                axis = Vector3::zeros();
+                axis[k] = sign;
+                principal = Some((k, sign));
+                break;
+            }
+        }
+        let continuous = j.joint_type == urdf_rs::JointType::Continuous;
+        if !continuous {
+            crate::urdf_checks::limit_in_range(j, kind == JointKind::Prismatic)?;
+        }
+        let (lo, hi) = if continuous {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (j.limit.lower, j.limit.upper)
+        };
+        if lo.is_nan() || hi.is_nan() {
+            return Err(KinematicsError::NonFiniteUrdfValue {
+                joint: j.name.clone(),
+                field: "limit",
+                value: f64::NAN,
+            });
+        }
+        if lo >= hi {
+            return Err(KinematicsError::InvertedLimits {
+                joint: j.name.clone(),
+                lower: lo,
+                upper: hi,
+            });
+        }
+        self.joint_names.push(j.name.clone());
+        self.angle_sign.push(match (kind, principal) {
+            (JointKind::Prismatic, _) => 1.0,
+            (_, Some((_, sign))) => 0.5 * sign,
+            (_, None) => 0.5,
+        });
+        self.lower.push(lo);
+        self.upper.push(hi);
+        self.velocity.push(
+            if continuous && j.limit.velocity.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
+            {
+                // A continuous joint's tag may be missing: no URDF speed (the sidecar gives
+                // one or the robot is refused).
+                f64::INFINITY
+            } else {
+                j.limit.velocity
+            },
+        );
+        Ok((axis, principal))
     }
 
     /// The number of moving joints.

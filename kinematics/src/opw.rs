@@ -232,6 +232,37 @@ const ACOS_SLACK: f64 = 1e-10;
 /// FK-check threshold: a branch whose forward kinematics misses by more is dropped.
 const FK_CHECK: f64 = 1e-6;
 
+/// The arm's candidates for one wrist centre ([`Opw::arms`]).
+struct Arms {
+    /// θ1 for the front and the back branch.
+    theta1: [f64; 2],
+    /// The wrist centre is on the A1 axis.
+    shoulder: bool,
+    /// A3 with the arm stretched, for Status bit 1.
+    phi3: f64,
+    /// Candidate (θ1, θ2, θ3, branch bits, elbow singular).
+    arms: [(f64, f64, f64, u8, bool); 4],
+    /// How many of `arms` hold.
+    n_arms: usize,
+    /// When none: how far the wrist centre is out of reach \[m\].
+    best_miss: f64,
+}
+
+/// The wrist of one arm candidate ([`Opw::wrist`]).
+struct Wrist {
+    t4: f64,
+    t5: f64,
+    t6: f64,
+    /// θ5 is near 0.
+    wrist: bool,
+    /// The wrist centre is behind A1.
+    overhead: bool,
+    /// Position error of the forward kinematics \[m\].
+    error_m: f64,
+    /// Rotation error of the forward kinematics \[rad\].
+    error_rad: f64,
+}
+
 impl Opw {
     /// The OPW parameters of the KUKA KR 6 R900 sixx (Agilus), output frame tool0, with its
     /// joint limits.
@@ -395,8 +426,80 @@ impl Opw {
         let r: Matrix3<f64> = *pose.rotation.to_rotation_matrix().matrix();
         let zt = r.column(2).into_owned();
         let c = t - zt * self.c4;
-        let (cx, cy, cz) = (c.x, c.y, c.z);
+        let Arms {
+            theta1,
+            shoulder,
+            phi3,
+            arms,
+            n_arms,
+            best_miss,
+        } = self.arms(&c);
+        if n_arms == 0 {
+            out.unreachable = Some(Unreachable::OutOfReach { by_m: best_miss });
+            return out;
+        }
 
+        let mut nearest_violation: Option<(f64, Unreachable)> = None;
+        // θ1 takes one value per front/back pair of arms: its sine and cosine once each.
+        let sc1 = sin_cos2(theta1[0], theta1[1]);
+        for &(t1, t2, t3, branch, elbow) in &arms[..n_arms] {
+            let (s1, c1) = sc1[usize::from(branch >> 2)];
+            let Some(Wrist {
+                t4,
+                t5,
+                t6,
+                wrist,
+                overhead,
+                error_m,
+                error_rad,
+            }) = self.wrist(t2, t3, s1, c1, &r, &t, &c, near)
+            else {
+                continue;
+            };
+            let sing = Singularities {
+                wrist,
+                shoulder,
+                elbow,
+            };
+            // The wrist flip (θ4 + π, −θ5, θ6 + π) is the same rotation: Rz(θ4 + π) Ry(−θ5)
+            // Rz(θ6 + π) has the sines and cosines (−s4, −c4), (−s5, c5), (−s6, −c6), whose
+            // products in zyz are those above, bit for bit, so its forward kinematics and errors
+            // are those of the unflipped solution.
+            for flip in 0..2u8 {
+                let theta = if flip == 0 {
+                    [t1, t2, t3, t4, t5, t6]
+                } else {
+                    [t1, t2, t3, t4 + PI, -t5, t6 + PI]
+                };
+                let mut joints = [0.0; 6];
+                for i in 0..6 {
+                    joints[i] =
+                        wrap((theta[i] + self.offsets[i]) * self.sign_corrections[i] as f64);
+                }
+                self.push_copies(
+                    &joints,
+                    branch | flip,
+                    sing,
+                    error_m,
+                    error_rad,
+                    overhead,
+                    phi3,
+                    &mut out,
+                    &mut nearest_violation,
+                );
+            }
+        }
+        if out.solutions.is_empty() {
+            out.unreachable = nearest_violation.map(|(_, u)| u);
+        }
+        out
+    }
+
+    /// The arm's candidate (θ1, θ2, θ3) triples for wrist centre `c`: up to four, with their
+    /// branch bits and elbow flag, or none and how far out of reach `c` is.
+    #[inline(always)]
+    fn arms(&self, c: &Vector3<f64>) -> Arms {
+        let (cx, cy, cz) = (c.x, c.y, c.z);
         let rxy2 = cx * cx + cy * cy;
         let nx1 = (rxy2 - self.b * self.b).max(0.0).sqrt() - self.a1;
         let tmp1 = atan2(cy, cx);
@@ -444,102 +547,90 @@ impl Opw {
             }
             n_arms += 2;
         }
-        if n_arms == 0 {
-            out.unreachable = Some(Unreachable::OutOfReach { by_m: best_miss });
-            return out;
+        Arms {
+            theta1,
+            shoulder,
+            phi3,
+            arms,
+            n_arms,
+            best_miss,
         }
+    }
 
-        let mut nearest_violation: Option<(f64, Unreachable)> = None;
-        // θ1 takes one value per front/back pair of arms: its sine and cosine once each.
-        let sc1 = sin_cos2(theta1[0], theta1[1]);
-        for &(t1, t2, t3, branch, elbow) in &arms[..n_arms] {
-            let (s1, c1) = sc1[usize::from(branch >> 2)];
-            let [(s23, c23), (s2, c2)] = sin_cos2(t2 + t3, t2);
-            let r0c = Matrix3::new(
-                c1 * c23,
-                -s1,
-                c1 * s23,
-                s1 * c23,
-                c1,
-                s1 * s23,
-                -s23,
-                0.0,
-                c23,
-            );
-            let rce = r0c.transpose() * r;
-            // Forward kinematics of the arm part: the wrist centre from θ1, θ2, θ3.
-            // κ sin(θ2 + θ3 + ψ3) = c3 sin(θ2 + θ3) + a2 cos(θ2 + θ3), likewise for the cosine.
-            let cx1 = self.c2 * s2 + (self.c3 * s23 + self.a2 * c23) + self.a1;
-            let cz1 = self.c2 * c2 + (self.c3 * c23 - self.a2 * s23);
-            let c_fk = Vector3::new(
-                cx1 * c1 - self.b * s1,
-                cx1 * s1 + self.b * c1,
-                cz1 + self.c1,
-            );
-            let overhead = c.x * c1 + c.y * s1 < 0.0;
-            let s5 = (rce[(0, 2)].powi(2) + rce[(1, 2)].powi(2)).sqrt();
-            let t5 = atan2(s5, rce[(2, 2)]);
-            let wrist = s5 < SINGULARITY_TOLERANCE;
-            let t4 = if s5 < 1e-9 {
-                // Exactly singular: only θ4 + θ6 matters; keep A4 at the hint or 0.
-                let q4 = near.map_or(0.0, |n| n[3]);
-                q4 * self.sign_corrections[3] as f64 - self.offsets[3]
-            } else {
-                atan2(rce[(1, 2)], rce[(0, 2)])
-            };
-            // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
-            // is poorly conditioned.
-            let [(s4, c4), (s5, c5)] = sin_cos2(t4, t5);
-            // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
-            let m00 = c4 * c5 * rce[(0, 0)] + s4 * c5 * rce[(1, 0)] - s5 * rce[(2, 0)];
-            let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];
-            let t6 = atan2(m10, m00);
-            // Forward kinematics of the whole solution: R = R0c · Rz(θ4) Ry(θ5) Rz(θ6).
-            let (s6, c6) = sin_cos(t6);
-            let fr = r0c * zyz(s4, c4, s5, c5, s6, c6);
-            let fp = c_fk + fr.column(2) * self.c4;
-            let error_m = (fp - t).norm();
-            let error_rad = rotation_error(&fr, &r);
-            if !(error_m < FK_CHECK && error_rad < FK_CHECK) {
-                continue;
-            }
-            let sing = Singularities {
-                wrist,
-                shoulder,
-                elbow,
-            };
-            // The wrist flip (θ4 + π, −θ5, θ6 + π) is the same rotation: Rz(θ4 + π) Ry(−θ5)
-            // Rz(θ6 + π) has the sines and cosines (−s4, −c4), (−s5, c5), (−s6, −c6), whose
-            // products in zyz are those above, bit for bit, so its forward kinematics and errors
-            // are those of the unflipped solution.
-            for flip in 0..2u8 {
-                let theta = if flip == 0 {
-                    [t1, t2, t3, t4, t5, t6]
-                } else {
-                    [t1, t2, t3, t4 + PI, -t5, t6 + PI]
-                };
-                let mut joints = [0.0; 6];
-                for i in 0..6 {
-                    joints[i] =
-                        wrap((theta[i] + self.offsets[i]) * self.sign_corrections[i] as f64);
-                }
-                self.push_copies(
-                    &joints,
-                    branch | flip,
-                    sing,
-                    error_m,
-                    error_rad,
-                    overhead,
-                    phi3,
-                    &mut out,
-                    &mut nearest_violation,
-                );
-            }
+    /// The wrist angles θ4, θ5, θ6 of arm (θ1 from `s1`, `c1`; θ2, θ3) for rotation `r`, and
+    /// the forward-kinematics check of the whole solution against pose (`r`, `t`); `None`
+    /// when the check fails.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn wrist(
+        &self,
+        t2: f64,
+        t3: f64,
+        s1: f64,
+        c1: f64,
+        r: &Matrix3<f64>,
+        t: &Vector3<f64>,
+        c: &Vector3<f64>,
+        near: Option<&Joints>,
+    ) -> Option<Wrist> {
+        let [(s23, c23), (s2, c2)] = sin_cos2(t2 + t3, t2);
+        let r0c = Matrix3::new(
+            c1 * c23,
+            -s1,
+            c1 * s23,
+            s1 * c23,
+            c1,
+            s1 * s23,
+            -s23,
+            0.0,
+            c23,
+        );
+        let rce = r0c.transpose() * r;
+        // Forward kinematics of the arm part: the wrist centre from θ1, θ2, θ3.
+        // κ sin(θ2 + θ3 + ψ3) = c3 sin(θ2 + θ3) + a2 cos(θ2 + θ3), likewise for the cosine.
+        let cx1 = self.c2 * s2 + (self.c3 * s23 + self.a2 * c23) + self.a1;
+        let cz1 = self.c2 * c2 + (self.c3 * c23 - self.a2 * s23);
+        let c_fk = Vector3::new(
+            cx1 * c1 - self.b * s1,
+            cx1 * s1 + self.b * c1,
+            cz1 + self.c1,
+        );
+        let overhead = c.x * c1 + c.y * s1 < 0.0;
+        let s5 = (rce[(0, 2)].powi(2) + rce[(1, 2)].powi(2)).sqrt();
+        let t5 = atan2(s5, rce[(2, 2)]);
+        let wrist = s5 < SINGULARITY_TOLERANCE;
+        let t4 = if s5 < 1e-9 {
+            // Exactly singular: only θ4 + θ6 matters; keep A4 at the hint or 0.
+            let q4 = near.map_or(0.0, |n| n[3]);
+            q4 * self.sign_corrections[3] as f64 - self.offsets[3]
+        } else {
+            atan2(rce[(1, 2)], rce[(0, 2)])
+        };
+        // θ6 from the remaining rotation Rz(θ6) = (Rz(θ4) Ry(θ5))ᵀ rce: exact even where θ4
+        // is poorly conditioned.
+        let [(s4, c4), (s5, c5)] = sin_cos2(t4, t5);
+        // Row 0 and 1 of (Rz(θ4) Ry(θ5))ᵀ applied to rce, column 0.
+        let m00 = c4 * c5 * rce[(0, 0)] + s4 * c5 * rce[(1, 0)] - s5 * rce[(2, 0)];
+        let m10 = -s4 * rce[(0, 0)] + c4 * rce[(1, 0)];
+        let t6 = atan2(m10, m00);
+        // Forward kinematics of the whole solution: R = R0c · Rz(θ4) Ry(θ5) Rz(θ6).
+        let (s6, c6) = sin_cos(t6);
+        let fr = r0c * zyz(s4, c4, s5, c5, s6, c6);
+        let fp = c_fk + fr.column(2) * self.c4;
+        let error_m = (fp - t).norm();
+        let error_rad = rotation_error(&fr, r);
+        if !(error_m < FK_CHECK && error_rad < FK_CHECK) {
+            return None;
         }
-        if out.solutions.is_empty() {
-            out.unreachable = nearest_violation.map(|(_, u)| u);
-        }
-        out
+        Some(Wrist {
+            t4,
+            t5,
+            t6,
+            wrist,
+            overhead,
+            error_m,
+            error_rad,
+        })
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -232,11 +232,79 @@ fn position_differences(
     }
 }
 
+/// A limit [`breach`] judges, in the order it judges them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Limit {
+    /// A reported position beyond the joint's range.
+    Position,
+    /// A reported velocity beyond `max_velocity`.
+    Velocity,
+    /// A reported acceleration beyond `max_acceleration`.
+    Acceleration,
+    /// A reported jerk beyond `max_jerk`.
+    Jerk,
+    /// The first difference of the positions beyond `max_velocity`.
+    VelocityByFiniteDifferences,
+    /// The second difference of the positions beyond `max_acceleration`.
+    AccelerationByFiniteDifferences,
+    /// The third difference of the positions beyond `max_jerk`.
+    JerkByFiniteDifferences,
+    /// The difference of the reported accelerations between samples beyond `max_jerk`.
+    JerkBetweenSamples,
+    /// The clearance short of the required one.
+    Clearance,
+    /// An end not at rest.
+    RestAtTheEnds,
+}
+
+impl Limit {
+    /// How many times the position is differentiated to get the quantity limited: 1 for the
+    /// velocities, 2 for the accelerations, 3 for the jerks; 0 for the position, the
+    /// clearance and the rest at the ends.
+    pub fn order(self) -> u8 {
+        match self {
+            Limit::Velocity | Limit::VelocityByFiniteDifferences => 1,
+            Limit::Acceleration | Limit::AccelerationByFiniteDifferences => 2,
+            Limit::Jerk | Limit::JerkByFiniteDifferences | Limit::JerkBetweenSamples => 3,
+            Limit::Position | Limit::Clearance | Limit::RestAtTheEnds => 0,
+        }
+    }
+
+    /// The limit in words, e.g. "acceleration by finite differences".
+    pub fn name(self) -> &'static str {
+        match self {
+            Limit::Position => "position",
+            Limit::Velocity => "velocity",
+            Limit::Acceleration => "acceleration",
+            Limit::Jerk => "jerk",
+            Limit::VelocityByFiniteDifferences => "velocity by finite differences",
+            Limit::AccelerationByFiniteDifferences => "acceleration by finite differences",
+            Limit::JerkByFiniteDifferences => "jerk by finite differences",
+            Limit::JerkBetweenSamples => "jerk between samples",
+            Limit::Clearance => "clearance",
+            Limit::RestAtTheEnds => "rest at the ends",
+        }
+    }
+}
+
+impl std::fmt::Display for Limit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Written as its [`Limit::name`].
+impl serde::Serialize for Limit {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// A limit broken by sampled motion: which, where and by how much.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Breach {
-    /// The limit, e.g. "acceleration by finite differences".
-    pub limit: &'static str,
+    /// The limit.
+    pub limit: Limit,
     /// The joint (0-based) or, for clearance, the index of the distance.
     pub joint: usize,
     /// The time `[s]`.
@@ -252,29 +320,29 @@ pub struct Breach {
 /// other finite-difference figures (reported against differenced derivatives) measure how
 /// well the samples resolve the motion and are not judged here.
 pub fn breach(report: &ValidationReport, between: f64) -> Option<Breach> {
-    let checks: [(&'static str, Option<Margin>, f64); 10] = [
-        ("position", Some(report.position), 0.0),
-        ("velocity", Some(report.velocity), 0.0),
-        ("acceleration", Some(report.acceleration), 0.0),
-        ("jerk", report.jerk, 0.0),
+    let checks: [(Limit, Option<Margin>, f64); 10] = [
+        (Limit::Position, Some(report.position), 0.0),
+        (Limit::Velocity, Some(report.velocity), 0.0),
+        (Limit::Acceleration, Some(report.acceleration), 0.0),
+        (Limit::Jerk, report.jerk, 0.0),
         (
-            "velocity by finite differences",
+            Limit::VelocityByFiniteDifferences,
             Some(report.fd_velocity),
             FD_TOLERANCE,
         ),
         (
-            "acceleration by finite differences",
+            Limit::AccelerationByFiniteDifferences,
             Some(report.fd_acceleration),
             FD_TOLERANCE,
         ),
         (
-            "jerk by finite differences",
+            Limit::JerkByFiniteDifferences,
             report.fd_position_jerk,
             FD_TOLERANCE,
         ),
-        ("jerk between samples", report.fd_jerk, between),
-        ("clearance", report.clearance, 0.0),
-        ("rest at the ends", None, 0.0),
+        (Limit::JerkBetweenSamples, report.fd_jerk, between),
+        (Limit::Clearance, report.clearance, 0.0),
+        (Limit::RestAtTheEnds, None, 0.0),
     ];
     for (limit, margin, allowed) in checks {
         if let Some(m) = margin {
@@ -289,7 +357,7 @@ pub fn breach(report: &ValidationReport, between: f64) -> Option<Breach> {
         }
     }
     (report.end_motion > 1e-9).then_some(Breach {
-        limit: "rest at the ends",
+        limit: Limit::RestAtTheEnds,
         joint: 0,
         time: 0.0,
         excess: report.end_motion,

@@ -6,7 +6,7 @@ use motion::sample::{Sample, Timed};
 use motion::timing::{
     retime_checked, time_exact, JointLimits, JointPath, OptimalOptions, TimingError,
 };
-use motion::validate::{breach, validate};
+use motion::validate::{breach, validate, Limit};
 use motion::Joints;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -139,8 +139,12 @@ fn a_written_corner_at_speed_is_refused_by_its_finite_differences() {
     let report = validate(&samples, &limits, false, None);
     let b = breach(&report, 0.01).expect("refused");
     assert!(
-        b.limit.starts_with("acceleration by finite differences")
-            || b.limit.starts_with("velocity"),
+        matches!(
+            b.limit,
+            Limit::AccelerationByFiniteDifferences
+                | Limit::Velocity
+                | Limit::VelocityByFiniteDifferences
+        ),
         "{b:?}"
     );
     assert!(report.fd_acceleration.margin < -10.0, "{report:?}");

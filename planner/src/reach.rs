@@ -51,7 +51,7 @@ use crate::feasibility::{PredictedCycle, TaskCosts};
 pub use failure::ReachFailure;
 pub use replay::TaskCheck;
 pub use shard::{merge, sweep_shard, Shard, ShardError, SweepPart};
-pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
+pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepReason, SweepResult, SweepSpec};
 
 /// Joint values A1 … A6 \[rad\].
 pub use kinematics::Joints;

@@ -13,7 +13,7 @@ pub use planner::pipeline::PlanError;
 pub use planner::reach::ReachError;
 
 /// The joint values of one configuration \[rad\].
-pub type Joints = [f64; 6];
+pub use kinematics::Joints;
 
 /// A finished plan: what the exporters write, and motion in the loop's report as JSON.
 pub struct Planned {

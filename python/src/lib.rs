@@ -176,7 +176,11 @@ fn sweep_dict<'py>(py: Python<'py>, swept: &api::Swept) -> PyResult<Bound<'py, P
     let reasons: Vec<Vec<Option<String>>> = swept
         .points
         .chunks(nx.max(1))
-        .map(|row| row.iter().map(|p| p.reason.clone()).collect())
+        .map(|row| {
+            row.iter()
+                .map(|p| p.reason.as_ref().map(|r| r.text().to_owned()))
+                .collect()
+        })
         .collect();
     out.set_item("reason", reasons)?;
     out.set_item("csv", &swept.csv)?;

@@ -19,7 +19,7 @@ pub struct PyPlan {
     planned: api::Planned,
 }
 
-type Column = fn(&planner::export::Point) -> [f64; 6];
+type Column = fn(&planner::export::Sample) -> [f64; 6];
 
 impl PyPlan {
     fn column<'py>(&self, py: Python<'py>, f: Column) -> Bound<'py, PyArray2<f64>> {

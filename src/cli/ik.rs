@@ -51,6 +51,28 @@ struct Output {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut robot = args.robot.load()?;
     args.limits.apply(&mut robot.limits)?;
+    let pose = parse_pose(&args)?;
+    let near = match &args.near {
+        None => None,
+        Some(text) => {
+            let mut q = parse_six(text, "--near")?;
+            if !args.m_rad {
+                q = q.map(f64::to_radians);
+            }
+            Some(q)
+        }
+    };
+    let out = solve(&robot, &pose, near)?;
+    print(&args, &robot, &out)?;
+    Ok(if out.solutions.is_empty() {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The TCP pose of `--pose`, each value within its range (±100 m, ±360°).
+fn parse_pose(args: &Args) -> anyhow::Result<nalgebra::Isometry3<f64>> {
     let p = parse_six(&args.pose, "--pose")?;
     // a position within ±100 m, angles within ±360°
     let (length, angle, units) = if args.m_rad {
@@ -71,25 +93,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         }
     }
-    let pose = if args.m_rad {
+    Ok(if args.m_rad {
         kinematics::pose::from_xyz_abc_rad([p[0], p[1], p[2]], [p[3], p[4], p[5]])
     } else {
         kinematics::pose::try_from_kuka_xyzabc(p).context("--pose")?
-    };
-    let near = match &args.near {
-        None => None,
-        Some(text) => {
-            let mut q = parse_six(text, "--near")?;
-            if !args.m_rad {
-                q = q.map(f64::to_radians);
-            }
-            Some(q)
-        }
-    };
-    let out = if robot.opw.is_some() {
+    })
+}
+
+/// Every analytic solution of `pose` (nearest to `near` first when given), or one numeric one
+/// for a robot without analytic IK.
+fn solve(
+    robot: &robots::Robot,
+    pose: &nalgebra::Isometry3<f64>,
+    near: Option<Joints>,
+) -> anyhow::Result<Output> {
+    Ok(if robot.opw.is_some() {
         let all: IkSolutions = match &near {
-            Some(q) => robot.inverse_near(&pose, q),
-            None => robot.inverse(&pose),
+            Some(q) => robot.inverse_near(pose, q),
+            None => robot.inverse(pose),
         };
         Output {
             reason: all.unreachable.map(|u| u.to_string()),
@@ -144,10 +165,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 )),
             }
         }
-    };
+    })
+}
+
+/// Prints the solutions (or why there is none), as text or JSON.
+fn print(args: &Args, robot: &robots::Robot, out: &Output) -> anyhow::Result<()> {
     let mut text = super::output::Out::new();
     if args.json {
-        outln!(text, "{}", serde_json::to_string_pretty(&out)?);
+        outln!(text, "{}", serde_json::to_string_pretty(out)?);
     } else if out.solutions.is_empty() {
         outln!(
             text,
@@ -177,9 +202,5 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     text.finish()?;
-    Ok(if out.solutions.is_empty() {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(())
 }

@@ -54,7 +54,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     planner::export::file::check_outputs(&[&args.output], &[&args.trajectory])?;
     let file = read_trajectory(&args.trajectory)?;
-    let duration = file.points.last().map_or(0.0, |p| p.time_from_start);
+    let duration = file.points.samples.last().map_or(0.0, |p| p.time);
     let frames = (duration / args.frame_period).ceil() + 1.0;
     if frames.is_nan() || frames > MAX_FRAMES as f64 {
         anyhow::bail!(

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context};
 use motion::sample::Timed;
 use motion::timing::{budget, retime_checked, JointLimits, JointPath, OptimalOptions};
+use planner::export::json::JsonSample;
 use serde::{Deserialize, Serialize};
 
 /// Arguments of `tamp retime`.
@@ -52,18 +53,9 @@ struct Input {
 }
 
 #[derive(Debug, Serialize)]
-struct Point {
-    positions: [f64; 6],
-    velocities: [f64; 6],
-    accelerations: [f64; 6],
-    jerks: [f64; 6],
-    time_from_start: f64,
-}
-
-#[derive(Debug, Serialize)]
 struct Output<'a> {
     joint_names: &'a [String],
-    points: Vec<Point>,
+    points: Vec<JsonSample<'a>>,
     duration: f64,
     period: f64,
     stats: motion::timing::optimal::OptimalStats,
@@ -191,16 +183,7 @@ pub fn retime_text<'a>(args: &'a Args, text: &str) -> anyhow::Result<(String, Do
     let validation = timed.validation;
     let out = Output {
         joint_names: robot.chain.joint_names(),
-        points: samples
-            .iter()
-            .map(|s| Point {
-                positions: s.positions,
-                velocities: s.velocities,
-                accelerations: s.accelerations,
-                jerks: s.jerks,
-                time_from_start: s.time,
-            })
-            .collect(),
+        points: samples.iter().map(JsonSample::exact).collect(),
         duration: timed.trajectory.duration(),
         period: args.period,
         stats: timed.stats,

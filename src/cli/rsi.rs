@@ -84,7 +84,7 @@ fn axis_trajectory(samples: impl Iterator<Item = (f64, [f64; 6])>, robot: &Robot
 }
 
 fn file_trajectory(file: &TrajectoryFile, robot: &Robot) -> Trajectory {
-    let samples = file.points.iter().map(|p| (p.time_from_start, p.positions));
+    let samples = file.points.samples.iter().map(|p| (p.time, p.positions));
     axis_trajectory(samples, robot)
 }
 

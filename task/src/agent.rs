@@ -509,22 +509,23 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                         break 'learning LearnStatus::BudgetReached;
                     }
                 }
-                let action = if options.exploration == Exploration::UntriedFirst && untried > 0 {
-                    match self.choose_untried_first(row, &mut rng, &mut candidates, &mut search) {
-                        Some(a) => a,
-                        // Every pair reachable from the start is tried; the untried ones sit in
-                        // states that only one-way moves led out of (motion in the loop can make
-                        // a move possible one way only). Nothing more can be learned.
-                        None if row == start_row => break 'learning LearnStatus::Covered,
-                        // Stuck where no known move leads to an untried pair (and, since the
-                        // episode has not ended, to no target either): start a new episode.
-                        None => break,
-                    }
-                } else if options.exploration == Exploration::UntriedFirst {
-                    // Everything reached is tried: exploit (greedy on Q, ties at random).
-                    self.choose_greedy(row, &mut rng, &mut candidates)
-                } else {
-                    self.choose(row, options, epsilon, &mut rng, &mut candidates)
+                let action = match self.next_action(
+                    row,
+                    untried > 0,
+                    options,
+                    epsilon,
+                    &mut rng,
+                    &mut candidates,
+                    &mut search,
+                ) {
+                    Some(a) => a,
+                    // Every pair reachable from the start is tried; the untried ones sit in
+                    // states that only one-way moves led out of (motion in the loop can make
+                    // a move possible one way only). Nothing more can be learned.
+                    None if row == start_row => break 'learning LearnStatus::Covered,
+                    // Stuck where no known move leads to an untried pair (and, since the
+                    // episode has not ended, to no target either): start a new episode.
+                    None => break,
                 };
                 let state = self.ds[row];
                 let out = env.step(&state, action);
@@ -538,23 +539,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                     untried -= 1;
                     tried_pairs += 1;
                 }
-                self.tries[i] = self.tries[i].saturating_add(1);
-                self.rr[i] = out.reward;
-                self.rs[i] = next as u32;
-                // Equation 4 (extended with α when α < 1).
-                let future = if self.target[next] {
-                    0.0
-                } else {
-                    self.q.row_max(next)
-                };
-                let target_value = out.reward + options.gamma * future;
-                let old = self.q.as_slice()[i];
-                let value = if options.alpha == 1.0 || target_value == ILLEGAL || old == ILLEGAL {
-                    target_value
-                } else {
-                    (1.0 - options.alpha) * old + options.alpha * target_value
-                };
-                self.q.as_mut_slice()[i] = value;
+                let value = self.update(i, out.reward, next, options);
                 if steps & 0xffff == 0 {
                     progress(Progress {
                         episodes,
@@ -592,6 +577,54 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             tried_pairs,
             seconds: began.elapsed().as_secs_f64(),
         })
+    }
+
+    /// The action to take in `row`: untried-first while `untried` pairs remain (`None` when no
+    /// known way leads to one), then greedy; or ε-greedy.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn next_action(
+        &self,
+        row: usize,
+        untried: bool,
+        options: &LearnOptions,
+        epsilon: f64,
+        rng: &mut ChaCha8Rng,
+        candidates: &mut Vec<usize>,
+        search: &mut Search,
+    ) -> Option<usize> {
+        if options.exploration == Exploration::UntriedFirst && untried {
+            self.choose_untried_first(row, rng, candidates, search)
+        } else if options.exploration == Exploration::UntriedFirst {
+            // Everything reached is tried: exploit (greedy on Q, ties at random).
+            Some(self.choose_greedy(row, rng, candidates))
+        } else {
+            Some(self.choose(row, options, epsilon, rng, candidates))
+        }
+    }
+
+    /// Records the step of pair `i` (reward, following row `next`) in RR, RS and the tries,
+    /// and updates Q(`i`) by equation 4 (extended with α when α < 1); returns the new Q value.
+    #[inline]
+    fn update(&mut self, i: usize, reward: f64, next: usize, options: &LearnOptions) -> f64 {
+        self.tries[i] = self.tries[i].saturating_add(1);
+        self.rr[i] = reward;
+        self.rs[i] = next as u32;
+        // Equation 4 (extended with α when α < 1).
+        let future = if self.target[next] {
+            0.0
+        } else {
+            self.q.row_max(next)
+        };
+        let target_value = reward + options.gamma * future;
+        let old = self.q.as_slice()[i];
+        let value = if options.alpha == 1.0 || target_value == ILLEGAL || old == ILLEGAL {
+            target_value
+        } else {
+            (1.0 - options.alpha) * old + options.alpha * target_value
+        };
+        self.q.as_mut_slice()[i] = value;
+        value
     }
 
     /// [`Exploration::UntriedFirst`]: an untried action of `row`, else the first move of the

@@ -111,8 +111,8 @@ pub enum TimingError {
     /// returned.
     #[error("the trajectory as sampled breaks the {limit} limit of A{} at t = {time:.4} s by {:.3} %", .joint + 1, 100.0 * .excess)]
     LimitBroken {
-        /// Which limit (e.g. "acceleration by finite differences").
-        limit: &'static str,
+        /// Which limit.
+        limit: crate::validate::Limit,
         /// The joint (0-based).
         joint: usize,
         /// The time `[s]`.

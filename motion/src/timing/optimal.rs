@@ -17,7 +17,7 @@ use super::budget::{self, Budget};
 use super::exact::{ExactSection, ExactTrajectory, SectionOptions, SectionProblem};
 use super::{retime, JointLimits, JointPath, TimingError, TimingOptions, Trajectory};
 use crate::sample::{Sample, Timed};
-use crate::validate::{breach, validate, Breach, ValidationReport};
+use crate::validate::{breach, validate, Breach, Limit, ValidationReport};
 
 /// Options of [`time_exact`] and [`retime_checked`].
 #[derive(Debug, Clone, PartialEq)]
@@ -313,7 +313,7 @@ pub fn retime_checked(
                 stats,
             });
         };
-        if b.limit == "position" || b.limit == "rest at the ends" || stats.slow_down > 4.0 {
+        if matches!(b.limit, Limit::Position | Limit::RestAtTheEnds) || stats.slow_down > 4.0 {
             return Err(broken(&b));
         }
         let k = exact.locate(b.time);
@@ -347,12 +347,10 @@ fn broken(b: &Breach) -> TimingError {
 /// for an acceleration or a jerk, and 0.5 % more.
 fn slow_down_factor(b: &Breach) -> f64 {
     let ratio = 1.0 + b.excess.max(0.0);
-    let root = if b.limit.starts_with("velocity") {
-        ratio
-    } else if b.limit.starts_with("acceleration") {
-        ratio.sqrt()
-    } else {
-        ratio.cbrt()
+    let root = match b.limit.order() {
+        1 => ratio,
+        2 => ratio.sqrt(),
+        _ => ratio.cbrt(),
     };
     root * 1.005
 }

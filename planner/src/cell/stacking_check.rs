@@ -197,9 +197,14 @@ impl Cell {
         let named = self
             .places
             .iter()
-            .map(|p| (p.name.as_str(), "place"))
-            .chain(self.parts.iter().map(|p| (p.name.as_str(), "part")));
-        for (name, what) in named {
+            .map(|p| (p.name.as_str(), "place", "another place"))
+            .chain(
+                self.parts
+                    .iter()
+                    .map(|p| (p.name.as_str(), "part", "another part or a place")),
+            );
+        // each name with what it is and, for a later clash, what took it
+        for (name, what, taken_by) in named {
             let ok = !name.is_empty()
                 && name.len() <= 64
                 && name
@@ -217,14 +222,7 @@ impl Cell {
                     format!("is listed twice: the name is taken by {other}"),
                 ));
             }
-            seen.push((
-                name,
-                if what == "place" {
-                    "another place"
-                } else {
-                    "another part or a place"
-                },
-            ));
+            seen.push((name, taken_by));
         }
         Ok(())
     }

@@ -4,26 +4,163 @@
 
 use serde::Serialize;
 
-use super::{round9, Event, Joints, PlanOutput, Scene, Summary};
+use super::{round9, Event, Joints, PlanOutput, Sample, Scene, Summary};
 use crate::cell::Cell;
 
 /// The version of the format of `trajectory.json`: raised whenever a key changes meaning or
 /// goes away (a new key does not raise it).
 pub const FORMAT_VERSION: u32 = 1;
 
-/// One sample of the trajectory, in joint space (URDF joint values).
-#[derive(Serialize, schemars::JsonSchema)]
-struct JsonPoint {
-    /// Joint positions, in `joint_names` order [rad].
-    positions: Joints,
-    /// Joint velocities [rad/s].
-    velocities: Joints,
-    /// Joint accelerations [rad/s²].
-    accelerations: Joints,
-    /// Joint jerks [rad/s³].
-    jerks: Joints,
-    /// Time from the start of the trajectory [s].
-    time_from_start: f64,
+/// A [`Sample`] as `trajectory.json` and `tamp retime` write it, shaped like a ROS
+/// `JointTrajectoryPoint`: `positions`, `velocities`, `accelerations`, `jerks` [rad, /s, /s², /s³]
+/// and `time_from_start` [s], the time last. A borrowed view: the sample type stays [`Sample`].
+#[derive(Debug, Clone, Copy)]
+pub struct JsonSample<'a> {
+    sample: &'a Sample,
+    rounded: bool,
+}
+
+impl<'a> JsonSample<'a> {
+    /// The sample's values as computed (`tamp retime`).
+    pub fn exact(sample: &'a Sample) -> Self {
+        Self {
+            sample,
+            rounded: false,
+        }
+    }
+
+    /// Every value rounded with [`round9`] (`trajectory.json`).
+    pub fn rounded(sample: &'a Sample) -> Self {
+        Self {
+            sample,
+            rounded: true,
+        }
+    }
+}
+
+impl Serialize for JsonSample<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let value = |x: f64| if self.rounded { round9(x) } else { x };
+        let joints = |q: &Joints| q.map(value);
+        let s = self.sample;
+        let mut out = serializer.serialize_struct("JsonSample", 5)?;
+        out.serialize_field("positions", &joints(&s.positions))?;
+        out.serialize_field("velocities", &joints(&s.velocities))?;
+        out.serialize_field("accelerations", &joints(&s.accelerations))?;
+        out.serialize_field("jerks", &joints(&s.jerks))?;
+        out.serialize_field("time_from_start", &value(s.time))?;
+        out.end()
+    }
+}
+
+impl schemars::JsonSchema for JsonSample<'_> {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "JsonPoint".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let described = |description: &str, schema: schemars::Schema| {
+            let mut map = serde_json::Map::new();
+            map.insert("description".into(), description.into());
+            if let serde_json::Value::Object(rest) = schema.to_value() {
+                map.extend(rest);
+            }
+            serde_json::Value::Object(map)
+        };
+        let joints = generator.subschema_for::<Joints>();
+        let time = generator.subschema_for::<f64>();
+        schemars::json_schema!({
+            "description": "One sample of the trajectory, in joint space (URDF joint values).",
+            "type": "object",
+            "properties": {
+                "accelerations": described("Joint accelerations [rad/s²].", joints.clone()),
+                "jerks": described("Joint jerks [rad/s³].", joints.clone()),
+                "positions": described("Joint positions, in `joint_names` order [rad].", joints.clone()),
+                "time_from_start": described("Time from the start of the trajectory [s].", time),
+                "velocities": described("Joint velocities [rad/s].", joints),
+            },
+            "required": ["positions", "velocities", "accelerations", "jerks", "time_from_start"],
+        })
+    }
+}
+
+/// The `points` of a `trajectory.json` read back ([`JsonSample`]'s keys; other keys are
+/// ignored): the samples, and whether every point gave its jerks. Files written before
+/// `tamp plan` limited the jerk have none; their samples' jerks are then 0.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadSamples {
+    /// The samples, in the file's order.
+    pub samples: Vec<Sample>,
+    /// Every point of the file has `jerks` (true when there are no points).
+    pub jerks_reported: bool,
+}
+
+impl<'de> serde::Deserialize<'de> for ReadSamples {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let points = Vec::<ReadSample>::deserialize(deserializer)?;
+        Ok(Self {
+            jerks_reported: points.iter().all(|p| p.1),
+            samples: points.into_iter().map(|p| p.0).collect(),
+        })
+    }
+}
+
+/// One point read back: the sample and whether it gave its jerks.
+struct ReadSample(Sample, bool);
+
+impl<'de> serde::Deserialize<'de> for ReadSample {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        const KEYS: [&str; 5] = [
+            "positions",
+            "velocities",
+            "accelerations",
+            "jerks",
+            "time_from_start",
+        ];
+        struct Keys;
+        impl<'de> serde::de::Visitor<'de> for Keys {
+            type Value = ReadSample;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a trajectory point (positions, velocities, accelerations, jerks, time_from_start)")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<ReadSample, A::Error> {
+                use serde::de::Error;
+                let mut joints: [Option<Joints>; 4] = [None; 4];
+                let mut time = None;
+                while let Some(key) = map.next_key::<String>()? {
+                    match KEYS.iter().position(|k| *k == key) {
+                        Some(4) if time.is_some() => {
+                            return Err(A::Error::duplicate_field(KEYS[4]))
+                        }
+                        Some(4) => time = Some(map.next_value::<f64>()?),
+                        Some(i) if joints[i].is_some() => {
+                            return Err(A::Error::duplicate_field(KEYS[i]))
+                        }
+                        Some(i) => joints[i] = Some(map.next_value()?),
+                        None => {
+                            map.next_value::<serde::de::IgnoredAny>()?;
+                        }
+                    }
+                }
+                let required = |i: usize| joints[i].ok_or_else(|| A::Error::missing_field(KEYS[i]));
+                let (positions, velocities, accelerations) =
+                    (required(0)?, required(1)?, required(2)?);
+                let sample = Sample {
+                    time: time.ok_or_else(|| A::Error::missing_field(KEYS[4]))?,
+                    positions,
+                    velocities,
+                    accelerations,
+                    jerks: joints[3].unwrap_or([0.0; 6]),
+                };
+                Ok(ReadSample(sample, joints[3].is_some()))
+            }
+        }
+        deserializer.deserialize_struct("JsonSample", &KEYS, Keys)
+    }
 }
 
 /// `trajectory.json`, written by `tamp plan`: a timed joint trajectory (every sample checked
@@ -39,7 +176,7 @@ struct TrajectoryFile {
     /// The joint names of the robot's URDF, in the order of every joint list.
     joint_names: Vec<String>,
     /// The samples, every `summary.sample_period` seconds, in time order.
-    points: Vec<JsonPoint>,
+    points: Vec<JsonSample<'static>>,
     /// The gripper events, in time order.
     events: Vec<Event>,
     /// The resolved cell (every default filled in), as in a JSON layout file.
@@ -58,10 +195,6 @@ pub fn json_schema() -> String {
     text = text.replace("\\\\[", "[").replace("\\\\]", "]");
     text.push('\n');
     text
-}
-
-fn rounded(q: &Joints) -> Joints {
-    q.map(round9)
 }
 
 fn compact<T: Serialize>(value: &T) -> String {
@@ -85,13 +218,7 @@ pub fn render(plan: &PlanOutput) -> String {
     out.push_str(",\n  \"points\": [");
     for (i, p) in plan.points.iter().enumerate() {
         out.push_str(if i == 0 { "\n    " } else { ",\n    " });
-        out.push_str(&compact(&JsonPoint {
-            positions: rounded(&p.positions),
-            velocities: rounded(&p.velocities),
-            accelerations: rounded(&p.accelerations),
-            jerks: rounded(&p.jerks),
-            time_from_start: round9(p.time),
-        }));
+        out.push_str(&compact(&JsonSample::rounded(p)));
     }
     out.push_str("\n  ],\n  \"events\": [");
     for (i, e) in plan.events.iter().enumerate() {
@@ -114,6 +241,75 @@ pub fn render(plan: &PlanOutput) -> String {
 mod tests {
     use super::*;
     use crate::export::tests::sample_plan;
+
+    fn sample() -> Sample {
+        Sample {
+            time: 0.1 + 0.2,
+            positions: [1.0 / 3.0, -0.5, 0.0, 0.0, 0.0, 2.0],
+            velocities: [0.25; 6],
+            accelerations: [-1.0; 6],
+            jerks: [1e-12; 6],
+        }
+    }
+
+    /// The view writes ROS's keys, the time last, rounded or as computed; reading it back gives
+    /// the sample.
+    #[test]
+    fn a_sample_is_written_through_its_view_and_reads_back() {
+        let s = sample();
+        let exact = serde_json::to_string(&JsonSample::exact(&s)).unwrap();
+        assert!(
+            exact.starts_with("{\"positions\":[0.3333333333333333,"),
+            "{exact}"
+        );
+        assert!(
+            exact.ends_with(",\"time_from_start\":0.30000000000000004}"),
+            "{exact}"
+        );
+        let rounded = serde_json::to_string(&JsonSample::rounded(&s)).unwrap();
+        assert!(
+            rounded.starts_with("{\"positions\":[0.333333333,"),
+            "{rounded}"
+        );
+        assert!(rounded.contains("\"jerks\":[0.0,"), "{rounded}");
+        assert!(rounded.ends_with(",\"time_from_start\":0.3}"), "{rounded}");
+        let read: ReadSamples = serde_json::from_str(&format!("[{exact}]")).unwrap();
+        assert!(read.jerks_reported);
+        assert_eq!(read.samples, vec![s]);
+    }
+
+    /// Points without jerks (older files) read with jerks 0 and say so; a missing key, a
+    /// repeated one or a wrong length is refused, naming the key; other keys are ignored.
+    #[test]
+    fn reading_points_names_what_is_missing() {
+        let old = r#"[{"positions":[0,0,0,0,0,1],"velocities":[0,0,0,0,0,0],
+            "accelerations":[1,1,1,1,1,1],"time_from_start":0.5,"effort":[]}]"#;
+        let read: ReadSamples = serde_json::from_str(old).unwrap();
+        assert!(!read.jerks_reported);
+        assert_eq!(read.samples[0].jerks, [0.0; 6]);
+        assert_eq!(read.samples[0].time, 0.5);
+        assert_eq!(read.samples[0].accelerations, [1.0; 6]);
+        let none: ReadSamples = serde_json::from_str("[]").unwrap();
+        assert!(none.jerks_reported && none.samples.is_empty());
+        for (text, says) in [
+            (
+                r#"[{"velocities":[0,0,0,0,0,0]}]"#,
+                "missing field `positions`",
+            ),
+            (
+                r#"[{"positions":[0,0,0,0,0,0],"velocities":[0,0,0,0,0,0],"accelerations":[0,0,0,0,0,0]}]"#,
+                "missing field `time_from_start`",
+            ),
+            (
+                r#"[{"time_from_start":1,"time_from_start":2}]"#,
+                "duplicate field `time_from_start`",
+            ),
+            (r#"[{"positions":[0,0]}]"#, "expected an array of length 6"),
+        ] {
+            let e = serde_json::from_str::<ReadSamples>(text).unwrap_err();
+            assert!(e.to_string().contains(says), "{text}: {e}");
+        }
+    }
 
     #[test]
     fn json_has_the_issue_shape() {

@@ -19,23 +19,10 @@ pub mod json;
 pub mod krl;
 pub mod ros2;
 
-/// Joint values, one per axis A1 … A6.
-pub type Joints = [f64; 6];
-
-/// One sample of the timed trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Point {
-    /// Time from the start \[s\].
-    pub time: f64,
-    /// Joint positions \[rad\].
-    pub positions: Joints,
-    /// Joint velocities [rad/s].
-    pub velocities: Joints,
-    /// Joint accelerations [rad/s²].
-    pub accelerations: Joints,
-    /// Joint jerks [rad/s³].
-    pub jerks: Joints,
-}
+pub use kinematics::Joints;
+/// The one sample type of a trajectory ([`PlanOutput::points`]); each format writes it through
+/// its own view ([`json::JsonSample`], the CSV rows).
+pub use motion::sample::Sample;
 
 /// What the gripper does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, schemars::JsonSchema)]
@@ -288,7 +275,7 @@ pub struct PlanOutput {
     /// Joint names (URDF), in order.
     pub joint_names: Vec<String>,
     /// The samples.
-    pub points: Vec<Point>,
+    pub points: Vec<Sample>,
     /// Gripper events, in time order.
     pub events: Vec<Event>,
     /// The resolved cell.
@@ -397,7 +384,7 @@ pub(crate) mod tests {
                 for j in 0..6 {
                     p[j] = q0[j] + f * (q1[j] - q0[j]);
                 }
-                Point {
+                Sample {
                     time: 0.1 * i as f64,
                     positions: p,
                     velocities: [0.1; 6],

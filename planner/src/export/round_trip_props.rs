@@ -6,12 +6,12 @@
 use proptest::prelude::*;
 
 use super::tests::sample_plan;
-use super::{csv, json, round9, EventKind, PlanOutput, Point};
+use super::{csv, json, round9, EventKind, PlanOutput, Sample};
 use crate::report::TrajectoryFile;
 
 /// Random samples: times increasing from 0, joint values over a wide range with some of
 /// exactly 0, −0 and values that round to ±0 at 1e-9.
-fn points() -> impl Strategy<Value = Vec<Point>> {
+fn points() -> impl Strategy<Value = Vec<Sample>> {
     let value = prop_oneof![
         8 => -100.0f64..100.0,
         1 => Just(0.0),
@@ -29,7 +29,7 @@ fn points() -> impl Strategy<Value = Vec<Point>> {
                     t += dt;
                 }
                 let six = |k: usize| std::array::from_fn(|j| v[6 * k + j]);
-                Point {
+                Sample {
                     time: t,
                     positions: six(0),
                     velocities: six(1),
@@ -42,7 +42,7 @@ fn points() -> impl Strategy<Value = Vec<Point>> {
 }
 
 /// The sample plan with `points`, its pick and place moved to fractions of the duration.
-fn plan_with(points: Vec<Point>, pick: f64, place: f64) -> PlanOutput {
+fn plan_with(points: Vec<Sample>, pick: f64, place: f64) -> PlanOutput {
     let mut plan = sample_plan();
     let end = points.last().map_or(0.0, |p| p.time);
     plan.points = points;
@@ -51,7 +51,7 @@ fn plan_with(points: Vec<Point>, pick: f64, place: f64) -> PlanOutput {
     plan
 }
 
-fn rows(p: &Point) -> [&[f64; 6]; 4] {
+fn rows(p: &Sample) -> [&[f64; 6]; 4] {
     [&p.positions, &p.velocities, &p.accelerations, &p.jerks]
 }
 
@@ -68,12 +68,12 @@ proptest! {
         let text = json::render(&plan);
         let file: TrajectoryFile = serde_json::from_str(&text).expect("trajectory.json parses");
         prop_assert_eq!(&file.joint_names, &plan.joint_names);
-        prop_assert_eq!(file.points.len(), plan.points.len());
-        for (read, written) in file.points.iter().zip(&plan.points) {
-            prop_assert_eq!(read.time_from_start.to_bits(), round9(written.time).to_bits());
-            let jerks = read.jerks.expect("jerks written");
-            let read_rows = [&read.positions, &read.velocities, &read.accelerations, &jerks];
-            for (r, w) in read_rows.iter().zip(rows(written)) {
+        prop_assert!(file.points.jerks_reported, "jerks written");
+        let read_back = &file.points.samples;
+        prop_assert_eq!(read_back.len(), plan.points.len());
+        for (read, written) in read_back.iter().zip(&plan.points) {
+            prop_assert_eq!(read.time.to_bits(), round9(written.time).to_bits());
+            for (r, w) in rows(read).iter().zip(rows(written)) {
                 for j in 0..6 {
                     // bit for bit: no −0, no digit lost
                     prop_assert_eq!(r[j].to_bits(), round9(w[j]).to_bits(), "{} vs {}", r[j], w[j]);
@@ -84,13 +84,7 @@ proptest! {
         prop_assert_eq!(&file.cell, &plan.cell);
         // written again from what was read: the same bytes
         let mut again = plan.clone();
-        for (p, r) in again.points.iter_mut().zip(&file.points) {
-            p.time = r.time_from_start;
-            p.positions = r.positions;
-            p.velocities = r.velocities;
-            p.accelerations = r.accelerations;
-            p.jerks = r.jerks.expect("jerks written");
-        }
+        again.points.clone_from(read_back);
         prop_assert_eq!(json::render(&again), text);
     }
 

@@ -17,7 +17,7 @@ use super::validation::{validate_collisions, validate_limits, validate_zones};
 use super::PlanError;
 use crate::cell::Cell;
 use crate::export::{
-    Event, KrlStep, LeastClearance, LimitMargin, PlanOutput, Point, StageTime, Summary, ZoneSpeed,
+    Event, KrlStep, LeastClearance, LimitMargin, PlanOutput, Sample, StageTime, Summary, ZoneSpeed,
 };
 
 /// How the joint path is timed.
@@ -306,7 +306,7 @@ fn validate_with_fallback(
 ) -> Result<Validated, PlanError> {
     let period = cell.motion.sample_period;
     let zones = b.zones.clone();
-    let validate = |points: &[Point], events: &[Event]| -> Result<_, PlanError> {
+    let validate = |points: &[Sample], events: &[Event]| -> Result<_, PlanError> {
         let worst = validate_limits(robot, points)?;
         let speed_zones = validate_zones(robot, &zones, points, period)?;
         let (least, checks) = validate_collisions(cell, robot, points, events)?;

@@ -5,15 +5,15 @@ use nalgebra::{Isometry3, Translation3};
 use robots::Robot;
 
 use super::segments::Segment;
-use crate::export::Point;
+use crate::export::Sample;
 
 pub(crate) fn joint_gap(a: &Joints, b: &Joints) -> f64 {
     (0..6).map(|j| (a[j] - b[j]).abs()).fold(0.0, f64::max)
 }
 
 /// A sample at rest at `q` (the time is set by the caller).
-pub(crate) fn rest(q: &Joints) -> Point {
-    Point {
+pub(crate) fn rest(q: &Joints) -> Sample {
+    Sample {
         time: 0.0,
         positions: *q,
         velocities: [0.0; 6],
@@ -23,7 +23,7 @@ pub(crate) fn rest(q: &Joints) -> Point {
 }
 
 /// Evaluates the segments at `t` within segment `seg` (local time `tau`).
-pub(crate) fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Point {
+pub(crate) fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) -> Sample {
     match seg {
         Segment::Joint {
             q0,
@@ -89,7 +89,7 @@ pub(crate) fn evaluate(robot: &Robot, seg: &Segment, tau: f64, near: &Joints) ->
     }
 }
 
-pub(crate) fn sample(robot: &Robot, segments: &[Segment], period: f64) -> Vec<Point> {
+pub(crate) fn sample(robot: &Robot, segments: &[Segment], period: f64) -> Vec<Sample> {
     let total: f64 = segments.iter().map(Segment::duration).sum();
     let count = (total / period).floor() as usize;
     let mut times: Vec<f64> = (0..=count).map(|k| k as f64 * period).collect();

@@ -11,7 +11,7 @@ use super::builder::Builder;
 use super::sample::{joint_gap, rest};
 use super::PlanError;
 use crate::cell::Cell;
-use crate::export::{Event, KrlStep, Point};
+use crate::export::{Event, KrlStep, Sample};
 
 /// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) \[rad\].
 /// The tops of the lines are stops for `retime` (passed afterwards, [`TopCorner`]), so this
@@ -285,7 +285,7 @@ pub(crate) fn corner_at(
 /// What [`blended`] gives: the samples, the end time of every piece but the last (= the
 /// gripper events), the total duration, and per piece and waypoint whether it is a line top
 /// passed without stopping.
-pub(crate) type Blended = (Vec<Point>, Vec<f64>, f64, Vec<Vec<bool>>);
+pub(crate) type Blended = (Vec<Sample>, Vec<f64>, f64, Vec<Vec<bool>>);
 
 /// Times every gripper-to-gripper piece with the timing layer ([`time_piece`]), joins them
 /// with the dwells and samples the whole on one grid.
@@ -358,7 +358,7 @@ pub(crate) fn blended(
         let p = match traj {
             Some(tr) => {
                 let s = tr.sample_at(time - start);
-                Point {
+                Sample {
                     time,
                     positions: s.positions,
                     velocities: s.velocities,
@@ -366,7 +366,7 @@ pub(crate) fn blended(
                     jerks: s.jerks,
                 }
             }
-            None => Point { time, ..rest(at) },
+            None => Sample { time, ..rest(at) },
         };
         out.push(p);
     }
@@ -378,7 +378,7 @@ pub(crate) fn blended(
 /// the timing passes approximated in KRL too). The builder itself is left as it was.
 pub(crate) struct Timed {
     /// The samples.
-    pub(crate) points: Vec<Point>,
+    pub(crate) points: Vec<Sample>,
     /// The cycle time \[s\].
     pub(crate) cycle_time: f64,
     /// The gripper events at their times.

@@ -8,12 +8,12 @@ use robots::Robot;
 use super::world::collision_world;
 use super::{LimitQuantity, PlanError};
 use crate::cell::Cell;
-use crate::export::{Event, EventKind, LimitMargin, Point, ZoneSpeed};
+use crate::export::{Event, EventKind, LimitMargin, Sample, ZoneSpeed};
 
 /// Checks every sample against the position, velocity, acceleration and jerk limits; the jerk
 /// twice: as reported by the timing, and as the finite difference of the accelerations between
 /// consecutive samples (what a controller replaying the samples sees). Returns the worst margin.
-pub(crate) fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMargin, PlanError> {
+pub(crate) fn validate_limits(robot: &Robot, points: &[Sample]) -> Result<LimitMargin, PlanError> {
     let l = &robot.limits;
     let names = robot.chain.joint_names();
     let mut worst = LimitMargin {
@@ -84,7 +84,7 @@ pub(crate) fn validate_limits(robot: &Robot, points: &[Point]) -> Result<LimitMa
 pub(crate) fn validate_zones(
     robot: &Robot,
     zones: &[SpeedZone],
-    points: &[Point],
+    points: &[Sample],
     period: f64,
 ) -> Result<Vec<ZoneSpeed>, PlanError> {
     let mut out: Vec<ZoneSpeed> = zones
@@ -139,7 +139,7 @@ pub(crate) fn validate_zones(
 pub(crate) fn validate_collisions(
     cell: &Cell,
     robot: &Robot,
-    points: &[Point],
+    points: &[Sample],
     events: &[Event],
 ) -> Result<(crate::export::LeastClearance, usize), PlanError> {
     let mut world = collision_world(cell, robot)?;

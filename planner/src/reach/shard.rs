@@ -17,7 +17,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use robots::Robot;
 
-use super::sweep::{check_point, GridAxis, SweepPoint, SweepResult, SweepSpec};
+use super::sweep::{check_point, GridAxis, SweepPoint, SweepReason, SweepResult, SweepSpec};
 use super::{ReachError, ReachOptions};
 use crate::cell::Cell;
 use crate::feasibility::TaskCosts;
@@ -210,7 +210,7 @@ impl SweepPart {
                 num(p.worst_limit_margin),
                 num(p.cycle_time),
                 p.moves.map_or(String::new(), |m| m.to_string()),
-                field(&p.reason),
+                field(&p.reason.as_ref().map(|r| r.text().to_owned())),
                 field(&p.cycle_time_error)
             );
         }
@@ -284,7 +284,7 @@ impl SweepPart {
         let mut expected = shard.indices(total);
         let mut points = Vec::new();
         for (n, line) in lines {
-            let row = parse_row(line).map_err(|what| bad(n, what))?;
+            let row = parse_row(line).map_err(|e| bad(n, e.to_string()))?;
             let want = expected.next();
             if want != Some(row.0) {
                 return Err(bad(
@@ -327,9 +327,28 @@ impl SweepPart {
     }
 }
 
+/// Why a row of a part file does not read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+enum RowError {
+    #[error("a quoted field is not closed")]
+    Unclosed,
+    #[error("`{0}` after a closing quote")]
+    AfterQuote(char),
+    #[error("{0} fields: expected 9 ({COLUMNS})")]
+    Fields(usize),
+    #[error("{column} `{text}` is not a number")]
+    NotANumber { column: &'static str, text: String },
+    #[error("index `{0}` is not a grid index")]
+    Index(String),
+    #[error("workable `{0}`: expected 0 or 1")]
+    Workable(String),
+    #[error("moves `{0}` is not a count")]
+    Moves(String),
+}
+
 /// Splits a CSV line at commas outside double quotes; a quoted field keeps its quotes off and
 /// its doubled quotes single, and says it was quoted.
-fn split(line: &str) -> Result<Vec<(String, bool)>, String> {
+fn split(line: &str) -> Result<Vec<(String, bool)>, RowError> {
     let mut out = Vec::new();
     let mut chars = line.chars().peekable();
     loop {
@@ -345,7 +364,7 @@ fn split(line: &str) -> Result<Vec<(String, bool)>, String> {
                     }
                     Some('"') => break,
                     Some(c) => f.push(c),
-                    None => return Err("a quoted field is not closed".to_owned()),
+                    None => return Err(RowError::Unclosed),
                 }
             }
         }
@@ -353,7 +372,7 @@ fn split(line: &str) -> Result<Vec<(String, bool)>, String> {
             match chars.next() {
                 Some(',') => break,
                 Some(c) if !quoted => f.push(c),
-                Some(c) => return Err(format!("`{c}` after a closing quote")),
+                Some(c) => return Err(RowError::AfterQuote(c)),
                 None => {
                     out.push((f, quoted));
                     return Ok(out);
@@ -364,17 +383,18 @@ fn split(line: &str) -> Result<Vec<(String, bool)>, String> {
     }
 }
 
-fn parse_row(line: &str) -> Result<(u64, SweepPoint), String> {
+fn parse_row(line: &str) -> Result<(u64, SweepPoint), RowError> {
     let f = split(line)?;
     if f.len() != 9 {
-        return Err(format!("{} fields: expected 9 ({COLUMNS})", f.len()));
+        return Err(RowError::Fields(f.len()));
     }
-    let num = |i: usize, what: &str| -> Result<f64, String> {
-        f[i].0
-            .parse::<f64>()
-            .map_err(|_| format!("{what} `{}` is not a number", f[i].0))
+    let num = |i: usize, what: &'static str| -> Result<f64, RowError> {
+        f[i].0.parse::<f64>().map_err(|_| RowError::NotANumber {
+            column: what,
+            text: f[i].0.clone(),
+        })
     };
-    let opt_num = |i: usize, what: &str| -> Result<Option<f64>, String> {
+    let opt_num = |i: usize, what: &'static str| -> Result<Option<f64>, RowError> {
         if f[i].0.is_empty() {
             Ok(None)
         } else {
@@ -385,17 +405,17 @@ fn parse_row(line: &str) -> Result<(u64, SweepPoint), String> {
     let index = f[0]
         .0
         .parse::<u64>()
-        .map_err(|_| format!("index `{}` is not a grid index", f[0].0))?;
+        .map_err(|_| RowError::Index(f[0].0.clone()))?;
     let workable = match f[3].0.as_str() {
         "1" => true,
         "0" => false,
-        w => return Err(format!("workable `{w}`: expected 0 or 1")),
+        w => return Err(RowError::Workable(w.to_owned())),
     };
     let moves = match f[6].0.as_str() {
         "" => None,
         m => Some(
             m.parse::<usize>()
-                .map_err(|_| format!("moves `{m}` is not a count"))?,
+                .map_err(|_| RowError::Moves(m.to_owned()))?,
         ),
     };
     Ok((
@@ -407,7 +427,7 @@ fn parse_row(line: &str) -> Result<(u64, SweepPoint), String> {
             worst_limit_margin: opt_num(4, "worst_limit_margin_rad")?,
             cycle_time: opt_num(5, "cycle_time_s")?,
             moves,
-            reason: text(7),
+            reason: text(7).map(SweepReason::from_text),
             cycle_time_error: text(8),
         },
     ))
@@ -562,7 +582,9 @@ mod tests {
                 y: 0.0,
                 workable: k % 3 != 1,
                 worst_limit_margin: Some(1.0 / 3.0 + k as f64),
-                reason: (k % 3 == 1).then(|| "bar 3, \"level 0\": unreachable, at 1,2".to_owned()),
+                reason: (k % 3 == 1).then(|| {
+                    SweepReason::Unworkable("bar 3, \"level 0\": unreachable, at 1,2".to_owned())
+                }),
                 cycle_time: (k % 3 != 1).then_some(21.123_456_789_012_34),
                 moves: (k % 3 != 1).then_some(7),
                 cycle_time_error: (k == 2).then(String::new),

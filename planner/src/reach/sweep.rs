@@ -12,7 +12,7 @@ use robots::Robot;
 use serde::Serialize;
 
 use super::map::{viridis, xml_text, MapFrame, INVALID, NO_FIGURE, UNWORKABLE};
-use super::{check_layout, ReachError, ReachOptions};
+use super::{check_layout, ReachError, ReachFailure, ReachOptions};
 use crate::cell::Cell;
 
 /// The most layouts one sweep may check.
@@ -180,6 +180,58 @@ impl SweepSpec {
     }
 }
 
+/// Why a layout of the sweep is not workable: the kind, which the maps colour, and the text
+/// of the first failure (what the CSV, the JSON and the maps' hover texts show).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SweepReason {
+    /// The layout itself is invalid ([`ReachFailure::InvalidLayout`]): bars off the table or
+    /// overlapping, a task that cannot be solved.
+    InvalidLayout(String),
+    /// A valid layout where the robot cannot do the task (any other [`ReachFailure`]).
+    Unworkable(String),
+}
+
+impl SweepReason {
+    /// The reason of `failure`.
+    pub fn of(failure: &ReachFailure) -> Self {
+        match failure {
+            ReachFailure::InvalidLayout { .. } => Self::InvalidLayout(failure.to_string()),
+            _ => Self::Unworkable(failure.to_string()),
+        }
+    }
+
+    /// The reason of a part file's `reason` field: the text [`ReachFailure`]'s display gave
+    /// it, whose kind its words say (`invalid layout: …`).
+    pub(super) fn from_text(text: String) -> Self {
+        match text.starts_with(INVALID_LAYOUT) {
+            true => Self::InvalidLayout(text),
+            false => Self::Unworkable(text),
+        }
+    }
+
+    /// The text.
+    pub fn text(&self) -> &str {
+        match self {
+            Self::InvalidLayout(t) | Self::Unworkable(t) => t,
+        }
+    }
+}
+
+/// How [`ReachFailure::InvalidLayout`]'s text begins.
+const INVALID_LAYOUT: &str = "invalid layout:";
+
+impl std::fmt::Display for SweepReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(self.text())
+    }
+}
+
+impl Serialize for SweepReason {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.text())
+    }
+}
+
 /// One layout of the sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
@@ -191,8 +243,8 @@ pub struct SweepPoint {
     pub workable: bool,
     /// Least margin to a joint limit over the layout's poses \[rad\].
     pub worst_limit_margin: Option<f64>,
-    /// The first failure, as text.
-    pub reason: Option<String>,
+    /// The first failure (written as its text).
+    pub reason: Option<SweepReason>,
     /// The predicted cycle time of a workable layout \[s\] (with
     /// [`ReachOptions::cycle_time`]).
     pub cycle_time: Option<f64>,
@@ -281,7 +333,7 @@ pub(super) fn check_point(
         cycle_time: cycle.and_then(|c| c.seconds()),
         moves: cycle.and_then(|c| c.predicted.as_ref()).map(|p| p.moves),
         cycle_time_error: cycle.and_then(|c| c.error.clone()),
-        reason: r.reason_text,
+        reason: r.reason.as_ref().map(SweepReason::of),
     }
 }
 
@@ -315,7 +367,7 @@ impl SweepResult {
                 String::new()
             };
             let reason = match (&p.reason, &p.cycle_time_error) {
-                (Some(r), _) => r.clone(),
+                (Some(r), _) => r.text().to_owned(),
                 (None, Some(e)) => format!("cycle time not predicted: {e}"),
                 (None, None) => String::new(),
             };
@@ -363,9 +415,7 @@ impl SweepResult {
 
     /// Whether point `p` failed as an invalid layout (rather than an unreachable one).
     fn invalid(p: &SweepPoint) -> bool {
-        p.reason
-            .as_deref()
-            .is_some_and(|r| r.starts_with("invalid layout"))
+        matches!(p.reason, Some(SweepReason::InvalidLayout(_)))
     }
 
     /// The squares, axes, cell outline, scale and legend of a map; `fill` gives each point's
@@ -444,9 +494,19 @@ impl SweepResult {
                         format!("workable, least joint-limit margin {:.1}°", m.to_degrees()),
                     )
                 } else if Self::invalid(p) {
-                    (INVALID.to_owned(), p.reason.clone().unwrap_or_default())
+                    (
+                        INVALID.to_owned(),
+                        p.reason
+                            .as_ref()
+                            .map_or_else(String::new, |r| r.text().to_owned()),
+                    )
                 } else {
-                    (UNWORKABLE.to_owned(), p.reason.clone().unwrap_or_default())
+                    (
+                        UNWORKABLE.to_owned(),
+                        p.reason
+                            .as_ref()
+                            .map_or_else(String::new, |r| r.text().to_owned()),
+                    )
                 }
             },
             ("limit margin", labels),
@@ -492,7 +552,9 @@ fn cycle_time_square(p: &SweepPoint, scale: &dyn Fn(f64) -> f64) -> (String, Str
                 UNWORKABLE
             }
             .to_owned(),
-            p.reason.clone().unwrap_or_default(),
+            p.reason
+                .as_ref()
+                .map_or_else(String::new, |r| r.text().to_owned()),
         ),
     }
 }
@@ -658,7 +720,7 @@ mod tests {
             worst_limit_margin: t.map(|_| 0.5),
             reason: t
                 .is_none()
-                .then(|| "bar 1, approach: unreachable".to_owned()),
+                .then(|| SweepReason::Unworkable("bar 1, approach: unreachable".to_owned())),
             cycle_time: t,
             moves: t.map(|_| 7),
             cycle_time_error: None,

@@ -6,27 +6,12 @@ use robots::Robot;
 use serde::Deserialize;
 
 use super::{
-    DiscSpan, DiscTrack, JerkSource, Joints, PlacedShape, ReportEvent, ReportInput, ReportOptions,
-    ReportSample, ReportShape, RobotBody, StaticBody,
+    DiscSpan, DiscTrack, JerkSource, PlacedShape, ReportEvent, ReportInput, ReportOptions,
+    ReportShape, RobotBody, Sample, StaticBody,
 };
 use crate::cell::Cell;
+use crate::export::json::ReadSamples;
 use crate::export::PlanOutput;
-
-/// A sample as `trajectory.json` stores it.
-#[derive(Debug, Clone, Deserialize)]
-pub struct FilePoint {
-    /// Positions \[rad\].
-    pub positions: [f64; 6],
-    /// Velocities [rad/s].
-    pub velocities: [f64; 6],
-    /// Accelerations [rad/s²].
-    pub accelerations: [f64; 6],
-    /// Jerks [rad/s³] (absent from files written before `tamp plan` limited the jerk).
-    #[serde(default)]
-    pub jerks: Option<[f64; 6]>,
-    /// Time \[s\].
-    pub time_from_start: f64,
-}
 
 /// A gripper event as `trajectory.json` stores it.
 #[derive(Debug, Clone, Deserialize)]
@@ -143,8 +128,8 @@ pub struct TrajectoryFile {
     pub format_version: Option<u32>,
     /// Joint names.
     pub joint_names: Vec<String>,
-    /// Samples.
-    pub points: Vec<FilePoint>,
+    /// Samples (jerks may be absent from old files).
+    pub points: ReadSamples,
     /// Gripper events.
     #[serde(default)]
     pub events: Vec<FileEvent>,
@@ -185,15 +170,17 @@ pub(super) fn text(v: &serde_json::Value) -> String {
     }
 }
 
-/// The jerks of `points`: as they report them when every point does; otherwise the finite
-/// differences of their accelerations between consecutive points, the first point taking the
-/// first difference (zero where two points share a time, and for a lone point).
-fn jerks_of(points: &[FilePoint]) -> (Vec<Joints>, JerkSource) {
-    if let Some(reported) = points.iter().map(|p| p.jerks).collect::<Option<Vec<_>>>() {
-        return (reported, JerkSource::Reported);
+/// The samples of `points` with their jerks: as they report them when every point does;
+/// otherwise the finite differences of their accelerations between consecutive points, the
+/// first point taking the first difference (zero where two points share a time, and for a lone
+/// point).
+fn with_jerks(points: &ReadSamples) -> (Vec<Sample>, JerkSource) {
+    let mut samples = points.samples.clone();
+    if points.jerks_reported {
+        return (samples, JerkSource::Reported);
     }
-    let difference = |a: &FilePoint, b: &FilePoint| {
-        let dt = b.time_from_start - a.time_from_start;
+    let difference = |a: &Sample, b: &Sample| {
+        let dt = b.time - a.time;
         let mut j = [0.0; 6];
         if dt > 0.0 {
             for (k, j) in j.iter_mut().enumerate() {
@@ -202,15 +189,15 @@ fn jerks_of(points: &[FilePoint]) -> (Vec<Joints>, JerkSource) {
         }
         j
     };
-    let mut jerks: Vec<Joints> = Vec::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        jerks.push(match (i.checked_sub(1), points.get(1)) {
-            (Some(prev), _) => difference(&points[prev], p),
-            (None, Some(next)) => difference(p, next),
+    let p = &points.samples;
+    for (i, s) in samples.iter_mut().enumerate() {
+        s.jerks = match (i.checked_sub(1), p.get(1)) {
+            (Some(prev), _) => difference(&p[prev], &p[i]),
+            (None, Some(next)) => difference(&p[i], next),
             (None, None) => [0.0; 6],
-        });
+        };
     }
-    (jerks, JerkSource::Differenced)
+    (samples, JerkSource::Differenced)
 }
 
 /// Builds the report from a parsed `trajectory.json`, for `robot` (see
@@ -221,19 +208,7 @@ pub fn from_trajectory_json(
     robot: &Robot,
     options: &ReportOptions,
 ) -> ReportInput {
-    let (jerks, jerk_source) = jerks_of(&file.points);
-    let samples: Vec<ReportSample> = file
-        .points
-        .iter()
-        .zip(jerks)
-        .map(|(p, jerks)| ReportSample {
-            time: p.time_from_start,
-            positions: p.positions,
-            velocities: p.velocities,
-            accelerations: p.accelerations,
-            jerks,
-        })
-        .collect();
+    let (samples, jerk_source) = with_jerks(&file.points);
     let c = &file.cell;
     let title = if c.is_stacking() {
         format!(

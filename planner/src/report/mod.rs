@@ -16,7 +16,7 @@
 //! let robot = robots::Robot::agilus();
 //! let q0 = [0.0, -1.5, 1.5, 0.0, 1.0, 0.0];
 //! let samples: Vec<_> = (0..=50)
-//!     .map(|i| planner::report::ReportSample {
+//!     .map(|i| planner::report::Sample {
 //!         time: 0.02 * i as f64,
 //!         positions: [0.02 * i as f64, -1.5, 1.5, 0.0, 1.0, 0.0],
 //!         velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -47,8 +47,9 @@ use serde::Serialize;
 
 pub use from_plan::{from_plan, from_trajectory_json, TrajectoryFile};
 
-/// Joint values A1 … A6.
-pub type Joints = [f64; 6];
+pub use kinematics::Joints;
+/// A trajectory sample: the one type of [`motion::sample`].
+pub use motion::sample::Sample;
 
 const SCRIPT: &str = include_str!("report.js");
 const STYLE: &str = include_str!("report.css");
@@ -70,21 +71,6 @@ impl Default for ReportOptions {
             max_plot_points: 1200,
         }
     }
-}
-
-/// One trajectory sample.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ReportSample {
-    /// Time from the start \[s\].
-    pub time: f64,
-    /// Joint positions \[rad\].
-    pub positions: Joints,
-    /// Joint velocities [rad/s].
-    pub velocities: Joints,
-    /// Joint accelerations [rad/s²].
-    pub accelerations: Joints,
-    /// Joint jerks [rad/s³].
-    pub jerks: Joints,
 }
 
 /// Where the plotted jerks come from.
@@ -257,8 +243,8 @@ pub struct ReportInput {
     /// Joint names, in order.
     pub joint_names: Vec<String>,
     /// The trajectory samples, in time order.
-    pub samples: Vec<ReportSample>,
-    /// Where [`ReportSample::jerks`] come from (said on the jerk plots).
+    pub samples: Vec<Sample>,
+    /// Where [`Sample::jerks`] come from (said on the jerk plots).
     pub jerk_source: JerkSource,
     /// The joint limits drawn on the plots.
     pub limits: JointLimits,
@@ -291,7 +277,7 @@ impl ReportInput {
     pub fn new(
         title: &str,
         robot: &Robot,
-        samples: Vec<ReportSample>,
+        samples: Vec<Sample>,
         options: &ReportOptions,
     ) -> ReportInput {
         let frame_names = robot.chain.frame_names().to_vec();
@@ -372,7 +358,7 @@ impl ReportInput {
 
 /// The robot's frame poses every `period` seconds along `samples` (the sample at or just before
 /// each moment; the last sample always included).
-pub fn frames_at(robot: &Robot, samples: &[ReportSample], period: f64) -> Vec<FrameSet> {
+pub fn frames_at(robot: &Robot, samples: &[Sample], period: f64) -> Vec<FrameSet> {
     let mut out = Vec::new();
     let Some(last) = samples.last() else {
         return out;
@@ -651,7 +637,7 @@ mod tests {
         let samples: Vec<_> = (0..=100)
             .map(|i| {
                 let t = 0.01 * i as f64;
-                ReportSample {
+                Sample {
                     time: t,
                     positions: [t, -1.5, 1.5, 0.0, 1.0, 0.0],
                     velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 
 use robots::JointLimits;
 
-use super::{esc, r6, JerkSource, ReportInput, ReportSample};
+use super::{esc, r6, JerkSource, ReportInput, Sample};
 
 const W: f64 = 300.0;
 const H: f64 = 150.0;
@@ -66,7 +66,7 @@ impl Quantity {
     }
 
     /// The value of `joint` at sample `s`.
-    pub(super) fn value(self, s: &ReportSample, joint: usize) -> f64 {
+    pub(super) fn value(self, s: &Sample, joint: usize) -> f64 {
         match self {
             Quantity::Position => s.positions[joint],
             Quantity::Velocity => s.velocities[joint],
@@ -471,7 +471,7 @@ pub(super) mod tests {
         let samples = (0..=10_000)
             .map(|i| {
                 let t = 0.001 * i as f64;
-                let mut s = ReportSample {
+                let mut s = Sample {
                     time: t,
                     positions: [0.0, -1.5, 1.5, 0.0, 1.0, 0.0],
                     velocities: [0.0; 6],
