@@ -63,6 +63,11 @@ pub struct Args {
     /// a 3D replay, in one self-contained file.
     #[arg(long)]
     pub report: bool,
+    /// Also write the wall-clock planning time per stage and in all to FILE (JSON, in ms);
+    /// with `--report` the page shows them. Never in `trajectory.json`, whose bytes do not
+    /// change from run to run.
+    #[arg(long, value_name = "FILE")]
+    pub timings: Option<PathBuf>,
     /// Also write the trajectory as a ROS 2 `control_msgs/action/FollowJointTrajectory` goal
     /// (YAML for `ros2 action send_goal`) to FILE.
     #[arg(long, value_name = "FILE")]
@@ -95,6 +100,27 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .flatten()
         .map(PathBuf::as_path)
         .collect();
+    if let Some(path) = &args.timings {
+        let outputs: Vec<&std::path::Path> = [Some(path), args.ros2.as_ref()]
+            .into_iter()
+            .flatten()
+            .map(PathBuf::as_path)
+            .collect();
+        export::file::check_outputs(&outputs, &inputs)?;
+        let inside = std::path::absolute(path)
+            .ok()
+            .and_then(|p| p.parent().map(|d| d.to_owned()))
+            .zip(std::path::absolute(&args.output).ok())
+            .is_some_and(|(dir, out)| dir == out);
+        if inside {
+            anyhow::bail!(
+                "--timings {}: inside the output folder {}, which tamp writes whole; \
+                 expected a path outside it",
+                path.display(),
+                args.output.display()
+            );
+        }
+    }
     let folder = OutputFolder::prepare(&args.output, &inputs, args.force)?;
     let options = PlanOptions {
         discs: args.discs,
@@ -143,13 +169,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let krl = export::krl::from_plan(&plan.output).context("cannot write the KRL program")?;
     plan.output.summary.krl = Some(krl.summary.clone());
     let mut files = export::render_all(&plan.output, Some(&krl))?;
+    let timings = planner::report::Timings::from_summary(&plan.output.summary);
     if args.report {
         let robot = pipeline::robot_for(&plan.output.cell)?;
-        let input = planner::report::from_plan(
+        let mut input = planner::report::from_plan(
             &plan.output,
             &robot,
             &planner::report::ReportOptions::default(),
         )?;
+        if args.timings.is_some() {
+            input.timings = Some(timings.clone());
+        }
         files.push(("report.html".to_owned(), planner::report::render(&input)));
     }
     if let Some(server) = args.rsi {
@@ -162,6 +192,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let kept = folder.write(&files)?;
     if let Some(path) = &args.ros2 {
         export::ros2::write(path, &plan.output, &Default::default())?;
+    }
+    if let Some(path) = &args.timings {
+        export::file::write(path, timings.to_json().as_bytes())
+            .with_context(|| format!("cannot write the timings {}", path.display()))?;
     }
     let s = &plan.output.summary;
     let mut out = Out::new();

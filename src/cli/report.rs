@@ -18,6 +18,29 @@ pub struct Args {
     /// 100,000 poses over the trajectory).
     #[arg(long, default_value_t = ReportOptions::default().frame_period, allow_negative_numbers = true)]
     pub frame_period: f64,
+    /// The planning time per stage to show, as `tamp plan --timings FILE` wrote it (without
+    /// it the page says the times were not recorded).
+    #[arg(long, value_name = "FILE")]
+    pub timings: Option<PathBuf>,
+}
+
+/// Largest timings file read \[bytes\].
+const MAX_TIMINGS_BYTES: u64 = 1 << 20;
+
+/// Reads a timings file written by `tamp plan --timings`.
+fn read_timings(path: &Path) -> anyhow::Result<report::Timings> {
+    let size = std::fs::metadata(path)
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .len();
+    if size > MAX_TIMINGS_BYTES {
+        anyhow::bail!(
+            "{}: {size} bytes, expected a timings file of at most {MAX_TIMINGS_BYTES} bytes",
+            path.display()
+        );
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    report::Timings::parse(&text).with_context(|| format!("{}", path.display()))
 }
 
 /// The range of `--frame-period` \[s\].
@@ -52,8 +75,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             kinematics::Readable(args.frame_period)
         );
     }
-    planner::export::file::check_outputs(&[&args.output], &[&args.trajectory])?;
+    let mut inputs = vec![args.trajectory.as_path()];
+    inputs.extend(args.timings.as_deref());
+    planner::export::file::check_outputs(&[&args.output], &inputs)?;
     let file = read_trajectory(&args.trajectory)?;
+    let timings = args.timings.as_deref().map(read_timings).transpose()?;
     let duration = file.points.last().map_or(0.0, |p| p.time_from_start);
     let frames = (duration / args.frame_period).ceil() + 1.0;
     if frames.is_nan() || frames > MAX_FRAMES as f64 {
@@ -70,7 +96,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         frame_period: args.frame_period,
         ..ReportOptions::default()
     };
-    let input = report::from_trajectory_json(&file, &robot, &options);
+    let mut input = report::from_trajectory_json(&file, &robot, &options);
+    input.timings = timings;
     report::write(&args.output, &input)?;
     let mut out = super::output::Out::new();
     outln!(

@@ -260,6 +260,14 @@ pub fn from_trajectory_json(
         input.joint_names.clone_from(&file.joint_names);
     }
     input.summary = super::summary::rows(&file.summary);
+    // the margins per quantity after the tightest limit (or after the cycle time and task)
+    let at = input
+        .summary
+        .iter()
+        .position(|r| r.0 == "Tightest joint limit")
+        .map_or(input.summary.len().min(2), |i| i + 1);
+    let margins = super::summary::margin_rows(&input);
+    input.summary.splice(at..at, margins);
     input.events = file
         .events
         .iter()
@@ -301,6 +309,21 @@ pub fn from_trajectory_json(
                 }],
             });
         }
+    }
+    if c.is_stacking() {
+        // each place named 3 cm above its peg's top, or above the place itself
+        input.place_labels = c
+            .places
+            .iter()
+            .map(|p| {
+                let up = match p.kind {
+                    crate::cell::PlaceShape::Peg => p.peg_height(),
+                    _ => 0.0,
+                };
+                let [x, y, z] = p.position;
+                (p.name.clone(), [x, y, z + up + 0.03])
+            })
+            .collect();
     }
     input.zones = file
         .cell

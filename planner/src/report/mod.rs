@@ -37,6 +37,7 @@ mod from_plan;
 mod peaks;
 mod plots;
 mod summary;
+mod timings;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -46,6 +47,7 @@ use robots::{JointLimits, Primitive, Robot};
 use serde::Serialize;
 
 pub use from_plan::{from_plan, from_trajectory_json, TrajectoryFile};
+pub use timings::{StageMs, Timings, TimingsError, TIMINGS_FORMAT, TIMINGS_VERSION};
 
 /// Joint values A1 … A6.
 pub type Joints = [f64; 6];
@@ -283,6 +285,12 @@ pub struct ReportInput {
     /// Per sample, the TCP's position \[m\] and speed [m/s] (from the Jacobian and the joint
     /// velocities).
     pub tcp: Vec<([f64; 3], f64)>,
+    /// Labels drawn above places in the 3D view (text, base-frame point \[m\]): a stacking
+    /// cell's places by name. Empty: the bars (`bar_N` statics) are numbered.
+    pub place_labels: Vec<(String, [f64; 3])>,
+    /// The planning time per stage, when it was recorded (`tamp plan --timings`); the page
+    /// says how to record it otherwise.
+    pub timings: Option<Timings>,
 }
 
 impl ReportInput {
@@ -353,6 +361,8 @@ impl ReportInput {
             discs: Vec::new(),
             zones: Vec::new(),
             tcp,
+            place_labels: Vec::new(),
+            timings: None,
         }
     }
 
@@ -493,8 +503,16 @@ fn tcp_at_frames(input: &ReportInput) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// The number of each bar (`bar_N`), placed 3 cm above its top, base frame \[m\].
+/// The labels above the places: [`ReportInput::place_labels`], or else the number of each bar
+/// (`bar_N`), placed 3 cm above its top, base frame \[m\].
 fn bar_labels(input: &ReportInput) -> Vec<serde_json::Value> {
+    if !input.place_labels.is_empty() {
+        return input
+            .place_labels
+            .iter()
+            .map(|(label, p)| serde_json::json!({"label": label, "at": p.map(r6)}))
+            .collect();
+    }
     input
         .statics
         .iter()
@@ -611,19 +629,32 @@ pub fn render(input: &ReportInput) -> String {
          <input id=\"slider\" type=\"range\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" aria-label=\"time\">\n\
          <span id=\"clock\">0.000 s</span>\n</div>\n\
          <p>Now: <span id=\"event\">start</span></p>\n\
-         <p class=\"hint\">Drag to orbit, wheel to zoom. Blue: the TCP's path (strong: done so far); \
-         the bars are numbered 1 … 3; the robot is drawn from the capsules and boxes the planner \
-         checks for collisions.</p>\n</section>\n",
+         <p class=\"hint\">Drag to orbit, wheel to zoom. Blue: the TCP's path (strong: done so far); ",
+    );
+    h.push_str(if input.place_labels.is_empty() {
+        "the bars are numbered 1 … 3"
+    } else {
+        "the places are named"
+    });
+    h.push_str(
+        "; the robot is drawn from the capsules and boxes the planner checks for \
+         collisions.</p>\n</section>\n",
     );
     h.push_str("<section id=\"summary\">\n<h2>Summary</h2>\n<table>\n");
     for (k, v) in &input.summary {
         let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
     }
-    h.push_str("</table>\n</section>\n<section id=\"sequence\">\n<h2>Task sequence</h2>\n<ol>\n");
+    h.push_str("</table>\n</section>\n");
+    h.push_str(&timings::render(input.timings.as_ref()));
+    h.push_str("<section id=\"sequence\">\n<h2>Task sequence</h2>\n<ol>\n");
     for s in &input.task_sequence {
         let _ = writeln!(h, "<li>{}</li>", esc(s));
     }
-    h.push_str("</ol>\n</section>\n<section id=\"peaks\">\n<h2>Limit usage</h2>\n");
+    h.push_str(
+        "</ol>\n</section>\n<section id=\"peaks\">\n<h2>Limit usage</h2>\n\
+         <p class=\"hint\">In degrees; <em>show rad</em> above the plots switches this table and \
+         the plots to rad.</p>\n",
+    );
     h.push_str(&peaks::render(input));
     h.push_str(
         "</section>\n<section id=\"plots\">\n<h2>Joints against time</h2>\n\

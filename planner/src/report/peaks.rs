@@ -2,9 +2,12 @@
 //! to its position limits, and the peak |velocity|, |acceleration| and |jerk| with the time of
 //! the peak (its first) and the share of the limit it uses.
 //!
+//! Values are shown in degrees, and in rad on the page's toggle (as the plots are): each value
+//! is written twice, in a `deg` and a `rad` span, and the page shows one of them.
+//!
 //! Each cell carries its figures as data attributes (`data-joint`, `data-quantity`, and
 //! `data-min` / `data-max` for positions, `data-peak` / `data-limit` / `data-time` for the
-//! others), rounded to 1e-6, for readers of the page.
+//! others), in rad, rounded to 1e-6, for readers of the page.
 
 use std::fmt::Write as _;
 
@@ -18,6 +21,16 @@ fn num(v: f64) -> String {
     } else {
         format!("{v:.3}")
     }
+}
+
+/// A value given in rad (per s, s², s³) as the page shows it: in degrees, or in rad on the
+/// toggle.
+fn both(v: f64) -> String {
+    format!(
+        "<span class=\"deg\">{}</span><span class=\"rad\">{}</span>",
+        num(v.to_degrees()),
+        num(v)
+    )
 }
 
 /// The lowest and highest finite value of `q` at `joint`, and the largest |value| with the
@@ -57,8 +70,8 @@ fn cell(input: &ReportInput, joint: usize, q: Quantity) -> String {
             "<td data-joint=\"{joint}\" data-quantity=\"position\" data-min=\"{}\" data-max=\"{}\">{} … {}",
             r6(min),
             r6(max),
-            num(min),
-            num(max)
+            both(min),
+            both(max)
         );
         if range > 0.0 && range.is_finite() {
             let _ = write!(
@@ -78,12 +91,12 @@ fn cell(input: &ReportInput, joint: usize, q: Quantity) -> String {
         r6(peak),
         r6(upper),
         r6(time),
-        num(peak)
+        both(peak)
     );
     if upper > 0.0 && upper.is_finite() {
-        let _ = write!(out, "({:.1} % of {}", 100.0 * peak / upper, num(upper));
+        let _ = write!(out, "({:.1} % of {}", 100.0 * peak / upper, both(upper));
     } else {
-        let _ = write!(out, "(limit {}", num(upper));
+        let _ = write!(out, "(limit {}", both(upper));
     }
     let _ = write!(out, ", at {time:.3} s)</span></td>");
     out
@@ -100,7 +113,8 @@ pub(super) fn render(input: &ReportInput) -> String {
         };
         let _ = write!(
             out,
-            "<th>{title} [{}]{}</th>",
+            "<th>{title} [<span class=\"deg\">{}</span><span class=\"rad\">{}</span>]{}</th>",
+            q.unit_deg(),
             q.unit(),
             q.note(input.jerk_source)
         );
@@ -152,8 +166,9 @@ mod tests {
             assert!((attr(cell, "data-limit") - l.max_jerk[j]).abs() < 1e-6);
             assert!((attr(cell, "data-time") - input.samples[i].time).abs() < 1e-6);
             let share = format!(
-                "({:.1} % of {}",
+                "({:.1} % of <span class=\"deg\">{}</span><span class=\"rad\">{}</span>",
                 100.0 * peak / l.max_jerk[j],
+                num(l.max_jerk[j].to_degrees()),
                 num(l.max_jerk[j])
             );
             assert!(cell.contains(&share), "{cell}");
@@ -171,6 +186,13 @@ mod tests {
         assert!(
             (attr(p, "data-max") - 0.2).abs() < 1e-6 && (attr(p, "data-min") + 0.2).abs() < 1e-6
         );
-        assert!(html.contains("<th>peak |jerk| [rad/s³]</th>"));
+        assert!(html.contains(
+            "<th>peak |jerk| [<span class=\"deg\">°/s³</span><span class=\"rad\">rad/s³</span>]</th>"
+        ));
+        // degrees shown by default: 0.2 rad is 11.459°
+        assert!(
+            p.contains("<span class=\"deg\">11.459</span><span class=\"rad\">0.200</span>"),
+            "{p}"
+        );
     }
 }

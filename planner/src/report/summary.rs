@@ -2,11 +2,72 @@
 //! their units (s, ms, mm, %), in the order a reader asks for them; a key this version does
 //! not know is shown as it is, after the others.
 //!
+//! The limit margins per quantity ([`margin_rows`]: how close the plan comes to the position,
+//! velocity, acceleration and jerk limits) are computed from the samples and the limits.
+//!
 //! The planning time per stage is not among them: it is a wall-clock figure that changes from
 //! run to run, so `trajectory.json` (and with it this page, which `tamp report` rebuilds from
-//! the file byte for byte) does not hold it; `tamp plan` prints it.
+//! the file byte for byte) does not hold it; it has a section of its own, filled from a
+//! timings file when one is given ([`super::timings`]).
 
 use serde_json::Value;
+
+use super::plots::Quantity;
+use super::{JerkSource, ReportInput};
+
+/// Per quantity, the least margin to its limits over every joint and sample: a row
+/// `Limit margin, velocity` = `12.3 % of the limit left at the closest (a2, at 3.210 s)`. The
+/// margin is `1 − |value| / limit` for velocity, acceleration and jerk, and the distance to the
+/// nearer position limit over the joint's range for the position (as the validation counts
+/// it). A quantity without a finite, positive limit is left out.
+pub(super) fn margin_rows(input: &ReportInput) -> Vec<(String, String)> {
+    let mut rows = Vec::new();
+    for q in Quantity::ALL {
+        // (margin, joint, sample)
+        let mut least: Option<(f64, usize, usize)> = None;
+        for j in 0..6 {
+            let [lower, upper] = q.limits(&input.limits, j);
+            let range = upper - lower;
+            if !(range.is_finite() && range > 0.0 && upper.is_finite()) {
+                continue;
+            }
+            for (i, s) in input.samples.iter().enumerate() {
+                let v = q.value(s, j);
+                if !v.is_finite() {
+                    continue;
+                }
+                let margin = match q {
+                    Quantity::Position => (v - lower).min(upper - v) / range,
+                    _ => 1.0 - v.abs() / upper,
+                };
+                if least.is_none_or(|(m, _, _)| margin < m) {
+                    least = Some((margin, j, i));
+                }
+            }
+        }
+        let Some((margin, j, i)) = least else {
+            continue;
+        };
+        let of = match q {
+            Quantity::Position => "of the range left to the nearer limit",
+            _ => "of the limit left",
+        };
+        let note = match (q, input.jerk_source) {
+            (Quantity::Jerk, JerkSource::Differenced) => ", jerk as Δa/Δt",
+            _ => "",
+        };
+        rows.push((
+            format!("Limit margin, {}", q.name()),
+            format!(
+                "{:.1} % {of} at the closest ({}, at {:.3} s{note})",
+                100.0 * margin,
+                input.joint_name(j),
+                input.samples[i].time
+            ),
+        ));
+    }
+    rows
+}
 
 /// The summary rows (label, value with unit) of a `summary` object.
 pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
@@ -129,6 +190,39 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
         }
         known.push("speed_zones");
     }
+    if let Some(k) = o.get("krl").and_then(Value::as_object) {
+        let n = |key: &str| k.get(key).and_then(Value::as_u64).unwrap_or(0);
+        let f = |key: &str| k.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN);
+        let bodies: Vec<&str> = k
+            .get("least_clearance_bodies")
+            .and_then(Value::as_array)
+            .map(|a| a.iter().filter_map(Value::as_str).collect())
+            .unwrap_or_default();
+        push(
+            "KRL program",
+            format!(
+                "{}: {} motions in {} module{}, {} corners approximated ({} reduced), {} lines \
+                 as PTP, line deviation at most {:.2} mm",
+                k.get("name").and_then(Value::as_str).unwrap_or("?"),
+                n("motions"),
+                n("modules"),
+                if n("modules") == 1 { "" } else { "s" },
+                n("corners_approximated"),
+                n("corners_reduced"),
+                n("lines_as_ptp"),
+                1e3 * f("max_line_deviation")
+            ),
+        );
+        push(
+            "KRL program's least clearance",
+            format!(
+                "{:.1} mm between {}",
+                1e3 * f("least_clearance"),
+                bodies.join(" and ")
+            ),
+        );
+        known.push("krl");
+    }
     for (k, v) in o {
         if !known.contains(&k.as_str()) {
             push(&k.replace('_', " "), super::from_plan::text(v));
@@ -142,6 +236,47 @@ mod tests {
     use super::*;
 
     #[test]
+    fn each_quantitys_least_margin_names_its_joint_and_time() {
+        let input = crate::report::plots::tests::long_input();
+        let rows = margin_rows(&input);
+        let names: Vec<&str> = rows.iter().map(|r| r.0.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "Limit margin, position",
+                "Limit margin, velocity",
+                "Limit margin, acceleration",
+                "Limit margin, jerk"
+            ]
+        );
+        // the same figures by brute force
+        let l = &input.limits;
+        let mut least = (f64::INFINITY, 0, 0);
+        for j in 0..6 {
+            for (i, s) in input.samples.iter().enumerate() {
+                let m = 1.0 - s.velocities[j].abs() / l.max_velocity[j];
+                if m < least.0 {
+                    least = (m, j, i);
+                }
+            }
+        }
+        let expected = format!(
+            "{:.1} % of the limit left at the closest ({}, at {:.3} s)",
+            100.0 * least.0,
+            input.joint_name(least.1),
+            input.samples[least.2].time
+        );
+        assert_eq!(rows[1].1, expected);
+        // long_input's jerk spike is 150 % of the limit on joint 2 (index 1): −50 % left
+        assert!(
+            rows[3].1.starts_with("-50.0 % of the limit left"),
+            "{}",
+            rows[3].1
+        );
+        assert!(rows[0].1.contains("of the range left to the nearer limit"));
+    }
+
+    #[test]
     fn every_figure_has_its_label_and_unit() {
         let s = serde_json::json!({
             "discs": 3, "moves": 7, "cycle_time": 18.625335,
@@ -152,6 +287,9 @@ mod tests {
             "least_clearance": {"distance": 0.01234, "body_a": "link_5", "body_b": "bar_2", "time": 3.2101},
             "collision_checks": 9000, "line_tops": 12, "line_tops_passed": 5, "line_tops_fallback": false,
             "speed_zones": [{"zone": "window", "max_speed": 0.25, "peak_speed": 0.2104, "time_inside": 1.2}],
+            "krl": {"name": "HANOI", "modules": 1, "motions": 43, "corners_approximated": 13,
+                "corners_reduced": 2, "least_clearance": 0.005, "least_clearance_bodies": ["finger_pos_x", "table"],
+                "max_line_deviation": 0.00012, "lines_as_ptp": 0},
             "future_key": 1.5
         });
         let rows = rows(&s);
@@ -181,7 +319,16 @@ mod tests {
             get("Speed zone window"),
             "TCP at most 0.210 m/s of 0.250 m/s allowed, 1.200 s inside"
         );
+        assert_eq!(
+            get("KRL program"),
+            "HANOI: 43 motions in 1 module, 13 corners approximated (2 reduced), 0 lines as PTP, \
+             line deviation at most 0.12 mm"
+        );
+        assert_eq!(
+            get("KRL program's least clearance"),
+            "5.0 mm between finger_pos_x and table"
+        );
         assert_eq!(get("future key"), "1.5");
-        assert_eq!(rows.len(), 12);
+        assert_eq!(rows.len(), 14);
     }
 }
