@@ -170,3 +170,117 @@ fn the_reports_jerk_plots_and_table_match_the_trajectory_and_its_jerk_limits() {
     assert!(again == html, "tamp report and plan --report differ");
     assert!(html.len() < 3_000_000, "{} bytes", html.len());
 }
+
+/// The `<section id="…">` of `html`.
+fn section<'a>(html: &'a str, id: &str) -> &'a str {
+    let start = html
+        .find(&format!("<section id=\"{id}\">"))
+        .unwrap_or_else(|| panic!("no section {id}"));
+    &html[start..start + html[start..].find("</section>").unwrap()]
+}
+
+#[test]
+fn planning_times_are_on_the_page_only_when_recorded_and_never_change_its_bytes_otherwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let read = |p: &str| std::fs::read(dir.path().join(p)).unwrap();
+    // Without --timings: two runs write the same trajectory.json and the same page, which says
+    // how to record the times.
+    for out in ["a", "b"] {
+        tamp(
+            &["plan", "--quiet", "--discs", "2", "--report", "-o", out],
+            dir.path(),
+        );
+    }
+    assert!(read("a/trajectory.json") == read("b/trajectory.json"));
+    assert!(read("a/report.html") == read("b/report.html"));
+    let page = String::from_utf8(read("a/report.html")).unwrap();
+    let times = section(&page, "timings");
+    assert!(times.contains("Not recorded"), "{times}");
+    assert!(times.contains("tamp plan --timings") && !times.contains("<table"));
+    // With --timings: the file lists the stages in ms, the page shows them in a table, and
+    // trajectory.json is still the same bytes.
+    tamp(
+        &[
+            "plan",
+            "--quiet",
+            "--discs",
+            "2",
+            "--report",
+            "--timings",
+            "t.json",
+            "-o",
+            "c",
+        ],
+        dir.path(),
+    );
+    assert!(read("c/trajectory.json") == read("a/trajectory.json"));
+    let t: Value = serde_json::from_slice(&read("t.json")).unwrap();
+    assert_eq!(t["format"], "tamp-timings");
+    let stages = t["stages"].as_array().unwrap();
+    let names: Vec<&str> = stages
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    for stage in ["cell", "task", "motion", "timing", "validation"] {
+        assert!(names.contains(&stage), "{names:?}");
+    }
+    let total = t["total_ms"].as_f64().unwrap();
+    let sum: f64 = stages.iter().map(|s| s["ms"].as_f64().unwrap()).sum();
+    assert!(
+        total > 0.0 && sum <= total * (1.0 + 1e-9),
+        "{sum} of {total}"
+    );
+    let page = String::from_utf8(read("c/report.html")).unwrap();
+    let table = section(&page, "timings");
+    assert!(!table.contains("Not recorded"));
+    for s in stages {
+        let row = format!(
+            "<tr><td>{}</td><td class=\"ms\">{:.1}</td>",
+            s["stage"].as_str().unwrap(),
+            s["ms"].as_f64().unwrap()
+        );
+        assert!(table.contains(&row), "{row} not in {table}");
+    }
+    assert!(table.contains(&format!("<th>total</th><td class=\"ms\">{total:.1}</td>")));
+    // Everything else on the page is the same as without the timings.
+    let without = String::from_utf8(read("a/report.html")).unwrap();
+    let cut = |h: &str| h.replace(section(h, "timings"), "");
+    assert!(
+        cut(&page) == cut(&without),
+        "the pages differ beyond the timings"
+    );
+    // `tamp report` with the same file rebuilds the page byte for byte.
+    tamp(
+        &[
+            "report",
+            "c/trajectory.json",
+            "--timings",
+            "t.json",
+            "-o",
+            "again.html",
+        ],
+        dir.path(),
+    );
+    assert!(read("again.html") == read("c/report.html"));
+    // A file that is not a timings file is refused by name, nothing written.
+    std::fs::write(dir.path().join("bad.json"), "{\"stages\": 3}").unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_tamp"))
+        .args([
+            "report",
+            "c/trajectory.json",
+            "--timings",
+            "bad.json",
+            "-o",
+            "bad.html",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("bad.json") && err.contains("tamp plan --timings"),
+        "{err}"
+    );
+    assert!(!dir.path().join("bad.html").exists());
+}
