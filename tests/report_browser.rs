@@ -1,49 +1,66 @@
-//! The report in a real browser: `tamp report` writes `report.html` from a `trajectory.json`,
-//! then headless chromium loads it (1) with `#selftest`, where the page checks that no script
-//! error was logged, that moving the time slider moves the robot, that the canvas is not blank
-//! and that every joint's four plots (position, velocity, acceleration, jerk) are drawn with
-//! their limit lines, and writes its verdict into the DOM; (2) for a screenshot, which must not
-//! be blank.
+//! The report in a real browser, looked at as a person would: `tamp plan --report` writes the
+//! page of the default plan (3 discs, with `--timings`) and of 8 thin discs (255 moves, some
+//! 667 s), and headless chromium
+//! 1. loads each with `#selftest`: the page checks that no script error was logged, that the
+//!    time slider moves the robot, that every joint's four plots are drawn with their limits,
+//!    that the time range zooms and the rad toggle swaps units, and writes its verdict;
+//! 2. loads each with `#measure`: the page writes where things are (the canvas, the box of the
+//!    robot's projected collision shapes, the bar labels, every plot and its line) and every
+//!    piece of text that lies outside the viewport, its section or its SVG (cut at an edge);
+//! 3. takes a screenshot of the whole page, whose pixels are checked against that layout: the
+//!    robot's orange fills its box inside the 3D view, the bars' numbers are drawn where they
+//!    project, the TCP's path is drawn, every plot has a curve of its line's blue along its
+//!    width, and the page is not blank.
 //!
-//! Skipped with a message when chromium is absent (`.ci/run` installs it; under `CI=true` its
-//! absence is a failure).
+//! It also prints the time the page took to render (the script's end, after the first draw,
+//! from the navigation's start, by the page's clock) and chromium's wall time, with the load
+//! average: figures, not assertions (the bar is 2 s).
+//!
+//! The test needs chromium, so a plain `cargo test` lists it as ignored (never a silent pass):
+//! `.ci/run` installs Debian's `chromium` and runs `cargo test --test report_browser --
+//! --ignored`. Without chromium (`TAMP_CHROMIUM` unset and no `/usr/bin/chromium`) it fails.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use planner::cell::Cell;
-use serde_json::json;
+use serde_json::Value;
 
-fn chromium() -> Option<PathBuf> {
-    for name in ["chromium", "chromium-browser", "google-chrome"] {
-        for dir in ["/usr/bin", "/usr/local/bin", "/snap/bin"] {
-            let p = Path::new(dir).join(name);
-            if p.is_file() {
-                return Some(p);
-            }
-        }
-    }
-    None
+/// Window width of every run [CSS px].
+const WIDTH: u32 = 1280;
+
+fn chromium() -> PathBuf {
+    let path = match std::env::var_os("TAMP_CHROMIUM") {
+        Some(p) => PathBuf::from(p),
+        None => PathBuf::from("/usr/bin/chromium"),
+    };
+    assert!(
+        path.is_file(),
+        "chromium is not at {}: run .ci/run (it installs it), or `apt-get install chromium`, \
+         or set TAMP_CHROMIUM to it",
+        path.display()
+    );
+    path
 }
 
 /// Runs a command with a deadline; kills it when it overruns. Its output goes to files (a pipe
-/// left unread would fill up and stall chromium's `--dump-dom`).
-fn run_with_deadline(mut cmd: Command, limit: Duration) -> (String, String) {
+/// left unread would fill up and stall chromium's `--dump-dom`). Returns stdout, stderr and
+/// the wall time.
+fn run_with_deadline(mut cmd: Command, limit: Duration) -> (String, String, Duration) {
     let dir = tempfile::tempdir().expect("temporary folder");
     let (out_path, err_path) = (dir.path().join("stdout"), dir.path().join("stderr"));
+    let start = Instant::now();
     let mut child = cmd
         .stdout(std::fs::File::create(&out_path).expect("stdout file"))
         .stderr(std::fs::File::create(&err_path).expect("stderr file"))
         .stdin(Stdio::null())
         .spawn()
         .expect("start chromium");
-    let start = Instant::now();
     let read =
         |p: &Path| String::from_utf8_lossy(&std::fs::read(p).unwrap_or_default()).into_owned();
     loop {
         if child.try_wait().expect("wait for chromium").is_some() {
-            return (read(&out_path), read(&err_path));
+            return (read(&out_path), read(&err_path), start.elapsed());
         }
         if start.elapsed() > limit {
             let _ = child.kill();
@@ -53,12 +70,14 @@ fn run_with_deadline(mut cmd: Command, limit: Duration) -> (String, String) {
                 read(&err_path)
             );
         }
-        std::thread::sleep(Duration::from_millis(50));
+        std::thread::sleep(Duration::from_millis(20));
     }
 }
 
-fn browser(exe: &Path, profile: &Path, extra: &[String], url: &str) -> (String, String) {
-    let mut cmd = Command::new(exe);
+/// One headless chromium run of `url` with a fresh profile.
+fn browser(extra: &[String], url: &str) -> (String, String, Duration) {
+    let profile = tempfile::tempdir().unwrap();
+    let mut cmd = Command::new(chromium());
     cmd.args([
         "--headless",
         "--no-sandbox",
@@ -68,181 +87,381 @@ fn browser(exe: &Path, profile: &Path, extra: &[String], url: &str) -> (String, 
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",
+        "--hide-scrollbars",
+        "--force-device-scale-factor=1",
         "--enable-logging=stderr",
         "--v=0",
     ])
-    .arg(format!("--user-data-dir={}", profile.display()))
+    .arg(format!("--user-data-dir={}", profile.path().display()))
     .args(extra)
     .arg(url);
-    run_with_deadline(cmd, Duration::from_secs(120))
+    run_with_deadline(cmd, Duration::from_secs(180))
 }
 
-/// A short but complete trajectory: one disc carried from bar 1 to bar 3.
-fn trajectory_json() -> String {
-    let cell = Cell::default().with_discs(1).resolved();
-    let q0 = [-0.4, -1.3, 1.7, 0.0, 1.2, 0.0];
-    let q1 = [0.4, -1.1, 1.4, 0.2, 1.0, -0.3];
-    let n = 200;
-    let points: Vec<_> = (0..=n)
-        .map(|i| {
-            let t = 2.0 * i as f64 / n as f64;
-            let s = 0.5 - 0.5 * (std::f64::consts::PI * t / 2.0).cos();
-            let (pi, w) = (std::f64::consts::PI, std::f64::consts::PI * t / 2.0);
-            let ds = 0.25 * pi * w.sin();
-            let dds = 0.125 * pi * pi * w.cos();
-            let ddds = -0.0625 * pi * pi * pi * w.sin();
-            let along = |d: f64| (0..6).map(|j| d * (q1[j] - q0[j])).collect::<Vec<f64>>();
-            let q: Vec<f64> = (0..6).map(|j| q0[j] + s * (q1[j] - q0[j])).collect();
-            json!({"positions": q, "velocities": along(ds), "accelerations": along(dds),
-                "jerks": along(ddds), "time_from_start": t})
-        })
-        .collect();
-    let eye = [
-        [1.0, 0.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0, 0.0],
-        [0.0, 0.0, 0.0, 1.0],
-    ];
-    let at = |x: f64, y: f64, z: f64| {
-        [
-            [1.0, 0.0, 0.0, x],
-            [0.0, 1.0, 0.0, y],
-            [0.0, 0.0, 1.0, z],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    };
-    let mut statics = vec![
-        json!({"name": "table", "type": "box", "size": [0.5, 0.8, 0.04], "pose": at(0.55, 0.0, -0.02)}),
-    ];
-    for (i, b) in cell.bars.iter().enumerate() {
-        statics.push(
-            json!({"name": format!("bar_{}", i + 1), "type": "cylinder", "radius": b.radius,
-            "height": b.height, "pose": at(b.position[0], b.position[1], b.height / 2.0)}),
-        );
-    }
-    json!({
-        "joint_names": ["a1", "a2", "a3", "a4", "a5", "a6"],
-        "points": points,
-        "events": [
-            {"time": 0.0, "kind": "pick", "disc": 1, "bar": 1},
-            {"time": 2.0, "kind": "place", "disc": 1, "bar": 3}
-        ],
-        "cell": cell,
-        "summary": {"discs": 1, "moves": 1, "cycle_time": 2.0},
-        "scene": {
-            "frame": "base_link",
-            "base_pose": eye,
-            "static": statics,
-            "discs": [{
-                "name": "disc_1", "disc": 1, "type": "cylinder", "radius": 0.045, "height": 0.012,
-                "inner_radius": 0.011,
-                "poses": [
-                    {"from": 0.0, "to": 2.0, "attached_to": "tool0", "pose": at(0.0, 0.0, 0.12)},
-                    {"from": 2.0, "to": 2.0, "pose": at(0.5, 0.2, 0.006)}
-                ]
-            }],
-            "tool": []
-        }
-    })
-    .to_string()
-}
-
-#[test]
-fn the_report_replays_in_a_headless_browser() {
-    let Some(exe) = chromium() else {
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("chromium is absent under CI: .ci/run should have installed it");
-        }
-        eprintln!("SKIPPED: chromium is not installed (apt-get install chromium to run this test)");
-        return;
-    };
-    let dir = tempfile::tempdir().unwrap();
-    let traj = dir.path().join("trajectory.json");
-    std::fs::write(&traj, trajectory_json()).unwrap();
-    let html = dir.path().join("report.html");
-    let out = Command::new(env!("CARGO_BIN_EXE_tamp"))
-        .arg("report")
-        .arg(&traj)
-        .arg("-o")
-        .arg(&html)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "tamp report: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let page = std::fs::read_to_string(&html).unwrap();
-    assert!(!page.contains("https://") && !page.contains("http://"));
-    let url = format!("file://{}", html.display());
-
-    // 1. The self-test, its verdict read from the DOM.
-    let profile = tempfile::tempdir().unwrap();
-    let out = browser(
-        &exe,
-        profile.path(),
-        &["--virtual-time-budget=10000".into(), "--dump-dom".into()],
-        &format!("{url}#selftest"),
-    );
-    let (dom, stderr) = out;
-    let verdict = dom
+/// The text after `marker` in the dumped DOM's `#selftest`, unescaped.
+fn verdict(dom: &str, markers: &[&str], stderr: &str) -> String {
+    let line = dom
         .lines()
         .find_map(|l| {
-            ["SELFTEST PASS {", "SELFTEST FAIL {"]
+            markers
                 .iter()
                 .find_map(|m| l.find(m))
                 .map(|i| l[i..].to_owned())
         })
-        .unwrap_or_else(|| panic!("no self-test verdict in the DOM; stderr:\n{stderr}"));
+        .unwrap_or_else(|| panic!("no {markers:?} in the DOM; stderr:\n{stderr}"));
+    let line = line.split("</pre>").next().unwrap_or_default();
+    line.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&#39;", "'")
+        .replace("&nbsp;", "\u{a0}")
+        .replace("&amp;", "&")
+}
+
+/// A decoded screenshot: width, height, RGB.
+struct Shot {
+    width: usize,
+    height: usize,
+    rgb: Vec<[u8; 3]>,
+}
+
+impl Shot {
+    fn load(path: &Path) -> Shot {
+        let decoder =
+            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        let channels = info.color_type.samples();
+        assert!(channels >= 3, "{:?}", info.color_type);
+        assert_eq!(info.bit_depth, png::BitDepth::Eight);
+        let rgb = buf[..info.buffer_size()]
+            .chunks(channels)
+            .map(|p| [p[0], p[1], p[2]])
+            .collect();
+        Shot {
+            width: info.width as usize,
+            height: info.height as usize,
+            rgb,
+        }
+    }
+
+    /// The pixels of the box (page CSS px, clipped to the shot) that `keep` accepts, and the
+    /// box's pixel count.
+    fn count(&self, b: &Value, keep: impl Fn([i32; 3]) -> bool) -> (usize, usize) {
+        let f = |k: &str| b[k].as_f64().unwrap();
+        let x0 = f("left").max(0.0) as usize;
+        let y0 = f("top").max(0.0) as usize;
+        let x1 = ((f("left") + f("width")).ceil() as usize).min(self.width);
+        let y1 = ((f("top") + f("height")).ceil() as usize).min(self.height);
+        let (mut n, mut total) = (0, 0);
+        for y in y0..y1 {
+            for x in x0..x1 {
+                total += 1;
+                let p = self.rgb[y * self.width + x].map(i32::from);
+                if keep(p) {
+                    n += 1;
+                }
+            }
+        }
+        (n, total)
+    }
+}
+
+/// The robot's orange, at any of the page's shades (0.4 … 1 of (242, 140, 40)).
+fn orange(p: [i32; 3]) -> bool {
+    p[0] > 80 && p[0] > p[1] + 30 && p[1] > p[2] + 20
+}
+
+/// The plots' line blue (33, 96, 196), anti-aliased onto white.
+fn line_blue(p: [i32; 3]) -> bool {
+    p[2] > p[0] + 50 && p[2] > p[1] + 30
+}
+
+/// The TCP's path: its strong and faint blues on the view's grey, the table or the robot.
+fn path_blue(p: [i32; 3]) -> bool {
+    p[2] > p[0] + 25 && p[2] > p[1] + 10 && p[2] > 150
+}
+
+/// A box around a point [CSS px].
+fn around(at: &Value, half: f64) -> Value {
+    serde_json::json!({
+        "left": at[0].as_f64().unwrap() - half, "top": at[1].as_f64().unwrap() - half,
+        "width": 2.0 * half, "height": 2.0 * half
+    })
+}
+
+/// Everything checked of one page; returns (page render ms, chromium wall s of the shot).
+fn check_page(name: &str, html: &Path, discs: usize, timings: bool) -> (f64, f64) {
+    let url = format!("file://{}", html.display());
+    let size = std::fs::metadata(html).unwrap().len();
+    let page = std::fs::read_to_string(html).unwrap();
+    assert!(!page.contains("https://") && !page.contains("http://"));
+
+    // 1. The self-test.
+    let (dom, stderr, _) = browser(
+        &["--virtual-time-budget=20000".into(), "--dump-dom".into()],
+        &format!("{url}#selftest"),
+    );
+    let v = verdict(&dom, &["SELFTEST PASS {", "SELFTEST FAIL {"], &stderr);
     assert!(
-        verdict.starts_with("SELFTEST PASS"),
-        "{verdict}\nstderr:\n{stderr}"
+        v.starts_with("SELFTEST PASS"),
+        "{name}: {v}\nstderr:\n{stderr}"
     );
     assert!(
         !stderr.contains("Uncaught"),
-        "the page logged an error:\n{stderr}"
+        "{name}: the page logged an error:\n{stderr}"
     );
 
-    // 2. A screenshot that is not blank: many pixels away from white and the canvas grey, and
-    // the robot's orange among them.
-    let profile = tempfile::tempdir().unwrap();
-    let shot = dir.path().join("shot.png");
-    let out = browser(
-        &exe,
-        profile.path(),
+    // 2. The layout.
+    let window = format!("--window-size={WIDTH},900");
+    let (dom, stderr, _) = browser(&[window, "--dump-dom".into()], &format!("{url}#measure"));
+    let m: Value = serde_json::from_str(
+        verdict(&dom, &["MEASURE {"], &stderr)
+            .strip_prefix("MEASURE ")
+            .unwrap(),
+    )
+    .unwrap_or_else(|e| panic!("{name}: the layout is not JSON: {e}"));
+    assert_eq!(m["errors"], serde_json::json!([]), "{name}: {m}");
+    let render_ms = m["render_ms"].as_f64().unwrap();
+    // No text cut at an edge, no page wider than the window.
+    assert!(m["texts"].as_u64().unwrap() > 200, "{name}: {}", m["texts"]);
+    assert_eq!(
+        m["cut_count"], 0,
+        "{name}: text cut at an edge: {}",
+        m["cut"]
+    );
+    let doc = &m["doc"];
+    assert!(
+        doc["width"].as_f64() <= doc["viewport"].as_f64(),
+        "{name}: the page is wider than the window: {doc}"
+    );
+    // The summary's labelled values with units.
+    let rows: Vec<(String, String)> = m["summary"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| (r[0].as_str().unwrap().into(), r[1].as_str().unwrap().into()))
+        .collect();
+    let row = |label: &str| {
+        rows.iter()
+            .find(|r| r.0 == label)
+            .map(|r| r.1.clone())
+            .unwrap_or_else(|| panic!("{name}: no {label} in {rows:?}"))
+    };
+    assert!(row("Cycle time").ends_with(" s"));
+    assert_eq!(
+        row("Task").split(' ').next(),
+        Some(discs.to_string().as_str())
+    );
+    let clearance = row("Least clearance");
+    assert!(
+        clearance.contains(" mm between ") && clearance.contains(" and "),
+        "{clearance}"
+    );
+    for q in ["position", "velocity", "acceleration", "jerk"] {
+        let margin = row(&format!("Limit margin, {q}"));
+        assert!(margin.contains(" % of the "), "{margin}");
+    }
+    // Planning times: the stage table, or how to record them.
+    assert_eq!(page.contains("<table class=\"stages\">"), timings, "{name}");
+    assert_eq!(!page.contains("Not recorded"), timings, "{name}");
+    // Degrees by default, in the plots and in the limit table.
+    let units = &m["units"];
+    assert_eq!(
+        units,
+        &serde_json::json!({"plot_deg": true, "plot_rad": false, "table_deg": true, "table_rad": false}),
+        "{name}"
+    );
+    // The current event is named.
+    let middle = m["event_at_middle"]["name"].as_str().unwrap();
+    assert!(
+        (middle.starts_with("pick disc ") || middle.starts_with("place disc "))
+            && middle.contains(" at bar "),
+        "{name}: {middle}"
+    );
+    assert_eq!(m["event_at_start"], "start");
+    let labels: Vec<&str> = m["labels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(labels, ["1", "2", "3"], "{name}");
+    assert!(m["tcp_points_in_view"].as_u64().unwrap() > 100, "{name}");
+
+    // 3. The screenshot of the whole page.
+    let height = doc["height"].as_f64().unwrap().ceil() as u32;
+    let dir = tempfile::tempdir().unwrap();
+    let shot_path = dir.path().join("shot.png");
+    let (_, stderr, wall) = browser(
         &[
-            "--virtual-time-budget=5000".into(),
-            "--window-size=1280,900".into(),
-            "--hide-scrollbars".into(),
-            format!("--screenshot={}", shot.display()),
+            format!("--window-size={WIDTH},{height}"),
+            format!("--screenshot={}", shot_path.display()),
         ],
         &url,
     );
-    assert!(shot.is_file(), "no screenshot; stderr:\n{}", out.1);
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    let channels = info.color_type.samples();
-    assert!(channels >= 3, "{:?}", info.color_type);
-    let (mut orange, mut drawn, mut total) = (0usize, 0usize, 0usize);
-    for px in buf[..info.buffer_size()].chunks(channels) {
-        let (r, g, b) = (i32::from(px[0]), i32::from(px[1]), i32::from(px[2]));
-        total += 1;
-        let near = |c: [i32; 3]| (r - c[0]).abs() + (g - c[1]).abs() + (b - c[2]).abs() < 24;
-        if !near([255, 255, 255]) && !near([246, 247, 249]) && !near([238, 241, 245]) {
-            drawn += 1;
-        }
-        if r > 120 && r > g + 40 && g > b + 30 {
-            orange += 1;
-        }
+    assert!(
+        shot_path.is_file(),
+        "{name}: no screenshot; stderr:\n{stderr}"
+    );
+    let shot = Shot::load(&shot_path);
+    if let Some(keep) = std::env::var_os("TAMP_KEEP_SHOTS") {
+        let _ = std::fs::copy(&shot_path, Path::new(&keep).join(format!("{name}.png")));
     }
+    assert_eq!(shot.width, WIDTH as usize);
     assert!(
-        drawn * 50 > total,
-        "screenshot nearly blank: {drawn} of {total} pixels drawn"
+        shot.height >= height as usize - 1,
+        "{name}: {}",
+        shot.height
     );
+    // The robot: its box inside the 3D view, and its orange filling a good part of it.
+    let canvas = &m["canvas"];
+    let robot = &m["robot"];
+    let inside = |b: &Value| {
+        let f = |v: &Value, k: &str| v[k].as_f64().unwrap();
+        f(b, "left") >= f(canvas, "left")
+            && f(b, "top") >= f(canvas, "top")
+            && f(b, "left") + f(b, "width") <= f(canvas, "left") + f(canvas, "width")
+            && f(b, "top") + f(b, "height") <= f(canvas, "top") + f(canvas, "height")
+    };
     assert!(
-        orange > 500,
-        "no robot in the screenshot: {orange} orange pixels"
+        inside(robot),
+        "{name}: the robot is not inside the view: {robot} of {canvas}"
     );
+    assert!(robot["width"].as_f64().unwrap() > 100.0 && robot["height"].as_f64().unwrap() > 150.0);
+    let (drawn, area) = shot.count(robot, orange);
+    assert!(
+        drawn * 4 > area,
+        "{name}: {drawn} orange pixels of the robot's {area}"
+    );
+    let (everywhere, _) = shot.count(canvas, orange);
+    assert!(
+        drawn * 10 >= everywhere * 9,
+        "{name}: orange outside the robot's box: {drawn} of {everywhere}"
+    );
+    // The bars' numbers: dark text where each bar's label projects.
+    for l in m["labels"].as_array().unwrap() {
+        let (dark, _) = shot.count(&around(&l["at"], 9.0), |p| p[0] + p[1] + p[2] < 200);
+        assert!(
+            dark >= 8,
+            "{name}: bar {} not labelled: {dark} dark pixels",
+            l["label"]
+        );
+    }
+    // The TCP's path in the view.
+    let (path, _) = shot.count(canvas, path_blue);
+    assert!(path > 300, "{name}: {path} pixels of the TCP's path");
+    // Every plot has its curve: line-blue pixels along its line's width.
+    let plots = m["plots"].as_array().unwrap();
+    assert_eq!(
+        plots.len(),
+        25,
+        "{name}: 6 joints × 4 quantities and the TCP speed"
+    );
+    for p in plots {
+        let line = &p["line"];
+        assert!(!line.is_null(), "{name}: {p}");
+        let width = line["width"].as_f64().unwrap();
+        assert!(
+            width > 0.8 * (p["rect"]["width"].as_f64().unwrap() - 60.0),
+            "{name}: {p}"
+        );
+        let (blue, _) = shot.count(line, line_blue);
+        assert!(
+            blue as f64 >= 0.8 * width,
+            "{name}: {} {} plot: {blue} line pixels over {width:.0} px",
+            p["quantity"],
+            p["joint"]
+        );
+        let (outside, _) = shot.count(&p["rect"], line_blue);
+        assert!(
+            outside <= blue + 40,
+            "{name}: {p}: {outside} blue beyond {blue}"
+        );
+    }
+    // Not blank: much of the page is neither the background nor white.
+    let bg = |p: [i32; 3]| {
+        [
+            [255, 255, 255],
+            [246, 247, 249],
+            [238, 241, 245],
+            [250, 251, 252],
+        ]
+        .iter()
+        .any(|c| (p[0] - c[0]).abs() + (p[1] - c[1]).abs() + (p[2] - c[2]).abs() < 24)
+    };
+    let not_bg = shot.rgb.iter().filter(|p| !bg(p.map(i32::from))).count();
+    assert!(
+        not_bg * 25 > shot.rgb.len(),
+        "{name}: nearly blank: {not_bg}"
+    );
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    eprintln!(
+        "{name}: {:.1} MB page, rendered in {render_ms:.0} ms (page clock: navigation start to \
+         the end of the script after the first draw); chromium screenshot run {:.2} s wall; \
+         load average {}",
+        size as f64 / 1e6,
+        wall.as_secs_f64(),
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    (render_ms, wall.as_secs_f64())
+}
+
+fn tamp(args: &[&str], dir: &Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tamp"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run tamp");
+    assert!(
+        out.status.success(),
+        "tamp {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+#[ignore = "needs chromium: run by .ci/run"]
+fn the_default_and_an_8_disc_report_look_right_in_headless_chromium() {
+    chromium();
+    let dir = tempfile::tempdir().unwrap();
+    tamp(
+        &[
+            "plan",
+            "-q",
+            "--report",
+            "--timings",
+            "timings.json",
+            "-o",
+            "three",
+        ],
+        dir.path(),
+    );
+    std::fs::write(
+        dir.path().join("eight.toml"),
+        "[discs]\ncount = 8\nthickness = 0.008\n",
+    )
+    .unwrap();
+    tamp(
+        &[
+            "plan",
+            "-q",
+            "--cell",
+            "eight.toml",
+            "--report",
+            "-o",
+            "eight",
+        ],
+        dir.path(),
+    );
+    let mut figures = Vec::new();
+    for (name, discs, timings) in [("three", 3, true), ("eight", 8, false)] {
+        let html = dir.path().join(name).join("report.html");
+        figures.push((name, check_page(name, &html, discs, timings)));
+    }
+    eprintln!("render times (ms, page clock; bar 2000 ms): {figures:?}");
 }

@@ -15,9 +15,10 @@ pub struct Args {
     #[arg(short, long, default_value = "report.html")]
     pub output: PathBuf,
     /// Period of the robot poses replayed in the 3D view [s] (0.001 … 10; at most
-    /// 100,000 poses over the trajectory).
-    #[arg(long, default_value_t = ReportOptions::default().frame_period, allow_negative_numbers = true)]
-    pub frame_period: f64,
+    /// 100,000 poses over the trajectory). Without it: 0.025 s, longer for a trajectory
+    /// longer than 200 s (at most 8,000 poses, so the page opens quickly).
+    #[arg(long, allow_negative_numbers = true)]
+    pub frame_period: Option<f64>,
     /// The planning time per stage to show, as `tamp plan --timings FILE` wrote it (without
     /// it the page says the times were not recorded).
     #[arg(long, value_name = "FILE")]
@@ -69,10 +70,12 @@ pub fn read_trajectory(path: &Path) -> anyhow::Result<TrajectoryFile> {
 /// Reads the trajectory, builds the report, writes it.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let (lo, hi) = FRAME_PERIOD_RANGE;
-    if !(lo..=hi).contains(&args.frame_period) {
+    let defaults = ReportOptions::default();
+    let period = args.frame_period.unwrap_or(defaults.frame_period);
+    if !(lo..=hi).contains(&period) {
         anyhow::bail!(
             "--frame-period {}: expected {lo} … {hi} s",
-            kinematics::Readable(args.frame_period)
+            kinematics::Readable(period)
         );
     }
     let mut inputs = vec![args.trajectory.as_path()];
@@ -81,21 +84,31 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let file = read_trajectory(&args.trajectory)?;
     let timings = args.timings.as_deref().map(read_timings).transpose()?;
     let duration = file.points.last().map_or(0.0, |p| p.time_from_start);
-    let frames = (duration / args.frame_period).ceil() + 1.0;
+    let options = match args.frame_period {
+        Some(frame_period) => ReportOptions {
+            frame_period,
+            max_frames: MAX_FRAMES,
+            ..defaults
+        },
+        None => defaults,
+    };
+    // an explicit period is kept as given, within the budget
+    let frames = (duration / period).ceil() + 1.0;
+    let frames = if args.frame_period.is_some() {
+        frames
+    } else {
+        0.0
+    };
     if frames.is_nan() || frames > MAX_FRAMES as f64 {
         anyhow::bail!(
             "--frame-period {} s: the replay of {} would take {frames:.3e} poses ({} s of \
              motion), more than the budget of {MAX_FRAMES}; give a longer --frame-period",
-            kinematics::Readable(args.frame_period),
+            kinematics::Readable(period),
             args.trajectory.display(),
             kinematics::Readable(duration)
         );
     }
     let robot = planner::reach::robot_for_cell(&file.cell)?;
-    let options = ReportOptions {
-        frame_period: args.frame_period,
-        ..ReportOptions::default()
-    };
     let mut input = report::from_trajectory_json(&file, &robot, &options);
     input.timings = timings;
     report::write(&args.output, &input)?;

@@ -63,6 +63,10 @@ pub struct ReportOptions {
     /// Most points drawn per plot line (samples are thinned to this many, keeping each
     /// bucket's extremes; at least 8).
     pub max_plot_points: usize,
+    /// Most replay poses: a longer trajectory is replayed at a longer period than
+    /// `frame_period` (its duration over `max_frames − 1`), so that the page stays small
+    /// enough to open quickly (each pose is about 0.6 kB of the page; at least 2).
+    pub max_frames: usize,
 }
 
 impl Default for ReportOptions {
@@ -70,6 +74,25 @@ impl Default for ReportOptions {
         Self {
             frame_period: 0.025,
             max_plot_points: 1200,
+            max_frames: 8000,
+        }
+    }
+}
+
+impl ReportOptions {
+    /// The period the replay poses are computed at for a trajectory of `duration` seconds:
+    /// `frame_period`, or longer so that there are at most `max_frames` of them.
+    pub fn period_for(&self, duration: f64) -> f64 {
+        let period = if self.frame_period.is_finite() && self.frame_period > 0.0 {
+            self.frame_period
+        } else {
+            ReportOptions::default().frame_period
+        };
+        let most = self.max_frames.max(2) - 1;
+        if duration.is_finite() && duration / period > most as f64 {
+            duration / most as f64
+        } else {
+            period
         }
     }
 }
@@ -334,7 +357,8 @@ impl ReportInput {
                 }],
             });
         }
-        let frames = frames_at(robot, &samples, options.frame_period);
+        let duration = samples.last().map_or(0.0, |s| s.time);
+        let frames = frames_at(robot, &samples, options.period_for(duration));
         let mut jac = nalgebra::Matrix6xX::zeros(robot.chain.dof());
         let tcp = samples
             .iter()
@@ -458,7 +482,7 @@ fn r6(x: f64) -> f64 {
     }
 }
 
-/// A pose as 12 numbers: the 3 × 4 upper part of its matrix, row-major.
+/// A pose as 12 numbers: the 3 × 4 upper part of its matrix, row-major (rounded to 1e-6).
 fn m34(p: &Isometry3<f64>) -> [f64; 12] {
     let m = p.to_homogeneous();
     let mut out = [0.0; 12];
@@ -466,6 +490,30 @@ fn m34(p: &Isometry3<f64>) -> [f64; 12] {
         for c in 0..4 {
             out[4 * r + c] = r6(m[(r, c)]);
         }
+    }
+    out
+}
+
+/// Rounds to 1 / `per_unit`, without a negative zero.
+fn round_to(x: f64, per_unit: f64) -> f64 {
+    let r = (x * per_unit).round() / per_unit;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+/// A replay pose as [`m34`] but coarser, for the page's size: the rotation to 1e-4, the
+/// position to 10 µm (below a pixel of the view at any zoom it allows).
+fn m34_replay(p: &Isometry3<f64>) -> [f64; 12] {
+    let mut out = m34(p);
+    for (i, x) in out.iter_mut().enumerate() {
+        *x = if i % 4 == 3 {
+            round_to(*x, 1e5)
+        } else {
+            round_to(*x, 1e4)
+        };
     }
     out
 }
@@ -563,10 +611,20 @@ fn scene_json(input: &ReportInput) -> String {
         })
         .collect();
     let times: Vec<f64> = input.frames.iter().map(|f| r6(f.time)).collect();
-    let poses: Vec<Vec<[f64; 12]>> = input
+    // the poses of the frames something is drawn in (the others null, to keep the page small)
+    let drawn: Vec<bool> = (0..input.frame_names.len())
+        .map(|k| k == input.tool_frame || input.bodies.iter().any(|b| b.frame == k))
+        .collect();
+    let poses: Vec<Vec<Option<[f64; 12]>>> = input
         .frames
         .iter()
-        .map(|f| f.poses.iter().map(m34).collect())
+        .map(|f| {
+            f.poses
+                .iter()
+                .enumerate()
+                .map(|(k, p)| drawn.get(k).copied().unwrap_or(true).then(|| m34_replay(p)))
+                .collect()
+        })
         .collect();
     let v = json!({
         "duration": r6(input.duration()),
@@ -737,6 +795,32 @@ mod tests {
     }
 
     #[test]
+    fn a_long_trajectory_is_replayed_at_most_max_frames_poses() {
+        let o = ReportOptions::default();
+        assert_eq!(o.period_for(18.6), 0.025);
+        assert_eq!(o.period_for(0.0), 0.025);
+        let p = o.period_for(664.0);
+        assert!((p - 664.0 / 7999.0).abs() < 1e-12, "{p}");
+        let robot = Robot::agilus();
+        let samples: Vec<_> = (0..=4000)
+            .map(|i| ReportSample {
+                time: 0.1 * i as f64,
+                positions: [0.0, -1.5, 1.5, 0.0, 1.0, 0.0],
+                velocities: [0.0; 6],
+                accelerations: [0.0; 6],
+                jerks: [0.0; 6],
+            })
+            .collect();
+        let options = ReportOptions {
+            max_frames: 100,
+            ..ReportOptions::default()
+        };
+        let input = ReportInput::new("long", &robot, samples, &options);
+        assert_eq!(input.frames.len(), 100);
+        assert_eq!(input.frames.last().unwrap().time, 400.0);
+    }
+
+    #[test]
     fn same_input_same_bytes() {
         assert_eq!(render(&demo()), render(&demo()));
     }
@@ -748,6 +832,28 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&json).unwrap();
         assert_eq!(v["poses"].as_array().unwrap().len(), input.frames.len());
         assert_eq!(v["poses"][0].as_array().unwrap().len(), 9);
+        // the flange carries nothing drawn: null; tool0 (the gripper, the discs) a pose
+        let flange = input
+            .frame_names
+            .iter()
+            .position(|n| n == "flange")
+            .unwrap();
+        assert!(v["poses"][3][flange].is_null());
+        assert_eq!(
+            v["poses"][3][input.tool_frame].as_array().unwrap().len(),
+            12
+        );
+        // rounded to 1e-4 (rotation) and 10 µm (position), within that of the exact pose
+        let exact = m34(&input.frames[3].poses[input.tool_frame]);
+        for (i, x) in v["poses"][3][input.tool_frame]
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+        {
+            let tol = if i % 4 == 3 { 5.1e-6 } else { 5.1e-5 };
+            assert!((x.as_f64().unwrap() - exact[i]).abs() <= tol, "{i}");
+        }
         assert_eq!(v["bodies"].as_array().unwrap().len(), input.bodies.len());
         assert!(input.bodies.iter().any(|b| b.name == "gripper_body"));
     }

@@ -94,6 +94,39 @@ impl Quantity {
     }
 }
 
+/// Most gripper events drawn as lines of their own, each named on hover; more are drawn as one
+/// path (a long plan's hundreds of events, in each of 25 plots, would make the page slow to
+/// open), named in the task sequence and the 3D view.
+const MAX_NAMED_EVENTS: usize = 100;
+
+/// The gripper events' vertical lines of a plot whose time axis is `x`.
+fn event_marks(input: &ReportInput, x: &dyn Fn(f64) -> f64) -> String {
+    let mut out = String::new();
+    if input.events.len() <= MAX_NAMED_EVENTS {
+        for e in &input.events {
+            let _ = write!(
+                out,
+                "<line x1=\"{0:.1}\" x2=\"{0:.1}\" y1=\"{TOP}\" y2=\"{1:.1}\" class=\"event\"><title>{2}</title></line>",
+                x(e.time),
+                H - BOTTOM,
+                esc(&e.label)
+            );
+        }
+        return out;
+    }
+    let _ = write!(out, "<path class=\"event\" d=\"");
+    for (i, e) in input.events.iter().enumerate() {
+        let sep = if i == 0 { "" } else { " " };
+        let _ = write!(out, "{sep}M{:.1} {TOP}V{:.1}", x(e.time), H - BOTTOM);
+    }
+    let _ = write!(
+        out,
+        "\"><title>{} gripper events (named in the task sequence)</title></path>",
+        input.events.len()
+    );
+    out
+}
+
 /// The indices of the samples drawn of a line of `n` samples whose value at `i` is `value(i)`:
 /// all of them when they are at most `max_points` (taken as at least 8); otherwise, in
 /// `max_points / 4` buckets of consecutive samples, each bucket's first, last, lowest and
@@ -323,15 +356,7 @@ fn plot(input: &ReportInput, joint: usize, q: Quantity) -> String {
             q.note(input.jerk_source)
         ),
     );
-    for e in &input.events {
-        let _ = write!(
-            out,
-            "<line x1=\"{0:.1}\" x2=\"{0:.1}\" y1=\"{TOP}\" y2=\"{1:.1}\" class=\"event\"><title>{2}</title></line>",
-            x(e.time),
-            H - BOTTOM,
-            esc(&e.label)
-        );
-    }
+    out.push_str(&event_marks(input, &x));
     for lim in limits {
         let _ = write!(
             out,
@@ -753,5 +778,24 @@ pub(super) mod tests {
         let html = render(&input);
         assert!(svg(&html, 0, "jerk").contains("jerk [rad/s³] (Δa/Δt)</tspan>"));
         assert!(!svg(&html, 0, "acceleration").contains("Δa/Δt"));
+    }
+
+    #[test]
+    fn a_few_events_are_lines_named_on_hover_many_are_one_path() {
+        let mut input = long_input();
+        let at = |k: usize| super::super::ReportEvent {
+            time: 0.01 * k as f64,
+            label: format!("pick disc {k} at bar 1"),
+        };
+        input.events = (0..3).map(at).collect();
+        let few = event_marks(&input, &|t| 10.0 * t);
+        assert_eq!(few.matches("<line ").count(), 3);
+        assert!(few.contains("<title>pick disc 2 at bar 1</title>"));
+        input.events = (0..=MAX_NAMED_EVENTS).map(at).collect();
+        let many = event_marks(&input, &|t| 10.0 * t);
+        assert!(!many.contains("<line "));
+        assert_eq!(many.matches('M').count(), MAX_NAMED_EVENTS + 1);
+        assert!(many.contains("M10.0 18V128.0"), "{many}");
+        assert!(many.contains("<title>101 gripper events"));
     }
 }

@@ -478,4 +478,95 @@
     document.getElementById('selftest').textContent = 'SELFTEST ' + (ok ? 'PASS' : 'FAIL') + ' ' + JSON.stringify(out);
   }
   if (window.location.hash === '#selftest') { selftest(); }
+
+  // ---- layout for a test that looks at a screenshot (#measure) -----------------------------
+  // Writes into #selftest, as JSON, where things are on the page at frame 0 (page coordinates,
+  // CSS px): the canvas, the box of the robot's projected vertices, the bar labels, every plot
+  // and its line's box, and every piece of text that lies outside the viewport's width, its
+  // section or its SVG (cut at an edge); and the script's time since the navigation started.
+  function measure() {
+    var out = { render_ms: Math.round(performance.now()) };
+    try {
+      setFrame(0);
+      var sx = window.scrollX, sy = window.scrollY;
+      var page = function (r) { return { left: r.left + sx, top: r.top + sy, width: r.width, height: r.height }; };
+      var de = document.documentElement;
+      out.doc = { width: de.scrollWidth, height: de.scrollHeight, viewport: de.clientWidth };
+      var cr = canvas.getBoundingClientRect(), k = cr.width / canvas.width;
+      out.canvas = page(cr);
+      var c = cameraBasis(), poses = D.poses[0] || [];
+      var toPage = function (p) { return [cr.left + sx + k * p[0], cr.top + sy + k * p[1]]; };
+      var lo = [Infinity, Infinity], hi = [-Infinity, -Infinity], n = 0;
+      bodies.forEach(function (b) {
+        b.mesh.v.forEach(function (v) {
+          var s = project(c, apply(poses[b.frame] || IDENTITY, v));
+          if (!s) { return; }
+          var q = toPage(s); n++;
+          lo = [Math.min(lo[0], q[0]), Math.min(lo[1], q[1])];
+          hi = [Math.max(hi[0], q[0]), Math.max(hi[1], q[1])];
+        });
+      });
+      out.robot = { left: lo[0], top: lo[1], width: hi[0] - lo[0], height: hi[1] - lo[1], vertices: n };
+      out.labels = (D.bar_labels || []).map(function (b) {
+        var s = project(c, b.at);
+        return { label: b.label, at: s ? toPage(s) : null };
+      });
+      out.tcp_points_in_view = (D.tcp || []).filter(function (p) {
+        var s = project(c, p);
+        return s && s[0] >= 0 && s[0] <= canvas.width && s[1] >= 0 && s[1] <= canvas.height;
+      }).length;
+      out.plots = plots.map(function (svg) {
+        var line = svg.querySelector('polyline.line');
+        return {
+          quantity: svg.getAttribute('data-quantity'), joint: svg.getAttribute('data-joint'),
+          rect: page(svg.getBoundingClientRect()), line: line ? page(line.getBoundingClientRect()) : null
+        };
+      });
+      // Text cut at an edge: a text node's boxes against the viewport's width, its section and
+      // its SVG (scrolled lists only across).
+      var cut = [], texts = 0, walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+      var vw = de.clientWidth;
+      for (var node = walker.nextNode(); node; node = walker.nextNode()) {
+        var el = node.parentElement;
+        if (!node.textContent.trim() || !el || el.closest('script, style, #selftest')) { continue; }
+        var range = document.createRange();
+        range.selectNodeContents(node);
+        var rects = Array.prototype.slice.call(range.getClientRects()).filter(function (r) { return r.width > 0 && r.height > 0; });
+        if (!rects.length) { continue; }
+        texts++;
+        var svgEl = el.closest('svg'), sec = el.closest('section, header');
+        var box = svgEl ? svgEl.getBoundingClientRect() : sec ? sec.getBoundingClientRect() : null;
+        var scrolled = !!el.closest('ol');
+        rects.forEach(function (r) {
+          var bad = r.left < -0.5 || r.right > vw + 0.5;
+          if (box) {
+            bad = bad || r.left < box.left - 0.5 || r.right > box.right + 0.5;
+            if (!scrolled) { bad = bad || r.top < box.top - 0.5 || r.bottom > box.bottom + 0.5; }
+          }
+          if (bad) { cut.push({ text: node.textContent.slice(0, 60), rect: page(r), box: box ? page(box) : null }); }
+        });
+      }
+      out.texts = texts;
+      out.cut = cut.slice(0, 20);
+      out.cut_count = cut.length;
+      var shown = function (sel) { var e = document.querySelector(sel); return e ? e.getBoundingClientRect().width > 0 : null; };
+      out.units = {
+        plot_deg: shown('svg.plot tspan.deg'), plot_rad: shown('svg.plot tspan.rad'),
+        table_deg: shown('table.peaks .deg'), table_rad: shown('table.peaks .rad')
+      };
+      out.summary = Array.prototype.map.call(document.querySelectorAll('#summary tr'), function (tr) {
+        return [tr.cells[0] ? tr.cells[0].textContent : '', tr.cells[1] ? tr.cells[1].textContent : ''];
+      });
+      // The current event is named: the middle of the replay.
+      setFrame(Math.floor(D.times.length / 2));
+      out.event_at_middle = { time: D.times[frame], name: eventName.textContent };
+      setFrame(0);
+      out.event_at_start = eventName.textContent;
+    } catch (e) {
+      window.__errors.push('measure: ' + e);
+    }
+    out.errors = window.__errors.slice();
+    document.getElementById('selftest').textContent = 'MEASURE ' + JSON.stringify(out);
+  }
+  if (window.location.hash === '#measure') { measure(); }
 })();
