@@ -197,7 +197,9 @@ fn same_reason(f: &ReachFailure, e: &PlanError) -> bool {
                 detours_forbidden: true,
                 ..
             },
-            PlanError::CarriedDetourForbidden { bar: pb, disc: pd },
+            PlanError::CarriedDetourForbidden {
+                bar: pb, disc: pd, ..
+            },
         ) => (bar, disc) == (pb, pd),
         (ReachFailure::TransferBlocked { message, .. }, PlanError::World(w)) => {
             *message == w.to_string()

@@ -34,25 +34,34 @@ fn fewest_moves(name: &str) -> usize {
     }
 }
 
-/// Plans `cells/<name>.toml` and checks the plan; returns the summary printed with --json.
-fn plans_end_to_end(name: &str) -> Value {
-    let root = tempfile::tempdir().unwrap();
-    let out = root.path().join("out");
+/// Plans `cells/<name>.toml` with `extra` options into `out`; the summary printed with --json.
+fn plan_into(name: &str, out: &Path, extra: &[&str]) -> Value {
     let cell = cell_path(name);
-    let run = tamp(&[
+    let mut args = vec![
         "plan",
         "--cell",
         cell.to_str().unwrap(),
         "-o",
         out.to_str().unwrap(),
         "--json",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let run = tamp(&args);
     assert!(
         run.status.success(),
-        "{name}: {}",
+        "{name} {extra:?}: {}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let summary: Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert!(out.join("trajectory.json").is_file());
+    serde_json::from_slice(&run.stdout).unwrap()
+}
+
+/// Plans `cells/<name>.toml` and checks the plan; returns the summary printed with --json.
+fn plans_end_to_end(name: &str) -> Value {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("out");
+    let cell = cell_path(name);
+    let summary = plan_into(name, &out, &[]);
     let moves = summary["moves"].as_u64().unwrap() as usize;
     assert_eq!(moves, fewest_moves(name), "{name}: not the fewest moves");
     assert_eq!(summary["part_moves"].as_array().unwrap().len(), moves);
@@ -199,6 +208,32 @@ fn plan_text(text: &str) -> (Option<i32>, String) {
     )
 }
 
+/// Two parts on an input, an output that holds one: part_2 on top can only go to the output,
+/// which part_1 then never reaches.
+const TWO_PLACES: &str = r#"
+[[places]]
+name = "input"
+kind = "flat"
+position = [0.5, -0.2, 0.0]
+capacity = 2
+[[places]]
+name = "output"
+kind = "flat"
+position = [0.5, 0.2, 0.0]
+capacity = 1
+[[parts]]
+name = "part_1"
+shape = "cube"
+dimensions = [0.04, 0.04, 0.04]
+[[parts]]
+name = "part_2"
+shape = "cube"
+dimensions = [0.04, 0.04, 0.04]
+[task]
+initial = { input = ["part_1", "part_2"] }
+goal.at = { output = ["part_1"] }
+"#;
+
 fn example(name: &str) -> String {
     std::fs::read_to_string(cell_path(name)).unwrap()
 }
@@ -229,14 +264,71 @@ fn bad_stacking_cells_are_refused_with_exit_2_naming_part_place_and_rule() {
         ),
         (twice, &["part part_2", "listed twice"]),
         (far, &["place output", "out of reach"]),
-        // the cap placed before pin_1 but resting on a pin: no sequence reaches the goal (the
-        // task layer says so; it does not yet name the rules that clash)
+        // the cap placed before pin_1 but resting only on pins, pin_1 only on the base or
+        // pin_2: no stack of the four at the fixture keeps the rules
         (
             assembly.replace(
                 "before = [{ first = \"pin_1\", then = \"cap\" }, { first = \"pin_2\", then = \"cap\" }]",
                 "before = [{ first = \"cap\", then = \"pin_1\" }, { first = \"pin_2\", then = \"cap\" }]",
             ),
-            &["[task]", "goal is unreachable"],
+            &[
+                "[task]",
+                "goal is unreachable: parts base, pin_1, pin_2, cap must all stand at place \"fixture\"",
+                "keeps rule rest = table and rule before (cap before pin_1, pin_2 before cap)",
+                "the longest that does holds",
+            ],
+        ),
+        // the same as an exact goal stack: the cap above pin_1, but pin_1 after the cap
+        (
+            assembly
+                .replace("goal.at = { fixture = [", "goal.stacks = { fixture = [")
+                .replace(
+                    "before = [{ first = \"pin_1\", then = \"cap\" }, { first = \"pin_2\", then = \"cap\" }]",
+                    "before = [{ first = \"cap\", then = \"pin_1\" }]",
+                ),
+            &["part \"cap\" must rest on \"pin_1\"", "\"pin_1\" must be placed after \"cap\""],
+        ),
+        // a cycle of precedences
+        (
+            assembly.replace(
+                "{ first = \"pin_2\", then = \"cap\" }",
+                "{ first = \"cap\", then = \"pin_1\" }",
+            ),
+            &["precedences form a cycle", "pin_1 before cap before pin_1"],
+        ),
+        // a goal stack the rest rule forbids
+        (
+            unstacking.replace("rules.rest = \"any\"", "rules.rest = \"smaller_on_larger\""),
+            &["has part \"part_2\" resting on \"part_1\"", "smaller_on_larger"],
+        ),
+        // more parts in the goal than the place holds
+        (
+            unstacking.replace(
+                "position = [0.5, 0.2, 0.0]\nsize = [0.1, 0.1]\ncapacity = 4",
+                "position = [0.5, 0.2, 0.0]\nsize = [0.1, 0.1]\ncapacity = 3",
+            ),
+            &["the goal puts 4 parts on place \"output\", whose capacity is 3"],
+        ),
+        // the top part must make way, but every other place is forbidden to it
+        (
+            unstacking
+                .replace(
+                    "goal.stacks = { output = [\"part_1\", \"part_2\", \"part_3\", \"part_4\"] }",
+                    "goal.stacks = { output = [\"part_1\", \"part_2\", \"part_3\"] }",
+                )
+                .replace(
+                    "rules.rest = \"any\"",
+                    "rules.rest = \"any\"\nrules.never = [{ part = \"part_4\", place = \"buffer\" }, { part = \"part_4\", place = \"output\" }]",
+                ),
+            &[
+                "part \"part_4\" must leave place \"input\", but no other place takes it",
+                "buffer is forbidden to it (rule never); output is forbidden to it (rule never)",
+            ],
+        ),
+        // the part on top fills the only other place: the one below never gets out
+        (
+            TWO_PLACES.to_owned(),
+            &["in none of the 2 arrangements reachable", "part \"part_1\" at place \"output\""],
         ),
         (
             unstacking.replacen("shape = \"cube\"", "shape = \"ring\"\nhole = 0.05", 1),
@@ -296,14 +388,219 @@ fn reach_checks_every_place_of_a_stacking_cell() {
         text.contains("place column_4 at x 1.000 m") && text.contains("NOT workable"),
         "{text}"
     );
-    // sweeps are a Hanoi cell's
+    // bars and the cycle-time prediction are a Hanoi cell's
+    for extra in [&["--bar", "1"][..], &["--cycle-time"][..]] {
+        let mut args = vec![
+            "reach",
+            cell.to_str().unwrap(),
+            "--sweep",
+            "x=0.4:0.5:0.1,y=0:0:1",
+        ];
+        args.extend_from_slice(extra);
+        assert_eq!(tamp(&args).status.code(), Some(2), "{extra:?}");
+    }
+}
+
+/// Plans `cells/<name>.toml` with extra options; the summary printed with --json.
+fn plan_json(name: &str, extra: &[&str]) -> Value {
+    let root = tempfile::tempdir().unwrap();
+    plan_into(name, &root.path().join("out"), extra)
+}
+
+#[test]
+fn motion_in_the_loop_plans_a_stacking_cell_in_the_fewest_moves_the_robot_can_make() {
+    for name in ["unstacking", "assembly"] {
+        let summary = plan_json(name, &["--feasibility", "motion"]);
+        let moves = summary["moves"].as_u64().unwrap() as usize;
+        // every move is possible in these cells, so the fewest the robot can make are the
+        // fewest the rules allow
+        assert_eq!(moves, fewest_moves(name), "{name}");
+        assert!(summary["worst_limit_margin"]["margin"].as_f64().unwrap() >= 0.0);
+        assert!(
+            summary["collision_checks"].as_u64().unwrap() > 1000,
+            "{name}"
+        );
+        let l = &summary["in_the_loop"];
+        assert_eq!(l["feasibility"], "motion", "{name}");
+        assert_eq!(l["moves"].as_u64().unwrap() as usize, moves);
+        assert!(l["calls"]["lines"].as_u64().unwrap() > 0, "{name}: {l}");
+        assert!(l["calls"]["transfers"].as_u64().unwrap() > 0, "{name}: {l}");
+        assert_eq!(l["avoided"].as_array().unwrap().len(), 0, "{name}: {l}");
+    }
+}
+
+#[test]
+fn a_post_between_input_and_output_makes_motion_in_the_loop_go_through_the_buffer() {
+    // the carried direct transfer input <-> output hits the post, and detours with a part are
+    // forbidden: the rules-only plan fails naming the place and the part, motion in the loop
+    // finds the plan through the buffer
+    let text = example("unstacking")
+        + "\n[motion]\ncarry_detours = false\n\n[[obstacles]]\nname = \"post\"\ncenter = [0.5875, 0.0, 0.09]\nsize = [0.025, 0.02, 0.18]\n";
+    let (code, message) = plan_text(&text);
+    assert_eq!(code, Some(1), "{message}");
+    assert!(
+        message.contains("the direct transfer to place output carrying part part_1 collides"),
+        "{message}"
+    );
+    let root = tempfile::tempdir().unwrap();
+    let cell = root.path().join("blocked.toml");
+    std::fs::write(&cell, &text).unwrap();
+    let out = root.path().join("out");
     let run = tamp(&[
+        "plan",
+        "--cell",
+        cell.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--json",
+        "--feasibility",
+        "motion",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary: Value = serde_json::from_slice(&run.stdout).unwrap();
+    let moves: Vec<&str> = summary["part_moves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m.as_str().unwrap())
+        .collect();
+    // one move more than the fewest the rules allow: every part goes through the buffer
+    assert_eq!(moves.len(), fewest_moves("unstacking") + 1, "{moves:?}");
+    assert!(
+        moves
+            .iter()
+            .all(|m| !m.contains("input -> output") && !m.contains("output -> input")),
+        "{moves:?}"
+    );
+    assert!(summary["worst_limit_margin"]["margin"].as_f64().unwrap() >= 0.0);
+    let avoided = summary["in_the_loop"]["avoided"].as_array().unwrap();
+    assert!(!avoided.is_empty());
+    for a in avoided {
+        // places 1 (input) and 3 (output)
+        assert_eq!(
+            a["from"][0]
+                .as_u64()
+                .unwrap()
+                .abs_diff(a["to"][0].as_u64().unwrap()),
+            2,
+            "{a}"
+        );
+    }
+}
+
+#[test]
+fn time_costs_on_a_stacking_cell_predict_the_cycle_time_tamp_plan_then_validates() {
+    let summary = plan_json("unstacking", &["--task-costs", "time"]);
+    let moves = summary["moves"].as_u64().unwrap() as usize;
+    assert!(moves >= fewest_moves("unstacking"));
+    let l = &summary["in_the_loop"];
+    assert_eq!(l["task_costs"], "time");
+    let predicted = l["predicted_cycle_time"].as_f64().unwrap();
+    let cycle = summary["cycle_time"].as_f64().unwrap();
+    // the model times the pieces as the blended timing does: the prediction is the plan's
+    // cycle time up to the line tops the validation may have made stop
+    assert!(
+        (predicted - cycle).abs() <= 0.05 * cycle,
+        "predicted {predicted} s, planned {cycle} s"
+    );
+    let fewest = &l["fewest_moves"];
+    assert_eq!(
+        fewest["moves"].as_u64().unwrap() as usize,
+        fewest_moves("unstacking")
+    );
+    // the time-cost plan is never predicted slower than the fewest-moves plan
+    assert!(predicted <= fewest["predicted_cycle_time"].as_f64().unwrap() + 1e-9);
+    assert!(summary["worst_limit_margin"]["margin"].as_f64().unwrap() >= 0.0);
+}
+
+/// Runs a reach sweep of `cells/<name>.toml` with `extra`; exit code, CSV text, SVG text.
+fn sweep(name: &str, extra: &[&str]) -> (Option<i32>, String, String, String) {
+    let root = tempfile::tempdir().unwrap();
+    let (csv, svg) = (root.path().join("s.csv"), root.path().join("s.svg"));
+    let cell = cell_path(name);
+    let mut args = vec![
         "reach",
         cell.to_str().unwrap(),
-        "--sweep",
-        "x=0.4:0.5:0.1,y=0:0:1",
-    ]);
-    assert_eq!(run.status.code(), Some(2));
+        "--csv",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let run = tamp(&args);
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap_or_default();
+    (
+        run.status.code(),
+        read(&csv),
+        read(&svg),
+        String::from_utf8_lossy(&run.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_sweep_moves_one_place_or_the_whole_layout_of_a_stacking_cell() {
+    // the output place along x: near the robot workable, 1.5 m away out of reach
+    let (code, csv, svg, err) = sweep(
+        "unstacking",
+        &["--sweep", "x=0.4:1.6:0.6,y=0.2:0.2:1", "--place", "output"],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "x_m,y_m,workable,worst_limit_margin_rad,reason"
+    );
+    let xs: Vec<&str> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(xs, ["0.400000", "1.000000", "1.600000"], "{csv}");
+    assert!(rows.iter().all(|r| r[1] == "0.200000"), "{csv}");
+    assert_eq!(rows[0][2], "1", "{csv}");
+    assert!(rows[0][3].parse::<f64>().unwrap() > 0.0, "{csv}");
+    // x = 1.6 m is off the table (invalid) or out of reach, and the reason names the place
+    assert_eq!(rows[2][2], "0", "{csv}");
+    assert!(rows[2][4..].join(",").contains("output"), "{csv}");
+    assert!(svg.contains("Where place output may stand: "), "{svg}");
+    assert!(
+        svg.contains("place-as-given"),
+        "the places as given are drawn"
+    );
+    // the whole layout with the table: its centre at x 0.5 m workable, at 1.4 m out of reach
+    let (code, csv, svg, err) = sweep("unstacking", &["--sweep", "x=0.5:1.4:0.9,y=0:0:1"]);
+    assert_eq!(code, Some(0), "{err}");
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!((rows[0][0], rows[0][2]), ("0.500000", "1"), "{csv}");
+    assert_eq!((rows[1][0], rows[1][2]), ("1.400000", "0"), "{csv}");
+    let reason = rows[1][4..].join(",");
+    assert!(
+        reason.contains("place input") && !reason.contains("invalid layout"),
+        "unreachable, not invalid: {reason}"
+    );
+    assert!(
+        svg.contains("Where the layout of places may stand: 1 of 2"),
+        "{svg}"
+    );
+    // an unknown place is refused, naming the places there are
+    let (code, _, _, err) = sweep(
+        "unstacking",
+        &["--sweep", "x=0.4:0.5:0.1,y=0:0:1", "--place", "nowhere"],
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("nowhere") && err.contains("input, buffer, output"),
+        "{err}"
+    );
 }
 
 #[test]

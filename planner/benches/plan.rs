@@ -4,6 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use planner::cell::Cell;
+use planner::feasibility::{Feasibility, TaskCosts};
 use planner::pipeline::{plan, PlanOptions, TimingMode};
 
 fn pipeline(c: &mut Criterion) {
@@ -40,5 +41,42 @@ fn pipeline(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, pipeline);
+/// `tamp plan` of each stacking example of `cells/` (learning, poses, lines, transfers, timing,
+/// validation, scene), and with motion in the loop: the bar is 1 s each.
+fn stacking(c: &mut Criterion) {
+    let mut g = c.benchmark_group("plan_stacking");
+    g.sample_size(10);
+    let load = |name: &str| {
+        let path = format!("{}/../cells/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+        Cell::load(std::path::Path::new(&path)).expect("example cell")
+    };
+    for name in [
+        "hanoi_4_pegs",
+        "hanoi_5_pegs",
+        "sorting",
+        "palletising",
+        "assembly",
+        "unstacking",
+    ] {
+        let cell = load(name);
+        g.bench_function(name, |b| {
+            b.iter(|| plan(&cell, &PlanOptions::default()).unwrap())
+        });
+    }
+    let cell = load("unstacking");
+    for (name, feasibility, task_costs) in [
+        ("unstacking_motion", Feasibility::Motion, TaskCosts::Moves),
+        ("unstacking_time", Feasibility::Motion, TaskCosts::Time),
+    ] {
+        let options = PlanOptions {
+            feasibility,
+            task_costs,
+            ..PlanOptions::default()
+        };
+        g.bench_function(name, |b| b.iter(|| plan(&cell, &options).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, pipeline, stacking);
 criterion_main!(benches);

@@ -150,6 +150,23 @@ impl Classify for PlanError {
     }
 
     fn fields(&self) -> Map<String, Value> {
+        let mut fields = self.numbered_fields();
+        if let PlanError::Unreachable { names: Some(n), .. }
+        | PlanError::ConfigurationJump { names: Some(n), .. }
+        | PlanError::NoTransfer { names: Some(n), .. }
+        | PlanError::CarriedDetourForbidden { names: Some(n), .. }
+        | PlanError::TransferEnds { names: Some(n), .. } = self
+        {
+            fields.insert("part".into(), json!(n.part));
+            fields.insert("place".into(), json!(n.place));
+        }
+        fields
+    }
+}
+
+impl PlanError {
+    /// The fields of [`Classify::fields`] but a stacking cell's names.
+    fn numbered_fields(&self) -> Map<String, Value> {
         match self {
             PlanError::Cell(e) => e.fields(),
             PlanError::Unreachable {
@@ -158,6 +175,7 @@ impl Classify for PlanError {
                 bar,
                 level,
                 why,
+                ..
             } => obj(json!({
                 "pose": pose.to_string(),
                 "disc": disc,
@@ -171,6 +189,7 @@ impl Classify for PlanError {
                 bar,
                 joint,
                 jump,
+                ..
             } => obj(json!({
                 "line": line.to_string(),
                 "disc": disc,
@@ -183,6 +202,7 @@ impl Classify for PlanError {
                 disc,
                 bar,
                 iterations,
+                ..
             } => obj(json!({
                 "carrying": *load == crate::pipeline::Load::Carrying,
                 "disc": disc,
@@ -404,6 +424,7 @@ mod tests {
             bar: 3,
             level: 0,
             why: None,
+            names: None,
         };
         let (kind, fields) = classify(&unreachable);
         assert_eq!((kind, kind.exit_code()), (Kind::Infeasible, 1));

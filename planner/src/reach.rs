@@ -103,6 +103,14 @@ pub enum ReachError {
         /// The index given.
         bar: i64,
     },
+    /// A place index outside a stacking cell's places.
+    #[error("place {place} does not exist: the cell has {places} places")]
+    PlaceOutOfRange {
+        /// The index given (1-based).
+        place: u8,
+        /// The cell's number of places.
+        places: usize,
+    },
     /// The cell itself is invalid.
     #[error("invalid cell")]
     Cell(#[from] CellError),

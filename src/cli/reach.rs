@@ -27,6 +27,10 @@ pub struct Args {
     /// With `--sweep`: move only this bar (1 … 3); without, the whole row moves (with the table).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub bar: Option<i64>,
+    /// With `--sweep` on a stacking cell: move only the place of this name; without, every
+    /// place moves (with the table), the mean of their positions at the grid point.
+    #[arg(long, value_name = "NAME", conflicts_with = "bar")]
+    pub place: Option<String>,
     /// With `--sweep` or `--merge`: where to write the SVG heat map [default: reach-sweep.svg].
     #[arg(long, value_name = "PATH")]
     pub svg: Option<PathBuf>,
@@ -102,6 +106,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     if cell.is_stacking() {
         return places_reach(&args, &cell, &robot);
+    }
+    if let Some(name) = &args.place {
+        anyhow::bail!(
+            "--place {name} moves a stacking cell's place: this cell's bars are moved with --bar N"
+        );
     }
     match &args.sweep {
         Some(grid) => run_sweep(&args, grid, &cell, &robot, &options),
@@ -280,6 +289,31 @@ fn sweep_spec(args: &Args, grid: &str) -> anyhow::Result<SweepSpec> {
     Ok(spec)
 }
 
+/// The sweep's grid and place on a stacking cell (`--place NAME`, the index of its place).
+fn place_sweep_spec(args: &Args, grid: &str, cell: &Cell) -> anyhow::Result<SweepSpec> {
+    let (x, y) = reach::parse_grid(grid)?;
+    let bar = match &args.place {
+        None => None,
+        Some(name) => {
+            let index = cell
+                .places
+                .iter()
+                .position(|p| &p.name == name)
+                .ok_or_else(|| {
+                    let names: Vec<&str> = cell.places.iter().map(|p| p.name.as_str()).collect();
+                    planner::cell::CellError::Stacking {
+                        subject: format!("--place {name}"),
+                        message: format!("no such place: expected one of {}", names.join(", ")),
+                    }
+                })?;
+            Some(u8::try_from(index + 1)?)
+        }
+    };
+    let spec = SweepSpec { x, y, bar };
+    spec.validate_for(cell)?;
+    Ok(spec)
+}
+
 /// A progress bar of `total` layouts on a terminal; hidden otherwise.
 fn progress_bar(total: u64) -> ProgressBar {
     if std::io::stderr().is_terminal() {
@@ -337,7 +371,11 @@ fn run_shard(
         .map(PathBuf::as_path)
         .collect();
     planner::export::file::check_outputs(&[csv.as_path()], &inputs)?;
-    let spec = sweep_spec(args, grid)?;
+    let spec = if cell.is_stacking() {
+        place_sweep_spec(args, grid, cell)?
+    } else {
+        sweep_spec(args, grid)?
+    };
     let total = spec.x.count() * spec.y.count();
     let bar_display = progress_bar(shard.indices(total).count() as u64);
     let part = reach::sweep_shard(cell, robot, &spec, shard, options, &|| bar_display.inc(1))?;
@@ -463,7 +501,11 @@ fn run_sweep(
         .map(PathBuf::as_path)
         .collect();
     planner::export::file::check_outputs(&outputs, &inputs)?;
-    let spec = sweep_spec(args, grid)?;
+    let spec = if cell.is_stacking() {
+        place_sweep_spec(args, grid, cell)?
+    } else {
+        sweep_spec(args, grid)?
+    };
     let bar_display = progress_bar(spec.x.count() * spec.y.count());
     let result = reach::sweep(cell, robot, &spec, options, &|| bar_display.inc(1))?;
     bar_display.finish_and_clear();
@@ -579,12 +621,18 @@ fn print_sweep_cycle_times(
 /// `tamp reach` on a stacking cell: every place's poses (`planner::reach::places`). Exit 1 when
 /// a place is not workable.
 fn places_reach(args: &Args, cell: &Cell, robot: &robots::Robot) -> anyhow::Result<ExitCode> {
-    if args.sweep.is_some() || args.bar.is_some() || args.cycle_time {
+    if args.bar.is_some() || args.cycle_time {
         return Err(planner::cell::CellError::Stacking {
             subject: "tamp reach on a stacking cell".into(),
-            message: "--sweep, --bar and --cycle-time work on a Hanoi cell's bars; a stacking cell's places are checked one by one (tamp plan checks every motion)".into(),
+            message: "--bar and --cycle-time work on a Hanoi cell's bars; a stacking cell's sweep moves a place (--place NAME) or every place, and tamp plan --feasibility motion or --task-costs time gives its cycle time".into(),
         }
         .into());
+    }
+    if let Some(grid) = &args.sweep {
+        return run_sweep(args, grid, cell, robot, &ReachOptions::default());
+    }
+    if let Some(name) = &args.place {
+        anyhow::bail!("--place {name} needs --sweep: it chooses the place the sweep moves");
     }
     let verdicts = reach::places::check_places(cell, robot);
     let workable = verdicts.iter().all(|v| v.workable);

@@ -61,8 +61,10 @@ use task::{
 };
 
 mod model;
+mod stacking;
 
-pub use model::{AvoidedMove, Direction, MotionCalls, MotionModel, MoveRefusal};
+pub use model::{AvoidedMove, Direction, MotionCalls, MotionModel, MoveRefusal, MoveSpots, Spot};
+pub use stacking::{StackState, TimedStacking};
 
 use crate::cell::Cell;
 use crate::pipeline::poses::{approach_joints, ApproachSolution};
@@ -202,23 +204,15 @@ impl Environment for TimedCell<'_> {
 
     fn step(&mut self, s: &CellState, a: usize) -> Outcome<CellState> {
         let out = self.hanoi.step(&s.hanoi, a);
-        let illegal = Outcome {
-            reward: ILLEGAL,
-            next: *s,
-        };
-        if out.reward == ILLEGAL {
-            return illegal;
-        }
-        match self.move_time(s, a) {
-            Some(t) => Outcome {
-                reward: out.reward - t,
-                next: CellState {
-                    hanoi: out.next,
-                    at: HANOI_ACTIONS[a].1,
-                },
+        timed_outcome(
+            out,
+            || self.move_time(s, a),
+            s,
+            |hanoi| CellState {
+                hanoi,
+                at: HANOI_ACTIONS[a].1,
             },
-            None => illegal,
-        }
+        )
     }
 
     fn state_key(&self, s: &CellState) -> Option<usize> {
@@ -227,6 +221,31 @@ impl Environment for TimedCell<'_> {
 
     fn key_bound(&self) -> Option<usize> {
         self.hanoi.key_bound().map(|k| 4 * k)
+    }
+}
+
+/// The outcome of a timed move from `s`: illegal (the state kept) when the rules forbid it
+/// (`out`) or the robot cannot make it (`time` gives none), else the reward less the move's
+/// time and the next state `next(out.next)`.
+fn timed_outcome<I, S: Copy>(
+    out: Outcome<I>,
+    time: impl FnOnce() -> Option<f64>,
+    s: &S,
+    next: impl FnOnce(I) -> S,
+) -> Outcome<S> {
+    let illegal = Outcome {
+        reward: ILLEGAL,
+        next: *s,
+    };
+    if out.reward == ILLEGAL {
+        return illegal;
+    }
+    match time() {
+        Some(t) => Outcome {
+            reward: out.reward - t,
+            next: next(out.next),
+        },
+        None => illegal,
     }
 }
 
@@ -395,6 +414,27 @@ pub fn task_program(
         post_converged,
     };
     Ok((program, Some(report)))
+}
+
+/// The program of a stacking cell with motion in the loop: only moves the robot can make in the
+/// cell (its places' lines and the carried transfers, [`MotionModel`]), the fewest of them with
+/// [`TaskCosts::Moves`], the least motion time with [`TaskCosts::Time`] (the module
+/// documentation of `stacking.rs`); learnt with the cell's seed.
+///
+/// # Errors
+/// As [`task_program`]; [`crate::cell::CellError::Task`] when the task layer refuses the task.
+pub fn stacking_task_program(
+    cell: &Cell,
+    robot: &Robot,
+    above: &[ApproachSolution],
+    costs: TaskCosts,
+) -> Result<(task::stacking::StackProgram, LoopReport), PlanError> {
+    let mut model = MotionModel::with_approach(cell, robot, above)?;
+    let learn = LearnOptions {
+        seed: cell.motion.seed,
+        ..LearnOptions::default()
+    };
+    stacking::stacking_program(cell, &mut model, &learn, costs)
 }
 
 /// The cycle time the model predicts for a plan, and what it took to predict it.

@@ -5,11 +5,13 @@
 use std::collections::BTreeMap;
 
 use kinematics::Joints;
+use nalgebra::Isometry3;
 use robots::Robot;
 use serde::Serialize;
 
 use crate::cell::Cell;
 use crate::pipeline::lines::{walk_line, MAX_LINE_JUMP};
+use crate::pipeline::parts::carried_part_obstacle;
 use crate::pipeline::poses::{approach_error, approach_joints, ApproachSolution};
 use crate::pipeline::timing::{time_piece, Piece, TopCorner};
 use crate::pipeline::transfers::{transfer_path, TransferRefusal};
@@ -165,18 +167,66 @@ impl AvoidedMove {
     }
 }
 
+/// A cache key of a grasp: place, level and the grasp height's bits (0 on a Hanoi cell, whose
+/// level fixes the height).
+type SpotKey = (u8, usize, u64);
+
+/// A grasp where a line ends: a place (a Hanoi bar, 1-based; 0 is the start above place 1, for
+/// an empty piece only), a level on it and the grasp pose. On a stacking cell the height of a
+/// grasp depends on the parts below, not only on their number, so the key holds the height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spot {
+    /// The place (1-based; 0: the start).
+    pub place: u8,
+    /// The level (0 = on the place).
+    pub level: usize,
+    /// The grasp height's bits on a stacking cell, 0 on a Hanoi cell.
+    height: u64,
+    /// The TCP pose of the grasp.
+    grasp: Isometry3<f64>,
+}
+
+impl Spot {
+    /// The start above place 1, where the first empty piece begins (`level` only keys it).
+    pub fn start(level: usize) -> Self {
+        Self {
+            place: 0,
+            level,
+            height: 0,
+            grasp: Isometry3::identity(),
+        }
+    }
+
+    fn key(&self) -> SpotKey {
+        (self.place, self.level, self.height)
+    }
+}
+
+/// The spots of one move: the pick, the place, and the grasp at which the carried part is
+/// attached for the transfer (a Hanoi move: level 0 of the pick bar; a stacking move: the
+/// pick).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveSpots {
+    /// The pick.
+    pub from: Spot,
+    /// The place.
+    pub to: Spot,
+    /// Where the carried part is attached.
+    pub attach: Spot,
+}
+
 /// The motion layer as the task layer sees it: feasibility and duration of moves, cached.
 pub struct MotionModel {
     cell: Cell,
     robot: Robot,
     world: motion::world::CollisionWorld,
     start: Joints,
-    above: [Option<Joints>; 3],
-    lines: BTreeMap<(u8, usize, bool), Result<Vec<Joints>, MoveRefusal>>,
+    above: Vec<Option<Joints>>,
+    lines: BTreeMap<(SpotKey, bool), Result<Vec<Joints>, MoveRefusal>>,
     transfers: BTreeMap<(usize, u8, u8), Result<Vec<Joints>, MoveRefusal>>,
     empty: BTreeMap<(u8, u8), Result<Vec<Joints>, MoveRefusal>>,
-    loaded_times: BTreeMap<(usize, u8, usize, u8, usize), Option<f64>>,
-    empty_times: BTreeMap<(u8, usize, u8, usize), Option<f64>>,
+    loaded_times: BTreeMap<(usize, SpotKey, SpotKey), Option<f64>>,
+    empty_times: BTreeMap<(SpotKey, SpotKey), Option<f64>>,
     avoided: BTreeMap<(usize, u8, usize, u8, usize), MoveRefusal>,
     zones: Vec<motion::zone::SpeedZone>,
     /// How the line tops are passed, as in the pipeline.
@@ -199,12 +249,12 @@ impl MotionModel {
         approach: &[ApproachSolution],
     ) -> Result<Self, PlanError> {
         let mut world = planning_world(cell, robot)?;
-        for d in 1..=cell.discs.count {
-            world.remove_obstacle(&format!("disc_{d}"))?;
+        let n = cell.part_count();
+        for d in 1..=n {
+            world.remove_obstacle(&cell.part_name(d))?;
         }
-        let n = cell.discs.count;
         let start = approach_error(approach, 1, n, n.saturating_sub(1))?;
-        let above = [0, 1, 2].map(|i| approach[i].ok());
+        let above = approach.iter().map(|a| a.ok()).collect();
         Ok(Self {
             cell: cell.clone(),
             robot: robot.clone(),
@@ -224,31 +274,57 @@ impl MotionModel {
     }
 
     fn above(&self, bar: u8) -> Result<Joints, MoveRefusal> {
-        self.above[usize::from(bar - 1)].ok_or(MoveRefusal::ApproachUnreachable { bar })
+        self.above
+            .get(usize::from(bar).wrapping_sub(1))
+            .copied()
+            .flatten()
+            .ok_or(MoveRefusal::ApproachUnreachable { bar })
     }
 
-    /// The IK waypoints of the line at (`bar`, `level`): down from the approach pose (`down`) or
-    /// up from the grasp, as the pipeline records them (`pipeline::line_waypoints` of the 2 mm
-    /// steps).
-    fn line(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
-        if let Some(r) = self.lines.get(&(bar, level, down)) {
+    /// The grasp at level `level` of Hanoi bar `bar` ([`Cell::grasp_pose`]).
+    pub fn spot(&self, bar: u8, level: usize) -> Spot {
+        Spot {
+            place: bar,
+            level,
+            height: 0,
+            grasp: self.cell.grasp_pose(bar.into(), level),
+        }
+    }
+
+    /// The grasp of `part` on stacking place `place` on top of the parts `below` (all
+    /// 1-based, bottom first; [`Cell::part_grasp`]).
+    pub fn stack_spot(&self, place: u8, below: &[usize], part: usize) -> Spot {
+        let grasp = self.cell.part_grasp(place.into(), below, part);
+        Spot {
+            place,
+            level: below.len(),
+            height: grasp.translation.vector.z.to_bits(),
+            grasp,
+        }
+    }
+
+    /// The IK waypoints of the line at `spot`: down from the approach pose (`down`) or up from
+    /// the grasp, as the pipeline records them (`pipeline::line_waypoints` of the 2 mm steps).
+    fn line(&mut self, spot: &Spot, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
+        if let Some(r) = self.lines.get(&(spot.key(), down)) {
             self.calls.cache_hits += 1;
             return r.clone();
         }
         self.calls.lines += 1;
-        let r = self.walk(bar, level, down);
-        self.lines.insert((bar, level, down), r.clone());
+        let r = self.walk(spot, down);
+        self.lines.insert((spot.key(), down), r.clone());
         r
     }
 
-    fn walk(&mut self, bar: u8, level: usize, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
-        let top = self.cell.approach_pose(bar.into());
-        let grasp = self.cell.grasp_pose(bar.into(), level);
+    fn walk(&mut self, spot: &Spot, down: bool) -> Result<Vec<Joints>, MoveRefusal> {
+        let (bar, level) = (spot.place, spot.level);
+        let top = self.cell.place_approach(bar.into());
+        let grasp = spot.grasp;
         let mut q = self.above(bar)?;
         let (from, to) = if down {
             (top, grasp)
         } else {
-            q = self.line(bar, level, true)?.last().copied().unwrap_or(q);
+            q = self.line(spot, true)?.last().copied().unwrap_or(q);
             (grasp, top)
         };
         let direction = if down {
@@ -285,23 +361,29 @@ impl MotionModel {
         }
     }
 
-    /// The transfer of `disc` between the approach poses of `from` and `to` (waypoints after
-    /// the start).
-    fn transfer(&mut self, disc: usize, from: u8, to: u8) -> Result<Vec<Joints>, MoveRefusal> {
+    /// The transfer of `disc` between the approach poses of `attach.place` and `to`
+    /// (waypoints after the start), the disc attached as it is held at `attach` (the same
+    /// relative pose at every grasp of the place, so the key holds no level).
+    fn transfer(&mut self, disc: usize, attach: &Spot, to: u8) -> Result<Vec<Joints>, MoveRefusal> {
+        let from = attach.place;
         if let Some(r) = self.transfers.get(&(disc, from, to)) {
             self.calls.cache_hits += 1;
             return r.clone();
         }
         let r = (|| {
-            let grasp = self.line(from, 0, true)?.last().copied();
+            let grasp = self.line(attach, true)?.last().copied();
             // a line that walks holds its end at least
             let grasp = grasp.ok_or(MoveRefusal::LineOutOfReach {
                 direction: Direction::Approach,
                 bar: from,
-                level: 0,
+                level: attach.level,
             })?;
             let (q0, q1) = (self.above(from)?, self.above(to)?);
-            let obstacle = disc_obstacle(&self.cell, disc, from.into(), 0)?;
+            let obstacle = if self.cell.is_stacking() {
+                carried_part_obstacle(&self.cell, from.into(), &attach.grasp, disc)?
+            } else {
+                disc_obstacle(&self.cell, disc, from.into(), attach.level)?
+            };
             let name = obstacle.name.clone();
             self.world.add_obstacle(obstacle)?;
             self.world.attach_obstacle(&name, &grasp)?;
@@ -340,23 +422,41 @@ impl MotionModel {
         r
     }
 
-    /// Whether `disc` can be moved from (`from`, `from_level`) to (`to`, `to_level`): the
-    /// reason if not.
+    /// Whether `disc` can be moved from (`from`, `from_level`) to (`to`, `to_level`) on a Hanoi
+    /// cell: the reason if not.
     pub fn check_move(
         &mut self,
         disc: usize,
         from: (u8, usize),
         to: (u8, usize),
     ) -> Result<(), MoveRefusal> {
+        let spots = self.hanoi_spots(from, to);
+        self.check_spots(disc, &spots)
+    }
+
+    /// The spots of a Hanoi move: pick, place, and the grasp the carried disc is attached at
+    /// for the transfer (level 0 of the pick bar).
+    fn hanoi_spots(&self, from: (u8, usize), to: (u8, usize)) -> MoveSpots {
+        MoveSpots {
+            from: self.spot(from.0, from.1),
+            to: self.spot(to.0, to.1),
+            attach: self.spot(from.0, 0),
+        }
+    }
+
+    /// Whether `disc` (a stacking cell's part, 1-based) can be moved as `spots` say: the pick
+    /// line down and up, the carried transfer, the place line down; the reason if not.
+    pub fn check_spots(&mut self, disc: usize, spots: &MoveSpots) -> Result<(), MoveRefusal> {
+        let MoveSpots { from, to, attach } = spots;
         let r = self
-            .line(from.0, from.1, true)
-            .and_then(|_| self.line(from.0, from.1, false))
-            .and_then(|_| self.transfer(disc, from.0, to.0))
-            .and_then(|_| self.line(to.0, to.1, true))
+            .line(from, true)
+            .and_then(|_| self.line(from, false))
+            .and_then(|_| self.transfer(disc, attach, to.place))
+            .and_then(|_| self.line(to, true))
             .map(|_| ());
         if let Err(reason) = &r {
             self.avoided
-                .entry((disc, from.0, from.1, to.0, to.1))
+                .entry((disc, from.place, from.level, to.place, to.level))
                 .or_insert_with(|| reason.clone());
         }
         r
@@ -393,18 +493,25 @@ impl MotionModel {
     }
 
     /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`
-    /// (retreat, transfer, approach) \[s\], or `None` if impossible.
+    /// (retreat, transfer, approach) on a Hanoi cell \[s\], or `None` if impossible.
     pub fn loaded_time(&mut self, disc: usize, from: (u8, usize), to: (u8, usize)) -> Option<f64> {
-        let key = (disc, from.0, from.1, to.0, to.1);
+        let spots = self.hanoi_spots(from, to);
+        self.loaded_spots_time(disc, &spots)
+    }
+
+    /// [`MotionModel::loaded_time`] of a move given by its spots.
+    pub fn loaded_spots_time(&mut self, disc: usize, spots: &MoveSpots) -> Option<f64> {
+        let key = (disc, spots.from.key(), spots.to.key());
         if let Some(t) = self.loaded_times.get(&key) {
             self.calls.cache_hits += 1;
             return *t;
         }
-        let t = self.check_move(disc, from, to).ok().and_then(|_| {
-            let up = self.line(from.0, from.1, false).ok()?;
-            let start = *self.line(from.0, from.1, true).ok()?.last()?;
-            let mid = self.transfer(disc, from.0, to.0).ok()?;
-            let down = self.line(to.0, to.1, true).ok()?;
+        let t = self.check_spots(disc, spots).ok().and_then(|_| {
+            let MoveSpots { from, to, attach } = spots;
+            let up = self.line(from, false).ok()?;
+            let start = *self.line(from, true).ok()?.last()?;
+            let mid = self.transfer(disc, attach, to.place).ok()?;
+            let down = self.line(to, true).ok()?;
             {
                 let (parts, tops) = piece_parts(&start, &up, &mid, &down);
                 self.retime(&parts, &tops)
@@ -415,24 +522,41 @@ impl MotionModel {
     }
 
     /// The duration of the empty piece from the place at (`at`, `at_level`) (`at` = 0: the start
-    /// above bar 1) to the grasp at `to` \[s\], or `None` if impossible.
+    /// above bar 1) to the grasp at `to` on a Hanoi cell \[s\], or `None` if impossible.
     pub fn empty_time(&mut self, at: (u8, usize), to: (u8, usize)) -> Option<f64> {
-        let key = (at.0, at.1, to.0, to.1);
+        let at = self.spot_or_start(at.0, at.1);
+        let to = self.spot(to.0, to.1);
+        self.empty_spots_time(&at, &to)
+    }
+
+    /// The spot of a Hanoi bar's level, or the start (place 0) when `bar` is 0.
+    fn spot_or_start(&self, bar: u8, level: usize) -> Spot {
+        if bar == 0 {
+            Spot::start(level)
+        } else {
+            self.spot(bar, level)
+        }
+    }
+
+    /// [`MotionModel::empty_time`] between two spots (`at.place` = 0: the start,
+    /// [`Spot::start`]).
+    pub fn empty_spots_time(&mut self, at: &Spot, to: &Spot) -> Option<f64> {
+        let key = (at.key(), to.key());
         if let Some(t) = self.empty_times.get(&key) {
             self.calls.cache_hits += 1;
             return *t;
         }
         let t = (|| {
-            let (start, up) = if at.0 == 0 {
+            let (start, up) = if at.place == 0 {
                 (self.start, Vec::new())
             } else {
                 (
-                    *self.line(at.0, at.1, true).ok()?.last()?,
-                    self.line(at.0, at.1, false).ok()?,
+                    *self.line(at, true).ok()?.last()?,
+                    self.line(at, false).ok()?,
                 )
             };
-            let mid = self.empty_transfer(at.0, to.0).ok()?;
-            let down = self.line(to.0, to.1, true).ok()?;
+            let mid = self.empty_transfer(at.place, to.place).ok()?;
+            let down = self.line(to, true).ok()?;
             {
                 let (parts, tops) = piece_parts(&start, &up, &mid, &down);
                 self.retime(&parts, &tops)
@@ -440,10 +564,10 @@ impl MotionModel {
         })();
         if t.is_none() {
             self.avoided
-                .entry((0, at.0, at.1, to.0, to.1))
+                .entry((0, at.place, at.level, to.place, to.level))
                 .or_insert(MoveRefusal::NoEmptyMotion {
-                    from: at.0,
-                    to: to.0,
+                    from: at.place,
+                    to: to.place,
                 });
         }
         self.empty_times.insert(key, t);
@@ -455,10 +579,17 @@ impl MotionModel {
         self.cell.motion.gripper_dwell
     }
 
-    /// The final piece: the retreat after the last place at (`bar`, `level`) \[s\].
+    /// The final piece: the retreat after the last place at (`bar`, `level`) on a Hanoi cell
+    /// \[s\].
     pub fn final_time(&mut self, bar: u8, level: usize) -> Option<f64> {
-        let start = *self.line(bar, level, true).ok()?.last()?;
-        let up = self.line(bar, level, false).ok()?;
+        let spot = self.spot(bar, level);
+        self.final_spot_time(&spot)
+    }
+
+    /// [`MotionModel::final_time`] after the last place at `spot`.
+    pub fn final_spot_time(&mut self, spot: &Spot) -> Option<f64> {
+        let start = *self.line(spot, true).ok()?.last()?;
+        let up = self.line(spot, false).ok()?;
         self.retime(&[&[start], &up], &[])
     }
 

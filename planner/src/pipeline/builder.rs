@@ -159,6 +159,7 @@ impl<'a> Builder<'a> {
                 bar,
                 level,
                 why: sols.unreachable,
+                names: None,
             }),
         }
     }
@@ -230,6 +231,7 @@ impl<'a> Builder<'a> {
                     disc,
                     bar,
                     source,
+                    names: None,
                 }
             })?;
         match planned {
@@ -251,14 +253,17 @@ impl<'a> Builder<'a> {
                 }
                 Ok(())
             }
-            Err(TransferRefusal::NoDetoursWithDisc) => {
-                Err(PlanError::CarriedDetourForbidden { disc, bar })
-            }
+            Err(TransferRefusal::NoDetoursWithDisc) => Err(PlanError::CarriedDetourForbidden {
+                disc,
+                bar,
+                names: None,
+            }),
             Err(TransferRefusal::NoPath { iterations }) => Err(PlanError::NoTransfer {
                 load,
                 disc,
                 bar,
                 iterations,
+                names: None,
             }),
         }
     }
@@ -322,6 +327,7 @@ impl<'a> Builder<'a> {
                     bar,
                     joint: j + 1,
                     jump,
+                    names: None,
                 },
                 None => PlanError::Unreachable {
                     pose: PoseKind::Line(kind),
@@ -332,6 +338,7 @@ impl<'a> Builder<'a> {
                         WalkError::Unreachable { why, .. } => why,
                         WalkError::Jump { .. } => None,
                     },
+                    names: None,
                 },
             }
         })?;

@@ -20,8 +20,8 @@ pub enum PlanError {
     Task(#[from] TaskError),
     /// A pose of the program has no IK solution.
     #[error(
-        "the {pose} pose of disc {disc} on bar {bar} at level {level} is out of reach: {}",
-        ik_reason(.why)
+        "the {pose} pose of {} at level {level} is out of reach: {}",
+        on(*.disc, *.bar, .names), ik_reason(.why)
     )]
     Unreachable {
         /// Which pose.
@@ -34,10 +34,13 @@ pub enum PlanError {
         level: usize,
         /// Why, from the IK (none when it gives no reason).
         why: Option<kinematics::Unreachable>,
+        /// A stacking cell's names of the disc (part) and bar (place).
+        names: Option<Box<Names>>,
     },
     /// A straight line would need a change of configuration.
     #[error(
-        "the {line} line of disc {disc} on bar {bar} crosses a singularity: joint A{joint} jumps by {jump:.3} rad"
+        "the {line} line of {} crosses a singularity: joint A{joint} jumps by {jump:.3} rad",
+        on(*.disc, *.bar, .names)
     )]
     ConfigurationJump {
         /// Which line.
@@ -50,6 +53,8 @@ pub enum PlanError {
         joint: usize,
         /// The jump \[rad\].
         jump: f64,
+        /// A stacking cell's names of the disc (part) and bar (place).
+        names: Option<Box<Names>>,
     },
     /// The timing layer refused the path.
     #[error("timing")]
@@ -58,7 +63,7 @@ pub enum PlanError {
     #[error("collision world")]
     World(#[from] motion::world::WorldError),
     /// No collision-free transfer was found.
-    #[error("no collision-free transfer {} bar {bar} (disc {disc}) within {iterations} planner iterations", load.preposition())]
+    #[error("no collision-free transfer {} {} within {iterations} planner iterations", load.preposition(), to(*.disc, *.bar, .names))]
     NoTransfer {
         /// Carrying a disc or empty.
         load: Load,
@@ -68,19 +73,23 @@ pub enum PlanError {
         bar: u8,
         /// The planner's budget.
         iterations: usize,
+        /// A stacking cell's names of the disc (part) and bar (place).
+        names: Option<Box<Names>>,
     },
     /// The direct motion of a transfer carrying a disc collides, and the cell forbids carried
     /// detours (`motion.carry_detours = false`).
-    #[error("the direct transfer to bar {bar} carrying disc {disc} collides, and the cell forbids detours with a disc (motion.carry_detours = false)")]
+    #[error("the direct transfer to {} carrying {} collides, and the cell forbids detours with a disc (motion.carry_detours = false)", place(*.bar, .names), part(*.disc, .names))]
     CarriedDetourForbidden {
         /// The disc carried.
         disc: usize,
         /// The bar moved to.
         bar: u8,
+        /// A stacking cell's names of the disc (part) and bar (place).
+        names: Option<Box<Names>>,
     },
     /// A transfer cannot start or end where it must (its start or goal configuration is in
     /// collision, or too close to an obstacle).
-    #[error("the transfer {} bar {bar} (disc {disc}) cannot be planned", load.preposition())]
+    #[error("the transfer {} {} cannot be planned", load.preposition(), to(*.disc, *.bar, .names))]
     TransferEnds {
         /// Carrying a disc or empty.
         load: Load,
@@ -91,6 +100,8 @@ pub enum PlanError {
         /// What the collision world says.
         #[source]
         source: motion::world::WorldError,
+        /// A stacking cell's names of the disc (part) and bar (place).
+        names: Option<Box<Names>>,
     },
     /// The final check found a collision.
     #[error("validation: collision between {a} and {b} at t = {time:.3} s")]
@@ -138,6 +149,78 @@ pub enum PlanError {
         #[source]
         source: TaskError,
     },
+}
+
+/// A stacking cell's names for the numbers of an error: the part whose number is the disc's
+/// (none for an empty gripper) and the place whose number is the bar's.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Names {
+    /// The part, if any.
+    pub part: Option<String>,
+    /// The place.
+    pub place: String,
+}
+
+/// `disc 2` on a Hanoi cell, `part cap` (or `no part`) on a stacking cell.
+fn part(disc: usize, names: &Option<Box<Names>>) -> String {
+    match names.as_deref() {
+        None => format!("disc {disc}"),
+        Some(Names { part: Some(p), .. }) => format!("part {p}"),
+        Some(Names { part: None, .. }) => "no part".to_owned(),
+    }
+}
+
+/// `bar 3` on a Hanoi cell, `place fixture` on a stacking cell.
+fn place(bar: u8, names: &Option<Box<Names>>) -> String {
+    match names {
+        None => format!("bar {bar}"),
+        Some(n) => format!("place {}", n.place),
+    }
+}
+
+/// `disc 2 on bar 1`, `part cap on place fixture`.
+fn on(disc: usize, bar: u8, names: &Option<Box<Names>>) -> String {
+    format!("{} on {}", part(disc, names), place(bar, names))
+}
+
+/// `bar 3 (disc 2)`, `place fixture (part cap)`.
+fn to(disc: usize, bar: u8, names: &Option<Box<Names>>) -> String {
+    format!("{} ({})", place(bar, names), part(disc, names))
+}
+
+impl PlanError {
+    /// The error with the names of a stacking cell's part and place where it gives their
+    /// numbers (a Hanoi cell's error unchanged).
+    pub fn named(mut self, cell: &crate::cell::Cell) -> Self {
+        if !cell.is_stacking() {
+            return self;
+        }
+        let name = |disc: usize, bar: u8| {
+            Some(Box::new(Names {
+                part: (1..=cell.part_count())
+                    .contains(&disc)
+                    .then(|| cell.part_name(disc)),
+                place: cell.place_name(bar.into()),
+            }))
+        };
+        match &mut self {
+            PlanError::Unreachable {
+                disc, bar, names, ..
+            }
+            | PlanError::ConfigurationJump {
+                disc, bar, names, ..
+            }
+            | PlanError::NoTransfer {
+                disc, bar, names, ..
+            }
+            | PlanError::CarriedDetourForbidden { disc, bar, names }
+            | PlanError::TransferEnds {
+                disc, bar, names, ..
+            } => *names = name(*disc, *bar),
+            _ => {}
+        }
+        self
+    }
 }
 
 /// The IK's reason for an unreachable pose, as the messages give it.
@@ -228,5 +311,71 @@ impl Load {
             Load::Carrying => "to",
             Load::Empty => "empty to",
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::Cell;
+
+    fn errors() -> Vec<PlanError> {
+        vec![
+            PlanError::Unreachable {
+                pose: PoseKind::Line(LineKind::Pick),
+                disc: 4,
+                bar: 5,
+                level: 2,
+                why: None,
+                names: None,
+            },
+            PlanError::NoTransfer {
+                load: Load::Empty,
+                disc: 0,
+                bar: 2,
+                iterations: 10,
+                names: None,
+            },
+            PlanError::CarriedDetourForbidden {
+                disc: 2,
+                bar: 5,
+                names: None,
+            },
+        ]
+    }
+
+    #[test]
+    fn a_stacking_cell_names_its_part_and_place_where_a_hanoi_cell_numbers_them() {
+        let hanoi = Cell::default();
+        let text: Vec<String> = errors()
+            .into_iter()
+            .map(|e| e.named(&hanoi).to_string())
+            .collect();
+        assert_eq!(
+            text,
+            [
+                "the pick pose of disc 4 on bar 5 at level 2 is out of reach: no IK solution",
+                "no collision-free transfer empty to bar 2 (disc 0) within 10 planner iterations",
+                "the direct transfer to bar 5 carrying disc 2 collides, and the cell forbids detours with a disc (motion.carry_detours = false)",
+            ]
+        );
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../cells/assembly.toml");
+        let assembly = Cell::load(&path).unwrap();
+        let named: Vec<PlanError> = errors().into_iter().map(|e| e.named(&assembly)).collect();
+        let text: Vec<String> = named.iter().map(|e| e.to_string()).collect();
+        assert_eq!(
+            text,
+            [
+                "the pick pose of part cap on place fixture at level 2 is out of reach: no IK solution",
+                "no collision-free transfer empty to place tray_pin_1 (no part) within 10 planner iterations",
+                "the direct transfer to place fixture carrying part pin_1 collides, and the cell forbids detours with a disc (motion.carry_detours = false)",
+            ]
+        );
+        // the typed fields carry the names, and keep the numbers
+        assert!(matches!(
+            &named[0],
+            PlanError::Unreachable { disc: 4, bar: 5, names: Some(n), .. }
+                if n.part.as_deref() == Some("cap") && n.place == "fixture"
+        ));
     }
 }

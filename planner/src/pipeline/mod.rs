@@ -37,7 +37,7 @@ pub mod budget;
 mod builder;
 mod error;
 pub(crate) mod lines;
-mod parts;
+pub(crate) mod parts;
 mod plan;
 pub(crate) mod poses;
 mod robot;
@@ -50,7 +50,7 @@ pub(crate) mod transfers;
 mod validation;
 pub(crate) mod world;
 
-pub use error::{LimitQuantity, LineKind, Load, PlanError, PoseKind};
+pub use error::{LimitQuantity, LineKind, Load, Names, PlanError, PoseKind};
 pub use plan::{plan, plan_with_progress, Plan, PlanOptions, TimingMode};
 pub use poses::{approach_joints, ApproachSolution};
 pub use robot::{robot_for, Axes, LimitOverride, HOME};

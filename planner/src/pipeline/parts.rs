@@ -70,6 +70,27 @@ pub(crate) fn part_obstacle(
     below: &[usize],
     part: usize,
 ) -> Result<Obstacle, WorldError> {
+    part_obstacle_at(cell, part_pose(cell, place, below, part), part)
+}
+
+/// The collision body of part `part` held at `grasp` (the TCP at its centre) over `place`: as
+/// it rests there, the place's turn about the vertical.
+pub(crate) fn carried_part_obstacle(
+    cell: &Cell,
+    place: usize,
+    grasp: &Isometry3<f64>,
+    part: usize,
+) -> Result<Obstacle, WorldError> {
+    let pose = Isometry3::from_parts(grasp.translation, cell.part_rotation(place));
+    part_obstacle_at(cell, pose, part)
+}
+
+/// The collision body of part `part` at `pose`, [`CONTACT_GAP`] thinner top and bottom.
+fn part_obstacle_at(
+    cell: &Cell,
+    pose: Isometry3<f64>,
+    part: usize,
+) -> Result<Obstacle, WorldError> {
     let geometry = match part_geometry(cell, part) {
         Geometry::Box { size } => Geometry::Box {
             size: [size[0], size[1], size[2] - 2.0 * CONTACT_GAP],
@@ -84,11 +105,7 @@ pub(crate) fn part_obstacle(
             inner_radius,
         },
     };
-    obstacle(
-        cell.part_name(part),
-        part_pose(cell, place, below, part),
-        &geometry,
-    )
+    obstacle(cell.part_name(part), pose, &geometry)
 }
 
 /// Every part where it rests at the start, place by place, bottom first.

@@ -73,7 +73,19 @@ pub fn plan(cell: &Cell, options: &PlanOptions) -> Result<Plan, PlanError> {
 /// cell (validated once, its robot) → poses (approach IK, once) → task (spec, program, with
 /// motion in the loop if asked) → motion (lines and transfers into one path) → timing →
 /// validation (falling back to stops at the line tops once) → scene → [`PlanOutput`].
+///
+/// On a stacking cell an error that numbers a disc and a bar names the part and the place
+/// ([`PlanError::named`]).
 pub fn plan_with_progress(
+    cell: &Cell,
+    options: &PlanOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Plan, PlanError> {
+    plan_stages(cell, options, progress).map_err(|e| e.named(cell))
+}
+
+/// The stage chain of [`plan_with_progress`].
+fn plan_stages(
     cell: &Cell,
     options: &PlanOptions,
     progress: &mut dyn FnMut(&str),
@@ -103,14 +115,22 @@ pub fn plan_with_progress(
     let (program, in_the_loop, stack_program) = if cell.is_stacking() {
         let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
             && options.task_costs == crate::feasibility::TaskCosts::Moves;
-        if !rules_only {
-            return Err(PlanError::Cell(crate::cell::CellError::Stacking {
-                subject: "--feasibility motion / --task-costs time".into(),
-                message: "motion in the loop is not built for stacking cells yet: plan with the rules and the fewest moves (the defaults)".into(),
-            }));
+        if rules_only {
+            let (program, stack) = super::task::stacking_program(&cell)?;
+            (program, None, Some(stack))
+        } else {
+            let (stack, report) = crate::feasibility::stacking_task_program(
+                &cell,
+                &robot,
+                &above,
+                options.task_costs,
+            )?;
+            (
+                super::task::task_program_of(&cell, &stack),
+                Some(report),
+                Some(stack),
+            )
         }
-        let (program, stack) = super::task::stacking_program(&cell)?;
-        (program, None, Some(stack))
     } else {
         let (spec, learn) = task_spec(&cell);
         let (program, in_the_loop) = crate::feasibility::task_program(

@@ -44,6 +44,7 @@ pub(crate) fn approach_error(
         bar,
         level,
         why,
+        names: None,
     })
 }
 

@@ -38,7 +38,12 @@ pub fn stacking_program(cell: &Cell) -> Result<(TaskProgram, StackProgram), Cell
         ..LearnOptions::default()
     };
     let solution = task::stacking::solve(&spec, &options).map_err(CellError::Task)?;
-    let program = solution.program;
+    Ok((task_program_of(cell, &solution.program), solution.program))
+}
+
+/// The steps of a stacking cell's `program` as the pipeline runs them ([`TaskProgram`]: place
+/// `i` is "bar" `i + 1`, part `k` "disc" `k + 1`).
+pub(crate) fn task_program_of(cell: &Cell, program: &StackProgram) -> TaskProgram {
     let number = |place: usize| u8::try_from(place + 1).unwrap_or(u8::MAX);
     let steps = program
         .steps
@@ -65,11 +70,8 @@ pub fn stacking_program(cell: &Cell) -> Result<(TaskProgram, StackProgram), Cell
             },
         })
         .collect();
-    Ok((
-        TaskProgram {
-            discs: cell.parts.len(),
-            steps,
-        },
-        program,
-    ))
+    TaskProgram {
+        discs: cell.parts.len(),
+        steps,
+    }
 }

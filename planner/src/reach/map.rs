@@ -266,26 +266,46 @@ impl MapFrame {
             x2 - x1,
             y2 - y1
         );
-        for (k, b) in cell.bars.iter().enumerate() {
-            let (x, y) = (self.px(b.position[0]), self.py(b.position[1]));
-            let r = (b.radius * scale).max(2.0);
-            let _ = writeln!(
-                out,
-                "<circle class=\"bar-as-given\" data-bar=\"{}\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.1}\" fill=\"white\" stroke=\"black\" stroke-width=\"1\"><title>bar {} as given</title></circle>",
-                k + 1,
-                k + 1
-            );
+        if cell.is_stacking() {
+            // a stacking cell's places as given, each a circle of its footprint
+            for (k, p) in cell.places.iter().enumerate() {
+                let (x, y) = (self.px(p.position[0]), self.py(p.position[1]));
+                let [sx, sy] = p.footprint();
+                let r = (0.5 * sx.max(sy) * scale).max(2.0);
+                let _ = writeln!(
+                    out,
+                    "<circle class=\"place-as-given\" data-place=\"{}\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.1}\" fill=\"white\" stroke=\"black\" stroke-width=\"1\"><title>place {} as given</title></circle>",
+                    k + 1,
+                    xml_text(&p.name)
+                );
+            }
+        } else {
+            for (k, b) in cell.bars.iter().enumerate() {
+                let (x, y) = (self.px(b.position[0]), self.py(b.position[1]));
+                let r = (b.radius * scale).max(2.0);
+                let _ = writeln!(
+                    out,
+                    "<circle class=\"bar-as-given\" data-bar=\"{}\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{r:.1}\" fill=\"white\" stroke=\"black\" stroke-width=\"1\"><title>bar {} as given</title></circle>",
+                    k + 1,
+                    k + 1
+                );
+            }
         }
+        let positions: Vec<[f64; 3]> = if cell.is_stacking() {
+            cell.places.iter().map(|p| p.position).collect()
+        } else {
+            cell.bars.iter().map(|b| b.position).collect()
+        };
         let (gx, gy) = match result.spec.bar {
             Some(b) => {
-                let p = cell.bars[usize::from(b) - 1].position;
+                let p = positions[usize::from(b) - 1];
                 (p[0], p[1])
             }
             None => {
-                let n = cell.bars.len().max(1) as f64;
+                let n = positions.len().max(1) as f64;
                 (
-                    cell.bars.iter().map(|b| b.position[0]).sum::<f64>() / n,
-                    cell.bars.iter().map(|b| b.position[1]).sum::<f64>() / n,
+                    positions.iter().map(|p| p[0]).sum::<f64>() / n,
+                    positions.iter().map(|p| p[1]).sum::<f64>() / n,
                 )
             }
         };

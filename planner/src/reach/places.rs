@@ -34,8 +34,58 @@ pub struct PlaceVerdict {
     pub position: [f64; 3],
     /// Every pose reachable and every line continuous.
     pub workable: bool,
+    /// The least margin to a joint limit over the joints above the place and at the ends of
+    /// its lines \[rad\] (none when no pose was solved).
+    pub worst_limit_margin: Option<f64>,
     /// The poses, above first.
     pub poses: Vec<PlacePose>,
+}
+
+/// The verdict on a whole stacking layout, one point of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlaceLayout {
+    /// The layout is valid and every place workable.
+    pub workable: bool,
+    /// The least joint-limit margin over every place \[rad\].
+    pub worst_limit_margin: Option<f64>,
+    /// The first failure, as text: the invalid layout, or the place, pose and why.
+    pub reason: Option<String>,
+}
+
+/// Checks a stacking layout: valid ([`Cell::validate`]: places overlapping, outside the table,
+/// … make it invalid), then every place ([`check_places`]).
+pub fn check_place_layout(cell: &Cell, robot: &Robot) -> PlaceLayout {
+    if let Err(e) = cell.validate() {
+        return PlaceLayout {
+            workable: false,
+            worst_limit_margin: None,
+            reason: Some(format!("invalid layout: {e}")),
+        };
+    }
+    let verdicts = check_places(cell, robot);
+    let reason = verdicts.iter().find_map(|v| {
+        v.poses.iter().find_map(|p| {
+            p.failure
+                .as_ref()
+                .map(|f| format!("place {}: {} (z {:.3} m): {f}", v.place, p.pose, p.z))
+        })
+    });
+    PlaceLayout {
+        workable: reason.is_none(),
+        worst_limit_margin: verdicts
+            .iter()
+            .filter_map(|v| v.worst_limit_margin)
+            .min_by(f64::total_cmp),
+        reason,
+    }
+}
+
+/// The least margin of `q` to the robot's joint limits \[rad\].
+fn limit_margin(robot: &Robot, q: &kinematics::Joints) -> f64 {
+    let l = &robot.limits;
+    (0..6)
+        .map(|i| (q[i] - l.lower[i]).min(l.upper[i] - q[i]))
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Checks every place of a stacking cell (see the module docs); none for a Hanoi cell.
@@ -60,6 +110,7 @@ pub fn check_places(cell: &Cell, robot: &Robot) -> Vec<PlaceVerdict> {
     (1..=cell.place_count())
         .map(|place| {
             let top = cell.place_approach(place);
+            let mut margin = above[place - 1].ok().map(|q| limit_margin(robot, &q));
             let mut poses = vec![PlacePose {
                 pose: "above",
                 z: top.translation.vector.z,
@@ -77,51 +128,58 @@ pub fn check_places(cell: &Cell, robot: &Robot) -> Vec<PlaceVerdict> {
                 std::mem::swap(&mut lowest, &mut highest);
             }
             for (name, grasp) in [("lowest grasp", lowest), ("highest grasp", highest)] {
-                poses.push(grasp_check(
-                    robot,
-                    name,
-                    &top,
-                    &grasp,
-                    above[place - 1].ok(),
-                ));
+                let (pose, end) = grasp_check(robot, name, &top, &grasp, above[place - 1].ok());
+                if let Some(q) = end {
+                    let m = limit_margin(robot, &q);
+                    margin = Some(margin.map_or(m, |n| n.min(m)));
+                }
+                poses.push(pose);
             }
             PlaceVerdict {
                 place: cell.place_name(place),
                 position: cell.places[place - 1].position,
                 workable: poses.iter().all(|p| p.failure.is_none()),
+                worst_limit_margin: margin,
                 poses,
             }
         })
         .collect()
 }
 
-/// The grasp `grasp` and the line down to it from `top` (the robot at `start` above).
+/// The grasp `grasp` and the line down to it from `top` (the robot at `start` above), and the
+/// joints at the end of the line when it walks.
 fn grasp_check(
     robot: &Robot,
     name: &'static str,
     top: &Isometry3<f64>,
     grasp: &Isometry3<f64>,
     start: Option<kinematics::Joints>,
-) -> PlacePose {
+) -> (PlacePose, Option<kinematics::Joints>) {
     let solutions = robot.inverse(grasp).len();
-    let failure = match start {
-        None => Some("not checked: the pose above is out of reach".to_owned()),
-        Some(q) => {
-            walk_line(robot, top, grasp, q)
-                .err()
-                .map(|e| match e.first_jump(MAX_LINE_JUMP) {
+    let (failure, end) = match start {
+        None => (
+            Some("not checked: the pose above is out of reach".to_owned()),
+            None,
+        ),
+        Some(q) => match walk_line(robot, top, grasp, q) {
+            Ok(line) => (None, line.last().copied()),
+            Err(e) => (
+                Some(match e.first_jump(MAX_LINE_JUMP) {
                     Some((j, jump)) => format!(
                         "the line down crosses a singularity: joint A{} jumps by {jump:.3} rad",
                         j + 1
                     ),
                     None => "the line down leaves the robot's reach".to_owned(),
-                })
-        }
+                }),
+                None,
+            ),
+        },
     };
-    PlacePose {
+    let pose = PlacePose {
         pose: name,
         z: grasp.translation.vector.z,
         solutions,
         failure,
-    }
+    };
+    (pose, end)
 }

@@ -131,7 +131,7 @@ pub fn sweep_shard(
     options: &ReachOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepPart, ShardError> {
-    spec.validate()?;
+    spec.validate_for(cell)?;
     shard.validate()?;
     let start = Instant::now();
     let total = spec.x.count() * spec.y.count();
@@ -246,15 +246,12 @@ impl SweepPart {
         let shard = Shard::parse(&shard).map_err(|e| bad(n, e.to_string()))?;
         let (n, grid) = header("# grid ")?;
         let (x, y) = super::parse_grid(&grid).map_err(|e| bad(n, e.to_string()))?;
-        let (n, bar) = header("# bar ")?;
-        let bar = match bar.as_str() {
+        let (bar_line, bar_text) = header("# bar ")?;
+        // a Hanoi cell's bar is 1 … 3, a stacking cell's place one of its places: checked
+        // with the cell below
+        let bar = match bar_text.as_str() {
             "row" => None,
-            b => Some(
-                b.parse::<u8>()
-                    .ok()
-                    .filter(|b| (1..=3).contains(b))
-                    .ok_or_else(|| bad(n, format!("bar `{b}`: expected row or 1 … 3")))?,
-            ),
+            b => b.parse::<u8>().ok(),
         };
         let (n, costs) = header("# cycle_time ")?;
         let cycle_time = match costs.as_str() {
@@ -271,8 +268,20 @@ impl SweepPart {
         let (n, cell) = header("# cell ")?;
         let cell: Cell =
             serde_json::from_str(&cell).map_err(|e| bad(n, format!("the cell: {e}")))?;
+        let places = if cell.is_stacking() {
+            cell.place_count()
+        } else {
+            3
+        };
+        if bar_text != "row" && !bar.is_some_and(|b| (1..=places).contains(&usize::from(b))) {
+            return Err(bad(
+                bar_line,
+                format!("bar `{bar_text}`: expected row or 1 … {places}"),
+            ));
+        }
         let spec = SweepSpec { x, y, bar };
-        spec.validate().map_err(|e| bad(n, e.to_string()))?;
+        spec.validate_for(&cell)
+            .map_err(|e| bad(n, e.to_string()))?;
         match lines.next() {
             Some((_, l)) if l == COLUMNS => {}
             other => {

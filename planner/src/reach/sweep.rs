@@ -126,8 +126,9 @@ pub struct SweepSpec {
     pub x: GridAxis,
     /// The y axis \[m\].
     pub y: GridAxis,
-    /// The bar to move (1 … 3); `None` moves the whole row and the table with it, keeping the
-    /// row's centre (mean of the bars' positions) at the grid point.
+    /// The bar to move (1 … 3) — on a stacking cell the place (1-based, in the order of its
+    /// `[[places]]`); `None` moves the whole row (a stacking cell: every place) and the table
+    /// with it, keeping the centre (mean of the bars' or places' positions) at the grid point.
     pub bar: Option<u8>,
 }
 
@@ -154,23 +155,46 @@ impl SweepSpec {
         Ok(())
     }
 
+    /// [`SweepSpec::validate`] for `cell`: on a stacking cell the place moved is one of its
+    /// places (1 … the number of places).
+    ///
+    /// # Errors
+    /// As [`SweepSpec::validate`]; [`ReachError::PlaceOutOfRange`].
+    pub fn validate_for(&self, cell: &Cell) -> Result<(), ReachError> {
+        if !cell.is_stacking() {
+            return self.validate();
+        }
+        let places = cell.place_count();
+        match self.bar {
+            Some(p) if !(1..=places).contains(&usize::from(p)) => {
+                Err(ReachError::PlaceOutOfRange { place: p, places })
+            }
+            _ => Self { bar: None, ..*self }.validate(),
+        }
+    }
+
     /// The layout at grid point (x, y).
     pub fn layout(&self, cell: &Cell, x: f64, y: f64) -> Cell {
         let mut c = cell.clone();
+        let mut positions: Vec<&mut [f64; 3]> = if cell.is_stacking() {
+            c.places.iter_mut().map(|p| &mut p.position).collect()
+        } else {
+            c.bars.iter_mut().map(|b| &mut b.position).collect()
+        };
         match self.bar {
             Some(b) => {
-                let bar = &mut c.bars[usize::from(b) - 1];
-                bar.position[0] = x;
-                bar.position[1] = y;
+                let p = &mut positions[usize::from(b) - 1];
+                p[0] = x;
+                p[1] = y;
             }
             None => {
-                let n = c.bars.len().max(1) as f64;
-                let cx = c.bars.iter().map(|b| b.position[0]).sum::<f64>() / n;
-                let cy = c.bars.iter().map(|b| b.position[1]).sum::<f64>() / n;
+                let n = positions.len().max(1) as f64;
+                let cx = positions.iter().map(|p| p[0]).sum::<f64>() / n;
+                let cy = positions.iter().map(|p| p[1]).sum::<f64>() / n;
                 let (dx, dy) = (x - cx, y - cy);
-                for b in &mut c.bars {
-                    b.position[0] += dx;
-                    b.position[1] += dy;
+                for p in &mut positions {
+                    p[0] += dx;
+                    p[1] += dy;
                 }
                 c.table.center[0] += dx;
                 c.table.center[1] += dy;
@@ -236,7 +260,7 @@ pub fn sweep(
     options: &ReachOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ReachError> {
-    spec.validate()?;
+    spec.validate_for(cell)?;
     let start = Instant::now();
     let (nx, ny) = (spec.x.count(), spec.y.count());
     let points: Vec<SweepPoint> = (0..nx * ny)
@@ -271,6 +295,19 @@ pub(super) fn check_point(
     let nx = spec.x.count();
     let (x, y) = (spec.x.value(k % nx), spec.y.value(k / nx));
     let layout = spec.layout(cell, x, y);
+    if layout.is_stacking() {
+        let r = super::places::check_place_layout(&layout, robot);
+        return SweepPoint {
+            x,
+            y,
+            workable: r.workable,
+            worst_limit_margin: r.worst_limit_margin,
+            reason: r.reason,
+            cycle_time: None,
+            moves: None,
+            cycle_time_error: None,
+        };
+    }
     let r = check_layout(&layout, robot, options);
     let cycle = r.cycle_time.as_ref();
     SweepPoint {
@@ -355,9 +392,11 @@ impl SweepResult {
 
     /// What the sweep moved, in words.
     fn what(&self) -> String {
-        match self.spec.bar {
-            Some(b) => format!("bar {b}"),
-            None => "the row of bars".to_owned(),
+        match (self.spec.bar, self.cell.is_stacking()) {
+            (Some(p), true) => format!("place {}", self.cell.place_name(p.into())),
+            (None, true) => "the layout of places".to_owned(),
+            (Some(b), false) => format!("bar {b}"),
+            (None, false) => "the row of bars".to_owned(),
         }
     }
 

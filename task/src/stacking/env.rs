@@ -170,10 +170,53 @@ impl Stacking {
         if estimate <= limits.search_states {
             let mut probe = env.clone();
             if let Search::Unreachable { explored } = breadth_first(&mut probe, usize::MAX) {
-                return Err(StackingError::Unreachable { explored });
+                return Err(probe.unreachable(explored));
             }
         }
         Ok(env)
+    }
+
+    /// Why the goal is unreachable, once a search visited all `explored` arrangements
+    /// reachable from the start without meeting it: the goal parts that are at their goal
+    /// place in none of them ([`StackingError::NeverAtGoal`]), or, when each gets there in some
+    /// arrangement but never all together, [`StackingError::Unreachable`].
+    pub fn unreachable(&mut self, explored: usize) -> StackingError {
+        let n = self.parts();
+        let goal: u32 = (0..n)
+            .filter(|&i| self.c.goal_place[i] != NONE)
+            .fold(0, |m, i| m | 1 << i);
+        let mut seen_at_goal = 0u32;
+        let mut seen = std::collections::HashSet::new();
+        let mut queue = std::collections::VecDeque::from([self.start]);
+        seen.insert(self.start);
+        while let Some(state) = queue.pop_front() {
+            for i in 0..n {
+                if goal & (1 << i) != 0 && self.at_goal(&state, i) {
+                    seen_at_goal |= 1 << i;
+                }
+            }
+            if seen_at_goal == goal {
+                return StackingError::Unreachable { explored };
+            }
+            for action in 0..self.action_count() {
+                let out = self.step(&state, action);
+                if out.reward != ILLEGAL && seen.insert(out.next) {
+                    queue.push_back(out.next);
+                }
+            }
+        }
+        let never = (0..n)
+            .filter(|&i| goal & !seen_at_goal & (1 << i) != 0)
+            .map(|i| {
+                (
+                    self.task.parts[i].name.clone(),
+                    self.task.places[usize::from(self.c.goal_place[i])]
+                        .name
+                        .clone(),
+                )
+            })
+            .collect();
+        StackingError::NeverAtGoal { explored, never }
     }
 
     /// The description.

@@ -4,6 +4,15 @@ use thiserror::Error;
 
 use crate::TaskError;
 
+/// `base, pin_2 (bottom first)` or `no part` for a longest stack.
+fn longest_text(stack: &[String]) -> String {
+    if stack.is_empty() {
+        "no part of them".to_owned()
+    } else {
+        format!("{} (bottom first)", stack.join(", "))
+    }
+}
+
 /// A bad stacking task description, or a failure to learn it. Each variant names the part, the
 /// place and the rule involved.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -197,6 +206,39 @@ pub enum StackingError {
         first: String,
         /// The part already at its goal.
         then: String,
+    },
+    /// An `at` goal whose parts no stack keeps the rules.
+    #[error("the goal is unreachable: parts {} must all stand at place {place:?}, but no stack of them (with parts the goal leaves free in between, at most {capacity}) keeps {rules}; the longest that does holds {}", parts.join(", "), longest_text(longest))]
+    NoGoalOrder {
+        /// The place.
+        place: String,
+        /// The parts the goal puts there.
+        parts: Vec<String>,
+        /// The rules that order them, in words.
+        rules: String,
+        /// The longest stack the rules allow there, bottom first.
+        longest: Vec<String>,
+        /// The place's capacity.
+        capacity: usize,
+    },
+    /// A part that must leave its place has no other place that takes it.
+    #[error("the goal is unreachable: part {part:?} must leave place {place:?}, but no other place takes it: {}", refusals.join("; "))]
+    NowhereToGo {
+        /// The part.
+        part: String,
+        /// The place it starts on.
+        place: String,
+        /// Why each other place refuses it.
+        refusals: Vec<String>,
+    },
+    /// An exhaustive search found no way to the goal, and these goal parts never reach their
+    /// goal place in any arrangement reachable under the rules.
+    #[error("the goal is unreachable: in none of the {explored} arrangements reachable from the start under the rules is {}", never.iter().map(|(part, place)| format!("part {part:?} at place {place:?}")).collect::<Vec<_>>().join(" or "))]
+    NeverAtGoal {
+        /// Arrangements reachable from the start.
+        explored: usize,
+        /// (part, goal place) of the goal parts that never get there.
+        never: Vec<(String, String)>,
     },
     /// An exhaustive search found no way to the goal.
     #[error("the goal is unreachable: a breadth-first search over all {explored} arrangements reachable from the start under the rules found none that meets the goal")]

@@ -122,7 +122,7 @@ pub fn solve_within(
             },
         ) => {
             return Err(match breadth_first(&mut env, usize::MAX) {
-                Search::Unreachable { explored } => StackingError::Unreachable { explored },
+                Search::Unreachable { explored } => env.unreachable(explored),
                 _ => StackingError::Learning(e),
             })
         }

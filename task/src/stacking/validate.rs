@@ -170,7 +170,185 @@ pub(crate) fn compile(task: &StackingTask) -> Result<Compiled, StackingError> {
     initial(&names, &mut c)?;
     goal(&names, &mut c)?;
     precedences(&names, &mut c)?;
+    goal_orders(&names, &c)?;
+    nowhere_to_go(&names, &c)?;
     Ok(c)
+}
+
+/// The most parts a goal place's order search takes (2^k · k states).
+const ORDER_SEARCH_PARTS: usize = 12;
+
+/// Every place whose goal is `at` (parts in any order) must have an order of them that the
+/// rules let stand: each part on a bare place or on one it may rest on (parts the goal does not
+/// name may stand in between), every part that must be placed before another at the same place
+/// below it, no more than the place's capacity. Else the goal is unreachable, and the error
+/// names the place, the parts and the longest stack the rules allow.
+fn goal_orders(names: &Names, c: &Compiled) -> Result<(), StackingError> {
+    let n = c.size.len();
+    for place in 0..c.cap.len() {
+        if c.exact_len[place] != NONE {
+            continue;
+        }
+        let goal: Vec<usize> = (0..n)
+            .filter(|&i| usize::from(c.goal_place[i]) == place)
+            .collect();
+        if goal.len() < 2 {
+            continue;
+        }
+        // parts with no goal may stand in between, if they may visit the place at all
+        let fillers: Vec<usize> = (0..n)
+            .filter(|&i| {
+                c.goal_place[i] == NONE
+                    && c.never[i] & (1 << place) == 0
+                    && c.size[i] <= c.max_size[place]
+            })
+            .collect();
+        let parts: Vec<usize> = goal.iter().chain(&fillers).copied().collect();
+        if parts.len() > ORDER_SEARCH_PARTS {
+            continue;
+        }
+        let k = parts.len();
+        let goal_mask = (1u32 << goal.len()) - 1;
+        // must_below[j]: the local parts that must be placed before part j at this place
+        let must_below: Vec<u32> = parts
+            .iter()
+            .map(|&p| {
+                (0..k)
+                    .filter(|&q| c.preds[p] & (1 << parts[q]) != 0)
+                    .fold(0, |m, q| m | 1 << q)
+            })
+            .collect();
+        let cap = usize::from(c.cap[place]);
+        // reached[(set, top)]: a stack of `set` with `top` on top keeps the rules
+        let mut reached = vec![false; (1 << k) * k];
+        let mut best: (usize, u32, usize) = (0, 0, 0);
+        for j in 0..k {
+            if must_below[j] == 0 {
+                reached[(1 << j) * k + j] = true;
+            }
+        }
+        for set in 1u32..(1 << k) {
+            for top in 0..k {
+                if !reached[set as usize * k + top] {
+                    continue;
+                }
+                let goal_count = (set & goal_mask).count_ones() as usize;
+                if set & goal_mask == goal_mask {
+                    return Ok(());
+                }
+                if goal_count > best.0 {
+                    best = (goal_count, set, top);
+                }
+                if set.count_ones() as usize >= cap {
+                    continue;
+                }
+                for next in 0..k {
+                    let bit = 1u32 << next;
+                    if set & bit == 0
+                        && c.rest_on[parts[next]] & (1 << parts[top]) != 0
+                        && must_below[next] & !set == 0
+                    {
+                        reached[(set | bit) as usize * k + next] = true;
+                    }
+                }
+            }
+        }
+        // the longest stack found, bottom first
+        let mut stack = Vec::new();
+        let (_, mut set, mut top) = best;
+        while set != 0 {
+            stack.push(parts[top]);
+            set &= !(1 << top);
+            match (0..k).find(|&l| {
+                set & (1 << l) != 0
+                    && reached[set as usize * k + l]
+                    && c.rest_on[parts[top]] & (1 << parts[l]) != 0
+            }) {
+                Some(l) => top = l,
+                None => break,
+            }
+        }
+        stack.reverse();
+        return Err(StackingError::NoGoalOrder {
+            place: names.place_name(place),
+            parts: goal.iter().map(|&p| names.part_name(p)).collect(),
+            rules: order_rules(names, &goal),
+            longest: stack.iter().map(|&p| names.part_name(p)).collect(),
+            capacity: cap,
+        });
+    }
+    Ok(())
+}
+
+/// The rules that order `parts`, in words: the rest rule, and the precedences among them.
+fn order_rules(names: &Names, parts: &[usize]) -> String {
+    let mut rules = format!("rule rest = {}", names.task.task.rules.rest.name());
+    let before: Vec<String> = names
+        .task
+        .task
+        .rules
+        .before
+        .iter()
+        .filter(|r| {
+            [&r.first, &r.then]
+                .iter()
+                .all(|n| parts.iter().any(|&p| &names.task.parts[p].name == *n))
+        })
+        .map(|r| format!("{} before {}", r.first, r.then))
+        .collect();
+    if !before.is_empty() {
+        rules.push_str(&format!(" and rule before ({})", before.join(", ")));
+    }
+    rules
+}
+
+/// A part that must leave the place it starts on (it or a part below it has a goal elsewhere,
+/// or the place's exact goal stack does not have it there) needs another place that takes it:
+/// not a supply, not forbidden by rule never, not too small for it. Else the goal is
+/// unreachable, and the error says why each place refuses it.
+fn nowhere_to_go(names: &Names, c: &Compiled) -> Result<(), StackingError> {
+    for (place, stack) in c.initial.iter().enumerate() {
+        let mut below_moves = false;
+        for (level, &part) in stack.iter().enumerate() {
+            let goal = c.goal_place[part];
+            let exact = c.exact_len[place] != NONE;
+            let moves = below_moves
+                || (goal != NONE && usize::from(goal) != place)
+                || (exact
+                    && (usize::from(goal) != place || usize::from(c.goal_level[part]) != level));
+            below_moves = moves;
+            if !moves {
+                continue;
+            }
+            let refusals: Vec<String> = (0..c.cap.len())
+                .filter(|&q| q != place)
+                .map(|q| {
+                    let name = names.place_name(q);
+                    if c.supply[q] {
+                        Some(format!("{name} is a supply"))
+                    } else if c.never[part] & (1 << q) != 0 {
+                        Some(format!("{name} is forbidden to it (rule never)"))
+                    } else if c.size[part] > c.max_size[q] {
+                        Some(format!(
+                            "{name} takes parts up to size {} (it has size {})",
+                            c.max_size[q], c.size[part]
+                        ))
+                    } else {
+                        None
+                    }
+                })
+                .collect::<Option<Vec<String>>>()
+                .unwrap_or_default();
+            if !refusals.is_empty() {
+                return Err(StackingError::NowhereToGo {
+                    part: names.part_name(part),
+                    place: names.place_name(place),
+                    refusals,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_size(what: &'static str, name: &str, size: u32) -> Result<(), StackingError> {
