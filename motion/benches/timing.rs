@@ -1,30 +1,19 @@
 //! Timing benches: retime 6 joints × 10 waypoints (with and without jerk limits; the blended
-//! timing and the convex one exactly through the waypoints, checked as sampled), the checked
+//! timing and the convex one exactly through the waypoints, checked as sampled; without jerk
+//! also by the reachability analysis alone), the checked
 //! retiming of 10⁴ and 10⁵ dense waypoints without a jerk limit, and the collision-aware
 //! optimisation of one transfer move.
 
 mod cell;
+mod paths;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use motion::optimise::{optimise, JointSpaceBall, OptimiseOptions, WorldDistance};
 use motion::planner::{plan_path, PlanOptions};
-use motion::timing::{retime, retime_checked, JointPath, OptimalOptions, TimingOptions};
-use rand::{Rng, SeedableRng};
-
-fn ten_waypoints(seed: u64) -> JointPath {
-    let limits = robots::Robot::agilus().limits;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    JointPath::new(
-        (0..10)
-            .map(|_| {
-                std::array::from_fn(|j| {
-                    let (lo, hi) = (limits.lower[j], limits.upper[j]);
-                    0.5 * (lo + hi) + 0.5 * (hi - lo) * (rng.gen::<f64>() - 0.5)
-                })
-            })
-            .collect(),
-    )
-}
+use motion::timing::{
+    retime, retime_checked, JointPath, OptimalOptions, TimingMethod, TimingOptions,
+};
+use paths::{dense, ten_waypoints};
 
 fn bench_retime(c: &mut Criterion) {
     let limits = robots::Robot::agilus().limits;
@@ -51,29 +40,18 @@ fn bench_convex(c: &mut Criterion) {
     c.bench_function("retime_checked_10_waypoints_no_jerk", |b| {
         b.iter(|| retime_checked(&path, &limits, &plain).unwrap())
     });
+    // the same discrete problem by the reachability analysis alone
+    let reach = OptimalOptions {
+        method: TimingMethod::Reachability,
+        ..plain.clone()
+    };
+    c.bench_function("retime_checked_10_waypoints_no_jerk_reachability", |b| {
+        b.iter(|| retime_checked(&path, &limits, &reach).unwrap())
+    });
     let jerk = OptimalOptions::default();
     c.bench_function("retime_checked_10_waypoints_jerk", |b| {
         b.iter(|| retime_checked(&path, &limits, &jerk).unwrap())
     });
-}
-
-/// `n` waypoints 1 mrad apart along a smooth curve (an IK line's shape).
-fn dense(n: usize) -> JointPath {
-    JointPath::new(
-        (0..n)
-            .map(|i| {
-                let x = i as f64 * 1e-3;
-                [
-                    0.5 * (0.1 * x).sin(),
-                    -1.2 + 0.01 * x,
-                    1.0,
-                    0.3 * x.cos(),
-                    0.2,
-                    0.0,
-                ]
-            })
-            .collect(),
-    )
 }
 
 fn bench_dense(c: &mut Criterion) {

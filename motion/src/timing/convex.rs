@@ -103,14 +103,6 @@ impl Rows {
         let neg: Vec<(usize, f64)> = coefs.iter().map(|&(c, v)| (c, -v)).collect();
         self.push(&neg, bound);
     }
-
-    fn append(&mut self, other: Rows) {
-        let offset = self.b.len();
-        self.i.extend(other.i.iter().map(|r| r + offset));
-        self.j.extend(other.j);
-        self.v.extend(other.v);
-        self.b.extend(other.b);
-    }
 }
 
 /// Column layout: `b` (N+1), `a` (N or N+1), `c` (N+1), `d` (N).
@@ -189,8 +181,8 @@ fn limit_rows(
 ) -> Rows {
     let n = lay.n;
     let mut le = Rows::default();
+    // (b ≥ 0 needs no row: the cone `c² ≤ b` implies it)
     for (i, node) in grid.nodes.iter().enumerate() {
-        le.push(&[(lay.b(i), -1.0)], 0.0);
         let mut cap = speed_cap(&node[1], &bounds.velocity);
         if let Some(jb) = jerk {
             cap = cap.min(jb.speed[i] * jb.speed[i]);
@@ -288,8 +280,43 @@ fn cone_rows(lay: &Layout) -> Rows {
     soc
 }
 
-/// Solves the program on `grid` from rest to rest; `None` when the solver finds no solution.
+/// A point to choose the limit rows by: `b` per node and `a` per interval or node (as in
+/// [`GridSolution`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Guess<'a> {
+    /// `ṡ²` at each node.
+    pub b: &'a [f64],
+    /// `s̈` per interval (without jerk limit) or per node (with one).
+    pub a: &'a [f64],
+}
+
+/// Limit rows with more slack than this at the guess (every row's bound is scaled to one)
+/// are left out of the first program.
+const SLACK_KEPT: f64 = 0.3;
+
+/// A left-out row broken by more than this at a solution joins the next program.
+const ROW_TOLERANCE: f64 = 1e-7;
+
+/// Most programs of one constraint generation before every row is taken.
+const ROUNDS: usize = 12;
+
+/// Solves the program on `grid` from rest to rest with every limit row; `None` when the
+/// solver finds no solution.
 pub fn solve(grid: &Grid, bounds: &Bounds, jerk: Option<JerkBound>) -> Option<GridSolution> {
+    solve_from(grid, bounds, jerk, None)
+}
+
+/// Solves the program on `grid` from rest to rest by constraint generation: the limit rows
+/// (velocity, acceleration, jerk) with little slack at `guess` first, then each row that the
+/// solution breaks added and the program solved again, until the solution keeps every row
+/// (then it is the optimum of the whole program: a relaxation's optimum that is feasible).
+/// Without a guess every row is taken at once. `None` when the solver finds no solution.
+pub fn solve_from(
+    grid: &Grid,
+    bounds: &Bounds,
+    jerk: Option<JerkBound>,
+    guess: Option<Guess>,
+) -> Option<GridSolution> {
     let n = grid.intervals();
     if n == 0 {
         return Some(GridSolution::rest());
@@ -305,32 +332,174 @@ pub fn solve(grid: &Grid, bounds: &Bounds, jerk: Option<JerkBound>) -> Option<Gr
         jerk_rows(&lay, grid, &ds, jb, &mut le);
     }
     let soc = cone_rows(&lay);
-    let (n_eq, n_le) = (eq.b.len(), le.b.len());
-    let mut rows = eq;
-    rows.append(le);
-    rows.append(soc);
-    let mut cones = vec![
-        SupportedConeT::ZeroConeT(n_eq),
-        SupportedConeT::NonnegativeConeT(n_le),
-    ];
-    cones.extend((0..2 * n + 1).map(|_| SupportedConeT::SecondOrderConeT(3)));
-    let cols = lay.columns();
-    let a = CscMatrix::new_from_triplets(rows.b.len(), cols, rows.i, rows.j, rows.v);
-    let p = CscMatrix::zeros((cols, cols));
-    let mut q = vec![0.0; cols];
+    let mut q = vec![0.0; lay.columns()];
     for (i, &h) in ds.iter().enumerate() {
         let rest = rest_interval(jerk.is_some(), n, i);
         q[lay.d(i)] = if rest { 3.0 } else { 2.0 } * h;
     }
+    let program = Program {
+        eq: &eq,
+        le: &le,
+        soc: &soc,
+        q: &q,
+        columns: lay.columns(),
+    };
+    let offsets = le.row_offsets();
+    let mut keep: Vec<bool> = match guess {
+        Some(g) => {
+            let x = lay.point(g);
+            (0..le.b.len())
+                .map(|r| le.slack(&offsets, r, &x) < SLACK_KEPT)
+                .collect()
+        }
+        None => vec![true; le.b.len()],
+    };
+    let mut iterations = 0;
+    for round in 0.. {
+        if round + 1 >= ROUNDS {
+            keep.iter_mut().for_each(|k| *k = true);
+        }
+        let (x, time, its) = program.solve(&keep)?;
+        iterations += its;
+        // a broken row joins, and with it every left-out row near its bound (likely the next
+        // to break)
+        let slack: Vec<f64> = (0..le.b.len())
+            .map(|r| {
+                if keep[r] {
+                    1.0
+                } else {
+                    le.slack(&offsets, r, &x)
+                }
+            })
+            .collect();
+        let added = slack.iter().any(|&s| s < -ROW_TOLERANCE);
+        if added {
+            for (k, s) in keep.iter_mut().zip(&slack) {
+                *k |= *s < SLACK_KEPT;
+            }
+        }
+        if !added {
+            let b: Vec<f64> = (0..=n).map(|i| x[lay.b(i)].max(0.0)).collect();
+            let na = if jerk.is_some() { n + 1 } else { n };
+            let a = (0..na).map(|i| x[lay.a(i)]).collect();
+            return Some(GridSolution {
+                b,
+                a,
+                time,
+                iterations,
+            });
+        }
+    }
+    None
+}
+
+impl Layout {
+    /// The columns `b` and `a` of `guess` (the others, absent from the limit rows, zero).
+    fn point(&self, guess: Guess) -> Vec<f64> {
+        let mut x = vec![0.0; self.columns()];
+        for (i, &b) in guess.b.iter().enumerate().take(self.n + 1) {
+            x[self.b(i)] = b;
+        }
+        let na = if self.node_a { self.n + 1 } else { self.n };
+        for (i, &a) in guess.a.iter().enumerate().take(na) {
+            x[self.a(i)] = a;
+        }
+        x
+    }
+}
+
+impl Rows {
+    /// Where each row's entries begin (the rows are pushed in order), and one past the last.
+    fn row_offsets(&self) -> Vec<usize> {
+        let mut offsets = vec![0; self.b.len() + 1];
+        for &r in &self.i {
+            offsets[r + 1] += 1;
+        }
+        for r in 0..self.b.len() {
+            offsets[r + 1] += offsets[r];
+        }
+        offsets
+    }
+
+    /// `rhs − Σ coef·x` of row `r`.
+    fn slack(&self, offsets: &[usize], r: usize, x: &[f64]) -> f64 {
+        let dot: f64 = (offsets[r]..offsets[r + 1])
+            .map(|k| self.v[k] * x[self.j[k]])
+            .sum();
+        self.b[r] - dot
+    }
+}
+
+/// The whole program: its rows by cone and the objective.
+struct Program<'a> {
+    eq: &'a Rows,
+    le: &'a Rows,
+    soc: &'a Rows,
+    q: &'a [f64],
+    columns: usize,
+}
+
+impl Program<'_> {
+    /// Solves with the limit rows marked in `keep`: the solution, its objective and the
+    /// interior-point iterations, or `None`.
+    fn solve(&self, keep: &[bool]) -> Option<(Vec<f64>, f64, u32)> {
+        let (mut ti, mut tj, mut tv, mut rhs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut add = |rows: &Rows, take: &dyn Fn(usize) -> bool| {
+            let mut map = vec![usize::MAX; rows.b.len()];
+            for (r, slot) in map.iter_mut().enumerate() {
+                if take(r) {
+                    *slot = rhs.len();
+                    rhs.push(rows.b[r]);
+                }
+            }
+            for k in 0..rows.v.len() {
+                let r = map[rows.i[k]];
+                if r != usize::MAX {
+                    ti.push(r);
+                    tj.push(rows.j[k]);
+                    tv.push(rows.v[k]);
+                }
+            }
+        };
+        add(self.eq, &|_| true);
+        let n_eq = self.eq.b.len();
+        add(self.le, &|r| keep[r]);
+        let n_le = keep.iter().filter(|&&k| k).count();
+        add(self.soc, &|_| true);
+        let mut cones = vec![
+            SupportedConeT::ZeroConeT(n_eq),
+            SupportedConeT::NonnegativeConeT(n_le),
+        ];
+        cones.extend((0..self.soc.b.len() / 3).map(|_| SupportedConeT::SecondOrderConeT(3)));
+        let cols = self.columns;
+        let a = CscMatrix::new_from_triplets(rhs.len(), cols, ti, tj, tv);
+        let p = CscMatrix::zeros((cols, cols));
+        // without iterative refinement first (a third of the work); with it where that stalls
+        [false, true]
+            .into_iter()
+            .find_map(|refine| solve_once(&p, self.q, &a, &rhs, &cones, refine))
+    }
+}
+
+/// One interior-point solve: the solution, its objective and the iterations, or `None`.
+fn solve_once(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    rhs: &[f64],
+    cones: &[SupportedConeT<f64>],
+    refine: bool,
+) -> Option<(Vec<f64>, f64, u32)> {
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(200)
         .tol_gap_abs(1e-6)
         .tol_gap_rel(1e-5)
         .tol_feas(1e-8)
+        .iterative_refinement_enable(refine)
         .build()
         .ok()?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &rows.b, &cones, settings).ok()?;
+    let mut solver = DefaultSolver::new(p, q, a, rhs, cones, settings).ok()?;
     solver.solve();
     // Stalled near the optimum is as good: the caller validates what it writes.
     let usable = match solver.solution.status {
@@ -340,17 +509,11 @@ pub fn solve(grid: &Grid, bounds: &Bounds, jerk: Option<JerkBound>) -> Option<Gr
         }
         _ => false,
     };
-    if !usable {
-        return None;
-    }
-    let x = &solver.solution.x;
-    let b: Vec<f64> = (0..=n).map(|i| x[lay.b(i)].max(0.0)).collect();
-    let na = if jerk.is_some() { n + 1 } else { n };
-    let a = (0..na).map(|i| x[lay.a(i)]).collect();
-    Some(GridSolution {
-        b,
-        a,
-        time: solver.solution.obj_val,
-        iterations: solver.solution.iterations,
+    usable.then(|| {
+        (
+            solver.solution.x.clone(),
+            solver.solution.obj_val,
+            solver.solution.iterations,
+        )
     })
 }

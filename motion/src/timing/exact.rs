@@ -173,6 +173,19 @@ pub enum SectionProblem {
     Unsolved,
 }
 
+/// How the path parameter is timed without a jerk limit (both solve the same discrete
+/// problem: the joint limits at both ends of each grid interval, `s̈` constant on it).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum TimingMethod {
+    /// The second-order cone program ([`super::convex`]) with Clarabel, its rows chosen by
+    /// the reachability analysis (beyond [`CONVEX_MAX_NODES`] grid points the latter alone).
+    #[default]
+    Convex,
+    /// The reachability analysis alone ([`super::topp::topp_grid`]): linear in the grid and
+    /// a hundred times faster.
+    Reachability,
+}
+
 /// How a section is timed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SectionOptions {
@@ -184,6 +197,8 @@ pub struct SectionOptions {
     pub margin: f64,
     /// Jerk limits kept, reduced by this fraction (`None`: no jerk limit).
     pub jerk_margin: Option<f64>,
+    /// The method without a jerk limit.
+    pub method: TimingMethod,
 }
 
 impl ExactSection {
@@ -248,18 +263,27 @@ impl ExactSection {
             iterations: 0,
             fallbacks: 0,
         };
-        let plain = if grid.s.len() > CONVEX_MAX_NODES && options.jerk_margin.is_none() {
-            // linear in the grid: the reachability analysis of the same discrete problem
+        // The reachability analysis of the same discrete problem: linear in the grid, it
+        // chooses the rows of the convex program (and times grids too large for it).
+        let reach = super::topp::topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
+        let plain = if grid.s.len() > CONVEX_MAX_NODES
+            || options.jerk_margin.is_some()
+            || options.method == TimingMethod::Reachability
+        {
+            // (with a jerk limit only the reference speed of the first program)
             figures.programs = 0;
-            let p = super::topp::topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
             convex::GridSolution {
-                time: p.duration(),
-                b: p.x,
-                a: p.u,
+                time: reach.duration(),
+                b: reach.x,
+                a: reach.u,
                 iterations: 0,
             }
         } else {
-            convex::solve(&grid, &bounds, None).ok_or(SectionProblem::Unsolved)?
+            let guess = convex::Guess {
+                b: &reach.x,
+                a: &reach.u,
+            };
+            convex::solve_from(&grid, &bounds, None, Some(guess)).ok_or(SectionProblem::Unsolved)?
         };
         figures.iterations += plain.iterations;
         let timing = match options.jerk_margin {

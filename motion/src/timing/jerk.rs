@@ -9,8 +9,12 @@
 //! 0.1 % at a small trust factor; the best solution is kept. References never go below 5 % of
 //! the top speed (still conservative: `b ≤ ṡ̄²` holds with any reference), which keeps the
 //! programs well conditioned near the ends.
+//!
+//! Each program after the first is solved by constraint generation
+//! ([`super::convex::solve_from`]) from the limit rows near their bounds at the last solution:
+//! its optimum is the whole program's, with a tenth of the rows.
 
-use super::convex::{solve, Bounds, GridSolution, JerkBound};
+use super::convex::{solve_from, Bounds, GridSolution, Guess, JerkBound};
 use super::grid::Grid;
 use crate::Joints;
 
@@ -32,6 +36,8 @@ pub fn solve_with_jerk(
         .max(1e-9);
     let floor = 0.05 * top;
     let mut speed: Vec<f64> = unlimited.b.iter().map(|b| b.max(0.0).sqrt()).collect();
+    // the limit rows of each program after the first chosen at the last solution
+    let (mut guess_b, mut guess_a) = (Vec::new(), Vec::new());
     let mut best: Option<GridSolution> = None;
     let mut solves = 0;
     for (k, delta) in std::iter::once(0.0).chain(TRUST).enumerate() {
@@ -44,12 +50,18 @@ pub fn solve_with_jerk(
             }
             let reference: Vec<f64> = speed.iter().map(|v| (v * retry).max(floor)).collect();
             solves += usize::from(retry < 1.0);
-            found = solve(
+            found = solve_from(
                 grid,
                 bounds,
                 Some(JerkBound {
                     jerk: *jerk,
                     speed: &reference,
+                }),
+                // (the first program takes every row: from the unlimited solution the
+                // generation creeps along the path a few hundred rows per program)
+                best.is_some().then_some(Guess {
+                    b: &guess_b,
+                    a: &guess_a,
                 }),
             );
             if found.is_some() {
@@ -64,6 +76,8 @@ pub fn solve_with_jerk(
         };
         let improved = best.as_ref().map_or(f64::INFINITY, |b| b.time - sol.time);
         let last = sol.b.clone();
+        guess_b.clone_from(&sol.b);
+        guess_a.clone_from(&sol.a);
         if best.as_ref().is_none_or(|b| sol.time < b.time) {
             best = Some(sol);
         }

@@ -62,6 +62,7 @@ pub mod topp;
 mod trajectory;
 
 pub use error::TimingError;
+pub use exact::TimingMethod;
 pub(crate) use limits::check_limits;
 pub use limits::JointLimits;
 pub use optimal::{retime_checked, time_exact, OptimalOptions, Retimed};

@@ -14,7 +14,7 @@
 //!   returned.
 
 use super::budget::{self, Budget};
-use super::exact::{ExactSection, ExactTrajectory, SectionOptions, SectionProblem};
+use super::exact::{ExactSection, ExactTrajectory, SectionOptions, SectionProblem, TimingMethod};
 use super::{retime, JointLimits, JointPath, TimingError, TimingOptions, Trajectory};
 use crate::sample::{Sample, Timed};
 use crate::validate::{breach, validate, Breach, ValidationReport};
@@ -40,6 +40,8 @@ pub struct OptimalOptions {
     pub period: f64,
     /// Size bounds.
     pub budget: Budget,
+    /// The method without a jerk limit.
+    pub method: TimingMethod,
 }
 
 impl Default for OptimalOptions {
@@ -53,6 +55,7 @@ impl Default for OptimalOptions {
             jerk_margin: 0.02,
             period: crate::sample::RSI_PERIOD,
             budget: Budget::default(),
+            method: TimingMethod::default(),
         }
     }
 }
@@ -135,6 +138,7 @@ pub fn time_exact(
         min_per_knot: options.min_per_waypoint.max(1),
         margin: options.limit_margin,
         jerk_margin: options.limit_jerk.then_some(options.jerk_margin),
+        method: options.method,
     };
     let n = path.waypoints.len();
     let mut stops: Vec<bool> = (0..n)
