@@ -14,10 +14,10 @@
 //!   returned.
 
 use super::budget::{self, Budget};
-use super::exact::{ExactSection, ExactTrajectory, SectionOptions, SectionProblem};
+use super::exact::{ExactSection, ExactTrajectory, SectionOptions, SectionProblem, TimingMethod};
 use super::{retime, JointLimits, JointPath, TimingError, TimingOptions, Trajectory};
 use crate::sample::{Sample, Timed};
-use crate::validate::{breach, validate, Breach, ValidationReport};
+use crate::validate::{breach, validate, Breach, Limit, ValidationReport};
 
 /// Options of [`time_exact`] and [`retime_checked`].
 #[derive(Debug, Clone, PartialEq)]
@@ -40,6 +40,8 @@ pub struct OptimalOptions {
     pub period: f64,
     /// Size bounds.
     pub budget: Budget,
+    /// The method without a jerk limit.
+    pub method: TimingMethod,
 }
 
 impl Default for OptimalOptions {
@@ -53,6 +55,7 @@ impl Default for OptimalOptions {
             jerk_margin: 0.02,
             period: crate::sample::RSI_PERIOD,
             budget: Budget::default(),
+            method: TimingMethod::default(),
         }
     }
 }
@@ -135,6 +138,7 @@ pub fn time_exact(
         min_per_knot: options.min_per_waypoint.max(1),
         margin: options.limit_margin,
         jerk_margin: options.limit_jerk.then_some(options.jerk_margin),
+        method: options.method,
     };
     let n = path.waypoints.len();
     let mut stops: Vec<bool> = (0..n)
@@ -313,7 +317,7 @@ pub fn retime_checked(
                 stats,
             });
         };
-        if b.limit == "position" || b.limit == "rest at the ends" || stats.slow_down > 4.0 {
+        if matches!(b.limit, Limit::Position | Limit::RestAtTheEnds) || stats.slow_down > 4.0 {
             return Err(broken(&b));
         }
         let k = exact.locate(b.time);
@@ -347,12 +351,10 @@ fn broken(b: &Breach) -> TimingError {
 /// for an acceleration or a jerk, and 0.5 % more.
 fn slow_down_factor(b: &Breach) -> f64 {
     let ratio = 1.0 + b.excess.max(0.0);
-    let root = if b.limit.starts_with("velocity") {
-        ratio
-    } else if b.limit.starts_with("acceleration") {
-        ratio.sqrt()
-    } else {
-        ratio.cbrt()
+    let root = match b.limit.order() {
+        1 => ratio,
+        2 => ratio.sqrt(),
+        _ => ratio.cbrt(),
     };
     root * 1.005
 }

@@ -17,7 +17,7 @@ use super::validation::{validate_collisions, validate_limits, validate_zones};
 use super::PlanError;
 use crate::cell::Cell;
 use crate::export::{
-    Event, KrlStep, LeastClearance, LimitMargin, PlanOutput, Point, StageTime, Summary, ZoneSpeed,
+    Event, KrlStep, LeastClearance, LimitMargin, PlanOutput, Sample, StageTime, Summary, ZoneSpeed,
 };
 
 /// How the joint path is timed.
@@ -73,7 +73,19 @@ pub fn plan(cell: &Cell, options: &PlanOptions) -> Result<Plan, PlanError> {
 /// cell (validated once, its robot) → poses (approach IK, once) → task (spec, program, with
 /// motion in the loop if asked) → motion (lines and transfers into one path) → timing →
 /// validation (falling back to stops at the line tops once) → scene → [`PlanOutput`].
+///
+/// On a stacking cell an error that numbers a disc and a bar names the part and the place
+/// ([`PlanError::named`]).
 pub fn plan_with_progress(
+    cell: &Cell,
+    options: &PlanOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Plan, PlanError> {
+    plan_stages(cell, options, progress).map_err(|e| e.named(cell))
+}
+
+/// The stage chain of [`plan_with_progress`].
+fn plan_stages(
     cell: &Cell,
     options: &PlanOptions,
     progress: &mut dyn FnMut(&str),
@@ -103,14 +115,22 @@ pub fn plan_with_progress(
     let (program, in_the_loop, stack_program) = if cell.is_stacking() {
         let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
             && options.task_costs == crate::feasibility::TaskCosts::Moves;
-        if !rules_only {
-            return Err(PlanError::Cell(crate::cell::CellError::Stacking {
-                subject: "--feasibility motion / --task-costs time".into(),
-                message: "motion in the loop is not built for stacking cells yet: plan with the rules and the fewest moves (the defaults)".into(),
-            }));
+        if rules_only {
+            let (program, stack) = super::task::stacking_program(&cell)?;
+            (program, None, Some(stack))
+        } else {
+            let (stack, report) = crate::feasibility::stacking_task_program(
+                &cell,
+                &robot,
+                &above,
+                options.task_costs,
+            )?;
+            (
+                super::task::task_program_of(&cell, &stack),
+                Some(report),
+                Some(stack),
+            )
         }
-        let (program, stack) = super::task::stacking_program(&cell)?;
-        (program, None, Some(stack))
     } else {
         let (spec, learn) = task_spec(&cell);
         let (program, in_the_loop) = crate::feasibility::task_program(
@@ -306,7 +326,7 @@ fn validate_with_fallback(
 ) -> Result<Validated, PlanError> {
     let period = cell.motion.sample_period;
     let zones = b.zones.clone();
-    let validate = |points: &[Point], events: &[Event]| -> Result<_, PlanError> {
+    let validate = |points: &[Sample], events: &[Event]| -> Result<_, PlanError> {
         let worst = validate_limits(robot, points)?;
         let speed_zones = validate_zones(robot, &zones, points, period)?;
         let (least, checks) = validate_collisions(cell, robot, points, events)?;

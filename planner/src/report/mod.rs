@@ -16,7 +16,7 @@
 //! let robot = robots::Robot::agilus();
 //! let q0 = [0.0, -1.5, 1.5, 0.0, 1.0, 0.0];
 //! let samples: Vec<_> = (0..=50)
-//!     .map(|i| planner::report::ReportSample {
+//!     .map(|i| planner::report::Sample {
 //!         time: 0.02 * i as f64,
 //!         positions: [0.02 * i as f64, -1.5, 1.5, 0.0, 1.0, 0.0],
 //!         velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -37,6 +37,7 @@ mod from_plan;
 mod peaks;
 mod plots;
 mod summary;
+mod timings;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -46,9 +47,11 @@ use robots::{JointLimits, Primitive, Robot};
 use serde::Serialize;
 
 pub use from_plan::{from_plan, from_trajectory_json, TrajectoryFile};
+pub use timings::{StageMs, Timings, TimingsError, TIMINGS_FORMAT, TIMINGS_VERSION};
 
-/// Joint values A1 … A6.
-pub type Joints = [f64; 6];
+pub use kinematics::Joints;
+/// A trajectory sample: the one type of [`motion::sample`].
+pub use motion::sample::Sample;
 
 const SCRIPT: &str = include_str!("report.js");
 const STYLE: &str = include_str!("report.css");
@@ -61,6 +64,10 @@ pub struct ReportOptions {
     /// Most points drawn per plot line (samples are thinned to this many, keeping each
     /// bucket's extremes; at least 8).
     pub max_plot_points: usize,
+    /// Most replay poses: a longer trajectory is replayed at a longer period than
+    /// `frame_period` (its duration over `max_frames − 1`), so that the page stays small
+    /// enough to open quickly (each pose is about 0.6 kB of the page; at least 2).
+    pub max_frames: usize,
 }
 
 impl Default for ReportOptions {
@@ -68,23 +75,27 @@ impl Default for ReportOptions {
         Self {
             frame_period: 0.025,
             max_plot_points: 1200,
+            max_frames: 8000,
         }
     }
 }
 
-/// One trajectory sample.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct ReportSample {
-    /// Time from the start \[s\].
-    pub time: f64,
-    /// Joint positions \[rad\].
-    pub positions: Joints,
-    /// Joint velocities [rad/s].
-    pub velocities: Joints,
-    /// Joint accelerations [rad/s²].
-    pub accelerations: Joints,
-    /// Joint jerks [rad/s³].
-    pub jerks: Joints,
+impl ReportOptions {
+    /// The period the replay poses are computed at for a trajectory of `duration` seconds:
+    /// `frame_period`, or longer so that there are at most `max_frames` of them.
+    pub fn period_for(&self, duration: f64) -> f64 {
+        let period = if self.frame_period.is_finite() && self.frame_period > 0.0 {
+            self.frame_period
+        } else {
+            ReportOptions::default().frame_period
+        };
+        let most = self.max_frames.max(2) - 1;
+        if duration.is_finite() && duration / period > most as f64 {
+            duration / most as f64
+        } else {
+            period
+        }
+    }
 }
 
 /// Where the plotted jerks come from.
@@ -257,8 +268,8 @@ pub struct ReportInput {
     /// Joint names, in order.
     pub joint_names: Vec<String>,
     /// The trajectory samples, in time order.
-    pub samples: Vec<ReportSample>,
-    /// Where [`ReportSample::jerks`] come from (said on the jerk plots).
+    pub samples: Vec<Sample>,
+    /// Where [`Sample::jerks`] come from (said on the jerk plots).
     pub jerk_source: JerkSource,
     /// The joint limits drawn on the plots.
     pub limits: JointLimits,
@@ -283,6 +294,12 @@ pub struct ReportInput {
     /// Per sample, the TCP's position \[m\] and speed [m/s] (from the Jacobian and the joint
     /// velocities).
     pub tcp: Vec<([f64; 3], f64)>,
+    /// Labels drawn above places in the 3D view (text, base-frame point \[m\]): a stacking
+    /// cell's places by name. Empty: the bars (`bar_N` statics) are numbered.
+    pub place_labels: Vec<(String, [f64; 3])>,
+    /// The planning time per stage, when it was recorded (`tamp plan --timings`); the page
+    /// says how to record it otherwise.
+    pub timings: Option<Timings>,
 }
 
 impl ReportInput {
@@ -291,7 +308,7 @@ impl ReportInput {
     pub fn new(
         title: &str,
         robot: &Robot,
-        samples: Vec<ReportSample>,
+        samples: Vec<Sample>,
         options: &ReportOptions,
     ) -> ReportInput {
         let frame_names = robot.chain.frame_names().to_vec();
@@ -326,7 +343,8 @@ impl ReportInput {
                 }],
             });
         }
-        let frames = frames_at(robot, &samples, options.frame_period);
+        let duration = samples.last().map_or(0.0, |s| s.time);
+        let frames = frames_at(robot, &samples, options.period_for(duration));
         let mut jac = nalgebra::Matrix6xX::zeros(robot.chain.dof());
         let tcp = samples
             .iter()
@@ -353,6 +371,8 @@ impl ReportInput {
             discs: Vec::new(),
             zones: Vec::new(),
             tcp,
+            place_labels: Vec::new(),
+            timings: None,
         }
     }
 
@@ -372,7 +392,7 @@ impl ReportInput {
 
 /// The robot's frame poses every `period` seconds along `samples` (the sample at or just before
 /// each moment; the last sample always included).
-pub fn frames_at(robot: &Robot, samples: &[ReportSample], period: f64) -> Vec<FrameSet> {
+pub fn frames_at(robot: &Robot, samples: &[Sample], period: f64) -> Vec<FrameSet> {
     let mut out = Vec::new();
     let Some(last) = samples.last() else {
         return out;
@@ -448,7 +468,7 @@ fn r6(x: f64) -> f64 {
     }
 }
 
-/// A pose as 12 numbers: the 3 × 4 upper part of its matrix, row-major.
+/// A pose as 12 numbers: the 3 × 4 upper part of its matrix, row-major (rounded to 1e-6).
 fn m34(p: &Isometry3<f64>) -> [f64; 12] {
     let m = p.to_homogeneous();
     let mut out = [0.0; 12];
@@ -456,6 +476,30 @@ fn m34(p: &Isometry3<f64>) -> [f64; 12] {
         for c in 0..4 {
             out[4 * r + c] = r6(m[(r, c)]);
         }
+    }
+    out
+}
+
+/// Rounds to 1 / `per_unit`, without a negative zero.
+fn round_to(x: f64, per_unit: f64) -> f64 {
+    let r = (x * per_unit).round() / per_unit;
+    if r == 0.0 {
+        0.0
+    } else {
+        r
+    }
+}
+
+/// A replay pose as [`m34`] but coarser, for the page's size: the rotation to 1e-4, the
+/// position to 10 µm (below a pixel of the view at any zoom it allows).
+fn m34_replay(p: &Isometry3<f64>) -> [f64; 12] {
+    let mut out = m34(p);
+    for (i, x) in out.iter_mut().enumerate() {
+        *x = if i % 4 == 3 {
+            round_to(*x, 1e5)
+        } else {
+            round_to(*x, 1e4)
+        };
     }
     out
 }
@@ -493,8 +537,16 @@ fn tcp_at_frames(input: &ReportInput) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// The number of each bar (`bar_N`), placed 3 cm above its top, base frame \[m\].
+/// The labels above the places: [`ReportInput::place_labels`], or else the number of each bar
+/// (`bar_N`), placed 3 cm above its top, base frame \[m\].
 fn bar_labels(input: &ReportInput) -> Vec<serde_json::Value> {
+    if !input.place_labels.is_empty() {
+        return input
+            .place_labels
+            .iter()
+            .map(|(label, p)| serde_json::json!({"label": label, "at": p.map(r6)}))
+            .collect();
+    }
     input
         .statics
         .iter()
@@ -545,10 +597,20 @@ fn scene_json(input: &ReportInput) -> String {
         })
         .collect();
     let times: Vec<f64> = input.frames.iter().map(|f| r6(f.time)).collect();
-    let poses: Vec<Vec<[f64; 12]>> = input
+    // the poses of the frames something is drawn in (the others null, to keep the page small)
+    let drawn: Vec<bool> = (0..input.frame_names.len())
+        .map(|k| k == input.tool_frame || input.bodies.iter().any(|b| b.frame == k))
+        .collect();
+    let poses: Vec<Vec<Option<[f64; 12]>>> = input
         .frames
         .iter()
-        .map(|f| f.poses.iter().map(m34).collect())
+        .map(|f| {
+            f.poses
+                .iter()
+                .enumerate()
+                .map(|(k, p)| drawn.get(k).copied().unwrap_or(true).then(|| m34_replay(p)))
+                .collect()
+        })
         .collect();
     let v = json!({
         "duration": r6(input.duration()),
@@ -611,19 +673,32 @@ pub fn render(input: &ReportInput) -> String {
          <input id=\"slider\" type=\"range\" min=\"0\" max=\"0\" step=\"1\" value=\"0\" aria-label=\"time\">\n\
          <span id=\"clock\">0.000 s</span>\n</div>\n\
          <p>Now: <span id=\"event\">start</span></p>\n\
-         <p class=\"hint\">Drag to orbit, wheel to zoom. Blue: the TCP's path (strong: done so far); \
-         the bars are numbered 1 … 3; the robot is drawn from the capsules and boxes the planner \
-         checks for collisions.</p>\n</section>\n",
+         <p class=\"hint\">Drag to orbit, wheel to zoom. Blue: the TCP's path (strong: done so far); ",
+    );
+    h.push_str(if input.place_labels.is_empty() {
+        "the bars are numbered 1 … 3"
+    } else {
+        "the places are named"
+    });
+    h.push_str(
+        "; the robot is drawn from the capsules and boxes the planner checks for \
+         collisions.</p>\n</section>\n",
     );
     h.push_str("<section id=\"summary\">\n<h2>Summary</h2>\n<table>\n");
     for (k, v) in &input.summary {
         let _ = writeln!(h, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
     }
-    h.push_str("</table>\n</section>\n<section id=\"sequence\">\n<h2>Task sequence</h2>\n<ol>\n");
+    h.push_str("</table>\n</section>\n");
+    h.push_str(&timings::render(input.timings.as_ref()));
+    h.push_str("<section id=\"sequence\">\n<h2>Task sequence</h2>\n<ol>\n");
     for s in &input.task_sequence {
         let _ = writeln!(h, "<li>{}</li>", esc(s));
     }
-    h.push_str("</ol>\n</section>\n<section id=\"peaks\">\n<h2>Limit usage</h2>\n");
+    h.push_str(
+        "</ol>\n</section>\n<section id=\"peaks\">\n<h2>Limit usage</h2>\n\
+         <p class=\"hint\">In degrees; <em>show rad</em> above the plots switches this table and \
+         the plots to rad.</p>\n",
+    );
     h.push_str(&peaks::render(input));
     h.push_str(
         "</section>\n<section id=\"plots\">\n<h2>Joints against time</h2>\n\
@@ -651,7 +726,7 @@ mod tests {
         let samples: Vec<_> = (0..=100)
             .map(|i| {
                 let t = 0.01 * i as f64;
-                ReportSample {
+                Sample {
                     time: t,
                     positions: [t, -1.5, 1.5, 0.0, 1.0, 0.0],
                     velocities: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -706,6 +781,32 @@ mod tests {
     }
 
     #[test]
+    fn a_long_trajectory_is_replayed_at_most_max_frames_poses() {
+        let o = ReportOptions::default();
+        assert_eq!(o.period_for(18.6), 0.025);
+        assert_eq!(o.period_for(0.0), 0.025);
+        let p = o.period_for(664.0);
+        assert!((p - 664.0 / 7999.0).abs() < 1e-12, "{p}");
+        let robot = Robot::agilus();
+        let samples: Vec<_> = (0..=4000)
+            .map(|i| ReportSample {
+                time: 0.1 * i as f64,
+                positions: [0.0, -1.5, 1.5, 0.0, 1.0, 0.0],
+                velocities: [0.0; 6],
+                accelerations: [0.0; 6],
+                jerks: [0.0; 6],
+            })
+            .collect();
+        let options = ReportOptions {
+            max_frames: 100,
+            ..ReportOptions::default()
+        };
+        let input = ReportInput::new("long", &robot, samples, &options);
+        assert_eq!(input.frames.len(), 100);
+        assert_eq!(input.frames.last().unwrap().time, 400.0);
+    }
+
+    #[test]
     fn same_input_same_bytes() {
         assert_eq!(render(&demo()), render(&demo()));
     }
@@ -717,6 +818,28 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&json).unwrap();
         assert_eq!(v["poses"].as_array().unwrap().len(), input.frames.len());
         assert_eq!(v["poses"][0].as_array().unwrap().len(), 9);
+        // the flange carries nothing drawn: null; tool0 (the gripper, the discs) a pose
+        let flange = input
+            .frame_names
+            .iter()
+            .position(|n| n == "flange")
+            .unwrap();
+        assert!(v["poses"][3][flange].is_null());
+        assert_eq!(
+            v["poses"][3][input.tool_frame].as_array().unwrap().len(),
+            12
+        );
+        // rounded to 1e-4 (rotation) and 10 µm (position), within that of the exact pose
+        let exact = m34(&input.frames[3].poses[input.tool_frame]);
+        for (i, x) in v["poses"][3][input.tool_frame]
+            .as_array()
+            .unwrap()
+            .iter()
+            .enumerate()
+        {
+            let tol = if i % 4 == 3 { 5.1e-6 } else { 5.1e-5 };
+            assert!((x.as_f64().unwrap() - exact[i]).abs() <= tol, "{i}");
+        }
         assert_eq!(v["bodies"].as_array().unwrap().len(), input.bodies.len());
         assert!(input.bodies.iter().any(|b| b.name == "gripper_body"));
     }
