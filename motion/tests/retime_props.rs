@@ -1,10 +1,11 @@
-//! Property tests of the checked retiming: random paths and limit scales never give a written
-//! trajectory that the finite-difference check refuses, and raising a limit never makes a
-//! feasible retiming infeasible.
+//! Property tests of the checked retiming (fixed seed: the same cases every run): random paths and
+//! limit scales never give a written trajectory that the finite-difference check refuses, and
+//! raising a limit never makes a feasible retiming infeasible.
 
 use motion::timing::{retime_checked, JointLimits, JointPath, OptimalOptions};
 use motion::validate::{breach, validate};
 use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 
 /// Base limits multiplied by the scales (1 … 1000 keeps every limit within its range).
 fn limits(scale_v: f64, scale_a: f64, scale_j: f64) -> JointLimits {
@@ -34,7 +35,13 @@ fn points() -> impl Strategy<Value = Vec<[f64; 6]>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(Config {
+        cases: 12,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x7265_7469),
+        failure_persistence: None,
+        ..Config::default()
+    })]
 
     #[test]
     fn written_trajectories_pass_the_finite_difference_check(

@@ -1,12 +1,13 @@
-//! Property test: a random cell near the default one (bars moved, a box somewhere, other disc
-//! sizes, approach heights and speeds) either plans, the plan within the limits, or fails with a
-//! typed error of bad input (exit code 2) or of an infeasible request (exit code 1), never a
-//! panic. Sixteen cases of one or two discs (under a second in all).
+//! Property test (fixed seed: the same cases every run): a random cell near the default one (bars
+//! moved, a box somewhere, other disc sizes, approach heights and speeds) either plans, the plan
+//! within the limits, or fails with a typed error of bad input (exit code 2) or of an infeasible
+//! request (exit code 1), never a panic. Sixteen cases of one or two discs (under a second in all).
 
 use planner::cell::{Cell, Fixture};
 use planner::failure::{classify, Kind};
 use planner::pipeline::{plan, PlanOptions, TimingMode};
 use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 
 /// The random edits of the default cell.
 #[derive(Debug, Clone)]
@@ -71,7 +72,13 @@ fn cell(e: &Edits) -> Cell {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 16, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(Config {
+        cases: 16,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x6365_6c6c),
+        failure_persistence: None,
+        ..Config::default()
+    })]
 
     #[test]
     fn a_random_cell_near_the_default_plans_within_the_limits_or_fails_typed(e in edits()) {

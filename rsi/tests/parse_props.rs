@@ -3,12 +3,13 @@
 //! every datagram written reads back.
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed};
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 use rsi::{format_rob, format_sen, parse_rob, parse_sen, DatagramError, MAX_DATAGRAM};
 
 fn config(cases: u32) -> Config {
     Config {
         cases,
+        rng_algorithm: RngAlgorithm::ChaCha,
         rng_seed: RngSeed::Fixed(0x5253_4921),
         failure_persistence: None,
         ..Config::default()

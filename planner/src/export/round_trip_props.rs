@@ -1,9 +1,10 @@
-//! Property tests: parse ∘ write of the plan's output formats is the identity, to the precision
-//! each writes. `trajectory.json` read back (as `tamp report` reads it) gives every number
+//! Property tests (fixed seed: the same cases every run): parse ∘ write of the plan's output
+//! formats is the identity, to the precision each writes. `trajectory.json` read back (as `tamp report` reads it) gives every number
 //! exactly as rounded to 1e-9, and writing what was read gives the same bytes; `trajectory.csv`
 //! read back gives every value within half its last digit and the gripper state of the events.
 
 use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, RngSeed};
 
 use super::tests::sample_plan;
 use super::{csv, json, round9, EventKind, PlanOutput, Sample};
@@ -56,7 +57,13 @@ fn rows(p: &Sample) -> [&[f64; 6]; 4] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(Config {
+        cases: 64,
+        rng_algorithm: RngAlgorithm::ChaCha,
+        rng_seed: RngSeed::Fixed(0x7472_6a31),
+        failure_persistence: None,
+        ..Config::default()
+    })]
 
     #[test]
     fn trajectory_json_reads_back_as_written(
