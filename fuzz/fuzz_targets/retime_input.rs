@@ -1,7 +1,9 @@
-//! `tamp retime`'s input file, run through the binary's own code (src/cli, included): the
-//! command's parsing, checks, timing and output JSON of the file's text
-//! (`cli::retime::retime_text`, what `tamp retime` runs between reading its input and writing
-//! its output; the file handling is the same for every command and tested end to end).
+//! `tamp retime`'s input file, read by the binary's own code (src/cli, included): the
+//! command's parsing and checks of the file's text (`cli::retime::read_text`), then the
+//! timing's own range checks and work budgets, everything `retime_checked` refuses before its
+//! work. The timing itself is not run per input (about 150 inputs/s where it is: whole
+//! jerk-limited timings); the property tests of `motion/tests/retime_props.rs` and the tests of
+//! `tests/retime.rs` cover it.
 #![no_main]
 
 #[allow(dead_code, unused_imports)]
@@ -11,6 +13,7 @@ mod cli;
 use std::sync::OnceLock;
 
 use clap::Parser;
+use motion::timing::budget;
 
 static ARGS: OnceLock<cli::retime::Args> = OnceLock::new();
 
@@ -26,5 +29,23 @@ libfuzzer_sys::fuzz_target!(|data: &[u8]| {
             _ => panic!("fixed arguments parse"),
         }
     });
-    let _ = cli::retime::retime_text(args, text);
+    let Ok(r) = cli::retime::read_text(args, text) else {
+        return;
+    };
+    let o = &r.options;
+    let _ = budget::check_ranges(&r.limits, o.limit_jerk, o.period)
+        .and_then(|()| r.path.check(&r.limits))
+        .and_then(|()| {
+            budget::check_grid(
+                &r.path,
+                o.path_step,
+                o.min_per_waypoint,
+                &o.budget,
+                o.limit_jerk,
+            )
+        })
+        .and_then(|_| {
+            let least = budget::duration_lower_bound(&r.path, &r.limits);
+            budget::check_samples(least, o.period, &o.budget, "the shortest possible duration")
+        });
 });

@@ -102,6 +102,61 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 /// A malformed input, a flag or limit out of range, work over the budget, or a timing that
 /// fails (as `tamp retime` reports them).
 pub fn retime_text<'a>(args: &'a Args, text: &str) -> anyhow::Result<(String, Done<'a>)> {
+    let Request {
+        robot,
+        path,
+        limits,
+        options,
+        waypoints: n_waypoints,
+    } = read_text(args, text)?;
+    // Checked as written (finite differences included) before anything is written.
+    let started = std::time::Instant::now();
+    let timed =
+        retime_checked(&path, &limits, &options).context("timing the path (nothing written)")?;
+    let solve_time = started.elapsed().as_secs_f64();
+    let samples = &timed.samples;
+    let validation = timed.validation;
+    let out = Output {
+        joint_names: robot.chain.joint_names(),
+        points: samples.iter().map(JsonSample::exact).collect(),
+        duration: timed.trajectory.duration(),
+        period: args.period,
+        stats: timed.stats,
+        validation,
+    };
+    let json = serde_json::to_string_pretty(&out)? + "\n";
+    let done = Done {
+        waypoints: n_waypoints,
+        duration: out.duration,
+        samples: out.points.len(),
+        period: args.period,
+        output: args.output.as_deref(),
+        solve_time,
+    };
+    Ok((json, done))
+}
+
+/// What `tamp retime` times: the input file read and checked, with the flags applied.
+pub struct Request {
+    /// The robot (the built-in Agilus).
+    pub robot: robots::Robot,
+    /// The waypoints and their stops.
+    pub path: JointPath,
+    /// The robot's limits, overridden by the input file's, overridden by the flags'.
+    pub limits: JointLimits,
+    /// The timing options of the flags.
+    pub options: OptimalOptions,
+    /// The number of waypoints.
+    pub waypoints: usize,
+}
+
+/// The input file's `text` read, with the flags of `args`: parsing and the checks of the flags,
+/// the limits and the waypoints' shape (the fuzz target `retime_input` runs this and the
+/// timing's own checks and budgets before its work).
+///
+/// # Errors
+/// A malformed input, a flag or limit out of range.
+pub fn read_text(args: &Args, text: &str) -> anyhow::Result<Request> {
     let input: Input = serde_json::from_str(text)
         .with_context(|| format!("parsing {} as retime input", args.input.display()))?;
     for (flag, value, (lo, hi)) in [
@@ -174,31 +229,13 @@ pub fn retime_text<'a>(args: &'a Args, text: &str) -> anyhow::Result<(String, Do
         period: args.period,
         ..OptimalOptions::default()
     };
-    // Checked as written (finite differences included) before anything is written.
-    let started = std::time::Instant::now();
-    let timed =
-        retime_checked(&path, &limits, &options).context("timing the path (nothing written)")?;
-    let solve_time = started.elapsed().as_secs_f64();
-    let samples = &timed.samples;
-    let validation = timed.validation;
-    let out = Output {
-        joint_names: robot.chain.joint_names(),
-        points: samples.iter().map(JsonSample::exact).collect(),
-        duration: timed.trajectory.duration(),
-        period: args.period,
-        stats: timed.stats,
-        validation,
-    };
-    let json = serde_json::to_string_pretty(&out)? + "\n";
-    let done = Done {
+    Ok(Request {
+        robot,
+        path,
+        limits,
+        options,
         waypoints: n_waypoints,
-        duration: out.duration,
-        samples: out.points.len(),
-        period: args.period,
-        output: args.output.as_deref(),
-        solve_time,
-    };
-    Ok((json, done))
+    })
 }
 
 /// Writes the trajectory (to `-o` or standard output) and the one-line summary (text, or JSON
