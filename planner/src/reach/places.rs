@@ -48,8 +48,8 @@ pub struct PlaceLayout {
     pub workable: bool,
     /// The least joint-limit margin over every place \[rad\].
     pub worst_limit_margin: Option<f64>,
-    /// The first failure, as text: the invalid layout, or the place, pose and why.
-    pub reason: Option<String>,
+    /// The first failure: the invalid layout, or the place, pose and why.
+    pub reason: Option<super::SweepReason>,
 }
 
 /// Checks a stacking layout: valid ([`Cell::validate`]: places overlapping, outside the table,
@@ -59,7 +59,7 @@ pub fn check_place_layout(cell: &Cell, robot: &Robot) -> PlaceLayout {
         return PlaceLayout {
             workable: false,
             worst_limit_margin: None,
-            reason: Some(format!("invalid layout: {e}")),
+            reason: Some(super::SweepReason::InvalidLayout(format!("invalid layout: {e}"))),
         };
     }
     let verdicts = check_places(cell, robot);
@@ -68,6 +68,7 @@ pub fn check_place_layout(cell: &Cell, robot: &Robot) -> PlaceLayout {
             p.failure
                 .as_ref()
                 .map(|f| format!("place {}: {} (z {:.3} m): {f}", v.place, p.pose, p.z))
+                .map(super::SweepReason::Unworkable)
         })
     });
     PlaceLayout {
