@@ -12,6 +12,9 @@ use serde::{Deserialize, Serialize};
 use crate::env::{Environment, ILLEGAL};
 use crate::TaskError;
 
+mod search;
+use search::{Caught, Search};
+
 /// RS entry of a pair never tried.
 pub const UNTRIED: u32 = u32::MAX;
 
@@ -289,35 +292,6 @@ pub struct Progress {
     pub pairs_hint: Option<u64>,
 }
 
-/// Scratch space of the breadth-first search of [`Exploration::UntriedFirst`].
-#[derive(Debug, Default)]
-struct Search {
-    stamp: Vec<u32>,
-    generation: u32,
-    parent: Vec<(u32, u8)>,
-    queue: Vec<u32>,
-    path: Vec<u32>,
-}
-
-impl Search {
-    /// Starts a breadth-first search over `rows` rows from `row`: a fresh stamp generation
-    /// (clearing the stamps when it wraps), `row` stamped and alone in the queue. Returns the
-    /// generation.
-    fn begin(&mut self, rows: usize, row: usize) -> u32 {
-        self.stamp.resize(rows, 0);
-        self.parent.resize(rows, (0, 0));
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            self.stamp.iter_mut().for_each(|s| *s = 0);
-            self.generation = 1;
-        }
-        self.queue.clear();
-        self.queue.push(row as u32);
-        self.stamp[row] = self.generation;
-        self.generation
-    }
-}
-
 #[derive(Debug, Clone)]
 enum Store<S> {
     Dense(Vec<u32>),
@@ -460,15 +434,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             .map(|n| (n.saturating_sub(1) as u64) * k as u64);
         let start = env.start();
         let (start_row, _) = self.row_or_insert(env, &start);
-        // Pairs still untried among reached non-target states.
-        let mut untried: u64 = self
-            .target
-            .iter()
-            .enumerate()
-            .filter(|(_, &t)| !t)
-            .map(|(r, _)| (0..k).filter(|&a| self.tries(r, a) == 0).count() as u64)
-            .sum();
-        let mut tried_pairs: u64 = self.tries.iter().filter(|&&t| t > 0).count() as u64;
+        let (mut untried, mut tried_pairs) = self.pair_counts();
         let mut episodes: u64 = 0;
         let mut steps: u64 = 0;
         let mut candidates: Vec<usize> = Vec::with_capacity(k);
@@ -487,22 +453,13 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                 if steps >= options.max_steps {
                     break 'learning LearnStatus::BudgetExhausted;
                 }
-                // A long episode may be caught where no known move leads to a target or to an
-                // untried pair (one-way moves): nothing there can change any more, so the
-                // episode ends; when the start itself is caught, learning is over. Checked at
-                // powers of two, so the check costs little and never alters a free episode.
                 episode_steps += 1;
                 // (Untried-first while pairs are untried finds its way by itself, below.)
                 let searching = options.exploration == Exploration::UntriedFirst && untried > 0;
-                if !searching
-                    && episode_steps >= 1024
-                    && episode_steps.is_power_of_two()
-                    && self.caught(row, &mut search)
-                {
-                    if self.caught(start_row, &mut search) {
-                        break 'learning LearnStatus::Covered;
-                    }
-                    break;
+                match self.caught_episode(row, start_row, episode_steps, searching, &mut search) {
+                    Caught::Free => {}
+                    Caught::Episode => break,
+                    Caught::Start => break 'learning LearnStatus::Covered,
                 }
                 if let StopCriterion::Steps(n) = options.stop {
                     if steps >= n {
@@ -541,10 +498,11 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                 }
                 let value = self.update(i, out.reward, next, options);
                 if steps & 0xffff == 0 {
+                    let states = self.ds.len();
                     progress(Progress {
                         episodes,
                         steps,
-                        states: self.ds.len(),
+                        states,
                         tried_pairs,
                         pairs_hint,
                     });
@@ -577,6 +535,47 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             tried_pairs,
             seconds: began.elapsed().as_secs_f64(),
         })
+    }
+
+    /// Whether an episode at its `episode_steps`-th step in `row` is caught: a long episode may
+    /// be caught where no known move leads to a target or to an untried pair (one-way moves),
+    /// where nothing can change any more, so the episode ends; when the start itself is caught,
+    /// learning is over. Checked at powers of two from 1024 steps, so the check costs little
+    /// and never alters a free episode; never while `searching` untried-first.
+    fn caught_episode(
+        &self,
+        row: usize,
+        start_row: usize,
+        episode_steps: u64,
+        searching: bool,
+        search: &mut Search,
+    ) -> Caught {
+        if searching
+            || episode_steps < 1024
+            || !episode_steps.is_power_of_two()
+            || !self.caught(row, search)
+        {
+            Caught::Free
+        } else if self.caught(start_row, search) {
+            Caught::Start
+        } else {
+            Caught::Episode
+        }
+    }
+
+    /// The pairs still untried among the reached non-target states, and the distinct pairs
+    /// tried.
+    fn pair_counts(&self) -> (u64, u64) {
+        let k = self.actions;
+        let untried = self
+            .target
+            .iter()
+            .enumerate()
+            .filter(|(_, &t)| !t)
+            .map(|(r, _)| (0..k).filter(|&a| self.tries(r, a) == 0).count() as u64)
+            .sum();
+        let tried = self.tries.iter().filter(|&&t| t > 0).count() as u64;
+        (untried, tried)
     }
 
     /// The action to take in `row`: untried-first while `untried` pairs remain (`None` when no
