@@ -9,6 +9,7 @@ use nalgebra::Isometry3;
 use robots::Robot;
 use serde::Serialize;
 
+use super::SweepReason;
 use crate::cell::Cell;
 use crate::pipeline::lines::{walk_line, MAX_LINE_JUMP};
 
@@ -49,7 +50,7 @@ pub struct PlaceLayout {
     /// The least joint-limit margin over every place \[rad\].
     pub worst_limit_margin: Option<f64>,
     /// The first failure: the invalid layout, or the place, pose and why.
-    pub reason: Option<super::SweepReason>,
+    pub reason: Option<SweepReason>,
 }
 
 /// Checks a stacking layout: valid ([`Cell::validate`]: places overlapping, outside the table,
@@ -59,7 +60,7 @@ pub fn check_place_layout(cell: &Cell, robot: &Robot) -> PlaceLayout {
         return PlaceLayout {
             workable: false,
             worst_limit_margin: None,
-            reason: Some(super::SweepReason::InvalidLayout(format!("invalid layout: {e}"))),
+            reason: Some(SweepReason::InvalidLayout(format!("invalid layout: {e}"))),
         };
     }
     let verdicts = check_places(cell, robot);
@@ -68,7 +69,7 @@ pub fn check_place_layout(cell: &Cell, robot: &Robot) -> PlaceLayout {
             p.failure
                 .as_ref()
                 .map(|f| format!("place {}: {} (z {:.3} m): {f}", v.place, p.pose, p.z))
-                .map(super::SweepReason::Unworkable)
+                .map(SweepReason::Unworkable)
         })
     });
     PlaceLayout {
