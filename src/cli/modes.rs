@@ -11,6 +11,9 @@ pub enum TimingArg {
     Blended,
     /// Stop at every waypoint, S-curves.
     Stops,
+    /// Each direct gripper-to-gripper piece as one time-optimal path (convex program), the
+    /// lines kept vertical; blended where that does not validate.
+    Optimised,
 }
 
 impl From<TimingArg> for TimingMode {
@@ -18,6 +21,7 @@ impl From<TimingArg> for TimingMode {
         match t {
             TimingArg::Blended => TimingMode::Blended,
             TimingArg::Stops => TimingMode::Stops,
+            TimingArg::Optimised => TimingMode::Optimised,
         }
     }
 }
@@ -80,5 +84,10 @@ mod tests {
         assert_eq!(TaskCosts::from(TaskCostsArg::Time), TaskCosts::Time);
         assert_eq!(name(&TaskCostsArg::Time), "time");
         assert_eq!(name(&TimingArg::Blended), "blended");
+        assert_eq!(
+            TimingMode::from(TimingArg::Optimised),
+            TimingMode::Optimised
+        );
+        assert_eq!(name(&TimingArg::Optimised), "optimised");
     }
 }

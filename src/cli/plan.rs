@@ -37,8 +37,10 @@ pub struct Args {
     pub output: PathBuf,
     /// Timing, jerk-limited either way: `blended` (the timing layer, stopping only for the
     /// gripper and at detour waypoints; each line top passed without stopping where the line
-    /// and the transfer fit together above the bar) or `stops` (stop at every waypoint,
-    /// S-curves).
+    /// and the transfer fit together above the bar), `stops` (stop at every waypoint,
+    /// S-curves) or `optimised` (each direct retreat-transfer-approach piece as one
+    /// time-optimal path through its waypoints, the lines kept vertical; blended where that
+    /// does not validate). Every timing falls back to a safer one rather than fail.
     #[arg(long, value_name = "MODE", value_enum, default_value_t = TimingArg::Blended)]
     pub timing: TimingArg,
     /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also
@@ -303,6 +305,15 @@ fn print_summary(
             ""
         }
     );
+    if s.stops_fallback {
+        outln!(
+            out,
+            "timing: the plan as timed did not validate: timed again with a stop at every waypoint"
+        );
+    }
+    if !s.pieces.is_empty() {
+        print_pieces(out, &s.pieces);
+    }
     for z in &s.speed_zones {
         outln!(
             out,
@@ -320,6 +331,31 @@ fn print_summary(
         s.sample_period * 1e3,
         dir.display()
     );
+}
+
+/// The pieces' timings: how many of each, then every piece's.
+fn print_pieces(out: &mut Out, pieces: &[planner::export::PieceTime]) {
+    let mut kinds: Vec<(&str, usize, f64)> = Vec::new();
+    for p in pieces {
+        match kinds.iter_mut().find(|k| k.0 == p.timing) {
+            Some(k) => {
+                k.1 += 1;
+                k.2 += p.duration;
+            }
+            None => kinds.push((&p.timing, 1, p.duration)),
+        }
+    }
+    let counts: Vec<String> = kinds
+        .iter()
+        .map(|(name, n, t)| format!("{n} {name} ({t:.3} s)"))
+        .collect();
+    outln!(out, "pieces: {} timed: {}", pieces.len(), counts.join(", "));
+    let each: Vec<String> = pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| format!("{} {} {:.3} s", i + 1, p.timing, p.duration))
+        .collect();
+    outln!(out, "piece times: {}", each.join("; "));
 }
 
 fn print_loop(out: &mut Out, r: &LoopReport) {

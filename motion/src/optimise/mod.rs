@@ -215,22 +215,16 @@ impl Problem<'_> {
         6 * k + j
     }
 
-    /// Solves at `duration`; `None` when infeasible.
-    fn solve(
-        &self,
-        duration: f64,
-        collisions: &[Linearised],
-        trust: Option<(&[Joints], f64)>,
-    ) -> Result<Option<SplineTrajectory>, OptimiseError> {
-        let k_int = self.intervals;
-        let m = k_int + 3;
-        // the control points, then one slack per linearised clearance row (the ℓ1 penalty)
-        let n = 6 * m + collisions.len();
-        let h = duration / k_int as f64;
+    /// Number of control points.
+    fn points(&self) -> usize {
+        self.intervals + 3
+    }
+
+    /// The objective `Σ h (a/A)² + w Σ h (j/A)²` as `½ xᵀPx` (P upper triangular) over `n`
+    /// variables, and the linear term: the ℓ1 penalty on the slacks after the control points.
+    fn objective(&self, h: f64, n: usize) -> (CscMatrix<f64>, Vec<f64>) {
+        let m = self.points();
         let l = self.limits;
-        // Rates kept a hair inside the limits, so the solver's tolerance never shows.
-        let keep = 1.0 - 1e-4;
-        // Objective: Σ h (a/A)² + w Σ h (j/A)², as ½ xᵀPx with P upper triangular.
         let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
         for j in 0..6 {
             let terms = [
@@ -258,9 +252,14 @@ impl Problem<'_> {
         for slack in q.iter_mut().skip(6 * m) {
             *slack = self.options.clearance_penalty;
         }
-        let mut eq = Rows::default();
-        let mut ineq = Rows::default();
-        // Rest at the ends and at stops: three equal control points at the waypoint.
+        (p, q)
+    }
+
+    /// Rest at the ends and at stops (three equal control points at the waypoint, equalities),
+    /// every other waypoint within the via tolerance at its passage time.
+    fn waypoint_rows(&self, duration: f64, h: f64, eq: &mut Rows, ineq: &mut Rows) {
+        let k_int = self.intervals;
+        let m = self.points();
         let nw = self.path.waypoints.len();
         for (w, wp) in self.path.waypoints.iter().enumerate() {
             let stop = w == 0 || w + 1 == nw || self.path.stops[w];
@@ -293,7 +292,14 @@ impl Problem<'_> {
                 }
             }
         }
-        // Limits on control points and their differences.
+    }
+
+    /// The limits on the control points and their differences (position, velocity,
+    /// acceleration, jerk), kept a hair inside so that the solver's tolerance never shows.
+    fn limit_rows(&self, h: f64, ineq: &mut Rows) {
+        let m = self.points();
+        let l = self.limits;
+        let keep = 1.0 - 1e-4;
         for j in 0..6 {
             for k in 0..m {
                 ineq.range(&[(Self::var(k, j), 1.0)], l.lower[j], l.upper[j]);
@@ -315,7 +321,18 @@ impl Problem<'_> {
                 }
             }
         }
-        // Linearised clearance.
+    }
+
+    /// The linearised clearance rows `d + g·(p − p0) + σ ≥ clearance`, `σ ≥ 0` (never
+    /// contradictory; `σ > 0` costs), and the trust region around `trust`'s control points.
+    fn clearance_rows(
+        &self,
+        h: f64,
+        collisions: &[Linearised],
+        trust: Option<(&[Joints], f64)>,
+        ineq: &mut Rows,
+    ) {
+        let m = self.points();
         let probe = SplineTrajectory {
             control: vec![[0.0; 6]; m],
             spacing: h,
@@ -330,7 +347,6 @@ impl Problem<'_> {
                 }
             }
             let gp: f64 = (0..6).map(|j| c.gradient[j] * c.at[j]).sum();
-            // d + g·(p − p0) + σ ≥ clearance, σ ≥ 0: never contradictory, σ > 0 costs
             let slack = 6 * m + ci;
             coefs.push((slack, -1.0));
             ineq.push(&coefs, c.distance - gp - self.options.clearance);
@@ -343,52 +359,82 @@ impl Problem<'_> {
                 }
             }
         }
-        let (n_eq, n_in) = (eq.b.len(), ineq.b.len());
-        let mut ai = eq.i;
-        ai.extend(ineq.i.iter().map(|r| r + n_eq));
-        let mut aj = eq.j;
-        aj.extend(ineq.j);
-        let mut av = eq.v;
-        av.extend(ineq.v);
-        let mut b = eq.b;
-        b.extend(ineq.b);
-        let a = CscMatrix::new_from_triplets(n_eq + n_in, n, ai, aj, av);
-        let cones = [
-            SupportedConeT::ZeroConeT(n_eq),
-            SupportedConeT::NonnegativeConeT(n_in),
-        ];
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(100)
-            // Feasibility tight (the limits), optimality loose: a smoothness objective
-            // within 0.01 % of its optimum is as smooth.
-            .tol_gap_abs(1e-4)
-            .tol_gap_rel(1e-4)
-            .tol_feas(1e-6)
-            .build()
-            .map_err(|e| OptimiseError::Solver {
-                reason: format!("{e:?}"),
-            })?;
-        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| {
-            OptimiseError::Solver {
-                reason: format!("{e:?}"),
-            }
-        })?;
-        solver.solve();
-        match solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let x = &solver.solution.x;
-                let control = (0..m)
-                    .map(|k| std::array::from_fn(|j| x[Self::var(k, j)]))
-                    .collect();
-                Ok(Some(SplineTrajectory {
-                    control,
-                    spacing: h,
-                }))
-            }
-            _ => Ok(None),
-        }
     }
+
+    /// Solves at `duration`; `None` when infeasible.
+    fn solve(
+        &self,
+        duration: f64,
+        collisions: &[Linearised],
+        trust: Option<(&[Joints], f64)>,
+    ) -> Result<Option<SplineTrajectory>, OptimiseError> {
+        let m = self.points();
+        // the control points, then one slack per linearised clearance row (the ℓ1 penalty)
+        let n = 6 * m + collisions.len();
+        let h = duration / self.intervals as f64;
+        let (p, q) = self.objective(h, n);
+        let mut eq = Rows::default();
+        let mut ineq = Rows::default();
+        self.waypoint_rows(duration, h, &mut eq, &mut ineq);
+        self.limit_rows(h, &mut ineq);
+        self.clearance_rows(h, collisions, trust, &mut ineq);
+        let Some(x) = solve_qp(&p, &q, eq, ineq, n)? else {
+            return Ok(None);
+        };
+        let control = (0..m)
+            .map(|k| std::array::from_fn(|j| x[Self::var(k, j)]))
+            .collect();
+        Ok(Some(SplineTrajectory {
+            control,
+            spacing: h,
+        }))
+    }
+}
+
+/// Solves `min ½ xᵀPx + qᵀx` subject to the equalities `eq` and the inequalities `ineq` over
+/// `n` variables: the solution, or `None` when the solver finds none.
+fn solve_qp(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    eq: Rows,
+    ineq: Rows,
+    n: usize,
+) -> Result<Option<Vec<f64>>, OptimiseError> {
+    let (n_eq, n_in) = (eq.b.len(), ineq.b.len());
+    let mut ai = eq.i;
+    ai.extend(ineq.i.iter().map(|r| r + n_eq));
+    let mut aj = eq.j;
+    aj.extend(ineq.j);
+    let mut av = eq.v;
+    av.extend(ineq.v);
+    let mut b = eq.b;
+    b.extend(ineq.b);
+    let a = CscMatrix::new_from_triplets(n_eq + n_in, n, ai, aj, av);
+    let cones = [
+        SupportedConeT::ZeroConeT(n_eq),
+        SupportedConeT::NonnegativeConeT(n_in),
+    ];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        // Feasibility tight (the limits), optimality loose: a smoothness objective
+        // within 0.01 % of its optimum is as smooth.
+        .tol_gap_abs(1e-4)
+        .tol_gap_rel(1e-4)
+        .tol_feas(1e-6)
+        .build()
+        .map_err(|e| OptimiseError::Solver {
+            reason: format!("{e:?}"),
+        })?;
+    let mut solver =
+        DefaultSolver::new(p, q, &a, &b, &cones, settings).map_err(|e| OptimiseError::Solver {
+            reason: format!("{e:?}"),
+        })?;
+    solver.solve();
+    Ok(match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(solver.solution.x.clone()),
+        _ => None,
+    })
 }
 
 /// Optimises `path` within `limits`, keeping the clearance through `world` if given.
@@ -427,18 +473,8 @@ pub fn optimise(
         options,
     };
     let mut solves = 0;
-    // Duration search: the seed is usually feasible; grow if not, then bisect down.
-    let mut hi = seed;
-    let mut best = None;
-    for _ in 0..8 {
-        solves += 1;
-        if let Some(t) = problem.solve(hi, &[], None)? {
-            best = Some(t);
-            break;
-        }
-        hi *= 1.1;
-    }
-    let Some(mut best) = best else {
+    let floor = timed.stats.unfiltered_duration;
+    let Some((duration, best)) = shortest_duration(&problem, seed, floor, &mut solves)? else {
         return Ok(Optimised {
             trajectory: SplineTrajectory {
                 control: Vec::new(),
@@ -453,10 +489,50 @@ pub fn optimise(
             solve_time: clock.elapsed().as_secs_f64(),
         });
     };
-    let mut lo = timed.stats.unfiltered_duration.min(hi) * 0.97;
-    while hi - lo > options.duration_tolerance * hi {
+    let mut result = Optimised {
+        trajectory: best,
+        status: OptimiseStatus::Converged,
+        seed_duration: seed,
+        solves,
+        iterations: 0,
+        infeasible: 0,
+        min_distance: None,
+        solve_time: 0.0,
+    };
+    if let Some(world) = world {
+        keep_clearance(&problem, world, duration, &mut result)?;
+    }
+    result.solve_time = clock.elapsed().as_secs_f64();
+    Ok(result)
+}
+
+/// The duration search without collision constraints: the seed's duration is usually
+/// feasible (grown by 10 % up to eight times if not), then bisected down towards the
+/// unfiltered timing's `floor` to within the duration tolerance. The duration and its
+/// trajectory, or `None` when no duration tried is feasible; `solves` counts the programs.
+fn shortest_duration(
+    problem: &Problem,
+    seed: f64,
+    floor: f64,
+    solves: &mut usize,
+) -> Result<Option<(f64, SplineTrajectory)>, OptimiseError> {
+    let mut hi = seed;
+    let mut best = None;
+    for _ in 0..8 {
+        *solves += 1;
+        if let Some(t) = problem.solve(hi, &[], None)? {
+            best = Some(t);
+            break;
+        }
+        hi *= 1.1;
+    }
+    let Some(mut best) = best else {
+        return Ok(None);
+    };
+    let mut lo = floor.min(hi) * 0.97;
+    while hi - lo > problem.options.duration_tolerance * hi {
         let mid = 0.5 * (lo + hi);
-        solves += 1;
+        *solves += 1;
         match problem.solve(mid, &[], None)? {
             Some(t) => {
                 hi = mid;
@@ -465,109 +541,135 @@ pub fn optimise(
             None => lo = mid,
         }
     }
-    // Sequential convex loop for the clearance.
-    let mut status = OptimiseStatus::Converged;
-    let mut iterations = 0;
-    let mut infeasible = 0;
-    let mut min_distance = None;
-    if let Some(world) = world {
-        let mut radius = options.trust_region;
-        let mut duration = hi;
-        let mut distances = Vec::new();
-        let checks = options.checks_per_interval.max(1) * intervals;
-        status = OptimiseStatus::CollisionRemains;
-        let mut active_times: Vec<f64> = Vec::new();
-        loop {
-            // Check the current trajectory.
-            let mut worst = f64::INFINITY;
-            // The short distances at each check time, kept for the linearisation below.
-            let mut short: Vec<(f64, Joints, Vec<DistanceGradient>)> = Vec::new();
-            for c in 0..=checks {
-                let t = duration * c as f64 / checks as f64;
-                let q = best.sample_at(t).positions;
-                distances.clear();
-                world.signed_distances(&q, &mut distances);
-                let near: Vec<DistanceGradient> = distances
-                    .iter()
-                    .filter(|d| d.distance < options.clearance + options.activation)
-                    .copied()
-                    .collect();
-                worst = distances.iter().fold(worst, |w, d| w.min(d.distance));
-                if !near.is_empty() {
-                    short.push((t, q, near));
-                }
+    Ok(Some((hi, best)))
+}
+
+/// The signed distances at `q` below the clearance plus the activation range.
+fn near_distances(
+    world: &dyn SignedDistance,
+    options: &OptimiseOptions,
+    q: &Joints,
+    distances: &mut Vec<DistanceGradient>,
+) -> Vec<DistanceGradient> {
+    distances.clear();
+    world.signed_distances(q, distances);
+    distances
+        .iter()
+        .filter(|d| d.distance < options.clearance + options.activation)
+        .copied()
+        .collect()
+}
+
+/// The check of a trajectory: the smallest distance, and at each check time with short
+/// distances the configuration and those distances.
+type Checked = (f64, Vec<(f64, Joints, Vec<DistanceGradient>)>);
+
+/// Checks `trajectory` of `duration` at `checks + 1` equally spaced times ([`Checked`]).
+fn check_clearance(
+    world: &dyn SignedDistance,
+    options: &OptimiseOptions,
+    trajectory: &SplineTrajectory,
+    duration: f64,
+    checks: usize,
+) -> Checked {
+    let mut distances = Vec::new();
+    let mut worst = f64::INFINITY;
+    let mut short = Vec::new();
+    for c in 0..=checks {
+        let t = duration * c as f64 / checks as f64;
+        let q = trajectory.sample_at(t).positions;
+        let near = near_distances(world, options, &q, &mut distances);
+        worst = distances.iter().fold(worst, |w, d| w.min(d.distance));
+        if !near.is_empty() {
+            short.push((t, q, near));
+        }
+    }
+    (worst, short)
+}
+
+/// The linearised clearance constraints at every active time (short now, or at an earlier
+/// iteration: evaluated again on `trajectory`).
+fn linearise(
+    world: &dyn SignedDistance,
+    options: &OptimiseOptions,
+    trajectory: &SplineTrajectory,
+    active_times: &[f64],
+    short: &[(f64, Joints, Vec<DistanceGradient>)],
+) -> Vec<Linearised> {
+    let mut distances = Vec::new();
+    let mut lin = Vec::new();
+    for &t in active_times {
+        let (q, near) = match short.iter().find(|(s, _, _)| (s - t).abs() < 1e-12) {
+            Some((_, q, near)) => (*q, near.clone()),
+            None => {
+                let q = trajectory.sample_at(t).positions;
+                (q, near_distances(world, options, &q, &mut distances))
             }
-            min_distance = Some(worst);
-            if worst >= options.clearance {
-                status = OptimiseStatus::Converged;
-                break;
+        };
+        for d in near {
+            lin.push(Linearised {
+                time: t,
+                distance: d.distance,
+                gradient: d.gradient,
+                at: q,
+            });
+        }
+    }
+    lin
+}
+
+/// The sequential convex loop for the clearance, from `result`'s trajectory at `duration`:
+/// check, linearise the short distances, solve within the trust region (grown after a
+/// solution, halved after an infeasible program; below 1 mrad the move gets 5 % more time and
+/// the trust region starts over), until the clearance is kept or the iterations run out.
+fn keep_clearance(
+    problem: &Problem,
+    world: &dyn SignedDistance,
+    mut duration: f64,
+    result: &mut Optimised,
+) -> Result<(), OptimiseError> {
+    let options = problem.options;
+    let intervals = problem.intervals;
+    let mut radius = options.trust_region;
+    let checks = options.checks_per_interval.max(1) * intervals;
+    result.status = OptimiseStatus::CollisionRemains;
+    let mut active_times: Vec<f64> = Vec::new();
+    loop {
+        let (worst, short) = check_clearance(world, options, &result.trajectory, duration, checks);
+        result.min_distance = Some(worst);
+        if worst >= options.clearance {
+            result.status = OptimiseStatus::Converged;
+            return Ok(());
+        }
+        if result.iterations >= options.max_iterations {
+            return Ok(());
+        }
+        result.iterations += 1;
+        for (t, _, _) in &short {
+            if !active_times.iter().any(|a| (a - t).abs() < 1e-12) {
+                active_times.push(*t);
             }
-            if iterations >= options.max_iterations {
-                break;
+        }
+        let lin = linearise(world, options, &result.trajectory, &active_times, &short);
+        result.solves += 1;
+        match problem.solve(duration, &lin, Some((&result.trajectory.control, radius)))? {
+            Some(t) => {
+                result.trajectory = t;
+                radius = (radius * 1.5).min(options.trust_region * 4.0);
             }
-            iterations += 1;
-            for (t, _, _) in &short {
-                if !active_times.iter().any(|a| (a - t).abs() < 1e-12) {
-                    active_times.push(*t);
-                }
-            }
-            let mut lin = Vec::new();
-            for &t in &active_times {
-                // Times short now were just evaluated on this trajectory; the others (short
-                // at an earlier iteration) are evaluated again.
-                let (q, near) = match short.iter().find(|(s, _, _)| (s - t).abs() < 1e-12) {
-                    Some((_, q, near)) => (*q, near.clone()),
-                    None => {
-                        let q = best.sample_at(t).positions;
-                        distances.clear();
-                        world.signed_distances(&q, &mut distances);
-                        let near = distances
-                            .iter()
-                            .filter(|d| d.distance < options.clearance + options.activation)
-                            .copied()
-                            .collect();
-                        (q, near)
-                    }
-                };
-                for d in near {
-                    lin.push(Linearised {
-                        time: t,
-                        distance: d.distance,
-                        gradient: d.gradient,
-                        at: q,
-                    });
-                }
-            }
-            solves += 1;
-            match problem.solve(duration, &lin, Some((&best.control, radius)))? {
-                Some(t) => {
-                    best = t;
-                    radius = (radius * 1.5).min(options.trust_region * 4.0);
-                }
-                None => {
-                    infeasible += 1;
-                    radius *= 0.5;
-                    if radius < 1e-3 {
-                        // Give the move more time and start over from the trust region.
-                        duration *= 1.05;
-                        radius = options.trust_region;
-                        best = SplineTrajectory {
-                            control: best.control.clone(),
-                            spacing: duration / intervals as f64,
-                        };
-                    }
+            None => {
+                result.infeasible += 1;
+                radius *= 0.5;
+                if radius < 1e-3 {
+                    // Give the move more time and start over from the trust region.
+                    duration *= 1.05;
+                    radius = options.trust_region;
+                    result.trajectory = SplineTrajectory {
+                        control: result.trajectory.control.clone(),
+                        spacing: duration / intervals as f64,
+                    };
                 }
             }
         }
     }
-    Ok(Optimised {
-        trajectory: best,
-        status,
-        seed_duration: seed,
-        solves,
-        iterations,
-        infeasible,
-        min_distance,
-        solve_time: clock.elapsed().as_secs_f64(),
-    })
 }

@@ -225,12 +225,31 @@ pub struct Summary {
     /// True when the plan with passed tops failed its validation and was timed again stopping
     /// at every top (a fixture near a bar that only a passed corner hits).
     pub line_tops_fallback: bool,
+    /// True when the plan as timed failed its validation even after the safer timings of its
+    /// pieces and was timed again with a stop at every waypoint (written only then).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stops_fallback: bool,
+    /// Per gripper-to-gripper piece, how it was timed and its motion time (written for the
+    /// optimised timing and after a fallback to stops; empty otherwise).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pieces: Vec<PieceTime>,
     /// How fast the TCP went in each reduced-speed zone of the cell (none: no zones).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub speed_zones: Vec<ZoneSpeed>,
     /// The KRL program's figures, once it is written and checked ([`krl::from_plan`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub krl: Option<krl::KrlSummary>,
+}
+
+/// How one gripper-to-gripper piece (retreat line, transfer, approach line) was timed.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+pub struct PieceTime {
+    /// `optimised` (one time-optimal path through its waypoints), `blended` (the timing
+    /// layer, the line tops passed where the motions fit), `blended, stopping at the line
+    /// tops`, or `stops` (a stop at every waypoint).
+    pub timing: String,
+    /// Its motion time \[s\].
+    pub duration: f64,
 }
 
 /// How fast the TCP went in a reduced-speed zone, over the written samples.
@@ -462,6 +481,8 @@ pub(crate) mod tests {
                 line_tops: 0,
                 line_tops_passed: 0,
                 line_tops_fallback: false,
+                stops_fallback: false,
+                pieces: Vec::new(),
                 speed_zones: Vec::new(),
                 krl: None,
             },

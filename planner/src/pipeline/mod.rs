@@ -37,6 +37,7 @@ pub mod budget;
 mod builder;
 mod error;
 pub(crate) mod lines;
+mod optimised;
 mod parts;
 mod plan;
 pub(crate) mod poses;

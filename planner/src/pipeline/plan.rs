@@ -12,7 +12,9 @@ use super::sample::sample;
 use super::scene::build_scene;
 use super::segments::{joint_s_curve, joint_trapezoid_duration, zoned, Segment};
 use super::task::task_spec;
-use super::timing::{timed_blended, Piece, Timed, TopCorner};
+use super::timing::{
+    timed_blended, timed_pieces, Piece, PieceTimer, PieceTiming, Timed, TopCorner,
+};
 use super::validation::{validate_collisions, validate_limits, validate_zones};
 use super::PlanError;
 use crate::cell::Cell;
@@ -32,6 +34,12 @@ pub enum TimingMode {
     /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
     /// for approach and retreat.
     Stops,
+    /// Each direct gripper-to-gripper piece (retreat line, transfer, approach line) as one
+    /// path through its waypoints, the lines kept vertical, timed time-optimally by the convex
+    /// program (`motion::timing::retime_checked`, jerk-limited); other pieces, and any piece
+    /// whose plan does not validate, blended (then stopping at its line tops, then the whole
+    /// plan with stops).
+    Optimised,
 }
 
 /// Options of [`plan`] beyond the cell.
@@ -132,12 +140,27 @@ pub fn plan_with_progress(
 
     progress("timing");
     let corner = TopCorner::for_cell(&cell);
-    let (pieces, timed) = time_path(&robot, &cell, &b, options.timing, &corner)?;
+    let mut timer = PieceTimer::new(
+        &robot,
+        &b.zones,
+        corner,
+        cell.motion.sample_period,
+        PieceTiming::Optimised,
+    );
+    let (pieces, timed) = time_path(&robot, &cell, &b, options.timing, &corner, &mut timer)?;
     let (p2p, trapezoids) = reference_cycle_times(&robot, &b);
     clock.done("timing");
 
     progress("validation");
-    let validated = validate_with_fallback(&robot, &cell, &b, options.timing, &pieces, timed)?;
+    let validated = validate_with_fallback(
+        &robot,
+        &cell,
+        &b,
+        options.timing,
+        &pieces,
+        &mut timer,
+        timed,
+    )?;
     clock.done("validation");
 
     progress("scene");
@@ -152,6 +175,7 @@ pub fn plan_with_progress(
     let summary = summary(
         &cell,
         &b,
+        options.timing,
         moves,
         (p2p, trapezoids),
         &validated,
@@ -208,36 +232,53 @@ impl StageClock {
 }
 
 /// The timing stage: the builder's path timed as `mode` says; the pieces it was timed in
-/// (blended) and what the timing gives ([`Timed`]: samples, cycle time, the events and KRL
-/// steps as timed). The builder is not changed.
+/// (blended, optimised) and what the timing gives ([`Timed`]: samples, cycle time, the events
+/// and KRL steps as timed). The builder is not changed. `timer` times the optimised pieces
+/// (and keeps them for the validation's fallbacks).
 fn time_path(
     robot: &Robot,
     cell: &Cell,
     b: &Builder,
     mode: TimingMode,
     corner: &TopCorner,
+    timer: &mut PieceTimer,
 ) -> Result<(Vec<Piece>, Timed), PlanError> {
+    let mut pieces = b.pieces.clone();
+    pieces.push(b.current.clone());
     Ok(match mode {
-        TimingMode::Stops => {
-            let total: f64 = b.segments.iter().map(Segment::duration).sum();
-            super::budget::check_duration(total, cell.motion.sample_period)?;
-            (
-                Vec::new(),
-                Timed {
-                    points: sample(robot, &b.segments, cell.motion.sample_period),
-                    cycle_time: total,
-                    events: b.events.clone(),
-                    krl: b.krl.clone(),
-                },
-            )
-        }
+        TimingMode::Stops => (Vec::new(), timed_stops(robot, cell, b)?),
         TimingMode::Blended => {
-            let mut pieces = b.pieces.clone();
-            pieces.push(b.current.clone());
             let timed = timed_blended(robot, cell, b, &pieces, Some(corner))?;
             (pieces, timed)
         }
+        TimingMode::Optimised => {
+            let timed = timed_pieces(timer, cell, b, &pieces)?;
+            (pieces, timed)
+        }
     })
+}
+
+/// The stop-everywhere timing of the builder's segments.
+fn timed_stops(robot: &Robot, cell: &Cell, b: &Builder) -> Result<Timed, PlanError> {
+    let total: f64 = b.segments.iter().map(Segment::duration).sum();
+    super::budget::check_duration(total, cell.motion.sample_period)?;
+    Ok(Timed {
+        points: sample(robot, &b.segments, cell.motion.sample_period),
+        cycle_time: total,
+        events: b.events.clone(),
+        krl: b.krl.clone(),
+        runs: Vec::new(),
+    })
+}
+
+/// The time an error of the validation names, if it names one.
+fn error_time(e: &PlanError) -> Option<f64> {
+    match e {
+        PlanError::LimitExceeded { time, .. }
+        | PlanError::ZoneSpeedExceeded { time, .. }
+        | PlanError::Collision { time, .. } => Some(*time),
+        _ => None,
+    }
 }
 
 /// The point-to-point references of the summary: the same waypoints with a stop at each,
@@ -290,18 +331,23 @@ struct Validated {
     least: LeastClearance,
     checks: usize,
     fallback: bool,
+    stops_fallback: bool,
     line_tops_passed: usize,
 }
 
 /// The validation stage: limits, zones and collisions of the samples; should it refuse a
 /// blended plan with passed tops (a fixture the top rule knows nothing of), the plan is timed
-/// again stopping at every top and validated again.
+/// again stopping at every top and validated again. Should it refuse an optimised plan, the
+/// piece at the time the validation names is timed the next safer way ([`PieceTiming`]) and
+/// the plan validated again. A plan that is still refused is timed with stops at every
+/// waypoint, as [`TimingMode::Stops`]: raising a limit never makes a plan fail.
 fn validate_with_fallback(
     robot: &Robot,
     cell: &Cell,
     b: &Builder,
     mode: TimingMode,
     pieces: &[Piece],
+    timer: &mut PieceTimer,
     mut timed: Timed,
 ) -> Result<Validated, PlanError> {
     let period = cell.motion.sample_period;
@@ -314,10 +360,32 @@ fn validate_with_fallback(
     };
     let mut validated = validate(&timed.points, &timed.events);
     let mut fallback = false;
+    if mode == TimingMode::Optimised {
+        // every demotion makes one distinct piece safer: at most twice per piece
+        for _ in 0..2 * pieces.len() {
+            let Err(e) = &validated else { break };
+            let Some(piece) = error_time(e).and_then(|t| timed.piece_at(t)) else {
+                break;
+            };
+            if !timer.demote(&pieces[piece]) {
+                break;
+            }
+            timed = timed_pieces(timer, cell, b, pieces)?;
+            validated = validate(&timed.points, &timed.events);
+            fallback = true;
+        }
+    }
     if validated.is_err() && mode == TimingMode::Blended && timed.tops_passed(b) > 0 {
         timed = timed_blended(robot, cell, b, pieces, None)?;
         validated = validate(&timed.points, &timed.events);
         fallback = true;
+    }
+    let mut stops_fallback = false;
+    if validated.is_err() && mode != TimingMode::Stops {
+        timed = timed_stops(robot, cell, b)?;
+        validated = validate(&timed.points, &timed.events);
+        fallback = true;
+        stops_fallback = true;
     }
     let line_tops_passed = timed.tops_passed(b);
     let (worst, speed_zones, least, checks) = validated?;
@@ -328,14 +396,46 @@ fn validate_with_fallback(
         least,
         checks,
         fallback,
+        stops_fallback,
         line_tops_passed,
     })
 }
 
+/// Per piece, how it was timed and its motion time: the optimised timing's pieces, or those of
+/// the stop-everywhere timing (between the gripper dwells).
+fn piece_times(cell: &Cell, timed: &Timed) -> Vec<crate::export::PieceTime> {
+    let named = timed.piece_times();
+    if !named.is_empty() {
+        return named
+            .into_iter()
+            .map(|p| crate::export::PieceTime {
+                timing: p.timing.into(),
+                duration: p.duration,
+            })
+            .collect();
+    }
+    let dwell = cell.motion.gripper_dwell;
+    let mut starts = vec![0.0];
+    starts.extend(timed.events.iter().map(|e| e.time + dwell));
+    let mut ends: Vec<f64> = timed.events.iter().map(|e| e.time).collect();
+    ends.push(timed.cycle_time);
+    starts
+        .iter()
+        .zip(ends)
+        .map(|(s, e)| crate::export::PieceTime {
+            timing: "stops".into(),
+            duration: e - s,
+        })
+        .filter(|p| p.duration > 0.0)
+        .collect()
+}
+
 /// The summary of a validated plan.
+#[allow(clippy::too_many_arguments)]
 fn summary(
     cell: &Cell,
     b: &Builder,
+    mode: TimingMode,
     moves: usize,
     (p2p, trapezoids): (f64, f64),
     v: &Validated,
@@ -372,6 +472,12 @@ fn summary(
         line_tops: b.top_steps.len(),
         line_tops_passed: v.line_tops_passed,
         line_tops_fallback: v.fallback,
+        stops_fallback: v.stops_fallback,
+        pieces: if mode == TimingMode::Optimised || v.stops_fallback {
+            piece_times(cell, &v.timed)
+        } else {
+            Vec::new()
+        },
         speed_zones: v.speed_zones.clone(),
         krl: None,
     }
@@ -397,7 +503,9 @@ mod tests {
         assert_eq!(moves, 3);
         let (events, krl) = (b.events.clone(), b.krl.clone());
         let corner = TopCorner::for_cell(&cell);
-        let (pieces, timed) = time_path(&robot, &cell, &b, TimingMode::Blended, &corner).unwrap();
+        let mut timer = PieceTimer::new(&robot, &b.zones, corner, 0.004, PieceTiming::Optimised);
+        let (pieces, timed) =
+            time_path(&robot, &cell, &b, TimingMode::Blended, &corner, &mut timer).unwrap();
         assert_eq!((b.events.clone(), b.krl.clone()), (events.clone(), krl));
         assert_eq!(pieces.len(), events.len() + 1);
         // the events at the ends of the timed pieces, in order, within the cycle
@@ -408,7 +516,8 @@ mod tests {
         let last = timed.points.last().unwrap();
         assert!((last.time - timed.cycle_time).abs() < 1e-9);
         // stopping at every waypoint takes longer, and keeps the builder's events
-        let (none, stops) = time_path(&robot, &cell, &b, TimingMode::Stops, &corner).unwrap();
+        let (none, stops) =
+            time_path(&robot, &cell, &b, TimingMode::Stops, &corner, &mut timer).unwrap();
         assert!(none.is_empty());
         assert_eq!(stops.events, events);
         assert!(stops.cycle_time > timed.cycle_time);
@@ -463,5 +572,53 @@ mod tests {
             assert!((tcp - want).norm() < 2e-3, "{e:?}: {tcp} vs {want}");
         }
         assert_eq!(counts, [0, 0, 3]);
+    }
+
+    /// Raising a limit never makes a feasible plan fail: the velocity, acceleration and jerk
+    /// limits each raised by a factor of 1 … 1,000 (log-uniform; capped at the physical
+    /// ranges of `motion::timing::budget`), in every timing, plan and validate.
+    mod raised_limits {
+        use super::*;
+        use motion::timing::budget::{ACCELERATION_RANGE, JERK_RANGE, VELOCITY_RANGE};
+        use proptest::prelude::*;
+        use proptest::test_runner::{Config, RngSeed};
+
+        proptest! {
+            #![proptest_config(Config {
+                cases: 6,
+                failure_persistence: None,
+                rng_seed: RngSeed::Fixed(15),
+                ..Config::default()
+            })]
+            #[test]
+            fn raising_a_limit_never_makes_a_feasible_plan_fail(
+                v in 0.0f64..3.0,
+                a in 0.0f64..3.0,
+                j in 0.0f64..3.0,
+                mode in 0usize..3,
+            ) {
+                let mut cell = Cell::default().with_discs(1);
+                let base = robot_for(&cell).unwrap().limits;
+                let up = |x: [f64; 6], e: f64, most: f64| x.map(|x| (x * 10f64.powf(e)).min(most));
+                cell.limits.max_velocity = Some(up(base.max_velocity, v, VELOCITY_RANGE.1));
+                cell.limits.max_acceleration =
+                    Some(up(base.max_acceleration, a, ACCELERATION_RANGE.1));
+                cell.limits.max_jerk = Some(up(base.max_jerk, j, JERK_RANGE.1));
+                let timing = [TimingMode::Blended, TimingMode::Stops, TimingMode::Optimised][mode];
+                let options = PlanOptions { timing, ..PlanOptions::default() };
+                let planned = plan(&cell, &options);
+                prop_assert!(planned.is_ok(), "{timing:?} at 10^{v:.2}, 10^{a:.2}, 10^{j:.2}: {:?}", planned.err());
+            }
+        }
+
+        #[test]
+        fn a_hundred_times_the_jerk_limit_plans() {
+            // the case: blended, its passed corners refused (A2's jerk), timed again
+            let mut cell = Cell::default();
+            let base = robot_for(&cell).unwrap().limits;
+            cell.limits.max_jerk = Some(base.max_jerk.map(|x| 100.0 * x));
+            let planned = plan(&cell, &PlanOptions::default()).unwrap();
+            assert!(planned.output.summary.line_tops_fallback);
+        }
     }
 }

@@ -2,13 +2,14 @@
 //! passed where the motions fit, the whole sampled on one grid.
 
 use kinematics::Joints;
+use motion::sample::Timed as _;
 use motion::timing::JointPath;
 use motion::zone::SpeedZone;
 use nalgebra::Vector3;
 use robots::Robot;
 
 use super::builder::Builder;
-use super::sample::{joint_gap, rest};
+use super::sample::rest;
 use super::PlanError;
 use crate::cell::Cell;
 use crate::export::{Event, KrlStep, Point};
@@ -124,24 +125,7 @@ pub(crate) fn time_piece(
         ..TimingOptions::default()
     };
     let n = piece.path.waypoints.len();
-    let mut pts: Vec<Joints> = Vec::with_capacity(n);
-    let mut stops: Vec<bool> = Vec::with_capacity(n);
-    // per kept point, the piece's waypoints it stands for
-    let mut owners: Vec<Vec<usize>> = Vec::with_capacity(n);
-    for (i, q) in piece.path.waypoints.iter().enumerate() {
-        let stop = piece.path.stops.get(i).copied().unwrap_or(false);
-        match (pts.last(), stops.last_mut(), owners.last_mut()) {
-            (Some(p), Some(s), Some(o)) if joint_gap(p, q) <= 1e-9 => {
-                *s |= stop;
-                o.push(i);
-            }
-            _ => {
-                pts.push(*q);
-                stops.push(stop);
-                owners.push(vec![i]);
-            }
-        }
-    }
+    let (pts, stops, owners) = super::optimised::kept_points(piece);
     if pts.len() < 2 {
         return Ok(None);
     }
@@ -282,57 +266,226 @@ pub(crate) fn corner_at(
     (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
 }
 
-/// What [`blended`] gives: the samples, the end time of every piece but the last (= the
-/// gripper events), the total duration, and per piece and waypoint whether it is a line top
-/// passed without stopping.
-pub(crate) type Blended = (Vec<Point>, Vec<f64>, f64, Vec<Vec<bool>>);
+/// How a piece is timed, the safest last: each falls back to the next where its plan does not
+/// validate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub(crate) enum PieceTiming {
+    /// One path through the piece's waypoints, time-optimal ([`super::optimised`]).
+    Optimised,
+    /// [`time_piece`] with the line tops passed where the motions fit ([`TopCorner`]).
+    Blended,
+    /// [`time_piece`] stopping at every line top.
+    TopsStopped,
+}
 
-/// Times every gripper-to-gripper piece with the timing layer ([`time_piece`]), joins them
-/// with the dwells and samples the whole on one grid.
-pub(crate) fn blended(
-    robot: &Robot,
-    zones: &[SpeedZone],
-    corner: Option<&TopCorner>,
-    pieces: &[Piece],
-    dwell: f64,
+impl PieceTiming {
+    /// The name the summary gives it.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            PieceTiming::Optimised => "optimised",
+            PieceTiming::Blended => "blended",
+            PieceTiming::TopsStopped => "blended, stopping at the line tops",
+        }
+    }
+
+    /// The next safer timing, if any.
+    pub(crate) fn safer(self) -> Option<Self> {
+        match self {
+            PieceTiming::Optimised => Some(PieceTiming::Blended),
+            PieceTiming::Blended => Some(PieceTiming::TopsStopped),
+            PieceTiming::TopsStopped => None,
+        }
+    }
+}
+
+/// The motion of a timed piece.
+#[derive(Debug, Clone)]
+pub(crate) enum PieceMotion {
+    /// Timed by [`time_piece`].
+    Blended(motion::timing::Trajectory),
+    /// Timed by the convex retiming ([`super::optimised`]).
+    Optimal(motion::timing::optimal::Timing),
+}
+
+impl motion::sample::Timed for PieceMotion {
+    fn duration(&self) -> f64 {
+        match self {
+            PieceMotion::Blended(t) => t.duration(),
+            PieceMotion::Optimal(t) => t.duration(),
+        }
+    }
+    fn sample_at(&self, t: f64) -> motion::sample::Sample {
+        match self {
+            PieceMotion::Blended(x) => x.sample_at(t),
+            PieceMotion::Optimal(x) => x.sample_at(t),
+        }
+    }
+}
+
+/// A piece as timed: its motion, per waypoint whether it is a line top passed without
+/// stopping, and how it was timed.
+#[derive(Debug, Clone)]
+pub(crate) struct PieceRun {
+    /// The motion.
+    pub(crate) motion: PieceMotion,
+    /// Per waypoint of the piece: a top passed without stopping.
+    pub(crate) rounded: Vec<bool>,
+    /// How it was timed.
+    pub(crate) how: PieceTiming,
+}
+
+/// Times the pieces of a plan, each as its [`PieceTiming`] says (one for all at first, safer
+/// ones for pieces that [`PieceTimer::demote`] names), each distinct piece once. The same piece
+/// (bit for bit: same bars, levels and detour) recurs often. Only looked up, never iterated:
+/// the output does not depend on the maps' order.
+pub(crate) struct PieceTimer<'a> {
+    robot: &'a Robot,
+    zones: &'a [SpeedZone],
+    corner: TopCorner,
     period: f64,
-) -> Result<Blended, PlanError> {
-    use motion::sample::Timed;
-    // (start, trajectory or rest pose, duration)
-    let mut spans: Vec<(f64, Option<motion::timing::Trajectory>, Joints, f64)> = Vec::new();
-    let mut ends = Vec::new();
-    let mut t = 0.0;
-    // The same piece (bit for bit: same bars, levels and detour) recurs often; it is timed
-    // once. Only looked up, never iterated: the output does not depend on the map's order.
-    let mut timed_pieces: std::collections::HashMap<Vec<u64>, Option<TimedPiece>> =
-        std::collections::HashMap::new();
-    let mut rounded = Vec::with_capacity(pieces.len());
-    for (i, piece) in pieces.iter().enumerate() {
-        let last = *piece.path.waypoints.last().unwrap_or(&[0.0; 6]);
-        let key: Vec<u64> = piece
+    first: PieceTiming,
+    levels: std::collections::HashMap<Vec<u64>, PieceTiming>,
+    cache: std::collections::HashMap<(Vec<u64>, PieceTiming), Option<PieceRun>>,
+}
+
+impl<'a> PieceTimer<'a> {
+    /// A timer that times every piece as `first` says, with `corner` the rule at the line tops
+    /// and the cell's sample `period` (for the optimised timing's check as sampled).
+    pub(crate) fn new(
+        robot: &'a Robot,
+        zones: &'a [SpeedZone],
+        corner: TopCorner,
+        period: f64,
+        first: PieceTiming,
+    ) -> Self {
+        Self {
+            robot,
+            zones,
+            corner,
+            period,
+            first,
+            levels: std::collections::HashMap::new(),
+            cache: std::collections::HashMap::new(),
+        }
+    }
+
+    /// The piece's bits, its identity.
+    fn key(piece: &Piece) -> Vec<u64> {
+        piece
             .path
             .waypoints
             .iter()
             .flat_map(|q| q.map(f64::to_bits))
             .chain(piece.path.stops.iter().map(|&s| u64::from(s)))
             .chain(piece.tops.iter().map(|&s| u64::from(s)))
-            .collect();
-        let timed = match timed_pieces.get(&key) {
-            Some(known) => known.clone(),
-            None => {
-                let fresh = time_piece(robot, zones, corner, piece)?;
-                timed_pieces.insert(key, fresh.clone());
-                fresh
+            .collect()
+    }
+
+    /// How `piece` is timed now.
+    pub(crate) fn level(&self, piece: &Piece) -> PieceTiming {
+        self.levels
+            .get(&Self::key(piece))
+            .copied()
+            .unwrap_or(self.first)
+    }
+
+    /// Times `piece` (every piece equal to it) the next safer way from now on: false when it
+    /// is timed the safest way already.
+    pub(crate) fn demote(&mut self, piece: &Piece) -> bool {
+        match self.level(piece).safer() {
+            Some(next) => {
+                self.levels.insert(Self::key(piece), next);
+                true
             }
+            None => false,
+        }
+    }
+
+    /// `piece` timed as [`PieceTimer::level`] says (an optimised piece is blended where it
+    /// cannot be optimised or where the blended timing is faster); `None` when it does not
+    /// move.
+    pub(crate) fn run(&mut self, piece: &Piece) -> Result<Option<PieceRun>, PlanError> {
+        let level = self.level(piece);
+        let key = (Self::key(piece), level);
+        if let Some(known) = self.cache.get(&key) {
+            return Ok(known.clone());
+        }
+        let optimised = match level {
+            PieceTiming::Optimised if self.zones.is_empty() => {
+                super::optimised::optimised_piece(self.robot, &self.corner, piece, self.period)
+            }
+            _ => None,
         };
+        let how = level.max(PieceTiming::Blended);
+        let corner = (how == PieceTiming::Blended).then_some(&self.corner);
+        let blended = time_piece(self.robot, self.zones, corner, piece)?.map(|t| PieceRun {
+            motion: PieceMotion::Blended(t.timed.trajectory),
+            rounded: t.rounded,
+            how,
+        });
+        // the optimised piece where it is faster than the blended one
+        let fresh = match (optimised, blended) {
+            (Some(o), b)
+                if b.as_ref()
+                    .is_none_or(|b| o.timing.duration() < b.motion.duration()) =>
+            {
+                Some(PieceRun {
+                    motion: PieceMotion::Optimal(o.timing),
+                    rounded: o.rounded,
+                    how: PieceTiming::Optimised,
+                })
+            }
+            (_, b) => b,
+        };
+        self.cache.insert(key, fresh.clone());
+        Ok(fresh)
+    }
+}
+
+/// What [`join`] gives: the samples, the end time of every piece but the last (= the gripper
+/// events), the total duration, per piece and waypoint whether it is a line top passed
+/// without stopping, and per piece its start time and how it was timed with its duration
+/// (`None`: it does not move).
+pub(crate) struct Joined {
+    /// The samples.
+    pub(crate) points: Vec<Point>,
+    /// The gripper events' times.
+    pub(crate) ends: Vec<f64>,
+    /// The duration \[s\].
+    pub(crate) total: f64,
+    /// Per piece and waypoint: a top passed without stopping.
+    pub(crate) rounded: Vec<Vec<bool>>,
+    /// Per piece: its start \[s\], how it was timed and its duration \[s\].
+    pub(crate) runs: Vec<(f64, Option<(PieceTiming, f64)>)>,
+}
+
+/// Times every gripper-to-gripper piece with `timer`, joins them with the dwells and samples
+/// the whole on one grid.
+pub(crate) fn join(
+    timer: &mut PieceTimer,
+    pieces: &[Piece],
+    dwell: f64,
+    period: f64,
+) -> Result<Joined, PlanError> {
+    use motion::sample::Timed;
+    // (start, motion or rest pose, duration)
+    let mut spans: Vec<(f64, Option<PieceMotion>, Joints, f64)> = Vec::new();
+    let mut ends = Vec::new();
+    let mut t = 0.0;
+    let mut rounded = Vec::with_capacity(pieces.len());
+    let mut runs = Vec::with_capacity(pieces.len());
+    for (i, piece) in pieces.iter().enumerate() {
+        let last = *piece.path.waypoints.last().unwrap_or(&[0.0; 6]);
+        let timed = timer.run(piece)?;
         rounded.push(
             timed
                 .as_ref()
                 .map_or_else(|| vec![false; piece.tops.len()], |t| t.rounded.clone()),
         );
-        if let Some(TimedPiece { timed, .. }) = timed {
-            let d = timed.trajectory.duration();
-            spans.push((t, Some(timed.trajectory), last, d));
+        runs.push((t, timed.as_ref().map(|r| (r.how, r.motion.duration()))));
+        if let Some(PieceRun { motion, .. }) = timed {
+            let d = motion.duration();
+            spans.push((t, Some(motion), last, d));
             t += d;
         }
         if i + 1 < pieces.len() {
@@ -370,7 +523,22 @@ pub(crate) fn blended(
         };
         out.push(p);
     }
-    Ok((out, ends, total, rounded))
+    Ok(Joined {
+        points: out,
+        ends,
+        total,
+        rounded,
+        runs,
+    })
+}
+
+/// How one piece of a timed plan was timed and its motion time.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PieceTime {
+    /// How it was timed ([`PieceTiming::name`], or "stops").
+    pub(crate) timing: &'static str,
+    /// Its motion time \[s\].
+    pub(crate) duration: f64,
 }
 
 /// What the timing stage gives the stages after it: the samples, the cycle time, and the
@@ -385,6 +553,9 @@ pub(crate) struct Timed {
     pub(crate) events: Vec<Event>,
     /// The KRL steps, the passed tops approximated.
     pub(crate) krl: Vec<KrlStep>,
+    /// Per piece: its start \[s\], how it was timed and its duration \[s\] (`None`: it does
+    /// not move); empty for the stop-everywhere timing.
+    pub(crate) runs: Vec<(f64, Option<(PieceTiming, f64)>)>,
 }
 
 impl Timed {
@@ -406,8 +577,7 @@ impl Timed {
 }
 
 /// The blended timing of `pieces` (the builder's, the current one last) with the top rule
-/// `corner` (none: stop at every line top): the samples and the cycle time, the gripper
-/// events at their times and the KRL approximation of the tops (passed: approximated).
+/// `corner` (none: stop at every line top): see [`timed_pieces`].
 pub(crate) fn timed_blended(
     robot: &Robot,
     cell: &Cell,
@@ -415,10 +585,31 @@ pub(crate) fn timed_blended(
     pieces: &[Piece],
     corner: Option<&TopCorner>,
 ) -> Result<Timed, PlanError> {
-    let (points, ends, total, rounded) = blended(
-        robot,
-        &b.zones,
-        corner,
+    let (rule, first) = match corner {
+        Some(c) => (*c, PieceTiming::Blended),
+        None => (TopCorner::for_cell(cell), PieceTiming::TopsStopped),
+    };
+    let mut timer = PieceTimer::new(robot, &b.zones, rule, cell.motion.sample_period, first);
+    timed_pieces(&mut timer, cell, b, pieces)
+}
+
+/// The timing of `pieces` (the builder's, the current one last) by `timer`: the samples and
+/// the cycle time, the gripper events at their times and the KRL approximation of the tops
+/// (passed: approximated).
+pub(crate) fn timed_pieces(
+    timer: &mut PieceTimer,
+    cell: &Cell,
+    b: &Builder,
+    pieces: &[Piece],
+) -> Result<Timed, PlanError> {
+    let Joined {
+        points,
+        ends,
+        total,
+        rounded,
+        runs,
+    } = join(
+        timer,
         pieces,
         cell.motion.gripper_dwell,
         cell.motion.sample_period,
@@ -445,7 +636,30 @@ pub(crate) fn timed_blended(
         cycle_time: total,
         events,
         krl,
+        runs,
     })
+}
+
+impl Timed {
+    /// The piece running (or dwelling after it) at `time`.
+    pub(crate) fn piece_at(&self, time: f64) -> Option<usize> {
+        self.runs
+            .iter()
+            .rposition(|(start, _)| *start <= time + 1e-9)
+    }
+
+    /// Per piece, how it was timed and its motion time (a piece that does not move left out).
+    pub(crate) fn piece_times(&self) -> Vec<PieceTime> {
+        self.runs
+            .iter()
+            .filter_map(|(_, r)| {
+                r.map(|(how, duration)| PieceTime {
+                    timing: how.name(),
+                    duration,
+                })
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
