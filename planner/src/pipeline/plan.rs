@@ -576,10 +576,9 @@ mod tests {
 
     /// Raising a limit never makes a feasible plan fail: the velocity, acceleration and jerk
     /// limits each raised by a factor of 1 … 1,000 (log-uniform; capped at the physical
-    /// ranges of `motion::timing::budget`), in every timing, plan and validate.
+    /// ranges a cell may give, `robots::limits::RANGES`), in every timing, plan and validate.
     mod raised_limits {
         use super::*;
-        use motion::timing::budget::{ACCELERATION_RANGE, JERK_RANGE, VELOCITY_RANGE};
         use proptest::prelude::*;
         use proptest::test_runner::{Config, RngSeed};
 
@@ -599,11 +598,11 @@ mod tests {
             ) {
                 let mut cell = Cell::default().with_discs(1);
                 let base = robot_for(&cell).unwrap().limits;
+                let [speed, acceleration, jerk] = robots::limits::RANGES;
                 let up = |x: [f64; 6], e: f64, most: f64| x.map(|x| (x * 10f64.powf(e)).min(most));
-                cell.limits.max_velocity = Some(up(base.max_velocity, v, VELOCITY_RANGE.1));
-                cell.limits.max_acceleration =
-                    Some(up(base.max_acceleration, a, ACCELERATION_RANGE.1));
-                cell.limits.max_jerk = Some(up(base.max_jerk, j, JERK_RANGE.1));
+                cell.limits.max_velocity = Some(up(base.max_velocity, v, speed.1));
+                cell.limits.max_acceleration = Some(up(base.max_acceleration, a, acceleration.1));
+                cell.limits.max_jerk = Some(up(base.max_jerk, j, jerk.1));
                 let timing = [TimingMode::Blended, TimingMode::Stops, TimingMode::Optimised][mode];
                 let options = PlanOptions { timing, ..PlanOptions::default() };
                 let planned = plan(&cell, &options);
