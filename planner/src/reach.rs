@@ -51,7 +51,7 @@ use crate::feasibility::{PredictedCycle, TaskCosts};
 pub use failure::ReachFailure;
 pub use replay::TaskCheck;
 pub use shard::{merge, sweep_shard, Shard, ShardError, SweepPart};
-pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepResult, SweepSpec};
+pub use sweep::{parse_grid, sweep, GridAxis, SweepPoint, SweepReason, SweepResult, SweepSpec};
 
 /// Joint values A1 … A6 \[rad\].
 pub use kinematics::Joints;
@@ -102,6 +102,14 @@ pub enum ReachError {
     BarOutOfRange {
         /// The index given.
         bar: i64,
+    },
+    /// A place index outside a stacking cell's places.
+    #[error("place {place} does not exist: the cell has {places} places")]
+    PlaceOutOfRange {
+        /// The index given (1-based).
+        place: u8,
+        /// The cell's number of places.
+        places: usize,
     },
     /// The cell itself is invalid.
     #[error("invalid cell")]

@@ -12,7 +12,7 @@ use super::builder::Builder;
 use super::sample::rest;
 use super::PlanError;
 use crate::cell::Cell;
-use crate::export::{Event, KrlStep, Point};
+use crate::export::{Event, KrlStep, Sample};
 
 /// How far a blended trajectory may pass from a waypoint that is not a stop (per joint) \[rad\].
 /// The tops of the lines are stops for `retime` (passed afterwards, [`TopCorner`]), so this
@@ -448,7 +448,7 @@ impl<'a> PieceTimer<'a> {
 /// (`None`: it does not move).
 pub(crate) struct Joined {
     /// The samples.
-    pub(crate) points: Vec<Point>,
+    pub(crate) points: Vec<Sample>,
     /// The gripper events' times.
     pub(crate) ends: Vec<f64>,
     /// The duration \[s\].
@@ -511,7 +511,7 @@ pub(crate) fn join(
         let p = match traj {
             Some(tr) => {
                 let s = tr.sample_at(time - start);
-                Point {
+                Sample {
                     time,
                     positions: s.positions,
                     velocities: s.velocities,
@@ -519,7 +519,7 @@ pub(crate) fn join(
                     jerks: s.jerks,
                 }
             }
-            None => Point { time, ..rest(at) },
+            None => Sample { time, ..rest(at) },
         };
         out.push(p);
     }
@@ -546,7 +546,7 @@ pub(crate) struct PieceTime {
 /// the timing passes approximated in KRL too). The builder itself is left as it was.
 pub(crate) struct Timed {
     /// The samples.
-    pub(crate) points: Vec<Point>,
+    pub(crate) points: Vec<Sample>,
     /// The cycle time \[s\].
     pub(crate) cycle_time: f64,
     /// The gripper events at their times.
