@@ -308,12 +308,8 @@ fn a_thousand_mutated_default_cells_load_or_fail_typed_and_never_panic() {
                     planner::failure::Kind::Input,
                     "case {case}: {message}"
                 );
-                // KNOWN (export/krl/settings.rs, the KRL branch's): `krl.name` echoes a long
-                // name whole instead of cut; the binary cuts every part of a message it prints
-                // to 400 characters, so only this library message is long
-                let uncut = message.starts_with("krl.name");
                 assert!(
-                    message.len() > 10 && (uncut || message.len() < 2000),
+                    message.len() > 10 && message.len() < 2000,
                     "case {case}: {message}"
                 );
             }

@@ -90,6 +90,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(name) = &args.krl_name {
         cell.krl.name = name.clone();
     }
+    // what the KRL program needs (its names, KUKA's Status and Turn of the robot): refused
+    // before any work
+    export::krl::precheck(&cell).context("cannot write the KRL program")?;
     let inputs: Vec<&std::path::Path> = [&args.cell, &cell.robot.urdf, &cell.robot.sidecar]
         .into_iter()
         .flatten()

@@ -49,6 +49,7 @@
 //! [`ring_shapes`]: a superset of the true ring whose hole shrinks by the factor
 //! `cos(π/segments)` and whose outside grows by `1/cos(π/segments)`.
 
+mod box_proof;
 mod error;
 mod motion_check;
 mod robot_types;
@@ -606,21 +607,38 @@ impl CollisionWorld {
     /// # Errors
     /// Unknown bodies, or a negative or non-finite value.
     pub fn set_clearance(&mut self, a: &str, b: &str, value: f64) -> Result<(), WorldError> {
-        for n in [a, b] {
-            if !self.has_body(n) {
-                return Err(WorldError::UnknownBody {
-                    name: n.to_string(),
+        self.set_clearances([(a, b, value)])
+    }
+
+    /// Sets the clearances of several pairs \[m\] at once (one rebuild of the pair lists
+    /// instead of one per pair); nothing is changed when one of them is refused.
+    ///
+    /// # Errors
+    /// As [`set_clearance`](Self::set_clearance), for the first pair refused.
+    pub fn set_clearances<'a>(
+        &mut self,
+        pairs: impl IntoIterator<Item = (&'a str, &'a str, f64)>,
+    ) -> Result<(), WorldError> {
+        let pairs: Vec<(&str, &str, f64)> = pairs.into_iter().collect();
+        for &(a, b, value) in &pairs {
+            for n in [a, b] {
+                if !self.has_body(n) {
+                    return Err(WorldError::UnknownBody {
+                        name: n.to_string(),
+                    });
+                }
+            }
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(WorldError::InvalidClearance {
+                    a: a.to_string(),
+                    b: b.to_string(),
+                    value,
                 });
             }
         }
-        if !(value.is_finite() && value >= 0.0) {
-            return Err(WorldError::InvalidClearance {
-                a: a.to_string(),
-                b: b.to_string(),
-                value,
-            });
+        for (a, b, value) in pairs {
+            self.clearances.insert(key(a, b), value);
         }
-        self.clearances.insert(key(a, b), value);
         self.rebuild();
         Ok(())
     }
@@ -753,30 +771,52 @@ impl CollisionWorld {
     }
 
     fn rebuild(&mut self) {
-        let clearance = |a: &str, b: &str| {
-            self.clearances
-                .get(&key(a, b))
-                .copied()
-                .unwrap_or(self.options.default_clearance)
-        };
+        // The allowed pairs and clearances by body index (moving bodies, then obstacles):
+        // entries naming bodies not in the world are kept but do not apply.
+        let nm = self.moving.len();
+        let n = nm + self.obstacles.len();
+        let index: BTreeMap<&str, usize> = self
+            .moving
+            .iter()
+            .chain(&self.obstacles)
+            .enumerate()
+            .map(|(i, b)| (b.name.as_str(), i))
+            .collect();
+        let mut allowed = vec![false; n * n];
+        let mut clearance = vec![self.options.default_clearance; n * n];
+        let slot = |a: &str, b: &str| Some((*index.get(a)?, *index.get(b)?));
+        for (a, b) in &self.allowed {
+            if let Some((i, j)) = slot(a, b) {
+                allowed[i * n + j] = true;
+                allowed[j * n + i] = true;
+            }
+        }
+        for ((a, b), v) in &self.clearances {
+            if let Some((i, j)) = slot(a, b) {
+                clearance[i * n + j] = *v;
+                clearance[j * n + i] = *v;
+            }
+        }
         let mut static_pairs = Vec::new();
         let mut self_pairs = Vec::new();
-        for (i, a) in self.moving.iter().enumerate() {
-            for (j, b) in self.obstacles.iter().enumerate() {
-                if !self.allowed.contains(&key(&a.name, &b.name)) {
+        for i in 0..nm {
+            for j in 0..self.obstacles.len() {
+                let k = i * n + nm + j;
+                if !allowed[k] {
                     static_pairs.push(Pair {
                         a: i,
                         b: j,
-                        clearance: clearance(&a.name, &b.name),
+                        clearance: clearance[k],
                     });
                 }
             }
-            for (j, b) in self.moving.iter().enumerate().skip(i + 1) {
-                if !self.allowed.contains(&key(&a.name, &b.name)) {
+            for j in i + 1..nm {
+                let k = i * n + j;
+                if !allowed[k] {
                     self_pairs.push(Pair {
                         a: i,
                         b: j,
-                        clearance: clearance(&a.name, &b.name),
+                        clearance: clearance[k],
                     });
                 }
             }
@@ -838,6 +878,17 @@ impl CollisionWorld {
 
     /// Core check on precomputed frames: (moving index, other index, other is moving).
     pub(crate) fn first_contact(&self, frames: &[Isometry3<f64>]) -> Option<(usize, usize, bool)> {
+        self.first_contact_with(frames, |_| 0.0, |_| 0.0)
+    }
+
+    /// [`first_contact`](Self::first_contact) with each pair's clearance grown by `extra`
+    /// of the pair (an obstacle pair's, a robot–robot pair's) \[m\].
+    fn first_contact_with(
+        &self,
+        frames: &[Isometry3<f64>],
+        static_extra: impl Fn(&Pair) -> f64,
+        self_extra: impl Fn(&Pair) -> f64,
+    ) -> Option<(usize, usize, bool)> {
         let mut centers = [Point3::origin(); 32];
         let count = self.moving.len().min(32);
         for (c, body) in centers.iter_mut().zip(&self.moving) {
@@ -853,22 +904,23 @@ impl CollisionWorld {
         for p in &self.static_pairs {
             let a = &self.moving[p.a];
             let b = &self.obstacles[p.b];
-            if b.aabb.sphere_gap(&center(p.a), a.radius) >= p.clearance {
+            let need = p.clearance + static_extra(p);
+            if b.aabb.sphere_gap(&center(p.a), a.radius) >= need {
                 continue;
             }
             let fa = &frames[a.frame.unwrap_or(0)];
             for pa in &a.parts {
                 let ca = fa * pa.center;
-                if b.aabb.sphere_gap(&ca, pa.radius) >= p.clearance {
+                if b.aabb.sphere_gap(&ca, pa.radius) >= need {
                     continue;
                 }
                 let mut pose_a = None;
                 for (pb, bb) in b.parts.iter().zip(&b.part_aabbs) {
-                    if bb.sphere_gap(&ca, pa.radius) >= p.clearance {
+                    if bb.sphere_gap(&ca, pa.radius) >= need {
                         continue;
                     }
                     let pose = *pose_a.get_or_insert_with(|| fa * pa.local);
-                    if pa.within(&pose, pb, &pb.local, p.clearance) {
+                    if pa.within(&pose, pb, &pb.local, need) {
                         return Some((p.a, p.b, false));
                     }
                 }
@@ -877,22 +929,23 @@ impl CollisionWorld {
         for p in &self.self_pairs {
             let a = &self.moving[p.a];
             let b = &self.moving[p.b];
-            if sphere_gap(&center(p.a), a.radius, &center(p.b), b.radius) >= p.clearance {
+            let need = p.clearance + self_extra(p);
+            if sphere_gap(&center(p.a), a.radius, &center(p.b), b.radius) >= need {
                 continue;
             }
             let fa = &frames[a.frame.unwrap_or(0)];
             let fb = &frames[b.frame.unwrap_or(0)];
             for pa in &a.parts {
                 let ca = fa * pa.center;
-                if sphere_gap(&ca, pa.radius, &center(p.b), b.radius) >= p.clearance {
+                if sphere_gap(&ca, pa.radius, &center(p.b), b.radius) >= need {
                     continue;
                 }
                 for pb in &b.parts {
                     let cb = fb * pb.center;
-                    if sphere_gap(&ca, pa.radius, &cb, pb.radius) >= p.clearance {
+                    if sphere_gap(&ca, pa.radius, &cb, pb.radius) >= need {
                         continue;
                     }
-                    if pa.within(&(fa * pa.local), pb, &(fb * pb.local), p.clearance) {
+                    if pa.within(&(fa * pa.local), pb, &(fb * pb.local), need) {
                         return Some((p.a, p.b, true));
                     }
                 }
@@ -924,6 +977,49 @@ impl CollisionWorld {
         max_distance: f64,
     ) -> Result<Vec<DistanceReport>, WorldError> {
         self.closest(q, max_distance, false)
+    }
+
+    /// The closest pair of bodies (not allowed to touch) closer than `max_distance` \[m\] at
+    /// `q`, the pairs of body `excluded` not counted: the first of the closest in
+    /// [`closest_pairs`](Self::closest_pairs)' order that does not name it, or `None`. Cheaper
+    /// than `closest_pairs` (each pair's distance is only computed below the least so far).
+    ///
+    /// # Errors
+    /// [`WorldError::NonFiniteJoint`].
+    pub fn closest_excluding(
+        &self,
+        q: &Joints,
+        max_distance: f64,
+        excluded: Option<&str>,
+    ) -> Result<Option<DistanceReport>, WorldError> {
+        finite_joints(q)?;
+        let mut frames = Vec::with_capacity(16);
+        self.model.frames(q, &mut frames);
+        let mut best: Option<DistanceReport> = None;
+        for (p, is_self) in self.tested_pairs() {
+            let a = &self.moving[p.a];
+            let b = if is_self {
+                &self.moving[p.b]
+            } else {
+                &self.obstacles[p.b]
+            };
+            if excluded.is_some_and(|e| a.name == e || b.name == e) {
+                continue;
+            }
+            let cap = best.as_ref().map_or(max_distance, |r| r.distance);
+            let ca = frames[a.frame.unwrap_or(0)] * a.center;
+            let lb = match b.frame {
+                Some(f) => sphere_gap(&ca, a.radius, &(frames[f] * b.center), b.radius),
+                None => b.aabb.sphere_gap(&ca, a.radius),
+            };
+            if lb >= cap {
+                continue;
+            }
+            if let Some(r) = self.pair_distance(&frames, p, is_self, cap) {
+                best = Some(r);
+            }
+        }
+        Ok(best)
     }
 
     fn closest(
@@ -1136,33 +1232,41 @@ impl CollisionWorld {
     /// relative to the inner one (only the joints between their frames count).
     pub(crate) fn pair_rates(&self, q0: &Joints, q1: &Joints) -> (Vec<f64>, Vec<f64>) {
         let dq: Joints = std::array::from_fn(|j| (q1[j] - q0[j]).abs());
+        let static_rates = self
+            .static_pairs
+            .iter()
+            .map(|p| self.pair_rate(p, false, &dq))
+            .collect();
+        let self_rates = self
+            .self_pairs
+            .iter()
+            .map(|p| self.pair_rate(p, true, &dq))
+            .collect();
+        (static_rates, self_rates)
+    }
+
+    /// How far the two bodies of pair `p` (a robot–robot pair when `is_self`) can approach
+    /// each other when each joint `j` moves by at most `dq[j]` \[m\] (see
+    /// [`pair_rates`](Self::pair_rates)).
+    fn pair_rate(&self, p: &Pair, is_self: bool, dq: &Joints) -> f64 {
         let rate = |m: usize, after: usize| -> f64 {
             (0..6)
                 .filter(|&j| self.child_frame[j] > after || after == usize::MAX)
                 .map(|j| dq[j] * self.body_reach[m][j])
                 .sum()
         };
-        let static_rates = self
-            .static_pairs
-            .iter()
-            .map(|p| rate(p.a, usize::MAX))
-            .collect();
-        let self_rates = self
-            .self_pairs
-            .iter()
-            .map(|p| {
-                let (fa, fb) = (
-                    self.moving[p.a].frame.unwrap_or(0),
-                    self.moving[p.b].frame.unwrap_or(0),
-                );
-                if fa <= fb {
-                    rate(p.b, fa)
-                } else {
-                    rate(p.a, fb)
-                }
-            })
-            .collect();
-        (static_rates, self_rates)
+        if !is_self {
+            return rate(p.a, usize::MAX);
+        }
+        let (fa, fb) = (
+            self.moving[p.a].frame.unwrap_or(0),
+            self.moving[p.b].frame.unwrap_or(0),
+        );
+        if fa <= fb {
+            rate(p.b, fa)
+        } else {
+            rate(p.a, fb)
+        }
     }
 
     /// How far (in the segment parameter, at most `dt_cap`) the motion can go on from this
@@ -1315,6 +1419,12 @@ fn static_overlap(a: &Body, b: &Body) -> Option<f64> {
     let mut deepest: Option<f64> = None;
     for pa in &a.parts {
         for pb in &b.parts {
+            // a lower bound on the signed distance (also below zero: the overlap along an
+            // axis is at least the penetration depth) that rules out an overlap deeper than
+            // the tolerance saves the exact query (stacked rings: their faces touch)
+            if shape::projected_gap(pa, &pa.local, pb, &pb.local, -1e-6) >= -1e-6 {
+                continue;
+            }
             if let Some((d, _, _)) = pa.signed_distance(&pa.local, pb, &pb.local, 0.0) {
                 if d < -1e-6 {
                     deepest = Some(deepest.map_or(-d, |x: f64| x.max(-d)));

@@ -154,6 +154,9 @@ pub struct PairCertificates {
     weight: Vec<Joints>,
     /// Per pair: the sample of the path up to which a swept proof holds.
     until: Vec<usize>,
+    /// Per pair: the first sample of the path whose segment its margin (measured along the
+    /// path) no longer proves.
+    margin_until: Vec<usize>,
     /// Running total variation `Σ |Δq_j|` of the path at each sample \[rad\].
     variation: Vec<Joints>,
     /// Frames of the samples `window_start..` (`frame_count` per sample).
@@ -178,6 +181,7 @@ impl PairCertificates {
         self.margin.clear();
         self.weight.clear();
         self.until.clear();
+        self.margin_until.clear();
         self.variation.clear();
         self.window_len = 0;
     }
@@ -234,6 +238,7 @@ impl CollisionWorld {
             c.measured += 1;
             c.anchor[p] = *here;
             c.margin[p] = m;
+            c.margin_until[p] = 0;
             if bound(&c.weight[p], here, next) >= m {
                 return Ok(false);
             }
@@ -258,6 +263,7 @@ impl CollisionWorld {
         c.anchor = vec![*here; count];
         c.margin = vec![f64::NEG_INFINITY; count];
         c.until = vec![0; count];
+        c.margin_until = vec![0; count];
     }
 
     /// Proves the straight joint-space segment from `path[k]` to `path[k + 1]` free, pair by
@@ -305,6 +311,7 @@ impl CollisionWorld {
                 c.variation.push(acc);
             }
             c.window_len = 0;
+            c.margin_until.iter_mut().for_each(|u| *u = 0);
         }
         let last = path.len() - 1;
         let (here, next) = (c.variation[k], c.variation[k + 1]);
@@ -316,7 +323,9 @@ impl CollisionWorld {
         };
         let mut frames: Vec<Isometry3<f64>> = Vec::new();
         'pairs: for p in 0..count {
-            if c.until[p] > k || bound(&c.weight[p], &c.anchor[p], &next) < c.margin[p] {
+            // a margin measured at an anchor proves the segments up to `margin_until` (the
+            // bound grows along the path: the first segment it does not prove, found once)
+            if c.until[p] > k || c.margin_until[p] > k {
                 continue;
             }
             // A pair whose swept proof just ran out is tried that way again first.
@@ -329,7 +338,19 @@ impl CollisionWorld {
                 c.measured += 1;
                 c.anchor[p] = here;
                 c.margin[p] = m;
-                if bound(&c.weight[p], &here, &next) < m {
+                // the first segment `i ≥ k` the margin does not prove: bound(here, variation
+                // at i + 1) ≥ m (the bound never decreases along the path)
+                let (mut lo, mut hi) = (k, last);
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if bound(&c.weight[p], &here, &c.variation[mid + 1]) < m {
+                        lo = mid + 1;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                c.margin_until[p] = lo;
+                if lo > k {
                     continue;
                 }
             }

@@ -23,12 +23,16 @@
 //! the plan's own validation uses (no clearances: the fingers reach around the disc at the
 //! grasp); each segment of a motion as the plan's validation does (`certify_path`: pair by
 //! pair every state proven free by a margin measured at an earlier point of the same motion
-//! or by a swept proof, else `check_motion` at `motion.check_resolution`); every corner region with the clearances, the carried disc attached (the carried
-//! disc with `clearances.carried`). A region is proven free by subdivision: at the centre
-//! of a part of it, every pair is further apart than its clearance plus twice the bound on
-//! how far any point moves within the part (each axis' spread times its reach), or the part
-//! is small enough that no point moves more than `motion.check_resolution` and its centre is
-//! free (the guarantee of `check_motion`).
+//! or by a swept proof, else `check_motion` at `motion.check_resolution`); every corner
+//! region with the clearances, the carried disc attached (the carried disc with
+//! `clearances.carried`). A region is proven free by subdivision: a part of it lies within a
+//! box of joint values around its centre (per axis, the spread of the two motions over the
+//! part), and the part is proven when, at the centre, every pair is further apart than its
+//! clearance plus the bound on how far its bodies can approach within that box
+//! (`CollisionWorld::box_free`: each axis' spread times the reach of the body from it, only
+//! the axes between the two bodies for a robot–robot pair), or when the part is small enough
+//! that no point moves more than `motion.check_resolution` and its centre is free (the
+//! guarantee of `check_motion`).
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use robots::Robot;
@@ -48,10 +52,6 @@ const END_GAP: f64 = 1e-4;
 
 /// Step along a LIN when it is walked \[m\].
 const LIN_STEP: f64 = 0.001;
-
-/// Largest displacement bound of a part of a corner region at which its distances are
-/// measured \[m\].
-const QUERY_BOUND: f64 = 0.03;
 
 /// Most parts a corner region is cut into before it counts as not proven.
 const MAX_PARTS: usize = 4000;
@@ -132,6 +132,7 @@ pub struct CheckReport {
 }
 
 /// A motion of the model: the joint path from the previous configuration, as a polyline.
+#[derive(Clone)]
 struct Path {
     joints: Vec<Joints>,
     /// Checked as a line (a LIN, or a PTP segment of one): in the world without clearances.
@@ -216,11 +217,15 @@ impl<'a> Worlds<'a> {
             self.clear
                 .attach_obstacle(&name, q)
                 .map_err(|e| e.to_string())?;
-            for s in self.statics.iter().filter(|s| **s != name) {
-                self.clear
-                    .set_clearance(&name, s, self.cell.clearances.carried)
-                    .map_err(|e| e.to_string())?;
-            }
+            let carried = self.cell.clearances.carried;
+            self.clear
+                .set_clearances(
+                    self.statics
+                        .iter()
+                        .filter(|s| **s != name)
+                        .map(|s| (name.as_str(), s.as_str(), carried)),
+                )
+                .map_err(|e| e.to_string())?;
             self.held = Some(k);
             self.offset = self.discs[k].1.translation.vector - tcp;
         } else {
@@ -230,11 +235,14 @@ impl<'a> Worlds<'a> {
                 .ok_or("the gripper opens holding nothing")?;
             let name = self.exact.detach_to_world(q).map_err(|e| e.to_string())?;
             self.clear.detach_to_world(q).map_err(|e| e.to_string())?;
-            for r in &self.robot_bodies {
-                self.clear
-                    .set_clearance(r, &name, self.cell.clearances.robot)
-                    .map_err(|e| e.to_string())?;
-            }
+            let robot = self.cell.clearances.robot;
+            self.clear
+                .set_clearances(
+                    self.robot_bodies
+                        .iter()
+                        .map(|r| (r.as_str(), name.as_str(), robot)),
+                )
+                .map_err(|e| e.to_string())?;
             let c = tcp + self.offset;
             self.discs[k].1 = Isometry3::translation(c.x, c.y, c.z);
         }
@@ -279,18 +287,11 @@ impl<'a> Worlds<'a> {
 
     /// The least distance of the robot to anything but the carried disc's pairs, at `q`.
     fn least(&self, q: &Joints, best: &mut (f64, (String, String))) -> Result<(), CheckError> {
-        let carried = self.exact.attached().map(str::to_owned);
-        for d in self.exact.closest_pairs(q, best.0.min(0.1))? {
-            if carried
-                .as_deref()
-                .is_some_and(|c| d.body_a == c || d.body_b == c)
-            {
-                continue;
-            }
+        let carried = self.exact.attached();
+        if let Some(d) = self.exact.closest_excluding(q, best.0.min(0.1), carried)? {
             if d.distance < best.0 {
                 *best = (d.distance, (d.body_a, d.body_b));
             }
-            break;
         }
         Ok(())
     }
@@ -410,6 +411,22 @@ impl Geometry<'_> {
     }
 }
 
+/// A LIN from a configuration to a target, bit for bit.
+type LineKey = ([u64; 6], [u64; 6], u32, u32);
+
+fn line_key(q: &Joints, target: &Target) -> Option<LineKey> {
+    let Target::Pos { frame, s, t } = target else {
+        return None;
+    };
+    let f = [frame.xyz, frame.abc].concat();
+    Some((
+        q.map(f64::to_bits),
+        std::array::from_fn(|i| f[i].to_bits()),
+        *s,
+        *t,
+    ))
+}
+
 /// The value of a polyline at parameter `u` ∈ \[0, 1\] (uniform over its segments).
 fn at(poly: &[Joints], u: f64) -> Joints {
     let n = poly.len() - 1;
@@ -441,20 +458,8 @@ fn spread(poly: &[Joints], u0: f64, u1: f64, uc: f64) -> Joints {
     out
 }
 
-/// The largest clearance of any pair of `world`.
-fn max_clearance(world: &motion::world::CollisionWorld) -> f64 {
-    let names = world.body_names();
-    let mut c: f64 = 0.0;
-    for (i, a) in names.iter().enumerate() {
-        for b in &names[i + 1..] {
-            c = c.max(world.clearance(a, b));
-        }
-    }
-    c
-}
-
 /// Whether every state `a + b − p` (`a` on `inc`, `b` on `out`) is free in `world` with its
-/// clearances, and the least margin seen.
+/// clearances.
 fn region_free(
     world: &motion::world::CollisionWorld,
     inc: &[Joints],
@@ -463,7 +468,6 @@ fn region_free(
     resolution: f64,
 ) -> Result<bool, CheckError> {
     let reach = world.joint_reach();
-    let max_clearance = max_clearance(world);
     let mut stack = vec![(0.0, 1.0, 0.0, 1.0)];
     let mut parts = 0;
     while let Some((u0, u1, v0, v1)) = stack.pop() {
@@ -478,20 +482,12 @@ fn region_free(
         let ba: f64 = (0..6).map(|j| sa[j] * reach[j]).sum();
         let bb: f64 = (0..6).map(|j| sb[j] * reach[j]).sum();
         let bound = ba + bb;
-        // a static pair moves apart by at most the bound, a self pair by twice it; a part
-        // that large is cut without asking (its pairs are rarely that far apart). Proven so,
-        // its centre is free too (every pair more than a resolution beyond its clearance):
-        // the collision test is only needed where the distances do not prove the part.
-        if bound > resolution
-            && bound <= QUERY_BOUND
-            && world
-                .closest_pairs(&q, 2.0 * bound + max_clearance)?
-                .iter()
-                .all(|d| {
-                    let k = if d.frame_b.is_some() { 2.0 } else { 1.0 };
-                    d.distance - d.clearance > k * bound
-                })
-        {
+        // every state of the part is within `sa + sb` of its centre, axis by axis: proven
+        // free when at the centre each pair is further apart than its clearance plus how far
+        // its bodies can approach within that box (`box_free`); proven so, the centre is free
+        // too, and the collision test is only needed where the box is not proven
+        let box_spread: Joints = std::array::from_fn(|j| sa[j] + sb[j]);
+        if bound > resolution && world.box_free(&q, &box_spread)? {
             continue;
         }
         if world.in_collision(&q).is_some() {
@@ -559,6 +555,68 @@ fn blend_parts(inc: &Path, out: &Path, approx: Approx) -> (Vec<Joints>, Vec<Join
     (cut(&inc.joints, 1.0 - fi, 1.0), cut(&out.joints, 0.0, fo))
 }
 
+/// The LINs walked so far, by start and target.
+type Walked = std::collections::HashMap<Option<LineKey>, (Path, f64)>;
+
+/// The model's motion from `q` to the target of a step (`lin`, `on_line`, target) of `module`
+/// going to its point `point`, and the largest distance of its TCP from the vertical for a
+/// line (0 for a PTP transfer).
+fn model_motion(
+    g: &Geometry,
+    reach: &Joints,
+    walked: &mut Walked,
+    q: &Joints,
+    (lin, on_line, target): (bool, bool, &Target),
+    module: &str,
+    point: usize,
+) -> Result<(Path, f64), CheckError> {
+    let kin = |reason: String| CheckError::Kinematics {
+        module: module.to_string(),
+        point,
+        reason,
+    };
+    if lin {
+        // the same line from the same configuration walks the same way (a Hanoi program goes
+        // down to and up from each level of each bar many times)
+        let key = line_key(q, target);
+        if let Some(w) = walked.get(&key) {
+            return Ok(w.clone());
+        }
+        let w = g.lin(q, target).map_err(|reason| CheckError::Line {
+            module: module.to_string(),
+            point,
+            reason,
+        })?;
+        walked.insert(key, w.clone());
+        return Ok(w);
+    }
+    let Target::Axis(t) = target else {
+        return Err(kin("a PTP to an E6POS point".into()));
+    };
+    let q1 = g.robot.kuka_axes.from_kuka_deg(t);
+    let (a, b) = (
+        g.tcp_of(q).translation.vector,
+        g.tcp_of(&q1).translation.vector,
+    );
+    let mut dev = 0.0;
+    if on_line {
+        // one segment of a vertical line: joint-linear, proven near the vertical through its
+        // end
+        if (a.x - b.x).hypot(a.y - b.y) > 1e-4 {
+            return Err(kin("a line's PTP segment that is not vertical".into()));
+        }
+        let tcp_of = |q: &Joints| g.tcp_of(q).translation.vector;
+        dev = segments::deviation(&tcp_of, reach, q, &q1, [b.x, b.y]);
+    }
+    let path = Path {
+        joints: vec![*q, q1],
+        lin: on_line,
+        kind: if on_line { "PTP (line segment)" } else { "PTP" },
+        tcp: vec![a, b],
+    };
+    Ok((path, dev))
+}
+
 /// What [`check`] checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Scope<'a> {
@@ -603,6 +661,7 @@ pub fn check(
         failed: Vec::new(),
         max_line_deviation: 0.0,
     };
+    let mut walked = Walked::default();
     for (m, (module, steps)) in program.modules.iter().enumerate() {
         let mut point = 0;
         let mut prev: Option<(Path, Approx, usize)> = None;
@@ -616,51 +675,16 @@ pub fn check(
                     ..
                 } => {
                     point += 1;
-                    let kin = |reason: String| CheckError::Kinematics {
-                        module: module.clone(),
+                    let (path, dev) = model_motion(
+                        &g,
+                        &reach,
+                        &mut walked,
+                        &q,
+                        (*lin, *on_line, target),
+                        module,
                         point,
-                        reason,
-                    };
-                    let path = if *lin {
-                        let (path, dev) = g.lin(&q, target).map_err(|reason| CheckError::Line {
-                            module: module.clone(),
-                            point,
-                            reason,
-                        })?;
-                        report.max_line_deviation = report.max_line_deviation.max(dev);
-                        path
-                    } else {
-                        let Target::Axis(t) = target else {
-                            return Err(kin("a PTP to an E6POS point".into()));
-                        };
-                        let q1 = robot.kuka_axes.from_kuka_deg(t);
-                        let (a, b) = (
-                            g.tcp_of(&q).translation.vector,
-                            g.tcp_of(&q1).translation.vector,
-                        );
-                        if *on_line {
-                            // one segment of a vertical line: joint-linear, proven near the
-                            // vertical through its end
-                            if (a.x - b.x).hypot(a.y - b.y) > 1e-4 {
-                                return Err(
-                                    kin("a line's PTP segment that is not vertical".into()),
-                                );
-                            }
-                            let tcp_of = |q: &Joints| g.tcp_of(q).translation.vector;
-                            let dev = segments::deviation(&tcp_of, &reach, &q, &q1, [b.x, b.y]);
-                            report.max_line_deviation = report.max_line_deviation.max(dev);
-                        }
-                        Path {
-                            joints: vec![q, q1],
-                            lin: *on_line,
-                            kind: if *on_line {
-                                "PTP (line segment)"
-                            } else {
-                                "PTP"
-                            },
-                            tcp: vec![a, b],
-                        }
-                    };
+                    )?;
+                    report.max_line_deviation = report.max_line_deviation.max(dev);
                     if !corners_only {
                         w.check_path(&path, module, point, resolution, &mut least)?;
                     }

@@ -332,6 +332,20 @@ fn with_level(wanted: Approx, level: usize) -> Approx {
     }
 }
 
+/// Checks, before any planning, that a KRL program can be written for `cell`: its KRL settings
+/// and names, and a robot whose geometry defines KUKA's Status and Turn (a robot that does not
+/// load is left to the planner to report).
+///
+/// # Errors
+/// [`KrlError::Settings`], [`KrlError::Robot`] naming the robot and what its geometry lacks.
+pub fn precheck(cell: &crate::cell::Cell) -> Result<(), KrlError> {
+    cell.krl.validate(cell)?;
+    if let Ok(robot) = crate::pipeline::robot_for(cell) {
+        robots::KukaStatus::of(&robot)?;
+    }
+    Ok(())
+}
+
 /// The KRL program of `plan`: built from the plan's steps, written, read back and checked;
 /// the corners the check does not prove are reduced until it does.
 ///
@@ -444,7 +458,7 @@ fn checked(
     let mut reduced = 0;
     let mut first: Option<check::CheckReport> = None;
     let mut recheck: Vec<(usize, usize)> = Vec::new();
-    let approximated = loop {
+    let (approximated, checked_program) = loop {
         program.modules = modules
             .iter()
             .enumerate()
@@ -465,7 +479,7 @@ fn checked(
         let approximated = report.approximated;
         first.get_or_insert(report);
         if failed.is_empty() {
-            break approximated;
+            break (approximated, read);
         }
         recheck.clear();
         for (m, k, exact) in failed {
@@ -500,7 +514,8 @@ fn checked(
     };
     let header = header_lines(plan, &summary);
     let files = writer::render(&program, &header);
-    if reader::read(&files, &name)? != reader::read(&writer::render(&program, &[]), &name)? {
+    // what the files say is what was checked (the header is comments only)
+    if reader::read(&files, &name)? != checked_program {
         return Err(steps_error("the header changed the program"));
     }
     Ok(KrlProgram { files, summary })

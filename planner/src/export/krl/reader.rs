@@ -31,15 +31,15 @@ fn aggregate(text: &str) -> Option<Vec<(String, String)>> {
 
 fn numbers(text: &str, keys: &[&str]) -> Option<Vec<f64>> {
     let fields = aggregate(text)?;
-    let map: HashMap<_, _> = fields
-        .iter()
-        .map(|(k, v)| (k.as_str(), v.as_str()))
-        .collect();
-    if map.len() != fields.len() {
+    // no field twice (an aggregate has at most 14: a scan is cheaper than a map)
+    if (1..fields.len()).any(|i| fields[..i].iter().any(|f| f.0 == fields[i].0)) {
         return None;
     }
     keys.iter()
-        .map(|k| map.get(k)?.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .map(|k| {
+            let (_, v) = fields.iter().find(|f| f.0 == *k)?;
+            v.parse::<f64>().ok().filter(|v| v.is_finite())
+        })
         .collect()
 }
 
@@ -207,60 +207,78 @@ fn read_module(
             *slot = Some(v);
             continue;
         }
-        let mut words = l.split(' ');
-        let (kind, point, approx) = (words.next(), words.next(), words.next());
-        if words.next().is_some() {
-            return Err(bad());
-        }
-        let lin = match kind {
-            Some("LIN") => true,
-            Some("PTP") => false,
-            _ => return Err(bad()),
-        };
-        let target = *point
-            .and_then(|p| points.get(p))
-            .ok_or_else(|| err(at, format!("no point {point:?} in the data list")))?;
-        let unset = |what: &str| err(at, format!("{what} is not set before this motion"));
-        let approx = match (lin, approx) {
-            (_, None) => Approx::Exact,
-            (false, Some("C_PTP")) => Approx::Ptp(st.cptp.ok_or_else(|| unset("$APO.CPTP"))?),
-            (true, Some("C_DIS")) => Approx::Dis(st.cdis.ok_or_else(|| unset("$APO.CDIS"))?),
-            _ => return Err(bad()),
-        };
-        let on_line = point.is_some_and(|p| p.starts_with("XL"));
-        if on_line && (lin || approx != Approx::Exact) {
-            return Err(err(
-                at,
-                "a line's segment (XLn) is an exact-stop PTP".into(),
-            ));
-        }
-        if lin != matches!(target, Target::Pos { .. }) {
-            return Err(err(
-                at,
-                "LIN needs an E6POS point, PTP an E6AXIS point".into(),
-            ));
-        }
-        let mut vel_axis = [0.0; 6];
-        if !lin {
-            for (k, v) in vel_axis.iter_mut().enumerate() {
-                *v = st.vel_axis[k].ok_or_else(|| unset("$VEL_AXIS"))?;
-            }
-        }
-        let vel_cp = if lin {
-            st.vel_cp.ok_or_else(|| unset("$VEL.CP"))?
-        } else {
-            0.0
-        };
-        steps.push(Step::Move {
-            lin,
-            on_line,
-            target,
-            approx,
-            vel_axis,
-            vel_cp,
-        });
+        steps.push(read_motion(file, at, l, &st, points)?);
     }
     Ok(steps)
+}
+
+/// A motion line (`PTP XPn`, `LIN XPn C_DIS`, …) at line `at` of `file`, with the system
+/// variables set before it.
+fn read_motion(
+    file: &str,
+    at: usize,
+    l: &str,
+    st: &State,
+    points: &HashMap<String, Target>,
+) -> Result<Step, ReadError> {
+    let err = |line: usize, message: String| ReadError {
+        file: file.into(),
+        line,
+        message,
+    };
+    let bad = || err(at, format!("unexpected: {l:?}"));
+    let mut words = l.split(' ');
+    let (kind, point, approx) = (words.next(), words.next(), words.next());
+    if words.next().is_some() {
+        return Err(bad());
+    }
+    let lin = match kind {
+        Some("LIN") => true,
+        Some("PTP") => false,
+        _ => return Err(bad()),
+    };
+    let target = *point
+        .and_then(|p| points.get(p))
+        .ok_or_else(|| err(at, format!("no point {point:?} in the data list")))?;
+    let unset = |what: &str| err(at, format!("{what} is not set before this motion"));
+    let approx = match (lin, approx) {
+        (_, None) => Approx::Exact,
+        (false, Some("C_PTP")) => Approx::Ptp(st.cptp.ok_or_else(|| unset("$APO.CPTP"))?),
+        (true, Some("C_DIS")) => Approx::Dis(st.cdis.ok_or_else(|| unset("$APO.CDIS"))?),
+        _ => return Err(bad()),
+    };
+    let on_line = point.is_some_and(|p| p.starts_with("XL"));
+    if on_line && (lin || approx != Approx::Exact) {
+        return Err(err(
+            at,
+            "a line's segment (XLn) is an exact-stop PTP".into(),
+        ));
+    }
+    if lin != matches!(target, Target::Pos { .. }) {
+        return Err(err(
+            at,
+            "LIN needs an E6POS point, PTP an E6AXIS point".into(),
+        ));
+    }
+    let mut vel_axis = [0.0; 6];
+    if !lin {
+        for (k, v) in vel_axis.iter_mut().enumerate() {
+            *v = st.vel_axis[k].ok_or_else(|| unset("$VEL_AXIS"))?;
+        }
+    }
+    let vel_cp = if lin {
+        st.vel_cp.ok_or_else(|| unset("$VEL.CP"))?
+    } else {
+        0.0
+    };
+    Ok(Step::Move {
+        lin,
+        on_line,
+        target,
+        approx,
+        vel_axis,
+        vel_cp,
+    })
 }
 
 /// The wait after a gripper output and how many lines it takes.

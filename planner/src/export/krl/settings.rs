@@ -91,7 +91,8 @@ pub struct Payload {
 pub enum KrlSettingsError {
     /// A name that is not a KRL name.
     #[error(
-        "{field} = {value:?}: expected a KRL name (a letter, then letters, digits or _, at most {MAX_NAME} characters, not a KRL keyword)"
+        "{field} = {:?}: expected a KRL name (a letter, then letters, digits or _, at most {MAX_NAME} characters, not a KRL keyword)",
+        crate::failure::cut(value, 80)
     )]
     Name {
         /// The field.
@@ -101,7 +102,8 @@ pub enum KrlSettingsError {
     },
     /// A name written into a KRL comment that a comment cannot hold.
     #[error(
-        "{field} = {value:?}: expected one line of printable ASCII, at most {MAX_COMMENT_NAME} characters (it is written into a KRL comment)"
+        "{field} = {:?}: expected one line of printable ASCII, at most {MAX_COMMENT_NAME} characters (it is written into a KRL comment)",
+        crate::failure::cut(value, 80)
     )]
     Comment {
         /// The field.

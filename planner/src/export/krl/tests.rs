@@ -280,6 +280,12 @@ fn names_that_would_reach_the_program_are_refused_with_their_field() {
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("krl.name"), "{bad}: {e}");
     }
+    // a very long name or comment is echoed cut, not whole
+    let mut c = Cell::default();
+    c.krl.name = "A".repeat(1_000_000);
+    let e = c.validate().unwrap_err().to_string();
+    assert!(e.starts_with("krl.name") && e.len() < 400, "{}", e.len());
+    assert!(e.contains("999920 more characters"), "{e}");
     let mut c = Cell::default();
     c.krl.name = "A".repeat(24);
     c.validate().unwrap();

@@ -1,0 +1,76 @@
+//! Proofs over a box of configurations: every `q'` with `|q'_j − q_j| ≤ spread_j` for each
+//! joint is free when, at `q`, each tested pair is further apart than its clearance plus the
+//! bound on how far its two bodies can approach within the box. A point of a body beyond
+//! joint `j` is at most its reach from that joint's axis, so moving the joints by at most
+//! `spread` moves it by at most `Σ_j spread_j · reach_j`; for a robot–robot pair only the
+//! joints between the two bodies count (the pair rates of the motion check).
+
+use nalgebra::Isometry3;
+
+use super::{finite_joints, CollisionWorld, Joints, WorldError};
+
+impl CollisionWorld {
+    /// Whether every configuration within `spread` of `q` (each joint `j` within `spread[j]`
+    /// \[rad\]) is proven free with the world's clearances, by the bound of the module docs.
+    /// `false` means "not proven" (the box may still be free); with a zero spread it is the
+    /// same as [`is_free`](Self::is_free).
+    ///
+    /// # Errors
+    /// Non-finite joints, or a spread that is not finite and ≥ 0.
+    pub fn box_free(&self, q: &Joints, spread: &Joints) -> Result<bool, WorldError> {
+        finite_joints(q)?;
+        finite_joints(spread)?;
+        if let Some(&s) = spread.iter().find(|s| **s < 0.0) {
+            return Err(WorldError::InvalidOption {
+                option: "spread",
+                value: s,
+                expected: "finite and ≥ 0 [rad]",
+            });
+        }
+        let mut frames: Vec<Isometry3<f64>> = Vec::with_capacity(16);
+        self.model.frames(q, &mut frames);
+        let contact = self.first_contact_with(
+            &frames,
+            |p| self.pair_rate(p, false, spread),
+            |p| self.pair_rate(p, true, spread),
+        );
+        Ok(contact.is_none())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{Obstacle, WorldOptions};
+    use nalgebra::Vector3;
+
+    #[test]
+    fn a_proven_box_is_free_at_its_corners_and_one_that_reaches_a_wall_is_not_proven() {
+        let robot = robots::Robot::agilus();
+        let q = [0.0, -1.6, 1.6, 0.0, 0.2, 0.0];
+        let tcp = robot.tcp_pose(&q).translation.vector;
+        let mut w = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();
+        w.add_obstacle(Obstacle::cuboid(
+            "wall",
+            Isometry3::translation(tcp.x + 0.12, tcp.y, tcp.z),
+            Vector3::new(0.02, 0.3, 0.3),
+        ))
+        .unwrap();
+        assert!(w.is_free(&q), "{:?}", w.in_collision(&q));
+        assert!(w.box_free(&q, &[0.0; 6]).unwrap());
+        let corners = |s: &Joints| -> Vec<Joints> {
+            (0..64u32)
+                .map(|k| std::array::from_fn(|j| q[j] + if k >> j & 1 == 1 { s[j] } else { -s[j] }))
+                .collect()
+        };
+        // a small box: proven, and every corner of it free
+        let small = [0.01; 6];
+        assert!(w.box_free(&q, &small).unwrap());
+        assert!(corners(&small).iter().all(|c| w.is_free(c)));
+        // a box with a corner in the wall is not proven
+        let big = [0.3; 6];
+        assert!(corners(&big).iter().any(|c| !w.is_free(c)));
+        assert!(!w.box_free(&q, &big).unwrap());
+        assert!(w.box_free(&q, &[-0.1; 6]).is_err());
+    }
+}
