@@ -223,9 +223,10 @@ fn a_spline_leaving_the_position_limits_gets_stops() {
 }
 
 #[test]
-fn ten_thousand_waypoints_are_timed_without_jerk_and_refused_with_from_the_estimate() {
-    // issue 19: 10⁴ waypoints took 26.7 s and 3.4 GB; now linear (the reachability analysis
-    // above the convex program's size), and the jerk-limited programs refuse before any work
+fn ten_thousand_waypoints_get_a_grid_that_follows_the_path_not_the_points() {
+    // issue 19: 10⁴ waypoints took 26.7 s and 3.4 GB, and the jerk-limited programs refused
+    // them; the grid now runs over close knots (a node every 0.05 rad of path, or where the
+    // path turns), so both timings fit in a few hundred grid points and validate as sampled
     let limits = robots::Robot::agilus().limits;
     let waypoints: Vec<Joints> = (0..10_000)
         .map(|i| {
@@ -233,20 +234,30 @@ fn ten_thousand_waypoints_are_timed_without_jerk_and_refused_with_from_the_estim
             [0.5 * x.sin(), -1.2 + 0.1 * x, 1.0, 0.3 * x.cos(), 0.2, 0.0]
         })
         .collect();
-    let path = JointPath::new(waypoints);
+    let path = JointPath::new(waypoints.clone());
     let plain = OptimalOptions {
         limit_jerk: false,
         ..OptimalOptions::default()
     };
-    let r = retime_checked(&path, &limits, &plain).unwrap();
-    assert_eq!(r.stats.programs, 0, "{:?}", r.stats);
-    assert_eq!(breach(&r.validation, 0.01), None);
-    let e = retime_checked(&path, &limits, &OptimalOptions::default()).unwrap_err();
-    assert!(
-        e.to_string()
-            .contains("grid points of the jerk-limited programs"),
-        "{e}"
-    );
+    for options in [plain, OptimalOptions::default()] {
+        let r = retime_checked(&path, &limits, &options).unwrap();
+        assert!(
+            r.stats.grid_points > 20 && r.stats.grid_points < 1000,
+            "{:?}",
+            r.stats
+        );
+        assert_eq!(breach(&r.validation, 0.01), None);
+        // every waypoint passed (the spline runs through all of them)
+        if let motion::timing::optimal::Timing::Exact(t) = &r.trajectory {
+            for (k, w) in waypoints.iter().enumerate().step_by(97) {
+                let q = t.sample_at(t.waypoint_times[k]).positions;
+                let miss = (0..6).map(|j| (q[j] - w[j]).abs()).fold(0.0, f64::max);
+                assert!(miss < 1e-6, "waypoint {k} missed by {miss}");
+            }
+        } else {
+            panic!("the exact timing is expected");
+        }
+    }
 }
 
 #[test]

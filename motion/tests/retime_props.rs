@@ -1,10 +1,12 @@
 //! Property tests of the checked retiming: random paths and limit scales never give a written
 //! trajectory that the finite-difference check refuses, and raising a limit never makes a
-//! feasible retiming infeasible.
+//! feasible retiming infeasible. The cases are drawn from a fixed seed, so every run (CI's
+//! included) checks the same ones.
 
 use motion::timing::{retime_checked, JointLimits, JointPath, OptimalOptions};
 use motion::validate::{breach, validate};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 /// Base limits multiplied by the scales (1 … 1000 keeps every limit within its range).
 fn limits(scale_v: f64, scale_a: f64, scale_j: f64) -> JointLimits {
@@ -34,7 +36,13 @@ fn points() -> impl Strategy<Value = Vec<[f64; 6]>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    // A fixed seed and case count (whatever PROPTEST_RNG_SEED / PROPTEST_CASES say): the same
+    // cases in CI on every run, a dozen retimings each, a few seconds in all.
+    #![proptest_config(ProptestConfig {
+        cases: 12,
+        rng_seed: RngSeed::Fixed(15),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn written_trajectories_pass_the_finite_difference_check(

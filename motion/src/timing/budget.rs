@@ -13,7 +13,7 @@
 //! travel at its top speed, and the rest-to-rest time of the longest single move at its
 //! acceleration), and checked again from the actual duration before sampling.
 
-use super::grid::intervals_for;
+use super::grid::parameters;
 use super::{JointLimits, JointPath, TimingError};
 
 /// Joint speed range `[rad/s]`.
@@ -167,14 +167,35 @@ pub fn check_grid(
     budget: &Budget,
     with_jerk: bool,
 ) -> Result<usize, TimingError> {
-    let mut points = 1usize;
-    for w in path.waypoints.windows(2) {
-        let h = (0..6)
-            .map(|j| (w[1][j] - w[0][j]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        points = points.saturating_add(intervals_for(h, step, min_per_knot));
-    }
+    let lengths: Vec<f64> = path
+        .waypoints
+        .windows(2)
+        .map(|w| {
+            (0..6)
+                .map(|j| (w[1][j] - w[0][j]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect();
+    // the turn of the path at each interval: the angle between the chords beside it
+    let chord = |k: usize| -> [f64; 6] {
+        let (p, q) = (&path.waypoints[k], &path.waypoints[k + 1]);
+        std::array::from_fn(|j| (q[j] - p[j]) / lengths[k].max(1e-300))
+    };
+    let angle = |k: usize| -> f64 {
+        let (u, v) = (chord(k), chord(k + 1));
+        let cos: f64 = (0..6).map(|j| u[j] * v[j]).sum();
+        cos.clamp(-1.0, 1.0).acos()
+    };
+    let last = lengths.len().saturating_sub(1);
+    let turns: Vec<f64> = (0..lengths.len())
+        .map(|k| {
+            let before = if k > 0 { angle(k - 1) } else { 0.0 };
+            let after = if k < last { angle(k) } else { 0.0 };
+            before.max(after)
+        })
+        .collect();
+    let points = parameters(&lengths, &turns, step, min_per_knot).0.len();
     let (most, what) = if with_jerk {
         (
             budget.jerk_grid_points,

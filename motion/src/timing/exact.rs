@@ -9,7 +9,6 @@ use super::grid::Grid;
 use super::spline::JointSpline;
 use super::timeline::Timeline;
 use super::{JointLimits, SCurve};
-use crate::sample::{Sample, Timed};
 use crate::Joints;
 
 /// Most grid points of a section timed by the convex program without a jerk limit; larger
@@ -310,7 +309,13 @@ impl ExactSection {
             }
         };
         let passages = match &timing {
-            ParameterTiming::Optimal(t) => which.iter().map(|&w| t.t[grid.knots[w]]).collect(),
+            ParameterTiming::Optimal(t) => which
+                .iter()
+                .map(|&w| match grid.knots[w] {
+                    Some(node) => t.t[node],
+                    None => timing.time_at(spline.knots[w]),
+                })
+                .collect(),
             ParameterTiming::SCurve(c) => which
                 .iter()
                 .map(|&w| {
@@ -423,26 +428,4 @@ impl ExactTrajectory {
     }
 }
 
-impl Timed for ExactTrajectory {
-    fn duration(&self) -> f64 {
-        match (self.starts.last(), self.sections.last()) {
-            (Some(s), Some(sec)) => s + sec.duration(),
-            _ => 0.0,
-        }
-    }
-
-    fn sample_at(&self, t: f64) -> Sample {
-        let k = self.locate(t);
-        let st = match self.sections.get(k) {
-            Some(sec) => sec.state(t - self.starts[k]),
-            None => [[0.0; 6]; 4],
-        };
-        Sample {
-            time: t,
-            positions: st[0],
-            velocities: st[1],
-            accelerations: st[2],
-            jerks: st[3],
-        }
-    }
-}
+super::sections::timed_by_sections!(ExactTrajectory);

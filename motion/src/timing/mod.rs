@@ -56,6 +56,7 @@ mod limits;
 pub mod optimal;
 pub mod path;
 mod scurve;
+mod sections;
 pub mod spline;
 pub mod timeline;
 pub mod topp;

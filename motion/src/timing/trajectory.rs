@@ -9,7 +9,6 @@ use super::path::{BlendedPath, Piece};
 use super::spline::JointSpline;
 use super::topp::Profile;
 use super::SCurve;
-use crate::sample::{Sample, Timed};
 use crate::Joints;
 
 /// Gauss–Legendre nodes and weights on [0, 1] (3 points, exact to degree 5).
@@ -551,26 +550,4 @@ impl Trajectory {
     }
 }
 
-impl Timed for Trajectory {
-    fn duration(&self) -> f64 {
-        match (self.starts.last(), self.sections.last()) {
-            (Some(s), Some(sec)) => s + sec.duration(),
-            _ => 0.0,
-        }
-    }
-
-    fn sample_at(&self, t: f64) -> Sample {
-        let k = self.locate(t);
-        let st = match self.sections.get(k) {
-            Some(sec) => sec.state(t - self.starts[k]),
-            None => [[0.0; 6]; 4],
-        };
-        Sample {
-            time: t,
-            positions: st[0],
-            velocities: st[1],
-            accelerations: st[2],
-            jerks: st[3],
-        }
-    }
-}
+super::sections::timed_by_sections!(Trajectory);
