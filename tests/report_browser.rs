@@ -367,17 +367,22 @@ fn check_page(name: &str, html: &Path, discs: usize, timings: bool) -> (f64, f64
             width > 0.8 * (p["rect"]["width"].as_f64().unwrap() - 60.0),
             "{name}: {p}"
         );
-        let (blue, _) = shot.count(line, line_blue);
+        // the line's box, grown by its stroke and anti-aliasing
+        let f = |k: &str| line[k].as_f64().unwrap();
+        let grown = serde_json::json!({"left": f("left") - 3.0, "top": f("top") - 3.0,
+            "width": f("width") + 6.0, "height": f("height") + 6.0});
+        let (blue, _) = shot.count(&grown, line_blue);
         assert!(
             blue as f64 >= 0.8 * width,
             "{name}: {} {} plot: {blue} line pixels over {width:.0} px",
             p["quantity"],
             p["joint"]
         );
-        let (outside, _) = shot.count(&p["rect"], line_blue);
+        // and no line blue elsewhere in the plot
+        let (all, _) = shot.count(&p["rect"], line_blue);
         assert!(
-            outside <= blue + 40,
-            "{name}: {p}: {outside} blue beyond {blue}"
+            all <= blue + blue / 10 + 20,
+            "{name}: {p}: {all} blue, {blue} at the line"
         );
     }
     // Not blank: much of the page is neither the background nor white.

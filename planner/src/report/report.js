@@ -230,9 +230,9 @@
     ctx.restore();
     // The TCP's path: the whole of it faint, the part done so far strong.
     var trace = D.tcp || [];
-    [[trace.length, 'rgba(33,96,196,0.25)'], [frame + 1, 'rgba(33,96,196,0.95)']].forEach(function (pass) {
+    [[trace.length, 'rgba(33,96,196,0.55)', 1.5], [frame + 1, 'rgba(33,96,196,0.95)', 2.5]].forEach(function (pass) {
       ctx.strokeStyle = pass[1];
-      ctx.lineWidth = 2;
+      ctx.lineWidth = pass[2];
       ctx.beginPath();
       var started = false;
       for (var i = 0; i < Math.min(pass[0], trace.length); i++) {
