@@ -83,7 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     planner::export::file::check_outputs(&[&args.output], &inputs)?;
     let file = read_trajectory(&args.trajectory)?;
     let timings = args.timings.as_deref().map(read_timings).transpose()?;
-    let duration = file.points.last().map_or(0.0, |p| p.time_from_start);
+    let duration = file.points.samples.last().map_or(0.0, |p| p.time);
     let options = match args.frame_period {
         Some(frame_period) => ReportOptions {
             frame_period,

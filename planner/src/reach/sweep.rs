@@ -12,7 +12,7 @@ use robots::Robot;
 use serde::Serialize;
 
 use super::map::{viridis, xml_text, MapFrame, INVALID, NO_FIGURE, UNWORKABLE};
-use super::{check_layout, ReachError, ReachOptions};
+use super::{check_layout, ReachError, ReachFailure, ReachOptions};
 use crate::cell::Cell;
 
 /// The most layouts one sweep may check.
@@ -126,8 +126,9 @@ pub struct SweepSpec {
     pub x: GridAxis,
     /// The y axis \[m\].
     pub y: GridAxis,
-    /// The bar to move (1 … 3); `None` moves the whole row and the table with it, keeping the
-    /// row's centre (mean of the bars' positions) at the grid point.
+    /// The bar to move (1 … 3) — on a stacking cell the place (1-based, in the order of its
+    /// `[[places]]`); `None` moves the whole row (a stacking cell: every place) and the table
+    /// with it, keeping the centre (mean of the bars' or places' positions) at the grid point.
     pub bar: Option<u8>,
 }
 
@@ -154,29 +155,104 @@ impl SweepSpec {
         Ok(())
     }
 
+    /// [`SweepSpec::validate`] for `cell`: on a stacking cell the place moved is one of its
+    /// places (1 … the number of places).
+    ///
+    /// # Errors
+    /// As [`SweepSpec::validate`]; [`ReachError::PlaceOutOfRange`].
+    pub fn validate_for(&self, cell: &Cell) -> Result<(), ReachError> {
+        if !cell.is_stacking() {
+            return self.validate();
+        }
+        let places = cell.place_count();
+        match self.bar {
+            Some(p) if !(1..=places).contains(&usize::from(p)) => {
+                Err(ReachError::PlaceOutOfRange { place: p, places })
+            }
+            _ => Self { bar: None, ..*self }.validate(),
+        }
+    }
+
     /// The layout at grid point (x, y).
     pub fn layout(&self, cell: &Cell, x: f64, y: f64) -> Cell {
         let mut c = cell.clone();
+        let mut positions: Vec<&mut [f64; 3]> = if cell.is_stacking() {
+            c.places.iter_mut().map(|p| &mut p.position).collect()
+        } else {
+            c.bars.iter_mut().map(|b| &mut b.position).collect()
+        };
         match self.bar {
             Some(b) => {
-                let bar = &mut c.bars[usize::from(b) - 1];
-                bar.position[0] = x;
-                bar.position[1] = y;
+                let p = &mut positions[usize::from(b) - 1];
+                p[0] = x;
+                p[1] = y;
             }
             None => {
-                let n = c.bars.len().max(1) as f64;
-                let cx = c.bars.iter().map(|b| b.position[0]).sum::<f64>() / n;
-                let cy = c.bars.iter().map(|b| b.position[1]).sum::<f64>() / n;
+                let n = positions.len().max(1) as f64;
+                let cx = positions.iter().map(|p| p[0]).sum::<f64>() / n;
+                let cy = positions.iter().map(|p| p[1]).sum::<f64>() / n;
                 let (dx, dy) = (x - cx, y - cy);
-                for b in &mut c.bars {
-                    b.position[0] += dx;
-                    b.position[1] += dy;
+                for p in &mut positions {
+                    p[0] += dx;
+                    p[1] += dy;
                 }
                 c.table.center[0] += dx;
                 c.table.center[1] += dy;
             }
         }
         c
+    }
+}
+
+/// Why a layout of the sweep is not workable: the kind, which the maps colour, and the text
+/// of the first failure (what the CSV, the JSON and the maps' hover texts show).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SweepReason {
+    /// The layout itself is invalid ([`ReachFailure::InvalidLayout`]): bars off the table or
+    /// overlapping, a task that cannot be solved.
+    InvalidLayout(String),
+    /// A valid layout where the robot cannot do the task (any other [`ReachFailure`]).
+    Unworkable(String),
+}
+
+impl SweepReason {
+    /// The reason of `failure`.
+    pub fn of(failure: &ReachFailure) -> Self {
+        match failure {
+            ReachFailure::InvalidLayout { .. } => Self::InvalidLayout(failure.to_string()),
+            _ => Self::Unworkable(failure.to_string()),
+        }
+    }
+
+    /// The reason of a part file's `reason` field: the text [`ReachFailure`]'s display gave
+    /// it, whose kind its words say (`invalid layout: …`).
+    pub(super) fn from_text(text: String) -> Self {
+        match text.starts_with(INVALID_LAYOUT) {
+            true => Self::InvalidLayout(text),
+            false => Self::Unworkable(text),
+        }
+    }
+
+    /// The text.
+    pub fn text(&self) -> &str {
+        match self {
+            Self::InvalidLayout(t) | Self::Unworkable(t) => t,
+        }
+    }
+}
+
+/// How [`ReachFailure::InvalidLayout`]'s text begins.
+const INVALID_LAYOUT: &str = "invalid layout:";
+
+impl std::fmt::Display for SweepReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(self.text())
+    }
+}
+
+impl Serialize for SweepReason {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.text())
     }
 }
 
@@ -191,8 +267,8 @@ pub struct SweepPoint {
     pub workable: bool,
     /// Least margin to a joint limit over the layout's poses \[rad\].
     pub worst_limit_margin: Option<f64>,
-    /// The first failure, as text.
-    pub reason: Option<String>,
+    /// The first failure (written as its text).
+    pub reason: Option<SweepReason>,
     /// The predicted cycle time of a workable layout \[s\] (with
     /// [`ReachOptions::cycle_time`]).
     pub cycle_time: Option<f64>,
@@ -236,7 +312,7 @@ pub fn sweep(
     options: &ReachOptions,
     progress: &(dyn Fn() + Sync),
 ) -> Result<SweepResult, ReachError> {
-    spec.validate()?;
+    spec.validate_for(cell)?;
     let start = Instant::now();
     let (nx, ny) = (spec.x.count(), spec.y.count());
     let points: Vec<SweepPoint> = (0..nx * ny)
@@ -271,6 +347,19 @@ pub(super) fn check_point(
     let nx = spec.x.count();
     let (x, y) = (spec.x.value(k % nx), spec.y.value(k / nx));
     let layout = spec.layout(cell, x, y);
+    if layout.is_stacking() {
+        let r = super::places::check_place_layout(&layout, robot);
+        return SweepPoint {
+            x,
+            y,
+            workable: r.workable,
+            worst_limit_margin: r.worst_limit_margin,
+            reason: r.reason,
+            cycle_time: None,
+            moves: None,
+            cycle_time_error: None,
+        };
+    }
     let r = check_layout(&layout, robot, options);
     let cycle = r.cycle_time.as_ref();
     SweepPoint {
@@ -281,7 +370,7 @@ pub(super) fn check_point(
         cycle_time: cycle.and_then(|c| c.seconds()),
         moves: cycle.and_then(|c| c.predicted.as_ref()).map(|p| p.moves),
         cycle_time_error: cycle.and_then(|c| c.error.clone()),
-        reason: r.reason_text,
+        reason: r.reason.as_ref().map(SweepReason::of),
     }
 }
 
@@ -315,7 +404,7 @@ impl SweepResult {
                 String::new()
             };
             let reason = match (&p.reason, &p.cycle_time_error) {
-                (Some(r), _) => r.clone(),
+                (Some(r), _) => r.text().to_owned(),
                 (None, Some(e)) => format!("cycle time not predicted: {e}"),
                 (None, None) => String::new(),
             };
@@ -355,17 +444,17 @@ impl SweepResult {
 
     /// What the sweep moved, in words.
     fn what(&self) -> String {
-        match self.spec.bar {
-            Some(b) => format!("bar {b}"),
-            None => "the row of bars".to_owned(),
+        match (self.spec.bar, self.cell.is_stacking()) {
+            (Some(p), true) => format!("place {}", self.cell.place_name(p.into())),
+            (None, true) => "the layout of places".to_owned(),
+            (Some(b), false) => format!("bar {b}"),
+            (None, false) => "the row of bars".to_owned(),
         }
     }
 
     /// Whether point `p` failed as an invalid layout (rather than an unreachable one).
     fn invalid(p: &SweepPoint) -> bool {
-        p.reason
-            .as_deref()
-            .is_some_and(|r| r.starts_with("invalid layout"))
+        matches!(p.reason, Some(SweepReason::InvalidLayout(_)))
     }
 
     /// The squares, axes, cell outline, scale and legend of a map; `fill` gives each point's
@@ -444,9 +533,19 @@ impl SweepResult {
                         format!("workable, least joint-limit margin {:.1}°", m.to_degrees()),
                     )
                 } else if Self::invalid(p) {
-                    (INVALID.to_owned(), p.reason.clone().unwrap_or_default())
+                    (
+                        INVALID.to_owned(),
+                        p.reason
+                            .as_ref()
+                            .map_or_else(String::new, |r| r.text().to_owned()),
+                    )
                 } else {
-                    (UNWORKABLE.to_owned(), p.reason.clone().unwrap_or_default())
+                    (
+                        UNWORKABLE.to_owned(),
+                        p.reason
+                            .as_ref()
+                            .map_or_else(String::new, |r| r.text().to_owned()),
+                    )
                 }
             },
             ("limit margin", labels),
@@ -492,7 +591,9 @@ fn cycle_time_square(p: &SweepPoint, scale: &dyn Fn(f64) -> f64) -> (String, Str
                 UNWORKABLE
             }
             .to_owned(),
-            p.reason.clone().unwrap_or_default(),
+            p.reason
+                .as_ref()
+                .map_or_else(String::new, |r| r.text().to_owned()),
         ),
     }
 }
@@ -658,7 +759,7 @@ mod tests {
             worst_limit_margin: t.map(|_| 0.5),
             reason: t
                 .is_none()
-                .then(|| "bar 1, approach: unreachable".to_owned()),
+                .then(|| SweepReason::Unworkable("bar 1, approach: unreachable".to_owned())),
             cycle_time: t,
             moves: t.map(|_| 7),
             cycle_time_error: None,
