@@ -146,7 +146,7 @@ fn serial_path(
             });
         }
     }
-    crate::urdf_checks::no_cycles(&robot)?;
+    crate::urdf_checks::no_cycles(robot)?;
     // Walk up from the tip to the base.
     let mut path = Vec::new();
     let mut link = tip_link;

@@ -789,7 +789,7 @@ mod tests {
         assert!((p - 664.0 / 7999.0).abs() < 1e-12, "{p}");
         let robot = Robot::agilus();
         let samples: Vec<_> = (0..=4000)
-            .map(|i| ReportSample {
+            .map(|i| Sample {
                 time: 0.1 * i as f64,
                 positions: [0.0, -1.5, 1.5, 0.0, 1.0, 0.0],
                 velocities: [0.0; 6],
