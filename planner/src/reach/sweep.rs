@@ -354,7 +354,7 @@ pub(super) fn check_point(
             y,
             workable: r.workable,
             worst_limit_margin: r.worst_limit_margin,
-            reason: r.reason.map(SweepReason::from_text),
+            reason: r.reason,
             cycle_time: None,
             moves: None,
             cycle_time_error: None,
