@@ -1,6 +1,7 @@
 //! `tamp plan` with a robot whose geometry defines no KUKA Status and Turn (A3 turned
 //! perpendicular to A2: no planar arm, no stretched A3): refused before any work with exit 2,
 //! the message naming the robot and what its geometry lacks, and no output folder written.
+//! The sidecar has no `[opw]` table (OPW cannot describe the turned arm).
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -27,17 +28,25 @@ fn a_robot_without_kuka_status_is_refused_with_exit_2_and_nothing_written() {
     );
     assert_ne!(turned, urdf, "the URDF edit took");
     std::fs::write(dir.join("turned.urdf"), turned).unwrap();
-    std::fs::write(dir.join("turned.toml"), robots::AGILUS_SIDECAR).unwrap();
+    // without its [opw] table: OPW's model is of the untouched arm (numeric IK instead)
+    let sidecar = robots::AGILUS_SIDECAR;
+    let (a, b) = (
+        sidecar.find("[opw]").unwrap(),
+        sidecar.find("[tool]").unwrap(),
+    );
+    std::fs::write(
+        dir.join("turned.toml"),
+        format!("{}{}", &sidecar[..a], &sidecar[b..]),
+    )
+    .unwrap();
     std::fs::write(
         dir.join("cell.toml"),
         "[robot]\nurdf = \"turned.urdf\"\nsidecar = \"turned.toml\"\n[discs]\ncount = 3\n",
     )
     .unwrap();
     for json in [false, true] {
-        let mut args = vec!["plan", "--cell", "cell.toml", "-q", "-o", "out"];
-        if json {
-            args.push("--json");
-        }
+        let mut args = vec!["plan", "--cell", "cell.toml", "-o", "out"];
+        args.push(if json { "--json" } else { "-q" });
         let r = tamp(&args, dir);
         let stderr = String::from_utf8_lossy(&r.stderr);
         assert_eq!(r.status.code(), Some(2), "{stderr}");
