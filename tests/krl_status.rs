@@ -57,7 +57,7 @@ fn a_robot_without_kuka_status_is_refused_with_exit_2_and_nothing_written() {
             "{stderr}"
         );
         // the robot's name, as its sidecar gives it
-        let robot = robots::Robot::from_files(&dir.join("turned.urdf"), &dir.join("turned.toml"))
+        let robot = robots::Robot::from_files(dir.join("turned.urdf"), dir.join("turned.toml"))
             .unwrap()
             .name;
         assert!(stderr.contains(&format!("robot `{robot}`")), "{stderr}");

@@ -119,7 +119,7 @@ fn line_knots(robot: &Robot, down: &[Joints], knot_every: usize, depth: f64) -> 
     let last = down.len() - 1;
     let mut out: Vec<Joints> = (0..=last)
         .rev()
-        .filter(|&k| k == last || (last - k) % knot_every.max(1) == 0)
+        .filter(|&k| k == last || (last - k).is_multiple_of(knot_every.max(1)))
         .map(|k| down[k])
         .take_while(|q| robot.tcp_pose(q).translation.vector.z <= z_top - depth + 1e-9)
         .collect();
