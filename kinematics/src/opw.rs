@@ -379,17 +379,7 @@ impl Opw {
         let (s4, c4) = sin_cos(t[3]);
         let (s5, c5) = sin_cos(t[4]);
         let (s6, c6) = sin_cos(t[5]);
-        let r0c = Matrix3::new(
-            c1 * c23,
-            -s1,
-            c1 * s23,
-            s1 * c23,
-            c1,
-            s1 * s23,
-            -s23,
-            0.0,
-            c23,
-        );
+        let r0c = arm_rotation(s1, c1, s23, c23);
         let rce = zyz(s4, c4, s5, c5, s6, c6);
         let r = r0c * rce;
         let p = c0 + r.column(2) * self.c4;
@@ -574,17 +564,7 @@ impl Opw {
         near: Option<&Joints>,
     ) -> Option<Wrist> {
         let [(s23, c23), (s2, c2)] = sin_cos2(t2 + t3, t2);
-        let r0c = Matrix3::new(
-            c1 * c23,
-            -s1,
-            c1 * s23,
-            s1 * c23,
-            c1,
-            s1 * s23,
-            -s23,
-            0.0,
-            c23,
-        );
+        let r0c = arm_rotation(s1, c1, s23, c23);
         let rce = r0c.transpose() * r;
         // Forward kinematics of the arm part: the wrist centre from θ1, θ2, θ3.
         // κ sin(θ2 + θ3 + ψ3) = c3 sin(θ2 + θ3) + a2 cos(θ2 + θ3), likewise for the cosine.
@@ -757,6 +737,22 @@ fn status_turn_with(q: &Joints, overhead: bool, phi3: f64) -> (u8, u8) {
         }
     }
     (status, turn)
+}
+
+/// The rotation of the arm up to the wrist, Rz(θ1) · Ry(θ2 + θ3), from the sines and cosines.
+#[inline(always)]
+fn arm_rotation(s1: f64, c1: f64, s23: f64, c23: f64) -> Matrix3<f64> {
+    Matrix3::new(
+        c1 * c23,
+        -s1,
+        c1 * s23,
+        s1 * c23,
+        c1,
+        s1 * s23,
+        -s23,
+        0.0,
+        c23,
+    )
 }
 
 /// Rz(θ4) · Ry(θ5) · Rz(θ6) from the sines and cosines.
