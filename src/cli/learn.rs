@@ -138,14 +138,8 @@ struct Report<'a> {
     discs: usize,
     start_bar: u8,
     goal_bar: u8,
-    gamma: f64,
-    alpha: f64,
-    seed: u64,
-    status: task::LearnStatus,
-    states: usize,
-    episodes: u64,
-    steps: u64,
-    tried_pairs: u64,
+    #[serde(flatten)]
+    figures: LearnFigures,
     learned_moves: Option<Vec<[u8; 2]>>,
     learned_rollout_error: Option<String>,
     optimised_moves: Vec<[u8; 2]>,
@@ -267,14 +261,7 @@ fn report_hanoi(
             discs: spec.discs,
             start_bar: spec.start_bar,
             goal_bar: spec.goal_bar,
-            gamma: options.gamma,
-            alpha: options.alpha,
-            seed: options.seed,
-            status: solution.learning.status,
-            states: solution.learning.states,
-            episodes: solution.learning.episodes,
-            steps: solution.learning.steps,
-            tried_pairs: solution.learning.tried_pairs,
+            figures: LearnFigures::new(options, &solution.learning),
             learned_moves: solution.learned_moves().as_deref().map(pairs),
             learned_rollout_error: solution.learned.as_ref().err().map(|e| e.to_string()),
             optimised_moves: pairs(&solution.optimised_moves()),
@@ -338,6 +325,36 @@ fn bar_update(pb: &ProgressBar, p: &task::Progress) {
         "{} states, {} episodes, {} steps",
         p.states, p.episodes, p.steps
     ));
+}
+
+/// The settings and figures of a learning, as both JSON reports of `tamp learn` give them (in
+/// this order, between the task and the moves).
+#[derive(Serialize)]
+pub(crate) struct LearnFigures {
+    gamma: f64,
+    alpha: f64,
+    seed: u64,
+    status: task::LearnStatus,
+    states: usize,
+    episodes: u64,
+    steps: u64,
+    tried_pairs: u64,
+}
+
+impl LearnFigures {
+    /// The figures of learning `l` with `options`.
+    pub(crate) fn new(options: &LearnOptions, l: &task::LearnReport) -> Self {
+        Self {
+            gamma: options.gamma,
+            alpha: options.alpha,
+            seed: options.seed,
+            status: l.status,
+            states: l.states,
+            episodes: l.episodes,
+            steps: l.steps,
+            tried_pairs: l.tried_pairs,
+        }
+    }
 }
 
 /// The two lines every text report of `tamp learn` gives: the learning and the

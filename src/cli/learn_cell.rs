@@ -11,7 +11,7 @@ use serde::Serialize;
 use task::stacking::{breadth_first, Search};
 use task::LearnOptions;
 
-use super::learn::{learning_lines, write_out, Args};
+use super::learn::{learning_lines, write_out, Args, LearnFigures};
 
 /// Arrangements searched at most for the fewest moves printed next to the plan.
 const SEARCH_LIMIT: usize = 2_000_000;
@@ -28,14 +28,8 @@ struct NamedMove<'a> {
 struct Report<'a> {
     places: &'a [String],
     parts: &'a [String],
-    gamma: f64,
-    alpha: f64,
-    seed: u64,
-    status: task::LearnStatus,
-    states: usize,
-    episodes: u64,
-    steps: u64,
-    tried_pairs: u64,
+    #[serde(flatten)]
+    figures: LearnFigures,
     learned_moves: Option<usize>,
     optimised_moves: Vec<NamedMove<'a>>,
     /// The fewest moves by breadth-first search (none when the graph is too large to search).
@@ -81,14 +75,7 @@ pub(crate) fn run(args: &Args, options: &LearnOptions) -> anyhow::Result<ExitCod
         let report = Report {
             places: &program.places,
             parts: &program.parts,
-            gamma: options.gamma,
-            alpha: options.alpha,
-            seed: options.seed,
-            status: l.status,
-            states: l.states,
-            episodes: l.episodes,
-            steps: l.steps,
-            tried_pairs: l.tried_pairs,
+            figures: LearnFigures::new(options, l),
             learned_moves: learned,
             optimised_moves: named,
             optimal_moves: optimal,
