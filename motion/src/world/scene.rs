@@ -1,0 +1,315 @@
+//! Editing the scene: obstacles, allowed pairs, clearances, the carried object, and the
+//! pair lists derived from them.
+
+use std::collections::BTreeMap;
+
+use nalgebra::Isometry3;
+
+use super::{
+    finite_joints, key, part_to_shape, static_overlap, Body, CollisionWorld, Joints, Obstacle,
+    Pair, Shape, WorldError,
+};
+
+impl CollisionWorld {
+    /// Adds a static obstacle.
+    ///
+    /// # Errors
+    /// Bad sizes or poses, a name already used, or an overlap with another obstacle that is
+    /// not allowed (touching is fine): [`WorldError::ObstaclesOverlap`] names both and the depth.
+    pub fn add_obstacle(&mut self, obstacle: Obstacle) -> Result<(), WorldError> {
+        if self.has_body(&obstacle.name) {
+            return Err(WorldError::DuplicateBody {
+                name: obstacle.name,
+            });
+        }
+        let body = Body::new(&obstacle.name, None, &obstacle.shapes)?;
+        for other in &self.obstacles {
+            if self.allowed.contains(&key(&body.name, &other.name)) {
+                continue;
+            }
+            if let Some(depth) = static_overlap(&body, other) {
+                return Err(WorldError::ObstaclesOverlap {
+                    a: body.name.clone(),
+                    b: other.name.clone(),
+                    depth,
+                });
+            }
+        }
+        self.obstacles.push(body);
+        self.rebuild();
+        Ok(())
+    }
+
+    /// Removes a static obstacle and returns its shapes.
+    ///
+    /// # Errors
+    /// [`WorldError::UnknownBody`] when there is no such obstacle.
+    pub fn remove_obstacle(&mut self, name: &str) -> Result<Obstacle, WorldError> {
+        let i = self
+            .obstacles
+            .iter()
+            .position(|b| b.name == name)
+            .ok_or_else(|| WorldError::UnknownBody {
+                name: name.to_string(),
+            })?;
+        let body = self.obstacles.remove(i);
+        self.rebuild();
+        Ok(Obstacle {
+            name: body.name,
+            shapes: body.parts.iter().map(part_to_shape).collect(),
+        })
+    }
+
+    /// Allows two bodies to touch (they are no longer tested).
+    ///
+    /// # Errors
+    /// [`WorldError::UnknownBody`] when either is not in the world.
+    pub fn allow(&mut self, a: &str, b: &str) -> Result<(), WorldError> {
+        for n in [a, b] {
+            if !self.has_body(n) {
+                return Err(WorldError::UnknownBody {
+                    name: n.to_string(),
+                });
+            }
+        }
+        self.allowed.insert(key(a, b));
+        self.rebuild();
+        Ok(())
+    }
+
+    /// Tests two bodies again (undoes [`allow`](Self::allow)).
+    pub fn disallow(&mut self, a: &str, b: &str) {
+        self.allowed.remove(&key(a, b));
+        self.rebuild();
+    }
+
+    /// Whether the pair is allowed to touch.
+    pub fn is_allowed(&self, a: &str, b: &str) -> bool {
+        self.allowed.contains(&key(a, b))
+    }
+
+    /// Sets the clearance of one pair \[m\].
+    ///
+    /// # Errors
+    /// Unknown bodies, or a negative or non-finite value.
+    pub fn set_clearance(&mut self, a: &str, b: &str, value: f64) -> Result<(), WorldError> {
+        self.set_clearances([(a, b, value)])
+    }
+
+    /// Sets the clearances of several pairs \[m\] at once (one rebuild of the pair lists
+    /// instead of one per pair); nothing is changed when one of them is refused.
+    ///
+    /// # Errors
+    /// As [`set_clearance`](Self::set_clearance), for the first pair refused.
+    pub fn set_clearances<'a>(
+        &mut self,
+        pairs: impl IntoIterator<Item = (&'a str, &'a str, f64)>,
+    ) -> Result<(), WorldError> {
+        let pairs: Vec<(&str, &str, f64)> = pairs.into_iter().collect();
+        for &(a, b, value) in &pairs {
+            for n in [a, b] {
+                if !self.has_body(n) {
+                    return Err(WorldError::UnknownBody {
+                        name: n.to_string(),
+                    });
+                }
+            }
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(WorldError::InvalidClearance {
+                    a: a.to_string(),
+                    b: b.to_string(),
+                    value,
+                });
+            }
+        }
+        for (a, b, value) in pairs {
+            self.clearances.insert(key(a, b), value);
+        }
+        self.rebuild();
+        Ok(())
+    }
+
+    /// Clearance of a pair \[m\].
+    pub fn clearance(&self, a: &str, b: &str) -> f64 {
+        self.clearances
+            .get(&key(a, b))
+            .copied()
+            .unwrap_or(self.options.default_clearance)
+    }
+
+    /// Attaches an object to the tool frame (tool0); `shapes` are posed in that frame. It may
+    /// touch the bodies fixed to the same frame (gripper body, fingers). Replaces any object
+    /// already attached.
+    ///
+    /// # Errors
+    /// Bad shapes, or a name used by another body.
+    pub fn attach(&mut self, name: &str, shapes: &[Shape]) -> Result<(), WorldError> {
+        self.detach();
+        if self.has_body(name) {
+            return Err(WorldError::DuplicateBody {
+                name: name.to_string(),
+            });
+        }
+        let body = Body::new(name, Some(self.tool_frame), shapes)?;
+        let same_frame: Vec<_> = self.moving[..self.link_count]
+            .iter()
+            .filter(|b| b.frame == Some(self.tool_frame))
+            .map(|b| key(name, &b.name))
+            .collect();
+        self.allowed.extend(same_frame);
+        self.moving.push(body);
+        self.rebuild();
+        Ok(())
+    }
+
+    /// Detaches the carried object, if any, and returns its name and shapes (in tool0).
+    pub fn detach(&mut self) -> Option<(String, Vec<Shape>)> {
+        if self.moving.len() == self.link_count {
+            return None;
+        }
+        let body = self.moving.pop()?;
+        let tool = self.tool_frame;
+        let same: Vec<_> = self.moving[..self.link_count]
+            .iter()
+            .filter(|b| b.frame == Some(tool))
+            .map(|b| key(&body.name, &b.name))
+            .collect();
+        for k in same {
+            self.allowed.remove(&k);
+        }
+        self.rebuild();
+        Some((
+            body.name.clone(),
+            body.parts.iter().map(part_to_shape).collect(),
+        ))
+    }
+
+    /// Picks a static obstacle up: removes it from the world and attaches it to the tool at
+    /// the configuration `q` (its pose relative to tool0 is kept).
+    ///
+    /// # Errors
+    /// Unknown obstacle, non-finite joints.
+    pub fn attach_obstacle(&mut self, name: &str, q: &Joints) -> Result<(), WorldError> {
+        finite_joints(q)?;
+        let tool = self.frame_pose(q, self.tool_frame);
+        let obstacle = self.remove_obstacle(name)?;
+        let shapes: Vec<Shape> = obstacle
+            .shapes
+            .iter()
+            .map(|s| Shape {
+                pose: tool.inv_mul(&s.pose),
+                primitive: s.primitive,
+            })
+            .collect();
+        self.attach(name, &shapes)
+    }
+
+    /// Puts the carried object down: detaches it and adds it as a static obstacle at its pose
+    /// at configuration `q`. Returns its name.
+    ///
+    /// # Errors
+    /// Nothing attached ([`WorldError::UnknownBody`] with the name `attached object`),
+    /// non-finite joints, or an overlap with another obstacle.
+    pub fn detach_to_world(&mut self, q: &Joints) -> Result<String, WorldError> {
+        finite_joints(q)?;
+        let tool = self.frame_pose(q, self.tool_frame);
+        let (name, shapes) = self.detach().ok_or_else(|| WorldError::UnknownBody {
+            name: "attached object".to_string(),
+        })?;
+        let shapes = shapes
+            .into_iter()
+            .map(|s| Shape {
+                pose: tool * s.pose,
+                primitive: s.primitive,
+            })
+            .collect();
+        self.add_obstacle(Obstacle {
+            name: name.clone(),
+            shapes,
+        })?;
+        Ok(name)
+    }
+
+    /// Name of the carried object, if any.
+    pub fn attached(&self) -> Option<&str> {
+        (self.moving.len() > self.link_count).then(|| self.moving[self.link_count].name.as_str())
+    }
+
+    pub(super) fn frame_pose(&self, q: &Joints, frame: usize) -> Isometry3<f64> {
+        let mut frames = Vec::with_capacity(self.model.frame_count());
+        self.model.frames(q, &mut frames);
+        frames[frame]
+    }
+
+    pub(super) fn rebuild(&mut self) {
+        // The allowed pairs and clearances by body index (moving bodies, then obstacles):
+        // entries naming bodies not in the world are kept but do not apply.
+        let nm = self.moving.len();
+        let n = nm + self.obstacles.len();
+        let index: BTreeMap<&str, usize> = self
+            .moving
+            .iter()
+            .chain(&self.obstacles)
+            .enumerate()
+            .map(|(i, b)| (b.name.as_str(), i))
+            .collect();
+        let mut allowed = vec![false; n * n];
+        let mut clearance = vec![self.options.default_clearance; n * n];
+        let slot = |a: &str, b: &str| Some((*index.get(a)?, *index.get(b)?));
+        for (a, b) in &self.allowed {
+            if let Some((i, j)) = slot(a, b) {
+                allowed[i * n + j] = true;
+                allowed[j * n + i] = true;
+            }
+        }
+        for ((a, b), v) in &self.clearances {
+            if let Some((i, j)) = slot(a, b) {
+                clearance[i * n + j] = *v;
+                clearance[j * n + i] = *v;
+            }
+        }
+        let mut static_pairs = Vec::new();
+        let mut self_pairs = Vec::new();
+        for i in 0..nm {
+            for j in 0..self.obstacles.len() {
+                let k = i * n + nm + j;
+                if !allowed[k] {
+                    static_pairs.push(Pair {
+                        a: i,
+                        b: j,
+                        clearance: clearance[k],
+                    });
+                }
+            }
+            for j in i + 1..nm {
+                let k = i * n + j;
+                if !allowed[k] {
+                    self_pairs.push(Pair {
+                        a: i,
+                        b: j,
+                        clearance: clearance[k],
+                    });
+                }
+            }
+        }
+        self.static_pairs = static_pairs;
+        self.self_pairs = self_pairs;
+        self.body_reach = self
+            .moving
+            .iter()
+            .map(|body| {
+                let f = body.frame.unwrap_or(0);
+                std::array::from_fn(|j| {
+                    let child = self.child_frame[j];
+                    if f < child {
+                        0.0
+                    } else {
+                        self.link_lengths[child..f].iter().sum::<f64>() + body.reach()
+                    }
+                })
+            })
+            .collect();
+        self.joint_reach =
+            std::array::from_fn(|j| self.body_reach.iter().map(|r| r[j]).fold(0.0, f64::max));
+    }
+}
