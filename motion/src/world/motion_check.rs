@@ -163,6 +163,8 @@ pub struct PairCertificates {
     window: Vec<Isometry3<f64>>,
     window_start: usize,
     window_len: usize,
+    /// Scratch: the frames of one sample.
+    frames: Vec<Isometry3<f64>>,
     /// Scratch: the poses of one swept part, in the base or inner body's frame and in the
     /// other part's frame.
     poses: Vec<Isometry3<f64>>,
@@ -313,15 +315,32 @@ impl CollisionWorld {
             c.window_len = 0;
             c.margin_until.iter_mut().for_each(|u| *u = 0);
         }
+        let here = c.variation[k];
+        self.init_certificates(c, &here);
+        // the frames of `path[k]`, computed when a pair needs them (in the certificates'
+        // scratch, given back below)
+        let mut frames = std::mem::take(&mut c.frames);
+        frames.clear();
+        let proven = self.certify_pairs(c, path, k, &mut frames);
+        c.frames = frames;
+        Ok(proven)
+    }
+
+    /// The pairs of [`certify_path`](Self::certify_path) at segment `k` (inputs checked).
+    fn certify_pairs(
+        &self,
+        c: &mut PairCertificates,
+        path: &[Joints],
+        k: usize,
+        frames: &mut Vec<Isometry3<f64>>,
+    ) -> bool {
         let last = path.len() - 1;
         let (here, next) = (c.variation[k], c.variation[k + 1]);
         let look = c.variation[(k + MARGIN_LOOKAHEAD).min(last)];
-        self.init_certificates(c, &here);
         let count = c.weight.len();
         let bound = |w: &Joints, from: &Joints, to: &Joints| -> f64 {
             (0..6).map(|j| w[j] * (to[j] - from[j]).abs()).sum()
         };
-        let mut frames: Vec<Isometry3<f64>> = Vec::new();
         'pairs: for p in 0..count {
             // a margin measured at an anchor proves the segments up to `margin_until` (the
             // bound grows along the path: the first segment it does not prove, found once)
@@ -331,10 +350,10 @@ impl CollisionWorld {
             // A pair whose swept proof just ran out is tried that way again first.
             if !(k > 0 && c.until[p] == k) {
                 if frames.is_empty() {
-                    self.model.frames(&path[k], &mut frames);
+                    self.model.frames(&path[k], frames);
                 }
                 let need = bound(&c.weight[p], &here, &look);
-                let m = self.pair_margin(&frames, p, need, bound(&c.weight[p], &here, &next));
+                let m = self.pair_margin(frames, p, need, bound(&c.weight[p], &here, &next));
                 c.measured += 1;
                 c.anchor[p] = here;
                 c.margin[p] = m;
@@ -367,9 +386,27 @@ impl CollisionWorld {
                     continue 'pairs;
                 }
             }
-            return Ok(false);
+            return false;
         }
-        Ok(true)
+        true
+    }
+
+    /// Makes the certificates' window of frames hold the samples `k0..=k1` of `path` (from
+    /// `k0` on, as far as the longest swept run, when it does not already).
+    fn swept_window(&self, c: &mut PairCertificates, path: &[Joints], k0: usize, k1: usize) {
+        if c.window_start <= k0 && k1 < c.window_start + c.window_len {
+            return;
+        }
+        let end = (k0 + SWEPT_RUNS[0]).min(path.len() - 1);
+        c.window.clear();
+        let mut frames = std::mem::take(&mut c.frames);
+        for q in &path[k0..=end] {
+            self.model.frames(q, &mut frames);
+            c.window.extend_from_slice(&frames);
+        }
+        c.frames = frames;
+        c.window_start = k0;
+        c.window_len = end - k0 + 1;
     }
 
     /// Whether pair `p` is proven free over every state of the polyline `path[k0..=k1]`.
@@ -382,17 +419,7 @@ impl CollisionWorld {
         k1: usize,
     ) -> bool {
         let nf = self.model.frame_count();
-        if !(c.window_start <= k0 && k1 < c.window_start + c.window_len) {
-            let end = (k0 + SWEPT_RUNS[0]).min(path.len() - 1);
-            c.window.clear();
-            let mut frames = Vec::with_capacity(nf);
-            for q in &path[k0..=end] {
-                self.model.frames(q, &mut frames);
-                c.window.extend_from_slice(&frames);
-            }
-            c.window_start = k0;
-            c.window_len = end - k0 + 1;
-        }
+        self.swept_window(c, path, k0, k1);
         let frames_at = |i: usize| &c.window[(i - c.window_start) * nf..][..nf];
         let ns = self.static_pairs.len();
         // The outer body, the inner one (`None`: a static obstacle) and the joints between.

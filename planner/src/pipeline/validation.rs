@@ -210,14 +210,10 @@ pub(crate) fn validate_collisions(
         }
         // the robot's clearance: the carried disc is set down onto its support, so its pairs
         // are checked (above) but not counted here
-        let carried = world.attached().map(str::to_owned);
-        let is_carried = |d: &motion::world::DistanceReport| {
-            carried
-                .as_deref()
-                .is_some_and(|c| d.body_a == c || d.body_b == c)
-        };
-        let pairs = world.closest_pairs(&p.positions, least.distance.min(0.1))?;
-        if let Some(d) = pairs.into_iter().find(|d| !is_carried(d)) {
+        // (the first of `closest_pairs` that does not name the carried disc)
+        let closest =
+            world.closest_excluding(&p.positions, least.distance.min(0.1), world.attached())?;
+        if let Some(d) = closest {
             if d.distance < least.distance {
                 least = crate::export::LeastClearance {
                     distance: d.distance,

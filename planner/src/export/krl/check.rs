@@ -23,7 +23,9 @@
 //! the plan's own validation uses (no clearances: the fingers reach around the disc at the
 //! grasp); each segment of a motion as the plan's validation does (`certify_path`: pair by
 //! pair every state proven free by a margin measured at an earlier point of the same motion
-//! or by a swept proof, else `check_motion` at `motion.check_resolution`); every corner
+//! or by a swept proof, else `check_motion` at `motion.check_resolution`), a PTP transfer (one
+//! long joint-space segment, which margins and swept hulls seldom prove) by `check_motion`
+//! directly; every corner
 //! region with the clearances, the carried disc attached (the carried disc with
 //! `clearances.carried`). A region is proven free by subdivision: a part of it lies within a
 //! box of joint values around its centre (per axis, the spread of the two motions over the
@@ -263,8 +265,11 @@ impl<'a> Worlds<'a> {
         // the world stays the same along one motion: the certificates of its earlier
         // segments carry over (the plan's validation does the same)
         let mut certificates = motion::world::PairCertificates::default();
+        // a PTP transfer is one long joint-space segment: a margin or a swept hull over it
+        // proves it seldom (2 of 127 transfers of 6 discs) and costs more than its check
+        let transfer = !path.lin && path.joints.len() == 2;
         for (i, pair) in path.joints.windows(2).enumerate() {
-            if world.certify_path(&mut certificates, &path.joints, i)? {
+            if !transfer && world.certify_path(&mut certificates, &path.joints, i)? {
                 // every state of the segment proven free, pair by pair
             } else if let Some(c) = world
                 .check_motion(&pair[0], &pair[1], resolution)?
