@@ -59,6 +59,7 @@
 mod body;
 mod bounds;
 mod box_proof;
+mod coarse;
 mod error;
 mod motion_check;
 mod obstacle;
@@ -75,6 +76,7 @@ use nalgebra::{Isometry3, Point3};
 
 use body::{part_to_shape, static_overlap, Body, Pair};
 use bounds::analyse_chain;
+pub use coarse::coarse_polyline;
 pub use error::WorldError;
 pub use motion_check::{MotionCheck, MotionCollision, PairCertificates};
 pub use obstacle::Obstacle;

@@ -165,6 +165,9 @@ pub struct PairCertificates {
     window_len: usize,
     /// Scratch: the frames of one sample.
     frames: Vec<Isometry3<f64>>,
+    /// Per joint, how far the states to prove may be from the path's \[rad\] (see
+    /// [`CollisionWorld::certify_path_within`]).
+    slack: Joints,
     /// Scratch: the poses of one swept part, in the base or inner body's frame and in the
     /// other part's frame.
     poses: Vec<Isometry3<f64>>,
@@ -185,6 +188,7 @@ impl PairCertificates {
         self.until.clear();
         self.margin_until.clear();
         self.variation.clear();
+        self.slack = [0.0; 6];
         self.window_len = 0;
     }
 }
@@ -290,6 +294,41 @@ impl CollisionWorld {
         path: &[Joints],
         k: usize,
     ) -> Result<bool, WorldError> {
+        self.certify_path_within(certificates, path, k, &[0.0; 6])
+    }
+
+    /// [`certify_path`](Self::certify_path) for every state within `slack` of the segment:
+    /// each state `q'` with `|q'_j − q_j| ≤ slack[j]` for a state `q` of the segment from
+    /// `path[k]` to `path[k + 1]` is proven free. Each pair is proven on the segment with its
+    /// clearance raised by how far its two bodies can approach when the joints move by at most
+    /// `slack` (`Σ_j slack_j · reach_j`, over the joints between the two bodies for a
+    /// robot–robot pair, as in [`box_free`](Self::box_free)): from the proven state `q` to
+    /// `q'` no point of one body moves more than that relative to the other. This is how a
+    /// fine polyline is proven along a coarser one through some of its vertices
+    /// ([`coarse_polyline`](super::coarse_polyline) gives the slack). One path is certified
+    /// with one slack: another slack clears the certificates.
+    ///
+    /// # Errors
+    /// Non-finite joints or slack, a negative slack, or `k + 1` beyond the path.
+    pub fn certify_path_within(
+        &self,
+        certificates: &mut PairCertificates,
+        path: &[Joints],
+        k: usize,
+        slack: &Joints,
+    ) -> Result<bool, WorldError> {
+        finite_joints(slack)?;
+        if let Some(&s) = slack.iter().find(|s| **s < 0.0) {
+            return Err(WorldError::InvalidOption {
+                option: "slack",
+                value: s,
+                expected: "finite and ≥ 0 [rad]",
+            });
+        }
+        if certificates.slack != *slack {
+            certificates.clear();
+            certificates.slack = *slack;
+        }
         if k + 1 >= path.len() {
             return Err(WorldError::InvalidOption {
                 option: "sample index",
@@ -347,13 +386,16 @@ impl CollisionWorld {
             if c.until[p] > k || c.margin_until[p] > k {
                 continue;
             }
+            // how far the pair's bodies can approach within the slack (0 without one)
+            let extra: f64 = (0..6).map(|j| c.weight[p][j] * c.slack[j]).sum();
             // A pair whose swept proof just ran out is tried that way again first.
             if !(k > 0 && c.until[p] == k) {
                 if frames.is_empty() {
                     self.model.frames(&path[k], frames);
                 }
-                let need = bound(&c.weight[p], &here, &look);
-                let m = self.pair_margin(frames, p, need, bound(&c.weight[p], &here, &next));
+                let need = bound(&c.weight[p], &here, &look) + extra;
+                let fail = bound(&c.weight[p], &here, &next) + extra;
+                let m = self.pair_margin(frames, p, need, fail) - extra;
                 c.measured += 1;
                 c.anchor[p] = here;
                 c.margin[p] = m;
@@ -380,7 +422,7 @@ impl CollisionWorld {
                     continue;
                 }
                 tried = run;
-                if self.swept_free(c, path, p, k, k + run) {
+                if self.swept_free(c, path, p, (k, k + run), extra) {
                     c.until[p] = k + run;
                     c.swept += 1;
                     continue 'pairs;
@@ -409,14 +451,15 @@ impl CollisionWorld {
         c.window_len = end - k0 + 1;
     }
 
-    /// Whether pair `p` is proven free over every state of the polyline `path[k0..=k1]`.
+    /// Whether pair `p` is proven free over every state of the polyline `path[k0..=k1]`, with
+    /// its clearance raised by `extra` \[m\].
     fn swept_free(
         &self,
         c: &mut PairCertificates,
         path: &[Joints],
         p: usize,
-        k0: usize,
-        k1: usize,
+        (k0, k1): (usize, usize),
+        extra: f64,
     ) -> bool {
         let nf = self.model.frame_count();
         self.swept_window(c, path, k0, k1);
@@ -438,6 +481,7 @@ impl CollisionWorld {
                 (pr.b, Some(pr.a), pr.clearance)
             }
         };
+        let clearance = clearance + extra;
         let a = &self.moving[outer];
         let fa = a.frame.unwrap_or(0);
         let (b, fb) = match inner {

@@ -23,7 +23,10 @@
 //! the plan's own validation uses (no clearances: the fingers reach around the disc at the
 //! grasp); each segment of a motion as the plan's validation does (`certify_path`: pair by
 //! pair every state proven free by a margin measured at an earlier point of the same motion
-//! or by a swept proof, else `check_motion` at `motion.check_resolution`), a PTP transfer (one
+//! or by a swept proof, else `check_motion` at `motion.check_resolution`; a LIN first along a
+//! coarser polyline through some of its 1 mm points, every point within 1e-5 rad per joint
+//! of it, each pair's clearance raised by how far its bodies can approach within that: what
+//! that proves needs no certificate of its own), a PTP transfer (one
 //! long joint-space segment, which margins and swept hulls seldom prove) by `check_motion`
 //! directly; every corner
 //! region with the clearances, the carried disc attached (the carried disc with
@@ -54,6 +57,16 @@ const END_GAP: f64 = 1e-4;
 
 /// Step along a LIN when it is walked \[m\].
 const LIN_STEP: f64 = 0.001;
+
+/// How far \[rad\] (per joint) a LIN's 1 mm points may be from the coarser polyline its
+/// collision proof is made along (each pair's clearance is raised by what that allows: a few
+/// tens of µm; a default-cell line of 90 points is then proven along some 20). A larger slack
+/// leaves more pairs unproven near the grasp (their 1 mm certificates are made then), a
+/// smaller one keeps more points: 1e-5 costs least on 6 discs.
+const LIN_COARSE_TOLERANCE: f64 = 1e-5;
+
+/// Most 1 mm segments of a LIN one segment of that coarser polyline spans.
+const LIN_COARSE_RUN: usize = 16;
 
 /// Most parts a corner region is cut into before it counts as not proven.
 const MAX_PARTS: usize = 4000;
@@ -262,6 +275,7 @@ impl<'a> Worlds<'a> {
         least: &mut (f64, (String, String)),
     ) -> Result<(), CheckError> {
         let world = if path.lin { &self.exact } else { &self.clear };
+        let proven = coarse_proof(world, path)?;
         // the world stays the same along one motion: the certificates of its earlier
         // segments carry over (the plan's validation does the same)
         let mut certificates = motion::world::PairCertificates::default();
@@ -269,7 +283,7 @@ impl<'a> Worlds<'a> {
         // proves it seldom (2 of 127 transfers of 6 discs) and costs more than its check
         let transfer = !path.lin && path.joints.len() == 2;
         for (i, pair) in path.joints.windows(2).enumerate() {
-            if !transfer && world.certify_path(&mut certificates, &path.joints, i)? {
+            if proven[i] || (!transfer && world.certify_path(&mut certificates, &path.joints, i)?) {
                 // every state of the segment proven free, pair by pair
             } else if let Some(c) = world
                 .check_motion(&pair[0], &pair[1], resolution)?
@@ -300,6 +314,33 @@ impl<'a> Worlds<'a> {
         }
         Ok(())
     }
+}
+
+/// Which segments of a LIN's 1 mm polyline are proven along a coarser polyline through some
+/// of its points ([`motion::world::coarse_polyline`], each 1 mm point within
+/// [`LIN_COARSE_TOLERANCE`] of it in every joint), with each pair's clearance raised by how far
+/// its bodies can approach within that slack (`certify_path_within`): every state of those
+/// 1 mm segments is proven free, as their own certificates would prove it. All `false` for a
+/// PTP, or a line of one segment.
+fn coarse_proof(
+    world: &motion::world::CollisionWorld,
+    path: &Path,
+) -> Result<Vec<bool>, CheckError> {
+    let n = path.joints.len() - 1;
+    let mut proven = vec![false; n];
+    if !path.lin || n < 2 {
+        return Ok(proven);
+    }
+    let (kept, slack) =
+        motion::world::coarse_polyline(&path.joints, LIN_COARSE_TOLERANCE, LIN_COARSE_RUN);
+    let coarse: Vec<Joints> = kept.iter().map(|&i| path.joints[i]).collect();
+    let mut certificates = motion::world::PairCertificates::default();
+    for (s, w) in kept.windows(2).enumerate() {
+        if world.certify_path_within(&mut certificates, &coarse, s, &slack)? {
+            proven[w[0]..w[1]].fill(true);
+        }
+    }
+    Ok(proven)
 }
 
 fn world_err(e: crate::pipeline::PlanError) -> CheckError {
