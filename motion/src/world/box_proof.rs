@@ -19,14 +19,7 @@ impl CollisionWorld {
     /// Non-finite joints, or a spread that is not finite and ≥ 0.
     pub fn box_free(&self, q: &Joints, spread: &Joints) -> Result<bool, WorldError> {
         finite_joints(q)?;
-        finite_joints(spread)?;
-        if let Some(&s) = spread.iter().find(|s| **s < 0.0) {
-            return Err(WorldError::InvalidOption {
-                option: "spread",
-                value: s,
-                expected: "finite and ≥ 0 [rad]",
-            });
-        }
+        joint_spread("spread", spread)?;
         let mut frames: Vec<Isometry3<f64>> = Vec::with_capacity(16);
         self.model.frames(q, &mut frames);
         let contact = self.first_contact_with(
@@ -38,24 +31,46 @@ impl CollisionWorld {
     }
 }
 
+/// Checks a spread of joint values (`option` names it): finite and ≥ 0 in every joint.
+pub(super) fn joint_spread(option: &'static str, spread: &Joints) -> Result<(), WorldError> {
+    finite_joints(spread)?;
+    match spread.iter().find(|s| **s < 0.0) {
+        Some(&value) => Err(WorldError::InvalidOption {
+            option,
+            value,
+            expected: "finite and ≥ 0 [rad]",
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The world of the proofs' tests: the robot at `Q` and a wall 0.1 m beyond its TCP in x.
+#[cfg(test)]
+pub(super) fn wall_world() -> CollisionWorld {
+    let robot = robots::Robot::agilus();
+    let tcp = robot.tcp_pose(&Q).translation.vector;
+    let mut w = CollisionWorld::new(&robot, 0.1, super::WorldOptions::default()).unwrap();
+    w.add_obstacle(super::Obstacle::cuboid(
+        "wall",
+        Isometry3::translation(tcp.x + 0.12, tcp.y, tcp.z),
+        nalgebra::Vector3::new(0.02, 0.3, 0.3),
+    ))
+    .unwrap();
+    w
+}
+
+/// The configuration of [`wall_world`].
+#[cfg(test)]
+pub(super) const Q: Joints = [0.0, -1.6, 1.6, 0.0, 0.2, 0.0];
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::{Obstacle, WorldOptions};
-    use nalgebra::Vector3;
 
     #[test]
     fn a_proven_box_is_free_at_its_corners_and_one_that_reaches_a_wall_is_not_proven() {
-        let robot = robots::Robot::agilus();
-        let q = [0.0, -1.6, 1.6, 0.0, 0.2, 0.0];
-        let tcp = robot.tcp_pose(&q).translation.vector;
-        let mut w = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();
-        w.add_obstacle(Obstacle::cuboid(
-            "wall",
-            Isometry3::translation(tcp.x + 0.12, tcp.y, tcp.z),
-            Vector3::new(0.02, 0.3, 0.3),
-        ))
-        .unwrap();
+        let w = wall_world();
+        let q = Q;
         assert!(w.is_free(&q), "{:?}", w.in_collision(&q));
         assert!(w.box_free(&q, &[0.0; 6]).unwrap());
         let corners = |s: &Joints| -> Vec<Joints> {

@@ -115,22 +115,14 @@ mod tests {
 #[cfg(test)]
 mod proof_tests {
     use super::*;
-    use crate::world::{CollisionWorld, Obstacle, WorldOptions};
-    use nalgebra::{Isometry3, Vector3};
+    use crate::world::box_proof::{wall_world, Q};
 
     #[test]
     fn a_proof_within_a_slack_covers_the_fine_path_and_refuses_a_state_the_chord_misses() {
-        let robot = robots::Robot::agilus();
-        let q0 = [0.0, -1.6, 1.6, 0.0, 0.2, 0.0];
-        let q2 = [0.05, -1.6, 1.6, 0.0, 0.2, 0.0];
-        let tcp = robot.tcp_pose(&q0).translation.vector;
-        let mut w = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();
-        w.add_obstacle(Obstacle::cuboid(
-            "wall",
-            Isometry3::translation(tcp.x + 0.12, tcp.y, tcp.z),
-            Vector3::new(0.02, 0.3, 0.3),
-        ))
-        .unwrap();
+        let w = wall_world();
+        let q0 = Q;
+        let mut q2 = Q;
+        q2[0] += 0.05;
         let mid: Joints = std::array::from_fn(|j| 0.5 * (q0[j] + q2[j]));
         // the fine path's middle point pushed (by one joint) into the wall, between two
         // vertices a coarse polyline keeps

@@ -317,14 +317,7 @@ impl CollisionWorld {
         k: usize,
         slack: &Joints,
     ) -> Result<bool, WorldError> {
-        finite_joints(slack)?;
-        if let Some(&s) = slack.iter().find(|s| **s < 0.0) {
-            return Err(WorldError::InvalidOption {
-                option: "slack",
-                value: s,
-                expected: "finite and ≥ 0 [rad]",
-            });
-        }
+        super::box_proof::joint_spread("slack", slack)?;
         if certificates.slack != *slack {
             certificates.clear();
             certificates.slack = *slack;
