@@ -359,6 +359,9 @@ impl CollisionWorld {
     }
 
     /// The pairs of [`certify_path`](Self::certify_path) at segment `k` (inputs checked).
+    /// Not inlined: inlined into `certify_path_within`, the validation of 6 discs took 8 %
+    /// more instructions (callgrind).
+    #[inline(never)]
     fn certify_pairs(
         &self,
         c: &mut PairCertificates,
