@@ -1,6 +1,6 @@
 //! Timing benches: retime 6 joints × 10 waypoints (with and without jerk limits; the blended
-//! timing and the convex one exactly through the waypoints, checked as sampled; without jerk
-//! also by the reachability analysis alone), the checked
+//! timing and the time-optimal one exactly through the waypoints, checked as sampled; without
+//! jerk by the default reachability analysis and by the convex program), the checked
 //! retiming of 10⁴ and 10⁵ dense waypoints without a jerk limit, and the collision-aware
 //! optimisation of one transfer move.
 
@@ -40,13 +40,14 @@ fn bench_convex(c: &mut Criterion) {
     c.bench_function("retime_checked_10_waypoints_no_jerk", |b| {
         b.iter(|| retime_checked(&path, &limits, &plain).unwrap())
     });
-    // the same discrete problem by the reachability analysis alone
-    let reach = OptimalOptions {
-        method: TimingMethod::Reachability,
+    // the same discrete problem by the convex program (the default: the reachability
+    // analysis alone)
+    let convex = OptimalOptions {
+        method: TimingMethod::Convex,
         ..plain.clone()
     };
-    c.bench_function("retime_checked_10_waypoints_no_jerk_reachability", |b| {
-        b.iter(|| retime_checked(&path, &limits, &reach).unwrap())
+    c.bench_function("retime_checked_10_waypoints_no_jerk_convex", |b| {
+        b.iter(|| retime_checked(&path, &limits, &convex).unwrap())
     });
     let jerk = OptimalOptions::default();
     c.bench_function("retime_checked_10_waypoints_jerk", |b| {

@@ -5,7 +5,8 @@
 //! `cargo run --release -p tamp-motion --example profile_retime -- dense:10000 jerk 1`
 //!
 //! Arguments: the path (`ten`: the bench's 6 joints × 10 waypoints; `dense:N`: N waypoints
-//! 1 mrad apart, the bench's dense path), `jerk` or `plain`, and the repetitions.
+//! 1 mrad apart, the bench's dense path), `jerk` or `plain`, the repetitions and, optionally,
+//! the grid step `[rad]` of the jerk-limited programs (else the default).
 
 use motion::sample::Timed;
 use motion::timing::{retime_checked, OptimalOptions};
@@ -24,9 +25,13 @@ fn main() {
         None => ten_waypoints(0),
     };
     let limits = robots::Robot::agilus().limits;
+    let defaults = OptimalOptions::default();
     let options = OptimalOptions {
         limit_jerk: jerk,
-        ..OptimalOptions::default()
+        jerk_step: args
+            .get(3)
+            .map_or(defaults.jerk_step, |a| a.parse().expect("a grid step")),
+        ..defaults
     };
     let clock = std::time::Instant::now();
     let mut last = None;

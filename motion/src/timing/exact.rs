@@ -173,15 +173,17 @@ pub enum SectionProblem {
 }
 
 /// How the path parameter is timed without a jerk limit (both solve the same discrete
-/// problem: the joint limits at both ends of each grid interval, `s̈` constant on it).
+/// problem: the joint limits at both ends of each grid interval, `s̈` constant on it; on
+/// `compare_toppra_spline`'s 20 paths the reachability analysis' durations are within 2.4e-4
+/// of the convex program's optimum, 0.2 ms against 34–67 ms).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum TimingMethod {
     /// The second-order cone program ([`super::convex`]) with Clarabel, its rows chosen by
     /// the reachability analysis (beyond [`CONVEX_MAX_NODES`] grid points the latter alone).
-    #[default]
     Convex,
     /// The reachability analysis alone ([`super::topp::topp_grid`]): linear in the grid and
     /// a hundred times faster.
+    #[default]
     Reachability,
 }
 
@@ -200,6 +202,118 @@ pub struct SectionOptions {
     pub method: TimingMethod,
 }
 
+/// The distinct consecutive points of `points` and, for each point given, the index of its
+/// kept one.
+fn distinct(points: &[Joints]) -> (Vec<Joints>, Vec<usize>) {
+    let mut kept: Vec<Joints> = Vec::with_capacity(points.len());
+    let mut which = Vec::with_capacity(points.len());
+    for p in points {
+        let same = kept
+            .last()
+            .is_some_and(|l: &Joints| (0..6).map(|j| (p[j] - l[j]).powi(2)).sum::<f64>() < 1e-24);
+        if !same {
+            kept.push(*p);
+        }
+        which.push(kept.len() - 1);
+    }
+    (kept, which)
+}
+
+/// The solution without a jerk limit on `grid` by `method` (with a jerk limit: the
+/// reachability analysis, the first program's reference speed), and whether a program was
+/// solved for it.
+fn unlimited(
+    grid: &Grid,
+    bounds: &Bounds,
+    options: &SectionOptions,
+) -> Result<(convex::GridSolution, bool), SectionProblem> {
+    // The reachability analysis of the same discrete problem: linear in the grid, it
+    // chooses the rows of the convex program (and times grids too large for it).
+    let reach = super::topp::topp_grid(grid, &bounds.velocity, &bounds.acceleration);
+    if grid.s.len() > CONVEX_MAX_NODES
+        || options.jerk_margin.is_some()
+        || options.method == TimingMethod::Reachability
+    {
+        let solution = convex::GridSolution {
+            time: reach.duration(),
+            b: reach.x,
+            a: reach.u,
+            iterations: 0,
+        };
+        return Ok((solution, false));
+    }
+    let guess = convex::Guess {
+        b: &reach.x,
+        a: &reach.u,
+    };
+    let solution =
+        convex::solve_from(grid, bounds, None, Some(guess)).ok_or(SectionProblem::Unsolved)?;
+    Ok((solution, true))
+}
+
+/// The parameter's timing on `grid` of `spline`: the unlimited solution `plain`, or with a
+/// jerk limit reduced by `margin` the sequential convex programs from it (the S-curve where
+/// they find no solution); `figures` counts the programs.
+fn timed(
+    spline: &JointSpline,
+    grid: &Grid,
+    (bounds, jerk): (&Bounds, &Joints),
+    plain: convex::GridSolution,
+    margin: Option<f64>,
+    figures: &mut SectionFigures,
+) -> ParameterTiming {
+    let Some(m) = margin else {
+        return ParameterTiming::Optimal(Timeline::new(&grid.s, &plain, false));
+    };
+    let jerk = jerk.map(|x| x * (1.0 - m));
+    match super::jerk::solve_with_jerk(grid, bounds, &jerk, &plain) {
+        Some((sol, programs)) => {
+            figures.programs += programs;
+            figures.iterations += sol.iterations;
+            ParameterTiming::Optimal(Timeline::new(&grid.s, &sol, true))
+        }
+        None => {
+            figures.programs += 1;
+            figures.fallbacks += 1;
+            ParameterTiming::SCurve(spline_scurve(
+                spline,
+                &bounds.velocity,
+                &bounds.acceleration,
+                &jerk,
+            ))
+        }
+    }
+}
+
+/// The time `timing` passes each point given (`which`: its kept point, a knot of `spline`).
+fn passages(
+    timing: &ParameterTiming,
+    spline: &JointSpline,
+    grid: &Grid,
+    which: &[usize],
+) -> Vec<f64> {
+    let last = spline.knots.len() - 1;
+    match timing {
+        ParameterTiming::Optimal(t) => which
+            .iter()
+            .map(|&w| match grid.knots[w] {
+                Some(node) => t.t[node],
+                None => timing.time_at(spline.knots[w]),
+            })
+            .collect(),
+        ParameterTiming::SCurve(c) => which
+            .iter()
+            .map(|&w| {
+                if w == last {
+                    c.duration
+                } else {
+                    timing.time_at(spline.knots[w])
+                }
+            })
+            .collect(),
+    }
+}
+
 impl ExactSection {
     /// Times the section through `points` (from rest to rest) within `limits`.
     ///
@@ -210,19 +324,9 @@ impl ExactSection {
         limits: &JointLimits,
         options: &SectionOptions,
     ) -> Result<(Self, SectionFigures), SectionProblem> {
-        let mut kept: Vec<Joints> = Vec::with_capacity(points.len());
-        let mut which = Vec::with_capacity(points.len());
-        for p in points {
-            let same = kept.last().is_some_and(|l: &Joints| {
-                (0..6).map(|j| (p[j] - l[j]).powi(2)).sum::<f64>() < 1e-24
-            });
-            if !same {
-                kept.push(*p);
-            }
-            which.push(kept.len() - 1);
-        }
+        let (kept, which) = distinct(points);
         let (start, end) = (points[0], points[points.len() - 1]);
-        let still = |passages| {
+        if kept.len() < 2 {
             let section = Self {
                 spline: None,
                 timing: ParameterTiming::Optimal(Timeline::new(
@@ -230,15 +334,12 @@ impl ExactSection {
                     &convex::GridSolution::rest(),
                     false,
                 )),
-                passages,
+                passages: vec![0.0; points.len()],
                 start,
                 end,
                 stretch: 1.0,
             };
-            Ok((section, SectionFigures::default()))
-        };
-        if kept.len() < 2 {
-            return still(vec![0.0; points.len()]);
+            return Ok((section, SectionFigures::default()));
         }
         let spline = JointSpline::new(&kept).ok_or(SectionProblem::Unsolved)?;
         for i in 0..spline.intervals() {
@@ -256,77 +357,23 @@ impl ExactSection {
             velocity: limits.max_velocity.map(|v| v * keep),
             acceleration: limits.max_acceleration.map(|a| a * keep),
         };
+        let (plain, solved) = unlimited(&grid, &bounds, options)?;
         let mut figures = SectionFigures {
             grid_points: grid.s.len(),
-            programs: 1,
-            iterations: 0,
+            programs: usize::from(solved),
+            iterations: plain.iterations,
             fallbacks: 0,
         };
-        // The reachability analysis of the same discrete problem: linear in the grid, it
-        // chooses the rows of the convex program (and times grids too large for it).
-        let reach = super::topp::topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
-        let plain = if grid.s.len() > CONVEX_MAX_NODES
-            || options.jerk_margin.is_some()
-            || options.method == TimingMethod::Reachability
-        {
-            // (with a jerk limit only the reference speed of the first program)
-            figures.programs = 0;
-            convex::GridSolution {
-                time: reach.duration(),
-                b: reach.x,
-                a: reach.u,
-                iterations: 0,
-            }
-        } else {
-            let guess = convex::Guess {
-                b: &reach.x,
-                a: &reach.u,
-            };
-            convex::solve_from(&grid, &bounds, None, Some(guess)).ok_or(SectionProblem::Unsolved)?
-        };
-        figures.iterations += plain.iterations;
-        let timing = match options.jerk_margin {
-            None => ParameterTiming::Optimal(Timeline::new(&grid.s, &plain, false)),
-            Some(m) => {
-                let jerk = limits.max_jerk.map(|x| x * (1.0 - m));
-                match super::jerk::solve_with_jerk(&grid, &bounds, &jerk, &plain) {
-                    Some((sol, programs)) => {
-                        figures.programs += programs;
-                        figures.iterations += sol.iterations;
-                        ParameterTiming::Optimal(Timeline::new(&grid.s, &sol, true))
-                    }
-                    None => {
-                        figures.programs += 1;
-                        figures.fallbacks += 1;
-                        ParameterTiming::SCurve(spline_scurve(
-                            &spline,
-                            &bounds.velocity,
-                            &bounds.acceleration,
-                            &jerk,
-                        ))
-                    }
-                }
-            }
-        };
-        let passages = match &timing {
-            ParameterTiming::Optimal(t) => which
-                .iter()
-                .map(|&w| match grid.knots[w] {
-                    Some(node) => t.t[node],
-                    None => timing.time_at(spline.knots[w]),
-                })
-                .collect(),
-            ParameterTiming::SCurve(c) => which
-                .iter()
-                .map(|&w| {
-                    if w + 1 == kept.len() {
-                        c.duration
-                    } else {
-                        timing.time_at(spline.knots[w])
-                    }
-                })
-                .collect(),
-        };
+        let jerk = (&bounds, &limits.max_jerk);
+        let timing = timed(
+            &spline,
+            &grid,
+            jerk,
+            plain,
+            options.jerk_margin,
+            &mut figures,
+        );
+        let passages = passages(&timing, &spline, &grid, &which);
         let section = Self {
             spline: Some(spline),
             timing,

@@ -27,8 +27,11 @@ pub struct OptimalOptions {
     /// How far `[rad]` a waypoint that is not a stop may be passed: 0 = exactly, along the
     /// spline; more = the blended timing where it validates.
     pub via_tolerance: f64,
-    /// Largest grid step of the path parameter `[rad]`.
+    /// Largest grid step of the path parameter `[rad]` without a jerk limit.
     pub path_step: f64,
+    /// Largest grid step of the path parameter `[rad]` with a jerk limit (the sequential
+    /// convex programs' cost grows with the grid).
+    pub jerk_step: f64,
     /// Fewest grid intervals between consecutive waypoints.
     pub min_per_waypoint: usize,
     /// Fraction of the velocity and acceleration limits held in reserve.
@@ -44,12 +47,24 @@ pub struct OptimalOptions {
     pub method: TimingMethod,
 }
 
+impl OptimalOptions {
+    /// The grid step in use: [`Self::jerk_step`] with a jerk limit, else [`Self::path_step`].
+    pub fn step(&self) -> f64 {
+        if self.limit_jerk {
+            self.jerk_step
+        } else {
+            self.path_step
+        }
+    }
+}
+
 impl Default for OptimalOptions {
     fn default() -> Self {
         Self {
             limit_jerk: true,
             via_tolerance: 0.0,
             path_step: 0.05,
+            jerk_step: 0.05,
             min_per_waypoint: 3,
             limit_margin: 0.002,
             jerk_margin: 0.02,
@@ -132,9 +147,15 @@ pub fn time_exact(
 ) -> Result<(ExactTrajectory, OptimalStats), TimingError> {
     super::check_limits(limits, options.limit_jerk)?;
     path.check(limits)?;
-    budget::in_range("path_step", None, options.path_step, (1e-4, 1.0), "rad")?;
+    let step = options.step();
+    let name = if options.limit_jerk {
+        "jerk_step"
+    } else {
+        "path_step"
+    };
+    budget::in_range(name, None, step, (1e-4, 1.0), "rad")?;
     let section_options = SectionOptions {
-        step: options.path_step,
+        step,
         min_per_knot: options.min_per_waypoint.max(1),
         margin: options.limit_margin,
         jerk_margin: options.limit_jerk.then_some(options.jerk_margin),
@@ -259,7 +280,7 @@ pub fn retime_checked(
     path.check(limits)?;
     budget::check_grid(
         path,
-        options.path_step,
+        options.step(),
         options.min_per_waypoint,
         &options.budget,
         options.limit_jerk,
