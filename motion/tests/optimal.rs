@@ -4,7 +4,7 @@
 
 use motion::sample::{Sample, Timed};
 use motion::timing::{
-    retime_checked, time_exact, JointLimits, JointPath, OptimalOptions, TimingError,
+    retime_checked, time_exact, JointLimits, JointPath, OptimalOptions, TimingError, TimingMethod,
 };
 use motion::validate::{breach, validate, Limit};
 use motion::Joints;
@@ -295,4 +295,39 @@ fn a_straight_move_takes_the_closed_form_time() {
         tj.duration(),
         t.duration()
     );
+}
+
+#[test]
+fn the_reachability_analysis_matches_the_convex_program_without_jerk() {
+    // both solve the same discrete problem: the program's optimum is a lower bound, the
+    // reachability analysis (the default) within 1e-3 of it
+    let limits = robots::Robot::agilus().limits;
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    for _ in 0..3 {
+        let n = rng.gen_range(5..=12);
+        let path = random_path(&mut rng, &limits, n, 0.2);
+        let reach = OptimalOptions {
+            limit_jerk: false,
+            ..OptimalOptions::default()
+        };
+        assert_eq!(reach.method, TimingMethod::Reachability);
+        let convex = OptimalOptions {
+            method: TimingMethod::Convex,
+            ..reach.clone()
+        };
+        let (by_reach, stats) = time_exact(&path, &limits, &reach).expect("timed");
+        let (by_program, program_stats) = time_exact(&path, &limits, &convex).expect("timed");
+        assert_eq!(stats.programs, 0);
+        assert!(program_stats.programs >= 1);
+        let (r, p) = (by_reach.duration(), by_program.duration());
+        // (the program stops at a relative gap of 1e-5)
+        assert!(
+            r >= p * (1.0 - 1e-4),
+            "reachability {r} s below the optimum {p} s"
+        );
+        assert!(
+            r <= p * (1.0 + 1e-3),
+            "reachability {r} s against the program's {p} s"
+        );
+    }
 }

@@ -26,7 +26,8 @@
 //!
 //! Exactly through the waypoints, time-optimally ([`optimal`], what `tamp retime` uses): a
 //! natural C² spline through each stop-to-stop run ([`spline`]) on a grid ([`grid`]), timed
-//! by a second-order cone program in `b = ṡ²`, `a = s̈` with Clarabel ([`convex`]), jerk
+//! in `b = ṡ²`, `a = s̈` by the reachability analysis of the discrete problem ([`topp`], by
+//! default) or a second-order cone program with Clarabel ([`convex`], [`TimingMethod`]), jerk
 //! limits by sequential convex programming ([`jerk`]), `s(t)` by quintics between the grid's
 //! nodes ([`timeline`]), the sections in [`exact`]; ranges and budgets in [`budget`].
 //! [`retime_checked`] samples and validates what it returns (finite differences of the

@@ -1,8 +1,9 @@
 //! Time-optimal retiming through the waypoints, checked as written: the entry points of
 //! `tamp retime` and of a caller that times a joint path optimally.
 //!
-//! - [`time_exact`]: a C² spline exactly through the waypoints, stopping at the stops, timed by
-//!   the convex program ([`super::exact`]). A spline piece that would leave the position limits
+//! - [`time_exact`]: a C² spline exactly through the waypoints, stopping at the stops, timed
+//!   time-optimally on a grid ([`super::exact`]: the reachability analysis without a jerk
+//!   limit, the sequential convex programs with one). A spline piece that would leave the position limits
 //!   gets stops at both its ends (so it becomes a straight segment, which cannot).
 //! - [`retime_checked`]: the ranges and budgets checked first ([`super::budget`]), then the
 //!   timing — blended within [`OptimalOptions::via_tolerance`] by [`super::retime`] when the
