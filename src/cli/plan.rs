@@ -106,25 +106,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .map(PathBuf::as_path)
         .collect();
     if let Some(path) = &args.timings {
-        let outputs: Vec<&std::path::Path> = [Some(path), args.ros2.as_ref()]
-            .into_iter()
-            .flatten()
-            .map(PathBuf::as_path)
-            .collect();
-        export::file::check_outputs(&outputs, &inputs)?;
-        let inside = std::path::absolute(path)
-            .ok()
-            .and_then(|p| p.parent().map(|d| d.to_owned()))
-            .zip(std::path::absolute(&args.output).ok())
-            .is_some_and(|(dir, out)| dir == out);
-        if inside {
-            anyhow::bail!(
-                "--timings {}: inside the output folder {}, which tamp writes whole; \
-                 expected a path outside it",
-                path.display(),
-                args.output.display()
-            );
-        }
+        check_timings_path(path, &args, &inputs)?;
     }
     let folder = OutputFolder::prepare(&args.output, &inputs, args.force)?;
     let options = PlanOptions {
@@ -133,44 +115,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         feasibility: args.feasibility.into(),
         task_costs: args.task_costs.into(),
     };
-    let bar = if !args.quiet && !args.json && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new_spinner();
-        bar.enable_steady_tick(std::time::Duration::from_millis(80));
-        Some(bar)
-    } else {
-        None
-    };
-    let result = pipeline::plan_with_progress(&cell, &options, &mut |stage| {
-        if let Some(bar) = &bar {
-            bar.set_message(format!("planning: {stage}"));
-        }
-    });
-    if let Some(bar) = &bar {
-        bar.finish_and_clear();
-    }
-    let mut plan = result.with_context(|| {
-        if !cell.is_stacking() {
-            return "cannot plan the cell".to_owned();
-        }
-        // the plan's messages number places as bars and parts as discs, from 1
-        let list = |names: Vec<String>| {
-            names
-                .iter()
-                .enumerate()
-                .map(|(i, n)| format!("{} {n}", i + 1))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        format!(
-            "cannot plan the cell (bar numbers are its places: {}; disc numbers its parts: {})",
-            list(
-                (1..=cell.place_count())
-                    .map(|i| cell.place_name(i))
-                    .collect()
-            ),
-            list((1..=cell.part_count()).map(|i| cell.part_name(i)).collect())
-        )
-    })?;
+    let mut plan = plan_cell(&cell, &options, !args.quiet && !args.json)?;
     let krl = export::krl::from_plan(&plan.output).context("cannot write the KRL program")?;
     plan.output.summary.krl = Some(krl.summary.clone());
     let mut files = export::render_all(&plan.output, Some(&krl))?;
@@ -202,6 +147,86 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         export::file::write(path, timings.to_json().as_bytes())
             .with_context(|| format!("cannot write the timings {}", path.display()))?;
     }
+    print_result(&args, &plan, kept.as_deref())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Refuses a `--timings` path that is an input, an output or inside the output folder.
+fn check_timings_path(
+    path: &std::path::Path,
+    args: &Args,
+    inputs: &[&std::path::Path],
+) -> anyhow::Result<()> {
+    let outputs: Vec<&std::path::Path> = [Some(path), args.ros2.as_deref()]
+        .into_iter()
+        .flatten()
+        .collect();
+    export::file::check_outputs(&outputs, inputs)?;
+    let inside = std::path::absolute(path)
+        .ok()
+        .and_then(|p| p.parent().map(|d| d.to_owned()))
+        .zip(std::path::absolute(&args.output).ok())
+        .is_some_and(|(dir, out)| dir == out);
+    if inside {
+        anyhow::bail!(
+            "--timings {}: inside the output folder {}, which tamp writes whole; \
+             expected a path outside it",
+            path.display(),
+            args.output.display()
+        );
+    }
+    Ok(())
+}
+
+/// Plans the cell, with a spinner naming the stage on a terminal; a stacking cell's error
+/// lists which places and parts the numbers stand for.
+fn plan_cell(cell: &Cell, options: &PlanOptions, spinner: bool) -> anyhow::Result<pipeline::Plan> {
+    let bar = if spinner && std::io::stderr().is_terminal() {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.enable_steady_tick(std::time::Duration::from_millis(80));
+        Some(bar)
+    } else {
+        None
+    };
+    let result = pipeline::plan_with_progress(cell, options, &mut |stage| {
+        if let Some(bar) = &bar {
+            bar.set_message(format!("planning: {stage}"));
+        }
+    });
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    result.with_context(|| {
+        if !cell.is_stacking() {
+            return "cannot plan the cell".to_owned();
+        }
+        // the plan's messages number places as bars and parts as discs, from 1
+        let list = |names: Vec<String>| {
+            names
+                .iter()
+                .enumerate()
+                .map(|(i, n)| format!("{} {n}", i + 1))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        format!(
+            "cannot plan the cell (bar numbers are its places: {}; disc numbers its parts: {})",
+            list(
+                (1..=cell.place_count())
+                    .map(|i| cell.place_name(i))
+                    .collect()
+            ),
+            list((1..=cell.part_count()).map(|i| cell.part_name(i)).collect())
+        )
+    })
+}
+
+/// Prints the summary (or the JSON summary) and notes a replaced folder.
+fn print_result(
+    args: &Args,
+    plan: &pipeline::Plan,
+    kept: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
     let s = &plan.output.summary;
     let mut out = Out::new();
     if args.json {
@@ -216,7 +241,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             if let Some(p) = &plan.stack_program {
                 map.insert("part_moves".into(), serde_json::to_value(part_moves(p))?);
             }
-            if let Some(k) = &kept {
+            if let Some(k) = kept {
                 map.insert("replaced_kept_in".into(), serde_json::to_value(k)?);
             }
         }
@@ -227,7 +252,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             print_loop(&mut out, r);
         }
     }
-    if let Some(k) = &kept {
+    if let Some(k) = kept {
         eprintln!(
             "note: {} was not tamp's output; its contents are kept in {}",
             args.output.display(),
@@ -235,7 +260,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         );
     }
     out.finish()?;
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
 /// `1 move`, `7 moves`.

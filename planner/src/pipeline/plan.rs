@@ -6,7 +6,7 @@ use robots::Robot;
 use task::TaskProgram;
 
 use super::builder::Builder;
-use super::poses::approach_joints;
+use super::poses::{approach_joints, ApproachSolution};
 use super::robot::robot_for;
 use super::sample::sample;
 use super::scene::build_scene;
@@ -101,57 +101,11 @@ fn plan_stages(
     let started = Instant::now();
     let mut clock = StageClock::default();
     progress("cell");
-    if options.discs.is_some() && cell.is_stacking() {
-        return Err(PlanError::Cell(crate::cell::CellError::Stacking {
-            subject: "--discs".into(),
-            message: "a stacking cell's parts are its [[parts]]; the disc count is a Hanoi cell's"
-                .into(),
-        }));
-    }
-    let cell = match options.discs {
-        Some(n) => cell.clone().with_discs(n),
-        None => cell.clone(),
-    };
-    cell.validate()?;
-    super::budget::check_before(&cell)?;
-    let robot = robot_for(&cell)?;
-    let above = approach_joints(&cell, &robot);
-    super::poses::places_in_reach(&cell, &robot, &above)?;
+    let (cell, robot, above) = cell_stage(cell, options)?;
     clock.done("cell");
 
     progress("task");
-    let (program, in_the_loop, stack_program) = if cell.is_stacking() {
-        let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
-            && options.task_costs == crate::feasibility::TaskCosts::Moves;
-        if rules_only {
-            let (program, stack) = super::task::stacking_program(&cell)?;
-            (program, None, Some(stack))
-        } else {
-            let (stack, report) = crate::feasibility::stacking_task_program(
-                &cell,
-                &robot,
-                &above,
-                options.task_costs,
-            )?;
-            (
-                super::task::task_program_of(&cell, &stack),
-                Some(report),
-                Some(stack),
-            )
-        }
-    } else {
-        let (spec, learn) = task_spec(&cell);
-        let (program, in_the_loop) = crate::feasibility::task_program(
-            &cell,
-            &robot,
-            &above,
-            &spec,
-            &learn,
-            options.feasibility,
-            options.task_costs,
-        )?;
-        (program, in_the_loop, None)
-    };
+    let (program, in_the_loop, stack_program) = task_stage(&cell, &robot, &above, options)?;
     clock.done("task");
 
     progress("motion");
@@ -222,6 +176,77 @@ fn plan_stages(
         program,
         in_the_loop,
         stack_program,
+    })
+}
+
+/// The cell stage: the disc count override, the cell validated once and its work bounded,
+/// its robot, the approach IK (solved once) and every place checked in reach.
+fn cell_stage(
+    cell: &Cell,
+    options: &PlanOptions,
+) -> Result<(Cell, Robot, Vec<ApproachSolution>), PlanError> {
+    if options.discs.is_some() && cell.is_stacking() {
+        return Err(PlanError::Cell(crate::cell::CellError::Stacking {
+            subject: "--discs".into(),
+            message: "a stacking cell's parts are its [[parts]]; the disc count is a Hanoi cell's"
+                .into(),
+        }));
+    }
+    let cell = match options.discs {
+        Some(n) => cell.clone().with_discs(n),
+        None => cell.clone(),
+    };
+    cell.validate()?;
+    super::budget::check_before(&cell)?;
+    let robot = robot_for(&cell)?;
+    let above = approach_joints(&cell, &robot);
+    super::poses::places_in_reach(&cell, &robot, &above)?;
+    Ok((cell, robot, above))
+}
+
+/// What the task stage gives: the program, what motion in the loop did, and a stacking
+/// cell's program with its names.
+type TaskStage = (
+    TaskProgram,
+    Option<crate::feasibility::LoopReport>,
+    Option<task::stacking::StackProgram>,
+);
+
+/// The task stage: the program learned (or searched, for a stacking cell) under the rules,
+/// with motion in the loop and time costs when asked.
+fn task_stage(
+    cell: &Cell,
+    robot: &Robot,
+    above: &[ApproachSolution],
+    options: &PlanOptions,
+) -> Result<TaskStage, PlanError> {
+    Ok(if cell.is_stacking() {
+        let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
+            && options.task_costs == crate::feasibility::TaskCosts::Moves;
+        if rules_only {
+            let (program, stack) = super::task::stacking_program(cell)?;
+            (program, None, Some(stack))
+        } else {
+            let (stack, report) =
+                crate::feasibility::stacking_task_program(cell, robot, above, options.task_costs)?;
+            (
+                super::task::task_program_of(cell, &stack),
+                Some(report),
+                Some(stack),
+            )
+        }
+    } else {
+        let (spec, learn) = task_spec(cell);
+        let (program, in_the_loop) = crate::feasibility::task_program(
+            cell,
+            robot,
+            above,
+            &spec,
+            &learn,
+            options.feasibility,
+            options.task_costs,
+        )?;
+        (program, in_the_loop, None)
     })
 }
 

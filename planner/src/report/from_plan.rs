@@ -220,15 +220,6 @@ pub fn from_trajectory_json(
     } else {
         format!("tamp plan: {} discs on the {}", c.discs.count, robot.name)
     };
-    // a stacking cell's parts and places by name, a Hanoi cell's discs and bars by number
-    let part = |d: usize| match c.is_stacking() {
-        true => c.part_name(d),
-        false => format!("disc {d}"),
-    };
-    let place = |b: u8| match c.is_stacking() {
-        true => c.place_name(usize::from(b)),
-        false => format!("bar {b}"),
-    };
     let mut input = ReportInput::new(&title, robot, samples, options);
     input.jerk_source = jerk_source;
     if !file.joint_names.is_empty() {
@@ -243,7 +234,24 @@ pub fn from_trajectory_json(
         .map_or(input.summary.len().min(2), |i| i + 1);
     let margins = super::summary::margin_rows(&input);
     input.summary.splice(at..at, margins);
-    input.events = file
+    (input.events, input.task_sequence) = events(file);
+    add_scene(&mut input, file);
+    input
+}
+
+/// The events labelled with parts and places (a stacking cell's by name, a Hanoi cell's discs
+/// and bars by number), and the task sequence: each pick with the place that follows it.
+fn events(file: &TrajectoryFile) -> (Vec<ReportEvent>, Vec<String>) {
+    let c = &file.cell;
+    let part = |d: usize| match c.is_stacking() {
+        true => c.part_name(d),
+        false => format!("disc {d}"),
+    };
+    let place = |b: u8| match c.is_stacking() {
+        true => c.place_name(usize::from(b)),
+        false => format!("bar {b}"),
+    };
+    let labels = file
         .events
         .iter()
         .map(|e| ReportEvent {
@@ -252,12 +260,13 @@ pub fn from_trajectory_json(
         })
         .collect();
     // The task sequence: each pick with the place that follows it.
+    let mut sequence = Vec::new();
     let mut pending: Option<&FileEvent> = None;
     for e in &file.events {
         match (e.kind.as_str(), pending) {
             ("pick", _) => pending = Some(e),
             ("place", Some(p)) if p.disc == e.disc => {
-                input.task_sequence.push(format!(
+                sequence.push(format!(
                     "{} from {} to {} ({:.2} s – {:.2} s)",
                     part(e.disc),
                     place(p.bar),
@@ -270,6 +279,12 @@ pub fn from_trajectory_json(
             _ => {}
         }
     }
+    (labels, sequence)
+}
+
+/// The scene of the 3D view: the tool's bodies, a stacking cell's place labels, the speed
+/// zones, the static objects and the discs' tracks.
+fn add_scene(input: &mut ReportInput, file: &TrajectoryFile) {
     if !file.scene.tool.is_empty() {
         input
             .bodies
@@ -285,6 +300,7 @@ pub fn from_trajectory_json(
             });
         }
     }
+    let c = &file.cell;
     if c.is_stacking() {
         // each place named 3 cm above its peg's top, or above the place itself
         input.place_labels = c
@@ -346,7 +362,6 @@ pub fn from_trajectory_json(
                 .collect(),
         })
         .collect();
-    input
 }
 
 /// Builds the report of a plan, for `robot`.

@@ -69,49 +69,81 @@ pub(super) fn margin_rows(input: &ReportInput) -> Vec<(String, String)> {
     rows
 }
 
+/// Rows being built, and the keys of the summary they show.
+#[derive(Default)]
+struct Rows {
+    rows: Vec<(String, String)>,
+    known: Vec<&'static str>,
+}
+
+impl Rows {
+    fn push(&mut self, label: &str, value: String) {
+        self.rows.push((label.to_owned(), value));
+    }
+}
+
+type Object = serde_json::Map<String, Value>;
+
 /// The summary rows (label, value with unit) of a `summary` object.
 pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
     let Some(o) = summary.as_object() else {
         return Vec::new();
     };
+    let mut r = Rows::default();
+    cycle_rows(o, &mut r);
+    margin_and_clearance_rows(o, &mut r);
+    sampling_rows(o, &mut r);
+    krl_rows(o, &mut r);
+    for (k, v) in o {
+        if !r.known.contains(&k.as_str()) {
+            r.push(&k.replace('_', " "), super::from_plan::text(v));
+        }
+    }
+    r.rows
+}
+
+/// The cycle time, the task, and the point-to-point references.
+fn cycle_rows(o: &Object, r: &mut Rows) {
     let num = |k: &str| o.get(k).and_then(Value::as_f64);
     let int = |k: &str| o.get(k).and_then(Value::as_u64);
-    let mut rows: Vec<(String, String)> = Vec::new();
-    let mut push = |label: &str, value: String| rows.push((label.to_owned(), value));
-    let mut known = vec![];
     if let Some(t) = num("cycle_time") {
-        push("Cycle time", format!("{t:.3} s"));
-        known.push("cycle_time");
+        r.push("Cycle time", format!("{t:.3} s"));
+        r.known.push("cycle_time");
     }
     if let (Some(d), Some(m)) = (int("discs"), int("moves")) {
-        push("Task", format!("{d} discs, {m} moves"));
-        known.extend(["discs", "moves"]);
+        r.push("Task", format!("{d} discs, {m} moves"));
+        r.known.extend(["discs", "moves"]);
     }
     if let Some(p) = num("point_to_point_cycle_time") {
         let ratio = num("cycle_time_ratio")
             .map(|r| format!(" (this plan takes {:.1} % of it)", 100.0 * r))
             .unwrap_or_default();
-        push(
+        r.push(
             "Point to point, stopping at every waypoint (jerk-limited)",
             format!("{p:.3} s{ratio}"),
         );
-        known.extend(["point_to_point_cycle_time", "cycle_time_ratio"]);
+        r.known
+            .extend(["point_to_point_cycle_time", "cycle_time_ratio"]);
     }
     if let Some(p) = num("trapezoid_cycle_time") {
         let ratio = num("trapezoid_ratio")
             .map(|r| format!(" (this plan takes {:.1} % of it)", 100.0 * r))
             .unwrap_or_default();
-        push(
+        r.push(
             "Point to point, trapezoidal (jerk unbounded)",
             format!("{p:.3} s{ratio}"),
         );
-        known.extend(["trapezoid_cycle_time", "trapezoid_ratio"]);
+        r.known.extend(["trapezoid_cycle_time", "trapezoid_ratio"]);
     }
+}
+
+/// The tightest joint limit and the least clearance.
+fn margin_and_clearance_rows(o: &Object, r: &mut Rows) {
     if let Some(m) = o.get("worst_limit_margin").and_then(Value::as_object) {
         let text = |k: &str| m.get(k).and_then(Value::as_str).unwrap_or("?");
         let margin = m.get("margin").and_then(Value::as_f64).unwrap_or(f64::NAN);
         let time = m.get("time").and_then(Value::as_f64).unwrap_or(f64::NAN);
-        push(
+        r.push(
             "Tightest joint limit",
             format!(
                 "{} of {}: {:.1} % of the limit left, at {time:.3} s",
@@ -120,7 +152,7 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
                 100.0 * margin
             ),
         );
-        known.push("worst_limit_margin");
+        r.known.push("worst_limit_margin");
     }
     match o.get("least_clearance") {
         Some(Value::Object(c)) => {
@@ -130,7 +162,7 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
                 .and_then(Value::as_f64)
                 .unwrap_or(f64::NAN);
             let time = c.get("time").and_then(Value::as_f64).unwrap_or(f64::NAN);
-            push(
+            r.push(
                 "Least clearance",
                 format!(
                     "{:.1} mm between {} and {}, at {time:.3} s",
@@ -139,25 +171,31 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
                     text("body_b")
                 ),
             );
-            known.push("least_clearance");
+            r.known.push("least_clearance");
         }
         Some(Value::Null) => {
-            push("Least clearance", "not checked (no collision world)".into());
-            known.push("least_clearance");
+            r.push("Least clearance", "not checked (no collision world)".into());
+            r.known.push("least_clearance");
         }
         _ => {}
     }
+}
+
+/// The samples, waypoints, checks, line tops and speed zones.
+fn sampling_rows(o: &Object, r: &mut Rows) {
+    let num = |k: &str| o.get(k).and_then(Value::as_f64);
+    let int = |k: &str| o.get(k).and_then(Value::as_u64);
     if let (Some(n), Some(p)) = (int("samples"), num("sample_period")) {
-        push("Samples", format!("{n} at {:.1} ms", 1e3 * p));
-        known.extend(["samples", "sample_period"]);
+        r.push("Samples", format!("{n} at {:.1} ms", 1e3 * p));
+        r.known.extend(["samples", "sample_period"]);
     }
     if let Some(w) = int("waypoints") {
-        push("Joint waypoints (KRL points)", w.to_string());
-        known.push("waypoints");
+        r.push("Joint waypoints (KRL points)", w.to_string());
+        r.known.push("waypoints");
     }
     if let Some(c) = int("collision_checks") {
-        push("Collision checks of the validation", c.to_string());
-        known.push("collision_checks");
+        r.push("Collision checks of the validation", c.to_string());
+        r.known.push("collision_checks");
     }
     if let (Some(tops), Some(passed)) = (int("line_tops"), int("line_tops_passed")) {
         let fallback = match o.get("line_tops_fallback").and_then(Value::as_bool) {
@@ -166,16 +204,17 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
             }
             _ => "",
         };
-        push(
+        r.push(
             "Line tops passed without stopping",
             format!("{passed} of {tops}{fallback}"),
         );
-        known.extend(["line_tops", "line_tops_passed", "line_tops_fallback"]);
+        r.known
+            .extend(["line_tops", "line_tops_passed", "line_tops_fallback"]);
     }
     if let Some(zones) = o.get("speed_zones").and_then(Value::as_array) {
         for z in zones {
             let f = |k: &str| z.get(k).and_then(Value::as_f64).unwrap_or(f64::NAN);
-            push(
+            r.push(
                 &format!(
                     "Speed zone {}",
                     z.get("zone").and_then(Value::as_str).unwrap_or("?")
@@ -188,8 +227,12 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
                 ),
             );
         }
-        known.push("speed_zones");
+        r.known.push("speed_zones");
     }
+}
+
+/// The KRL program and its own least clearance.
+fn krl_rows(o: &Object, r: &mut Rows) {
     if let Some(k) = o.get("krl").and_then(Value::as_object) {
         let n = |key: &str| k.get(key).and_then(Value::as_u64).unwrap_or(0);
         let f = |key: &str| k.get(key).and_then(Value::as_f64).unwrap_or(f64::NAN);
@@ -198,7 +241,7 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
             .and_then(Value::as_array)
             .map(|a| a.iter().filter_map(Value::as_str).collect())
             .unwrap_or_default();
-        push(
+        r.push(
             "KRL program",
             format!(
                 "{}: {} motions in {} module{}, {} corners approximated ({} reduced), {} lines \
@@ -213,7 +256,7 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
                 1e3 * f("max_line_deviation")
             ),
         );
-        push(
+        r.push(
             "KRL program's least clearance",
             format!(
                 "{:.1} mm between {}",
@@ -221,14 +264,8 @@ pub(super) fn rows(summary: &Value) -> Vec<(String, String)> {
                 bodies.join(" and ")
             ),
         );
-        known.push("krl");
+        r.known.push("krl");
     }
-    for (k, v) in o {
-        if !known.contains(&k.as_str()) {
-            push(&k.replace('_', " "), super::from_plan::text(v));
-        }
-    }
-    rows
 }
 
 #[cfg(test)]
