@@ -736,11 +736,7 @@ pub fn check(
                     }
                     if let Some((inc, a, at_step)) = prev.take().filter(|p| wanted(m, p.2)) {
                         let (pa, pb) = blend_parts(&inc, &path, a);
-                        let t0 = std::time::Instant::now();
                         let free = region_free(&w.clear, &pa, &pb, &q, resolution)?;
-                        if std::env::var_os("TAMP_DEBUG_KRL").is_some() {
-                            eprintln!("corner {module} step {at_step} {a:?} lin {}->{}: free {free} in {:.1} ms", inc.lin, path.lin, t0.elapsed().as_secs_f64() * 1e3);
-                        }
                         if !free {
                             report.failed.push((m, at_step, !inc.lin && path.lin));
                         }
