@@ -309,6 +309,101 @@ pub struct Agent<S> {
     rs: Vec<u32>,
     tries: Vec<u32>,
     store: Store<S>,
+    /// Learning's scratch, kept only while [`Agent::learn_with_progress`] runs.
+    hot: Hot,
+}
+
+/// Per-row summaries that learning reads for rows it is not standing in (the next row of a
+/// step, the rows of a breadth-first search): small arrays that stay in cache where the
+/// Q-matrix, RR, RS and the tries do not. Built from them when learning begins, kept equal to
+/// them at every step, dropped when it ends (so they add nothing to the memory after it).
+#[derive(Debug, Clone, Default)]
+struct Hot {
+    /// u64 words per row in the bit sets (bit `a` of a row: action `a`).
+    words: usize,
+    /// Per row, the actions never tried (tries = 0).
+    untried: Vec<u64>,
+    /// Per row, the actions tried and found illegal (RR = −∞).
+    illegal: Vec<u64>,
+    /// Per row, max over the actions of Q(row, ·) ([`QMatrix::row_max`]).
+    q_max: Vec<f64>,
+}
+
+impl Hot {
+    /// The summaries of `agent`'s rows.
+    fn of<S>(agent: &Agent<S>) -> Self {
+        let k = agent.actions;
+        let words = k.div_ceil(64).max(1);
+        let rows = agent.ds.len();
+        let mut hot = Hot {
+            words,
+            untried: vec![0; rows * words],
+            illegal: vec![0; rows * words],
+            q_max: (0..rows).map(|r| agent.q.row_max(r)).collect(),
+        };
+        for i in 0..rows * k {
+            let (r, a) = (i / k, i % k);
+            let bit = 1u64 << (a % 64);
+            if agent.tries[i] == 0 {
+                hot.untried[r * words + a / 64] |= bit;
+            } else if agent.rr[i] == ILLEGAL {
+                hot.illegal[r * words + a / 64] |= bit;
+            }
+        }
+        hot
+    }
+
+    /// A new row: every action untried, none illegal, Q-row maximum `q_max`.
+    fn push_row(&mut self, actions: usize, q_max: f64) {
+        for w in 0..self.words {
+            let bits = actions.saturating_sub(64 * w).min(64);
+            self.untried.push(if bits == 64 {
+                u64::MAX
+            } else {
+                (1u64 << bits) - 1
+            });
+            self.illegal.push(0);
+        }
+        self.q_max.push(q_max);
+    }
+
+    /// The word and bit of action `a` of `row`.
+    fn at(&self, row: usize, a: usize) -> (usize, u64) {
+        (row * self.words + a / 64, 1u64 << (a % 64))
+    }
+
+    /// Whether `row` has an untried action.
+    fn any_untried(&self, row: usize) -> bool {
+        self.untried[row * self.words..(row + 1) * self.words]
+            .iter()
+            .any(|&w| w != 0)
+    }
+
+    /// Whether action `a` of `row` was never tried.
+    fn is_untried(&self, row: usize, a: usize) -> bool {
+        let (w, bit) = self.at(row, a);
+        self.untried[w] & bit != 0
+    }
+
+    /// Whether action `a` of `row` was tried and found illegal.
+    fn is_illegal(&self, row: usize, a: usize) -> bool {
+        let (w, bit) = self.at(row, a);
+        self.illegal[w] & bit != 0
+    }
+
+    /// Appends the untried actions of `row` to `out`, in increasing order.
+    fn untried_into(&self, row: usize, out: &mut Vec<usize>) {
+        for (w, &word) in self.untried[row * self.words..(row + 1) * self.words]
+            .iter()
+            .enumerate()
+        {
+            let mut m = word;
+            while m != 0 {
+                out.push(64 * w + m.trailing_zeros() as usize);
+                m &= m - 1;
+            }
+        }
+    }
 }
 
 impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
@@ -328,6 +423,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             rs: Vec::new(),
             tries: Vec::new(),
             store,
+            hot: Hot::default(),
         }
     }
 
@@ -405,6 +501,8 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         self.rr.extend(std::iter::repeat_n(0.0, self.actions));
         self.rs.extend(std::iter::repeat_n(UNTRIED, self.actions));
         self.tries.extend(std::iter::repeat_n(0, self.actions));
+        let q_max = self.q.row_max(next as usize);
+        self.hot.push_row(self.actions, q_max);
         (next as usize, true)
     }
 
@@ -432,6 +530,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         let pairs_hint = env
             .state_count_hint()
             .map(|n| (n.saturating_sub(1) as u64) * k as u64);
+        self.hot = Hot::of(self);
         let start = env.start();
         let (start_row, _) = self.row_or_insert(env, &start);
         let (mut untried, mut tried_pairs) = self.pair_counts();
@@ -442,6 +541,8 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         let status = 'learning: loop {
             // A new episode.
             let mut row = start_row;
+            // The state of `row` (a dense key is one state's: the same as `self.ds[row]`).
+            let mut state = self.ds[row];
             let epsilon = options.epsilon.at(episodes);
             episodes += 1;
             search.path.clear();
@@ -484,7 +585,6 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                     // episode has not ended, to no target either): start a new episode.
                     None => break,
                 };
-                let state = self.ds[row];
                 let out = env.step(&state, action);
                 steps += 1;
                 let (next, new) = self.row_or_insert(env, &out.next);
@@ -492,7 +592,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                     untried += k as u64;
                 }
                 let i = row * k + action;
-                if self.tries[i] == 0 {
+                if self.hot.is_untried(row, action) {
                     untried -= 1;
                     tried_pairs += 1;
                 }
@@ -520,6 +620,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                     break;
                 }
                 row = next;
+                state = out.next;
             }
             if let StopCriterion::Episodes(n) = options.stop {
                 if episodes >= n {
@@ -527,6 +628,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                 }
             }
         };
+        self.hot = Hot::default();
         Ok(LearnReport {
             status,
             episodes,
@@ -606,6 +708,13 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
     /// and updates Q(`i`) by equation 4 (extended with α when α < 1); returns the new Q value.
     #[inline]
     fn update(&mut self, i: usize, reward: f64, next: usize, options: &LearnOptions) -> f64 {
+        let (w, bit) = self.hot.at(i / self.actions, i % self.actions);
+        self.hot.untried[w] &= !bit;
+        if reward == ILLEGAL {
+            self.hot.illegal[w] |= bit;
+        } else {
+            self.hot.illegal[w] &= !bit;
+        }
         self.tries[i] = self.tries[i].saturating_add(1);
         self.rr[i] = reward;
         self.rs[i] = next as u32;
@@ -613,7 +722,7 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         let future = if self.target[next] {
             0.0
         } else {
-            self.q.row_max(next)
+            self.hot.q_max[next]
         };
         let target_value = reward + options.gamma * future;
         let old = self.q.as_slice()[i];
@@ -623,6 +732,8 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             (1.0 - options.alpha) * old + options.alpha * target_value
         };
         self.q.as_mut_slice()[i] = value;
+        let row = i / self.actions;
+        self.hot.q_max[row] = self.q.row_max(row);
         value
     }
 
@@ -636,9 +747,8 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         search: &mut Search,
     ) -> Option<usize> {
         let k = self.actions;
-        let base = row * k;
         candidates.clear();
-        candidates.extend((0..k).filter(|&a| self.tries[base + a] == 0));
+        self.hot.untried_into(row, candidates);
         if !candidates.is_empty() {
             search.path.clear();
             return Some(candidates[rng.gen_range(0..candidates.len())]);
@@ -657,16 +767,17 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
             for a in 0..k {
                 let i = r * k + a;
                 let next = self.rs[i];
-                if next == UNTRIED || self.rr[i] == ILLEGAL {
+                // (the cached arrays first: an illegal move's next row is `r`, stamped)
+                if next == UNTRIED || search.stamp[next as usize] == generation {
                     continue;
                 }
                 let n = next as usize;
-                if search.stamp[n] == generation || self.target[n] {
+                if self.target[n] || self.hot.is_illegal(r, a) {
                     continue;
                 }
                 search.stamp[n] = generation;
                 search.parent[n] = (r as u32, a as u8);
-                if (0..k).any(|b| self.tries[n * k + b] == 0) {
+                if self.hot.any_untried(n) {
                     found = Some(n);
                     break 'bfs;
                 }

@@ -15,6 +15,16 @@ pub(crate) struct Wide {
 /// Exponents beyond this magnitude are not converted back to f64 arithmetic.
 const SAFE: i64 = 1000;
 
+/// 2^`n`, exactly what `2f64.powi(n)` gives: built from its bits for the normal range (where
+/// `powi` is exact as well), `powi` beyond.
+fn pow2(n: i32) -> f64 {
+    if (-1022..=1023).contains(&n) {
+        f64::from_bits(((n + 1023) as u64) << 52)
+    } else {
+        2f64.powi(n)
+    }
+}
+
 impl Wide {
     pub(crate) const ZERO: Wide = Wide { m: 0.0, e: 0 };
     pub(crate) const NEG_INFINITY: Wide = Wide {
@@ -30,13 +40,13 @@ impl Wide {
         let mut m = x;
         let mut e = 0i64;
         if m.abs() < f64::MIN_POSITIVE {
-            m *= 2f64.powi(600);
+            m *= pow2(600);
             e -= 600;
         }
         let exp = ((m.to_bits() >> 52) & 0x7ff) as i64 - 1022;
         // Scale by 2^-exp in two exact steps (|exp| ≤ 1024).
         let half = exp / 2;
-        m = m * 2f64.powi(-half as i32) * 2f64.powi(-(exp - half) as i32);
+        m = m * pow2(-half as i32) * pow2(-(exp - half) as i32);
         Wide { m, e: e + exp }
     }
 
@@ -49,11 +59,11 @@ impl Wide {
             return 0.0 * self.m.signum();
         }
         if self.e <= 1023 && self.e >= -1021 {
-            return self.m * 2f64.powi(self.e as i32);
+            return self.m * pow2(self.e as i32);
         }
         // Two steps so that the intermediate stays normal.
         let half = self.e / 2;
-        self.m * 2f64.powi(half as i32) * 2f64.powi((self.e - half) as i32)
+        self.m * pow2(half as i32) * pow2((self.e - half) as i32)
     }
 
     /// `r + g · self`, for a finite or −∞ reward `r` and a discount 0 < g < 1.
@@ -141,6 +151,13 @@ mod tests {
             Wide::from_f64(-1.0).backup(f64::NEG_INFINITY, 0.8),
             Wide::NEG_INFINITY
         );
+    }
+
+    #[test]
+    fn pow2_is_powi() {
+        for n in -1100..=1100 {
+            assert_eq!(pow2(n).to_bits(), 2f64.powi(n).to_bits(), "2^{n}");
+        }
     }
 
     #[test]
