@@ -2,6 +2,8 @@
 //! time, positions, velocities, accelerations, jerks (URDF joint values: rad, rad/s, rad/s²,
 //! rad/s³) and the gripper state (1 = closed on a disc).
 
+use std::fmt::Write;
+
 use super::{EventKind, PlanOutput};
 
 /// The text of `trajectory.csv`.
@@ -24,15 +26,20 @@ pub fn render(plan: &PlanOutput) -> String {
         while let Some(e) = events.next_if(|e| e.time <= p.time + 1e-12) {
             closed = e.kind == EventKind::Pick;
         }
-        out.push_str(&format!("{:.6}", p.time));
+        // (written in place: no string per value; a value that rounds to −0 is written 0)
+        let _ = write!(out, "{:.6}", p.time);
         for values in [&p.positions, &p.velocities, &p.accelerations, &p.jerks] {
             for v in values {
-                out.push_str(&format!(",{:.9}", v));
+                let at = out.len();
+                let _ = write!(out, ",{:.9}", v);
+                if &out[at..] == ",-0.000000000" {
+                    out.replace_range(at..at + 2, ",");
+                }
             }
         }
         out.push_str(if closed { ",1\n" } else { ",0\n" });
     }
-    out.replace("-0.000000000,", "0.000000000,")
+    out
 }
 
 #[cfg(test)]
