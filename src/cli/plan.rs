@@ -446,7 +446,7 @@ fn print_loop(out: &mut Out, r: &LoopReport) {
             outln!(
                 out,
                 "  {} ({} move geometr{}, e.g. {})",
-                m.reason,
+                m.message,
                 m.count,
                 if m.count == 1 { "y" } else { "ies" },
                 m.example()

@@ -63,8 +63,10 @@ use task::{
 mod model;
 mod stacking;
 
-pub use model::{AvoidedMove, Direction, MotionCalls, MotionModel, MoveRefusal, MoveSpots, Spot};
-pub use stacking::{StackState, TimedStacking};
+pub use model::{
+    AvoidedMove, Direction, MotionCalls, MotionModel, MoveRefusal, MoveSpots, Naming, Spot,
+};
+pub use stacking::{predicted_stacking_cycle_time, StackState, TimedStacking};
 
 use crate::cell::Cell;
 use crate::pipeline::poses::{approach_joints, ApproachSolution};
@@ -485,7 +487,7 @@ fn avoided_text(model: &MotionModel) -> String {
 fn describe(avoided: &[AvoidedMove]) -> String {
     avoided
         .iter()
-        .map(|m| format!("{}: {}", m.example(), m.reason))
+        .map(|m| format!("{}: {}", m.example(), m.message))
         .collect::<Vec<_>>()
         .join("; ")
 }

@@ -56,18 +56,18 @@ impl std::fmt::Display for Direction {
     }
 }
 
-/// Why [`MotionModel`] judges a move, or a part of one, impossible for the robot.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Why [`MotionModel`] judges a move, or a part of one, impossible for the robot. Its message
+/// ([`MoveRefusal::text`]) names discs and bars on a Hanoi cell (`Display`), parts and places
+/// on a stacking cell.
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum MoveRefusal {
     /// The IK has no solution for the approach pose above the bar.
-    #[error("the approach pose above bar {bar} is out of reach")]
     ApproachUnreachable {
-        /// The bar (1..=3).
+        /// The bar (1..=3), or the stacking place (1-based).
         bar: u8,
     },
     /// A vertical line needs a change of configuration.
-    #[error("the {direction} line at bar {bar}, level {level} changes configuration (A{joint})")]
     ConfigurationJump {
         /// Down or up.
         direction: Direction,
@@ -79,7 +79,6 @@ pub enum MoveRefusal {
         joint: usize,
     },
     /// A vertical line leaves the robot's reach.
-    #[error("the {direction} line at bar {bar}, level {level} leaves the reach")]
     LineOutOfReach {
         /// Down or up.
         direction: Direction,
@@ -89,21 +88,17 @@ pub enum MoveRefusal {
         level: usize,
     },
     /// The direct transfer carrying a disc collides, and the cell forbids carried detours.
-    #[error("the direct transfer collides (no detours with a disc)")]
     CarriedDetourForbidden,
     /// The planner found no collision-free transfer within its budget.
-    #[error("no collision-free transfer within {iterations} planner iterations")]
     NoPath {
         /// The planner's budget.
         iterations: usize,
     },
     /// The collision world refused a question (a start or goal in collision, a bad body).
-    #[error(transparent)]
-    World(#[from] motion::world::WorldError),
+    World(motion::world::WorldError),
     /// The transfer of a disc is impossible.
-    #[error("transfer of disc {disc} from bar {from} to bar {to}: {why}")]
     Transfer {
-        /// The disc.
+        /// The disc (a stacking cell's part, 1-based).
         disc: usize,
         /// From bar.
         from: u8,
@@ -113,7 +108,6 @@ pub enum MoveRefusal {
         why: Box<MoveRefusal>,
     },
     /// The empty transfer to a bar is impossible.
-    #[error("empty transfer to bar {to}: {why}")]
     EmptyTransfer {
         /// To bar.
         to: u8,
@@ -121,7 +115,6 @@ pub enum MoveRefusal {
         why: Box<MoveRefusal>,
     },
     /// No empty piece (retreat, empty transfer, approach) could be timed between two bars.
-    #[error("no empty motion from bar {from} to bar {to}")]
     NoEmptyMotion {
         /// The bar the robot stands above (0: the start).
         from: u8,
@@ -130,8 +123,151 @@ pub enum MoveRefusal {
     },
 }
 
+impl From<motion::world::WorldError> for MoveRefusal {
+    fn from(e: motion::world::WorldError) -> Self {
+        MoveRefusal::World(e)
+    }
+}
+
+impl std::error::Error for MoveRefusal {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            // transparent: the world error's own source
+            MoveRefusal::World(e) => std::error::Error::source(e),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for MoveRefusal {
+    /// The message with a Hanoi cell's names (disc 2, bar 3).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.text(&Naming::default()))
+    }
+}
+
+impl MoveRefusal {
+    /// The message, naming the discs (parts) and bars (places) as `names` does.
+    pub fn text(&self, names: &Naming) -> String {
+        match self {
+            MoveRefusal::ApproachUnreachable { bar } => {
+                format!(
+                    "the approach pose above {} is out of reach",
+                    names.place(*bar)
+                )
+            }
+            MoveRefusal::ConfigurationJump {
+                direction,
+                bar,
+                level,
+                joint,
+            } => format!(
+                "the {direction} line at {}, level {level} changes configuration (A{joint})",
+                names.place(*bar)
+            ),
+            MoveRefusal::LineOutOfReach {
+                direction,
+                bar,
+                level,
+            } => format!(
+                "the {direction} line at {}, level {level} leaves the reach",
+                names.place(*bar)
+            ),
+            MoveRefusal::CarriedDetourForbidden => format!(
+                "the direct transfer collides (no detours with a {})",
+                names.carried()
+            ),
+            MoveRefusal::NoPath { iterations } => {
+                format!("no collision-free transfer within {iterations} planner iterations")
+            }
+            MoveRefusal::World(e) => e.to_string(),
+            MoveRefusal::Transfer {
+                disc,
+                from,
+                to,
+                why,
+            } => format!(
+                "transfer of {} from {} to {}: {}",
+                names.part(*disc),
+                names.place(*from),
+                names.place(*to),
+                why.text(names)
+            ),
+            MoveRefusal::EmptyTransfer { to, why } => {
+                format!(
+                    "empty transfer to {}: {}",
+                    names.place(*to),
+                    why.text(names)
+                )
+            }
+            MoveRefusal::NoEmptyMotion { from, to } => format!(
+                "no empty motion from {} to {}",
+                names.place(*from),
+                names.place(*to)
+            ),
+        }
+    }
+}
+
+/// How the messages of [`MoveRefusal`] and [`AvoidedMove`] name what they speak of: a Hanoi
+/// cell's numbered discs and bars (the default: `disc 2`, `bar 3`), or a stacking cell's
+/// parts and places by name (`part box_5`, `place column_1`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Naming {
+    /// A stacking cell's part names, index order (empty on a Hanoi cell).
+    parts: Vec<String>,
+    /// A stacking cell's place names, index order (empty on a Hanoi cell).
+    places: Vec<String>,
+}
+
+impl Naming {
+    /// The names of `cell`: its parts and places when it is a stacking cell, else the numbers.
+    pub fn of(cell: &Cell) -> Self {
+        if !cell.is_stacking() {
+            return Self::default();
+        }
+        Self {
+            parts: (1..=cell.part_count()).map(|p| cell.part_name(p)).collect(),
+            places: (1..=cell.place_count())
+                .map(|p| cell.place_name(p))
+                .collect(),
+        }
+    }
+
+    fn is_stacking(&self) -> bool {
+        !self.places.is_empty()
+    }
+
+    /// `disc 2`, or `part box_5` (1-based).
+    pub fn part(&self, part: usize) -> String {
+        match self.parts.get(part.wrapping_sub(1)) {
+            Some(name) => format!("part {name}"),
+            None => format!("disc {part}"),
+        }
+    }
+
+    /// `bar 3`, or `place column_1` (1-based; 0 on a stacking cell: the start).
+    pub fn place(&self, place: u8) -> String {
+        match self.places.get(usize::from(place).wrapping_sub(1)) {
+            Some(name) => format!("place {name}"),
+            None if place == 0 && self.is_stacking() => "the start".to_owned(),
+            None => format!("bar {place}"),
+        }
+    }
+
+    /// What the robot carries: `disc`, or `part`.
+    fn carried(&self) -> &'static str {
+        if self.is_stacking() {
+            "part"
+        } else {
+            "disc"
+        }
+    }
+}
+
 /// A reason why moves allowed by the rules were impossible for the robot, with the first move
-/// (by geometry) it forbade and how many distinct geometries it forbade.
+/// (by geometry) it forbade and how many distinct geometries it forbade. Written (JSON) as
+/// its counts, numbers and message; on a stacking cell also with the part's and places' names.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AvoidedMove {
     /// Distinct move geometries forbidden for this reason.
@@ -142,27 +278,39 @@ pub struct AvoidedMove {
     pub from: (u8, usize),
     /// Bar and level of the place.
     pub to: (u8, usize),
-    /// Why (written as its message).
-    #[serde(serialize_with = "as_text")]
+    /// Why, as its message in the cell's names ([`MoveRefusal::text`]).
+    #[serde(rename = "reason")]
+    pub message: String,
+    /// Why.
+    #[serde(skip)]
     pub reason: MoveRefusal,
-}
-
-fn as_text<S: serde::Serializer>(r: &MoveRefusal, s: S) -> Result<S::Ok, S::Error> {
-    s.collect_str(r)
+    /// A stacking cell's name of the part (absent for an empty motion and on a Hanoi cell).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub part: Option<String>,
+    /// A stacking cell's names of the pick's and the place's places (absent on a Hanoi cell).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub places: Option<(String, String)>,
+    /// The names the messages use.
+    #[serde(skip)]
+    names: Naming,
 }
 
 impl AvoidedMove {
     /// The move as `disc 2 bar 1 level 0 -> bar 3 level 0` (`empty` for a motion without a
-    /// disc).
+    /// disc) on a Hanoi cell, `part box_5 place input level 3 -> place column_1 level 0` on a
+    /// stacking cell.
     pub fn example(&self) -> String {
         let what = if self.disc == 0 {
             "empty".to_owned()
         } else {
-            format!("disc {}", self.disc)
+            self.names.part(self.disc)
         };
         format!(
-            "{what} bar {} level {} -> bar {} level {}",
-            self.from.0, self.from.1, self.to.0, self.to.1
+            "{what} {} level {} -> {} level {}",
+            self.names.place(self.from.0),
+            self.from.1,
+            self.names.place(self.to.0),
+            self.to.1
         )
     }
 }
@@ -595,17 +743,30 @@ impl MotionModel {
 
     /// Every reason a move was judged impossible so far, with its first move and count.
     pub fn avoided(&self) -> Vec<AvoidedMove> {
+        let names = Naming::of(&self.cell);
+        let stacking = self.cell.is_stacking();
         // one entry per message, in the messages' order
         let mut by_reason: BTreeMap<String, AvoidedMove> = BTreeMap::new();
         for (&(disc, f, fl, t, tl), reason) in &self.avoided {
+            let message = reason.text(&names);
             by_reason
-                .entry(reason.to_string())
+                .entry(message.clone())
                 .or_insert_with(|| AvoidedMove {
                     count: 0,
                     disc,
                     from: (f, fl),
                     to: (t, tl),
+                    message,
                     reason: reason.clone(),
+                    part: (stacking && disc > 0).then(|| self.cell.part_name(disc)),
+                    places: stacking.then(|| {
+                        let name = |p: u8| match p {
+                            0 => "start".to_owned(),
+                            p => self.cell.place_name(p.into()),
+                        };
+                        (name(f), name(t))
+                    }),
+                    names: names.clone(),
                 })
                 .count += 1;
         }
@@ -631,4 +792,50 @@ fn piece_parts<'a>(
     }
     parts.push(down);
     (parts, tops)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refusals_name_discs_and_bars_on_hanoi_and_parts_and_places_on_a_stacking_cell() {
+        let transfer = MoveRefusal::Transfer {
+            disc: 2,
+            from: 1,
+            to: 3,
+            why: Box::new(MoveRefusal::CarriedDetourForbidden),
+        };
+        let empty = MoveRefusal::NoEmptyMotion { from: 0, to: 2 };
+        let line = MoveRefusal::ConfigurationJump {
+            direction: Direction::Retreat,
+            bar: 3,
+            level: 1,
+            joint: 4,
+        };
+        // Hanoi: the numbers, as ever
+        assert_eq!(
+            transfer.to_string(),
+            "transfer of disc 2 from bar 1 to bar 3: the direct transfer collides (no detours with a disc)"
+        );
+        assert_eq!(empty.to_string(), "no empty motion from bar 0 to bar 2");
+        assert_eq!(
+            line.text(&Naming::of(&Cell::default())),
+            "the retreat line at bar 3, level 1 changes configuration (A4)"
+        );
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../cells/unstacking.toml");
+        let names = Naming::of(&Cell::load(std::path::Path::new(path)).unwrap());
+        assert_eq!(
+            transfer.text(&names),
+            "transfer of part part_2 from place input to place output: the direct transfer collides (no detours with a part)"
+        );
+        assert_eq!(
+            empty.text(&names),
+            "no empty motion from the start to place buffer"
+        );
+        assert_eq!(
+            line.text(&names),
+            "the retreat line at place output, level 1 changes configuration (A4)"
+        );
+    }
 }

@@ -261,3 +261,78 @@ pub(crate) fn stacking_program(
     };
     Ok((program, report))
 }
+
+/// The cycle time the model predicts for the plan `tamp plan` makes of the stacking `cell`
+/// with task costs `costs` (and its default blended timing), as
+/// [`super::predicted_cycle_time`] does for Hanoi: [`TaskCosts::Moves`] times the rules-only
+/// fewest-moves plan (learnt with the cell's seed, `tamp plan`'s default; the task does not
+/// depend on the layout, so a sweep may pass it as `fewest`), [`TaskCosts::Time`] learns the
+/// time-cost plan with motion feasibility as [`super::stacking_task_program`] does.
+///
+/// # Errors
+/// As [`super::predicted_cycle_time`]: [`super::PredictError::Plan`] when the model cannot be
+/// built or the task not learned, [`super::PredictError::ImpossibleMove`] when a move of the
+/// plan is impossible in the model (naming the moves it found impossible).
+pub fn predicted_stacking_cycle_time(
+    cell: &Cell,
+    robot: &robots::Robot,
+    costs: TaskCosts,
+    fewest: Option<&[StateAction<Arrangement>]>,
+) -> Result<super::PredictedCycle, super::PredictError> {
+    let above = crate::pipeline::poses::approach_joints(cell, robot);
+    let mut model = MotionModel::with_approach(cell, robot, &above)?;
+    let learn = LearnOptions {
+        seed: cell.motion.seed,
+        ..LearnOptions::default()
+    };
+    let impossible = |model: &MotionModel| super::PredictError::ImpossibleMove {
+        avoided: super::avoided_text(model),
+    };
+    match costs {
+        TaskCosts::Moves => {
+            let spec = cell.stacking_task().ok_or_else(|| {
+                PlanError::from(CellError::Stacking {
+                    subject: "task".into(),
+                    message: "a stacking cell needs [[places]], [[parts]] and [task]".into(),
+                })
+            })?;
+            let env = Stacking::new(&spec)
+                .map_err(CellError::Task)
+                .map_err(PlanError::from)?;
+            let solved;
+            let sequence = match fewest {
+                Some(s) => s,
+                None => {
+                    solved = task::stacking::solve(&spec, &learn)
+                        .map_err(CellError::Task)
+                        .map_err(PlanError::from)?
+                        .learned
+                        .optimised;
+                    &solved
+                }
+            };
+            let cycle_time =
+                sequence_time(&mut model, &env, sequence).ok_or_else(|| impossible(&model))?;
+            Ok(super::PredictedCycle {
+                task_costs: costs,
+                moves: sequence.iter().filter(|p| p.action.is_some()).count(),
+                cycle_time,
+                fewest_moves: None,
+                calls: model.calls,
+            })
+        }
+        TaskCosts::Time => {
+            let (program, report) = stacking_program(cell, &mut model, &learn, costs)?;
+            match report.predicted_cycle_time.filter(|t| t.is_finite()) {
+                Some(cycle_time) => Ok(super::PredictedCycle {
+                    task_costs: costs,
+                    moves: program.moves(),
+                    cycle_time,
+                    fewest_moves: report.fewest_moves,
+                    calls: report.calls,
+                }),
+                None => Err(impossible(&model)),
+            }
+        }
+    }
+}
