@@ -76,7 +76,13 @@ fn plans_end_to_end(name: &str) -> Value {
         summary["discs"].as_u64().unwrap() as usize,
         loaded.parts.len()
     );
-    for file in ["trajectory.json", "trajectory.csv"] {
+    // the KRL program too (tamp checked its own motion before writing it)
+    for file in [
+        "trajectory.json",
+        "trajectory.csv",
+        "HANOI.src",
+        "HANOI.dat",
+    ] {
         assert!(out.join(file).is_file(), "{name}: no {file}");
     }
     let trajectory: Value =
@@ -388,16 +394,17 @@ fn reach_checks_every_place_of_a_stacking_cell() {
         text.contains("place column_4 at x 1.000 m") && text.contains("NOT workable"),
         "{text}"
     );
-    // bars and the cycle-time prediction are a Hanoi cell's
-    for extra in [&["--bar", "1"][..], &["--cycle-time"][..]] {
-        let mut args = vec![
-            "reach",
-            cell.to_str().unwrap(),
-            "--sweep",
-            "x=0.4:0.5:0.1,y=0:0:1",
-        ];
+    // bars are a Hanoi cell's; a cycle time without a sweep is tamp plan's
+    for extra in [
+        &["--bar", "1", "--sweep", "x=0.4:0.5:0.1,y=0:0:1"][..],
+        &["--cycle-time"][..],
+    ] {
+        let mut args = vec!["reach", cell.to_str().unwrap()];
         args.extend_from_slice(extra);
-        assert_eq!(tamp(&args).status.code(), Some(2), "{extra:?}");
+        let run = tamp(&args);
+        assert_eq!(run.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains("stacking cell"), "{extra:?}: {err}");
     }
 }
 
@@ -489,6 +496,56 @@ fn a_post_between_input_and_output_makes_motion_in_the_loop_go_through_the_buffe
             2,
             "{a}"
         );
+        // named by the cell: the part, the places, and a message in their names
+        assert!(a["part"].as_str().unwrap().starts_with("part_"), "{a}");
+        let places = [
+            a["places"][0].as_str().unwrap(),
+            a["places"][1].as_str().unwrap(),
+        ];
+        assert!(
+            places == ["input", "output"] || places == ["output", "input"],
+            "{a}"
+        );
+        let reason = a["reason"].as_str().unwrap();
+        assert!(
+            reason.contains("place input") && reason.contains("place output"),
+            "{reason}"
+        );
+        assert!(
+            reason.contains("of part part_") && reason.contains("with a part"),
+            "{reason}"
+        );
+        assert!(
+            !reason.contains("bar ") && !reason.contains("disc"),
+            "{reason}"
+        );
+    }
+    // and so are the summary's lines
+    let out = root.path().join("out_text");
+    let run = tamp(&[
+        "plan",
+        "--cell",
+        cell.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--feasibility",
+        "motion",
+    ]);
+    assert!(run.status.success());
+    let text = String::from_utf8_lossy(&run.stdout);
+    let lines: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("avoided moves ("))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .collect();
+    assert_eq!(lines.len(), avoided.len(), "{text}");
+    for line in lines {
+        assert!(
+            line.contains("e.g. part part_") && line.contains(" place input level "),
+            "{line}"
+        );
+        assert!(!line.contains("bar ") && !line.contains("disc"), "{line}");
     }
 }
 
@@ -618,4 +675,86 @@ fn a_plan_that_fails_on_a_stacking_cell_names_its_places_and_parts() {
             && message.contains("disc numbers its parts: 1 disc_1"),
         "{message}"
     );
+}
+
+#[test]
+fn a_stacking_sweep_predicts_the_cycle_time_of_every_workable_layout() {
+    // the buffer along x: three workable layouts, each timed with the fewest moves; the cell
+    // as given is timed as tamp plan times it
+    let root = tempfile::tempdir().unwrap();
+    let file = |n: &str| root.path().join(n).to_str().unwrap().to_owned();
+    let cell = cell_path("unstacking");
+    let run = |grid: &str, extra: &[&str]| {
+        let (csv, svg, cycle_svg) = (file("s.csv"), file("s.svg"), file("c.svg"));
+        let mut args = vec![
+            "reach",
+            cell.to_str().unwrap(),
+            "--sweep",
+            grid,
+            "--place",
+            "buffer",
+            "--cycle-time",
+            "--csv",
+            &csv,
+            "--svg",
+            &svg,
+            "--cycle-svg",
+            &cycle_svg,
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let run = tamp(&args);
+        assert_eq!(
+            run.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        assert!(std::fs::read_to_string(&cycle_svg)
+            .unwrap()
+            .contains("<svg"));
+        let summary: Value = serde_json::from_slice(&run.stdout).unwrap();
+        (summary, std::fs::read_to_string(&csv).unwrap())
+    };
+    let (summary, csv) = run("x=0.45:0.55:0.05,y=0:0:1", &[]);
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "x_m,y_m,workable,worst_limit_margin_rad,cycle_time_s,moves,reason"
+    );
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    let fewest = fewest_moves("unstacking");
+    let times: Vec<f64> = rows
+        .iter()
+        .map(|r| {
+            assert_eq!(r[2], "1", "{csv}");
+            assert_eq!(r[5].parse::<usize>().unwrap(), fewest, "{csv}");
+            r[4].parse().unwrap()
+        })
+        .collect();
+    assert!(times.iter().all(|&t| t > 1.0), "{csv}");
+    // where the buffer stands changes the motion, so the time
+    assert!((times[0] - times[2]).abs() > 1e-3, "{csv}");
+    let c = &summary["cycle_time"];
+    assert_eq!(c["task_costs"], "moves");
+    assert_eq!(c["timed"], 3);
+    let given = c["given_cell"]["predicted"]["cycle_time"].as_f64().unwrap();
+    // x 0.5 m is where the buffer stands in the cell: the same layout, the same time
+    assert!((given - times[1]).abs() < 1e-6, "{given} {csv}");
+    let planned = plan_json("unstacking", &[])["cycle_time"].as_f64().unwrap();
+    assert!(
+        (given - planned).abs() <= 1e-6 * planned,
+        "predicted {given} s, tamp plan {planned} s"
+    );
+    // the time-cost plan of one layout: never predicted slower than the fewest moves (the CSV
+    // rounds to 1 µs)
+    let (summary, csv) = run("x=0.5:0.5:1,y=0:0:1", &["--task-costs", "time"]);
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let timed: f64 = row[4].parse().unwrap();
+    assert!(timed <= given + 1e-6, "{timed} > {given}");
+    assert_eq!(summary["cycle_time"]["task_costs"], "time");
 }

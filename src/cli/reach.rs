@@ -105,7 +105,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ..ReachOptions::default()
     };
     if cell.is_stacking() {
-        return places_reach(&args, &cell, &robot);
+        return places_reach(&args, &cell, &robot, &options);
     }
     if let Some(name) = &args.place {
         anyhow::bail!(
@@ -513,9 +513,16 @@ fn run_sweep(
     planner::export::file::write(&csv, result.csv().as_bytes())?;
     // The cell as given, timed the same way, for comparison with the fastest layout.
     let given = match options.cycle_time {
-        Some(_) => {
+        Some(costs) => {
             planner::export::file::write(&cycle_svg, result.cycle_time_svg().as_bytes())?;
-            reach::check_layout(cell, robot, options).cycle_time
+            if cell.is_stacking() {
+                let workable = reach::places::check_place_layout(cell, robot).workable;
+                Some(reach::places::place_cycle_time(
+                    cell, robot, costs, workable,
+                ))
+            } else {
+                reach::check_layout(cell, robot, options).cycle_time
+            }
         }
         None => None,
     };
@@ -620,16 +627,28 @@ fn print_sweep_cycle_times(
 
 /// `tamp reach` on a stacking cell: every place's poses (`planner::reach::places`). Exit 1 when
 /// a place is not workable.
-fn places_reach(args: &Args, cell: &Cell, robot: &robots::Robot) -> anyhow::Result<ExitCode> {
-    if args.bar.is_some() || args.cycle_time {
+fn places_reach(
+    args: &Args,
+    cell: &Cell,
+    robot: &robots::Robot,
+    options: &ReachOptions,
+) -> anyhow::Result<ExitCode> {
+    if args.bar.is_some() {
         return Err(planner::cell::CellError::Stacking {
             subject: "tamp reach on a stacking cell".into(),
-            message: "--bar and --cycle-time work on a Hanoi cell's bars; a stacking cell's sweep moves a place (--place NAME) or every place, and tamp plan --feasibility motion or --task-costs time gives its cycle time".into(),
+            message: "--bar moves a Hanoi cell's bar; a stacking cell's sweep moves a place (--place NAME) or every place".into(),
         }
         .into());
     }
     if let Some(grid) = &args.sweep {
-        return run_sweep(args, grid, cell, robot, &ReachOptions::default());
+        return run_sweep(args, grid, cell, robot, options);
+    }
+    if args.cycle_time {
+        return Err(planner::cell::CellError::Stacking {
+            subject: "tamp reach --cycle-time on a stacking cell".into(),
+            message: "without --sweep there is no layout to compare: tamp plan gives the cell's cycle time (with --task-costs time, of the time-cost plan); --sweep --cycle-time predicts it for every layout of the sweep".into(),
+        }
+        .into());
     }
     if let Some(name) = &args.place {
         anyhow::bail!("--place {name} needs --sweep: it chooses the place the sweep moves");

@@ -82,6 +82,30 @@ pub fn check_place_layout(cell: &Cell, robot: &Robot) -> PlaceLayout {
     }
 }
 
+/// The predicted cycle time of a stacking layout whose verdict is `workable` (none for an
+/// unworkable one), for the plan `tamp plan` makes of it with task costs `costs`
+/// ([`crate::feasibility::predicted_stacking_cycle_time`]), as a Hanoi layout's
+/// [`super::CycleTimeCheck`].
+pub fn place_cycle_time(
+    cell: &Cell,
+    robot: &Robot,
+    costs: crate::feasibility::TaskCosts,
+    workable: bool,
+) -> super::CycleTimeCheck {
+    let mut c = super::CycleTimeCheck {
+        task_costs: costs,
+        predicted: None,
+        error: None,
+    };
+    if workable {
+        match crate::feasibility::predicted_stacking_cycle_time(cell, robot, costs, None) {
+            Ok(p) => c.predicted = Some(p),
+            Err(e) => c.error = Some(crate::error_chain(&e)),
+        }
+    }
+    c
+}
+
 /// The least margin of `q` to the robot's joint limits \[rad\].
 fn limit_margin(robot: &Robot, q: &kinematics::Joints) -> f64 {
     let l = &robot.limits;

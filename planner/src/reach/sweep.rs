@@ -349,15 +349,21 @@ pub(super) fn check_point(
     let layout = spec.layout(cell, x, y);
     if layout.is_stacking() {
         let r = super::places::check_place_layout(&layout, robot);
+        let cycle = options
+            .cycle_time
+            .map(|costs| super::places::place_cycle_time(&layout, robot, costs, r.workable));
         return SweepPoint {
             x,
             y,
             workable: r.workable,
             worst_limit_margin: r.worst_limit_margin,
             reason: r.reason,
-            cycle_time: None,
-            moves: None,
-            cycle_time_error: None,
+            cycle_time: cycle.as_ref().and_then(|c| c.seconds()),
+            moves: cycle
+                .as_ref()
+                .and_then(|c| c.predicted.as_ref())
+                .map(|p| p.moves),
+            cycle_time_error: cycle.and_then(|c| c.error),
         };
     }
     let r = check_layout(&layout, robot, options);
