@@ -126,9 +126,24 @@ fn streams_a_plan_to_the_simulator_sample_by_sample() {
     let v = trajectory_json();
     let q = positions(&v);
     let file = planned().join("trajectory.json");
-    let (code, out, err, record) = stream(&file, q[0], q.len());
-    assert_eq!(code, 0, "{err}");
-    let summary: Value = serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("{e}: {out}"));
+    // A reply later than the 4 ms cycle (this machine starved of CPU) ends the stream, as it
+    // must: the server stops the robot and exits 1. That outcome is checked and the stream
+    // tried again, at most three times; any other failure fails at once.
+    let mut attempts = 0;
+    let (summary, record) = loop {
+        attempts += 1;
+        let (code, out, err, record) = stream(&file, q[0], q.len());
+        let summary: Value =
+            serde_json::from_str(out.trim()).unwrap_or_else(|e| panic!("{e}: {out} {err}"));
+        if code == 1 && summary["end"]["kind"] == "late_reply" && attempts < 3 {
+            assert_eq!(summary["stop_sent"], true, "{out}");
+            assert_eq!(summary["complete"], false, "{out}");
+            eprintln!("attempt {attempts}: a late reply ended the stream; trying again");
+            continue;
+        }
+        assert_eq!(code, 0, "{err} {out}");
+        break (summary, record);
+    };
     assert_eq!(summary["complete"], true);
     assert_eq!(summary["samples_sent"].as_u64(), Some(q.len() as u64));
     assert_eq!(summary["end"]["kind"], "complete");
