@@ -484,6 +484,7 @@ impl MotionModel {
         let piece = Piece {
             path: motion::timing::JointPath::with_stops(points, stops),
             tops: top_flags,
+            smooth: None,
         };
         match time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
             Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.timed.trajectory)),

@@ -39,6 +39,11 @@ pub(crate) struct Builder<'a> {
     pub(crate) top_steps: Vec<(usize, usize, usize)>,
     /// The world while planning (planning clearances, the carried disc attached).
     pub(crate) world: motion::world::CollisionWorld,
+    /// The world as the validation sees it (no planning clearances, the carried disc
+    /// attached), where a detour's smooth timing is certified ([`super::detours`]).
+    pub(crate) exact: motion::world::CollisionWorld,
+    /// Whether the current piece's transfer is a planned detour.
+    pub(crate) detour: bool,
     /// Planner calls that needed more than the direct motion.
     pub(crate) planned: usize,
     /// The cell's reduced-speed zones.
@@ -74,9 +79,12 @@ impl<'a> Builder<'a> {
             current: Piece {
                 path: JointPath::with_stops(Vec::new(), Vec::new()),
                 tops: Vec::new(),
+                smooth: None,
             },
             top_steps: Vec::new(),
             world: planning_world(cell, robot)?,
+            exact: super::world::collision_world(cell, robot)?,
+            detour: false,
             planned: 0,
             zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
             zone_factors: Vec::new(),
@@ -120,10 +128,12 @@ impl<'a> Builder<'a> {
                     if picking {
                         b.gripper(EventKind::Pick, disc, bar);
                         b.world.attach_obstacle(&cell.part_name(disc), &b.q)?;
+                        b.exact.attach_obstacle(&cell.part_name(disc), &b.q)?;
                         held = Some(disc);
                     } else {
                         b.gripper(EventKind::Place, disc, bar);
                         b.world.detach_to_world(&b.q)?;
+                        b.exact.detach_to_world(&b.q)?;
                         held = None;
                         moves += 1;
                     }
@@ -237,6 +247,7 @@ impl<'a> Builder<'a> {
         match planned {
             Ok(t) => {
                 self.planned += usize::from(t.detour);
+                self.detour |= t.detour;
                 // A detour stops at each of its waypoints: the planner checked the straight
                 // segments between them, and the jerk filter would cut their corners.
                 let (detour, last) = (t.detour, t.waypoints.len().saturating_sub(1));
@@ -399,7 +410,18 @@ impl<'a> Builder<'a> {
             dwell,
         });
         let q = self.q;
-        let piece = std::mem::replace(&mut self.current, Piece::start(q));
+        let mut piece = std::mem::replace(&mut self.current, Piece::start(q));
+        if std::mem::take(&mut self.detour) && self.zones.is_empty() {
+            piece.smooth = super::detours::smooth_detour(
+                self.robot,
+                &super::timing::TopCorner::for_cell(self.cell),
+                &piece,
+                self.cell.motion.sample_period,
+                &self.exact,
+                self.cell.motion.check_resolution,
+            )
+            .map(Box::new);
+        }
         self.pieces.push(piece);
         self.push(Segment::Dwell { q, duration: dwell }, false);
     }

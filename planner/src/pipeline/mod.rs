@@ -35,6 +35,7 @@
 
 pub mod budget;
 mod builder;
+mod detours;
 mod error;
 pub(crate) mod lines;
 mod optimised;

@@ -127,9 +127,10 @@ fn line_knots(robot: &Robot, down: &[Joints], knot_every: usize, depth: f64) -> 
     out
 }
 
-/// The path of a direct piece (grasp, retreat line, top A, top B, approach line, grasp) shaped
-/// by `shape`, or `None` when a line does not walk as the builder's did.
-fn shaped_path(
+/// The path of a piece (grasp, retreat line, top A, the detour's waypoints if any, top B,
+/// approach line, grasp) shaped by `shape`, or `None` when a line does not walk as the
+/// builder's did.
+pub(crate) fn shaped_path(
     robot: &Robot,
     rule: &TopCorner,
     pts: &[Joints],
@@ -144,11 +145,20 @@ fn shaped_path(
     let mut path = line_knots(robot, &up, shape.knot_every, depth);
     path.reverse();
     path[0] = pts[0];
+    // a detour's waypoints: none for a direct piece; a detour's corner knots are its tops
+    let inner = &pts[ta + 1..tb];
     if let Some(lead) = shape.lead {
-        let a: Joints = std::array::from_fn(|j| top_a[j] + lead * (top_b[j] - top_a[j]));
-        let b: Joints = std::array::from_fn(|j| top_b[j] + lead * (top_a[j] - top_b[j]));
+        let (next, before) = match (inner.first(), inner.last()) {
+            (Some(f), Some(l)) => (*f, *l),
+            _ => (top_b, top_a),
+        };
+        let a: Joints = std::array::from_fn(|j| top_a[j] + lead * (next[j] - top_a[j]));
+        let b: Joints = std::array::from_fn(|j| top_b[j] + lead * (before[j] - top_b[j]));
         path.push(a);
+        path.extend_from_slice(inner);
         path.push(b);
+    } else {
+        path.extend_from_slice(inner);
     }
     let mut tail = line_knots(robot, &down, shape.knot_every, depth);
     if let Some(last) = tail.last_mut() {
@@ -160,7 +170,12 @@ fn shaped_path(
 }
 
 /// Whether the TCP along `timing` keeps the top rule at both tops (every 1 ms).
-fn keeps_rule(robot: &Robot, rule: &TopCorner, timing: &Timing, tops: &[Vector3<f64>]) -> bool {
+pub(crate) fn keeps_rule(
+    robot: &Robot,
+    rule: &TopCorner,
+    timing: &Timing,
+    tops: &[Vector3<f64>],
+) -> bool {
     let n = (timing.duration() / 1e-3).ceil() as usize;
     (0..=n).all(|k| {
         let q = timing

@@ -518,7 +518,13 @@ fn summary(
         line_tops_passed: v.line_tops_passed,
         line_tops_fallback: v.fallback,
         stops_fallback: v.stops_fallback,
-        pieces: if mode == TimingMode::Optimised || v.stops_fallback {
+        pieces: if mode == TimingMode::Optimised
+            || v.stops_fallback
+            || v.timed
+                .runs
+                .iter()
+                .any(|r| matches!(r.1, Some((PieceTiming::Detour, _))))
+        {
             piece_times(cell, &v.timed)
         } else {
             Vec::new()

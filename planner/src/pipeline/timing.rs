@@ -34,6 +34,9 @@ pub(crate) struct Piece {
     pub(crate) path: JointPath,
     /// Per waypoint: a line top that meets a transfer.
     pub(crate) tops: Vec<bool>,
+    /// For a piece whose transfer is a planned detour: its smooth timing, certified
+    /// collision-free in the piece's world ([`super::detours`]), if it is.
+    pub(crate) smooth: Option<Box<super::optimised::OptimisedPiece>>,
 }
 
 impl Piece {
@@ -42,6 +45,7 @@ impl Piece {
         Self {
             path: JointPath::with_stops(vec![q], vec![true]),
             tops: vec![false],
+            smooth: None,
         }
     }
 }
@@ -276,6 +280,10 @@ pub(crate) enum PieceTiming {
     Blended,
     /// [`time_piece`] stopping at every line top.
     TopsStopped,
+    /// A detour piece as one smooth path through its waypoints, time-optimal and certified
+    /// collision-free ([`super::detours`]): how a piece was timed, never a level of
+    /// [`PieceTimer`] (used at the levels `Optimised` and `Blended`).
+    Detour,
 }
 
 impl PieceTiming {
@@ -285,6 +293,7 @@ impl PieceTiming {
             PieceTiming::Optimised => "optimised",
             PieceTiming::Blended => "blended",
             PieceTiming::TopsStopped => "blended, stopping at the line tops",
+            PieceTiming::Detour => "smooth detour",
         }
     }
 
@@ -293,7 +302,7 @@ impl PieceTiming {
         match self {
             PieceTiming::Optimised => Some(PieceTiming::Blended),
             PieceTiming::Blended => Some(PieceTiming::TopsStopped),
-            PieceTiming::TopsStopped => None,
+            PieceTiming::TopsStopped | PieceTiming::Detour => None,
         }
     }
 }
@@ -378,6 +387,7 @@ impl<'a> PieceTimer<'a> {
             .flat_map(|q| q.map(f64::to_bits))
             .chain(piece.path.stops.iter().map(|&s| u64::from(s)))
             .chain(piece.tops.iter().map(|&s| u64::from(s)))
+            .chain(piece.smooth.iter().map(|s| s.timing.duration().to_bits()))
             .collect()
     }
 
@@ -416,6 +426,13 @@ impl<'a> PieceTimer<'a> {
             }
             _ => None,
         };
+        // a detour's smooth timing, certified by the builder, where the tops may be passed
+        let smooth = match level {
+            PieceTiming::Optimised | PieceTiming::Blended if self.zones.is_empty() => {
+                piece.smooth.as_deref().cloned()
+            }
+            _ => None,
+        };
         let how = level.max(PieceTiming::Blended);
         let corner = (how == PieceTiming::Blended).then_some(&self.corner);
         let blended = time_piece(self.robot, self.zones, corner, piece)?.map(|t| PieceRun {
@@ -436,6 +453,20 @@ impl<'a> PieceTimer<'a> {
                 })
             }
             (_, b) => b,
+        };
+        // the smooth detour where it is faster than that
+        let fresh = match (smooth, fresh) {
+            (Some(o), f)
+                if f.as_ref()
+                    .is_none_or(|f| o.timing.duration() < f.motion.duration()) =>
+            {
+                Some(PieceRun {
+                    motion: PieceMotion::Optimal(o.timing),
+                    rounded: o.rounded,
+                    how: PieceTiming::Detour,
+                })
+            }
+            (_, f) => f,
         };
         self.cache.insert(key, fresh.clone());
         Ok(fresh)
