@@ -12,6 +12,8 @@
 //! timing of today (a stop at every detour waypoint).
 
 use motion::sample::Timed as _;
+use kinematics::Joints;
+use motion::timing::optimal::Timing;
 use motion::timing::{retime_checked, JointPath};
 use motion::world::CollisionWorld;
 use robots::Robot;
@@ -28,6 +30,9 @@ const DETOUR_SHAPE: Shape = Shape {
     cut: 0.5,
     lead: Some(0.0),
 };
+
+/// At most this many paths with a waypoint fewer are tried per piece.
+const MAX_TRIES: usize = 12;
 
 /// The time step \[s\] between the states whose chords are checked.
 pub(crate) const CERTIFY_STEP: f64 = 1e-3;
@@ -52,22 +57,47 @@ pub(crate) fn smooth_detour(
     if tb <= ta + 1 {
         return None;
     }
-    let path = shaped_path(robot, rule, &pts, (ta, tb), &DETOUR_SHAPE)?;
-    let n = path.len();
-    let stops = (0..n).map(|i| i == 0 || i + 1 == n).collect();
-    let retimed = retime_checked(
-        &JointPath::with_stops(path, stops),
-        &robot.limits,
-        &optimal_options(period),
-    )
-    .ok()?;
-    let timing = retimed.trajectory;
-    let at = |k: usize| robot.tcp_pose(&pts[k]).translation.vector;
-    if !keeps_rule(robot, rule, &timing, &[at(ta), at(tb)]) {
-        return None;
-    }
-    if !certified(world, &timing, resolution / 4.0) {
-        return None;
+    let inner = pts[ta + 1..tb].to_vec();
+    let attempt = |inner: &[Joints]| -> Option<Timing> {
+        let mut with: Vec<Joints> = pts[..=ta].to_vec();
+        with.extend_from_slice(inner);
+        with.extend_from_slice(&pts[tb..]);
+        let tb = ta + 1 + inner.len();
+        let path = shaped_path(robot, rule, &with, (ta, tb), &DETOUR_SHAPE)?;
+        let n = path.len();
+        let stops = (0..n).map(|i| i == 0 || i + 1 == n).collect();
+        let timing = retime_checked(
+            &JointPath::with_stops(path, stops),
+            &robot.limits,
+            &optimal_options(period),
+        )
+        .ok()?
+        .trajectory;
+        let at = |k: usize| robot.tcp_pose(&with[k]).translation.vector;
+        (keeps_rule(robot, rule, &timing, &[at(ta), at(tb)])
+            && certified(world, &timing, resolution / 4.0))
+        .then_some(timing)
+    };
+    let (mut inner, mut timing) = (inner.clone(), attempt(&inner)?);
+    // Fewer waypoints, a smoother and often shorter path: each dropped where the path without
+    // it is certified and faster, the first such one first, until none is (bounded work).
+    let mut tries = 0;
+    'fewer: while tries < MAX_TRIES {
+        for k in 0..inner.len() {
+            if tries == MAX_TRIES {
+                break 'fewer;
+            }
+            tries += 1;
+            let mut fewer = inner.clone();
+            fewer.remove(k);
+            if let Some(t) = attempt(&fewer) {
+                if t.duration() < timing.duration() {
+                    (inner, timing) = (fewer, t);
+                    continue 'fewer;
+                }
+            }
+        }
+        break;
     }
     let mut rounded = vec![false; piece.path.waypoints.len()];
     for &k in &tops {
@@ -80,11 +110,7 @@ pub(crate) fn smooth_detour(
 
 /// Whether every chord between the states of `timing` [`CERTIFY_STEP`] apart is free in
 /// `world`, checked with `resolution` \[m\].
-fn certified(
-    world: &CollisionWorld,
-    timing: &motion::timing::optimal::Timing,
-    resolution: f64,
-) -> bool {
+fn certified(world: &CollisionWorld, timing: &Timing, resolution: f64) -> bool {
     let d = timing.duration();
     let n = (d / CERTIFY_STEP).ceil().max(1.0) as usize;
     let at = |k: usize| timing.sample_at(d * k as f64 / n as f64).positions;

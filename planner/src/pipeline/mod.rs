@@ -22,7 +22,9 @@
 //! spline through them with a jerk-limited S-curve of its parameter; a direct transfer is one
 //! straight joint segment with a synchronised S-curve; a transfer with planned detours stops
 //! at each detour waypoint (the planner checked the straight segments between them), each
-//! segment an S-curve. Where a line turns too much for the spline, the timing layer's
+//! segment an S-curve — unless the whole piece as one smooth path through the detour's
+//! waypoints, timed time-optimally, is certified collision-free and is faster (`detours`,
+//! named "smooth detour" in the summary's pieces). Where a line turns too much for the spline, the timing layer's
 //! blends within `VIA_TOLERANCE` and its moving-average jerk filter take over.
 //! [`TimingMode::Stops`] stops
 //! at every waypoint: synchronised joint-space S-curves for transfers, S-curves along the line

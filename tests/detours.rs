@@ -1,0 +1,107 @@
+//! End-to-end: `tamp plan` on cells whose direct transfers between bars 1 and 3 are blocked
+//! (tests/cells/detours_*.toml, carried detours allowed). Each detour piece is timed as one
+//! smooth path, certified collision-free, and takes at most [`DETOUR_RATIO`] times the same
+//! piece's motion time in the same cell without the obstacle (tests/cells/detours_free.toml);
+//! every plan validates (exit 0: limits, and collisions at the cell's 1 mm resolution).
+
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+/// The bar: a detour piece's motion time over the same piece's without the obstacle. The
+/// cells here give at most 1.11 (measured: see the test's output, `--nocapture`).
+const DETOUR_RATIO: f64 = 1.15;
+
+/// The plan of `cell` (a file of tests/cells): its trajectory.json.
+fn plan(cell: &str, out: &Path) -> Value {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/cells")
+        .join(cell);
+    let run = Command::new(env!("CARGO_BIN_EXE_tamp"))
+        .args(["plan", "--quiet", "--cell"])
+        .arg(&path)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .expect("run tamp");
+    assert!(
+        run.status.success(),
+        "{cell}: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(out.join("trajectory.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Per gripper-to-gripper piece: its motion time \[s\] (between the gripper events, less the
+/// dwell).
+fn motion_times(json: &Value) -> Vec<f64> {
+    let dwell = json["cell"]["motion"]["gripper_dwell"].as_f64().unwrap();
+    let cycle = json["summary"]["cycle_time"].as_f64().unwrap();
+    let ends: Vec<f64> = json["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["time"].as_f64().unwrap())
+        .chain([cycle])
+        .collect();
+    let mut start = 0.0;
+    ends.iter()
+        .map(|&end| {
+            let d = end - start;
+            start = end + dwell;
+            d
+        })
+        .collect()
+}
+
+/// The summary's timing of every piece that moves.
+fn timings(json: &Value) -> Vec<String> {
+    json["summary"]["pieces"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|p| p["timing"].as_str().unwrap().to_string())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+#[test]
+fn detour_pieces_take_at_most_the_ratio_of_the_same_pieces_without_the_obstacle() {
+    let root = tempfile::tempdir().unwrap();
+    let free = plan("detours_free.toml", &root.path().join("free"));
+    let reference = motion_times(&free);
+    assert!(timings(&free).is_empty(), "no detour without an obstacle");
+    for cell in [
+        "detours_post.toml",
+        "detours_tall_post.toml",
+        "detours_wall.toml",
+        "detours_box.toml",
+    ] {
+        let json = plan(cell, &root.path().join(cell));
+        let times = motion_times(&json);
+        assert_eq!(times.len(), reference.len(), "{cell}: the same task program");
+        let smooth = timings(&json)
+            .iter()
+            .filter(|t| *t == "smooth detour")
+            .count();
+        assert!(smooth > 0, "{cell}: no piece timed as a smooth detour");
+        // no fallback: the plan as timed first validated
+        assert_eq!(json["summary"]["line_tops_fallback"], Value::Bool(false), "{cell}");
+        assert_ne!(json["summary"]["stops_fallback"], Value::Bool(true), "{cell}");
+        let clearance = json["summary"]["least_clearance"]["distance"].as_f64().unwrap();
+        assert!(clearance > 0.0, "{cell}: least clearance {clearance}");
+        let mut worst: f64 = 0.0;
+        for (i, (t, r)) in times.iter().zip(&reference).enumerate() {
+            let ratio = t / r;
+            worst = worst.max(ratio);
+            assert!(
+                ratio <= DETOUR_RATIO,
+                "{cell}: piece {i} takes {t:.4} s, {ratio:.3}× the {r:.4} s without the obstacle"
+            );
+        }
+        println!("{cell}: {smooth} smooth detour pieces, worst ratio {worst:.3}");
+    }
+}
