@@ -9,10 +9,10 @@
 //! cell's collision world as the validation builds it, the carried disc attached): every
 //! chord between its samples [`CERTIFY_STEP`] apart checked at a quarter of the cell's check
 //! resolution. A piece that is not certified, or that the timing cannot time, keeps the
-//! timing of today (a stop at every detour waypoint).
+//! timing of today (a stop at every detour waypoint). The KRL program is left as today's.
 
-use motion::sample::Timed as _;
 use kinematics::Joints;
+use motion::sample::Timed as _;
 use motion::timing::optimal::Timing;
 use motion::timing::{retime_checked, JointPath};
 use motion::world::CollisionWorld;
@@ -99,12 +99,10 @@ pub(crate) fn smooth_detour(
         }
         break;
     }
-    let mut rounded = vec![false; piece.path.waypoints.len()];
-    for &k in &tops {
-        for &i in &owners[k] {
-            rounded[i] = true;
-        }
-    }
+    // The KRL program keeps today's stops at the tops of a detour piece: its own motion (PTP
+    // and LIN, approximated) is checked by itself, and approximated tops there would round the
+    // corner towards the obstacle.
+    let rounded = vec![false; piece.path.waypoints.len()];
     Some(OptimisedPiece { timing, rounded })
 }
 
