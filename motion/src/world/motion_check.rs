@@ -163,6 +163,11 @@ pub struct PairCertificates {
     window: Vec<Isometry3<f64>>,
     window_start: usize,
     window_len: usize,
+    /// Scratch: the frames of one sample.
+    frames: Vec<Isometry3<f64>>,
+    /// Per joint, how far the states to prove may be from the path's \[rad\] (see
+    /// [`CollisionWorld::certify_path_within`]).
+    slack: Joints,
     /// Scratch: the poses of one swept part, in the base or inner body's frame and in the
     /// other part's frame.
     poses: Vec<Isometry3<f64>>,
@@ -183,6 +188,7 @@ impl PairCertificates {
         self.until.clear();
         self.margin_until.clear();
         self.variation.clear();
+        self.slack = [0.0; 6];
         self.window_len = 0;
     }
 }
@@ -288,6 +294,34 @@ impl CollisionWorld {
         path: &[Joints],
         k: usize,
     ) -> Result<bool, WorldError> {
+        self.certify_path_within(certificates, path, k, &[0.0; 6])
+    }
+
+    /// [`certify_path`](Self::certify_path) for every state within `slack` of the segment:
+    /// each state `q'` with `|q'_j − q_j| ≤ slack[j]` for a state `q` of the segment from
+    /// `path[k]` to `path[k + 1]` is proven free. Each pair is proven on the segment with its
+    /// clearance raised by how far its two bodies can approach when the joints move by at most
+    /// `slack` (`Σ_j slack_j · reach_j`, over the joints between the two bodies for a
+    /// robot–robot pair, as in [`box_free`](Self::box_free)): from the proven state `q` to
+    /// `q'` no point of one body moves more than that relative to the other. This is how a
+    /// fine polyline is proven along a coarser one through some of its vertices
+    /// ([`coarse_polyline`](super::coarse_polyline) gives the slack). One path is certified
+    /// with one slack: another slack clears the certificates.
+    ///
+    /// # Errors
+    /// Non-finite joints or slack, a negative slack, or `k + 1` beyond the path.
+    pub fn certify_path_within(
+        &self,
+        certificates: &mut PairCertificates,
+        path: &[Joints],
+        k: usize,
+        slack: &Joints,
+    ) -> Result<bool, WorldError> {
+        super::box_proof::joint_spread("slack", slack)?;
+        if certificates.slack != *slack {
+            certificates.clear();
+            certificates.slack = *slack;
+        }
         if k + 1 >= path.len() {
             return Err(WorldError::InvalidOption {
                 option: "sample index",
@@ -313,28 +347,51 @@ impl CollisionWorld {
             c.window_len = 0;
             c.margin_until.iter_mut().for_each(|u| *u = 0);
         }
+        let here = c.variation[k];
+        self.init_certificates(c, &here);
+        // the frames of `path[k]`, computed when a pair needs them (in the certificates'
+        // scratch, given back below)
+        let mut frames = std::mem::take(&mut c.frames);
+        frames.clear();
+        let proven = self.certify_pairs(c, path, k, &mut frames);
+        c.frames = frames;
+        Ok(proven)
+    }
+
+    /// The pairs of [`certify_path`](Self::certify_path) at segment `k` (inputs checked).
+    /// Not inlined: inlined into `certify_path_within`, the validation of 6 discs took 8 %
+    /// more instructions (callgrind).
+    #[inline(never)]
+    fn certify_pairs(
+        &self,
+        c: &mut PairCertificates,
+        path: &[Joints],
+        k: usize,
+        frames: &mut Vec<Isometry3<f64>>,
+    ) -> bool {
         let last = path.len() - 1;
         let (here, next) = (c.variation[k], c.variation[k + 1]);
         let look = c.variation[(k + MARGIN_LOOKAHEAD).min(last)];
-        self.init_certificates(c, &here);
         let count = c.weight.len();
         let bound = |w: &Joints, from: &Joints, to: &Joints| -> f64 {
             (0..6).map(|j| w[j] * (to[j] - from[j]).abs()).sum()
         };
-        let mut frames: Vec<Isometry3<f64>> = Vec::new();
         'pairs: for p in 0..count {
             // a margin measured at an anchor proves the segments up to `margin_until` (the
             // bound grows along the path: the first segment it does not prove, found once)
             if c.until[p] > k || c.margin_until[p] > k {
                 continue;
             }
+            // how far the pair's bodies can approach within the slack (0 without one)
+            let extra: f64 = (0..6).map(|j| c.weight[p][j] * c.slack[j]).sum();
             // A pair whose swept proof just ran out is tried that way again first.
             if !(k > 0 && c.until[p] == k) {
                 if frames.is_empty() {
-                    self.model.frames(&path[k], &mut frames);
+                    self.model.frames(&path[k], frames);
                 }
-                let need = bound(&c.weight[p], &here, &look);
-                let m = self.pair_margin(&frames, p, need, bound(&c.weight[p], &here, &next));
+                let need = bound(&c.weight[p], &here, &look) + extra;
+                let fail = bound(&c.weight[p], &here, &next) + extra;
+                let m = self.pair_margin(frames, p, need, fail) - extra;
                 c.measured += 1;
                 c.anchor[p] = here;
                 c.margin[p] = m;
@@ -361,38 +418,47 @@ impl CollisionWorld {
                     continue;
                 }
                 tried = run;
-                if self.swept_free(c, path, p, k, k + run) {
+                if self.swept_free(c, path, p, (k, k + run), extra) {
                     c.until[p] = k + run;
                     c.swept += 1;
                     continue 'pairs;
                 }
             }
-            return Ok(false);
+            return false;
         }
-        Ok(true)
+        true
     }
 
-    /// Whether pair `p` is proven free over every state of the polyline `path[k0..=k1]`.
+    /// Makes the certificates' window of frames hold the samples `k0..=k1` of `path` (from
+    /// `k0` on, as far as the longest swept run, when it does not already).
+    fn swept_window(&self, c: &mut PairCertificates, path: &[Joints], k0: usize, k1: usize) {
+        if c.window_start <= k0 && k1 < c.window_start + c.window_len {
+            return;
+        }
+        let end = (k0 + SWEPT_RUNS[0]).min(path.len() - 1);
+        c.window.clear();
+        let mut frames = std::mem::take(&mut c.frames);
+        for q in &path[k0..=end] {
+            self.model.frames(q, &mut frames);
+            c.window.extend_from_slice(&frames);
+        }
+        c.frames = frames;
+        c.window_start = k0;
+        c.window_len = end - k0 + 1;
+    }
+
+    /// Whether pair `p` is proven free over every state of the polyline `path[k0..=k1]`, with
+    /// its clearance raised by `extra` \[m\].
     fn swept_free(
         &self,
         c: &mut PairCertificates,
         path: &[Joints],
         p: usize,
-        k0: usize,
-        k1: usize,
+        (k0, k1): (usize, usize),
+        extra: f64,
     ) -> bool {
         let nf = self.model.frame_count();
-        if !(c.window_start <= k0 && k1 < c.window_start + c.window_len) {
-            let end = (k0 + SWEPT_RUNS[0]).min(path.len() - 1);
-            c.window.clear();
-            let mut frames = Vec::with_capacity(nf);
-            for q in &path[k0..=end] {
-                self.model.frames(q, &mut frames);
-                c.window.extend_from_slice(&frames);
-            }
-            c.window_start = k0;
-            c.window_len = end - k0 + 1;
-        }
+        self.swept_window(c, path, k0, k1);
         let frames_at = |i: usize| &c.window[(i - c.window_start) * nf..][..nf];
         let ns = self.static_pairs.len();
         // The outer body, the inner one (`None`: a static obstacle) and the joints between.
@@ -411,6 +477,7 @@ impl CollisionWorld {
                 (pr.b, Some(pr.a), pr.clearance)
             }
         };
+        let clearance = clearance + extra;
         let a = &self.moving[outer];
         let fa = a.frame.unwrap_or(0);
         let (b, fb) = match inner {
