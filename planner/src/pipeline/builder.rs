@@ -39,11 +39,10 @@ pub(crate) struct Builder<'a> {
     pub(crate) top_steps: Vec<(usize, usize, usize)>,
     /// The world while planning (planning clearances, the carried disc attached).
     pub(crate) world: motion::world::CollisionWorld,
-    /// The world as the validation sees it (no planning clearances, the carried disc
-    /// attached), where a detour's smooth timing is certified ([`super::detours`]).
-    pub(crate) exact: motion::world::CollisionWorld,
     /// Whether the current piece's transfer is a planned detour.
     pub(crate) detour: bool,
+    /// Per finished piece: whether its transfer is a planned detour.
+    pub(crate) detours: Vec<bool>,
     /// Planner calls that needed more than the direct motion.
     pub(crate) planned: usize,
     /// The cell's reduced-speed zones.
@@ -83,8 +82,8 @@ impl<'a> Builder<'a> {
             },
             top_steps: Vec::new(),
             world: planning_world(cell, robot)?,
-            exact: super::world::collision_world(cell, robot)?,
             detour: false,
+            detours: Vec::new(),
             planned: 0,
             zones: cell.speed_zones.iter().map(|z| z.to_zone()).collect(),
             zone_factors: Vec::new(),
@@ -128,12 +127,10 @@ impl<'a> Builder<'a> {
                     if picking {
                         b.gripper(EventKind::Pick, disc, bar);
                         b.world.attach_obstacle(&cell.part_name(disc), &b.q)?;
-                        b.exact.attach_obstacle(&cell.part_name(disc), &b.q)?;
                         held = Some(disc);
                     } else {
                         b.gripper(EventKind::Place, disc, bar);
                         b.world.detach_to_world(&b.q)?;
-                        b.exact.detach_to_world(&b.q)?;
                         held = None;
                         moves += 1;
                     }
@@ -150,6 +147,45 @@ impl<'a> Builder<'a> {
             *approximate = false;
         }
         Ok((b, moves))
+    }
+
+    /// The smooth timing of every finished piece whose transfer is a planned detour
+    /// ([`super::detours::smooth_detour`]), certified in the world of the piece as the
+    /// validation builds it: the cell's collision world, each gripper event before the piece
+    /// applied at the piece's first waypoint. Not with speed zones.
+    ///
+    /// # Errors
+    /// The world's: a part that cannot be attached or detached.
+    pub(crate) fn smooth_detours(&mut self) -> Result<(), PlanError> {
+        if self.zones.is_empty() && self.detours.iter().any(|&d| d) {
+            let mut world = super::world::collision_world(self.cell, self.robot)?;
+            let rule = super::timing::TopCorner::for_cell(self.cell);
+            for (i, piece) in self.pieces.iter_mut().enumerate() {
+                let q = piece.path.waypoints.first().copied().unwrap_or(HOME);
+                if let Some(e) = i.checked_sub(1).and_then(|k| self.events.get(k)) {
+                    match e.kind {
+                        EventKind::Pick => {
+                            world.attach_obstacle(&self.cell.part_name(e.disc), &q)?
+                        }
+                        EventKind::Place => {
+                            world.detach_to_world(&q)?;
+                        }
+                    }
+                }
+                if self.detours.get(i).copied().unwrap_or(false) {
+                    piece.smooth = super::detours::smooth_detour(
+                        self.robot,
+                        &rule,
+                        piece,
+                        self.cell.motion.sample_period,
+                        &world,
+                        self.cell.motion.check_resolution,
+                    )
+                    .map(Box::new);
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The IK solution for `pose` nearest `near`, or why there is none.
@@ -410,18 +446,8 @@ impl<'a> Builder<'a> {
             dwell,
         });
         let q = self.q;
-        let mut piece = std::mem::replace(&mut self.current, Piece::start(q));
-        if std::mem::take(&mut self.detour) && self.zones.is_empty() {
-            piece.smooth = super::detours::smooth_detour(
-                self.robot,
-                &super::timing::TopCorner::for_cell(self.cell),
-                &piece,
-                self.cell.motion.sample_period,
-                &self.exact,
-                self.cell.motion.check_resolution,
-            )
-            .map(Box::new);
-        }
+        let piece = std::mem::replace(&mut self.current, Piece::start(q));
+        self.detours.push(std::mem::take(&mut self.detour));
         self.pieces.push(piece);
         self.push(Segment::Dwell { q, duration: dwell }, false);
     }

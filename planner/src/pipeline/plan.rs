@@ -109,7 +109,13 @@ fn plan_stages(
     clock.done("task");
 
     progress("motion");
-    let (b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
+    let (mut b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
+    // the in-the-loop time model times detours with their stops: a plan with motion in the
+    // loop keeps them, so that its predicted cycle time is the planned one and time costs are
+    // never slower than the fewest moves (to do: the model's smooth detours)
+    if options.feasibility == crate::feasibility::Feasibility::Rules {
+        b.smooth_detours()?;
+    }
     clock.done("motion");
 
     progress("timing");
