@@ -4,11 +4,12 @@
 //! `ṡ` is frozen at a reference `ṡ̄`; with `b ≤ ṡ̄²` also imposed, every solution keeps the true
 //! jerk limit at the nodes (`√b ≤ ṡ̄`). The first reference is the solution without the jerk
 //! limit (an upper bound on the speed); each next one is the last solution's speed widened by a
-//! trust factor `1 + δ` that shrinks from 5 % to 0.5 %, so the speed may grow where the last
+//! trust factor `1 + δ` that shrinks from 20 % to 0.5 %, so the speed may grow where the last
 //! solution was held back by the freeze. Iterations stop when the time improves by less than
-//! 0.1 % from the third program on; the best solution is kept. (A first step of 20 % made
-//! the second program slower than the first and took five programs to the same time within
-//! 1e-5: 4.3e9 instructions against 2.5e9 for the bench's ten waypoints.) References never go below 5 % of
+//! 0.1 % at a small trust factor; the best solution is kept. (Starting at 5 % and stopping from
+//! the third program on took 3 programs instead of 5 on the bench's ten waypoints, 2.5e9
+//! instructions against 4.3e9, but gave slower times on the detour pieces of `tamp plan`:
+//! 1.30× the obstacle-free piece against 1.14×.) References never go below 5 % of
 //! the top speed (still conservative: `b ≤ ṡ̄²` holds with any reference), which keeps the
 //! programs well conditioned near the ends.
 //!
@@ -21,7 +22,7 @@ use super::grid::Grid;
 use crate::Joints;
 
 /// The trust factors `δ` tried in turn.
-const TRUST: [f64; 5] = [0.05, 0.02, 0.01, 0.005, 0.005];
+const TRUST: [f64; 7] = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.005];
 
 /// The jerk-limited solution and the number of convex programs solved.
 pub fn solve_with_jerk(
@@ -83,7 +84,7 @@ pub fn solve_with_jerk(
         if best.as_ref().is_none_or(|b| sol.time < b.time) {
             best = Some(sol);
         }
-        if k > 1 && improved < 1e-3 * best.as_ref().map_or(0.0, |b| b.time) {
+        if k > 3 && improved < 1e-3 * best.as_ref().map_or(0.0, |b| b.time) {
             break;
         }
         let next = TRUST.get(k).copied().unwrap_or(delta);
