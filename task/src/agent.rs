@@ -12,92 +12,15 @@ use serde::{Deserialize, Serialize};
 use crate::env::{Environment, ILLEGAL};
 use crate::TaskError;
 
+mod hot;
+mod q_matrix;
+use hot::Hot;
+pub use q_matrix::QMatrix;
 mod search;
 use search::{Caught, Search};
 
 /// RS entry of a pair never tried.
 pub const UNTRIED: u32 = u32::MAX;
-
-/// A Q-matrix: one row per known state, one column per action, flat in row-major order.
-#[derive(Debug, Clone, PartialEq)]
-pub struct QMatrix {
-    actions: usize,
-    values: Vec<f64>,
-}
-
-impl QMatrix {
-    /// A 0 × `actions` matrix.
-    pub fn new(actions: usize) -> Self {
-        Self {
-            actions,
-            values: Vec::new(),
-        }
-    }
-
-    /// A `rows` × `actions` matrix of zeros.
-    pub fn zeros(rows: usize, actions: usize) -> Self {
-        Self {
-            actions,
-            values: vec![0.0; rows * actions],
-        }
-    }
-
-    /// The number of rows (known states).
-    pub fn rows(&self) -> usize {
-        self.values.len().checked_div(self.actions).unwrap_or(0)
-    }
-
-    /// The number of columns (actions).
-    pub fn actions(&self) -> usize {
-        self.actions
-    }
-
-    /// Row `row`.
-    pub fn row(&self, row: usize) -> &[f64] {
-        &self.values[row * self.actions..(row + 1) * self.actions]
-    }
-
-    /// Q(row, action).
-    pub fn get(&self, row: usize, action: usize) -> f64 {
-        self.values[row * self.actions + action]
-    }
-
-    /// Sets Q(row, action).
-    pub fn set(&mut self, row: usize, action: usize, value: f64) {
-        self.values[row * self.actions + action] = value;
-    }
-
-    /// max over the actions of Q(row, ·).
-    pub fn row_max(&self, row: usize) -> f64 {
-        self.row(row).iter().copied().fold(ILLEGAL, f64::max)
-    }
-
-    /// Equation 5: the first action with the largest value in `row`.
-    pub fn argmax(&self, row: usize) -> usize {
-        let r = self.row(row);
-        let mut best = 0;
-        for (a, &v) in r.iter().enumerate() {
-            if v > r[best] {
-                best = a;
-            }
-        }
-        best
-    }
-
-    /// Appends a row of zeros (a newly seen state).
-    pub fn push_zero_row(&mut self) {
-        self.values.extend(std::iter::repeat_n(0.0, self.actions));
-    }
-
-    /// The flat values, row-major.
-    pub fn as_slice(&self) -> &[f64] {
-        &self.values
-    }
-
-    pub(crate) fn as_mut_slice(&mut self) -> &mut [f64] {
-        &mut self.values
-    }
-}
 
 /// How the agent picks an action while learning.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -313,99 +236,6 @@ pub struct Agent<S> {
     hot: Hot,
 }
 
-/// Per-row summaries that learning reads for rows it is not standing in (the next row of a
-/// step, the rows of a breadth-first search): small arrays that stay in cache where the
-/// Q-matrix, RR, RS and the tries do not. Built from them when learning begins, kept equal to
-/// them at every step, dropped when it ends (so they add nothing to the memory after it).
-#[derive(Debug, Clone, Default)]
-struct Hot {
-    /// u64 words per row in the bit sets (bit `a` of a row: action `a`).
-    words: usize,
-    /// Per row, the actions never tried (tries = 0).
-    untried: Vec<u64>,
-    /// Per row, the actions tried and found illegal (RR = −∞).
-    illegal: Vec<u64>,
-    /// Per row, max over the actions of Q(row, ·) ([`QMatrix::row_max`]).
-    q_max: Vec<f64>,
-}
-
-impl Hot {
-    /// The summaries of `agent`'s rows.
-    fn of<S>(agent: &Agent<S>) -> Self {
-        let k = agent.actions;
-        let words = k.div_ceil(64).max(1);
-        let rows = agent.ds.len();
-        let mut hot = Hot {
-            words,
-            untried: vec![0; rows * words],
-            illegal: vec![0; rows * words],
-            q_max: (0..rows).map(|r| agent.q.row_max(r)).collect(),
-        };
-        for i in 0..rows * k {
-            let (r, a) = (i / k, i % k);
-            let bit = 1u64 << (a % 64);
-            if agent.tries[i] == 0 {
-                hot.untried[r * words + a / 64] |= bit;
-            } else if agent.rr[i] == ILLEGAL {
-                hot.illegal[r * words + a / 64] |= bit;
-            }
-        }
-        hot
-    }
-
-    /// A new row: every action untried, none illegal, Q-row maximum `q_max`.
-    fn push_row(&mut self, actions: usize, q_max: f64) {
-        for w in 0..self.words {
-            let bits = actions.saturating_sub(64 * w).min(64);
-            self.untried.push(if bits == 64 {
-                u64::MAX
-            } else {
-                (1u64 << bits) - 1
-            });
-            self.illegal.push(0);
-        }
-        self.q_max.push(q_max);
-    }
-
-    /// The word and bit of action `a` of `row`.
-    fn at(&self, row: usize, a: usize) -> (usize, u64) {
-        (row * self.words + a / 64, 1u64 << (a % 64))
-    }
-
-    /// Whether `row` has an untried action.
-    fn any_untried(&self, row: usize) -> bool {
-        self.untried[row * self.words..(row + 1) * self.words]
-            .iter()
-            .any(|&w| w != 0)
-    }
-
-    /// Whether action `a` of `row` was never tried.
-    fn is_untried(&self, row: usize, a: usize) -> bool {
-        let (w, bit) = self.at(row, a);
-        self.untried[w] & bit != 0
-    }
-
-    /// Whether action `a` of `row` was tried and found illegal.
-    fn is_illegal(&self, row: usize, a: usize) -> bool {
-        let (w, bit) = self.at(row, a);
-        self.illegal[w] & bit != 0
-    }
-
-    /// Appends the untried actions of `row` to `out`, in increasing order.
-    fn untried_into(&self, row: usize, out: &mut Vec<usize>) {
-        for (w, &word) in self.untried[row * self.words..(row + 1) * self.words]
-            .iter()
-            .enumerate()
-        {
-            let mut m = word;
-            while m != 0 {
-                out.push(64 * w + m.trailing_zeros() as usize);
-                m &= m - 1;
-            }
-        }
-    }
-}
-
 impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
     /// An agent that knows no state yet (a 0 × |A| Q-matrix).
     pub fn new<E: Environment<State = S>>(env: &E) -> Self {
@@ -607,14 +437,10 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
                         pairs_hint,
                     });
                 }
-                match options.stop {
-                    StopCriterion::Paper if row == start_row && value > 0.0 => {
-                        break 'learning LearnStatus::PaperCriterion;
-                    }
-                    StopCriterion::Coverage if untried == 0 => {
-                        break 'learning LearnStatus::Covered;
-                    }
-                    _ => {}
+                if let Some(status) =
+                    stop_after_step(&options.stop, row == start_row, value, untried)
+                {
+                    break 'learning status;
                 }
                 if self.target[next] {
                     break;
@@ -889,5 +715,20 @@ impl<S: Copy + Eq + std::hash::Hash + std::fmt::Debug> Agent<S> {
         } else {
             candidates[rng.gen_range(0..candidates.len())]
         }
+    }
+}
+
+/// Whether learning stops after a step: the paper's criterion (a positive value at the start)
+/// or coverage (no pair left untried).
+fn stop_after_step(
+    stop: &StopCriterion,
+    at_start: bool,
+    value: f64,
+    untried: u64,
+) -> Option<LearnStatus> {
+    match stop {
+        StopCriterion::Paper if at_start && value > 0.0 => Some(LearnStatus::PaperCriterion),
+        StopCriterion::Coverage if untried == 0 => Some(LearnStatus::Covered),
+        _ => None,
     }
 }
