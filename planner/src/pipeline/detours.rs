@@ -107,19 +107,20 @@ pub(crate) fn smooth_detour(
 }
 
 /// Whether every chord between the states of `timing` [`CERTIFY_STEP`] apart is free in
-/// `world`, checked with `resolution` \[m\].
+/// `world`: proven by the world's path certificate (as the validation proves its samples) or,
+/// where that proves nothing, checked with `resolution` \[m\].
 fn certified(world: &CollisionWorld, timing: &Timing, resolution: f64) -> bool {
     let d = timing.duration();
     let n = (d / CERTIFY_STEP).ceil().max(1.0) as usize;
-    let at = |k: usize| timing.sample_at(d * k as f64 / n as f64).positions;
-    let mut q0 = at(0);
-    for k in 1..=n {
-        let q1 = at(k);
-        match world.check_motion(&q0, &q1, resolution) {
-            Ok(c) if c.collision.is_none() => {}
-            _ => return false,
-        }
-        q0 = q1;
-    }
-    true
+    let states: Vec<Joints> = (0..=n)
+        .map(|k| timing.sample_at(d * k as f64 / n as f64).positions)
+        .collect();
+    let mut certificates = motion::world::PairCertificates::default();
+    (0..n).all(|k| {
+        matches!(world.certify_path(&mut certificates, &states, k), Ok(true))
+            || matches!(
+                world.check_motion(&states[k], &states[k + 1], resolution),
+                Ok(c) if c.collision.is_none()
+            )
+    })
 }
