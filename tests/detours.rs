@@ -15,20 +15,22 @@ use serde_json::Value;
 /// 466f12b, "jerk SCP from a 5 % trust step"; stopping at each detour waypoint 1.59); the tall
 /// post 1.333 (1.224 before 466f12b; stops 1.81); the box 1.575 (its empty transfers back to
 /// bar 1 are not certified smooth and keep their stops; its carrying detours 1.305). Issue
-/// 15's bar is 1.15: met before 466f12b on the post only.
+/// 15's bar is 1.15: met before 466f12b on the post only. Measured again on s8-cycle (main
+/// b026dd7, the blended timing): the post 1.142, the tall post 1.224, the box 1.575; the
+/// ratios are those with a margin for the retiming's changes.
 const RATIOS: [(&str, f64); 3] = [
-    ("detours_post.toml", 1.35),
-    ("detours_tall_post.toml", 1.4),
+    ("detours_post.toml", 1.2),
+    ("detours_tall_post.toml", 1.3),
     ("detours_box.toml", 1.6),
 ];
 
-/// The plan of `cell` (a file of tests/cells): its trajectory.json.
-fn plan(cell: &str, out: &Path) -> Value {
+/// The plan of `cell` (a file of tests/cells) with `--timing timing`: its trajectory.json.
+fn plan_timed(cell: &str, out: &Path, timing: &str) -> Value {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/cells")
         .join(cell);
     let run = Command::new(env!("CARGO_BIN_EXE_tamp"))
-        .args(["plan", "--quiet", "--cell"])
+        .args(["plan", "--quiet", "--timing", timing, "--cell"])
         .arg(&path)
         .arg("-o")
         .arg(out)
@@ -41,6 +43,12 @@ fn plan(cell: &str, out: &Path) -> Value {
     );
     let text = std::fs::read_to_string(out.join("trajectory.json")).unwrap();
     serde_json::from_str(&text).unwrap()
+}
+
+/// The plan of `cell` with the blended timing, which the ratios are stated for (the optimised
+/// timing, the default, raises the lines of the direct pieces, not the detours).
+fn plan(cell: &str, out: &Path) -> Value {
+    plan_timed(cell, out, "blended")
 }
 
 /// Per gripper-to-gripper piece: its motion time \[s\] (between the gripper events, less the
@@ -122,4 +130,48 @@ fn detour_pieces_take_at_most_the_ratio_of_the_same_pieces_without_the_obstacle(
         }
         println!("{cell}: {smooth} smooth detour pieces, worst ratio {worst:.3}");
     }
+}
+
+#[test]
+fn the_default_timing_keeps_the_smooth_detours_and_raises_the_direct_pieces() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("post");
+    let json = plan_timed("detours_post.toml", &out, "optimised");
+    let named = timings(&json);
+    let count = |name: &str| named.iter().filter(|t| *t == name).count();
+    assert!(count("smooth detour") > 0, "{named:?}");
+    assert!(count("blended, lines raised") > 0, "{named:?}");
+    let blended = plan("detours_post.toml", &root.path().join("blended"));
+    let cycle = |j: &Value| j["summary"]["cycle_time"].as_f64().unwrap();
+    assert!(
+        cycle(&json) < cycle(&blended),
+        "{} {}",
+        cycle(&json),
+        cycle(&blended)
+    );
+}
+
+/// The planner keeps `clearances.carried` between the carried disc and everything fixed on
+/// its detours, as the KRL check of the program's PTP motions requires. Over a thin wall the
+/// detour passed within that clearance (no contact, so the trajectory validated) and the KRL
+/// program was refused: "HANOI_M01 XP7: the PTP motion's path brings disc_1 within its
+/// clearance of wall", exit 2.
+#[test]
+fn a_detour_over_a_thin_wall_keeps_the_carried_clearance_and_its_krl_is_written() {
+    let root = tempfile::tempdir().unwrap();
+    let out = root.path().join("wall");
+    let json = plan("detours_thin_wall.toml", &out);
+    let detours = timings(&json)
+        .iter()
+        .filter(|t| t.contains("detour"))
+        .count();
+    assert!(detours > 0, "no detour over the wall: {:?}", timings(&json));
+    let krl = &json["summary"]["krl"];
+    assert!(krl["least_clearance"].as_f64().unwrap() > 0.0, "{krl}");
+    let src = std::fs::read_to_string(out.join("HANOI.src")).unwrap();
+    assert!(
+        src.contains("HANOI_M01"),
+        "the main program calls its module"
+    );
+    assert!(out.join("HANOI_M01.src").is_file());
 }

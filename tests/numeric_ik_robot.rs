@@ -76,7 +76,10 @@ fn the_agilus_without_opw_plans_the_default_cell_as_the_built_in_one() {
                     let text = std::fs::read_to_string(&p).unwrap();
                     let kept: Vec<&str> = text
                         .lines()
-                        .filter(|l| !l.starts_with("; Checked motion"))
+                        // the planned cycle time is compared above (within 1 %)
+                        .filter(|l| {
+                            !l.starts_with("; Checked motion") && !l.contains("planned cycle")
+                        })
                         .collect();
                     (
                         p.file_name().unwrap().to_string_lossy().into_owned(),

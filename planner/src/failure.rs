@@ -11,6 +11,8 @@ use serde_json::{json, Map, Value};
 use crate::cell::CellError;
 use crate::export::file::FileError;
 use crate::export::folder::FolderError;
+use crate::export::krl::check::CheckError;
+use crate::export::krl::KrlError;
 use crate::export::ExportError;
 use crate::feasibility::PredictError;
 use crate::pipeline::PlanError;
@@ -109,6 +111,7 @@ fn as_classified<'a>(e: &'a (dyn std::error::Error + 'static)) -> Option<&'a dyn
         ReachError,
         PredictError,
         ExportError,
+        KrlError,
         FolderError,
         FileError,
         ReportError,
@@ -300,7 +303,7 @@ impl Classify for ExportError {
         match self {
             ExportError::Folder(e) => e.kind(),
             ExportError::File(e) => e.kind(),
-            ExportError::Krl(_) => Kind::Input,
+            ExportError::Krl(e) => e.kind(),
         }
     }
 
@@ -308,7 +311,48 @@ impl Classify for ExportError {
         match self {
             ExportError::Folder(e) => e.fields(),
             ExportError::File(e) => e.fields(),
-            ExportError::Krl(_) => Map::new(),
+            ExportError::Krl(e) => e.fields(),
+        }
+    }
+}
+
+/// A program whose motion fails its check is infeasible (the plan validated, but the robot
+/// cannot run it safely as KRL); a setting, a name or the robot refused is bad input.
+impl Classify for KrlError {
+    fn kind(&self) -> Kind {
+        match self {
+            KrlError::Plan(e) => e.kind(),
+            KrlError::Robot(e) => e.kind(),
+            KrlError::Check(CheckError::Robot(e)) => e.kind(),
+            KrlError::Check(CheckError::World(e)) => e.kind(),
+            KrlError::Check(_) => Kind::Infeasible,
+            _ => Kind::Input,
+        }
+    }
+
+    fn fields(&self) -> Map<String, Value> {
+        match self {
+            KrlError::Plan(e) => e.fields(),
+            KrlError::Check(CheckError::Collision {
+                module,
+                point,
+                kind,
+                a,
+                b,
+            }) => obj(json!({"module": module, "point": point, "motion": kind, "bodies": [a, b]})),
+            KrlError::Check(
+                CheckError::Line {
+                    module,
+                    point,
+                    reason,
+                }
+                | CheckError::Kinematics {
+                    module,
+                    point,
+                    reason,
+                },
+            ) => obj(json!({"module": module, "point": point, "reason": reason})),
+            _ => Map::new(),
         }
     }
 }
@@ -416,6 +460,15 @@ pub fn cut(text: &str, max: usize) -> String {
 mod tests {
     use super::*;
 
+    /// `e` behind a context, as the binary reports it ("cannot write the KRL program: …").
+    #[derive(Debug, thiserror::Error)]
+    #[error("cannot write the KRL program")]
+    struct Context(#[source] KrlError);
+
+    fn anyhow_like(e: KrlError) -> Context {
+        Context(e)
+    }
+
     #[test]
     fn the_outermost_classified_error_gives_the_kind() {
         let unreachable = PlanError::Unreachable {
@@ -437,6 +490,23 @@ mod tests {
         let (kind, fields) = classify(&bad);
         assert_eq!((kind, kind.exit_code()), (Kind::Input, 2));
         assert_eq!(fields["field"], "discs.count");
+        // a KRL program whose motion fails its check: infeasible (exit 1), the bodies named;
+        // its settings refused: bad input
+        let unsafe_krl = anyhow_like(KrlError::Check(CheckError::Collision {
+            module: "HANOI_M01".into(),
+            point: 7,
+            kind: "PTP",
+            a: "disc_1".into(),
+            b: "wall".into(),
+        }));
+        let (kind, fields) = classify(&unsafe_krl);
+        assert_eq!((kind, kind.exit_code()), (Kind::Infeasible, 1));
+        assert_eq!(
+            (&fields["point"], &fields["bodies"][1]),
+            (&json!(7), &json!("wall"))
+        );
+        let name = KrlError::Steps("a line with no start".into());
+        assert_eq!(classify(&name).0, Kind::Input);
         let full = std::io::Error::from_raw_os_error(28);
         assert_eq!(classify(&full).0, Kind::Output);
         let plain = std::fmt::Error;

@@ -26,7 +26,7 @@
 //!
 //! With [`ReachOptions::cycle_time`] a workable layout also gets the cycle time of the plan
 //! `tamp plan` would make for it ([`crate::feasibility::predicted_cycle_time`], equal to the
-//! planned `cycle_time` with the default blended timing): the fewest-moves plan (the rules-only
+//! planned `cycle_time` with the default optimised timing): the fewest-moves plan (the rules-only
 //! solution the check follows anyway, timed without learning again) or the time-cost plan
 //! (learned per layout with motion in the loop). The sweep then names the fastest layout and
 //! draws a second map ([`SweepResult::cycle_time_svg`]).

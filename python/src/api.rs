@@ -23,7 +23,7 @@ pub struct Planned {
     pub in_the_loop: Option<serde_json::Value>,
 }
 
-/// The plan options by name: `timing` (`blended`, `stops`), `feasibility` (`rules`,
+/// The plan options by name: `timing` (`optimised`, `blended`, `stops`), `feasibility` (`rules`,
 /// `motion`), `task_costs` (`moves`, `time`). `Err` names the option and what it accepts.
 pub fn plan_options(
     discs: Option<usize>,
@@ -39,9 +39,16 @@ pub fn plan_options(
     Ok(planner::pipeline::PlanOptions {
         discs,
         timing: match timing {
+            "optimised" => TimingMode::Optimised,
             "blended" => TimingMode::Blended,
             "stops" => TimingMode::Stops,
-            _ => return Err(bad("timing", timing, "\"blended\" or \"stops\"")),
+            _ => {
+                return Err(bad(
+                    "timing",
+                    timing,
+                    "\"optimised\", \"blended\" or \"stops\"",
+                ))
+            }
         },
         feasibility: match feasibility {
             "rules" => Feasibility::Rules,

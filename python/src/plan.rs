@@ -191,12 +191,13 @@ impl PyPlan {
 
 /// Plans the cell as `tamp plan` does: learns the task, plans, times and validates the
 /// motion. `cell`: a `Cell`, a dict, a layout file's path, or None (the built-in default
-/// cell); `discs` overrides its disc count; `timing` `"blended"` or `"stops"`;
+/// cell); `discs` overrides its disc count; `timing` `"optimised"` (the default, as `tamp
+/// plan`), `"blended"` or `"stops"`;
 /// `feasibility` `"rules"` or `"motion"`; `task_costs` `"moves"` or `"time"`. The GIL is
 /// released while planning. Raises `CellError` for an invalid cell, `PlanError` when no plan
 /// can be made, `ValueError` for an unknown option.
 #[pyfunction]
-#[pyo3(signature = (cell = None, discs = None, timing = "blended", feasibility = "rules", task_costs = "moves"))]
+#[pyo3(signature = (cell = None, discs = None, timing = "optimised", feasibility = "rules", task_costs = "moves"))]
 pub fn plan(
     py: Python<'_>,
     cell: Option<&Bound<'_, PyAny>>,

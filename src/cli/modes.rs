@@ -11,8 +11,9 @@ pub enum TimingArg {
     Blended,
     /// Stop at every waypoint, S-curves.
     Stops,
-    /// Each direct gripper-to-gripper piece as one time-optimal path (convex program), the
-    /// lines kept vertical; blended where that does not validate.
+    /// Each direct gripper-to-gripper piece blended with its lines raised above their tops
+    /// (the transfer starts as soon as the carried disc clears the bars); blended where that
+    /// does not validate.
     Optimised,
 }
 

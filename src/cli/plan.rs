@@ -38,10 +38,12 @@ pub struct Args {
     /// Timing, jerk-limited either way: `blended` (the timing layer, stopping only for the
     /// gripper and at detour waypoints; each line top passed without stopping where the line
     /// and the transfer fit together above the bar), `stops` (stop at every waypoint,
-    /// S-curves) or `optimised` (each direct retreat-transfer-approach piece as one
-    /// time-optimal path through its waypoints, the lines kept vertical; blended where that
-    /// does not validate). Every timing falls back to a safer one rather than fail.
-    #[arg(long, value_name = "MODE", value_enum, default_value_t = TimingArg::Blended)]
+    /// S-curves) or `optimised`, the default (each direct retreat-transfer-approach piece
+    /// blended with its vertical lines raised above their tops, so that the transfer starts
+    /// while the line is still fast, as soon as the carried disc clears the bars; blended where
+    /// that does not validate; with motion in the loop, blended, as its time model). Every
+    /// timing falls back to a safer one rather than fail.
+    #[arg(long, value_name = "MODE", value_enum, default_value_t = TimingArg::Optimised)]
     pub timing: TimingArg,
     /// Which moves the task layer may use: `rules` (the game's rules only) or `motion` (also
     /// asks the motion layer: reach and collision-free transfers in this cell).
@@ -335,10 +337,16 @@ fn print_summary(
         stages.join(", ")
     );
     let m = &s.worst_limit_margin;
+    // A margin the validation accepted (within its 1e-6 tolerance) is shown as 0.0 %, never "-0.0 %".
+    let percent = if m.margin > -1e-6 {
+        (m.margin * 100.0).max(0.0)
+    } else {
+        m.margin * 100.0
+    };
     outln!(
         out,
         "worst limit margin: {:.1} % of the {} limit of {} at t = {:.3} s",
-        m.margin * 100.0,
+        percent,
         m.quantity,
         m.joint,
         m.time
@@ -434,7 +442,7 @@ fn print_loop(out: &mut Out, r: &LoopReport) {
     if let Some(t) = r.predicted_cycle_time {
         outln!(
             out,
-            "predicted cycle time (task costs, blended timing): {t:.3} s"
+            "predicted cycle time (task costs, timed as planned): {t:.3} s"
         );
     }
     if let Some(f) = &r.fewest_moves {

@@ -49,7 +49,7 @@ pub struct Args {
     #[arg(long, value_name = "PART.csv", num_args = 1.., conflicts_with_all = ["sweep", "cell", "bar", "cycle_time", "task_costs", "json"])]
     pub merge: Vec<PathBuf>,
     /// Also predict, for every workable layout, the cycle time of the plan `tamp plan` would
-    /// make for it (its default blended timing, same limits): the fewest-moves plan by default,
+    /// make for it (its default optimised timing, same limits): the fewest-moves plan by default,
     /// the time-cost plan with `--task-costs time`. A sweep adds the `cycle_time_s` and `moves`
     /// columns to the CSV, writes a second heat map (`--cycle-svg`) and names the fastest
     /// layout.
@@ -250,7 +250,7 @@ fn print_cycle_time(out: &mut Out, c: &CycleTimeCheck) {
         (Some(p), _) => {
             outln!(
                 out,
-                "predicted cycle time: {:.3} s ({}: {} moves, blended timing)",
+                "predicted cycle time: {:.3} s ({}: {} moves, optimised timing)",
                 p.cycle_time,
                 plan_words(c.task_costs),
                 p.moves
@@ -586,7 +586,7 @@ fn print_sweep_cycle_times(
         .count();
     outln!(
         out,
-        "cycle times ({}, blended timing) of {timed} workable layouts; wrote {}",
+        "cycle times ({}, optimised timing) of {timed} workable layouts; wrote {}",
         plan_words(costs),
         svg.display()
     );

@@ -18,6 +18,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::grid::Grid;
+use super::ipm::{self, RowSet};
 use crate::Joints;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -78,6 +79,16 @@ struct Rows {
 }
 
 impl Rows {
+    /// Room for `rows` rows of about `width` entries.
+    fn with_capacity(rows: usize, width: usize) -> Self {
+        Self {
+            i: Vec::with_capacity(rows * width),
+            j: Vec::with_capacity(rows * width),
+            v: Vec::with_capacity(rows * width),
+            b: Vec::with_capacity(rows),
+        }
+    }
+
     /// The row `Σ coef·x + s = rhs`.
     fn push(&mut self, coefs: &[(usize, f64)], rhs: f64) {
         let r = self.b.len();
@@ -97,11 +108,17 @@ impl Rows {
         self.b.push(rhs);
     }
 
-    /// `|Σ coef·x| ≤ bound` as two rows.
+    /// `|Σ coef·x| ≤ bound` as two rows (the second, the first's entries negated).
     fn abs_le(&mut self, coefs: &[(usize, f64)], bound: f64) {
+        let first = self.v.len();
         self.push(coefs, bound);
-        let neg: Vec<(usize, f64)> = coefs.iter().map(|&(c, v)| (c, -v)).collect();
-        self.push(&neg, bound);
+        let r = self.b.len();
+        for k in first..self.v.len() {
+            self.i.push(r);
+            self.j.push(self.j[k]);
+            self.v.push(-self.v[k]);
+        }
+        self.b.push(bound);
     }
 }
 
@@ -180,7 +197,8 @@ fn limit_rows(
     jerk: Option<&JerkBound>,
 ) -> Rows {
     let n = lay.n;
-    let mut le = Rows::default();
+    // velocity, acceleration at the nodes and between them, jerk: about 50 rows per node
+    let mut le = Rows::with_capacity(50 * (n + 1), 3);
     // (b ≥ 0 needs no row: the cone `c² ≤ b` implies it)
     for (i, node) in grid.nodes.iter().enumerate() {
         let mut cap = speed_cap(&node[1], &bounds.velocity);
@@ -294,8 +312,23 @@ pub struct Guess<'a> {
 /// are left out of the first program.
 const SLACK_KEPT: f64 = 0.3;
 
+/// [`SLACK_KEPT`] of the jerk-limited programs, whose generation chooses the rows afresh at
+/// each solution (the band method's programs are cheap and warm-started; on the bench's paths
+/// 0.15 took the fewest row-iterations, 0.07 crept along the path, 0.3 and 0.5 solved more
+/// rows for the same rounds).
+const SLACK_KEPT_JERK: f64 = 0.15;
+
 /// A left-out row broken by more than this at a solution joins the next program.
 const ROW_TOLERANCE: f64 = 1e-7;
+
+/// The jerk rows of one end of an interval (6 joints, both signs; [`jerk_rows`] pushes the
+/// first end's, then the second's).
+const JERK_ROWS_PER_END: usize = 12;
+
+/// The band method's stop ([`ipm::Program::gap`]) for a relaxation that only guides the next
+/// program ([`Generation::whole`] false): on the bench's ten waypoints 68 iterations instead
+/// of 81, the duration within 1e-6 s.
+const RELAXED_GAP: f64 = 1e-5;
 
 /// Most programs of one constraint generation before every row is taken.
 const ROUNDS: usize = 12;
@@ -317,9 +350,59 @@ pub fn solve_from(
     jerk: Option<JerkBound>,
     guess: Option<Guess>,
 ) -> Option<GridSolution> {
+    solve_by(grid, bounds, jerk, guess, true, Solver::Banded)
+}
+
+/// [`solve_from`] by `solver` (with a jerk limit; Clarabel without one). With `screen` false
+/// (a guess far from the solution, such as the unlimited one) the first program takes, besides
+/// the rows near their bounds at the guess, every jerk row at the first node of its interval
+/// (the others mostly hold with them); the generation then adds what is broken, so the optimum
+/// is the whole program's either way.
+pub fn solve_by(
+    grid: &Grid,
+    bounds: &Bounds,
+    jerk: Option<JerkBound>,
+    guess: Option<Guess>,
+    screen: bool,
+    solver: Solver,
+) -> Option<GridSolution> {
+    let generation = Generation {
+        screen,
+        solver,
+        whole: true,
+    };
+    generate(grid, bounds, jerk, guess, generation).map(|(sol, _)| sol)
+}
+
+/// How [`generate`] chooses and solves the rows.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Generation {
+    /// Choose the first rows at the guess alone (see [`solve_by`]).
+    pub screen: bool,
+    /// The interior-point method.
+    pub solver: Solver,
+    /// Generate rows until the solution keeps every row; `false`: return the first
+    /// program's solution (the optimum of a relaxation, which may break left-out rows).
+    pub whole: bool,
+}
+
+/// [`solve_by`] by `generation`; the solution and whether it keeps every row (the whole
+/// program's optimum).
+pub(super) fn generate(
+    grid: &Grid,
+    bounds: &Bounds,
+    jerk: Option<JerkBound>,
+    guess: Option<Guess>,
+    generation: Generation,
+) -> Option<(GridSolution, bool)> {
+    let Generation {
+        screen,
+        solver,
+        whole,
+    } = generation;
     let n = grid.intervals();
     if n == 0 {
-        return Some(GridSolution::rest());
+        return Some((GridSolution::rest(), true));
     }
     let lay = Layout {
         n,
@@ -328,6 +411,7 @@ pub fn solve_from(
     let ds: Vec<f64> = grid.s.windows(2).map(|w| w[1] - w[0]).collect();
     let eq = equalities(&lay, &ds, jerk.is_some());
     let mut le = limit_rows(&lay, grid, &ds, bounds, jerk.as_ref());
+    let limit_count = le.b.len();
     if let Some(jb) = &jerk {
         jerk_rows(&lay, grid, &ds, jb, &mut le);
     }
@@ -340,54 +424,77 @@ pub fn solve_from(
     let program = Program {
         eq: &eq,
         le: &le,
+        offsets: [eq.row_offsets(), le.row_offsets()],
         soc: &soc,
         q: &q,
         columns: lay.columns(),
+        n,
+        weights: (0..n).map(|i| q[lay.d(i)]).collect(),
+        gap: if whole { ipm::GAP } else { RELAXED_GAP },
+        solver: if jerk.is_some() {
+            solver
+        } else {
+            Solver::Clarabel
+        },
     };
-    let offsets = le.row_offsets();
-    let mut keep: Vec<bool> = match guess {
-        Some(g) => {
-            let x = lay.point(g);
-            (0..le.b.len())
-                .map(|r| le.slack(&offsets, r, &x) < SLACK_KEPT)
-                .collect()
-        }
-        None => vec![true; le.b.len()],
+    let mut start = guess.map(|g| lay.point(g));
+    let kept = if jerk.is_some() {
+        SLACK_KEPT_JERK
+    } else {
+        SLACK_KEPT
+    };
+    let mut keep: Vec<bool> = match &start {
+        Some(x) => le
+            .slacks(x)
+            .iter()
+            .enumerate()
+            .map(|(r, &slack)| {
+                // unscreened: every jerk row at the first node of its interval
+                (!screen
+                    && r >= limit_count
+                    && ((r - limit_count) / JERK_ROWS_PER_END).is_multiple_of(2))
+                    || slack < kept
+                    || (!whole && r <= n)
+            })
+            .collect(),
+        _ => vec![true; le.b.len()],
     };
     let mut iterations = 0;
     for round in 0.. {
         if round + 1 >= ROUNDS {
             keep.iter_mut().for_each(|k| *k = true);
         }
-        let (x, time, its) = program.solve(&keep)?;
+        let (x, time, its) = program.solve(&keep, start.as_deref())?;
         iterations += its;
-        // a broken row joins, and with it every left-out row near its bound (likely the next
-        // to break)
-        let slack: Vec<f64> = (0..le.b.len())
-            .map(|r| {
-                if keep[r] {
-                    1.0
-                } else {
-                    le.slack(&offsets, r, &x)
-                }
-            })
-            .collect();
-        let added = slack.iter().any(|&s| s < -ROW_TOLERANCE);
+        let slack = le.slacks(&x);
+        let added = slack
+            .iter()
+            .zip(&keep)
+            .any(|(&s, &k)| !k && s < -ROW_TOLERANCE);
         if added {
+            // a broken row joins, and with it every row near its bound (likely the next to
+            // break); with a jerk limit the rows far from their bounds at this solution leave
             for (k, s) in keep.iter_mut().zip(&slack) {
-                *k |= *s < SLACK_KEPT;
+                *k = if jerk.is_some() {
+                    *s < SLACK_KEPT_JERK
+                } else {
+                    *k || *s < SLACK_KEPT
+                };
             }
         }
-        if !added {
+        if added && whole {
+            start = Some(x);
+        } else {
             let b: Vec<f64> = (0..=n).map(|i| x[lay.b(i)].max(0.0)).collect();
             let na = if jerk.is_some() { n + 1 } else { n };
             let a = (0..na).map(|i| x[lay.a(i)]).collect();
-            return Some(GridSolution {
+            let solution = GridSolution {
                 b,
                 a,
                 time,
                 iterations,
-            });
+            };
+            return Some((solution, !added));
         }
     }
     None
@@ -421,12 +528,13 @@ impl Rows {
         offsets
     }
 
-    /// `rhs − Σ coef·x` of row `r`.
-    fn slack(&self, offsets: &[usize], r: usize, x: &[f64]) -> f64 {
-        let dot: f64 = (offsets[r]..offsets[r + 1])
-            .map(|k| self.v[k] * x[self.j[k]])
-            .sum();
-        self.b[r] - dot
+    /// `rhs − Σ coef·x` of every row (one pass over the entries, in the rows' order).
+    fn slacks(&self, x: &[f64]) -> Vec<f64> {
+        let mut dot = vec![0.0; self.b.len()];
+        for ((&r, &c), &v) in self.i.iter().zip(&self.j).zip(&self.v) {
+            dot[r] += v * x[c];
+        }
+        self.b.iter().zip(&dot).map(|(b, d)| b - d).collect()
     }
 }
 
@@ -434,15 +542,66 @@ impl Rows {
 struct Program<'a> {
     eq: &'a Rows,
     le: &'a Rows,
+    /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
+    offsets: [Vec<usize>; 2],
     soc: &'a Rows,
     q: &'a [f64],
     columns: usize,
+    /// Grid intervals.
+    n: usize,
+    /// The time's weight per interval (`q` at the `d` columns).
+    weights: Vec<f64>,
+    solver: Solver,
+    /// The band method's stop ([`ipm::Program::gap`]).
+    gap: f64,
+}
+
+/// Which interior-point method solves a program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solver {
+    /// Clarabel on the cone form.
+    Clarabel,
+    /// The band interior-point method ([`super::ipm`]), Clarabel where it fails.
+    Banded,
+}
+
+impl Rows {
+    /// The rows marked in `keep` (all with `None`) in compressed form.
+    fn compressed(&self, offsets: &[usize], keep: Option<&[bool]>) -> RowSet {
+        let mut out = RowSet::new();
+        for r in 0..self.b.len() {
+            if keep.is_none_or(|k| k[r]) {
+                out.push(
+                    (offsets[r]..offsets[r + 1]).map(|k| (self.j[k], self.v[k])),
+                    self.b[r],
+                );
+            }
+        }
+        out
+    }
 }
 
 impl Program<'_> {
     /// Solves with the limit rows marked in `keep`: the solution, its objective and the
     /// interior-point iterations, or `None`.
-    fn solve(&self, keep: &[bool]) -> Option<(Vec<f64>, f64, u32)> {
+    fn solve(&self, keep: &[bool], start: Option<&[f64]>) -> Option<(Vec<f64>, f64, u32)> {
+        if self.solver == Solver::Banded {
+            let [eq_offsets, le_offsets] = &self.offsets;
+            let eq = self.eq.compressed(eq_offsets, None);
+            let le = self.le.compressed(le_offsets, Some(keep));
+            let program = ipm::Program {
+                n: self.n,
+                eq: &eq,
+                le: &le,
+                w: &self.weights,
+                gap: self.gap,
+            };
+            if let Some(sol) = ipm::solve(&program, start) {
+                let mut x = sol.x;
+                x.resize(self.columns, 0.0);
+                return Some((x, sol.time, sol.iterations));
+            }
+        }
         let (mut ti, mut tj, mut tv, mut rhs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         let mut add = |rows: &Rows, take: &dyn Fn(usize) -> bool| {
             let mut map = vec![usize::MAX; rows.b.len()];

@@ -13,23 +13,51 @@
 //! the top speed (still conservative: `b ≤ ṡ̄²` holds with any reference), which keeps the
 //! programs well conditioned near the ends.
 //!
-//! Each program after the first is solved by constraint generation
-//! ([`super::convex::solve_from`]) from the limit rows near their bounds at the last solution:
-//! its optimum is the whole program's, with a tenth of the rows.
+//! Every program is solved by the band interior-point method ([`super::ipm`], warm-started
+//! from the last solution) with constraint generation ([`super::convex::solve_by`]): each
+//! program after the first from the limit rows near their bounds at the last solution (about
+//! a tenth of the rows), the first from those near their bounds at the unlimited solution's
+//! speeds (with `s̈ = 0`) and every jerk row at the first node of its interval (about 40 %;
+//! from the unlimited solution's rows alone the generation crept along the path a few
+//! hundred rows per program). The optimum is the whole program's either way ([`WHOLE_FROM`]
+//! says why the early programs are not solved as relaxations).
 
-use super::convex::{solve_from, Bounds, GridSolution, Guess, JerkBound};
+use super::convex::{generate, Bounds, Generation, GridSolution, Guess, JerkBound, Solver};
 use super::grid::Grid;
 use crate::Joints;
 
 /// The trust factors `δ` tried in turn.
 const TRUST: [f64; 7] = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.005];
 
-/// The jerk-limited solution and the number of convex programs solved.
+/// The first program that may be the last (the stop needs a small trust factor).
+const STOP_FROM: usize = 4;
+
+/// Programs before this one (none: every program is solved whole) would each be solved as
+/// the relaxation of their first rows (and every speed cap) only, the solution the next
+/// reference. From [`STOP_FROM`] it halved the bench's iterations (158 → 68, durations within
+/// 1.1e-5 s on `compare_toppra_spline`'s 20 paths), but the detour pieces of
+/// tests/cells/detours_post.toml came out 1–1.6 % slower (without the speed caps kept, up to
+/// 16× slower: a relaxation's speeds far beyond the reference), so it is off.
+const WHOLE_FROM: usize = 0;
+
+/// The jerk-limited solution (its `iterations`: all programs') and the number of convex
+/// programs solved.
 pub fn solve_with_jerk(
     grid: &Grid,
     bounds: &Bounds,
     jerk: &Joints,
     unlimited: &GridSolution,
+) -> Option<(GridSolution, usize)> {
+    sequence(grid, bounds, jerk, unlimited, WHOLE_FROM)
+}
+
+/// [`solve_with_jerk`] with the programs from `whole_from` on solved whole.
+fn sequence(
+    grid: &Grid,
+    bounds: &Bounds,
+    jerk: &Joints,
+    unlimited: &GridSolution,
+    whole_from: usize,
 ) -> Option<(GridSolution, usize)> {
     let top = unlimited
         .b
@@ -40,58 +68,125 @@ pub fn solve_with_jerk(
     let floor = 0.05 * top;
     let mut speed: Vec<f64> = unlimited.b.iter().map(|b| b.max(0.0).sqrt()).collect();
     // the limit rows of each program after the first chosen at the last solution
-    let (mut guess_b, mut guess_a) = (Vec::new(), Vec::new());
+    // (the first program's: the unlimited solution's speeds with `s̈ = 0`: its first round
+    // took 21 iterations on the ipm tests' first path, against 32 from the unlimited `s̈`)
+    let mut guess = GridSolution {
+        a: vec![0.0; unlimited.b.len()],
+        ..unlimited.clone()
+    };
     let mut best: Option<GridSolution> = None;
-    let mut solves = 0;
+    // the last program solved only in part: its reference and solution
+    let mut partial: Option<(Vec<f64>, GridSolution)> = None;
+    let mut last_time = f64::INFINITY;
+    let (mut solves, mut iterations) = (0, 0);
     for (k, delta) in std::iter::once(0.0).chain(TRUST).enumerate() {
         solves += 1;
         let mut found = None;
+        let solved_any = k > 0;
         // a first program the solver stalls on is tried again from a slower reference
         for retry in [1.0, 0.8, 0.6, 0.4] {
-            if retry < 1.0 && best.is_some() {
+            if retry < 1.0 && solved_any {
                 break;
             }
             let reference: Vec<f64> = speed.iter().map(|v| (v * retry).max(floor)).collect();
             solves += usize::from(retry < 1.0);
-            found = solve_from(
-                grid,
-                bounds,
-                Some(JerkBound {
-                    jerk: *jerk,
-                    speed: &reference,
-                }),
-                // (the first program takes every row: from the unlimited solution the
-                // generation creeps along the path a few hundred rows per program)
-                best.is_some().then_some(Guess {
-                    b: &guess_b,
-                    a: &guess_a,
-                }),
-            );
+            let generation = Generation {
+                // (the first program: half the jerk rows besides, see the module docs)
+                screen: solved_any,
+                solver: Solver::Banded,
+                whole: k >= whole_from,
+            };
+            found = program(grid, bounds, jerk, &reference, &guess, generation)
+                .map(|(sol, whole)| (sol, whole, reference));
             if found.is_some() {
                 break;
             }
         }
-        let Some(sol) = found else {
-            if best.is_some() {
-                break;
-            }
-            return None;
+        let Some((sol, whole, reference)) = found else {
+            break;
         };
-        let improved = best.as_ref().map_or(f64::INFINITY, |b| b.time - sol.time);
-        let last = sol.b.clone();
-        guess_b.clone_from(&sol.b);
-        guess_a.clone_from(&sol.a);
-        if best.as_ref().is_none_or(|b| sol.time < b.time) {
+        iterations += sol.iterations;
+        let improved = last_time - sol.time;
+        last_time = sol.time;
+        guess.clone_from(&sol);
+        if !whole {
+            partial = Some((reference, sol));
+        } else if best.as_ref().is_none_or(|b| sol.time < b.time) {
             best = Some(sol);
         }
-        if k > 3 && improved < 1e-3 * best.as_ref().map_or(0.0, |b| b.time) {
+        if whole && k >= STOP_FROM && improved < 1e-3 * last_time {
             break;
         }
         let next = TRUST.get(k).copied().unwrap_or(delta);
-        speed = last
+        speed = guess
+            .b
             .iter()
             .map(|b| ((1.0 + next) * b.max(0.0).sqrt()).max(floor))
             .collect();
     }
-    best.map(|b| (b, solves))
+    if best.is_none() {
+        // the solver failed before a program was solved whole: the last partial one, whole
+        let (reference, sol) = partial?;
+        let generation = Generation {
+            screen: true,
+            solver: Solver::Banded,
+            whole: true,
+        };
+        solves += 1;
+        best = program(grid, bounds, jerk, &reference, &sol, generation).map(|(s, _)| s);
+        iterations += best.as_ref().map_or(0, |b| b.iterations);
+    }
+    best.map(|b| (GridSolution { iterations, ..b }, solves))
+}
+
+/// One program of the sequence: the jerk rows with `ṡ` frozen at `reference`, the rows
+/// chosen at `guess`.
+fn program(
+    grid: &Grid,
+    bounds: &Bounds,
+    jerk: &Joints,
+    reference: &[f64],
+    guess: &GridSolution,
+    generation: Generation,
+) -> Option<(GridSolution, bool)> {
+    let bound = JerkBound {
+        jerk: *jerk,
+        speed: reference,
+    };
+    let guess = Guess {
+        b: &guess.b,
+        a: &guess.a,
+    };
+    generate(grid, bounds, Some(bound), Some(guess), generation)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::convex::GridSolution;
+    use super::super::ipm::tests::cases;
+    use super::super::topp::topp_grid;
+    use super::sequence;
+
+    #[test]
+    fn relaxed_early_programs_reach_the_whole_sequences_time() {
+        for (k, (grid, bounds, jerk, _)) in cases().into_iter().enumerate() {
+            let reach = topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
+            let unlimited = GridSolution {
+                time: reach.duration(),
+                b: reach.x,
+                a: reach.u,
+                iterations: 0,
+            };
+            let (whole, whole_programs) = sequence(&grid, &bounds, &jerk, &unlimited, 0).unwrap();
+            let (ours, programs) =
+                sequence(&grid, &bounds, &jerk, &unlimited, super::STOP_FROM).unwrap();
+            let rel = (ours.time - whole.time) / whole.time;
+            eprintln!(
+                "case {k}: whole {:.6} s ({whole_programs} programs, {} its), relaxed first {:.6} s ({programs}, {} its)",
+                whole.time, whole.iterations, ours.time, ours.iterations
+            );
+            assert!(rel.abs() < 1e-5, "case {k}: {rel:.2e}");
+            assert!(ours.iterations < whole.iterations, "case {k}");
+        }
+    }
 }

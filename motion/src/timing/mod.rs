@@ -52,6 +52,7 @@ pub mod convex;
 mod error;
 pub mod exact;
 pub mod grid;
+mod ipm;
 pub mod jerk;
 mod limits;
 pub mod optimal;

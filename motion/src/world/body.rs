@@ -18,6 +18,31 @@ pub(super) struct Body {
     pub(super) part_aabbs: Vec<Aabb>,
     /// For a body of many parts (a ring), one box around them all in its frame.
     pub(super) hull: Option<Part>,
+    /// Its geometry bit for bit (the frame, each part's pose, core and margin): two bodies
+    /// with the same signature are the same solid in the same frame (the proof cache's key).
+    pub(super) signature: Signature,
+}
+
+/// A body's geometry bit for bit, with a hash of it (computed once).
+#[derive(Clone, Debug)]
+pub(super) struct Signature {
+    pub(super) bits: std::sync::Arc<[u64]>,
+    pub(super) hash: u64,
+}
+
+impl PartialEq for Signature {
+    fn eq(&self, other: &Self) -> bool {
+        self.hash == other.hash
+            && (std::sync::Arc::ptr_eq(&self.bits, &other.bits) || self.bits == other.bits)
+    }
+}
+
+impl Eq for Signature {}
+
+impl std::hash::Hash for Signature {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        state.write_u64(self.hash);
+    }
 }
 
 impl Body {
@@ -63,6 +88,7 @@ impl Body {
         Ok(Body {
             name: name.to_string(),
             frame,
+            signature: signature(frame, &parts),
             parts,
             center,
             radius,
@@ -83,6 +109,41 @@ impl Body {
             .iter()
             .map(|p| p.center.coords.norm() + p.radius)
             .fold(0.0, f64::max)
+    }
+}
+
+/// The geometry of a body in `frame` made of `parts`, bit for bit: the frame, and per part
+/// its core's kind and sizes, its margin and its pose in the frame (everything else of a
+/// body is computed from these).
+fn signature(frame: Option<usize>, parts: &[Part]) -> Signature {
+    use shape::Core;
+    let mut v = vec![frame.map_or(u64::MAX, |f| f as u64), parts.len() as u64];
+    for p in parts {
+        let t = &p.local.translation.vector;
+        let r = &p.local.rotation.coords;
+        v.extend([t.x, t.y, t.z, r.x, r.y, r.z, r.w, p.margin].map(f64::to_bits));
+        match &p.core {
+            Core::Segment(s) => {
+                v.push(0);
+                v.extend([s.a.x, s.a.y, s.a.z, s.b.x, s.b.y, s.b.z].map(f64::to_bits));
+            }
+            Core::Cuboid(c) => {
+                v.push(1);
+                v.extend(c.half_extents.iter().map(|x| x.to_bits()));
+            }
+            Core::Cylinder(c) => {
+                v.push(2);
+                v.extend([c.half_height, c.radius].map(f64::to_bits));
+            }
+        }
+    }
+    // FNV-1a over the words (rotated, so that every bit mixes): a hash only sorts; equality compares the bits
+    let hash = v.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, w| {
+        (h ^ w).wrapping_mul(0x0000_0100_0000_01b3).rotate_left(29)
+    });
+    Signature {
+        bits: v.into(),
+        hash,
     }
 }
 
@@ -136,9 +197,22 @@ pub(super) fn static_overlap(a: &Body, b: &Body) -> Option<f64> {
     {
         return None;
     }
+    // two solids that overlap by less than `w` along an axis are separated by a translation
+    // of `w`, so their penetration depth is at most the overlap of their boxes along every
+    // axis: parts whose boxes overlap by less than half the tolerance in one axis are not
+    // deeper than it (half: room for the rounding of the boxes)
+    let shallow = |p: &Aabb, q: &Aabb| {
+        (0..3).any(|i| p.maxs[i].min(q.maxs[i]) - p.mins[i].max(q.mins[i]) < 0.5e-6)
+    };
+    if shallow(&a.aabb, &b.aabb) {
+        return None;
+    }
     let mut deepest: Option<f64> = None;
-    for pa in &a.parts {
-        for pb in &b.parts {
+    for (pa, ba) in a.parts.iter().zip(&a.part_aabbs) {
+        for (pb, bb) in b.parts.iter().zip(&b.part_aabbs) {
+            if shallow(ba, bb) {
+                continue;
+            }
             // a lower bound on the signed distance (also below zero: the overlap along an
             // axis is at least the penetration depth) that rules out an overlap deeper than
             // the tolerance saves the exact query (stacked rings: their faces touch)

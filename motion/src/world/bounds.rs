@@ -66,16 +66,21 @@ impl CollisionWorld {
 
     /// How far (in the segment parameter, at most `dt_cap`) the motion can go on from this
     /// state with every pair keeping its clearance, given each pair's approach rate; `Err`
-    /// with the pair when the state itself is in collision.
+    /// with the pair when the state itself is in collision. The pairs `p` that are `known(p)`
+    /// (static pairs, then self pairs) are left out.
     pub(crate) fn free_step(
         &self,
         frames: &[Isometry3<f64>],
-        static_rates: &[f64],
-        self_rates: &[f64],
+        (static_rates, self_rates): (&[f64], &[f64]),
         dt_cap: f64,
+        skip: impl Fn(usize) -> bool,
     ) -> Result<f64, (usize, usize, bool)> {
         let mut best = dt_cap;
-        for (p, &rate) in self.static_pairs.iter().zip(static_rates) {
+        let ns = self.static_pairs.len();
+        for (i, (p, &rate)) in self.static_pairs.iter().zip(static_rates).enumerate() {
+            if skip(i) {
+                continue;
+            }
             let a = &self.moving[p.a];
             let b = &self.obstacles[p.b];
             let fa = &frames[a.frame.unwrap_or(0)];
@@ -107,7 +112,10 @@ impl CollisionWorld {
                 }
             }
         }
-        for (p, &rate) in self.self_pairs.iter().zip(self_rates) {
+        for (i, (p, &rate)) in self.self_pairs.iter().zip(self_rates).enumerate() {
+            if skip(ns + i) {
+                continue;
+            }
             let a = &self.moving[p.a];
             let b = &self.moving[p.b];
             let fa = &frames[a.frame.unwrap_or(0)];

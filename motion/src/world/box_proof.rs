@@ -18,6 +18,29 @@ impl CollisionWorld {
     /// # Errors
     /// Non-finite joints, or a spread that is not finite and ≥ 0.
     pub fn box_free(&self, q: &Joints, spread: &Joints) -> Result<bool, WorldError> {
+        self.box_free_known(q, spread, |_| false)
+    }
+
+    /// [`box_free`](Self::box_free) of the pairs `p` not `known(p)` (static pairs, then self
+    /// pairs).
+    pub(super) fn box_free_known(
+        &self,
+        q: &Joints,
+        spread: &Joints,
+        known: impl Fn(usize) -> bool,
+    ) -> Result<bool, WorldError> {
+        Ok(self.box_unproven(q, spread, known)?.is_none())
+    }
+
+    /// The first pair (its number: static pairs, then self pairs) of those not `known` that
+    /// the box of [`box_free`](Self::box_free) does not prove, or `None`: every pair before
+    /// it that is not `known` is proven on the box.
+    pub(super) fn box_unproven(
+        &self,
+        q: &Joints,
+        spread: &Joints,
+        known: impl Fn(usize) -> bool,
+    ) -> Result<Option<usize>, WorldError> {
         finite_joints(q)?;
         joint_spread("spread", spread)?;
         let mut frames: Vec<Isometry3<f64>> = Vec::with_capacity(16);
@@ -26,8 +49,9 @@ impl CollisionWorld {
             &frames,
             |p| self.pair_rate(p, false, spread),
             |p| self.pair_rate(p, true, spread),
+            known,
         );
-        Ok(contact.is_none())
+        Ok(contact.map(|(p, _)| p))
     }
 }
 

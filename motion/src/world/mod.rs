@@ -63,6 +63,7 @@ mod coarse;
 mod error;
 mod motion_check;
 mod obstacle;
+mod proof_cache;
 mod query;
 mod robot_types;
 mod scene;
@@ -80,6 +81,7 @@ pub use coarse::coarse_polyline;
 pub use error::WorldError;
 pub use motion_check::{MotionCheck, MotionCollision, PairCertificates};
 pub use obstacle::Obstacle;
+pub use proof_cache::ProofCache;
 pub use robot_types::{Primitive, Shape};
 pub use shape::ring_shapes;
 use shape::{sphere_gap, Aabb, Part};
@@ -180,6 +182,13 @@ pub struct CollisionWorld {
     joint_reach: Joints,
     /// Per moving body, its reach from each joint's axis (0 when the joint does not move it).
     body_reach: Vec<Joints>,
+    /// Per tested pair (static pairs, then self pairs), how far its bodies can approach per
+    /// radian of each joint [m/rad] (the pair rates of a unit step of each joint), made when
+    /// first asked for (by the certificates) after each rebuild.
+    pair_weights: std::sync::OnceLock<Vec<Joints>>,
+    /// Which scene the pair lists are of: a number no other rebuild of any world was given
+    /// (a clone keeps it: the same pairs), so a proof cache knows when its pair ids are stale.
+    scene: u64,
 }
 
 fn key(a: &str, b: &str) -> (String, String) {
@@ -263,6 +272,8 @@ impl CollisionWorld {
             self_pairs: Vec::new(),
             joint_reach: [0.0; 6],
             body_reach: Vec::new(),
+            pair_weights: std::sync::OnceLock::new(),
+            scene: 0,
         };
         // Adjacent links: frames at most two apart among those that carry geometry.
         let mut geometric: Vec<usize> = world.moving.iter().filter_map(|b| b.frame).collect();

@@ -74,7 +74,7 @@ impl CollisionWorld {
             });
         }
         let mut checks = 0;
-        let collision = self.motion_collision(q0, q1, resolution, true, &mut checks);
+        let collision = self.motion_collision(q0, q1, resolution, true, &mut checks, |_| false);
         Ok(MotionCheck {
             collision: collision.map(|(t, q, c)| MotionCollision {
                 fraction: t,
@@ -96,18 +96,21 @@ impl CollisionWorld {
         check_start: bool,
         checks: &mut usize,
     ) -> bool {
-        self.motion_collision(q0, q1, resolution, check_start, checks)
+        self.motion_collision(q0, q1, resolution, check_start, checks, |_| false)
             .is_none()
     }
 
+    /// The first collision of the motion check, of the pairs not `known` (see
+    /// [`free_step`](Self::free_step)).
     #[allow(clippy::type_complexity)]
-    fn motion_collision(
+    pub(super) fn motion_collision(
         &self,
         q0: &Joints,
         q1: &Joints,
         resolution: f64,
         check_start: bool,
         checks: &mut usize,
+        known: impl Fn(usize) -> bool + Copy,
     ) -> Option<(f64, Joints, (usize, usize, bool))> {
         let total = self.displacement_bound(q0, q1);
         let mut frames: Vec<Isometry3<f64>> = Vec::with_capacity(16);
@@ -126,7 +129,7 @@ impl CollisionWorld {
             // Look ahead at most `LOOKAHEAD` resolutions: further margins cost exact
             // distances of many more pairs and buy few skipped states.
             let cap = (1.0 - t).min(LOOKAHEAD * min_dt);
-            match self.free_step(&frames, &static_rates, &self_rates, cap) {
+            match self.free_step(&frames, (&static_rates, &self_rates), cap, known) {
                 Err(c) => return Some((t, q, c)),
                 Ok(dt) => {
                     if t >= 1.0 {
@@ -257,15 +260,18 @@ impl CollisionWorld {
         if c.weight.len() == count {
             return;
         }
-        c.weight = vec![[0.0; 6]; count];
-        for j in 0..6 {
-            let mut unit = [0.0; 6];
-            unit[j] = 1.0;
-            let (s, r) = self.pair_rates(&[0.0; 6], &unit);
-            for (w, v) in c.weight.iter_mut().zip(s.iter().chain(&r)) {
-                w[j] = *v;
+        c.weight.clone_from(self.pair_weights.get_or_init(|| {
+            let mut weight = vec![[0.0; 6]; count];
+            for j in 0..6 {
+                let mut unit = [0.0; 6];
+                unit[j] = 1.0;
+                let (s, r) = self.pair_rates(&[0.0; 6], &unit);
+                for (w, v) in weight.iter_mut().zip(s.iter().chain(&r)) {
+                    w[j] = *v;
+                }
             }
-        }
+            weight
+        }));
         c.anchor = vec![*here; count];
         c.margin = vec![f64::NEG_INFINITY; count];
         c.until = vec![0; count];
@@ -317,6 +323,23 @@ impl CollisionWorld {
         k: usize,
         slack: &Joints,
     ) -> Result<bool, WorldError> {
+        Ok(self
+            .certify_known(certificates, path, k, slack, |_| false)?
+            .is_none())
+    }
+
+    /// [`certify_path_within`](Self::certify_path_within) with the pairs `p` that are
+    /// `known(p)` (static pairs, then self pairs) already proven on the segment, skipped.
+    /// The first pair not proven (every pair before it is proven on the segment), `None` when
+    /// every pair is.
+    pub(super) fn certify_known(
+        &self,
+        certificates: &mut PairCertificates,
+        path: &[Joints],
+        k: usize,
+        slack: &Joints,
+        known: impl Fn(usize) -> bool,
+    ) -> Result<Option<usize>, WorldError> {
         super::box_proof::joint_spread("slack", slack)?;
         if certificates.slack != *slack {
             certificates.clear();
@@ -353,13 +376,13 @@ impl CollisionWorld {
         // scratch, given back below)
         let mut frames = std::mem::take(&mut c.frames);
         frames.clear();
-        let proven = self.certify_pairs(c, path, k, &mut frames);
+        let unproven = self.certify_pairs(c, path, k, &mut frames, known);
         c.frames = frames;
-        Ok(proven)
+        Ok(unproven)
     }
 
-    /// The pairs of [`certify_path`](Self::certify_path) at segment `k` (inputs checked).
-    /// Not inlined: inlined into `certify_path_within`, the validation of 6 discs took 8 %
+    /// The pairs of [`certify_path`](Self::certify_path) at segment `k` (inputs checked), but
+    /// those `known` to be proven; the first pair not proven. Not inlined: inlined into `certify_path_within`, the validation of 6 discs took 8 %
     /// more instructions (callgrind).
     #[inline(never)]
     fn certify_pairs(
@@ -368,7 +391,8 @@ impl CollisionWorld {
         path: &[Joints],
         k: usize,
         frames: &mut Vec<Isometry3<f64>>,
-    ) -> bool {
+        known: impl Fn(usize) -> bool,
+    ) -> Option<usize> {
         let last = path.len() - 1;
         let (here, next) = (c.variation[k], c.variation[k + 1]);
         let look = c.variation[(k + MARGIN_LOOKAHEAD).min(last)];
@@ -379,7 +403,7 @@ impl CollisionWorld {
         'pairs: for p in 0..count {
             // a margin measured at an anchor proves the segments up to `margin_until` (the
             // bound grows along the path: the first segment it does not prove, found once)
-            if c.until[p] > k || c.margin_until[p] > k {
+            if c.until[p] > k || c.margin_until[p] > k || known(p) {
                 continue;
             }
             // how far the pair's bodies can approach within the slack (0 without one)
@@ -424,9 +448,9 @@ impl CollisionWorld {
                     continue 'pairs;
                 }
             }
-            return false;
+            return Some(p);
         }
-        true
+        None
     }
 
     /// Makes the certificates' window of frames hold the samples `k0..=k1` of `path` (from

@@ -50,17 +50,20 @@ impl CollisionWorld {
 
     /// Core check on precomputed frames: (moving index, other index, other is moving).
     pub(crate) fn first_contact(&self, frames: &[Isometry3<f64>]) -> Option<(usize, usize, bool)> {
-        self.first_contact_with(frames, |_| 0.0, |_| 0.0)
+        self.first_contact_with(frames, |_| 0.0, |_| 0.0, |_| false)
+            .map(|(_, c)| c)
     }
 
     /// [`first_contact`](Self::first_contact) with each pair's clearance grown by `extra`
-    /// of the pair (an obstacle pair's, a robot–robot pair's) \[m\].
+    /// of the pair (an obstacle pair's, a robot–robot pair's) \[m\], the pairs `p` that are
+    /// `skip(p)` (static pairs, then self pairs) left out; with the pair's number `p`.
     pub(super) fn first_contact_with(
         &self,
         frames: &[Isometry3<f64>],
         static_extra: impl Fn(&Pair) -> f64,
         self_extra: impl Fn(&Pair) -> f64,
-    ) -> Option<(usize, usize, bool)> {
+        skip: impl Fn(usize) -> bool,
+    ) -> Option<(usize, (usize, usize, bool))> {
         let mut centers = [Point3::origin(); 32];
         let count = self.moving.len().min(32);
         for (c, body) in centers.iter_mut().zip(&self.moving) {
@@ -73,7 +76,10 @@ impl CollisionWorld {
                 frames[self.moving[i].frame.unwrap_or(0)] * self.moving[i].center
             }
         };
-        for p in &self.static_pairs {
+        for (i, p) in self.static_pairs.iter().enumerate() {
+            if skip(i) {
+                continue;
+            }
             let a = &self.moving[p.a];
             let b = &self.obstacles[p.b];
             let need = p.clearance + static_extra(p);
@@ -93,12 +99,16 @@ impl CollisionWorld {
                     }
                     let pose = *pose_a.get_or_insert_with(|| fa * pa.local);
                     if pa.within(&pose, pb, &pb.local, need) {
-                        return Some((p.a, p.b, false));
+                        return Some((i, (p.a, p.b, false)));
                     }
                 }
             }
         }
-        for p in &self.self_pairs {
+        let ns = self.static_pairs.len();
+        for (i, p) in self.self_pairs.iter().enumerate() {
+            if skip(ns + i) {
+                continue;
+            }
             let a = &self.moving[p.a];
             let b = &self.moving[p.b];
             let need = p.clearance + self_extra(p);
@@ -118,7 +128,7 @@ impl CollisionWorld {
                         continue;
                     }
                     if pa.within(&(fa * pa.local), pb, &(fb * pb.local), need) {
-                        return Some((p.a, p.b, true));
+                        return Some((ns + i, (p.a, p.b, true)));
                     }
                 }
             }
@@ -164,25 +174,54 @@ impl CollisionWorld {
         max_distance: f64,
         excluded: Option<&str>,
     ) -> Result<Option<DistanceReport>, WorldError> {
+        self.closest_skipping(q, max_distance, excluded, |_| false, None)
+    }
+
+    /// [`closest_excluding`](Self::closest_excluding) of the pairs `p` (static pairs, then
+    /// self pairs) not `skip(p)`; every pair asked for (not skipped, not of the excluded body)
+    /// pushed to `asked` when given.
+    pub(super) fn closest_skipping(
+        &self,
+        q: &Joints,
+        max_distance: f64,
+        excluded: Option<&str>,
+        skip: impl Fn(usize) -> bool,
+        mut asked: Option<&mut Vec<usize>>,
+    ) -> Result<Option<DistanceReport>, WorldError> {
         finite_joints(q)?;
         let mut frames = Vec::with_capacity(16);
         self.model.frames(q, &mut frames);
+        // the excluded body by index (names are unique): a moving body, or an obstacle
+        let named =
+            |bodies: &[Body]| excluded.and_then(|e| bodies.iter().position(|b| b.name == e));
+        let (ex_moving, ex_obstacle) = (named(&self.moving), named(&self.obstacles));
+        // each moving body's bounding-sphere centre, once
+        let centers: Vec<Point3<f64>> = self
+            .moving
+            .iter()
+            .map(|b| frames[b.frame.unwrap_or(0)] * b.center)
+            .collect();
         let mut best: Option<DistanceReport> = None;
-        for (p, is_self) in self.tested_pairs() {
-            let a = &self.moving[p.a];
-            let b = if is_self {
-                &self.moving[p.b]
-            } else {
-                &self.obstacles[p.b]
+        for (i, (p, is_self)) in self.tested_pairs().enumerate() {
+            let skip_b = match is_self {
+                true => ex_moving == Some(p.b),
+                false => ex_obstacle == Some(p.b),
             };
-            if excluded.is_some_and(|e| a.name == e || b.name == e) {
+            if ex_moving == Some(p.a) || skip_b {
                 continue;
             }
+            if skip(i) {
+                continue;
+            }
+            if let Some(asked) = asked.as_deref_mut() {
+                asked.push(i);
+            }
+            let a = &self.moving[p.a];
             let cap = best.as_ref().map_or(max_distance, |r| r.distance);
-            let ca = frames[a.frame.unwrap_or(0)] * a.center;
-            let lb = match b.frame {
-                Some(f) => sphere_gap(&ca, a.radius, &(frames[f] * b.center), b.radius),
-                None => b.aabb.sphere_gap(&ca, a.radius),
+            let ca = centers[p.a];
+            let lb = match is_self {
+                true => sphere_gap(&ca, a.radius, &centers[p.b], self.moving[p.b].radius),
+                false => self.obstacles[p.b].aabb.sphere_gap(&ca, a.radius),
             };
             if lb >= cap {
                 continue;
@@ -283,7 +322,12 @@ impl CollisionWorld {
                 if lb >= limit {
                     continue;
                 }
-                if let Some(r) = pa.signed_distance(&(fa * pa.local), pb, &(fb * pb.local), limit) {
+                let (pose_a, pose_b) = (fa * pa.local, fb * pb.local);
+                // a lower bound from projections decides most part pairs before GJK
+                if super::shape::projected_gap(pa, &pose_a, pb, &pose_b, limit) >= limit {
+                    continue;
+                }
+                if let Some(r) = pa.signed_distance(&pose_a, pb, &pose_b, limit) {
                     if r.0 < limit {
                         best = Some(r);
                     }

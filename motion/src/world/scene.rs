@@ -1,8 +1,6 @@
 //! Editing the scene: obstacles, allowed pairs, clearances, the carried object, and the
 //! pair lists derived from them.
 
-use std::collections::BTreeMap;
-
 use nalgebra::Isometry3;
 
 use super::{
@@ -45,6 +43,14 @@ impl CollisionWorld {
     /// # Errors
     /// [`WorldError::UnknownBody`] when there is no such obstacle.
     pub fn remove_obstacle(&mut self, name: &str) -> Result<Obstacle, WorldError> {
+        let obstacle = self.take_obstacle(name)?;
+        self.rebuild();
+        Ok(obstacle)
+    }
+
+    /// [`remove_obstacle`](Self::remove_obstacle) without the rebuild of the pair lists: the
+    /// caller rebuilds them before any query.
+    fn take_obstacle(&mut self, name: &str) -> Result<Obstacle, WorldError> {
         let i = self
             .obstacles
             .iter()
@@ -53,7 +59,6 @@ impl CollisionWorld {
                 name: name.to_string(),
             })?;
         let body = self.obstacles.remove(i);
-        self.rebuild();
         Ok(Obstacle {
             name: body.name,
             shapes: body.parts.iter().map(part_to_shape).collect(),
@@ -122,10 +127,15 @@ impl CollisionWorld {
                 });
             }
         }
+        let mut changed = false;
         for (a, b, value) in pairs {
-            self.clearances.insert(key(a, b), value);
+            let old = self.clearances.insert(key(a, b), value);
+            changed |= old.is_none_or(|v| v.to_bits() != value.to_bits());
         }
-        self.rebuild();
+        // the pair lists hold the clearances: unchanged when no clearance changed
+        if changed {
+            self.rebuild();
+        }
         Ok(())
     }
 
@@ -164,6 +174,14 @@ impl CollisionWorld {
 
     /// Detaches the carried object, if any, and returns its name and shapes (in tool0).
     pub fn detach(&mut self) -> Option<(String, Vec<Shape>)> {
+        let taken = self.take_attached()?;
+        self.rebuild();
+        Some(taken)
+    }
+
+    /// [`detach`](Self::detach) without the rebuild of the pair lists: the caller rebuilds
+    /// them before any query.
+    fn take_attached(&mut self) -> Option<(String, Vec<Shape>)> {
         if self.moving.len() == self.link_count {
             return None;
         }
@@ -177,7 +195,6 @@ impl CollisionWorld {
         for k in same {
             self.allowed.remove(&k);
         }
-        self.rebuild();
         Some((
             body.name.clone(),
             body.parts.iter().map(part_to_shape).collect(),
@@ -192,7 +209,8 @@ impl CollisionWorld {
     pub fn attach_obstacle(&mut self, name: &str, q: &Joints) -> Result<(), WorldError> {
         finite_joints(q)?;
         let tool = self.frame_pose(q, self.tool_frame);
-        let obstacle = self.remove_obstacle(name)?;
+        // one rebuild of the pair lists, by `attach` (or here when it fails)
+        let obstacle = self.take_obstacle(name)?;
         let shapes: Vec<Shape> = obstacle
             .shapes
             .iter()
@@ -201,7 +219,11 @@ impl CollisionWorld {
                 primitive: s.primitive,
             })
             .collect();
-        self.attach(name, &shapes)
+        let attached = self.attach(name, &shapes);
+        if attached.is_err() {
+            self.rebuild();
+        }
+        attached
     }
 
     /// Puts the carried object down: detaches it and adds it as a static obstacle at its pose
@@ -213,9 +235,12 @@ impl CollisionWorld {
     pub fn detach_to_world(&mut self, q: &Joints) -> Result<String, WorldError> {
         finite_joints(q)?;
         let tool = self.frame_pose(q, self.tool_frame);
-        let (name, shapes) = self.detach().ok_or_else(|| WorldError::UnknownBody {
-            name: "attached object".to_string(),
-        })?;
+        // one rebuild of the pair lists, by `add_obstacle` (or here when it fails)
+        let (name, shapes) = self
+            .take_attached()
+            .ok_or_else(|| WorldError::UnknownBody {
+                name: "attached object".to_string(),
+            })?;
         let shapes = shapes
             .into_iter()
             .map(|s| Shape {
@@ -223,11 +248,14 @@ impl CollisionWorld {
                 primitive: s.primitive,
             })
             .collect();
-        self.add_obstacle(Obstacle {
+        let added = self.add_obstacle(Obstacle {
             name: name.clone(),
             shapes,
-        })?;
-        Ok(name)
+        });
+        if added.is_err() {
+            self.rebuild();
+        }
+        added.map(|()| name)
     }
 
     /// Name of the carried object, if any.
@@ -246,7 +274,7 @@ impl CollisionWorld {
         // entries naming bodies not in the world are kept but do not apply.
         let nm = self.moving.len();
         let n = nm + self.obstacles.len();
-        let index: BTreeMap<&str, usize> = self
+        let index: super::proof_cache::Map<&str, usize> = self
             .moving
             .iter()
             .chain(&self.obstacles)
@@ -311,5 +339,8 @@ impl CollisionWorld {
             .collect();
         self.joint_reach =
             std::array::from_fn(|j| self.body_reach.iter().map(|r| r[j]).fold(0.0, f64::max));
+        self.pair_weights = std::sync::OnceLock::new();
+        static SCENES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        self.scene = SCENES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }
 }

@@ -108,7 +108,7 @@ pub struct LoopReport {
     /// Moves of the plan.
     pub moves: usize,
     /// The cycle time the model predicts for the plan (time costs only; the model times the
-    /// pieces as the default blended timing does) \[s\].
+    /// pieces as the plan's timing does, lines raised with the optimised timing) \[s\].
     pub predicted_cycle_time: Option<f64>,
     /// With time costs: the fewest-moves plan under the same feasibility (the plan
     /// `--task-costs moves --feasibility motion` gives), for comparison.
@@ -354,12 +354,15 @@ pub fn task_program(
     spec: &HanoiSpec,
     learn: &LearnOptions,
     feasibility: Feasibility,
-    costs: TaskCosts,
+    (costs, raised): (TaskCosts, bool),
 ) -> Result<(TaskProgram, Option<LoopReport>), PlanError> {
     if feasibility == Feasibility::Rules && costs == TaskCosts::Moves {
         return Ok((task::solve(spec, learn)?.program, None));
     }
     let mut model = MotionModel::with_approach(cell, robot, above)?;
+    if raised {
+        model.corner = crate::pipeline::timing::TopCorner::raising(cell);
+    }
     let n = spec.discs;
     let mut fewest = None;
     let (sequence, predicted, post_converged) = match costs {
@@ -429,9 +432,12 @@ pub fn stacking_task_program(
     cell: &Cell,
     robot: &Robot,
     above: &[ApproachSolution],
-    costs: TaskCosts,
+    (costs, raised): (TaskCosts, bool),
 ) -> Result<(task::stacking::StackProgram, LoopReport), PlanError> {
     let mut model = MotionModel::with_approach(cell, robot, above)?;
+    if raised {
+        model.corner = crate::pipeline::timing::TopCorner::raising(cell);
+    }
     let learn = LearnOptions {
         seed: cell.motion.seed,
         ..LearnOptions::default()
@@ -449,7 +455,7 @@ pub struct PredictedCycle {
     /// Moves of the plan.
     pub moves: usize,
     /// The cycle time the model predicts for it, i.e. `tamp plan`'s `cycle_time` with the
-    /// default blended timing \[s\].
+    /// default optimised timing \[s\].
     pub cycle_time: f64,
     /// With time costs: the fewest-moves plan under motion feasibility, timed by the same model.
     pub fewest_moves: Option<FewestMoves>,
@@ -493,7 +499,7 @@ fn describe(avoided: &[AvoidedMove]) -> String {
 }
 
 /// The cycle time the model predicts for the plan `tamp plan` makes of `cell` with task costs
-/// `costs` (and its default blended timing): [`TaskCosts::Moves`] times the rules-only
+/// `costs` (and its default optimised timing): [`TaskCosts::Moves`] times the rules-only
 /// fewest-moves plan ([`task::solve`], `tamp plan`'s default), [`TaskCosts::Time`] learns the
 /// time-cost plan with motion feasibility exactly as [`task_program`] does.
 ///
@@ -523,7 +529,9 @@ pub fn predicted_cycle_time(
                     &solved
                 }
             };
+            // `tamp plan`'s default optimised timing of the fewest-moves plan
             let mut model = MotionModel::new(cell, robot)?;
+            model.corner = crate::pipeline::timing::TopCorner::raising(cell);
             let cycle_time = sequence_time(&mut model, spec, sequence).ok_or_else(|| {
                 PredictError::ImpossibleMove {
                     avoided: avoided_text(&model),
@@ -545,7 +553,7 @@ pub fn predicted_cycle_time(
                 spec,
                 learn,
                 Feasibility::Motion,
-                costs,
+                (costs, true),
             )?;
             // Time costs always run the model, so the report and its prediction are there.
             let cycle_time = report.as_ref().and_then(|r| r.predicted_cycle_time);

@@ -378,7 +378,7 @@ pub struct MotionModel {
     avoided: BTreeMap<(usize, u8, usize, u8, usize), MoveRefusal>,
     zones: Vec<motion::zone::SpeedZone>,
     /// How the line tops are passed, as in the pipeline.
-    corner: TopCorner,
+    pub(crate) corner: TopCorner,
     /// The calls so far.
     pub calls: MotionCalls,
 }

@@ -263,7 +263,7 @@ pub(crate) fn stacking_program(
 }
 
 /// The cycle time the model predicts for the plan `tamp plan` makes of the stacking `cell`
-/// with task costs `costs` (and its default blended timing), as
+/// with task costs `costs` (and its default optimised timing), as
 /// [`super::predicted_cycle_time`] does for Hanoi: [`TaskCosts::Moves`] times the rules-only
 /// fewest-moves plan (learnt with the cell's seed, `tamp plan`'s default; the task does not
 /// depend on the layout, so a sweep may pass it as `fewest`), [`TaskCosts::Time`] learns the
@@ -281,6 +281,8 @@ pub fn predicted_stacking_cycle_time(
 ) -> Result<super::PredictedCycle, super::PredictError> {
     let above = crate::pipeline::poses::approach_joints(cell, robot);
     let mut model = MotionModel::with_approach(cell, robot, &above)?;
+    // `tamp plan`'s default optimised timing
+    model.corner = crate::pipeline::timing::TopCorner::raising(cell);
     let learn = LearnOptions {
         seed: cell.motion.seed,
         ..LearnOptions::default()

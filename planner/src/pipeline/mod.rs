@@ -37,6 +37,9 @@
 
 pub mod budget;
 mod builder;
+mod corner;
+#[cfg(test)]
+mod cycle_figures;
 mod detours;
 mod error;
 pub(crate) mod lines;
@@ -44,6 +47,7 @@ mod optimised;
 pub(crate) mod parts;
 mod plan;
 pub(crate) mod poses;
+pub(crate) mod raised;
 mod robot;
 pub(crate) mod sample;
 mod scene;

@@ -19,6 +19,7 @@ use motion::timing::{retime_checked, JointPath, OptimalOptions};
 use nalgebra::Vector3;
 use robots::Robot;
 
+use super::corner::RULE_RADIUS;
 use super::lines::LINE_WALK;
 use super::sample::joint_gap;
 use super::timing::{Piece, TopCorner};
@@ -44,9 +45,6 @@ pub(crate) const SHAPES: [Shape; 1] = [Shape {
     cut: 0.5,
     lead: Some(0.0),
 }];
-
-/// Horizontal distance \[m\] from a bar's axis within which the top rule is checked.
-const RULE_RADIUS: f64 = 0.05;
 
 /// An optimised piece: its timing and, per waypoint of the piece, whether it is a line top
 /// passed without stopping.

@@ -34,11 +34,14 @@ pub enum TimingMode {
     /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
     /// for approach and retreat.
     Stops,
-    /// Each direct gripper-to-gripper piece (retreat line, transfer, approach line) as one
-    /// path through its waypoints, the lines kept vertical, timed time-optimally by the convex
-    /// program (`motion::timing::retime_checked`, jerk-limited); other pieces, and any piece
-    /// whose plan does not validate, blended (then stopping at its line tops, then the whole
-    /// plan with stops).
+    /// Each direct gripper-to-gripper piece (retreat line, transfer, approach line) blended
+    /// with its lines raised above their tops (`raised`: the transfer starts while the line
+    /// is still fast, once the carried disc clears the bars, `TopCorner::cleared`); a direct
+    /// piece that cannot be raised as one path through its waypoints timed time-optimally by
+    /// the convex program (`motion::timing::retime_checked`, jerk-limited) where that is
+    /// faster; other pieces, and any piece whose plan does not validate, blended (then
+    /// stopping at its line tops, then the whole plan with stops). With motion in the loop
+    /// (motion feasibility or time costs) the blended timing, as the loop's time model.
     Optimised,
 }
 
@@ -126,21 +129,15 @@ fn plan_stages(
         corner,
         cell.motion.sample_period,
         PieceTiming::Optimised,
-    );
-    let (pieces, timed) = time_path(&robot, &cell, &b, options.timing, &corner, &mut timer)?;
+    )
+    .with_raised_rule(TopCorner::cleared(&cell));
+    let mode = options.timing;
+    let (pieces, timed) = time_path(&robot, &cell, &b, mode, &corner, &mut timer)?;
     let (p2p, trapezoids) = reference_cycle_times(&robot, &b);
     clock.done("timing");
 
     progress("validation");
-    let validated = validate_with_fallback(
-        &robot,
-        &cell,
-        &b,
-        options.timing,
-        &pieces,
-        &mut timer,
-        timed,
-    )?;
+    let validated = validate_with_fallback(&robot, &cell, &b, mode, &pieces, &mut timer, timed)?;
     clock.done("validation");
 
     progress("scene");
@@ -155,7 +152,7 @@ fn plan_stages(
     let summary = summary(
         &cell,
         &b,
-        options.timing,
+        mode,
         moves,
         (p2p, trapezoids),
         &validated,
@@ -226,6 +223,8 @@ fn task_stage(
     above: &[ApproachSolution],
     options: &PlanOptions,
 ) -> Result<TaskStage, PlanError> {
+    // the loop's time model times the pieces as the plan's timing does (raised or blended)
+    let raised = options.timing == TimingMode::Optimised;
     Ok(if cell.is_stacking() {
         let rules_only = options.feasibility == crate::feasibility::Feasibility::Rules
             && options.task_costs == crate::feasibility::TaskCosts::Moves;
@@ -233,8 +232,12 @@ fn task_stage(
             let (program, stack) = super::task::stacking_program(cell)?;
             (program, None, Some(stack))
         } else {
-            let (stack, report) =
-                crate::feasibility::stacking_task_program(cell, robot, above, options.task_costs)?;
+            let (stack, report) = crate::feasibility::stacking_task_program(
+                cell,
+                robot,
+                above,
+                (options.task_costs, raised),
+            )?;
             (
                 super::task::task_program_of(cell, &stack),
                 Some(report),
@@ -250,7 +253,7 @@ fn task_stage(
             &spec,
             &learn,
             options.feasibility,
-            options.task_costs,
+            (options.task_costs, raised),
         )?;
         (program, in_the_loop, None)
     })

@@ -9,6 +9,7 @@ use nalgebra::Vector3;
 use robots::Robot;
 
 use super::builder::Builder;
+pub(crate) use super::corner::{corner_at, TopCorner};
 use super::sample::rest;
 use super::PlanError;
 use crate::cell::Cell;
@@ -50,48 +51,6 @@ impl Piece {
     }
 }
 
-/// How the blended timing passes the top of a line that meets a transfer: the transfer begins
-/// before the line ends, the two motions overlapping as one section
-/// ([`motion::timing::corner_overlap`]), as long as the TCP keeps within `lateral` of the
-/// line's vertical while it is more than `drop` below the top. At the top the carried disc's
-/// bottom clears every bar top and stack top by the cell's `approach_height`; with `drop` half
-/// of it the disc is still that far above them wherever it leaves the vertical line.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct TopCorner {
-    /// How far below the top \[m\] the TCP may leave the vertical line.
-    pub(crate) drop: f64,
-    /// How far \[m\] from the vertical line the TCP may be further down.
-    pub(crate) lateral: f64,
-}
-
-/// Fraction of the cell's `approach_height` the TCP may be below a line top while it leaves
-/// the vertical line ([`TopCorner::drop`]).
-pub(crate) const TOP_CORNER_DROP: f64 = 0.5;
-
-/// Horizontal distance \[m\] from the vertical line the TCP keeps further below the top
-/// ([`TopCorner::lateral`]): the 0.1 mm of the line's own spline and as much again for the
-/// transfer's start.
-pub(crate) const TOP_CORNER_LATERAL: f64 = 5e-4;
-
-impl TopCorner {
-    /// The rule for `cell`'s line tops.
-    pub(crate) fn for_cell(cell: &Cell) -> Self {
-        Self {
-            drop: TOP_CORNER_DROP * cell.motion.approach_height,
-            lateral: TOP_CORNER_LATERAL,
-        }
-    }
-
-    /// Whether the TCP at `tcp` keeps the rule for the top at `top`.
-    pub(crate) fn keeps(&self, top: &Vector3<f64>, tcp: &Vector3<f64>) -> bool {
-        tcp.z >= top.z - self.drop || (tcp.x - top.x).hypot(tcp.y - top.y) <= self.lateral
-    }
-}
-
-/// How many times slower the shorter section at a line top may run so that the two motions
-/// overlap more (tried in order by [`time_piece`]).
-pub(crate) const CORNER_SLOW_DOWNS: [f64; 6] = [1.0, 1.005, 1.01, 1.02, 1.04, 1.08];
-
 /// A timed piece: the trajectory, and per waypoint of the piece whether it is a line top
 /// passed without stopping.
 #[derive(Debug, Clone)]
@@ -120,7 +79,34 @@ pub(crate) fn time_piece(
     corner: Option<&TopCorner>,
     piece: &Piece,
 ) -> Result<Option<TimedPiece>, motion::timing::TimingError> {
+    time_piece_scanned(robot, zones, corner, piece, false)
+}
+
+/// [`time_piece`], with `bounded` the overlap at each top searched up to
+/// [`super::raised::most_overlap`] (the same rule is checked; for the raised pieces of
+/// [`super::raised`]).
+pub(crate) fn time_piece_scanned(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    corner: Option<&TopCorner>,
+    piece: &Piece,
+    bounded: bool,
+) -> Result<Option<TimedPiece>, motion::timing::TimingError> {
     use motion::sample::Timed;
+    if let Some((c, drop)) = corner.and_then(|c| Some((c, c.raise?))) {
+        let rule = TopCorner {
+            drop,
+            raise: None,
+            ..*c
+        };
+        if let Some((t, _)) = zones
+            .is_empty()
+            .then(|| super::raised::raised_timing(robot, &rule, piece))
+            .flatten()
+        {
+            return Ok(Some(t));
+        }
+    }
     use motion::timing::{retime, TimingOptions};
     let options = TimingOptions {
         via_tolerance: VIA_TOLERANCE,
@@ -171,7 +157,13 @@ pub(crate) fn time_piece(
                 continue;
             };
             let top = robot.tcp_pose(&pts[k]).translation.vector;
-            if let Some((overlap, slowed, factor)) = corner_at(robot, &options, rule, &top, traj, s)
+            let earlier: Vec<Vector3<f64>> = tops[..c]
+                .iter()
+                .map(|&e| robot.tcp_pose(&pts[e]).translation.vector)
+                .collect();
+            let bound = bounded.then_some(&earlier[..]);
+            if let Some((overlap, slowed, factor)) =
+                corner_at(robot, &options, rule, &top, traj, s, bound)
             {
                 let mut factors = vec![1.0; traj.sections.len()];
                 factors[slowed] = factor;
@@ -204,72 +196,6 @@ pub(crate) fn time_piece(
     }))
 }
 
-/// How section `s` of `traj` may begin before section `s − 1` ends at a line top at `top`
-/// (the TCP there): the overlap \[s\], the section slowed down for it (the shorter one) and by
-/// how much, when that gains time. The jerks add where both motions use a joint, and a
-/// slightly slower shorter section (the line) leaves room for the other's: the factors of
-/// [`CORNER_SLOW_DOWNS`] are tried in order until one gains no more than the best so far. The
-/// overlap never reaches back into an earlier overlap of section `s − 1`.
-pub(crate) fn corner_at(
-    robot: &Robot,
-    options: &motion::timing::TimingOptions,
-    rule: &TopCorner,
-    top: &Vector3<f64>,
-    traj: &motion::timing::Trajectory,
-    s: usize,
-) -> Option<(f64, usize, f64)> {
-    let (first, next) = (&traj.sections[s - 1], &traj.sections[s]);
-    let earlier = match first.parts().split_last() {
-        Some((_, before)) => before
-            .iter()
-            .map(|(begin, part)| begin + part.duration())
-            .fold(0.0, f64::max),
-        None => 0.0,
-    };
-    let own = first.duration() - earlier * first.time_scale();
-    let most = (0.5 * next.duration()).min(match first.parts().last() {
-        Some(_) => own,
-        None => 0.5 * own,
-    });
-    let slowed = if first.duration() <= next.duration() {
-        s - 1
-    } else {
-        s
-    };
-    let short = traj.sections[slowed].duration();
-    let pair = |factor: f64| {
-        let mut pair = [first.clone(), next.clone()];
-        pair[slowed + 1 - s].slow_down(factor);
-        pair
-    };
-    let mut keeps = |q: &Joints| rule.keeps(top, &robot.tcp_pose(q).translation.vector);
-    // (gain, overlap, factor), compared on the 1 ms grid; the best is confirmed
-    let mut best: Option<(f64, f64, f64)> = None;
-    for &factor in &CORNER_SLOW_DOWNS {
-        let [a, b] = pair(factor);
-        let margin = options.limit_margin;
-        let overlap =
-            motion::timing::rough_corner_overlap(&a, &b, &robot.limits, margin, most, &mut keeps);
-        let gain = overlap - (factor - 1.0) * short;
-        match best {
-            Some((g, _, _)) if gain <= g && g > 0.0 => break,
-            Some((g, _, _)) if gain <= g => {}
-            _ => best = Some((gain, overlap, factor)),
-        }
-    }
-    let (_, rough, factor) = best.filter(|b| b.0 > 0.0)?;
-    let [a, b] = pair(factor);
-    let overlap = motion::timing::confirm_corner_overlap(
-        &a,
-        &b,
-        &robot.limits,
-        options.limit_margin,
-        rough,
-        &mut keeps,
-    );
-    (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
-}
-
 /// How a piece is timed, the safest last: each falls back to the next where its plan does not
 /// validate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -284,6 +210,9 @@ pub(crate) enum PieceTiming {
     /// collision-free ([`super::detours`]): how a piece was timed, never a level of
     /// [`PieceTimer`] (used at the levels `Optimised` and `Blended`).
     Detour,
+    /// A direct piece with its lines raised above their tops, blended ([`super::raised`]):
+    /// how a piece was timed at the level `Optimised`, never a level itself.
+    Raised,
 }
 
 impl PieceTiming {
@@ -294,6 +223,7 @@ impl PieceTiming {
             PieceTiming::Blended => "blended",
             PieceTiming::TopsStopped => "blended, stopping at the line tops",
             PieceTiming::Detour => "smooth detour",
+            PieceTiming::Raised => "blended, lines raised",
         }
     }
 
@@ -302,7 +232,7 @@ impl PieceTiming {
         match self {
             PieceTiming::Optimised => Some(PieceTiming::Blended),
             PieceTiming::Blended => Some(PieceTiming::TopsStopped),
-            PieceTiming::TopsStopped | PieceTiming::Detour => None,
+            PieceTiming::TopsStopped | PieceTiming::Detour | PieceTiming::Raised => None,
         }
     }
 }
@@ -351,6 +281,7 @@ pub(crate) struct PieceTimer<'a> {
     robot: &'a Robot,
     zones: &'a [SpeedZone],
     corner: TopCorner,
+    raised: Option<TopCorner>,
     period: f64,
     first: PieceTiming,
     levels: std::collections::HashMap<Vec<u64>, PieceTiming>,
@@ -371,11 +302,19 @@ impl<'a> PieceTimer<'a> {
             robot,
             zones,
             corner,
+            raised: None,
             period,
             first,
             levels: std::collections::HashMap::new(),
             cache: std::collections::HashMap::new(),
         }
+    }
+
+    /// Raises the lines of the direct pieces at the level `Optimised` ([`super::raised`]) with
+    /// the top rule `rule` ([`TopCorner::cleared`]); without it, none are raised.
+    pub(crate) fn with_raised_rule(mut self, rule: TopCorner) -> Self {
+        self.raised = Some(rule);
+        self
     }
 
     /// The piece's bits, its identity.
@@ -420,8 +359,15 @@ impl<'a> PieceTimer<'a> {
         if let Some(known) = self.cache.get(&key) {
             return Ok(known.clone());
         }
+        // the raised lines (as the loop's time model); else the one time-optimal path (slow)
+        let raised = match (level, &self.raised) {
+            (PieceTiming::Optimised, Some(rule)) if self.zones.is_empty() => {
+                super::raised::raised_timing(self.robot, rule, piece)
+            }
+            _ => None,
+        };
         let optimised = match level {
-            PieceTiming::Optimised if self.zones.is_empty() => {
+            PieceTiming::Optimised if self.zones.is_empty() && self.raised.is_none() => {
                 super::optimised::optimised_piece(self.robot, &self.corner, piece, self.period)
             }
             _ => None,
@@ -435,11 +381,17 @@ impl<'a> PieceTimer<'a> {
         };
         let how = level.max(PieceTiming::Blended);
         let corner = (how == PieceTiming::Blended).then_some(&self.corner);
-        let blended = time_piece(self.robot, self.zones, corner, piece)?.map(|t| PieceRun {
-            motion: PieceMotion::Blended(t.timed.trajectory),
-            rounded: t.rounded,
-            how,
-        });
+        // a raised piece is kept without timing the piece blended (that costs as much again;
+        // the raised one was faster for every piece measured, `cycle_figures`): the blended
+        // timing is the fallback should the validation refuse it
+        let blended = match raised {
+            Some(_) => None,
+            None => time_piece(self.robot, self.zones, corner, piece)?.map(|t| PieceRun {
+                motion: PieceMotion::Blended(t.timed.trajectory),
+                rounded: t.rounded,
+                how,
+            }),
+        };
         // the optimised piece where it is faster than the blended one
         let fresh = match (optimised, blended) {
             (Some(o), b)
@@ -453,6 +405,20 @@ impl<'a> PieceTimer<'a> {
                 })
             }
             (_, b) => b,
+        };
+        // the raised piece where it is faster than that
+        let fresh = match (raised, fresh) {
+            (Some((r, _)), f)
+                if f.as_ref()
+                    .is_none_or(|f| r.timed.trajectory.duration() < f.motion.duration()) =>
+            {
+                Some(PieceRun {
+                    motion: PieceMotion::Blended(r.timed.trajectory),
+                    rounded: r.rounded,
+                    how: PieceTiming::Raised,
+                })
+            }
+            (_, f) => f,
         };
         // the smooth detour where it is faster than that
         let fresh = match (smooth, fresh) {

@@ -112,15 +112,60 @@ pub(crate) fn planning_world(
         })
         .collect();
     let robot_bodies: Vec<&String> = names.iter().filter(|n| !statics.contains(n)).collect();
+    // a part keeps `carried` from everything fixed and every other part while the robot
+    // carries it (an entry applies only while one of its bodies moves)
+    let parts: Vec<&String> = statics
+        .iter()
+        .copied()
+        .filter(|n| !fixed.contains(n))
+        .collect();
+    // set at once, in this order (one rebuild of the pair lists)
+    let mut pairs: Vec<(&str, &str, f64)> = Vec::new();
+    for p in &parts {
+        for s in statics.iter().filter(|s| *s != p) {
+            pairs.push((p, s, c.carried));
+        }
+    }
     for r in &robot_bodies {
         for s in &statics {
-            world.set_clearance(r, s, c.robot)?;
+            pairs.push((r, s, c.robot));
         }
         for r2 in &robot_bodies {
             if r < r2 && !world.is_allowed(r, r2) {
-                world.set_clearance(r, r2, c.self_collision)?;
+                pairs.push((r, r2, c.self_collision));
             }
         }
     }
+    world.set_clearances(pairs)?;
     Ok(world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The planning world of the thin-wall cell: a carried disc keeps `clearances.carried`
+    /// from the wall, the table, the bars and the other discs; the robot keeps `robot`.
+    #[test]
+    fn a_carried_part_keeps_the_carried_clearance_from_everything_fixed_and_the_other_parts() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../tests/cells/detours_thin_wall.toml"
+        );
+        let mut cell = Cell::load(std::path::Path::new(path)).unwrap();
+        cell.clearances.carried = 0.0025;
+        cell.clearances.robot = 0.0041;
+        let robot = crate::pipeline::robot_for(&cell).unwrap();
+        let world = planning_world(&cell, &robot).unwrap();
+        for other in ["wall", "table", "bar_1", "bar_3", "disc_2", "disc_3"] {
+            assert_eq!(
+                world.clearance("disc_1", other),
+                0.0025,
+                "disc_1 and {other}"
+            );
+        }
+        assert_eq!(world.clearance("disc_1", "disc_1"), 0.0);
+        assert_eq!(world.clearance("finger_pos_x", "wall"), 0.0041);
+        assert_eq!(world.clearance("finger_pos_x", "disc_2"), 0.0041);
+    }
 }

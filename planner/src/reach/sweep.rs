@@ -637,7 +637,7 @@ impl SweepResult {
             None => "no workable layout".to_owned(),
         };
         let title = format!("Predicted cycle time where {} may stand", self.what());
-        let subtitle = format!("the {plan}, as tamp plan times it (blended timing)");
+        let subtitle = format!("the {plan}, as tamp plan times it (optimised timing)");
         let labels = if fastest.is_some() {
             (0..5)
                 .map(|tick| {

@@ -124,7 +124,7 @@ class Plan:
 def plan(
     cell: _CellArg = None,
     discs: Optional[int] = None,
-    timing: Literal["blended", "stops"] = "blended",
+    timing: Literal["optimised", "blended", "stops"] = "optimised",
     feasibility: Literal["rules", "motion"] = "rules",
     task_costs: Literal["moves", "time"] = "moves",
 ) -> Plan:

@@ -38,11 +38,18 @@
 //! the axes between the two bodies for a robot–robot pair), or when the part is small enough
 //! that no point moves more than `motion.check_resolution` and its centre is free (the
 //! guarantee of `check_motion`).
+//!
+//! A Hanoi program runs the same lines, transfers and corners many times, past the same table,
+//! bars and often the same resting discs: each world keeps the proofs of single pairs by
+//! segment or box, bit for bit ([`motion::world::ProofCache`]), and a pair proven on a segment
+//! is not proven there again; a hit is a proof of the same statement (a disc put down a bit
+//! elsewhere, another clearance, another segment is another key).
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use robots::Robot;
 
 use super::program::{Approx, Program, Step, Target};
+use super::region::{at, region_free};
 use super::segments;
 use crate::cell::Cell;
 use crate::export::Joints;
@@ -67,9 +74,6 @@ const LIN_COARSE_TOLERANCE: f64 = 1e-5;
 
 /// Most 1 mm segments of a LIN one segment of that coarser polyline spans.
 const LIN_COARSE_RUN: usize = 16;
-
-/// Most parts a corner region is cut into before it counts as not proven.
-const MAX_PARTS: usize = 4000;
 
 /// The flange frame of KUKA (x out of the flange) in tool0 (z out of the flange): tool0 =
 /// FLANGE · Ry(90°).
@@ -168,6 +172,10 @@ struct Worlds<'a> {
     held: Option<usize>,
     /// Where the held disc's centre is from the TCP.
     offset: Vector3<f64>,
+    /// The pairs proven on each segment, per world (a Hanoi program runs the same lines and
+    /// transfers many times, past the same table, bars and mostly the same resting discs).
+    exact_proofs: motion::world::ProofCache,
+    clear_proofs: motion::world::ProofCache,
 }
 
 impl<'a> Worlds<'a> {
@@ -204,6 +212,8 @@ impl<'a> Worlds<'a> {
             discs,
             held: None,
             offset: Vector3::zeros(),
+            exact_proofs: Default::default(),
+            clear_proofs: Default::default(),
         })
     }
 
@@ -267,15 +277,18 @@ impl<'a> Worlds<'a> {
     /// Checks a motion's path: a PTP with the clearances, a LIN as the plan's validation does;
     /// and the least distance along it.
     fn check_path(
-        &self,
+        &mut self,
         path: &Path,
         module: &str,
         point: usize,
         resolution: f64,
         least: &mut (f64, (String, String)),
     ) -> Result<(), CheckError> {
-        let world = if path.lin { &self.exact } else { &self.clear };
-        let proven = coarse_proof(world, path)?;
+        let (world, cache) = match path.lin {
+            true => (&self.exact, &mut self.exact_proofs),
+            false => (&self.clear, &mut self.clear_proofs),
+        };
+        let proven = coarse_proof(world, cache, path)?;
         // the world stays the same along one motion: the certificates of its earlier
         // segments carry over (the plan's validation does the same)
         let mut certificates = motion::world::PairCertificates::default();
@@ -283,10 +296,19 @@ impl<'a> Worlds<'a> {
         // proves it seldom (2 of 127 transfers of 6 discs) and costs more than its check
         let transfer = !path.lin && path.joints.len() == 2;
         for (i, pair) in path.joints.windows(2).enumerate() {
-            if proven[i] || (!transfer && world.certify_path(&mut certificates, &path.joints, i)?) {
+            if proven[i]
+                || (!transfer
+                    && world.certify_path_cached(
+                        cache,
+                        &mut certificates,
+                        &path.joints,
+                        i,
+                        &[0.0; 6],
+                    )?)
+            {
                 // every state of the segment proven free, pair by pair
             } else if let Some(c) = world
-                .check_motion(&pair[0], &pair[1], resolution)?
+                .check_motion_cached(cache, &pair[0], &pair[1], resolution)?
                 .collision
             {
                 return Err(CheckError::Collision {
@@ -297,23 +319,33 @@ impl<'a> Worlds<'a> {
                     b: c.contact.b,
                 });
             }
-            if i % 10 == 0 {
-                self.least(&pair[0], least)?;
-            }
         }
-        self.least(&path.joints[path.joints.len() - 1], least)
-    }
-
-    /// The least distance of the robot to anything but the carried disc's pairs, at `q`.
-    fn least(&self, q: &Joints, best: &mut (f64, (String, String))) -> Result<(), CheckError> {
-        let carried = self.exact.attached();
-        if let Some(d) = self.exact.closest_excluding(q, best.0.min(0.1), carried)? {
-            if d.distance < best.0 {
-                *best = (d.distance, (d.body_a, d.body_b));
-            }
+        // the least distance at every tenth state and the end, in that order
+        let n = path.joints.len();
+        let at = (0..n - 1).step_by(10).chain([n - 1]);
+        for q in at.map(|i| &path.joints[i]) {
+            least_at(&self.exact, &mut self.exact_proofs, q, least)?;
         }
         Ok(())
     }
+}
+
+/// The least distance of the robot to anything but the carried disc's pairs in `exact`, at
+/// `q`, into `best` when it is less (a pair asked for at `q` before, further apart than the
+/// least then, is not asked for again: `closest_excluding_cached`).
+fn least_at(
+    exact: &motion::world::CollisionWorld,
+    cache: &mut motion::world::ProofCache,
+    q: &Joints,
+    best: &mut (f64, (String, String)),
+) -> Result<(), CheckError> {
+    let carried = exact.attached();
+    if let Some(d) = exact.closest_excluding_cached(cache, q, best.0.min(0.1), carried)? {
+        if d.distance < best.0 {
+            *best = (d.distance, (d.body_a, d.body_b));
+        }
+    }
+    Ok(())
 }
 
 /// Which segments of a LIN's 1 mm polyline are proven along a coarser polyline through some
@@ -324,6 +356,7 @@ impl<'a> Worlds<'a> {
 /// PTP, or a line of one segment.
 fn coarse_proof(
     world: &motion::world::CollisionWorld,
+    cache: &mut motion::world::ProofCache,
     path: &Path,
 ) -> Result<Vec<bool>, CheckError> {
     let n = path.joints.len() - 1;
@@ -336,7 +369,7 @@ fn coarse_proof(
     let coarse: Vec<Joints> = kept.iter().map(|&i| path.joints[i]).collect();
     let mut certificates = motion::world::PairCertificates::default();
     for (s, w) in kept.windows(2).enumerate() {
-        if world.certify_path_within(&mut certificates, &coarse, s, &slack)? {
+        if world.certify_path_cached(cache, &mut certificates, &coarse, s, &slack)? {
             proven[w[0]..w[1]].fill(true);
         }
     }
@@ -471,86 +504,6 @@ fn line_key(q: &Joints, target: &Target) -> Option<LineKey> {
         *s,
         *t,
     ))
-}
-
-/// The value of a polyline at parameter `u` ∈ \[0, 1\] (uniform over its segments).
-fn at(poly: &[Joints], u: f64) -> Joints {
-    let n = poly.len() - 1;
-    if n == 0 {
-        return poly[0];
-    }
-    let x = (u * n as f64).clamp(0.0, n as f64);
-    let i = (x.floor() as usize).min(n - 1);
-    let f = x - i as f64;
-    std::array::from_fn(|j| poly[i][j] + f * (poly[i + 1][j] - poly[i][j]))
-}
-
-/// Per axis, how far the polyline strays from its value at `uc` over `[u0, u1]`.
-fn spread(poly: &[Joints], u0: f64, u1: f64, uc: f64) -> Joints {
-    let c = at(poly, uc);
-    let n = (poly.len() - 1).max(1) as f64;
-    let mut out = [0.0; 6];
-    let mut visit = |q: Joints| {
-        for j in 0..6 {
-            out[j] = f64::max(out[j], (q[j] - c[j]).abs());
-        }
-    };
-    visit(at(poly, u0));
-    visit(at(poly, u1));
-    let (i0, i1) = ((u0 * n).ceil() as usize, (u1 * n).floor() as usize);
-    for q in poly.iter().take(i1 + 1).skip(i0) {
-        visit(*q);
-    }
-    out
-}
-
-/// Whether every state `a + b − p` (`a` on `inc`, `b` on `out`) is free in `world` with its
-/// clearances.
-fn region_free(
-    world: &motion::world::CollisionWorld,
-    inc: &[Joints],
-    out: &[Joints],
-    p: &Joints,
-    resolution: f64,
-) -> Result<bool, CheckError> {
-    let reach = world.joint_reach();
-    let mut stack = vec![(0.0, 1.0, 0.0, 1.0)];
-    let mut parts = 0;
-    while let Some((u0, u1, v0, v1)) = stack.pop() {
-        parts += 1;
-        if parts > MAX_PARTS {
-            return Ok(false);
-        }
-        let (uc, vc) = (0.5 * (u0 + u1), 0.5 * (v0 + v1));
-        let (a, b) = (at(inc, uc), at(out, vc));
-        let q: Joints = std::array::from_fn(|j| a[j] + b[j] - p[j]);
-        let (sa, sb) = (spread(inc, u0, u1, uc), spread(out, v0, v1, vc));
-        let ba: f64 = (0..6).map(|j| sa[j] * reach[j]).sum();
-        let bb: f64 = (0..6).map(|j| sb[j] * reach[j]).sum();
-        let bound = ba + bb;
-        // every state of the part is within `sa + sb` of its centre, axis by axis: proven
-        // free when at the centre each pair is further apart than its clearance plus how far
-        // its bodies can approach within that box (`box_free`); proven so, the centre is free
-        // too, and the collision test is only needed where the box is not proven
-        let box_spread: Joints = std::array::from_fn(|j| sa[j] + sb[j]);
-        if bound > resolution && world.box_free(&q, &box_spread)? {
-            continue;
-        }
-        if world.in_collision(&q).is_some() {
-            return Ok(false);
-        }
-        if bound <= resolution {
-            continue;
-        }
-        if ba >= bb {
-            stack.push((u0, uc, v0, v1));
-            stack.push((uc, u1, v0, v1));
-        } else {
-            stack.push((u0, u1, v0, vc));
-            stack.push((u0, u1, vc, v1));
-        }
-    }
-    Ok(true)
 }
 
 /// Where blending may begin on `inc` (ending at the corner) and end on `out` (starting
@@ -736,7 +689,8 @@ pub fn check(
                     }
                     if let Some((inc, a, at_step)) = prev.take().filter(|p| wanted(m, p.2)) {
                         let (pa, pb) = blend_parts(&inc, &path, a);
-                        let free = region_free(&w.clear, &pa, &pb, &q, resolution)?;
+                        let free =
+                            region_free(&w.clear, &mut w.clear_proofs, &pa, &pb, &q, resolution)?;
                         if !free {
                             report.failed.push((m, at_step, !inc.lin && path.lin));
                         }

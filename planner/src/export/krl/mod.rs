@@ -36,6 +36,7 @@
 pub mod check;
 pub mod program;
 pub mod reader;
+mod region;
 pub mod segments;
 pub mod settings;
 pub mod writer;
@@ -458,7 +459,10 @@ fn checked(
     let mut reduced = 0;
     let mut first: Option<check::CheckReport> = None;
     let mut recheck: Vec<(usize, usize)> = Vec::new();
-    let (approximated, checked_program) = loop {
+    // the files last checked and what they read as (a module whose text did not change
+    // reads as before)
+    let mut last: Option<(Vec<(String, String)>, Program)> = None;
+    let (approximated, checked_files, checked_program) = loop {
         program.modules = modules
             .iter()
             .enumerate()
@@ -469,7 +473,9 @@ fn checked(
                 )
             })
             .collect();
-        let read = reader::read(&writer::render(&program, &[]), &name)?;
+        let files = writer::render(&program, &[]);
+        let before = last.as_ref().map(|(f, p)| (f.as_slice(), p));
+        let read = reader::read_reusing(&files, &name, before)?;
         let scope = match first {
             None => check::Scope::All,
             Some(_) => check::Scope::Corners(&recheck),
@@ -479,8 +485,9 @@ fn checked(
         let approximated = report.approximated;
         first.get_or_insert(report);
         if failed.is_empty() {
-            break (approximated, read);
+            break (approximated, files, read);
         }
+        last = Some((files, read));
         recheck.clear();
         for (m, k, exact) in failed {
             if levels[m][k] == 0 {
@@ -513,12 +520,26 @@ fn checked(
         lines_as_ptp,
     };
     let header = header_lines(plan, &summary);
-    let files = writer::render(&program, &header);
-    // what the files say is what was checked (the header is comments only)
-    if reader::read(&files, &name)? != checked_program {
+    let files = with_header(&program, &header, &checked_files, &checked_program)?;
+    Ok(KrlProgram { files, summary })
+}
+
+/// The files of `program` with `header`: the main program with it, and the modules as
+/// checked (`checked`, read as `read`; the header is in the main program only), read back:
+/// what the files say is what was checked (the header is comments only).
+fn with_header(
+    program: &Program,
+    header: &[String],
+    checked: &[(String, String)],
+    read: &Program,
+) -> Result<Vec<(String, String)>, KrlError> {
+    let mut files = writer::render_main(program, header);
+    files.extend(checked[2..].iter().cloned());
+    // the modules' text is the text checked: they read as they did
+    if reader::read_reusing(&files, &program.name, Some((checked, read)))? != *read {
         return Err(steps_error("the header changed the program"));
     }
-    Ok(KrlProgram { files, summary })
+    Ok(files)
 }
 
 /// The comment lines at the top of the main program.

@@ -17,24 +17,25 @@ pub struct ReadError {
     pub message: String,
 }
 
-/// The named fields of an aggregate `{A1 0.0,A2 1.0,...}` in order.
-fn aggregate(text: &str) -> Option<Vec<(String, String)>> {
+/// The named fields of an aggregate `{A1 0.0,A2 1.0,...}` in order, none twice (an aggregate
+/// has at most 14: a scan is cheaper than a map).
+fn aggregate(text: &str) -> Option<Vec<(&str, &str)>> {
     let inner = text.trim().strip_prefix('{')?.strip_suffix('}')?;
-    inner
+    let fields = inner
         .split(',')
         .map(|f| {
             let (k, v) = f.trim().split_once(' ')?;
-            Some((k.to_string(), v.trim().to_string()))
+            Some((k, v.trim()))
         })
-        .collect()
-}
-
-fn numbers(text: &str, keys: &[&str]) -> Option<Vec<f64>> {
-    let fields = aggregate(text)?;
-    // no field twice (an aggregate has at most 14: a scan is cheaper than a map)
+        .collect::<Option<Vec<_>>>()?;
     if (1..fields.len()).any(|i| fields[..i].iter().any(|f| f.0 == fields[i].0)) {
         return None;
     }
+    Some(fields)
+}
+
+/// The values of `keys` among `fields`, each finite.
+fn values(fields: &[(&str, &str)], keys: &[&str]) -> Option<Vec<f64>> {
     keys.iter()
         .map(|k| {
             let (_, v) = fields.iter().find(|f| f.0 == *k)?;
@@ -43,9 +44,14 @@ fn numbers(text: &str, keys: &[&str]) -> Option<Vec<f64>> {
         .collect()
 }
 
+fn numbers(text: &str, keys: &[&str]) -> Option<Vec<f64>> {
+    values(&aggregate(text)?, keys)
+}
+
 fn frame(text: &str) -> Option<Frame> {
-    let v = numbers(text, &["X", "Y", "Z", "A", "B", "C"])?;
-    (aggregate(text)?.len() == 6).then(|| Frame {
+    let fields = aggregate(text)?;
+    let v = values(&fields, &["X", "Y", "Z", "A", "B", "C"])?;
+    (fields.len() == 6).then(|| Frame {
         xyz: [v[0], v[1], v[2]],
         abc: [v[3], v[4], v[5]],
     })
@@ -55,17 +61,17 @@ const EXTERNAL: [&str; 6] = ["E1", "E2", "E3", "E4", "E5", "E6"];
 
 fn target(kind: &str, text: &str) -> Option<Target> {
     let fields = aggregate(text)?;
-    let ext = numbers(text, &EXTERNAL)?;
+    let ext = values(&fields, &EXTERNAL)?;
     if ext.iter().any(|e| *e != 0.0) {
         return None;
     }
     match kind {
         "E6AXIS" => {
-            let v = numbers(text, &["A1", "A2", "A3", "A4", "A5", "A6"])?;
+            let v = values(&fields, &["A1", "A2", "A3", "A4", "A5", "A6"])?;
             (fields.len() == 12).then(|| Target::Axis([v[0], v[1], v[2], v[3], v[4], v[5]]))
         }
         "E6POS" => {
-            let v = numbers(text, &["X", "Y", "Z", "A", "B", "C", "S", "T"])?;
+            let v = values(&fields, &["X", "Y", "Z", "A", "B", "C", "S", "T"])?;
             let int = |x: f64| (x.fract() == 0.0 && (0.0..=63.0).contains(&x)).then_some(x as u32);
             (fields.len() == 14).then_some(Target::Pos {
                 frame: Frame {
@@ -331,16 +337,41 @@ fn read_wait(lines: &[&str]) -> Option<(Wait, usize)> {
 /// # Errors
 /// [`ReadError`] naming the file and line of the first thing it does not accept.
 pub fn read(files: &[(String, String)], name: &str) -> Result<Program, ReadError> {
+    read_reusing(files, name, None)
+}
+
+/// The text of file `f` among `files`.
+fn text_of<'a>(files: &'a [(String, String)], f: &str) -> Option<&'a str> {
+    files.iter().find(|(n, _)| n == f).map(|(_, t)| t.as_str())
+}
+
+/// [`read`], given files read before and what they read as (`before`: the files and
+/// `read(files)` of them): a module whose `.src` and `.dat` are the same text as there reads
+/// as it did (the reader is a function of the text), and is not parsed again.
+///
+/// # Errors
+/// As [`read`].
+pub fn read_reusing(
+    files: &[(String, String)],
+    name: &str,
+    before: Option<(&[(String, String)], &Program)>,
+) -> Result<Program, ReadError> {
     let get = |f: &str| {
-        files
-            .iter()
-            .find(|(n, _)| n == f)
-            .map(|(_, t)| t.as_str())
-            .ok_or_else(|| ReadError {
-                file: f.into(),
-                line: 0,
-                message: "missing".into(),
-            })
+        text_of(files, f).ok_or_else(|| ReadError {
+            file: f.into(),
+            line: 0,
+            message: "missing".into(),
+        })
+    };
+    // the steps a module read as before, when its two files are the same text
+    let read_before = |module: &str, src: &str, dat: &str| -> Option<Vec<Step>> {
+        let (old, program) = before?;
+        let same = |f: String, t: &str| text_of(old, &f) == Some(t);
+        if !(same(format!("{module}.src"), src) && same(format!("{module}.dat"), dat)) {
+            return None;
+        }
+        let (_, steps) = program.modules.iter().find(|(m, _)| m == module)?;
+        Some(steps.clone())
     };
     let src_name = format!("{name}.src");
     let src = get(&src_name)?;
@@ -408,11 +439,16 @@ pub fn read(files: &[(String, String)], name: &str) -> Result<Program, ReadError
             .ok_or_else(|| err(line, format!("expected a module call, found {l:?}")))?;
         let file = format!("{module}.src");
         let dat_file = format!("{module}.dat");
-        let points = read_dat(&dat_file, get(&dat_file)?, module)?;
-        modules.push((
-            module.to_string(),
-            read_module(&file, get(&file)?, module, &points)?,
-        ));
+        let dat = get(&dat_file)?;
+        let reused = text_of(files, &file).and_then(|src| read_before(module, src, dat));
+        let steps = match reused {
+            Some(steps) => steps,
+            None => {
+                let points = read_dat(&dat_file, dat, module)?;
+                read_module(&file, get(&file)?, module, &points)?
+            }
+        };
+        modules.push((module.to_string(), steps));
         k += 1;
     }
     if body.last().map(|b| b.1) != Some("END") {

@@ -302,3 +302,39 @@ fn the_default_payload_is_the_gripper_and_the_heaviest_disc() {
     assert!((p.mass - k.gripper_mass - disc).abs() < 1e-12);
     assert!(p.center_of_mass[2] > 0.06 && p.center_of_mass[2] < 0.12);
 }
+
+#[test]
+fn a_module_read_again_reuses_its_reading_only_when_its_text_is_the_same() {
+    let out = planned(&Cell::default());
+    let k = from_plan(&out).unwrap();
+    let read = reader::read(&k.files, "HANOI").unwrap();
+    // a reading that is not the text's: reused where the text is the one it stands for
+    let mut other = read.clone();
+    other.modules[0].1.truncate(1);
+    let again = reader::read_reusing(&k.files, "HANOI", Some((&k.files, &other))).unwrap();
+    assert_eq!(again, other);
+    assert_ne!(again, read);
+    // one point of the module's data list moved: read from its text, as without a reading
+    // before
+    let dat = file(&k, "HANOI_M01.dat");
+    let line = dat.lines().find(|l| l.contains("E6POS XP3=")).unwrap();
+    let moved = line.replace("Y -200.0000", "Y -199.0000");
+    let slip: Vec<_> = k
+        .files
+        .iter()
+        .map(|(n, t)| (n.clone(), t.replace(line, &moved)))
+        .collect();
+    assert_ne!(slip, k.files);
+    let fresh = reader::read(&slip, "HANOI").unwrap();
+    assert_ne!(fresh, read);
+    let reused = reader::read_reusing(&slip, "HANOI", Some((&k.files, &other))).unwrap();
+    assert_eq!(reused, fresh);
+    // and a statement the reader does not know is refused as without it
+    let bad: Vec<_> = k
+        .files
+        .iter()
+        .map(|(n, t)| (n.clone(), t.replacen("LIN XP3\n", "LIN XP3 C_PTP\n", 1)))
+        .collect();
+    let e = reader::read_reusing(&bad, "HANOI", Some((&k.files, &read))).unwrap_err();
+    assert_eq!(e, reader::read(&bad, "HANOI").unwrap_err());
+}

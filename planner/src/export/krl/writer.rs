@@ -71,22 +71,32 @@ pub fn module_name(name: &str, k: usize) -> String {
     format!("{}{suffix}", &name[..name.len().min(keep)])
 }
 
-/// The values last written in a module, so that each is written again only when it changes.
+/// The values last written in a module (as written), so that each is written again only
+/// when its text changes.
 #[derive(Default)]
 struct Written {
-    vel_axis: [Option<f64>; 6],
-    vel_cp: Option<f64>,
-    cptp: Option<f64>,
-    cdis: Option<f64>,
+    vel_axis: [Option<String>; 6],
+    vel_cp: Option<String>,
+    cptp: Option<String>,
+    cdis: Option<String>,
 }
 
-fn set(src: &mut String, last: &mut Option<f64>, name: &str, value: f64, digits: usize) {
+fn set(src: &mut String, last: &mut Option<String>, name: &str, value: f64, digits: usize) {
     let v = num(value, digits);
-    if last.map(|l| num(l, digits)) != Some(v.clone()) {
+    if last.as_deref() != Some(v.as_str()) {
         let _ = writeln!(src, "{name} = {v}");
-        *last = Some(value);
+        *last = Some(v);
     }
 }
+
+const VEL_AXIS: [&str; 6] = [
+    "$VEL_AXIS[1]",
+    "$VEL_AXIS[2]",
+    "$VEL_AXIS[3]",
+    "$VEL_AXIS[4]",
+    "$VEL_AXIS[5]",
+    "$VEL_AXIS[6]",
+];
 
 fn step_text(src: &mut String, dat: &mut String, w: &mut Written, step: &Step, n: &mut usize) {
     match step {
@@ -106,13 +116,7 @@ fn step_text(src: &mut String, dat: &mut String, w: &mut Written, step: &Step, n
                 set(src, &mut w.vel_cp, "$VEL.CP", *vel_cp, 4);
             } else {
                 for (i, v) in vel_axis.iter().enumerate() {
-                    set(
-                        src,
-                        &mut w.vel_axis[i],
-                        &format!("$VEL_AXIS[{}]", i + 1),
-                        *v,
-                        0,
-                    );
+                    set(src, &mut w.vel_axis[i], VEL_AXIS[i], *v, 0);
                 }
             }
             let c = match approx {
@@ -158,6 +162,14 @@ fn step_text(src: &mut String, dat: &mut String, w: &mut Written, step: &Step, n
 /// Every file of `program`, by name, the main program first; `header` are comment lines (each
 /// without its `;`) for the top of the main program.
 pub fn render(program: &Program, header: &[String]) -> Vec<(String, String)> {
+    let mut out = render_main(program, header);
+    out.extend(render_modules(program));
+    out
+}
+
+/// The main program's two files, `NAME.src` (with the `header` comment lines) and `NAME.dat`:
+/// the first two of [`render`].
+pub fn render_main(program: &Program, header: &[String]) -> Vec<(String, String)> {
     let name = &program.name;
     let mut main = format!("{ACCESS}DEF {name}( )\n");
     for h in header {
@@ -183,9 +195,23 @@ pub fn render(program: &Program, header: &[String]) -> Vec<(String, String)> {
     main.push_str("PTP XHOME\n");
     let mut main_dat = format!("{ACCESS}DEFDAT {name} PUBLIC\n");
     let _ = writeln!(main_dat, "DECL E6AXIS XHOME={}", e6axis(&program.home));
+    for (module, _) in &program.modules {
+        let _ = writeln!(main, "{module}( )");
+    }
+    main.push_str("END\n");
+    main_dat.push_str("ENDDAT\n");
+    vec![
+        (format!("{name}.src"), main),
+        (format!("{name}.dat"), main_dat),
+    ]
+}
+
+/// The modules' files, `NAME_Mnn.src` and `.dat` of each: the files of [`render`] after the
+/// main program's (they do not depend on its header).
+pub fn render_modules(program: &Program) -> Vec<(String, String)> {
+    let name = &program.name;
     let mut files = Vec::new();
     for (module, steps) in &program.modules {
-        let _ = writeln!(main, "{module}( )");
         let mut src = format!("{ACCESS}DEF {module}( )\n; A module of {name}, called from it.\n");
         let mut dat = format!("{ACCESS}DEFDAT {module} PUBLIC\n");
         let mut w = Written::default();
@@ -198,12 +224,5 @@ pub fn render(program: &Program, header: &[String]) -> Vec<(String, String)> {
         files.push((format!("{module}.src"), src));
         files.push((format!("{module}.dat"), dat));
     }
-    main.push_str("END\n");
-    main_dat.push_str("ENDDAT\n");
-    let mut out = vec![
-        (format!("{name}.src"), main),
-        (format!("{name}.dat"), main_dat),
-    ];
-    out.extend(files);
-    out
+    files
 }

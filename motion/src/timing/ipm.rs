@@ -1,0 +1,719 @@
+//! A primal–dual interior-point method for the grid programs of [`super::convex`], written
+//! for their structure: the travel time `Σ w_i / (√b_i + √b_{i+1})` directly (no cones),
+//! linear rows that each touch two neighbouring nodes, and a Newton system ordered node by
+//! node, `(b_i, a_i, ν_i)`, so that it is a band matrix of half-width 4 factored in time
+//! linear in the grid (Mehrotra's predictor–corrector; the band `LDLᵀ` without pivoting of a
+//! quasi-definite matrix, regularised). The start is the caller's point (the last solution)
+//! scaled towards rest until every row has room (the equalities are homogeneous, so it keeps
+//! them), or a slow uniform one; it stops at a complementarity of 1e-7 of the time.
+//!
+//! It solves the same program as Clarabel on the cone form (the tests compare the optima);
+//! a program it does not solve to its tolerances returns `None` and the caller asks Clarabel.
+//! Why: Clarabel's interior-point iteration on the 10-waypoint bench's 498 nodes cost ~25 M
+//! instructions (a KKT system of every row and cone), this one's ~1–3 M; the jerk-limited
+//! `retime_checked` of the bench went from 4.3e9 to 4.4e8 instructions, durations within
+//! 1.3e-6 of Clarabel's on `compare_toppra_spline`'s 20 paths.
+
+// Index loops mirror the band and row formulas and stay.
+#![allow(clippy::needless_range_loop)]
+
+/// Sparse rows in compressed form: row `r` has `cols[offsets[r]..offsets[r + 1]]` with
+/// `vals`, and the right-hand side `rhs[r]`.
+#[derive(Debug, Clone, Default)]
+pub(super) struct RowSet {
+    pub offsets: Vec<usize>,
+    pub cols: Vec<usize>,
+    pub vals: Vec<f64>,
+    pub rhs: Vec<f64>,
+}
+
+impl RowSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        Self {
+            offsets: vec![0],
+            ..Self::default()
+        }
+    }
+
+    /// Appends a row.
+    pub fn push(&mut self, entries: impl Iterator<Item = (usize, f64)>, rhs: f64) {
+        for (c, v) in entries {
+            self.cols.push(c);
+            self.vals.push(v);
+        }
+        self.offsets.push(self.cols.len());
+        self.rhs.push(rhs);
+    }
+
+    pub fn len(&self) -> usize {
+        self.rhs.len()
+    }
+
+    fn row(&self, r: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        (self.offsets[r]..self.offsets[r + 1]).map(|k| (self.cols[k], self.vals[k]))
+    }
+}
+
+/// The program: `n + 1` nodes with the columns `b_i = i` and `a_i = n + 1 + i` (as in
+/// [`super::convex`]), the equality rows `eq` (right-hand side zero; a row of one entry fixes
+/// its column at zero), the rows `le` (`g·x ≤ rhs`) and the weights `w` of the time.
+pub(super) struct Program<'a> {
+    pub n: usize,
+    pub eq: &'a RowSet,
+    pub le: &'a RowSet,
+    pub w: &'a [f64],
+    /// Stop at a complementarity of this fraction of the time ([`GAP`] for an optimum to
+    /// keep; more where the solution only guides the next program).
+    pub gap: f64,
+}
+
+/// The solution: the columns `b` and `a` (in the layout above), the time, the iterations.
+pub(super) struct Solution {
+    pub x: Vec<f64>,
+    pub time: f64,
+    pub iterations: u32,
+}
+
+/// Half-width of the Newton system's band.
+const BAND: usize = 4;
+
+/// Most iterations.
+const MAX_ITER: u32 = 80;
+
+/// Stop when the complementarity is below this fraction of the time (the default of
+/// [`Program::gap`]) and the residuals are this small (relative to their scales).
+pub(super) const GAP: f64 = 1e-7;
+const RESIDUAL: f64 = 1e-9;
+/// The dual residual's (relative to the time's gradient: its rounding floor lies near 1e-9).
+const DUAL_RESIDUAL: f64 = 1e-7;
+
+/// A symmetric band matrix, lower part: `(r, c)` for `r − BAND ≤ c ≤ r` at `r·(BAND+1) + r − c`.
+struct Band {
+    dim: usize,
+    v: Vec<f64>,
+    /// `1 / D` once factored.
+    inv: Vec<f64>,
+}
+
+impl Band {
+    fn new(dim: usize) -> Self {
+        Self {
+            dim,
+            v: vec![0.0; dim * (BAND + 1)],
+            inv: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, r: usize, c: usize, x: f64) {
+        let (r, c) = if r >= c { (r, c) } else { (c, r) };
+        self.v[r * (BAND + 1) + r - c] += x;
+    }
+
+    /// `LDLᵀ` in place (unit `L` below the diagonal, `D` on it, `1 / D` in `inv`); `None` at
+    /// a zero pivot.
+    fn factor(self) -> Option<Band> {
+        let mut f = self;
+        let w = BAND + 1;
+        f.inv.resize(f.dim, 0.0);
+        for k in 0..f.dim {
+            let lo = k.saturating_sub(BAND);
+            // t_j = L(k, j) D(j), from the rows above
+            let mut t = [0.0; BAND];
+            for j in lo..k {
+                let mut x = f.v[k * w + k - j];
+                for p in lo..j {
+                    x -= t[p - lo] * f.v[j * w + j - p];
+                }
+                t[j - lo] = x;
+            }
+            let mut d = f.v[k * w];
+            for j in lo..k {
+                let l = t[j - lo] * f.inv[j];
+                f.v[k * w + k - j] = l;
+                d -= t[j - lo] * l;
+            }
+            if d == 0.0 || !d.is_finite() {
+                return None;
+            }
+            f.v[k * w] = d;
+            f.inv[k] = 1.0 / d;
+        }
+        Some(f)
+    }
+
+    /// Solves `L D Lᵀ y = rhs` with the factor (row `k` of `L` is `v[k·(BAND+1) + d]` for
+    /// `L(k, k − d)`, `d = 1…BAND`: the forward pass reads it, the backward one subtracts
+    /// with it once `y_k` is known).
+    fn solve(&self, rhs: &mut [f64]) {
+        let w = BAND + 1;
+        let rows = self.v.chunks_exact(w).take(self.dim);
+        for (k, row) in rows.clone().enumerate() {
+            if k >= BAND {
+                let r = &rhs[k - BAND..k];
+                rhs[k] -= row[1] * r[3] + row[2] * r[2] + row[3] * r[1] + row[4] * r[0];
+            } else {
+                for d in 1..=k {
+                    rhs[k] -= row[d] * rhs[k - d];
+                }
+            }
+        }
+        for (x, inv) in rhs.iter_mut().zip(&self.inv) {
+            *x *= inv;
+        }
+        for (k, row) in rows.enumerate().rev() {
+            let x = rhs[k];
+            if k >= BAND {
+                let r = &mut rhs[k - BAND..k];
+                r[3] -= row[1] * x;
+                r[2] -= row[2] * x;
+                r[1] -= row[3] * x;
+                r[0] -= row[4] * x;
+            } else {
+                for d in 1..=k {
+                    rhs[k - d] -= row[d] * x;
+                }
+            }
+        }
+    }
+}
+
+/// Rows of at most `W` entries in the Newton system's order, columns ascending (unused
+/// entries: the last column again, with a zero).
+struct Narrow<const W: usize> {
+    cols: Vec<[usize; W]>,
+    vals: Vec<[f64; W]>,
+    rhs: Vec<f64>,
+}
+
+impl<const W: usize> Narrow<W> {
+    fn dot(&self, r: usize, x: &[f64]) -> f64 {
+        let (c, v) = (&self.cols[r], &self.vals[r]);
+        (0..W).map(|k| v[k] * x[c[k]]).sum()
+    }
+
+    /// `y −= Σ_r row_r · z_r`.
+    fn sub_transposed(&self, z: &[f64], y: &mut [f64]) {
+        for ((c, v), &zr) in self.cols.iter().zip(&self.vals).zip(z) {
+            for k in 0..W {
+                y[c[k]] -= v[k] * zr;
+            }
+        }
+    }
+
+    /// `y += Σ_r row_r · z_r`.
+    fn add_transposed(&self, z: &[f64], y: &mut [f64]) {
+        for ((c, v), &zr) in self.cols.iter().zip(&self.vals).zip(z) {
+            for k in 0..W {
+                y[c[k]] += v[k] * zr;
+            }
+        }
+    }
+
+    /// `g·x` of every row into `out`.
+    fn products(&self, x: &[f64], out: &mut [f64]) {
+        for ((o, c), v) in out.iter_mut().zip(&self.cols).zip(&self.vals) {
+            *o = (0..W).map(|k| v[k] * x[c[k]]).sum();
+        }
+    }
+}
+
+/// Where each column sits in the system: `b_i` at `3i`, `a_i` at `3i + 1`, `ν_i` at `3i + 2`.
+fn position(n: usize, col: usize) -> usize {
+    if col <= n {
+        3 * col
+    } else {
+        3 * (col - n - 1) + 1
+    }
+}
+
+/// `rows` in the system's order, fixed columns left out; `None` for a row of more than `W`
+/// entries or one that leaves the band.
+fn narrow<const W: usize>(rows: &RowSet, n: usize, fixed: &[bool]) -> Option<Narrow<W>> {
+    let mut out = Narrow {
+        cols: Vec::with_capacity(rows.len()),
+        vals: Vec::with_capacity(rows.len()),
+        rhs: rows.rhs.clone(),
+    };
+    for r in 0..rows.len() {
+        let mut entries = [(0usize, 0.0f64); W];
+        let mut k = 0;
+        for (col, val) in rows.row(r) {
+            let p = position(n, col);
+            if fixed[p] || val == 0.0 {
+                continue;
+            }
+            match entries[..k].iter_mut().find(|e| e.0 == p) {
+                Some(e) => e.1 += val,
+                None if k < W => {
+                    entries[k] = (p, val);
+                    k += 1;
+                }
+                None => return None,
+            }
+        }
+        let entries = &mut entries[..k];
+        entries.sort_by_key(|e| e.0);
+        let (mut c, mut v) = ([0; W], [0.0; W]);
+        if let (Some(first), Some(last)) = (entries.first(), entries.last()) {
+            if last.0 - first.0 > BAND {
+                return None;
+            }
+            for k in 0..W {
+                let (col, val) = entries.get(k).copied().unwrap_or((last.0, 0.0));
+                c[k] = col;
+                v[k] = val;
+            }
+        }
+        out.cols.push(c);
+        out.vals.push(v);
+    }
+    Some(out)
+}
+
+/// The travel time with its gradient and (tridiagonal, in `b`) Hessian at `x` (system order).
+fn time(n: usize, w: &[f64], x: &[f64], grad: &mut [f64], hess: &mut Band) -> f64 {
+    let mut total = 0.0;
+    for i in 0..n {
+        let (p, q) = (3 * i, 3 * i + 3);
+        let (u0, u1) = (x[p].max(0.0).sqrt(), x[q].max(0.0).sqrt());
+        let s = u0 + u1;
+        total += w[i] / s;
+        let s2 = s * s;
+        let s3 = s2 * s;
+        if u0 > 0.0 {
+            grad[p] -= w[i] / (2.0 * u0 * s2);
+            hess.add(
+                p,
+                p,
+                0.5 * w[i] * (1.0 / (2.0 * u0 * u0 * u0 * s2) + 1.0 / (u0 * u0 * s3)),
+            );
+        }
+        if u1 > 0.0 {
+            grad[q] -= w[i] / (2.0 * u1 * s2);
+            hess.add(
+                q,
+                q,
+                0.5 * w[i] * (1.0 / (2.0 * u1 * u1 * u1 * s2) + 1.0 / (u1 * u1 * s3)),
+            );
+        }
+        if u0 > 0.0 && u1 > 0.0 {
+            hess.add(p, q, w[i] / (2.0 * u0 * u1 * s3));
+        }
+    }
+    total
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The program in the system's order.
+struct System {
+    n: usize,
+    dim: usize,
+    fixed: Vec<bool>,
+    eq: Narrow<4>,
+    /// The ν slot of each equality row.
+    slots: Vec<usize>,
+    le: Narrow<3>,
+    /// Per row of `le`, the six entries of `g gᵀ` (lower part): where they sit in the band
+    /// and their values.
+    outer: Vec<[(usize, f64); 6]>,
+}
+
+/// The lower part of `g gᵀ` for a row `(c, v)` with ascending columns, placed in the band.
+fn outer(c: &[usize; 3], v: &[f64; 3]) -> [(usize, f64); 6] {
+    let w = BAND + 1;
+    let at = |p: usize, q: usize| (c[p] * w + c[p] - c[q], v[p] * v[q]);
+    [at(0, 0), at(1, 0), at(1, 1), at(2, 0), at(2, 1), at(2, 2)]
+}
+
+impl System {
+    fn new(program: &Program) -> Option<Self> {
+        let n = program.n;
+        let dim = 3 * (n + 1);
+        let mut fixed = vec![false; dim];
+        let mut used = vec![false; dim];
+        for rows in [program.eq, program.le] {
+            for &c in &rows.cols {
+                used[position(n, c)] = true;
+            }
+        }
+        let mut moving = RowSet::new();
+        let mut slots = Vec::new();
+        for r in 0..program.eq.len() {
+            let cols: Vec<usize> = program.eq.row(r).map(|(c, _)| position(n, c)).collect();
+            match cols.len() {
+                0 => {}
+                1 => fixed[cols[0]] = true,
+                _ => {
+                    let slot = 3 * (cols.iter().min()? / 3) + 2;
+                    if cols.iter().any(|&c| c.abs_diff(slot) > BAND) || used[slot] {
+                        return None;
+                    }
+                    used[slot] = true;
+                    slots.push(slot);
+                    moving.push(program.eq.row(r), 0.0);
+                }
+            }
+        }
+        // an `a` column or a ν slot that no row names is held at zero
+        for i in 0..=n {
+            fixed[3 * i + 1] |= !used[3 * i + 1];
+            fixed[3 * i + 2] = !used[3 * i + 2];
+        }
+        let eq = narrow::<4>(&moving, n, &fixed)?;
+        let mut le_rows = program.le.clone();
+        // b ≥ 0 at every free node
+        for i in 0..=n {
+            if !fixed[3 * i] {
+                le_rows.push(std::iter::once((i, -1.0)), 0.0);
+            }
+        }
+        let le = narrow::<3>(&le_rows, n, &fixed)?;
+        let outer = le
+            .cols
+            .iter()
+            .zip(&le.vals)
+            .map(|(c, v)| outer(c, v))
+            .collect();
+        Some(Self {
+            n,
+            dim,
+            fixed,
+            eq,
+            slots,
+            le,
+            outer,
+        })
+    }
+
+    /// A strictly feasible start: `start` (layout columns) scaled down until every row has
+    /// room (the equalities are homogeneous, so the scaled point keeps them), or without one
+    /// the same small `b` at every free node and `a = 0`.
+    fn start(&self, start: Option<&[f64]>) -> Option<Vec<f64>> {
+        let n = self.n;
+        let mut x = vec![0.0; self.dim];
+        for i in 0..=n {
+            match start {
+                Some(s) if s.len() >= 2 * (n + 1) => {
+                    x[3 * i] = s[i].max(0.0);
+                    x[3 * i + 1] = s[n + 1 + i];
+                }
+                _ => x[3 * i] = 1.0,
+            }
+        }
+        for c in 0..self.dim {
+            if self.fixed[c] {
+                x[c] = 0.0;
+            }
+        }
+        let mut worst = 0.0f64;
+        for r in 0..self.le.rhs.len() {
+            let g = self.le.dot(r, &x);
+            if g > 0.0 {
+                if self.le.rhs[r] <= 0.0 {
+                    return None;
+                }
+                worst = worst.max(g / self.le.rhs[r]);
+            }
+        }
+        let room = if start.is_some() { 0.9 } else { 0.5 };
+        let scale = room / worst.max(room);
+        if scale.is_nan() || scale <= 0.0 || !scale.is_finite() {
+            return None;
+        }
+        x.iter_mut().for_each(|v| *v *= scale);
+        Some(x)
+    }
+}
+
+/// Solves `program` from `start` (layout columns: `b` then `a`, any point that keeps the
+/// equalities; else a slow uniform start); `None` when it does not converge (or the rows do
+/// not fit the band).
+pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution> {
+    let n = program.n;
+    if n < 2 {
+        return None;
+    }
+    let sys = System::new(program)?;
+    let mut x = sys.start(start).or_else(|| sys.start(None))?;
+    if (0..=n).any(|i| !sys.fixed[3 * i] && x[3 * i] <= 0.0) {
+        x = sys.start(None)?;
+    }
+    iterate(&sys, program.w, program.gap, x)
+}
+
+/// The Newton matrix `H + Gᵀ W G` with the equalities (fixed columns as identity), `W =
+/// z / s`, added to `kkt` (which holds `H`), regularised; and its regularisation.
+fn assemble(sys: &System, s: &[f64], z: &[f64], kkt: &mut Band) -> f64 {
+    let eq = &sys.eq;
+    let w = BAND + 1;
+    for ((o, &sr), &zr) in sys.outer.iter().zip(s).zip(z) {
+        let wr = zr / sr;
+        for &(at, g) in o {
+            kkt.v[at] += wr * g;
+        }
+    }
+    for (k, &slot) in sys.slots.iter().enumerate() {
+        let (c, v) = (&eq.cols[k], &eq.vals[k]);
+        for e in 0..4 {
+            kkt.add(slot, c[e], v[e]);
+        }
+    }
+    let diag_scale = (0..sys.dim)
+        .filter(|&c| c % 3 != 2 && !sys.fixed[c])
+        .map(|c| kkt.v[c * w].abs())
+        .fold(0.0f64, f64::max)
+        .max(1.0);
+    let reg = 1e-13 * diag_scale;
+    for c in 0..sys.dim {
+        if sys.fixed[c] {
+            kkt.v[c * w] = 1.0;
+        } else if c % 3 == 2 {
+            kkt.v[c * w] -= reg;
+        } else {
+            kkt.v[c * w] += reg;
+        }
+    }
+    reg
+}
+
+/// The iterate and the work vectors of [`iterate`].
+struct State {
+    x: Vec<f64>,
+    s: Vec<f64>,
+    z: Vec<f64>,
+    nu: Vec<f64>,
+    /// Dual and equality residuals.
+    rd: Vec<f64>,
+    req: Vec<f64>,
+    /// `Gᵀ z` (the rows' part of the dual residual).
+    gz: Vec<f64>,
+    /// The right-hand side of the predictor's Newton system: `−(∇f + Aᵀν)` at the free
+    /// columns (that is `−rd − Gᵀ(−z)`), `−req` at the ν slots.
+    base: Vec<f64>,
+    /// The corrector's complementarity target over `s`: `(σμ − ds∘dz) / s`.
+    t: Vec<f64>,
+}
+
+impl State {
+    /// The Newton direction for the complementarity target `−s∘z` (the predictor) or, with
+    /// `corrector`, `−s∘z + s∘t`: `dx` (with `dν` at the ν slots) into `d`, then `ds` and
+    /// `dz`; returns the largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
+    fn direction(
+        &self,
+        sys: &System,
+        factor: &Band,
+        corrector: bool,
+        dirs: [&mut [f64]; 3],
+    ) -> f64 {
+        let [d, ds, dz] = dirs;
+        d.copy_from_slice(&self.base);
+        if corrector {
+            // (the rows name free columns only, never a ν slot)
+            sys.le.sub_transposed(&self.t, d);
+        }
+        factor.solve(d);
+        sys.le.products(d, ds);
+        let mut alpha = 1.0f64;
+        let rows = ds.iter_mut().zip(dz.iter_mut()).zip(&self.s).zip(&self.z);
+        for (r, (((dsr, dzr), &sr), &zr)) in rows.enumerate() {
+            *dsr = -*dsr;
+            // dz = (−s∘z + s∘t − z∘ds) / s
+            let e = if corrector { self.t[r] } else { 0.0 };
+            *dzr = e - zr * (sr + *dsr) / sr;
+            if *dsr < 0.0 {
+                alpha = alpha.min(-sr / *dsr);
+            }
+            if *dzr < 0.0 {
+                alpha = alpha.min(-zr / *dzr);
+            }
+        }
+        alpha
+    }
+
+    /// The residuals and the predictor's right-hand side at the iterate, `grad` the time's
+    /// gradient there.
+    fn residuals(&mut self, sys: &System, grad: &[f64]) {
+        self.gz.iter_mut().for_each(|v| *v = 0.0);
+        sys.le.add_transposed(&self.z, &mut self.gz);
+        // Aᵀν first into `base`
+        self.base.iter_mut().for_each(|v| *v = 0.0);
+        sys.eq.add_transposed(&self.nu, &mut self.base);
+        for c in 0..sys.dim {
+            if sys.fixed[c] {
+                self.rd[c] = 0.0;
+                self.base[c] = 0.0;
+            } else {
+                let g = grad[c] + self.base[c];
+                self.rd[c] = g + self.gz[c];
+                self.base[c] = -g;
+            }
+        }
+        sys.eq.products(&self.x, &mut self.req);
+        for (k, &slot) in sys.slots.iter().enumerate() {
+            self.base[slot] = -self.req[k];
+        }
+    }
+}
+
+/// Mehrotra's predictor–corrector from the strictly feasible `x`.
+fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Solution> {
+    let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
+    let mut s = vec![0.0; m];
+    sys.le.products(&x, &mut s);
+    for r in 0..m {
+        s[r] = sys.le.rhs[r] - s[r];
+    }
+    let mut grad = vec![0.0; dim];
+    let mut hess = Band::new(dim);
+    let mu0 = (time(n, w, &x, &mut grad, &mut hess) / m as f64).max(1e-12);
+    let mut st = State {
+        z: s.iter().map(|&v| mu0 / v.max(1e-12)).collect(),
+        x,
+        s,
+        nu: vec![0.0; sys.slots.len()],
+        rd: vec![0.0; dim],
+        req: vec![0.0; sys.slots.len()],
+        gz: vec![0.0; dim],
+        base: vec![0.0; dim],
+        t: vec![0.0; m],
+    };
+    let mut d = vec![0.0; dim];
+    let (mut ds, mut dz) = (vec![0.0; m], vec![0.0; m]);
+    for iteration in 0..MAX_ITER {
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        hess.v.iter_mut().for_each(|v| *v = 0.0);
+        let f = time(n, w, &st.x, &mut grad, &mut hess);
+        if !f.is_finite() {
+            return None;
+        }
+        st.residuals(sys, &grad);
+        let gap: f64 = st.s.iter().zip(&st.z).map(|(a, b)| a * b).sum();
+        let mu = gap / m as f64;
+        if gap <= gap_stop * f
+            && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
+            && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x))
+        {
+            let mut out = vec![0.0; 2 * (n + 1)];
+            for i in 0..=n {
+                out[i] = st.x[3 * i];
+                out[n + 1 + i] = st.x[3 * i + 1];
+            }
+            return Some(Solution {
+                x: out,
+                time: f,
+                iterations: iteration,
+            });
+        }
+        assemble(sys, &st.s, &st.z, &mut hess);
+        let factor = hess.factor()?;
+        let alpha = st.direction(sys, &factor, false, [&mut d, &mut ds, &mut dz]);
+        let mut mu_a = 0.0;
+        for r in 0..m {
+            mu_a += (st.s[r] + alpha * ds[r]) * (st.z[r] + alpha * dz[r]);
+        }
+        let sigma = (mu_a / m as f64 / mu).powi(3).clamp(0.0, 1.0);
+        for r in 0..m {
+            st.t[r] = (sigma * mu - ds[r] * dz[r]) / st.s[r];
+        }
+        let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut ds, &mut dz]);
+        for (k, &slot) in sys.slots.iter().enumerate() {
+            st.nu[k] += alpha * d[slot];
+        }
+        for c in 0..dim {
+            if c % 3 != 2 {
+                st.x[c] += alpha * d[c];
+            }
+        }
+        for r in 0..m {
+            st.s[r] += alpha * ds[r];
+            st.z[r] += alpha * dz[r];
+        }
+        hess = factor;
+    }
+    None
+}
+
+#[cfg(test)]
+pub(super) mod tests {
+    use super::super::convex::{solve_by, Bounds, Guess, JerkBound, Solver};
+    use super::super::grid::Grid;
+    use super::super::spline::JointSpline;
+    use super::super::topp::topp_grid;
+    use rand::{Rng, SeedableRng};
+
+    /// Random 6-joint paths of 5–12 waypoints in the middle half of the Agilus' range, with
+    /// the first jerk-limited program's reference speed (the reachability profile's).
+    pub(in super::super) fn cases() -> Vec<(Grid, Bounds, crate::Joints, Vec<f64>)> {
+        let limits = robots::Robot::agilus().limits;
+        (0..6u64)
+            .map(|seed| {
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(77 + seed);
+                let n = rng.gen_range(5..=12);
+                let points: Vec<crate::Joints> = (0..n)
+                    .map(|_| {
+                        std::array::from_fn(|j| {
+                            let (lo, hi) = (limits.lower[j], limits.upper[j]);
+                            0.5 * (lo + hi) + 0.5 * (hi - lo) * (rng.gen::<f64>() - 0.5)
+                        })
+                    })
+                    .collect();
+                let spline = JointSpline::new(&points).unwrap();
+                let grid = Grid::new(&spline, 0.05, 3);
+                let bounds = Bounds {
+                    velocity: limits.max_velocity,
+                    acceleration: limits.max_acceleration,
+                };
+                let reach = topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
+                let top = reach.x.iter().fold(0.0f64, |m, &b| m.max(b)).sqrt();
+                let speed = reach.x.iter().map(|b| b.sqrt().max(0.05 * top)).collect();
+                (grid, bounds, limits.max_jerk, speed)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_band_method_finds_clarabels_optimum() {
+        for (k, (grid, bounds, jerk, speed)) in cases().into_iter().enumerate() {
+            let jb = JerkBound {
+                jerk,
+                speed: &speed,
+            };
+            let ours = solve_by(&grid, &bounds, Some(jb), None, true, Solver::Banded).unwrap();
+            let theirs = solve_by(&grid, &bounds, Some(jb), None, true, Solver::Clarabel).unwrap();
+            let rel = (ours.time - theirs.time).abs() / theirs.time;
+            eprintln!(
+                "case {k}: {} nodes, band {:.7} s ({} its), clarabel {:.7} s ({} its), {rel:.1e}",
+                grid.s.len(),
+                ours.time,
+                ours.iterations,
+                theirs.time,
+                theirs.iterations
+            );
+            // Clarabel stops at a relative gap of 1e-5
+            assert!(rel < 2e-5, "case {k}: {rel:.2e}");
+            // constraint generation from the solution's rows gives the same optimum
+            let guess = Guess {
+                b: &ours.b,
+                a: &ours.a,
+            };
+            let again =
+                solve_by(&grid, &bounds, Some(jb), Some(guess), true, Solver::Banded).unwrap();
+            let rel = (again.time - ours.time).abs() / ours.time;
+            assert!(rel < 1e-6, "case {k}: screened {rel:.2e}");
+            // and from a guess far from it (the reference speed, at rest at the ends), half
+            // the jerk rows first
+            let b: Vec<f64> = speed.iter().map(|v| v * v).collect();
+            let far = Guess {
+                b: &b,
+                a: &vec![0.0; b.len()],
+            };
+            let first = solve_by(&grid, &bounds, Some(jb), Some(far), false, Solver::Banded);
+            let rel = (first.unwrap().time - ours.time).abs() / ours.time;
+            assert!(rel < 1e-6, "case {k}: first-program rows {rel:.2e}");
+        }
+    }
+}
