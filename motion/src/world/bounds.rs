@@ -64,6 +64,32 @@ impl CollisionWorld {
         }
     }
 
+    /// Per joint `j`, how fast the two bodies of pair `p` can approach each other per radian
+    /// of joint `j` alone: [`pair_rate`](Self::pair_rate) with `dq` the unit vector of `j`, in
+    /// one pass over the joints instead of six.
+    pub(super) fn pair_weight(&self, p: &Pair, is_self: bool) -> Joints {
+        let (m, after) = match is_self {
+            false => (p.a, usize::MAX),
+            true => {
+                let (fa, fb) = (
+                    self.moving[p.a].frame.unwrap_or(0),
+                    self.moving[p.b].frame.unwrap_or(0),
+                );
+                if fa <= fb {
+                    (p.b, fa)
+                } else {
+                    (p.a, fb)
+                }
+            }
+        };
+        std::array::from_fn(
+            |j| match self.child_frame[j] > after || after == usize::MAX {
+                true => self.body_reach[m][j],
+                false => 0.0,
+            },
+        )
+    }
+
     /// How far (in the segment parameter, at most `dt_cap`) the motion can go on from this
     /// state with every pair keeping its clearance, given each pair's approach rate; `Err`
     /// with the pair when the state itself is in collision. The pairs `p` that are `known(p)`

@@ -261,16 +261,9 @@ impl CollisionWorld {
             return;
         }
         c.weight.clone_from(self.pair_weights.get_or_init(|| {
-            let mut weight = vec![[0.0; 6]; count];
-            for j in 0..6 {
-                let mut unit = [0.0; 6];
-                unit[j] = 1.0;
-                let (s, r) = self.pair_rates(&[0.0; 6], &unit);
-                for (w, v) in weight.iter_mut().zip(s.iter().chain(&r)) {
-                    w[j] = *v;
-                }
-            }
-            weight
+            let statics = self.static_pairs.iter().map(|p| self.pair_weight(p, false));
+            let selfs = self.self_pairs.iter().map(|p| self.pair_weight(p, true));
+            statics.chain(selfs).collect()
         }));
         c.anchor = vec![*here; count];
         c.margin = vec![f64::NEG_INFINITY; count];

@@ -149,18 +149,19 @@ impl ProofCache {
         if self.scene == world.scene && !self.ids.is_empty() {
             return;
         }
+        // each body's number once (a body is in many pairs)
         let mut body = |b: &super::Body| -> u32 {
             let next = self.bodies.len() as u32;
             *self.bodies.entry(b.signature.clone()).or_insert(next)
         };
+        let moving: Vec<u32> = world.moving.iter().map(&mut body).collect();
+        let obstacles: Vec<u32> = world.obstacles.iter().map(&mut body).collect();
         let mut keys = Vec::with_capacity(world.static_pairs.len() + world.self_pairs.len());
         for p in &world.static_pairs {
-            let k = (body(&world.moving[p.a]), body(&world.obstacles[p.b]));
-            keys.push((k.0, k.1, p.clearance.to_bits()));
+            keys.push((moving[p.a], obstacles[p.b], p.clearance.to_bits()));
         }
         for p in &world.self_pairs {
-            let k = (body(&world.moving[p.a]), body(&world.moving[p.b]));
-            keys.push((k.0, k.1, p.clearance.to_bits()));
+            keys.push((moving[p.a], moving[p.b], p.clearance.to_bits()));
         }
         self.ids = keys
             .into_iter()

@@ -8,6 +8,18 @@ use super::{
     Pair, Shape, WorldError,
 };
 
+/// `pose` with its translation's and its quaternion's coordinates rounded to multiples of
+/// `step` (the quaternion then normalised).
+fn rounded(pose: &Isometry3<f64>, step: f64) -> Isometry3<f64> {
+    let r = |x: f64| (x / step).round() * step;
+    let t = pose.translation.vector.map(r);
+    let c = pose.rotation.coords.map(r);
+    Isometry3::from_parts(
+        t.into(),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::from(c)),
+    )
+}
+
 impl CollisionWorld {
     /// Adds a static obstacle.
     ///
@@ -233,6 +245,42 @@ impl CollisionWorld {
     /// Nothing attached ([`WorldError::UnknownBody`] with the name `attached object`),
     /// non-finite joints, or an overlap with another obstacle.
     pub fn detach_to_world(&mut self, q: &Joints) -> Result<String, WorldError> {
+        self.put_down(q, None)
+    }
+
+    /// [`detach_to_world`](Self::detach_to_world), each shape's pose rounded to a multiple of
+    /// `step`: the translation's coordinates \[m\] and the rotation's quaternion coordinates
+    /// (then normalised). An object put down at the same place twice, a few rounding errors
+    /// apart, then has the same pose bit for bit (so its proofs recur: see
+    /// [`ProofCache`](super::ProofCache)); a shape's point moves by at most
+    /// [`rounding_bound`](Self::rounding_bound) from where it would be unrounded.
+    ///
+    /// # Errors
+    /// As [`detach_to_world`](Self::detach_to_world), and a `step` that is not finite and in
+    /// `(0, 1e-3]` ([`WorldError::InvalidSize`]).
+    pub fn detach_to_world_rounded(&mut self, q: &Joints, step: f64) -> Result<String, WorldError> {
+        if !(step > 0.0 && step <= 1e-3) {
+            return Err(WorldError::InvalidSize {
+                body: "the rounding of a put-down object".to_string(),
+                what: "step (expected in (0, 1e-3] m)",
+                value: step,
+            });
+        }
+        self.put_down(q, Some(step))
+    }
+
+    /// How far \[m\] a point within `radius` \[m\] of a shape's origin can move when its
+    /// pose is rounded to `step` by [`detach_to_world_rounded`](Self::detach_to_world_rounded):
+    /// the translation by `√3 · step / 2`, the rotation's quaternion by at most `2 · step`
+    /// (rounding its four coordinates, `step` each, then normalising), so its angle by at most
+    /// `4 · step` and the point by `radius` times that (twice it, with room for the floating
+    /// point).
+    pub fn rounding_bound(step: f64, radius: f64) -> f64 {
+        0.5 * 3f64.sqrt() * step + 8.0 * step * radius
+    }
+
+    /// Puts the carried object down at configuration `q`, its poses rounded to `step`.
+    fn put_down(&mut self, q: &Joints, step: Option<f64>) -> Result<String, WorldError> {
         finite_joints(q)?;
         let tool = self.frame_pose(q, self.tool_frame);
         // one rebuild of the pair lists, by `add_obstacle` (or here when it fails)
@@ -244,7 +292,10 @@ impl CollisionWorld {
         let shapes = shapes
             .into_iter()
             .map(|s| Shape {
-                pose: tool * s.pose,
+                pose: match step {
+                    Some(step) => rounded(&(tool * s.pose), step),
+                    None => tool * s.pose,
+                },
                 primitive: s.primitive,
             })
             .collect();

@@ -66,14 +66,34 @@ const END_GAP: f64 = 1e-4;
 const LIN_STEP: f64 = 0.001;
 
 /// How far \[rad\] (per joint) a LIN's 1 mm points may be from the coarser polyline its
-/// collision proof is made along (each pair's clearance is raised by what that allows: a few
-/// tens of µm; a default-cell line of 90 points is then proven along some 20). A larger slack
-/// leaves more pairs unproven near the grasp (their 1 mm certificates are made then), a
-/// smaller one keeps more points: 1e-5 costs least on 6 discs.
-const LIN_COARSE_TOLERANCE: f64 = 1e-5;
+/// collision proof is made along (each pair's clearance is raised by what that allows: some
+/// tens of µm). A larger slack keeps fewer points but leaves more pairs unproven near the
+/// grasp (their 1 mm certificates are made then), a smaller one keeps more points. On 6 discs
+/// (callgrind, `krl::from_plan`): 1e-5 kept 6,998 segments of the 252 lines, 421 M
+/// instructions; 3e-5 3,540, 409 M, every line still proven along its coarse polyline; 5e-5
+/// 431 M; 1e-4 leaves 812 segments to their 1 mm certificates.
+const LIN_COARSE_TOLERANCE: f64 = 3e-5;
 
 /// Most 1 mm segments of a LIN one segment of that coarser polyline spans.
 const LIN_COARSE_RUN: usize = 16;
+
+/// The step \[m\] a disc's pose is rounded to where the gripper puts it down
+/// (`detach_to_world_rounded`): put down at the same place again, a few floating-point
+/// errors apart, it has the same pose bit for bit, so the proofs of its pairs recur (on 6
+/// discs, 146 body signatures without it). The program's points are written to 1e-4 mm and
+/// 1e-4°, a hundred thousand times coarser.
+const PUT_DOWN_STEP: f64 = 1e-9;
+
+/// How far \[m\] from its origin a point of a disc (a part) can be: diameters and part sizes
+/// are at most 1 m, thicknesses and heights at most 1 m (the cell's ranges).
+const PART_RADIUS: f64 = 2.0;
+
+/// What every pair of a disc keeps beyond its clearance \[m\]: how far the rounding of its
+/// pose can move it ([`PUT_DOWN_STEP`], [`PART_RADIUS`]), so that what is proven of the
+/// rounded disc holds of the disc where the controller puts it.
+fn put_down_margin() -> f64 {
+    motion::world::CollisionWorld::rounding_bound(PUT_DOWN_STEP, PART_RADIUS)
+}
 
 /// The flange frame of KUKA (x out of the flange) in tool0 (z out of the flange): tool0 =
 /// FLANGE · Ry(90°).
@@ -159,15 +179,17 @@ struct Path {
     /// `LIN`, `PTP`, or `PTP (line segment)`.
     kind: &'static str,
     tcp: Vec<Vector3<f64>>,
+    /// A walked LIN's coarser polyline for its proof (the indices of the points kept, and the
+    /// slack per joint of [`motion::world::coarse_polyline`]), made once per walked line.
+    coarse: Option<(Vec<usize>, Joints)>,
 }
 
-/// The two worlds of the check, kept in step at the gripper.
+/// The two worlds of the check, kept in step at the gripper: `exact` (no clearances) for the
+/// lines, `clear` (the planning world's) for the PTP motions and the corners.
 struct Worlds<'a> {
     exact: motion::world::CollisionWorld,
     clear: motion::world::CollisionWorld,
     cell: &'a Cell,
-    robot_bodies: Vec<String>,
-    statics: Vec<String>,
     discs: Vec<(String, Isometry3<f64>)>,
     held: Option<usize>,
     /// Where the held disc's centre is from the TCP.
@@ -183,17 +205,9 @@ impl<'a> Worlds<'a> {
         let exact = crate::pipeline::collision_world(cell, robot).map_err(world_err)?;
         let clear = crate::pipeline::planning_world(cell, robot).map_err(world_err)?;
         let names: Vec<String> = exact.body_names().iter().map(|s| s.to_string()).collect();
-        let is_static = |n: &str| {
-            n == "table"
-                || n.starts_with("bar_")
-                || n.starts_with("disc_")
-                || cell.obstacles.iter().any(|f| f.name == n)
-                || cell.places.iter().any(|p| p.name == n)
-                || cell.parts.iter().any(|p| p.name == n)
-        };
         // every disc (a stacking cell's part) where it starts, by number
         let stacks = cell.initial_stacks();
-        let discs = (1..=cell.part_count())
+        let discs: Vec<(String, Isometry3<f64>)> = (1..=cell.part_count())
             .filter_map(|d| {
                 let (i, k) = stacks
                     .iter()
@@ -203,12 +217,27 @@ impl<'a> Worlds<'a> {
                 Some((cell.part_name(d), Isometry3::translation(c.x, c.y, c.z)))
             })
             .collect();
+        // every pair of a disc keeps its clearance (none in `exact`; in `clear` the planning
+        // world's: `carried` from everything fixed and the other discs while it is carried,
+        // `robot` from the robot while it rests) and the margin of its rounded poses
+        let (mut exact, mut clear) = (exact, clear);
+        let margin = put_down_margin();
+        for world in [&mut exact, &mut clear] {
+            let raised: Vec<(&str, &str, f64)> = discs
+                .iter()
+                .flat_map(|(disc, _)| {
+                    let world = &*world;
+                    names.iter().filter(move |n| *n != disc).map(move |n| {
+                        (disc.as_str(), n.as_str(), world.clearance(disc, n) + margin)
+                    })
+                })
+                .collect();
+            world.set_clearances(raised).map_err(CheckError::World)?;
+        }
         Ok(Self {
             exact,
             clear,
             cell,
-            robot_bodies: names.iter().filter(|n| !is_static(n)).cloned().collect(),
-            statics: names.iter().filter(|n| is_static(n)).cloned().collect(),
             discs,
             held: None,
             offset: Vector3::zeros(),
@@ -242,15 +271,6 @@ impl<'a> Worlds<'a> {
             self.clear
                 .attach_obstacle(&name, q)
                 .map_err(|e| e.to_string())?;
-            let carried = self.cell.clearances.carried;
-            self.clear
-                .set_clearances(
-                    self.statics
-                        .iter()
-                        .filter(|s| **s != name)
-                        .map(|s| (name.as_str(), s.as_str(), carried)),
-                )
-                .map_err(|e| e.to_string())?;
             self.held = Some(k);
             self.offset = self.discs[k].1.translation.vector - tcp;
         } else {
@@ -258,15 +278,11 @@ impl<'a> Worlds<'a> {
                 .held
                 .take()
                 .ok_or("the gripper opens holding nothing")?;
-            let name = self.exact.detach_to_world(q).map_err(|e| e.to_string())?;
-            self.clear.detach_to_world(q).map_err(|e| e.to_string())?;
-            let robot = self.cell.clearances.robot;
+            self.exact
+                .detach_to_world_rounded(q, PUT_DOWN_STEP)
+                .map_err(|e| e.to_string())?;
             self.clear
-                .set_clearances(
-                    self.robot_bodies
-                        .iter()
-                        .map(|r| (r.as_str(), name.as_str(), robot)),
-                )
+                .detach_to_world_rounded(q, PUT_DOWN_STEP)
                 .map_err(|e| e.to_string())?;
             let c = tcp + self.offset;
             self.discs[k].1 = Isometry3::translation(c.x, c.y, c.z);
@@ -348,28 +364,24 @@ fn least_at(
     Ok(())
 }
 
-/// Which segments of a LIN's 1 mm polyline are proven along a coarser polyline through some
-/// of its points ([`motion::world::coarse_polyline`], each 1 mm point within
-/// [`LIN_COARSE_TOLERANCE`] of it in every joint), with each pair's clearance raised by how far
-/// its bodies can approach within that slack (`certify_path_within`): every state of those
-/// 1 mm segments is proven free, as their own certificates would prove it. All `false` for a
-/// PTP, or a line of one segment.
+/// Which segments of a LIN's 1 mm polyline are proven along its coarser polyline
+/// ([`Path::coarse`]: each 1 mm point within [`LIN_COARSE_TOLERANCE`] of it in every joint),
+/// with each pair's clearance raised by how far its bodies can approach within that slack
+/// (`certify_path_within`): every state of those 1 mm segments is proven free, as their own
+/// certificates would prove it. All `false` for a PTP, or a line of one segment.
 fn coarse_proof(
     world: &motion::world::CollisionWorld,
     cache: &mut motion::world::ProofCache,
     path: &Path,
 ) -> Result<Vec<bool>, CheckError> {
-    let n = path.joints.len() - 1;
-    let mut proven = vec![false; n];
-    if !path.lin || n < 2 {
+    let mut proven = vec![false; path.joints.len() - 1];
+    let Some((kept, slack)) = path.coarse.as_ref().filter(|_| path.lin) else {
         return Ok(proven);
-    }
-    let (kept, slack) =
-        motion::world::coarse_polyline(&path.joints, LIN_COARSE_TOLERANCE, LIN_COARSE_RUN);
+    };
     let coarse: Vec<Joints> = kept.iter().map(|&i| path.joints[i]).collect();
     let mut certificates = motion::world::PairCertificates::default();
     for (s, w) in kept.windows(2).enumerate() {
-        if world.certify_path_cached(cache, &mut certificates, &coarse, s, &slack)? {
+        if world.certify_path_cached(cache, &mut certificates, &coarse, s, slack)? {
             proven[w[0]..w[1]].fill(true);
         }
     }
@@ -480,6 +492,9 @@ impl Geometry<'_> {
         deviation = deviation.max((d0.x - vertical.x).hypot(d0.y - vertical.y));
         Ok((
             Path {
+                coarse: (joints.len() > 2).then(|| {
+                    motion::world::coarse_polyline(&joints, LIN_COARSE_TOLERANCE, LIN_COARSE_RUN)
+                }),
                 joints,
                 lin: true,
                 kind: "LIN",
@@ -612,6 +627,7 @@ fn model_motion(
         lin: on_line,
         kind: if on_line { "PTP (line segment)" } else { "PTP" },
         tcp: vec![a, b],
+        coarse: None,
     };
     Ok((path, dev))
 }
