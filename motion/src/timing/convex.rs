@@ -330,6 +330,10 @@ const JERK_ROWS_PER_END: usize = 12;
 /// of 81, the duration within 1e-6 s.
 const RELAXED_GAP: f64 = 1e-5;
 
+/// A round of the generation stops early ([`ipm::Program::early`]) where its iterate breaks a
+/// left-out row by more than this (the rows' bounds are scaled to one).
+const EARLY_BREACH: f64 = 1e-3;
+
 /// Most programs of one constraint generation before every row is taken.
 const ROUNDS: usize = 12;
 
@@ -464,7 +468,15 @@ pub(super) fn generate(
         if round + 1 >= ROUNDS {
             keep.iter_mut().for_each(|k| *k = true);
         }
-        let (x, time, its) = program.solve(&keep, start.as_deref())?;
+        // a round that breaks a left-out row is not the last: it may stop early
+        let breaks = |x: &[f64]| {
+            le.slacks(x)
+                .iter()
+                .zip(&keep)
+                .any(|(&s, &k)| !k && s < -EARLY_BREACH)
+        };
+        let early: Option<&dyn Fn(&[f64]) -> bool> = whole.then_some(&breaks);
+        let (x, time, its) = program.solve(&keep, start.as_deref(), early)?;
         iterations += its;
         let slack = le.slacks(&x);
         let added = slack
@@ -584,7 +596,12 @@ impl Rows {
 impl Program<'_> {
     /// Solves with the limit rows marked in `keep`: the solution, its objective and the
     /// interior-point iterations, or `None`.
-    fn solve(&self, keep: &[bool], start: Option<&[f64]>) -> Option<(Vec<f64>, f64, u32)> {
+    fn solve(
+        &self,
+        keep: &[bool],
+        start: Option<&[f64]>,
+        early: Option<&dyn Fn(&[f64]) -> bool>,
+    ) -> Option<(Vec<f64>, f64, u32)> {
         if self.solver == Solver::Banded {
             let [eq_offsets, le_offsets] = &self.offsets;
             let eq = self.eq.compressed(eq_offsets, None);
@@ -595,6 +612,7 @@ impl Program<'_> {
                 le: &le,
                 w: &self.weights,
                 gap: self.gap,
+                early,
             };
             if let Some(sol) = ipm::solve(&program, start) {
                 let mut x = sol.x;

@@ -66,7 +66,14 @@ pub(super) struct Program<'a> {
     /// Stop at a complementarity of this fraction of the time ([`GAP`] for an optimum to
     /// keep; more where the solution only guides the next program).
     pub gap: f64,
+    /// Asked once, at a complementarity of [`EARLY_GAP`] of the time, with the iterate (the
+    /// columns `b` and `a`): `true` stops there, the iterate returned as the solution (a
+    /// caller that adds rows the iterate breaks does not need the relaxation's optimum).
+    pub early: Option<&'a dyn Fn(&[f64]) -> bool>,
 }
+
+/// The complementarity, as a fraction of the time, at which [`Program::early`] is asked.
+const EARLY_GAP: f64 = 2e-4;
 
 /// The solution: the columns `b` and `a` (in the layout above), the time, the iterations.
 pub(super) struct Solution {
@@ -442,7 +449,7 @@ pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution
     if (0..=n).any(|i| !sys.fixed[3 * i] && x[3 * i] <= 0.0) {
         x = sys.start(None)?;
     }
-    iterate(&sys, program.w, program.gap, x)
+    iterate(&sys, program.w, (program.gap, program.early), x)
 }
 
 /// The Newton matrix `H + Gᵀ W G` with the equalities (fixed columns as identity), `W =
@@ -560,7 +567,12 @@ impl State {
 }
 
 /// Mehrotra's predictor–corrector from the strictly feasible `x`.
-fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Solution> {
+fn iterate(
+    sys: &System,
+    w: &[f64],
+    (gap_stop, early): (f64, Option<&dyn Fn(&[f64]) -> bool>),
+    x: Vec<f64>,
+) -> Option<Solution> {
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
     let mut s = vec![0.0; m];
     sys.le.products(&x, &mut s);
@@ -583,6 +595,7 @@ fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Soluti
     };
     let mut d = vec![0.0; dim];
     let (mut ds, mut dz) = (vec![0.0; m], vec![0.0; m]);
+    let mut asked = false;
     for iteration in 0..MAX_ITER {
         grad.iter_mut().for_each(|g| *g = 0.0);
         hess.v.iter_mut().for_each(|v| *v = 0.0);
@@ -593,17 +606,24 @@ fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Soluti
         st.residuals(sys, &grad);
         let gap: f64 = st.s.iter().zip(&st.z).map(|(a, b)| a * b).sum();
         let mu = gap / m as f64;
-        if gap <= gap_stop * f
-            && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
-            && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x))
-        {
+        let layout = |x: &[f64]| {
             let mut out = vec![0.0; 2 * (n + 1)];
             for i in 0..=n {
-                out[i] = st.x[3 * i];
-                out[n + 1 + i] = st.x[3 * i + 1];
+                out[i] = x[3 * i];
+                out[n + 1 + i] = x[3 * i + 1];
             }
+            out
+        };
+        let stop = gap <= gap_stop * f
+            && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
+            && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x));
+        let ask = !asked && !stop && gap <= EARLY_GAP * f;
+        if ask {
+            asked = true;
+        }
+        if stop || (ask && early.is_some_and(|check| check(&layout(&st.x)))) {
             return Some(Solution {
-                x: out,
+                x: layout(&st.x),
                 time: f,
                 iterations: iteration,
             });
