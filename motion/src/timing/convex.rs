@@ -334,6 +334,12 @@ const RELAXED_GAP: f64 = 1e-5;
 /// left-out row by more than this (the rows' bounds are scaled to one).
 const EARLY_BREACH: f64 = 1e-3;
 
+/// The complementarity, as a fraction of the time, at which a round checks for
+/// [`EARLY_BREACH`] (on the bench's ten waypoints 2e-4 took the fewest iterations, 127
+/// against 158 without; 1e-3 and more chose rows at points too far from the optimum, the
+/// generation crept).
+const EARLY_GAP: f64 = 2e-4;
+
 /// Most programs of one constraint generation before every row is taken.
 const ROUNDS: usize = 12;
 
@@ -347,7 +353,10 @@ pub fn solve(grid: &Grid, bounds: &Bounds, jerk: Option<JerkBound>) -> Option<Gr
 /// (velocity, acceleration, jerk) with little slack at `guess` first, then each row that the
 /// solution breaks added and the program solved again, until the solution keeps every row
 /// (then it is the optimum of the whole program: a relaxation's optimum that is feasible).
-/// Without a guess every row is taken at once. `None` when the solver finds no solution.
+/// A round whose iterate breaks a left-out row by [`EARLY_BREACH`] at a complementarity of
+/// [`EARLY_GAP`] stops there (it is not the last; the rows near their bounds at the iterate
+/// are the next round's). Without a guess every row is taken at once. `None` when the
+/// solver finds no solution.
 pub fn solve_from(
     grid: &Grid,
     bounds: &Bounds,
@@ -469,13 +478,11 @@ pub(super) fn generate(
             keep.iter_mut().for_each(|k| *k = true);
         }
         // a round that breaks a left-out row is not the last: it may stop early
-        let breaks = |x: &[f64]| {
-            le.slacks(x)
-                .iter()
-                .zip(&keep)
-                .any(|(&s, &k)| !k && s < -EARLY_BREACH)
-        };
-        let early: Option<&dyn Fn(&[f64]) -> bool> = whole.then_some(&breaks);
+        let breaks = |x: &[f64]| le.breaks(&program.offsets[1], &keep, x, EARLY_BREACH);
+        let early = whole.then_some(ipm::Early {
+            gap: EARLY_GAP,
+            check: &breaks,
+        });
         let (x, time, its) = program.solve(&keep, start.as_deref(), early)?;
         iterations += its;
         let slack = le.slacks(&x);
@@ -540,6 +547,22 @@ impl Rows {
         offsets
     }
 
+    /// Whether `x` breaks a row not marked in `keep` by more than `by` (`offsets`: the rows'
+    /// [`Rows::row_offsets`]).
+    fn breaks(&self, offsets: &[usize], keep: &[bool], x: &[f64], by: f64) -> bool {
+        (0..self.b.len()).any(|r| {
+            !keep[r] && {
+                let entries = offsets[r]..offsets[r + 1];
+                let dot: f64 = self.j[entries.clone()]
+                    .iter()
+                    .zip(&self.v[entries])
+                    .map(|(&c, &v)| v * x[c])
+                    .sum();
+                self.b[r] - dot < -by
+            }
+        })
+    }
+
     /// `rhs − Σ coef·x` of every row (one pass over the entries, in the rows' order).
     fn slacks(&self, x: &[f64]) -> Vec<f64> {
         let mut dot = vec![0.0; self.b.len()];
@@ -600,7 +623,7 @@ impl Program<'_> {
         &self,
         keep: &[bool],
         start: Option<&[f64]>,
-        early: Option<&dyn Fn(&[f64]) -> bool>,
+        early: Option<ipm::Early>,
     ) -> Option<(Vec<f64>, f64, u32)> {
         if self.solver == Solver::Banded {
             let [eq_offsets, le_offsets] = &self.offsets;

@@ -5,7 +5,17 @@
 //! linear in the grid (Mehrotra's predictor–corrector; the band `LDLᵀ` without pivoting of a
 //! quasi-definite matrix, regularised). The start is the caller's point (the last solution)
 //! scaled towards rest until every row has room (the equalities are homogeneous, so it keeps
-//! them), or a slow uniform one; it stops at a complementarity of 1e-7 of the time.
+//! them), or a slow uniform one; it stops at a complementarity of 1e-7 of the time, or
+//! earlier where the caller's check ([`Early`]) says the iterate already breaks rows it left
+//! out (that round of the constraint generation is not the last).
+//!
+//! Tried and not kept (the bench's ten waypoints, 158 iterations before the early stop):
+//! starting from the last round's multipliers besides its point (each at least a fraction
+//! of the cold start's centring over the slack, the point scaled to 0.9 or 0.99 of the
+//! rows' room) took 147–175 iterations; from the last point as it is, the rows it breaks
+//! left to the iteration as a residual (an infeasible start, slack at least 1e-3…1e-1),
+//! 148–209. The optimum moves little between rounds, but a warm interior point is no better
+//! a start than a scaled one.
 //!
 //! It solves the same program as Clarabel on the cone form (the tests compare the optima);
 //! a program it does not solve to its tolerances returns `None` and the caller asks Clarabel.
@@ -66,14 +76,18 @@ pub(super) struct Program<'a> {
     /// Stop at a complementarity of this fraction of the time ([`GAP`] for an optimum to
     /// keep; more where the solution only guides the next program).
     pub gap: f64,
-    /// Asked once, at a complementarity of [`EARLY_GAP`] of the time, with the iterate (the
-    /// columns `b` and `a`): `true` stops there, the iterate returned as the solution (a
-    /// caller that adds rows the iterate breaks does not need the relaxation's optimum).
-    pub early: Option<&'a dyn Fn(&[f64]) -> bool>,
+    /// An early stop, if any.
+    pub early: Option<Early<'a>>,
 }
 
-/// The complementarity, as a fraction of the time, at which [`Program::early`] is asked.
-const EARLY_GAP: f64 = 2e-4;
+/// An early stop: `check` is asked once, at a complementarity of `gap` of the time, with the
+/// iterate (the columns `b` and `a`); `true` stops there, the iterate returned as the
+/// solution (a caller that adds the rows the iterate breaks needs no relaxation's optimum).
+#[derive(Clone, Copy)]
+pub(super) struct Early<'a> {
+    pub gap: f64,
+    pub check: &'a dyn Fn(&[f64]) -> bool,
+}
 
 /// The solution: the columns `b` and `a` (in the layout above), the time, the iterations.
 pub(super) struct Solution {
@@ -570,7 +584,7 @@ impl State {
 fn iterate(
     sys: &System,
     w: &[f64],
-    (gap_stop, early): (f64, Option<&dyn Fn(&[f64]) -> bool>),
+    (gap_stop, early): (f64, Option<Early>),
     x: Vec<f64>,
 ) -> Option<Solution> {
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
@@ -617,11 +631,9 @@ fn iterate(
         let stop = gap <= gap_stop * f
             && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
             && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x));
-        let ask = !asked && !stop && gap <= EARLY_GAP * f;
-        if ask {
-            asked = true;
-        }
-        if stop || (ask && early.is_some_and(|check| check(&layout(&st.x)))) {
+        let ask = early.filter(|e| !asked && !stop && gap <= e.gap * f);
+        asked |= ask.is_some();
+        if stop || ask.is_some_and(|e| (e.check)(&layout(&st.x))) {
             return Some(Solution {
                 x: layout(&st.x),
                 time: f,

@@ -21,6 +21,15 @@
 //! from the unlimited solution's rows alone the generation crept along the path a few
 //! hundred rows per program). The optimum is the whole program's either way ([`WHOLE_FROM`]
 //! says why the early programs are not solved as relaxations).
+//!
+//! Tried and not kept: the first programs (before the third, fourth or fifth) on every other
+//! node of the grid, their solutions carried to the full grid (`a` linear, `b` its integral)
+//! as the next reference: the bench's ten waypoints came out 0.8–2.4 % slower (5.759–5.848 s
+//! against 5.713 s) in as many or more iterations (138–498 against 127): the coarse grid's
+//! jerk rows, fewer, let speeds through that the full grid's frozen rows then pay for. The
+//! first program's first rows with one sign of each jerk pair only (the one with less slack
+//! at the guess, 4,025 rows against 7,001) took 169 iterations against 127, the other sign
+//! 309; a looser early stop for the first program's first round (up to 3e-2) 133–151.
 
 use super::convex::{generate, Bounds, Generation, GridSolution, Guess, JerkBound, Solver};
 use super::grid::Grid;
