@@ -428,7 +428,6 @@ pub(super) fn generate(
     if let Some(jb) = &jerk {
         jerk_rows(&lay, grid, &ds, jb, &mut le);
     }
-    let soc = cone_rows(&lay);
     let mut q = vec![0.0; lay.columns()];
     for (i, &h) in ds.iter().enumerate() {
         let rest = rest_interval(jerk.is_some(), n, i);
@@ -438,7 +437,7 @@ pub(super) fn generate(
         eq: &eq,
         le: &le,
         offsets: [eq.row_offsets(), le.row_offsets()],
-        soc: &soc,
+        lay: &lay,
         q: &q,
         columns: lay.columns(),
         n,
@@ -579,7 +578,8 @@ struct Program<'a> {
     le: &'a Rows,
     /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
     offsets: [Vec<usize>; 2],
-    soc: &'a Rows,
+    /// The columns (the cones' rows, [`cone_rows`], are built where Clarabel solves).
+    lay: &'a Layout,
     q: &'a [f64],
     columns: usize,
     /// Grid intervals.
@@ -603,7 +603,13 @@ pub enum Solver {
 impl Rows {
     /// The rows marked in `keep` (all with `None`) in compressed form.
     fn compressed(&self, offsets: &[usize], keep: Option<&[bool]>) -> RowSet {
-        let mut out = RowSet::new();
+        let taken = |r: &usize| keep.is_none_or(|k| k[*r]);
+        let rows = (0..self.b.len()).filter(taken).count();
+        let entries = (0..self.b.len())
+            .filter(taken)
+            .map(|r| offsets[r + 1] - offsets[r])
+            .sum();
+        let mut out = RowSet::with_capacity(rows, entries);
         for r in 0..self.b.len() {
             if keep.is_none_or(|k| k[r]) {
                 out.push(
@@ -665,12 +671,13 @@ impl Program<'_> {
         let n_eq = self.eq.b.len();
         add(self.le, &|r| keep[r]);
         let n_le = keep.iter().filter(|&&k| k).count();
-        add(self.soc, &|_| true);
+        let soc = cone_rows(self.lay);
+        add(&soc, &|_| true);
         let mut cones = vec![
             SupportedConeT::ZeroConeT(n_eq),
             SupportedConeT::NonnegativeConeT(n_le),
         ];
-        cones.extend((0..self.soc.b.len() / 3).map(|_| SupportedConeT::SecondOrderConeT(3)));
+        cones.extend((0..soc.b.len() / 3).map(|_| SupportedConeT::SecondOrderConeT(3)));
         let cols = self.columns;
         let a = CscMatrix::new_from_triplets(rhs.len(), cols, ti, tj, tv);
         let p = CscMatrix::zeros((cols, cols));

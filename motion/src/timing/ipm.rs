@@ -40,10 +40,27 @@ pub(super) struct RowSet {
 impl RowSet {
     /// An empty set.
     pub fn new() -> Self {
+        Self::with_capacity(0, 0)
+    }
+
+    /// An empty set with room for `rows` rows of `entries` entries in all.
+    pub fn with_capacity(rows: usize, entries: usize) -> Self {
+        let mut offsets = Vec::with_capacity(rows + 1);
+        offsets.push(0);
         Self {
-            offsets: vec![0],
-            ..Self::default()
+            offsets,
+            cols: Vec::with_capacity(entries),
+            vals: Vec::with_capacity(entries),
+            rhs: Vec::with_capacity(rows),
         }
+    }
+
+    /// Room for `rows` more rows of `entries` more entries in all.
+    fn reserve(&mut self, rows: usize, entries: usize) {
+        self.offsets.reserve(rows);
+        self.rhs.reserve(rows);
+        self.cols.reserve(entries);
+        self.vals.reserve(entries);
     }
 
     /// Appends a row.
@@ -386,6 +403,7 @@ impl System {
         }
         let eq = narrow::<4>(&moving, n, &fixed)?;
         let mut le_rows = program.le.clone();
+        le_rows.reserve(n + 1, n + 1);
         // b ≥ 0 at every free node
         for i in 0..=n {
             if !fixed[3 * i] {
