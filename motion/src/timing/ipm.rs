@@ -354,17 +354,126 @@ struct System {
     eq: Narrow<4>,
     /// The ν slot of each equality row.
     slots: Vec<usize>,
-    le: Narrow<3>,
-    /// Per row of `le`, the six entries of `g gᵀ` (lower part): where they sit in the band
-    /// and their values.
-    outer: Vec<[(usize, f64); 6]>,
+    le: Lanes,
+    /// Per row of `le`, the entries of `g gᵀ` (lower part: 1, 3 or 6 by the row's lane):
+    /// where they sit in the band and their values.
+    outer: Vec<(usize, f64)>,
 }
 
-/// The lower part of `g gᵀ` for a row `(c, v)` with ascending columns, placed in the band.
-fn outer(c: &[usize; 3], v: &[f64; 3]) -> [(usize, f64); 6] {
+/// The lower part of `g gᵀ` for a row `(c, v)` with ascending columns, placed in the band,
+/// appended to `out`.
+fn outer<const W: usize>(c: &[usize; W], v: &[f64; W], out: &mut Vec<(usize, f64)>) {
     let w = BAND + 1;
-    let at = |p: usize, q: usize| (c[p] * w + c[p] - c[q], v[p] * v[q]);
-    [at(0, 0), at(1, 0), at(1, 1), at(2, 0), at(2, 1), at(2, 2)]
+    for p in 0..W {
+        for q in 0..=p {
+            out.push((c[p] * w + c[p] - c[q], v[p] * v[q]));
+        }
+    }
+}
+
+/// The rows `g·x ≤ rhs` by their number of entries — one (the bounds of `b`), two, three —
+/// in that order (the padding of a narrow row is work for nothing: of the bench's rows
+/// about 40 % have one entry, 20 % two).
+struct Lanes {
+    one: Narrow<1>,
+    two: Narrow<2>,
+    three: Narrow<3>,
+    /// The right-hand sides in the lanes' order.
+    rhs: Vec<f64>,
+}
+
+impl Lanes {
+    /// `rows` split by their entries (the unused ones carry a zero).
+    fn split(rows: &Narrow<3>) -> Self {
+        fn lane<const W: usize>() -> Narrow<W> {
+            Narrow {
+                cols: Vec::new(),
+                vals: Vec::new(),
+                rhs: Vec::new(),
+            }
+        }
+        fn take<const W: usize>(to: &mut Narrow<W>, c: &[usize; 3], v: &[f64; 3], rhs: f64) {
+            to.cols.push(std::array::from_fn(|k| c[k]));
+            to.vals.push(std::array::from_fn(|k| v[k]));
+            to.rhs.push(rhs);
+        }
+        let (mut one, mut two, mut three) = (lane::<1>(), lane::<2>(), lane::<3>());
+        for ((c, v), &rhs) in rows.cols.iter().zip(&rows.vals).zip(&rows.rhs) {
+            // the entries in use come first (see [`narrow`])
+            match v.iter().rposition(|&x| x != 0.0).map_or(1, |k| k + 1) {
+                1 => take(&mut one, c, v, rhs),
+                2 => take(&mut two, c, v, rhs),
+                _ => take(&mut three, c, v, rhs),
+            }
+        }
+        let rhs = [&one.rhs[..], &two.rhs[..], &three.rhs[..]].concat();
+        Self {
+            one,
+            two,
+            three,
+            rhs,
+        }
+    }
+
+    /// Where the second and third lanes begin.
+    fn ends(&self) -> (usize, usize) {
+        let a = self.one.rhs.len();
+        (a, a + self.two.rhs.len())
+    }
+
+    fn dot(&self, r: usize, x: &[f64]) -> f64 {
+        let (a, b) = self.ends();
+        if r < a {
+            self.one.dot(r, x)
+        } else if r < b {
+            self.two.dot(r - a, x)
+        } else {
+            self.three.dot(r - b, x)
+        }
+    }
+
+    /// `y −= Σ_r row_r · z_r`.
+    fn sub_transposed(&self, z: &[f64], y: &mut [f64]) {
+        let (a, b) = self.ends();
+        self.one.sub_transposed(&z[..a], y);
+        self.two.sub_transposed(&z[a..b], y);
+        self.three.sub_transposed(&z[b..], y);
+    }
+
+    /// `y += Σ_r row_r · z_r`.
+    fn add_transposed(&self, z: &[f64], y: &mut [f64]) {
+        let (a, b) = self.ends();
+        self.one.add_transposed(&z[..a], y);
+        self.two.add_transposed(&z[a..b], y);
+        self.three.add_transposed(&z[b..], y);
+    }
+
+    /// `g·x` of every row into `out`.
+    fn products(&self, x: &[f64], out: &mut [f64]) {
+        let (a, b) = self.ends();
+        let (first, rest) = out.split_at_mut(a);
+        let (second, third) = rest.split_at_mut(b - a);
+        self.one.products(x, first);
+        self.two.products(x, second);
+        self.three.products(x, third);
+    }
+
+    /// The lower parts of `g gᵀ`, row by row ([`System::outer`]).
+    fn outer(&self) -> Vec<(usize, f64)> {
+        let mut out = Vec::with_capacity(
+            self.one.rhs.len() + 3 * self.two.rhs.len() + 6 * self.three.rhs.len(),
+        );
+        for (c, v) in self.one.cols.iter().zip(&self.one.vals) {
+            outer(c, v, &mut out);
+        }
+        for (c, v) in self.two.cols.iter().zip(&self.two.vals) {
+            outer(c, v, &mut out);
+        }
+        for (c, v) in self.three.cols.iter().zip(&self.three.vals) {
+            outer(c, v, &mut out);
+        }
+        out
+    }
 }
 
 impl System {
@@ -410,13 +519,8 @@ impl System {
                 le_rows.push(std::iter::once((i, -1.0)), 0.0);
             }
         }
-        let le = narrow::<3>(&le_rows, n, &fixed)?;
-        let outer = le
-            .cols
-            .iter()
-            .zip(&le.vals)
-            .map(|(c, v)| outer(c, v))
-            .collect();
+        let le = Lanes::split(&narrow::<3>(&le_rows, n, &fixed)?);
+        let outer = le.outer();
         Some(Self {
             n,
             dim,
@@ -489,10 +593,19 @@ pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution
 fn assemble(sys: &System, s: &[f64], z: &[f64], kkt: &mut Band) -> f64 {
     let eq = &sys.eq;
     let w = BAND + 1;
-    for ((o, &sr), &zr) in sys.outer.iter().zip(s).zip(z) {
-        let wr = zr / sr;
-        for &(at, g) in o {
-            kkt.v[at] += wr * g;
+    let (a, b) = sys.le.ends();
+    let (first, rest) = sys.outer.split_at(a);
+    let (second, third) = rest.split_at(3 * (b - a));
+    for (stride, outer, range) in [(1, first, 0..a), (3, second, a..b), (6, third, b..s.len())] {
+        for ((o, &sr), &zr) in outer
+            .chunks_exact(stride)
+            .zip(&s[range.clone()])
+            .zip(&z[range])
+        {
+            let wr = zr / sr;
+            for &(at, g) in o {
+                kkt.v[at] += wr * g;
+            }
         }
     }
     for (k, &slot) in sys.slots.iter().enumerate() {
