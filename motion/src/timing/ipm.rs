@@ -24,7 +24,7 @@
 //! `retime_checked` of the bench went from 4.3e9 to 4.4e8 instructions, durations within
 //! 1.3e-6 of Clarabel's on `compare_toppra_spline`'s 20 paths; the early stop of rounds
 //! that break left-out rows and the rows in lanes by their entries took it from 3.41e8 to
-//! 2.82e8 (158 → 127 iterations), the durations the same to 1e-9 s.
+//! 2.82e8 (158 → 127 iterations; its duration 5.712820 s either way).
 
 // Index loops mirror the band and row formulas and stay.
 #![allow(clippy::needless_range_loop)]
