@@ -330,6 +330,16 @@ const JERK_ROWS_PER_END: usize = 12;
 /// of 81, the duration within 1e-6 s.
 const RELAXED_GAP: f64 = 1e-5;
 
+/// A round of the generation stops early ([`ipm::Program::early`]) where its iterate breaks a
+/// left-out row by more than this (the rows' bounds are scaled to one).
+const EARLY_BREACH: f64 = 1e-3;
+
+/// The complementarity, as a fraction of the time, at which a round checks for
+/// [`EARLY_BREACH`] (on the bench's ten waypoints 2e-4 took the fewest iterations, 127
+/// against 158 without; 1e-3 and more chose rows at points too far from the optimum, the
+/// generation crept).
+const EARLY_GAP: f64 = 2e-4;
+
 /// Most programs of one constraint generation before every row is taken.
 const ROUNDS: usize = 12;
 
@@ -343,7 +353,10 @@ pub fn solve(grid: &Grid, bounds: &Bounds, jerk: Option<JerkBound>) -> Option<Gr
 /// (velocity, acceleration, jerk) with little slack at `guess` first, then each row that the
 /// solution breaks added and the program solved again, until the solution keeps every row
 /// (then it is the optimum of the whole program: a relaxation's optimum that is feasible).
-/// Without a guess every row is taken at once. `None` when the solver finds no solution.
+/// A round whose iterate breaks a left-out row by [`EARLY_BREACH`] at a complementarity of
+/// [`EARLY_GAP`] stops there (it is not the last; the rows near their bounds at the iterate
+/// are the next round's). Without a guess every row is taken at once. `None` when the
+/// solver finds no solution.
 pub fn solve_from(
     grid: &Grid,
     bounds: &Bounds,
@@ -415,7 +428,6 @@ pub(super) fn generate(
     if let Some(jb) = &jerk {
         jerk_rows(&lay, grid, &ds, jb, &mut le);
     }
-    let soc = cone_rows(&lay);
     let mut q = vec![0.0; lay.columns()];
     for (i, &h) in ds.iter().enumerate() {
         let rest = rest_interval(jerk.is_some(), n, i);
@@ -425,7 +437,7 @@ pub(super) fn generate(
         eq: &eq,
         le: &le,
         offsets: [eq.row_offsets(), le.row_offsets()],
-        soc: &soc,
+        lay: &lay,
         q: &q,
         columns: lay.columns(),
         n,
@@ -464,7 +476,13 @@ pub(super) fn generate(
         if round + 1 >= ROUNDS {
             keep.iter_mut().for_each(|k| *k = true);
         }
-        let (x, time, its) = program.solve(&keep, start.as_deref())?;
+        // a round that breaks a left-out row is not the last: it may stop early
+        let breaks = |x: &[f64]| le.breaks(&program.offsets[1], &keep, x, EARLY_BREACH);
+        let early = whole.then_some(ipm::Early {
+            gap: EARLY_GAP,
+            check: &breaks,
+        });
+        let (x, time, its) = program.solve(&keep, start.as_deref(), early)?;
         iterations += its;
         let slack = le.slacks(&x);
         let added = slack
@@ -528,6 +546,22 @@ impl Rows {
         offsets
     }
 
+    /// Whether `x` breaks a row not marked in `keep` by more than `by` (`offsets`: the rows'
+    /// [`Rows::row_offsets`]).
+    fn breaks(&self, offsets: &[usize], keep: &[bool], x: &[f64], by: f64) -> bool {
+        (0..self.b.len()).any(|r| {
+            !keep[r] && {
+                let entries = offsets[r]..offsets[r + 1];
+                let dot: f64 = self.j[entries.clone()]
+                    .iter()
+                    .zip(&self.v[entries])
+                    .map(|(&c, &v)| v * x[c])
+                    .sum();
+                self.b[r] - dot < -by
+            }
+        })
+    }
+
     /// `rhs − Σ coef·x` of every row (one pass over the entries, in the rows' order).
     fn slacks(&self, x: &[f64]) -> Vec<f64> {
         let mut dot = vec![0.0; self.b.len()];
@@ -544,7 +578,8 @@ struct Program<'a> {
     le: &'a Rows,
     /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
     offsets: [Vec<usize>; 2],
-    soc: &'a Rows,
+    /// The columns (the cones' rows, [`cone_rows`], are built where Clarabel solves).
+    lay: &'a Layout,
     q: &'a [f64],
     columns: usize,
     /// Grid intervals.
@@ -568,7 +603,13 @@ pub enum Solver {
 impl Rows {
     /// The rows marked in `keep` (all with `None`) in compressed form.
     fn compressed(&self, offsets: &[usize], keep: Option<&[bool]>) -> RowSet {
-        let mut out = RowSet::new();
+        let taken = |r: &usize| keep.is_none_or(|k| k[*r]);
+        let rows = (0..self.b.len()).filter(taken).count();
+        let entries = (0..self.b.len())
+            .filter(taken)
+            .map(|r| offsets[r + 1] - offsets[r])
+            .sum();
+        let mut out = RowSet::with_capacity(rows, entries);
         for r in 0..self.b.len() {
             if keep.is_none_or(|k| k[r]) {
                 out.push(
@@ -584,7 +625,12 @@ impl Rows {
 impl Program<'_> {
     /// Solves with the limit rows marked in `keep`: the solution, its objective and the
     /// interior-point iterations, or `None`.
-    fn solve(&self, keep: &[bool], start: Option<&[f64]>) -> Option<(Vec<f64>, f64, u32)> {
+    fn solve(
+        &self,
+        keep: &[bool],
+        start: Option<&[f64]>,
+        early: Option<ipm::Early>,
+    ) -> Option<(Vec<f64>, f64, u32)> {
         if self.solver == Solver::Banded {
             let [eq_offsets, le_offsets] = &self.offsets;
             let eq = self.eq.compressed(eq_offsets, None);
@@ -595,6 +641,7 @@ impl Program<'_> {
                 le: &le,
                 w: &self.weights,
                 gap: self.gap,
+                early,
             };
             if let Some(sol) = ipm::solve(&program, start) {
                 let mut x = sol.x;
@@ -624,12 +671,13 @@ impl Program<'_> {
         let n_eq = self.eq.b.len();
         add(self.le, &|r| keep[r]);
         let n_le = keep.iter().filter(|&&k| k).count();
-        add(self.soc, &|_| true);
+        let soc = cone_rows(self.lay);
+        add(&soc, &|_| true);
         let mut cones = vec![
             SupportedConeT::ZeroConeT(n_eq),
             SupportedConeT::NonnegativeConeT(n_le),
         ];
-        cones.extend((0..self.soc.b.len() / 3).map(|_| SupportedConeT::SecondOrderConeT(3)));
+        cones.extend((0..soc.b.len() / 3).map(|_| SupportedConeT::SecondOrderConeT(3)));
         let cols = self.columns;
         let a = CscMatrix::new_from_triplets(rhs.len(), cols, ti, tj, tv);
         let p = CscMatrix::zeros((cols, cols));

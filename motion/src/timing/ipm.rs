@@ -5,14 +5,26 @@
 //! linear in the grid (Mehrotra's predictor–corrector; the band `LDLᵀ` without pivoting of a
 //! quasi-definite matrix, regularised). The start is the caller's point (the last solution)
 //! scaled towards rest until every row has room (the equalities are homogeneous, so it keeps
-//! them), or a slow uniform one; it stops at a complementarity of 1e-7 of the time.
+//! them), or a slow uniform one; it stops at a complementarity of 1e-7 of the time, or
+//! earlier where the caller's check ([`Early`]) says the iterate already breaks rows it left
+//! out (that round of the constraint generation is not the last).
+//!
+//! Tried and not kept (the bench's ten waypoints, 158 iterations before the early stop):
+//! starting from the last round's multipliers besides its point (each at least a fraction
+//! of the cold start's centring over the slack, the point scaled to 0.9 or 0.99 of the
+//! rows' room) took 147–175 iterations; from the last point as it is, the rows it breaks
+//! left to the iteration as a residual (an infeasible start, slack at least 1e-3…1e-1),
+//! 148–209. The optimum moves little between rounds, but a warm interior point is no better
+//! a start than a scaled one.
 //!
 //! It solves the same program as Clarabel on the cone form (the tests compare the optima);
 //! a program it does not solve to its tolerances returns `None` and the caller asks Clarabel.
 //! Why: Clarabel's interior-point iteration on the 10-waypoint bench's 498 nodes cost ~25 M
 //! instructions (a KKT system of every row and cone), this one's ~1–3 M; the jerk-limited
 //! `retime_checked` of the bench went from 4.3e9 to 4.4e8 instructions, durations within
-//! 1.3e-6 of Clarabel's on `compare_toppra_spline`'s 20 paths.
+//! 1.3e-6 of Clarabel's on `compare_toppra_spline`'s 20 paths; the early stop of rounds
+//! that break left-out rows and the rows in lanes by their entries took it from 3.41e8 to
+//! 2.82e8 (158 → 127 iterations; its duration 5.712820 s either way).
 
 // Index loops mirror the band and row formulas and stay.
 #![allow(clippy::needless_range_loop)]
@@ -30,10 +42,27 @@ pub(super) struct RowSet {
 impl RowSet {
     /// An empty set.
     pub fn new() -> Self {
+        Self::with_capacity(0, 0)
+    }
+
+    /// An empty set with room for `rows` rows of `entries` entries in all.
+    pub fn with_capacity(rows: usize, entries: usize) -> Self {
+        let mut offsets = Vec::with_capacity(rows + 1);
+        offsets.push(0);
         Self {
-            offsets: vec![0],
-            ..Self::default()
+            offsets,
+            cols: Vec::with_capacity(entries),
+            vals: Vec::with_capacity(entries),
+            rhs: Vec::with_capacity(rows),
         }
+    }
+
+    /// Room for `rows` more rows of `entries` more entries in all.
+    fn reserve(&mut self, rows: usize, entries: usize) {
+        self.offsets.reserve(rows);
+        self.rhs.reserve(rows);
+        self.cols.reserve(entries);
+        self.vals.reserve(entries);
     }
 
     /// Appends a row.
@@ -66,6 +95,17 @@ pub(super) struct Program<'a> {
     /// Stop at a complementarity of this fraction of the time ([`GAP`] for an optimum to
     /// keep; more where the solution only guides the next program).
     pub gap: f64,
+    /// An early stop, if any.
+    pub early: Option<Early<'a>>,
+}
+
+/// An early stop: `check` is asked once, at a complementarity of `gap` of the time, with the
+/// iterate (the columns `b` and `a`); `true` stops there, the iterate returned as the
+/// solution (a caller that adds the rows the iterate breaks needs no relaxation's optimum).
+#[derive(Clone, Copy)]
+pub(super) struct Early<'a> {
+    pub gap: f64,
+    pub check: &'a dyn Fn(&[f64]) -> bool,
 }
 
 /// The solution: the columns `b` and `a` (in the layout above), the time, the iterations.
@@ -316,17 +356,126 @@ struct System {
     eq: Narrow<4>,
     /// The ν slot of each equality row.
     slots: Vec<usize>,
-    le: Narrow<3>,
-    /// Per row of `le`, the six entries of `g gᵀ` (lower part): where they sit in the band
-    /// and their values.
-    outer: Vec<[(usize, f64); 6]>,
+    le: Lanes,
+    /// Per row of `le`, the entries of `g gᵀ` (lower part: 1, 3 or 6 by the row's lane):
+    /// where they sit in the band and their values.
+    outer: Vec<(usize, f64)>,
 }
 
-/// The lower part of `g gᵀ` for a row `(c, v)` with ascending columns, placed in the band.
-fn outer(c: &[usize; 3], v: &[f64; 3]) -> [(usize, f64); 6] {
+/// The lower part of `g gᵀ` for a row `(c, v)` with ascending columns, placed in the band,
+/// appended to `out`.
+fn outer<const W: usize>(c: &[usize; W], v: &[f64; W], out: &mut Vec<(usize, f64)>) {
     let w = BAND + 1;
-    let at = |p: usize, q: usize| (c[p] * w + c[p] - c[q], v[p] * v[q]);
-    [at(0, 0), at(1, 0), at(1, 1), at(2, 0), at(2, 1), at(2, 2)]
+    for p in 0..W {
+        for q in 0..=p {
+            out.push((c[p] * w + c[p] - c[q], v[p] * v[q]));
+        }
+    }
+}
+
+/// The rows `g·x ≤ rhs` by their number of entries — one (the bounds of `b`), two, three —
+/// in that order (the padding of a narrow row is work for nothing: of the bench's rows
+/// about 40 % have one entry, 20 % two).
+struct Lanes {
+    one: Narrow<1>,
+    two: Narrow<2>,
+    three: Narrow<3>,
+    /// The right-hand sides in the lanes' order.
+    rhs: Vec<f64>,
+}
+
+impl Lanes {
+    /// `rows` split by their entries (the unused ones carry a zero).
+    fn split(rows: &Narrow<3>) -> Self {
+        fn lane<const W: usize>() -> Narrow<W> {
+            Narrow {
+                cols: Vec::new(),
+                vals: Vec::new(),
+                rhs: Vec::new(),
+            }
+        }
+        fn take<const W: usize>(to: &mut Narrow<W>, c: &[usize; 3], v: &[f64; 3], rhs: f64) {
+            to.cols.push(std::array::from_fn(|k| c[k]));
+            to.vals.push(std::array::from_fn(|k| v[k]));
+            to.rhs.push(rhs);
+        }
+        let (mut one, mut two, mut three) = (lane::<1>(), lane::<2>(), lane::<3>());
+        for ((c, v), &rhs) in rows.cols.iter().zip(&rows.vals).zip(&rows.rhs) {
+            // the entries in use come first (see [`narrow`])
+            match v.iter().rposition(|&x| x != 0.0).map_or(1, |k| k + 1) {
+                1 => take(&mut one, c, v, rhs),
+                2 => take(&mut two, c, v, rhs),
+                _ => take(&mut three, c, v, rhs),
+            }
+        }
+        let rhs = [&one.rhs[..], &two.rhs[..], &three.rhs[..]].concat();
+        Self {
+            one,
+            two,
+            three,
+            rhs,
+        }
+    }
+
+    /// Where the second and third lanes begin.
+    fn ends(&self) -> (usize, usize) {
+        let a = self.one.rhs.len();
+        (a, a + self.two.rhs.len())
+    }
+
+    fn dot(&self, r: usize, x: &[f64]) -> f64 {
+        let (a, b) = self.ends();
+        if r < a {
+            self.one.dot(r, x)
+        } else if r < b {
+            self.two.dot(r - a, x)
+        } else {
+            self.three.dot(r - b, x)
+        }
+    }
+
+    /// `y −= Σ_r row_r · z_r`.
+    fn sub_transposed(&self, z: &[f64], y: &mut [f64]) {
+        let (a, b) = self.ends();
+        self.one.sub_transposed(&z[..a], y);
+        self.two.sub_transposed(&z[a..b], y);
+        self.three.sub_transposed(&z[b..], y);
+    }
+
+    /// `y += Σ_r row_r · z_r`.
+    fn add_transposed(&self, z: &[f64], y: &mut [f64]) {
+        let (a, b) = self.ends();
+        self.one.add_transposed(&z[..a], y);
+        self.two.add_transposed(&z[a..b], y);
+        self.three.add_transposed(&z[b..], y);
+    }
+
+    /// `g·x` of every row into `out`.
+    fn products(&self, x: &[f64], out: &mut [f64]) {
+        let (a, b) = self.ends();
+        let (first, rest) = out.split_at_mut(a);
+        let (second, third) = rest.split_at_mut(b - a);
+        self.one.products(x, first);
+        self.two.products(x, second);
+        self.three.products(x, third);
+    }
+
+    /// The lower parts of `g gᵀ`, row by row ([`System::outer`]).
+    fn outer(&self) -> Vec<(usize, f64)> {
+        let mut out = Vec::with_capacity(
+            self.one.rhs.len() + 3 * self.two.rhs.len() + 6 * self.three.rhs.len(),
+        );
+        for (c, v) in self.one.cols.iter().zip(&self.one.vals) {
+            outer(c, v, &mut out);
+        }
+        for (c, v) in self.two.cols.iter().zip(&self.two.vals) {
+            outer(c, v, &mut out);
+        }
+        for (c, v) in self.three.cols.iter().zip(&self.three.vals) {
+            outer(c, v, &mut out);
+        }
+        out
+    }
 }
 
 impl System {
@@ -365,19 +514,15 @@ impl System {
         }
         let eq = narrow::<4>(&moving, n, &fixed)?;
         let mut le_rows = program.le.clone();
+        le_rows.reserve(n + 1, n + 1);
         // b ≥ 0 at every free node
         for i in 0..=n {
             if !fixed[3 * i] {
                 le_rows.push(std::iter::once((i, -1.0)), 0.0);
             }
         }
-        let le = narrow::<3>(&le_rows, n, &fixed)?;
-        let outer = le
-            .cols
-            .iter()
-            .zip(&le.vals)
-            .map(|(c, v)| outer(c, v))
-            .collect();
+        let le = Lanes::split(&narrow::<3>(&le_rows, n, &fixed)?);
+        let outer = le.outer();
         Some(Self {
             n,
             dim,
@@ -442,7 +587,7 @@ pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution
     if (0..=n).any(|i| !sys.fixed[3 * i] && x[3 * i] <= 0.0) {
         x = sys.start(None)?;
     }
-    iterate(&sys, program.w, program.gap, x)
+    iterate(&sys, program.w, (program.gap, program.early), x)
 }
 
 /// The Newton matrix `H + Gᵀ W G` with the equalities (fixed columns as identity), `W =
@@ -450,10 +595,19 @@ pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution
 fn assemble(sys: &System, s: &[f64], z: &[f64], kkt: &mut Band) -> f64 {
     let eq = &sys.eq;
     let w = BAND + 1;
-    for ((o, &sr), &zr) in sys.outer.iter().zip(s).zip(z) {
-        let wr = zr / sr;
-        for &(at, g) in o {
-            kkt.v[at] += wr * g;
+    let (a, b) = sys.le.ends();
+    let (first, rest) = sys.outer.split_at(a);
+    let (second, third) = rest.split_at(3 * (b - a));
+    for (stride, outer, range) in [(1, first, 0..a), (3, second, a..b), (6, third, b..s.len())] {
+        for ((o, &sr), &zr) in outer
+            .chunks_exact(stride)
+            .zip(&s[range.clone()])
+            .zip(&z[range])
+        {
+            let wr = zr / sr;
+            for &(at, g) in o {
+                kkt.v[at] += wr * g;
+            }
         }
     }
     for (k, &slot) in sys.slots.iter().enumerate() {
@@ -560,7 +714,12 @@ impl State {
 }
 
 /// Mehrotra's predictor–corrector from the strictly feasible `x`.
-fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Solution> {
+fn iterate(
+    sys: &System,
+    w: &[f64],
+    (gap_stop, early): (f64, Option<Early>),
+    x: Vec<f64>,
+) -> Option<Solution> {
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
     let mut s = vec![0.0; m];
     sys.le.products(&x, &mut s);
@@ -583,6 +742,7 @@ fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Soluti
     };
     let mut d = vec![0.0; dim];
     let (mut ds, mut dz) = (vec![0.0; m], vec![0.0; m]);
+    let mut asked = false;
     for iteration in 0..MAX_ITER {
         grad.iter_mut().for_each(|g| *g = 0.0);
         hess.v.iter_mut().for_each(|v| *v = 0.0);
@@ -593,17 +753,22 @@ fn iterate(sys: &System, w: &[f64], gap_stop: f64, x: Vec<f64>) -> Option<Soluti
         st.residuals(sys, &grad);
         let gap: f64 = st.s.iter().zip(&st.z).map(|(a, b)| a * b).sum();
         let mu = gap / m as f64;
-        if gap <= gap_stop * f
-            && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
-            && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x))
-        {
+        let layout = |x: &[f64]| {
             let mut out = vec![0.0; 2 * (n + 1)];
             for i in 0..=n {
-                out[i] = st.x[3 * i];
-                out[n + 1 + i] = st.x[3 * i + 1];
+                out[i] = x[3 * i];
+                out[n + 1 + i] = x[3 * i + 1];
             }
+            out
+        };
+        let stop = gap <= gap_stop * f
+            && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
+            && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x));
+        let ask = early.filter(|e| !asked && !stop && gap <= e.gap * f);
+        asked |= ask.is_some();
+        if stop || ask.is_some_and(|e| (e.check)(&layout(&st.x))) {
             return Some(Solution {
-                x: out,
+                x: layout(&st.x),
                 time: f,
                 iterations: iteration,
             });
