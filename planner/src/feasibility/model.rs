@@ -633,6 +633,7 @@ impl MotionModel {
             path: motion::timing::JointPath::with_stops(points, stops),
             tops: top_flags,
             smooth: None,
+            raised: None,
         };
         match time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
             Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.timed.trajectory)),

@@ -79,6 +79,7 @@ impl<'a> Builder<'a> {
                 path: JointPath::with_stops(Vec::new(), Vec::new()),
                 tops: Vec::new(),
                 smooth: None,
+                raised: None,
             },
             top_steps: Vec::new(),
             world: planning_world(cell, robot)?,
@@ -150,16 +151,22 @@ impl<'a> Builder<'a> {
     }
 
     /// The smooth timing of every finished piece whose transfer is a planned detour
-    /// ([`super::detours::smooth_detour`]), certified in the world of the piece as the
-    /// validation builds it: the cell's collision world, each gripper event before the piece
-    /// applied at the piece's first waypoint. Not with speed zones.
+    /// ([`super::detours::smooth_detour`]) and, with `raised` (the top rule of the raised
+    /// lines, [`super::timing::TopCorner::cleared`]: the optimised timing), its timing with
+    /// raised lines ([`super::detours::raised_detour`]), each certified in the world of the
+    /// piece as the validation builds it: the cell's collision world, each gripper event before
+    /// the piece applied at the piece's first waypoint. Not with speed zones.
     ///
     /// # Errors
     /// The world's: a part that cannot be attached or detached.
-    pub(crate) fn smooth_detours(&mut self) -> Result<(), PlanError> {
+    pub(crate) fn smooth_detours(
+        &mut self,
+        raised: Option<&super::timing::TopCorner>,
+    ) -> Result<(), PlanError> {
         if self.zones.is_empty() && self.detours.iter().any(|&d| d) {
             let mut world = super::world::collision_world(self.cell, self.robot)?;
             let rule = super::timing::TopCorner::for_cell(self.cell);
+            let resolution = self.cell.motion.check_resolution;
             for (i, piece) in self.pieces.iter_mut().enumerate() {
                 let q = piece.path.waypoints.first().copied().unwrap_or(HOME);
                 if let Some(e) = i.checked_sub(1).and_then(|k| self.events.get(k)) {
@@ -173,15 +180,16 @@ impl<'a> Builder<'a> {
                     }
                 }
                 if self.detours.get(i).copied().unwrap_or(false) {
+                    let period = self.cell.motion.sample_period;
                     piece.smooth = super::detours::smooth_detour(
-                        self.robot,
-                        &rule,
-                        piece,
-                        self.cell.motion.sample_period,
-                        &world,
-                        self.cell.motion.check_resolution,
+                        self.robot, &rule, piece, period, &world, resolution,
                     )
                     .map(Box::new);
+                    piece.raised = raised
+                        .and_then(|r| {
+                            super::detours::raised_detour(self.robot, r, piece, &world, resolution)
+                        })
+                        .map(Box::new);
                 }
             }
         }

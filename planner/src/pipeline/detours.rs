@@ -1,26 +1,44 @@
-//! The smooth timing of a piece whose transfer is a planned detour: the retreat line, the
-//! detour's waypoints and the approach line as one path, a C² spline exactly through them,
-//! timed time-optimally from rest to rest by the convex program of `motion::timing`
-//! ([`retime_checked`], jerk-limited, checked as sampled), the lines kept vertical up to half
-//! the top rule's drop as in [`super::optimised`], the tops kept by the rule.
+//! The smooth timings of a piece whose transfer is a planned detour, each certified
+//! collision-free, the fastest kept:
 //!
-//! The planner checked the straight joint segments between the detour's waypoints; the
-//! spline leaves them. So the trajectory is certified here, in the world of the piece (the
-//! cell's collision world as the validation builds it, the carried disc attached): every
-//! chord between its samples [`CERTIFY_STEP`] apart checked at a quarter of the cell's check
-//! resolution. A piece that is not certified, or that the timing cannot time, keeps the
-//! timing of today (a stop at every detour waypoint). The KRL program is left as today's.
+//! - the retreat line, the detour's waypoints and the approach line as one path, a C² spline
+//!   exactly through them, timed time-optimally from rest to rest by the convex program of
+//!   `motion::timing` ([`retime_checked`], jerk-limited, checked as sampled), the lines kept
+//!   vertical up to half the top rule's drop as in [`super::optimised`], the tops kept by the
+//!   rule ([`smooth_detour`]);
+//! - the piece blended ([`time_piece`]) with the detour's waypoints passed without stopping
+//!   (blended within [`super::timing::VIA_TOLERANCE`]) and its tops passed by the top rule
+//!   (also [`smooth_detour`]): where the convex program's path cannot follow the waypoints
+//!   closely enough near an obstacle (the empty transfers back over the box of
+//!   tests/cells/detours_box.toml) this path stays close to the planner's;
+//! - with the optimised timing's raised lines ([`raised_detour`], [`super::raised`]): the
+//!   piece's lines run on above their tops by one of [`DETOUR_RAISES`] and the transfer
+//!   joins the raised tops directly, the detour's waypoints dropped, blended with the top rule
+//!   moved up with the tops. High above the bars the direct transfer passes over or in front
+//!   of the obstacles of the detour cells, so the detour piece is as fast as the same piece
+//!   without the obstacle.
+//!
+//! In each, waypoints are dropped where the piece is then still certified and faster. The
+//! planner checked the straight joint segments between the detour's waypoints; these paths
+//! leave them. So each trajectory is certified here, in the world of the piece (the cell's
+//! collision world as the validation builds it, the carried disc attached): every chord
+//! between its samples [`CERTIFY_STEP`] apart proven free or checked at a quarter of the
+//! cell's check resolution. A piece with none certified, or that the timing cannot time,
+//! keeps the timing of today (a stop at every detour waypoint); the validation checks the
+//! plan all the same, and a raised detour it refuses falls back to the smooth one
+//! ([`super::timing::PieceTimer::demote`]). The KRL program is left as today's.
 
 use kinematics::Joints;
-use motion::sample::Timed as _;
-use motion::timing::optimal::Timing;
+use motion::sample::Timed;
 use motion::timing::{retime_checked, JointPath};
 use motion::world::CollisionWorld;
 use robots::Robot;
 
+use super::optimised::Shape;
 use super::optimised::{interior_tops, keeps_rule, kept_points, optimal_options, shaped_path};
-use super::optimised::{OptimisedPiece, Shape};
-use super::timing::{Piece, TopCorner};
+use super::raised::raised_through;
+use super::timing::TopCorner;
+use super::timing::{time_piece, time_piece_scanned, Piece, PieceMotion, PieceRun, PieceTiming};
 
 /// The shape of a detour piece's lines: knots every 6 walked points, the lines' knots ending
 /// half the top rule's drop below the tops, the tops themselves knots (the fastest shape of
@@ -31,16 +49,61 @@ const DETOUR_SHAPE: Shape = Shape {
     lead: Some(0.0),
 };
 
-/// At most this many paths with a waypoint fewer are tried per piece.
+/// At most this many paths with a waypoint fewer are tried per piece and timing.
 const MAX_TRIES: usize = 12;
 
 /// The time step \[s\] between the states whose chords are checked.
 pub(crate) const CERTIFY_STEP: f64 = 1e-3;
 
+/// The heights \[m\] a detour piece's lines are raised by ([`raised_detour`]), the fastest
+/// certified kept: those of the direct pieces ([`super::raised::RAISES`]) and 150 mm, above
+/// which the direct transfer passes over the tall post of tests/cells/detours_tall_post.toml
+/// from bar 1 to bar 3 with the empty gripper (60 and 100 mm are not certified there).
+pub(crate) const DETOUR_RAISES: [f64; 3] = [0.06, 0.10, 0.15];
+
+/// A detour piece: its kept points, their stops and the indices of its two interior tops, the detour's
+/// waypoints between them; `None` when the piece is not a detour.
+fn detour_points(piece: &Piece) -> Option<(Vec<Joints>, Vec<bool>, usize, usize)> {
+    let (pts, stops, owners) = kept_points(piece);
+    let tops = interior_tops(piece, &owners);
+    match tops[..] {
+        [ta, tb] if tb > ta + 1 => Some((pts, stops, ta, tb)),
+        _ => None,
+    }
+}
+
+/// The fastest of `attempt` with the detour's waypoints `inner` and with fewer of them: each
+/// dropped where the path without it is timed (and certified) and faster, the first such one
+/// first, until none is (at most [`MAX_TRIES`] tries). `None` when `attempt` gives nothing
+/// for `inner`.
+fn fewest<T: Timed>(inner: &[Joints], attempt: impl Fn(&[Joints]) -> Option<T>) -> Option<T> {
+    let (mut inner, mut best) = (inner.to_vec(), attempt(inner)?);
+    let mut tries = 0;
+    'fewer: while tries < MAX_TRIES {
+        for k in 0..inner.len() {
+            if tries == MAX_TRIES {
+                break 'fewer;
+            }
+            tries += 1;
+            let mut fewer = inner.clone();
+            fewer.remove(k);
+            if let Some(t) = attempt(&fewer) {
+                if t.duration() < best.duration() {
+                    (inner, best) = (fewer, t);
+                    continue 'fewer;
+                }
+            }
+        }
+        break;
+    }
+    Some(best)
+}
+
 /// The smooth timing of a detour piece (two interior line tops with the detour's waypoints
-/// between them) in `world`, certified collision-free with `resolution` \[m\]: `None` when
-/// the piece is not a detour, or its path cannot be timed, breaks the top rule or is not
-/// certified.
+/// between them) in `world`, certified collision-free with `resolution` \[m\]: the faster of
+/// the convex program's path through the waypoints and the blended timing passing them (each
+/// with as few of them as [`fewest`] finds), with the top rule `rule`; `None` when the piece
+/// is not a detour, or neither is timed, keeps the rule and is certified.
 pub(crate) fn smooth_detour(
     robot: &Robot,
     rule: &TopCorner,
@@ -48,20 +111,16 @@ pub(crate) fn smooth_detour(
     period: f64,
     world: &CollisionWorld,
     resolution: f64,
-) -> Option<OptimisedPiece> {
-    let (pts, _, owners) = kept_points(piece);
-    let tops = interior_tops(piece, &owners);
-    let [ta, tb] = tops[..] else {
-        return None;
-    };
-    if tb <= ta + 1 {
-        return None;
-    }
-    let inner = pts[ta + 1..tb].to_vec();
-    let attempt = |inner: &[Joints]| -> Option<Timing> {
+) -> Option<PieceRun> {
+    let (pts, kept_stops, ta, tb) = detour_points(piece)?;
+    let with = |inner: &[Joints]| -> Vec<Joints> {
         let mut with: Vec<Joints> = pts[..=ta].to_vec();
         with.extend_from_slice(inner);
         with.extend_from_slice(&pts[tb..]);
+        with
+    };
+    let convex = fewest(&pts[ta + 1..tb], |inner| {
+        let with = with(inner);
         let tb = ta + 1 + inner.len();
         let path = shaped_path(robot, rule, &with, (ta, tb), &DETOUR_SHAPE)?;
         let n = path.len();
@@ -76,40 +135,82 @@ pub(crate) fn smooth_detour(
         let at = |k: usize| robot.tcp_pose(&with[k]).translation.vector;
         (keeps_rule(robot, rule, &timing, &[at(ta), at(tb)])
             && certified(world, &timing, resolution / 4.0))
-        .then_some(timing)
-    };
-    let (mut inner, mut timing) = (inner.clone(), attempt(&inner)?);
-    // Fewer waypoints, a smoother and often shorter path: each dropped where the path without
-    // it is certified and faster, the first such one first, until none is (bounded work).
-    let mut tries = 0;
-    'fewer: while tries < MAX_TRIES {
-        for k in 0..inner.len() {
-            if tries == MAX_TRIES {
-                break 'fewer;
-            }
-            tries += 1;
-            let mut fewer = inner.clone();
-            fewer.remove(k);
-            if let Some(t) = attempt(&fewer) {
-                if t.duration() < timing.duration() {
-                    (inner, timing) = (fewer, t);
-                    continue 'fewer;
-                }
-            }
-        }
-        break;
-    }
+        .then_some(PieceMotion::Optimal(timing))
+    });
+    let blended = fewest(&pts[ta + 1..tb], |inner| {
+        let with = with(inner);
+        let tb = ta + 1 + inner.len();
+        let n = with.len();
+        let mut stops: Vec<bool> = kept_stops[..=ta].to_vec();
+        stops.extend(inner.iter().map(|_| false));
+        stops.extend_from_slice(&kept_stops[pts.len() - (n - tb)..]);
+        let tops = (0..n).map(|i| i == ta || i == tb).collect();
+        let passing = Piece {
+            path: JointPath::with_stops(with, stops),
+            tops,
+            smooth: None,
+            raised: None,
+        };
+        let t = time_piece(robot, &[], Some(rule), &passing).ok()??;
+        certified(world, &t.timed.trajectory, resolution / 4.0)
+            .then_some(PieceMotion::Blended(t.timed.trajectory))
+    });
+    let motion = match (convex, blended) {
+        (Some(c), Some(b)) => Some(if b.duration() < c.duration() { b } else { c }),
+        (c, b) => c.or(b),
+    }?;
     // The KRL program keeps today's stops at the tops of a detour piece: its own motion (PTP
     // and LIN, approximated) is checked by itself, and approximated tops there would round the
     // corner towards the obstacle.
-    let rounded = vec![false; piece.path.waypoints.len()];
-    Some(OptimisedPiece { timing, rounded })
+    Some(PieceRun {
+        motion,
+        rounded: vec![false; piece.path.waypoints.len()],
+        how: PieceTiming::Detour,
+    })
+}
+
+/// The timing of a detour piece with its lines raised ([`raised_through`]) by the fastest of
+/// [`DETOUR_RAISES`] that is certified collision-free in `world` with `resolution` \[m\],
+/// the detour's waypoints dropped: blended with `rule` ([`TopCorner::cleared`]) moved up with
+/// the tops, both raised tops passed. `None` when the piece is not a detour or no height gives
+/// one.
+pub(crate) fn raised_detour(
+    robot: &Robot,
+    rule: &TopCorner,
+    piece: &Piece,
+    world: &CollisionWorld,
+    resolution: f64,
+) -> Option<PieceRun> {
+    detour_points(piece)?;
+    let mut timed: Vec<motion::timing::Trajectory> = DETOUR_RAISES
+        .iter()
+        .filter_map(|&h| {
+            let (raised, [a, b]) = raised_through(robot, piece, h, &[])?;
+            let moved = TopCorner {
+                drop: rule.drop + h,
+                raise: None,
+                ..*rule
+            };
+            let t = time_piece_scanned(robot, &[], Some(&moved), &raised, true).ok()??;
+            (t.rounded[a] && t.rounded[b]).then_some(t.timed.trajectory)
+        })
+        .collect();
+    // certified from the fastest on: the first certified is the one
+    timed.sort_by(|x, y| x.duration().total_cmp(&y.duration()));
+    let fastest = timed
+        .into_iter()
+        .find(|t| certified(world, t, resolution / 4.0))?;
+    Some(PieceRun {
+        motion: PieceMotion::Blended(fastest),
+        rounded: vec![false; piece.path.waypoints.len()],
+        how: PieceTiming::RaisedDetour,
+    })
 }
 
 /// Whether every chord between the states of `timing` [`CERTIFY_STEP`] apart is free in
 /// `world`: proven by the world's path certificate (as the validation proves its samples) or,
 /// where that proves nothing, checked with `resolution` \[m\].
-fn certified(world: &CollisionWorld, timing: &Timing, resolution: f64) -> bool {
+fn certified(world: &CollisionWorld, timing: &impl Timed, resolution: f64) -> bool {
     let d = timing.duration();
     let n = (d / CERTIFY_STEP).ceil().max(1.0) as usize;
     let states: Vec<Joints> = (0..=n)
@@ -123,4 +224,64 @@ fn certified(world: &CollisionWorld, timing: &Timing, resolution: f64) -> bool {
                 Ok(c) if c.collision.is_none()
             )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::Cell;
+    use crate::pipeline::builder::Builder;
+    use crate::pipeline::{approach_joints, robot_for, task_spec};
+
+    /// Figures: `cargo test -p tamp-planner --lib -- --ignored detour_figures --nocapture`
+    /// (per detour piece of the detour cells: its detour, the smooth timing and the raised
+    /// one).
+    #[test]
+    #[ignore]
+    fn detour_figures() {
+        for name in [
+            "detours_post.toml",
+            "detours_tall_post.toml",
+            "detours_box.toml",
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../tests/cells")
+                .join(name);
+            let cell = Cell::load(&path).unwrap();
+            let robot = robot_for(&cell).unwrap();
+            let above = approach_joints(&cell, &robot);
+            let (spec, learn) = task_spec(&cell);
+            let sequence = task::solve(&spec, &learn).unwrap().optimised;
+            let program = task::TaskProgram::from_sequence(3, &sequence);
+            let (mut b, _) = Builder::for_program(&cell, &robot, &above, &program).unwrap();
+            b.smooth_detours(Some(&TopCorner::cleared(&cell))).unwrap();
+            for (i, piece) in b.pieces.iter().enumerate() {
+                let Some((pts, _, ta, tb)) = detour_points(piece) else {
+                    continue;
+                };
+                let tcp: Vec<String> = pts[ta..=tb]
+                    .iter()
+                    .map(|q| {
+                        let p = robot.tcp_pose(q).translation.vector;
+                        format!("({:.3} {:.3} {:.3})", p.x, p.y, p.z)
+                    })
+                    .collect();
+                let run = |r: &Option<Box<PieceRun>>| {
+                    r.as_ref().map(|r| {
+                        let kind = match r.motion {
+                            PieceMotion::Optimal(_) => "convex",
+                            PieceMotion::Blended(_) => "blended",
+                        };
+                        format!("{:.4} s {kind}", r.motion.duration())
+                    })
+                };
+                println!(
+                    "{name} piece {i}: {}; smooth {:?}, raised {:?}",
+                    tcp.join(" "),
+                    run(&piece.smooth),
+                    run(&piece.raised)
+                );
+            }
+        }
+    }
 }

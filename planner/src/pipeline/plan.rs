@@ -117,7 +117,8 @@ fn plan_stages(
     // loop keeps them, so that its predicted cycle time is the planned one and time costs are
     // never slower than the fewest moves (to do: the model's smooth detours)
     if options.feasibility == crate::feasibility::Feasibility::Rules {
-        b.smooth_detours()?;
+        let raised = (options.timing == TimingMode::Optimised).then(|| TopCorner::cleared(&cell));
+        b.smooth_detours(raised.as_ref())?;
     }
     clock.done("motion");
 

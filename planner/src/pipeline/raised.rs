@@ -48,14 +48,29 @@ fn up(pose: &Isometry3<f64>, h: f64) -> Isometry3<f64> {
 /// interior tops and stops) and the indices of its two raised tops; `None` when the piece is
 /// not a direct one (two interior tops, nothing between them) or a raised line does not walk.
 pub(crate) fn raised_piece(robot: &Robot, piece: &Piece, h: f64) -> Option<(Piece, [usize; 2])> {
+    let (_, _, owners) = kept_points(piece);
+    match interior_tops(piece, &owners)[..] {
+        [ta, tb] if tb == ta + 1 => raised_through(robot, piece, h, &[]),
+        _ => None,
+    }
+}
+
+/// A piece with two interior tops (a direct one, or a detour with its waypoints between
+/// them) with its lines raised by `h` \[m\] and `inner` between the raised tops instead of
+/// what was between the tops, passed without stopping: the piece (its raised tops the only
+/// interior tops and stops) and the indices of its two raised tops; `None` when the piece has
+/// not two interior tops or a raised line does not walk.
+pub(crate) fn raised_through(
+    robot: &Robot,
+    piece: &Piece,
+    h: f64,
+    inner: &[Joints],
+) -> Option<(Piece, [usize; 2])> {
     let (pts, stops, owners) = kept_points(piece);
     let tops = interior_tops(piece, &owners);
     let [ta, tb] = tops[..] else {
         return None;
     };
-    if tb != ta + 1 {
-        return None;
-    }
     let (top_a, top_b) = (robot.tcp_pose(&pts[ta]), robot.tcp_pose(&pts[tb]));
     // up from top A; down to top B from where the walk up from top B ends
     let rise = walk_line(robot, &top_a, &up(&top_a, h), pts[ta]).ok()?;
@@ -74,21 +89,25 @@ pub(crate) fn raised_piece(robot: &Robot, piece: &Piece, h: f64) -> Option<(Piec
     flags.extend(rise.iter().map(|_| false));
     let high_a = waypoints.len() - 1;
     flags[high_a] = true;
+    waypoints.extend_from_slice(inner);
+    flags.extend(inner.iter().map(|_| false));
     waypoints.push(high_b);
     flags.push(true);
+    let high_b = waypoints.len() - 1;
     waypoints.extend_from_slice(&fall);
     flags.extend(fall.iter().map(|_| false));
     waypoints.extend_from_slice(&pts[tb + 1..]);
     flags.extend_from_slice(&stops[tb + 1..]);
     let mut marks = vec![false; waypoints.len()];
     marks[high_a] = true;
-    marks[high_a + 1] = true;
+    marks[high_b] = true;
     let raised = Piece {
         path: JointPath::with_stops(waypoints, flags),
         tops: marks,
         smooth: None,
+        raised: None,
     };
-    Some((raised, [high_a, high_a + 1]))
+    Some((raised, [high_a, high_b]))
 }
 
 /// Step \[s\] of [`rule_bound`]'s scan of a section.

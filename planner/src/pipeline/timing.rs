@@ -36,8 +36,12 @@ pub(crate) struct Piece {
     /// Per waypoint: a line top that meets a transfer.
     pub(crate) tops: Vec<bool>,
     /// For a piece whose transfer is a planned detour: its smooth timing, certified
-    /// collision-free in the piece's world ([`super::detours`]), if it is.
-    pub(crate) smooth: Option<Box<super::optimised::OptimisedPiece>>,
+    /// collision-free in the piece's world ([`super::detours::smooth_detour`]), if it is.
+    pub(crate) smooth: Option<Box<PieceRun>>,
+    /// For a piece whose transfer is a planned detour, with the optimised timing's raised
+    /// lines: its timing with the lines raised, certified collision-free in the piece's world
+    /// ([`super::detours::raised_detour`]), if it is.
+    pub(crate) raised: Option<Box<PieceRun>>,
 }
 
 impl Piece {
@@ -47,6 +51,7 @@ impl Piece {
             path: JointPath::with_stops(vec![q], vec![true]),
             tops: vec![false],
             smooth: None,
+            raised: None,
         }
     }
 }
@@ -213,6 +218,10 @@ pub(crate) enum PieceTiming {
     /// A direct piece with its lines raised above their tops, blended ([`super::raised`]):
     /// how a piece was timed at the level `Optimised`, never a level itself.
     Raised,
+    /// A detour piece with its lines raised above their tops and its waypoints dropped,
+    /// blended and certified collision-free ([`super::detours::raised_detour`]): how a piece
+    /// was timed at the level `Optimised`, never a level itself.
+    RaisedDetour,
 }
 
 impl PieceTiming {
@@ -224,6 +233,7 @@ impl PieceTiming {
             PieceTiming::TopsStopped => "blended, stopping at the line tops",
             PieceTiming::Detour => "smooth detour",
             PieceTiming::Raised => "blended, lines raised",
+            PieceTiming::RaisedDetour => "detour, lines raised",
         }
     }
 
@@ -232,7 +242,10 @@ impl PieceTiming {
         match self {
             PieceTiming::Optimised => Some(PieceTiming::Blended),
             PieceTiming::Blended => Some(PieceTiming::TopsStopped),
-            PieceTiming::TopsStopped | PieceTiming::Detour | PieceTiming::Raised => None,
+            PieceTiming::TopsStopped
+            | PieceTiming::Detour
+            | PieceTiming::Raised
+            | PieceTiming::RaisedDetour => None,
         }
     }
 }
@@ -326,7 +339,8 @@ impl<'a> PieceTimer<'a> {
             .flat_map(|q| q.map(f64::to_bits))
             .chain(piece.path.stops.iter().map(|&s| u64::from(s)))
             .chain(piece.tops.iter().map(|&s| u64::from(s)))
-            .chain(piece.smooth.iter().map(|s| s.timing.duration().to_bits()))
+            .chain(piece.smooth.iter().map(|s| s.motion.duration().to_bits()))
+            .chain(piece.raised.iter().map(|s| s.motion.duration().to_bits()))
             .collect()
     }
 
@@ -372,10 +386,17 @@ impl<'a> PieceTimer<'a> {
             }
             _ => None,
         };
-        // a detour's smooth timing, certified by the builder, where the tops may be passed
+        // a detour's smooth timing, certified by the builder, where the tops may be passed,
+        // and with raised lines where those of the direct pieces are
         let smooth = match level {
             PieceTiming::Optimised | PieceTiming::Blended if self.zones.is_empty() => {
                 piece.smooth.as_deref().cloned()
+            }
+            _ => None,
+        };
+        let raised_detour = match (level, &self.raised) {
+            (PieceTiming::Optimised, Some(_)) if self.zones.is_empty() => {
+                piece.raised.as_deref().cloned()
             }
             _ => None,
         };
@@ -392,48 +413,25 @@ impl<'a> PieceTimer<'a> {
                 how,
             }),
         };
-        // the optimised piece where it is faster than the blended one
-        let fresh = match (optimised, blended) {
-            (Some(o), b)
-                if b.as_ref()
-                    .is_none_or(|b| o.timing.duration() < b.motion.duration()) =>
-            {
-                Some(PieceRun {
-                    motion: PieceMotion::Optimal(o.timing),
-                    rounded: o.rounded,
-                    how: PieceTiming::Optimised,
-                })
-            }
-            (_, b) => b,
-        };
-        // the raised piece where it is faster than that
-        let fresh = match (raised, fresh) {
-            (Some((r, _)), f)
-                if f.as_ref()
-                    .is_none_or(|f| r.timed.trajectory.duration() < f.motion.duration()) =>
-            {
-                Some(PieceRun {
-                    motion: PieceMotion::Blended(r.timed.trajectory),
-                    rounded: r.rounded,
-                    how: PieceTiming::Raised,
-                })
-            }
-            (_, f) => f,
-        };
-        // the smooth detour where it is faster than that
-        let fresh = match (smooth, fresh) {
-            (Some(o), f)
-                if f.as_ref()
-                    .is_none_or(|f| o.timing.duration() < f.motion.duration()) =>
-            {
-                Some(PieceRun {
-                    motion: PieceMotion::Optimal(o.timing),
-                    rounded: o.rounded,
-                    how: PieceTiming::Detour,
-                })
-            }
-            (_, f) => f,
-        };
+        let optimised = optimised.map(|o| PieceRun {
+            motion: PieceMotion::Optimal(o.timing),
+            rounded: o.rounded,
+            how: PieceTiming::Optimised,
+        });
+        let raised = raised.map(|(r, _)| PieceRun {
+            motion: PieceMotion::Blended(r.timed.trajectory),
+            rounded: r.rounded,
+            how: PieceTiming::Raised,
+        });
+        // the fastest of the blended piece, the optimised one, the raised one and the
+        // detour's, the earlier where two take as long
+        let fresh = [optimised, raised, smooth, raised_detour]
+            .into_iter()
+            .flatten()
+            .fold(blended, |best, run| match best {
+                Some(b) if b.motion.duration() <= run.motion.duration() => Some(b),
+                _ => Some(run),
+            });
         self.cache.insert(key, fresh.clone());
         Ok(fresh)
     }
