@@ -1,27 +1,29 @@
 //! End-to-end: `tamp plan` on cells whose direct transfers between bars 1 and 3 are blocked
 //! (tests/cells/detours_*.toml, carried detours allowed). Each detour piece is timed as one
-//! smooth path, certified collision-free, and takes at most its cell's ratio ([`RATIOS`]) of the same
-//! piece's motion time in the same cell without the obstacle (tests/cells/detours_free.toml);
-//! every plan validates (exit 0: limits, and collisions at the cell's 1 mm resolution).
+//! smooth path, certified collision-free, and takes at most its cell's ratio ([`RATIOS`]) of the
+//! same piece's motion time in the same cell without the obstacle
+//! (tests/cells/detours_free.toml) under the same timing, the default (optimised: the detour
+//! pieces with raised lines, as the direct pieces) and the blended; every plan validates
+//! (exit 0: limits, and collisions at the cell's 1 mm resolution).
 
 use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
 
-/// Per cell, the stated ratio: a piece's motion time over the same piece's without the
-/// obstacle, at most. Measured (debug build, motion times from the events), worst detour
-/// piece: the post of blocked_1_3.toml 1.304 (1.142 with the convex retiming before main's
-/// 466f12b, "jerk SCP from a 5 % trust step"; stopping at each detour waypoint 1.59); the tall
-/// post 1.333 (1.224 before 466f12b; stops 1.81); the box 1.575 (its empty transfers back to
-/// bar 1 are not certified smooth and keep their stops; its carrying detours 1.305). Issue
-/// 15's bar is 1.15: met before 466f12b on the post only. Measured again on s8-cycle (main
-/// b026dd7, the blended timing): the post 1.142, the tall post 1.224, the box 1.575; the
-/// ratios are those with a margin for the retiming's changes.
-const RATIOS: [(&str, f64); 3] = [
-    ("detours_post.toml", 1.2),
-    ("detours_tall_post.toml", 1.3),
-    ("detours_box.toml", 1.6),
+/// Per cell, the stated ratios: a piece's motion time over the same piece's without the
+/// obstacle, at most, with the blended timing and with the default (optimised) one. Issue
+/// 15's bar is 1.15. Measured on s10-detour (debug build, motion times from the events), worst
+/// detour piece, blended / optimised: the post of blocked_1_3.toml 1.142 / 1.000 (before the
+/// raised detours 1.142 / 1.262; stopping at each detour waypoint 1.59 blended); the tall post
+/// 1.224 / 1.031 (1.224 / 1.355; stops 1.81); the box 1.072 / 1.000 (1.575 / 1.743, its empty
+/// transfers back to bar 1 not certified smooth and keeping their stops before the blended
+/// timing passing the detour's waypoints). The ratios are those with a margin for the
+/// retiming's changes.
+const RATIOS: [(&str, f64, f64); 3] = [
+    ("detours_post.toml", 1.2, 1.05),
+    ("detours_tall_post.toml", 1.3, 1.08),
+    ("detours_box.toml", 1.1, 1.05),
 ];
 
 /// The plan of `cell` (a file of tests/cells) with `--timing timing`: its trajectory.json.
@@ -45,8 +47,7 @@ fn plan_timed(cell: &str, out: &Path, timing: &str) -> Value {
     serde_json::from_str(&text).unwrap()
 }
 
-/// The plan of `cell` with the blended timing, which the ratios are stated for (the optimised
-/// timing, the default, raises the lines of the direct pieces, not the detours).
+/// The plan of `cell` with the blended timing.
 fn plan(cell: &str, out: &Path) -> Value {
     plan_timed(cell, out, "blended")
 }
@@ -85,25 +86,26 @@ fn timings(json: &Value) -> Vec<String> {
         .unwrap_or_default()
 }
 
-#[test]
-fn detour_pieces_take_at_most_the_ratio_of_the_same_pieces_without_the_obstacle() {
-    let root = tempfile::tempdir().unwrap();
-    let free = plan("detours_free.toml", &root.path().join("free"));
+/// Asserts that every piece of `cell`'s plan with `--timing timing` takes at most `bound`
+/// times the same piece of detours_free.toml's plan with that timing, that some piece is timed
+/// as `detour` names it, and that the plan validated as timed first.
+fn assert_ratios(root: &Path, timing: &str, cells: &[(&str, f64)], detour: &str) {
+    let free = plan_timed("detours_free.toml", &root.join(timing), timing);
     let reference = motion_times(&free);
-    assert!(timings(&free).is_empty(), "no detour without an obstacle");
-    for (cell, bound) in RATIOS {
-        let json = plan(cell, &root.path().join(cell));
+    assert!(
+        !timings(&free).iter().any(|t| t.contains("detour")),
+        "no detour without an obstacle"
+    );
+    for &(cell, bound) in cells {
+        let json = plan_timed(cell, &root.join(format!("{timing}_{cell}")), timing);
         let times = motion_times(&json);
         assert_eq!(
             times.len(),
             reference.len(),
             "{cell}: the same task program"
         );
-        let smooth = timings(&json)
-            .iter()
-            .filter(|t| *t == "smooth detour")
-            .count();
-        assert!(smooth > 0, "{cell}: no piece timed as a smooth detour");
+        let detours = timings(&json).iter().filter(|t| *t == detour).count();
+        assert!(detours > 0, "{cell}: no piece timed as a {detour}");
         // no fallback: the plan as timed first validated
         assert_eq!(
             json["summary"]["line_tops_fallback"],
@@ -125,21 +127,36 @@ fn detour_pieces_take_at_most_the_ratio_of_the_same_pieces_without_the_obstacle(
             worst = worst.max(ratio);
             assert!(
                 ratio <= bound,
-                "{cell}: piece {i} takes {t:.4} s, {ratio:.3}× the {r:.4} s without the obstacle"
+                "{cell} ({timing}): piece {i} takes {t:.4} s, {ratio:.3}× the {r:.4} s without \
+                 the obstacle"
             );
         }
-        println!("{cell}: {smooth} smooth detour pieces, worst ratio {worst:.3}");
+        println!("{cell} ({timing}): {detours} pieces timed as a {detour}, worst ratio {worst:.3}");
     }
 }
 
 #[test]
-fn the_default_timing_keeps_the_smooth_detours_and_raises_the_direct_pieces() {
+fn detour_pieces_take_at_most_the_ratio_of_the_same_pieces_without_the_obstacle() {
+    let root = tempfile::tempdir().unwrap();
+    let blended: Vec<(&str, f64)> = RATIOS.iter().map(|&(c, b, _)| (c, b)).collect();
+    assert_ratios(root.path(), "blended", &blended, "smooth detour");
+}
+
+#[test]
+fn with_the_default_timing_detour_pieces_take_at_most_the_ratio_and_raise_their_lines() {
+    let root = tempfile::tempdir().unwrap();
+    let optimised: Vec<(&str, f64)> = RATIOS.iter().map(|&(c, _, o)| (c, o)).collect();
+    assert_ratios(root.path(), "optimised", &optimised, "detour, lines raised");
+}
+
+#[test]
+fn the_default_timing_raises_the_detours_and_the_direct_pieces() {
     let root = tempfile::tempdir().unwrap();
     let out = root.path().join("post");
     let json = plan_timed("detours_post.toml", &out, "optimised");
     let named = timings(&json);
     let count = |name: &str| named.iter().filter(|t| *t == name).count();
-    assert!(count("smooth detour") > 0, "{named:?}");
+    assert!(count("detour, lines raised") > 0, "{named:?}");
     assert!(count("blended, lines raised") > 0, "{named:?}");
     let blended = plan("detours_post.toml", &root.path().join("blended"));
     let cycle = |j: &Value| j["summary"]["cycle_time"].as_f64().unwrap();
@@ -149,6 +166,10 @@ fn the_default_timing_keeps_the_smooth_detours_and_raises_the_direct_pieces() {
         cycle(&json),
         cycle(&blended)
     );
+    // the KRL program is written and checked (it keeps the detour's stops)
+    let krl = &json["summary"]["krl"];
+    assert!(krl["least_clearance"].as_f64().unwrap() > 0.0, "{krl}");
+    assert!(out.join("HANOI.src").is_file());
 }
 
 /// The planner keeps `clearances.carried` between the carried disc and everything fixed on
