@@ -14,15 +14,15 @@ use serde_json::Value;
 /// Per cell, the stated ratios: a piece's motion time over the same piece's without the
 /// obstacle, at most, with the blended timing and with the default (optimised) one. Issue
 /// 15's bar is 1.15. Measured on s10-detour (debug build, motion times from the events), worst
-/// detour piece, blended / optimised: the post of blocked_1_3.toml 1.142 / 1.000 (before the
-/// raised detours 1.142 / 1.262; stopping at each detour waypoint 1.59 blended); the tall post
-/// 1.224 / 1.031 (1.224 / 1.355; stops 1.81); the box 1.072 / 1.000 (1.575 / 1.743, its empty
-/// transfers back to bar 1 not certified smooth and keeping their stops before the blended
-/// timing passing the detour's waypoints). The ratios are those with a margin for the
-/// retiming's changes.
+/// detour piece, blended / optimised: the post of blocked_1_3.toml 1.134 / 1.000 (before the
+/// raised and lifted detours 1.142 / 1.262; stopping at each detour waypoint 1.59 blended);
+/// the tall post 1.142 / 1.031 (1.224 / 1.355; stops 1.81); the box 1.072 / 1.000 (1.575 /
+/// 1.743, its empty transfers back to bar 1 not certified smooth and keeping their stops
+/// before the blended timing passing the detour's waypoints). The ratios are those with a
+/// margin for the retiming's changes.
 const RATIOS: [(&str, f64, f64); 3] = [
-    ("detours_post.toml", 1.2, 1.05),
-    ("detours_tall_post.toml", 1.3, 1.08),
+    ("detours_post.toml", 1.16, 1.05),
+    ("detours_tall_post.toml", 1.17, 1.08),
     ("detours_box.toml", 1.1, 1.05),
 ];
 

@@ -5,7 +5,9 @@
 //!   exactly through them, timed time-optimally from rest to rest by the convex program of
 //!   `motion::timing` ([`retime_checked`], jerk-limited, checked as sampled), the lines kept
 //!   vertical up to half the top rule's drop as in [`super::optimised`], the tops kept by the
-//!   rule ([`smooth_detour`]);
+//!   rule ([`smooth_detour`]); or the same through one waypoint of its own instead, lifted
+//!   high above the bars midway ([`LIFT`]), where the planner's waypoint is much higher than
+//!   it needs to be (over the tall post of tests/cells/detours_tall_post.toml);
 //! - the piece blended ([`time_piece`]) with the detour's waypoints passed without stopping
 //!   (blended within [`super::timing::VIA_TOLERANCE`]) and its tops passed by the top rule
 //!   (also [`smooth_detour`]): where the convex program's path cannot follow the waypoints
@@ -55,6 +57,12 @@ const MAX_TRIES: usize = 12;
 /// The time step \[s\] between the states whose chords are checked.
 pub(crate) const CERTIFY_STEP: f64 = 1e-3;
 
+/// How high \[m\] above the tops the lifted waypoint of [`smooth_detour`] is (the joint
+/// midpoint of the tops raised by this much): over the tall post of
+/// tests/cells/detours_tall_post.toml from bar 1 to bar 3 with a disc, 1.186 s against the
+/// planner's waypoint's 1.350 s (60 mm: not certified; 150 mm: 1.209 s).
+pub(crate) const LIFT: f64 = 0.10;
+
 /// The heights \[m\] a detour piece's lines are raised by ([`raised_detour`]), the fastest
 /// certified kept: those of the direct pieces ([`super::raised::RAISES`]) and 150 mm, above
 /// which the direct transfer passes over the tall post of tests/cells/detours_tall_post.toml
@@ -100,10 +108,11 @@ fn fewest<T: Timed>(inner: &[Joints], attempt: impl Fn(&[Joints]) -> Option<T>) 
 }
 
 /// The smooth timing of a detour piece (two interior line tops with the detour's waypoints
-/// between them) in `world`, certified collision-free with `resolution` \[m\]: the faster of
-/// the convex program's path through the waypoints and the blended timing passing them (each
-/// with as few of them as [`fewest`] finds), with the top rule `rule`; `None` when the piece
-/// is not a detour, or neither is timed, keeps the rule and is certified.
+/// between them) in `world`, certified collision-free with `resolution` \[m\]: the fastest of
+/// the convex program's path through the waypoints, the blended timing passing them (each
+/// with as few of them as [`fewest`] finds) and the convex program's path through one lifted
+/// waypoint instead ([`LIFT`]), with the top rule `rule`; `None` when the piece is not a
+/// detour, or none is timed, keeps the rule and is certified.
 pub(crate) fn smooth_detour(
     robot: &Robot,
     rule: &TopCorner,
@@ -119,7 +128,7 @@ pub(crate) fn smooth_detour(
         with.extend_from_slice(&pts[tb..]);
         with
     };
-    let convex = fewest(&pts[ta + 1..tb], |inner| {
+    let convex_at = |inner: &[Joints]| {
         let with = with(inner);
         let tb = ta + 1 + inner.len();
         let path = shaped_path(robot, rule, &with, (ta, tb), &DETOUR_SHAPE)?;
@@ -136,8 +145,8 @@ pub(crate) fn smooth_detour(
         (keeps_rule(robot, rule, &timing, &[at(ta), at(tb)])
             && certified(world, &timing, resolution / 4.0))
         .then_some(PieceMotion::Optimal(timing))
-    });
-    let blended = fewest(&pts[ta + 1..tb], |inner| {
+    };
+    let blended_at = |inner: &[Joints]| {
         let with = with(inner);
         let tb = ta + 1 + inner.len();
         let n = with.len();
@@ -154,11 +163,24 @@ pub(crate) fn smooth_detour(
         let t = time_piece(robot, &[], Some(rule), &passing).ok()??;
         certified(world, &t.timed.trajectory, resolution / 4.0)
             .then_some(PieceMotion::Blended(t.timed.trajectory))
+    };
+    // the detour's waypoints, and one lifted waypoint instead of them: the joint midpoint of
+    // the tops raised by `LIFT`
+    let inner = &pts[ta + 1..tb];
+    let lifted = raised_through(robot, piece, LIFT, &[]).and_then(|(raised, [a, b])| {
+        let (qa, qb) = (raised.path.waypoints[a], raised.path.waypoints[b]);
+        convex_at(&[std::array::from_fn(|j| 0.5 * (qa[j] + qb[j]))])
     });
-    let motion = match (convex, blended) {
-        (Some(c), Some(b)) => Some(if b.duration() < c.duration() { b } else { c }),
-        (c, b) => c.or(b),
-    }?;
+    let motion = [fewest(inner, convex_at), fewest(inner, blended_at), lifted]
+        .into_iter()
+        .flatten()
+        .reduce(|best, m| {
+            if m.duration() < best.duration() {
+                m
+            } else {
+                best
+            }
+        })?;
     // The KRL program keeps today's stops at the tops of a detour piece: its own motion (PTP
     // and LIN, approximated) is checked by itself, and approximated tops there would round the
     // corner towards the obstacle.
