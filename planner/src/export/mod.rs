@@ -232,8 +232,11 @@ pub struct Summary {
 #[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 pub struct PieceTime {
     /// `optimised` (one time-optimal path through its waypoints), `blended` (the timing
-    /// layer, the line tops passed where the motions fit), `blended, stopping at the line
-    /// tops`, or `stops` (a stop at every waypoint).
+    /// layer, the line tops passed where the motions fit), `blended, lines raised` (a direct
+    /// piece, its lines run on above their tops), `smooth detour` (a planned detour as one
+    /// smooth path, certified collision-free), `detour, lines raised` (a planned detour's
+    /// lines raised and the transfer joining them directly, certified collision-free),
+    /// `blended, stopping at the line tops`, or `stops` (a stop at every waypoint).
     pub timing: String,
     /// Its motion time \[s\].
     pub duration: f64,

@@ -20,7 +20,8 @@
 //!   of the obstacles of the detour cells, so the detour piece is as fast as the same piece
 //!   without the obstacle.
 //!
-//! In each, waypoints are dropped where the piece is then still certified and faster. The
+//! Through the planner's waypoints, each is dropped where the piece is then still certified
+//! and faster ([`fewest`]). The
 //! planner checked the straight joint segments between the detour's waypoints; these paths
 //! leave them. So each trajectory is certified here, in the world of the piece (the cell's
 //! collision world as the validation builds it, the carried disc attached): every chord
@@ -66,11 +67,12 @@ pub(crate) const LIFT: f64 = 0.10;
 /// The heights \[m\] a detour piece's lines are raised by ([`raised_detour`]), the fastest
 /// certified kept: those of the direct pieces ([`super::raised::RAISES`]) and 150 mm, above
 /// which the direct transfer passes over the tall post of tests/cells/detours_tall_post.toml
-/// from bar 1 to bar 3 with the empty gripper (60 and 100 mm are not certified there).
+/// from bar 1 to bar 3 with disc 1 (the third such transfer: 60 and 100 mm are not certified
+/// there).
 pub(crate) const DETOUR_RAISES: [f64; 3] = [0.06, 0.10, 0.15];
 
-/// A detour piece: its kept points, their stops and the indices of its two interior tops, the detour's
-/// waypoints between them; `None` when the piece is not a detour.
+/// A detour piece: its kept points, their stops and the indices of its two interior tops, the
+/// detour's waypoints between them; `None` when the piece is not a detour.
 fn detour_points(piece: &Piece) -> Option<(Vec<Joints>, Vec<bool>, usize, usize)> {
     let (pts, stops, owners) = kept_points(piece);
     let tops = interior_tops(piece, &owners);

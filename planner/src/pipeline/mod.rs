@@ -23,9 +23,12 @@
 //! straight joint segment with a synchronised S-curve; a transfer with planned detours stops
 //! at each detour waypoint (the planner checked the straight segments between them), each
 //! segment an S-curve — unless the whole piece as one smooth path through the detour's
-//! waypoints, timed time-optimally, is certified collision-free and is faster (`detours`,
-//! named "smooth detour" in the summary's pieces). Where a line turns too much for the spline, the timing layer's
-//! blends within `VIA_TOLERANCE` and its moving-average jerk filter take over.
+//! waypoints, timed time-optimally (or blended passing them), is certified collision-free and
+//! is faster (`detours`, named "smooth detour" in the summary's pieces); with the optimised
+//! timing, a detour piece's lines are raised as those of the direct pieces and its waypoints
+//! dropped where that is certified ("detour, lines raised"). Where a line turns too much for
+//! the spline, the timing layer's blends within `VIA_TOLERANCE` and its moving-average jerk
+//! filter take over.
 //! [`TimingMode::Stops`] stops
 //! at every waypoint: synchronised joint-space S-curves for transfers, S-curves along the line
 //! (the cell's `line_speed`, `line_acceleration` and `line_jerk`, by default ten times the acceleration, as jerk) for approach and

@@ -39,7 +39,9 @@ pub enum TimingMode {
     /// is still fast, once the carried disc clears the bars, `TopCorner::cleared`); a direct
     /// piece that cannot be raised as one path through its waypoints timed time-optimally by
     /// the convex program (`motion::timing::retime_checked`, jerk-limited) where that is
-    /// faster; other pieces, and any piece whose plan does not validate, blended (then
+    /// faster; a detour piece with its lines raised and its waypoints dropped where that is
+    /// certified collision-free (`detours`), else its smooth detour; other pieces, and any
+    /// piece whose plan does not validate, blended (then
     /// stopping at its line tops, then the whole plan with stops). With motion in the loop
     /// (motion feasibility or time costs) the blended timing, as the loop's time model.
     Optimised,
