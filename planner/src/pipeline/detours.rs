@@ -255,7 +255,68 @@ mod tests {
     use super::*;
     use crate::cell::Cell;
     use crate::pipeline::builder::Builder;
+    use crate::pipeline::timing::PieceTimer;
     use crate::pipeline::{approach_joints, robot_for, task_spec};
+
+    /// `f` of tests/cells/`name`, its robot and its builder, the detours timed smooth and
+    /// raised.
+    fn with_built(name: &str, f: impl FnOnce(&Cell, &Robot, &Builder)) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tests/cells")
+            .join(name);
+        let cell = Cell::load(&path).unwrap();
+        let robot = robot_for(&cell).unwrap();
+        let above = approach_joints(&cell, &robot);
+        let (spec, learn) = task_spec(&cell);
+        let sequence = task::solve(&spec, &learn).unwrap().optimised;
+        let program = task::TaskProgram::from_sequence(3, &sequence);
+        let (mut b, _) = Builder::for_program(&cell, &robot, &above, &program).unwrap();
+        b.smooth_detours(Some(&TopCorner::cleared(&cell))).unwrap();
+        f(&cell, &robot, &b);
+    }
+
+    #[test]
+    fn a_raised_detour_goes_over_the_post_and_a_refused_one_falls_back_to_the_smooth_one() {
+        with_built("detours_post.toml", |cell, robot, b| {
+            let i = (0..b.pieces.len()).find(|&i| b.detours[i]).unwrap();
+            let piece = &b.pieces[i];
+            let timer = |first| {
+                PieceTimer::new(
+                    robot,
+                    &b.zones,
+                    TopCorner::for_cell(cell),
+                    cell.motion.sample_period,
+                    first,
+                )
+            };
+            let mut optimised =
+                timer(PieceTiming::Optimised).with_raised_rule(TopCorner::cleared(cell));
+            let raised = optimised.run(piece).unwrap().unwrap();
+            assert_eq!(raised.how, PieceTiming::RaisedDetour);
+            // the lines run on above the tops: the TCP goes at least 50 mm higher
+            let top = cell.transfer_height();
+            let d = raised.motion.duration();
+            let highest = (0..=100)
+                .map(|k| {
+                    let q = raised.motion.sample_at(d * f64::from(k) / 100.0).positions;
+                    robot.tcp_pose(&q).translation.vector.z
+                })
+                .fold(f64::MIN, f64::max);
+            assert!(highest > top + 0.05, "{highest} {top}");
+            // refused by the validation: the smooth detour, slower
+            assert!(optimised.demote(piece));
+            let smooth = optimised.run(piece).unwrap().unwrap();
+            assert_eq!(smooth.how, PieceTiming::Detour);
+            assert!(
+                d < smooth.motion.duration(),
+                "{d} {}",
+                smooth.motion.duration()
+            );
+            // the blended timing has no raised detours
+            let blended = timer(PieceTiming::Blended).run(piece).unwrap().unwrap();
+            assert_eq!(blended.how, PieceTiming::Detour);
+        });
+    }
 
     /// Figures: `cargo test -p tamp-planner --lib -- --ignored detour_figures --nocapture`
     /// (per detour piece of the detour cells: its detour, the smooth timing and the raised
@@ -268,44 +329,35 @@ mod tests {
             "detours_tall_post.toml",
             "detours_box.toml",
         ] {
-            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("../tests/cells")
-                .join(name);
-            let cell = Cell::load(&path).unwrap();
-            let robot = robot_for(&cell).unwrap();
-            let above = approach_joints(&cell, &robot);
-            let (spec, learn) = task_spec(&cell);
-            let sequence = task::solve(&spec, &learn).unwrap().optimised;
-            let program = task::TaskProgram::from_sequence(3, &sequence);
-            let (mut b, _) = Builder::for_program(&cell, &robot, &above, &program).unwrap();
-            b.smooth_detours(Some(&TopCorner::cleared(&cell))).unwrap();
-            for (i, piece) in b.pieces.iter().enumerate() {
-                let Some((pts, _, ta, tb)) = detour_points(piece) else {
-                    continue;
-                };
-                let tcp: Vec<String> = pts[ta..=tb]
-                    .iter()
-                    .map(|q| {
-                        let p = robot.tcp_pose(q).translation.vector;
-                        format!("({:.3} {:.3} {:.3})", p.x, p.y, p.z)
-                    })
-                    .collect();
-                let run = |r: &Option<Box<PieceRun>>| {
-                    r.as_ref().map(|r| {
-                        let kind = match r.motion {
-                            PieceMotion::Optimal(_) => "convex",
-                            PieceMotion::Blended(_) => "blended",
-                        };
-                        format!("{:.4} s {kind}", r.motion.duration())
-                    })
-                };
-                println!(
-                    "{name} piece {i}: {}; smooth {:?}, raised {:?}",
-                    tcp.join(" "),
-                    run(&piece.smooth),
-                    run(&piece.raised)
-                );
-            }
+            with_built(name, |_, robot, b| {
+                for (i, piece) in b.pieces.iter().enumerate() {
+                    let Some((pts, _, ta, tb)) = detour_points(piece) else {
+                        continue;
+                    };
+                    let tcp: Vec<String> = pts[ta..=tb]
+                        .iter()
+                        .map(|q| {
+                            let p = robot.tcp_pose(q).translation.vector;
+                            format!("({:.3} {:.3} {:.3})", p.x, p.y, p.z)
+                        })
+                        .collect();
+                    let run = |r: &Option<Box<PieceRun>>| {
+                        r.as_ref().map(|r| {
+                            let kind = match r.motion {
+                                PieceMotion::Optimal(_) => "convex",
+                                PieceMotion::Blended(_) => "blended",
+                            };
+                            format!("{:.4} s {kind}", r.motion.duration())
+                        })
+                    };
+                    println!(
+                        "{name} piece {i}: {}; smooth {:?}, raised {:?}",
+                        tcp.join(" "),
+                        run(&piece.smooth),
+                        run(&piece.raised)
+                    );
+                }
+            });
         }
     }
 }
