@@ -150,10 +150,10 @@ impl<'a> Builder<'a> {
         Ok((b, moves))
     }
 
-    /// The smooth timing of every finished piece whose transfer is a planned detour
-    /// ([`super::detours::smooth_detour`]) and, with `raised` (the top rule of the raised
-    /// lines, [`super::timing::TopCorner::cleared`]: the optimised timing), its timing with
-    /// raised lines ([`super::detours::raised_detour`]), each certified in the world of the
+    /// With `raised` (the top rule of the raised lines, [`super::timing::TopCorner::cleared`]:
+    /// the optimised timing), the timing with raised lines of every finished piece whose
+    /// transfer is a planned detour ([`super::detours::raised_detour`]); where there is none,
+    /// its smooth timing ([`super::detours::smooth_detour`]); each certified in the world of the
     /// piece as the validation builds it: the cell's collision world, each gripper event before
     /// the piece applied at the piece's first waypoint. Not with speed zones.
     ///
@@ -181,15 +181,21 @@ impl<'a> Builder<'a> {
                 }
                 if self.detours.get(i).copied().unwrap_or(false) {
                     let period = self.cell.motion.sample_period;
-                    piece.smooth = super::detours::smooth_detour(
-                        self.robot, &rule, piece, period, &world, resolution,
-                    )
-                    .map(Box::new);
                     piece.raised = raised
                         .and_then(|r| {
                             super::detours::raised_detour(self.robot, r, piece, &world, resolution)
                         })
                         .map(Box::new);
+                    // the smooth detour only where no raised one is certified: it costs several
+                    // convex retimings (on detours_post.toml 8.6 of the plan's 10.9 G
+                    // instructions), and should the validation refuse the raised detour, the
+                    // piece stops at its waypoints instead
+                    if piece.raised.is_none() {
+                        piece.smooth = super::detours::smooth_detour(
+                            self.robot, &rule, piece, period, &world, resolution,
+                        )
+                        .map(Box::new);
+                    }
                 }
             }
         }

@@ -28,8 +28,9 @@
 //! between its samples [`CERTIFY_STEP`] apart proven free or checked at a quarter of the
 //! cell's check resolution. A piece with none certified, or that the timing cannot time,
 //! keeps the timing of today (a stop at every detour waypoint); the validation checks the
-//! plan all the same, and a raised detour it refuses falls back to the smooth one
-//! ([`super::timing::PieceTimer::demote`]). The KRL program is left as today's.
+//! plan all the same, and a raised detour it refuses stops at its waypoints
+//! ([`super::timing::PieceTimer::demote`]; the smooth timing is not made where the raised one
+//! is certified: it costs more than the rest of the plan). The KRL program is left as today's.
 
 use kinematics::Joints;
 use motion::sample::Timed;
@@ -258,9 +259,9 @@ mod tests {
     use crate::pipeline::timing::PieceTimer;
     use crate::pipeline::{approach_joints, robot_for, task_spec};
 
-    /// `f` of tests/cells/`name`, its robot and its builder, the detours timed smooth and
-    /// raised.
-    fn with_built(name: &str, f: impl FnOnce(&Cell, &Robot, &Builder)) {
+    /// `f` of tests/cells/`name`, its robot and its builder, the detours timed with the raised
+    /// lines' rule where `raised` ([`Builder::smooth_detours`]).
+    fn with_built(name: &str, raised: bool, f: impl FnOnce(&Cell, &Robot, &Builder)) {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../tests/cells")
             .join(name);
@@ -271,26 +272,34 @@ mod tests {
         let sequence = task::solve(&spec, &learn).unwrap().optimised;
         let program = task::TaskProgram::from_sequence(3, &sequence);
         let (mut b, _) = Builder::for_program(&cell, &robot, &above, &program).unwrap();
-        b.smooth_detours(Some(&TopCorner::cleared(&cell))).unwrap();
+        let rule = raised.then(|| TopCorner::cleared(&cell));
+        b.smooth_detours(rule.as_ref()).unwrap();
         f(&cell, &robot, &b);
     }
 
+    /// A timer of `cell`'s pieces, every one timed as `first` says at first.
+    fn timer<'a>(
+        cell: &Cell,
+        robot: &'a Robot,
+        b: &'a Builder,
+        first: PieceTiming,
+    ) -> PieceTimer<'a> {
+        PieceTimer::new(
+            robot,
+            &b.zones,
+            TopCorner::for_cell(cell),
+            cell.motion.sample_period,
+            first,
+        )
+    }
+
     #[test]
-    fn a_raised_detour_goes_over_the_post_and_a_refused_one_falls_back_to_the_smooth_one() {
-        with_built("detours_post.toml", |cell, robot, b| {
+    fn a_raised_detour_goes_over_the_post_and_a_refused_one_stops_at_its_waypoint() {
+        with_built("detours_post.toml", true, |cell, robot, b| {
             let i = (0..b.pieces.len()).find(|&i| b.detours[i]).unwrap();
             let piece = &b.pieces[i];
-            let timer = |first| {
-                PieceTimer::new(
-                    robot,
-                    &b.zones,
-                    TopCorner::for_cell(cell),
-                    cell.motion.sample_period,
-                    first,
-                )
-            };
-            let mut optimised =
-                timer(PieceTiming::Optimised).with_raised_rule(TopCorner::cleared(cell));
+            let mut optimised = timer(cell, robot, b, PieceTiming::Optimised)
+                .with_raised_rule(TopCorner::cleared(cell));
             let raised = optimised.run(piece).unwrap().unwrap();
             assert_eq!(raised.how, PieceTiming::RaisedDetour);
             // the lines run on above the tops: the TCP goes at least 50 mm higher
@@ -303,18 +312,28 @@ mod tests {
                 })
                 .fold(f64::MIN, f64::max);
             assert!(highest > top + 0.05, "{highest} {top}");
-            // refused by the validation: the smooth detour, slower
+            // refused by the validation: blended, stopping at the detour's waypoint (no smooth
+            // detour is timed where the raised one is certified)
+            assert!(piece.smooth.is_none());
             assert!(optimised.demote(piece));
-            let smooth = optimised.run(piece).unwrap().unwrap();
-            assert_eq!(smooth.how, PieceTiming::Detour);
+            let stops = optimised.run(piece).unwrap().unwrap();
+            assert_eq!(stops.how, PieceTiming::Blended);
             assert!(
-                d < smooth.motion.duration(),
+                d < stops.motion.duration(),
                 "{d} {}",
-                smooth.motion.duration()
+                stops.motion.duration()
             );
-            // the blended timing has no raised detours
-            let blended = timer(PieceTiming::Blended).run(piece).unwrap().unwrap();
-            assert_eq!(blended.how, PieceTiming::Detour);
+        });
+        // the blended timing has no raised detours: the smooth one
+        with_built("detours_post.toml", false, |cell, robot, b| {
+            let i = (0..b.pieces.len()).find(|&i| b.detours[i]).unwrap();
+            let piece = &b.pieces[i];
+            assert!(piece.raised.is_none());
+            let smooth = timer(cell, robot, b, PieceTiming::Blended)
+                .run(piece)
+                .unwrap()
+                .unwrap();
+            assert_eq!(smooth.how, PieceTiming::Detour);
         });
     }
 
@@ -329,7 +348,7 @@ mod tests {
             "detours_tall_post.toml",
             "detours_box.toml",
         ] {
-            with_built(name, |_, robot, b| {
+            with_built(name, true, |_, robot, b| {
                 for (i, piece) in b.pieces.iter().enumerate() {
                     let Some((pts, _, ta, tb)) = detour_points(piece) else {
                         continue;
