@@ -79,6 +79,7 @@ impl<'a> Builder<'a> {
                 path: JointPath::with_stops(Vec::new(), Vec::new()),
                 tops: Vec::new(),
                 smooth: None,
+                raised: None,
             },
             top_steps: Vec::new(),
             world: planning_world(cell, robot)?,
@@ -149,17 +150,23 @@ impl<'a> Builder<'a> {
         Ok((b, moves))
     }
 
-    /// The smooth timing of every finished piece whose transfer is a planned detour
-    /// ([`super::detours::smooth_detour`]), certified in the world of the piece as the
-    /// validation builds it: the cell's collision world, each gripper event before the piece
-    /// applied at the piece's first waypoint. Not with speed zones.
+    /// With `raised` (the top rule of the raised lines, [`super::timing::TopCorner::cleared`]:
+    /// the optimised timing), the timing with raised lines of every finished piece whose
+    /// transfer is a planned detour ([`super::detours::raised_detour`]); where there is none,
+    /// its smooth timing ([`super::detours::smooth_detour`]); each certified in the world of the
+    /// piece as the validation builds it: the cell's collision world, each gripper event before
+    /// the piece applied at the piece's first waypoint. Not with speed zones.
     ///
     /// # Errors
     /// The world's: a part that cannot be attached or detached.
-    pub(crate) fn smooth_detours(&mut self) -> Result<(), PlanError> {
+    pub(crate) fn smooth_detours(
+        &mut self,
+        raised: Option<&super::timing::TopCorner>,
+    ) -> Result<(), PlanError> {
         if self.zones.is_empty() && self.detours.iter().any(|&d| d) {
             let mut world = super::world::collision_world(self.cell, self.robot)?;
             let rule = super::timing::TopCorner::for_cell(self.cell);
+            let resolution = self.cell.motion.check_resolution;
             for (i, piece) in self.pieces.iter_mut().enumerate() {
                 let q = piece.path.waypoints.first().copied().unwrap_or(HOME);
                 if let Some(e) = i.checked_sub(1).and_then(|k| self.events.get(k)) {
@@ -173,15 +180,22 @@ impl<'a> Builder<'a> {
                     }
                 }
                 if self.detours.get(i).copied().unwrap_or(false) {
-                    piece.smooth = super::detours::smooth_detour(
-                        self.robot,
-                        &rule,
-                        piece,
-                        self.cell.motion.sample_period,
-                        &world,
-                        self.cell.motion.check_resolution,
-                    )
-                    .map(Box::new);
+                    let period = self.cell.motion.sample_period;
+                    piece.raised = raised
+                        .and_then(|r| {
+                            super::detours::raised_detour(self.robot, r, piece, &world, resolution)
+                        })
+                        .map(Box::new);
+                    // the smooth detour only where no raised one is certified: it costs several
+                    // convex retimings (on detours_post.toml 8.6 of the plan's 10.9 G
+                    // instructions), and should the validation refuse the raised detour, the
+                    // piece stops at its waypoints instead
+                    if piece.raised.is_none() {
+                        piece.smooth = super::detours::smooth_detour(
+                            self.robot, &rule, piece, period, &world, resolution,
+                        )
+                        .map(Box::new);
+                    }
                 }
             }
         }

@@ -39,7 +39,9 @@ pub enum TimingMode {
     /// is still fast, once the carried disc clears the bars, `TopCorner::cleared`); a direct
     /// piece that cannot be raised as one path through its waypoints timed time-optimally by
     /// the convex program (`motion::timing::retime_checked`, jerk-limited) where that is
-    /// faster; other pieces, and any piece whose plan does not validate, blended (then
+    /// faster; a detour piece with its lines raised and its waypoints dropped where that is
+    /// certified collision-free (`detours`), else its smooth detour; other pieces, and any
+    /// piece whose plan does not validate, blended (then
     /// stopping at its line tops, then the whole plan with stops). With motion in the loop
     /// (motion feasibility or time costs) the blended timing, as the loop's time model.
     Optimised,
@@ -117,7 +119,8 @@ fn plan_stages(
     // loop keeps them, so that its predicted cycle time is the planned one and time costs are
     // never slower than the fewest moves (to do: the model's smooth detours)
     if options.feasibility == crate::feasibility::Feasibility::Rules {
-        b.smooth_detours()?;
+        let raised = (options.timing == TimingMode::Optimised).then(|| TopCorner::cleared(&cell));
+        b.smooth_detours(raised.as_ref())?;
     }
     clock.done("motion");
 
