@@ -9,13 +9,9 @@
 //! earlier where the caller's check ([`Early`]) says the iterate already breaks rows it left
 //! out (that round of the constraint generation is not the last).
 //!
-//! Tried and not kept (the bench's ten waypoints, 158 iterations before the early stop):
-//! starting from the last round's multipliers besides its point (each at least a fraction
-//! of the cold start's centring over the slack, the point scaled to 0.9 or 0.99 of the
-//! rows' room) took 147–175 iterations; from the last point as it is, the rows it breaks
-//! left to the iteration as a residual (an infeasible start, slack at least 1e-3…1e-1),
-//! 148–209. The optimum moves little between rounds, but a warm interior point is no better
-//! a start than a scaled one.
+//! Not kept (the bench, 158 iterations before the early stop): the last round's multipliers
+//! as well as its point, 147–175 iterations; the last point unscaled (an infeasible start),
+//! 148–209. A warm interior point is no better a start than a scaled one.
 //!
 //! It solves the same program as Clarabel on the cone form (the tests compare the optima);
 //! a program it does not solve to its tolerances returns `None` and the caller asks Clarabel.
