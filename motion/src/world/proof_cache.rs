@@ -628,4 +628,71 @@ mod tests {
         cache.prepare(&other);
         assert!(cache.segments.is_empty() && cache.hits == hits);
     }
+
+    /// The post of `base` picked up at `Q` and put down at `q` (its pose rounded to `step`, or
+    /// not), in a copy of `base` (the same model): the copy and the post's pose there.
+    fn put_post(
+        base: &CollisionWorld,
+        q: &Joints,
+        step: Option<f64>,
+    ) -> (CollisionWorld, Isometry3<f64>) {
+        let mut w = base.clone();
+        w.attach_obstacle("post", &Q).unwrap();
+        match step {
+            Some(step) => w.detach_to_world_rounded(q, step).unwrap(),
+            None => w.detach_to_world(q).unwrap(),
+        };
+        let post = w.remove_obstacle("post").unwrap();
+        let pose = post.shapes[0].pose;
+        w.add_obstacle(post).unwrap();
+        (w, pose)
+    }
+
+    fn pose_bits(p: &Isometry3<f64>) -> Vec<u64> {
+        let (t, r) = (p.translation.vector, p.rotation.coords);
+        t.iter().chain(r.iter()).map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn an_object_put_down_a_rounding_error_apart_has_the_same_pose_and_its_proofs_recur() {
+        // put down where it was picked up, and a rounding error of joint 0 further
+        let mut q = Q;
+        q[0] += 1e-13;
+        let base = world();
+        let (_, unrounded_here) = put_post(&base, &Q, None);
+        let (_, unrounded_there) = put_post(&base, &q, None);
+        assert_ne!(pose_bits(&unrounded_here), pose_bits(&unrounded_there));
+        let (here, a) = put_post(&base, &Q, Some(1e-9));
+        let (there, b) = put_post(&base, &q, Some(1e-9));
+        assert_eq!(pose_bits(&a), pose_bits(&b));
+        // within the stated bound of where it would be (the post's corners within 0.4 m)
+        let bound = CollisionWorld::rounding_bound(1e-9, 0.4);
+        for corner in [
+            Vector3::new(0.05, 0.05, 0.3),
+            Vector3::new(-0.05, 0.05, -0.3),
+        ] {
+            let moved = (b * nalgebra::Point3::from(corner)
+                - unrounded_there * nalgebra::Point3::from(corner))
+            .norm();
+            assert!(moved <= bound, "{moved} > {bound}");
+        }
+        // the proofs made with the one are found for the other
+        let (mut cache, p, slack) = (ProofCache::default(), path(0.05), [1e-5; 6]);
+        let (plain, first) = verdicts(&here, &mut cache, &p, &slack);
+        assert_eq!(plain, first);
+        let kept = cache.kept;
+        let (_, again) = verdicts(&there, &mut cache, &p, &slack);
+        assert_eq!(again, first);
+        assert_eq!(cache.kept, kept, "nothing proven again");
+        // a step out of its range is refused
+        let mut w = world();
+        w.attach_obstacle("post", &Q).unwrap();
+        for step in [0.0, -1e-9, 2e-3, f64::NAN] {
+            assert!(matches!(
+                w.detach_to_world_rounded(&Q, step),
+                Err(WorldError::InvalidSize { .. })
+            ));
+        }
+        assert_eq!(w.attached(), Some("post"), "nothing put down");
+    }
 }

@@ -9,9 +9,10 @@ use super::{
 };
 
 /// `pose` with its translation's and its quaternion's coordinates rounded to multiples of
-/// `step` (the quaternion then normalised).
+/// `step` (the quaternion then normalised), zeros as +0.
 fn rounded(pose: &Isometry3<f64>, step: f64) -> Isometry3<f64> {
-    let r = |x: f64| (x / step).round() * step;
+    // `+ 0.0`: a coordinate rounded to zero is +0 whatever its sign was (the same bits)
+    let r = |x: f64| (x / step).round() * step + 0.0;
     let t = pose.translation.vector.map(r);
     let c = pose.rotation.coords.map(r);
     Isometry3::from_parts(
