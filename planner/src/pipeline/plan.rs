@@ -25,10 +25,12 @@ use crate::export::{
 /// How the joint path is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum TimingMode {
-    /// The timing layer (`motion::timing::retime`): jerk-limited, stopping for the gripper and
-    /// at each detour waypoint, passing the tops of the lines without stopping where the
-    /// motions fit together near the top (`TopCorner`), not stopping at the waypoints in
-    /// between.
+    /// The timing layer (`motion::timing::retime`): jerk-limited, stopping for the gripper,
+    /// passing the tops of the lines without stopping where the motions fit together near the
+    /// top (`TopCorner`), not stopping at the waypoints in between; a detour piece timed as
+    /// one smooth path through (or past) its waypoints where that is certified collision-free
+    /// and faster (`detours`; without motion in the loop), else stopping at each detour
+    /// waypoint.
     #[default]
     Blended,
     /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
