@@ -84,15 +84,34 @@ const LIN_COARSE_RUN: usize = 16;
 /// 1e-4°, a hundred thousand times coarser.
 const PUT_DOWN_STEP: f64 = 1e-9;
 
-/// How far \[m\] from its origin a point of a disc (a part) can be: diameters and part sizes
-/// are at most 1 m, thicknesses and heights at most 1 m (the cell's ranges).
-const PART_RADIUS: f64 = 2.0;
+/// How far \[m\] a point of a disc (a part) can be from the origin of any of its shapes:
+/// at most its whole extent (the diagonal of a part's dimensions; a disc's diameter and
+/// thickness), the largest over the cell's parts.
+fn part_extent(cell: &Cell) -> f64 {
+    match cell.is_stacking() {
+        true => cell
+            .parts
+            .iter()
+            .map(|p| nalgebra::Vector3::from(p.dimensions).norm())
+            .fold(0.0, f64::max),
+        false => cell
+            .disc_diameters()
+            .iter()
+            .map(|d| d.hypot(cell.discs.thickness))
+            .fold(0.0, f64::max),
+    }
+}
 
-/// What every pair of a disc keeps beyond its clearance \[m\]: how far the rounding of its
-/// pose can move it ([`PUT_DOWN_STEP`], [`PART_RADIUS`]), so that what is proven of the
-/// rounded disc holds of the disc where the controller puts it.
-fn put_down_margin() -> f64 {
-    motion::world::CollisionWorld::rounding_bound(PUT_DOWN_STEP, PART_RADIUS)
+/// What every pair of a disc keeps beyond its clearance \[m\] in a program of `puts` times
+/// the gripper opens: how far the roundings of its pose can have moved it from where the
+/// controller puts it ([`PUT_DOWN_STEP`], [`part_extent`]). Each put-down rounds the pose it
+/// is given, which comes from the rounded pose it was picked up at, so the roundings may add
+/// up: at most one bound per put-down (6 discs: 126 put-downs, about 0.2 µm on the default
+/// cell). What is proven of the rounded discs then holds of the discs where the controller
+/// puts them.
+fn put_down_margin(cell: &Cell, puts: usize) -> f64 {
+    puts.max(1) as f64
+        * motion::world::CollisionWorld::rounding_bound(PUT_DOWN_STEP, part_extent(cell))
 }
 
 /// The flange frame of KUKA (x out of the flange) in tool0 (z out of the flange): tool0 =
@@ -201,7 +220,7 @@ struct Worlds<'a> {
 }
 
 impl<'a> Worlds<'a> {
-    fn new(cell: &'a Cell, robot: &Robot) -> Result<Self, CheckError> {
+    fn new(cell: &'a Cell, robot: &Robot, puts: usize) -> Result<Self, CheckError> {
         let exact = crate::pipeline::collision_world(cell, robot).map_err(world_err)?;
         let clear = crate::pipeline::planning_world(cell, robot).map_err(world_err)?;
         let names: Vec<String> = exact.body_names().iter().map(|s| s.to_string()).collect();
@@ -221,7 +240,7 @@ impl<'a> Worlds<'a> {
         // world's: `carried` from everything fixed and the other discs while it is carried,
         // `robot` from the robot while it rests) and the margin of its rounded poses
         let (mut exact, mut clear) = (exact, clear);
-        let margin = put_down_margin();
+        let margin = put_down_margin(cell, puts);
         for world in [&mut exact, &mut clear] {
             let raised: Vec<(&str, &str, f64)> = discs
                 .iter()
@@ -664,7 +683,13 @@ pub fn check(
         base: cell.robot.base_pose.to_isometry().inverse() * program.base.to_isometry(),
         tcp: flange_to_tool0().inverse() * program.tool.to_isometry(),
     };
-    let mut w = Worlds::new(cell, robot)?;
+    let puts = program
+        .modules
+        .iter()
+        .flat_map(|(_, steps)| steps)
+        .filter(|s| matches!(s, Step::Gripper { close: false, .. }))
+        .count();
+    let mut w = Worlds::new(cell, robot, puts)?;
     let reach = segments::reach(robot, &g.tcp);
     let resolution = cell.motion.check_resolution;
     let mut q = robot.kuka_axes.from_kuka_deg(&program.home);
