@@ -654,7 +654,8 @@ mod tests {
     }
 
     #[test]
-    fn an_object_put_down_a_rounding_error_apart_has_the_same_pose_and_its_proofs_recur() {
+    fn an_object_put_down_or_picked_up_a_rounding_error_apart_has_the_same_pose_and_its_proofs_recur(
+    ) {
         // put down where it was picked up, and a rounding error of joint 0 further
         let mut q = Q;
         q[0] += 1e-13;
@@ -684,6 +685,21 @@ mod tests {
         let (_, again) = verdicts(&there, &mut cache, &p, &slack);
         assert_eq!(again, first);
         assert_eq!(cache.kept, kept, "nothing proven again");
+        // picked up a rounding error apart: carried at the same pose (relative to tool0)
+        let carried = |q: &Joints, step: Option<f64>| {
+            let mut w = base.clone();
+            match step {
+                Some(step) => w.attach_obstacle_rounded("post", q, step).unwrap(),
+                None => w.attach_obstacle("post", q).unwrap(),
+            }
+            pose_bits(&w.detach().unwrap().1[0].pose)
+        };
+        assert_ne!(carried(&Q, None), carried(&q, None));
+        assert_eq!(carried(&Q, Some(1e-9)), carried(&q, Some(1e-9)));
+        assert!(matches!(
+            base.clone().attach_obstacle_rounded("post", &Q, 0.0),
+            Err(WorldError::InvalidSize { .. })
+        ));
         // a step out of its range is refused
         let mut w = world();
         w.attach_obstacle("post", &Q).unwrap();

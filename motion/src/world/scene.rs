@@ -21,6 +21,18 @@ fn rounded(pose: &Isometry3<f64>, step: f64) -> Isometry3<f64> {
     )
 }
 
+/// `step` when it is a rounding step of [`rounded`]: finite and in `(0, 1e-3]` \[m\].
+fn rounding_step(step: f64) -> Result<(), WorldError> {
+    match step > 0.0 && step <= 1e-3 {
+        true => Ok(()),
+        false => Err(WorldError::InvalidSize {
+            body: "the rounding of a carried or put-down object".to_string(),
+            what: "step (expected in (0, 1e-3] m)",
+            value: step,
+        }),
+    }
+}
+
 impl CollisionWorld {
     /// Adds a static obstacle.
     ///
@@ -220,6 +232,31 @@ impl CollisionWorld {
     /// # Errors
     /// Unknown obstacle, non-finite joints.
     pub fn attach_obstacle(&mut self, name: &str, q: &Joints) -> Result<(), WorldError> {
+        self.pick_up(name, q, None)
+    }
+
+    /// [`attach_obstacle`](Self::attach_obstacle), each shape's pose relative to tool0
+    /// rounded to `step` as [`detach_to_world_rounded`](Self::detach_to_world_rounded) rounds
+    /// (each point within [`rounding_bound`](Self::rounding_bound) of where it would be): an
+    /// object picked up again where it was put down, a few rounding errors apart, is then
+    /// carried at the same pose bit for bit.
+    ///
+    /// # Errors
+    /// As [`attach_obstacle`](Self::attach_obstacle), and a `step` that is not finite and in
+    /// `(0, 1e-3]` ([`WorldError::InvalidSize`]).
+    pub fn attach_obstacle_rounded(
+        &mut self,
+        name: &str,
+        q: &Joints,
+        step: f64,
+    ) -> Result<(), WorldError> {
+        rounding_step(step)?;
+        self.pick_up(name, q, Some(step))
+    }
+
+    /// Picks obstacle `name` up at configuration `q`, its poses relative to tool0 rounded to
+    /// `step`.
+    fn pick_up(&mut self, name: &str, q: &Joints, step: Option<f64>) -> Result<(), WorldError> {
         finite_joints(q)?;
         let tool = self.frame_pose(q, self.tool_frame);
         // one rebuild of the pair lists, by `attach` (or here when it fails)
@@ -228,7 +265,10 @@ impl CollisionWorld {
             .shapes
             .iter()
             .map(|s| Shape {
-                pose: tool.inv_mul(&s.pose),
+                pose: match step {
+                    Some(step) => rounded(&tool.inv_mul(&s.pose), step),
+                    None => tool.inv_mul(&s.pose),
+                },
                 primitive: s.primitive,
             })
             .collect();
@@ -260,13 +300,7 @@ impl CollisionWorld {
     /// As [`detach_to_world`](Self::detach_to_world), and a `step` that is not finite and in
     /// `(0, 1e-3]` ([`WorldError::InvalidSize`]).
     pub fn detach_to_world_rounded(&mut self, q: &Joints, step: f64) -> Result<String, WorldError> {
-        if !(step > 0.0 && step <= 1e-3) {
-            return Err(WorldError::InvalidSize {
-                body: "the rounding of a put-down object".to_string(),
-                what: "step (expected in (0, 1e-3] m)",
-                value: step,
-            });
-        }
+        rounding_step(step)?;
         self.put_down(q, Some(step))
     }
 

@@ -77,11 +77,12 @@ const LIN_COARSE_TOLERANCE: f64 = 3e-5;
 /// Most 1 mm segments of a LIN one segment of that coarser polyline spans.
 const LIN_COARSE_RUN: usize = 16;
 
-/// The step \[m\] a disc's pose is rounded to where the gripper puts it down
-/// (`detach_to_world_rounded`): put down at the same place again, a few floating-point
-/// errors apart, it has the same pose bit for bit, so the proofs of its pairs recur (on 6
-/// discs, 146 body signatures without it). The program's points are written to 1e-4 mm and
-/// 1e-4°, a hundred thousand times coarser.
+/// The step \[m\] a disc's pose is rounded to where the gripper picks it up (relative to the
+/// tool, `attach_obstacle_rounded`) and puts it down (`detach_to_world_rounded`): carried
+/// or put down as before, a few floating-point errors apart, it has the same pose bit for
+/// bit, so the proofs of its pairs recur (on 6 discs 83 body signatures, 146 without;
+/// `krl::from_plan` 476 M → 360 M instructions with the other changes of session 10). The
+/// program's points are written to 1e-4 mm and 1e-4°, a hundred thousand times coarser.
 const PUT_DOWN_STEP: f64 = 1e-9;
 
 /// How far \[m\] a point of a disc (a part) can be from the origin of any of its shapes:
@@ -102,15 +103,15 @@ fn part_extent(cell: &Cell) -> f64 {
     }
 }
 
-/// What every pair of a disc keeps beyond its clearance \[m\] in a program of `puts` times
-/// the gripper opens: how far the roundings of its pose can have moved it from where the
-/// controller puts it ([`PUT_DOWN_STEP`], [`part_extent`]). Each put-down rounds the pose it
-/// is given, which comes from the rounded pose it was picked up at, so the roundings may add
-/// up: at most one bound per put-down (6 discs: 126 put-downs, about 0.2 µm on the default
-/// cell). What is proven of the rounded discs then holds of the discs where the controller
-/// puts them.
-fn put_down_margin(cell: &Cell, puts: usize) -> f64 {
-    puts.max(1) as f64
+/// What every pair of a disc keeps beyond its clearance \[m\] in a program whose gripper
+/// closes or opens `roundings` times: how far the roundings of its pose can have moved it
+/// from where the controller puts it ([`PUT_DOWN_STEP`], [`part_extent`]). Each pick-up
+/// rounds the pose relative to the tool, each put-down the pose in the cell, each from the
+/// last rounded one, so the roundings may add up: at most one bound per gripper step (6
+/// discs: 252 steps, about 0.4 µm on the default cell). What is proven of the rounded discs
+/// then holds of the discs where the controller puts them.
+fn put_down_margin(cell: &Cell, roundings: usize) -> f64 {
+    roundings.max(1) as f64
         * motion::world::CollisionWorld::rounding_bound(PUT_DOWN_STEP, part_extent(cell))
 }
 
@@ -220,7 +221,7 @@ struct Worlds<'a> {
 }
 
 impl<'a> Worlds<'a> {
-    fn new(cell: &'a Cell, robot: &Robot, puts: usize) -> Result<Self, CheckError> {
+    fn new(cell: &'a Cell, robot: &Robot, roundings: usize) -> Result<Self, CheckError> {
         let exact = crate::pipeline::collision_world(cell, robot).map_err(world_err)?;
         let clear = crate::pipeline::planning_world(cell, robot).map_err(world_err)?;
         let names: Vec<String> = exact.body_names().iter().map(|s| s.to_string()).collect();
@@ -240,7 +241,7 @@ impl<'a> Worlds<'a> {
         // world's: `carried` from everything fixed and the other discs while it is carried,
         // `robot` from the robot while it rests) and the margin of its rounded poses
         let (mut exact, mut clear) = (exact, clear);
-        let margin = put_down_margin(cell, puts);
+        let margin = put_down_margin(cell, roundings);
         for world in [&mut exact, &mut clear] {
             let raised: Vec<(&str, &str, f64)> = discs
                 .iter()
@@ -285,10 +286,10 @@ impl<'a> Worlds<'a> {
             }
             let name = self.discs[k].0.clone();
             self.exact
-                .attach_obstacle(&name, q)
+                .attach_obstacle_rounded(&name, q, PUT_DOWN_STEP)
                 .map_err(|e| e.to_string())?;
             self.clear
-                .attach_obstacle(&name, q)
+                .attach_obstacle_rounded(&name, q, PUT_DOWN_STEP)
                 .map_err(|e| e.to_string())?;
             self.held = Some(k);
             self.offset = self.discs[k].1.translation.vector - tcp;
@@ -683,13 +684,13 @@ pub fn check(
         base: cell.robot.base_pose.to_isometry().inverse() * program.base.to_isometry(),
         tcp: flange_to_tool0().inverse() * program.tool.to_isometry(),
     };
-    let puts = program
+    let roundings = program
         .modules
         .iter()
         .flat_map(|(_, steps)| steps)
-        .filter(|s| matches!(s, Step::Gripper { close: false, .. }))
+        .filter(|s| matches!(s, Step::Gripper { .. }))
         .count();
-    let mut w = Worlds::new(cell, robot, puts)?;
+    let mut w = Worlds::new(cell, robot, roundings)?;
     let reach = segments::reach(robot, &g.tcp);
     let resolution = cell.motion.check_resolution;
     let mut q = robot.kuka_axes.from_kuka_deg(&program.home);
