@@ -126,6 +126,21 @@ pub struct ProofCache {
     pub kept: usize,
 }
 
+/// Whether pair number `id` is in `set` (a bit per pair number).
+fn has_pair(set: &[u64], id: u32) -> bool {
+    set.get(id as usize / 64)
+        .is_some_and(|w| w >> (id % 64) & 1 == 1)
+}
+
+/// Puts pair number `id` in `set` (a bit per pair number).
+fn add_pair(set: &mut Vec<u64>, id: u32) {
+    let w = id as usize / 64;
+    if set.len() <= w {
+        set.resize(w + 1, 0);
+    }
+    set[w] |= 1 << (id % 64);
+}
+
 fn bits(q: &Joints) -> [u64; 6] {
     q.map(f64::to_bits)
 }
@@ -182,9 +197,7 @@ impl ProofCache {
         };
         let mut hits = 0;
         self.known.extend(self.ids.iter().map(|&id| {
-            let hit = set
-                .get(id as usize / 64)
-                .is_some_and(|w| w >> (id % 64) & 1 == 1);
+            let hit = has_pair(set, id);
             hits += usize::from(hit);
             hit
         }));
@@ -203,11 +216,7 @@ impl ProofCache {
             if *known {
                 continue;
             }
-            let (w, b) = (id as usize / 64, id % 64);
-            if set.len() <= w {
-                set.resize(w + 1, 0);
-            }
-            set[w] |= 1 << b;
+            add_pair(set, id);
             self.kept += 1;
         }
     }
@@ -310,12 +319,7 @@ impl CollisionWorld {
         // the pairs asked for at `q` before are at least that bound apart
         let before = (cache.asked.get(&key)).filter(|(bound, _)| max_distance <= *bound);
         let ids = &cache.ids;
-        let far = |p: usize| {
-            before.is_some_and(|(_, set)| {
-                let id = ids[p] as usize;
-                set.get(id / 64).is_some_and(|w| w >> (id % 64) & 1 == 1)
-            })
-        };
+        let far = |p: usize| before.is_some_and(|(_, set)| has_pair(set, ids[p]));
         let found = self.closest_skipping(q, max_distance, excluded, far, Some(&mut asking))?;
         // every pair asked for now is at least this far apart at `q` (only a pair closer than
         // `max_distance` is returned, the closest of those), those before at least their bound
@@ -328,11 +332,7 @@ impl CollisionWorld {
             .or_insert((f64::INFINITY, Vec::new()));
         *bound = bound.min(now);
         for &p in &asking {
-            let id = cache.ids[p] as usize;
-            if set.len() <= id / 64 {
-                set.resize(id / 64 + 1, 0);
-            }
-            set[id / 64] |= 1 << (id % 64);
+            add_pair(set, cache.ids[p]);
         }
         cache.asking = asking;
         Ok(found)

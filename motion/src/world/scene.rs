@@ -21,6 +21,11 @@ fn rounded(pose: &Isometry3<f64>, step: f64) -> Isometry3<f64> {
     )
 }
 
+/// `pose` rounded to `step` when there is one ([`rounded`]).
+fn rounded_to(pose: Isometry3<f64>, step: Option<f64>) -> Isometry3<f64> {
+    step.map_or(pose, |step| rounded(&pose, step))
+}
+
 /// `step` when it is a rounding step of [`rounded`]: finite and in `(0, 1e-3]` \[m\].
 fn rounding_step(step: f64) -> Result<(), WorldError> {
     match step > 0.0 && step <= 1e-3 {
@@ -265,10 +270,7 @@ impl CollisionWorld {
             .shapes
             .iter()
             .map(|s| Shape {
-                pose: match step {
-                    Some(step) => rounded(&tool.inv_mul(&s.pose), step),
-                    None => tool.inv_mul(&s.pose),
-                },
+                pose: rounded_to(tool.inv_mul(&s.pose), step),
                 primitive: s.primitive,
             })
             .collect();
@@ -327,10 +329,7 @@ impl CollisionWorld {
         let shapes = shapes
             .into_iter()
             .map(|s| Shape {
-                pose: match step {
-                    Some(step) => rounded(&(tool * s.pose), step),
-                    None => tool * s.pose,
-                },
+                pose: rounded_to(tool * s.pose, step),
                 primitive: s.primitive,
             })
             .collect();

@@ -237,26 +237,8 @@ mod tests {
     use super::*;
     use crate::cell::Cell;
     use crate::export::KrlStep;
-    use crate::pipeline::timing::tests::jerk_ratios;
+    use crate::pipeline::timing::tests::{jerk_ratios, off_the_line};
     use crate::pipeline::{plan, robot_for, PlanOptions, TimingMode};
-
-    /// The farthest the TCP is off a bar's axis (within 3 cm of it) while more than `drop`
-    /// and 1 mm below the line tops \[m\].
-    fn off_the_line(out: &crate::export::PlanOutput, robot: &Robot, drop: f64) -> f64 {
-        let cell = &out.cell;
-        let low = cell.transfer_height() - drop - 1e-3;
-        let mut worst: f64 = 0.0;
-        for p in &out.points {
-            let tcp = robot.tcp_pose(&p.positions).translation.vector;
-            for bar in &cell.bars {
-                let d = (tcp.x - bar.position[0]).hypot(tcp.y - bar.position[1]);
-                if tcp.z < low && d < 0.03 {
-                    worst = worst.max(d);
-                }
-            }
-        }
-        worst
-    }
 
     #[test]
     fn raised_lines_beat_blended_and_keep_the_vertical_lines_until_the_disc_clears() {

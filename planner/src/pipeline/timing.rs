@@ -686,18 +686,17 @@ pub(crate) mod tests {
         (reported, between)
     }
 
-    /// The largest horizontal distance of the TCP from a bar's axis while it is below the top
-    /// of the lines by more than a passed top's drop ([`TopCorner::drop`], plus 1 mm) and
-    /// within 3 cm of that axis \[m\].
-    fn off_the_line(plan: &Plan, robot: &Robot) -> f64 {
-        let cell = &plan.output.cell;
-        let top = cell.transfer_height() - TopCorner::for_cell(cell).drop - 1e-3;
+    /// The farthest the TCP is off a bar's axis (within 3 cm of it) while more than `drop`
+    /// and 1 mm below the line tops \[m\] (the drop of a passed top: [`TopCorner::drop`]).
+    pub(crate) fn off_the_line(out: &crate::export::PlanOutput, robot: &Robot, drop: f64) -> f64 {
+        let cell = &out.cell;
+        let low = cell.transfer_height() - drop - 1e-3;
         let mut worst: f64 = 0.0;
-        for p in &plan.output.points {
+        for p in &out.points {
             let tcp = robot.tcp_pose(&p.positions).translation.vector;
             for bar in &cell.bars {
                 let d = (tcp.x - bar.position[0]).hypot(tcp.y - bar.position[1]);
-                if tcp.z < top && d < 0.03 {
+                if tcp.z < low && d < 0.03 {
                     worst = worst.max(d);
                 }
             }
@@ -729,7 +728,7 @@ pub(crate) mod tests {
                 reported > 0.5 && between > 0.5,
                 "{timing:?}: {reported} {between}"
             );
-            let off = off_the_line(&plan, &robot);
+            let off = off_the_line(&plan.output, &robot, TopCorner::for_cell(&cell).drop);
             assert!(
                 off < 5e-4,
                 "{timing:?}: {off} m off the vertical line near a bar"

@@ -222,8 +222,8 @@ struct Worlds<'a> {
 
 impl<'a> Worlds<'a> {
     fn new(cell: &'a Cell, robot: &Robot, roundings: usize) -> Result<Self, CheckError> {
-        let exact = crate::pipeline::collision_world(cell, robot).map_err(world_err)?;
-        let clear = crate::pipeline::planning_world(cell, robot).map_err(world_err)?;
+        let mut exact = crate::pipeline::collision_world(cell, robot).map_err(world_err)?;
+        let mut clear = crate::pipeline::planning_world(cell, robot).map_err(world_err)?;
         let names: Vec<String> = exact.body_names().iter().map(|s| s.to_string()).collect();
         // every disc (a stacking cell's part) where it starts, by number
         let stacks = cell.initial_stacks();
@@ -240,7 +240,6 @@ impl<'a> Worlds<'a> {
         // every pair of a disc keeps its clearance (none in `exact`; in `clear` the planning
         // world's: `carried` from everything fixed and the other discs while it is carried,
         // `robot` from the robot while it rests) and the margin of its rounded poses
-        let (mut exact, mut clear) = (exact, clear);
         let margin = put_down_margin(cell, roundings);
         for world in [&mut exact, &mut clear] {
             let raised: Vec<(&str, &str, f64)> = discs
@@ -395,7 +394,7 @@ fn coarse_proof(
     path: &Path,
 ) -> Result<Vec<bool>, CheckError> {
     let mut proven = vec![false; path.joints.len() - 1];
-    let Some((kept, slack)) = path.coarse.as_ref().filter(|_| path.lin) else {
+    let Some((kept, slack)) = &path.coarse else {
         return Ok(proven);
     };
     let coarse: Vec<Joints> = kept.iter().map(|&i| path.joints[i]).collect();
