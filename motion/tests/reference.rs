@@ -203,6 +203,73 @@ fn certified_paths_are_free_under_dense_sampling() {
 }
 
 #[test]
+fn lines_certified_by_travel_are_free_under_dense_sampling() {
+    let robot = Robot::agilus();
+    let mut rng = ChaCha8Rng::seed_from_u64(34);
+    let (mut certified, mut only_by_travel, mut refused) = (0, 0, 0);
+    let (mut measured_travel, mut measured_variation) = (0, 0);
+    for _ in 0..8 {
+        let world = random_world(&robot, &mut rng);
+        let (mut lines, mut tries) = (0, 0);
+        while lines < 10 && tries < 2000 {
+            tries += 1;
+            // a Cartesian line of the tool (its orientation kept) through the IK at 8 points:
+            // few long segments whose joints move together, as the KRL check's lines
+            let q0 = random_q(&world, &mut rng);
+            let start = robot.tool0_pose(&q0) * robot.tool.tcp;
+            let length = rng.gen_range(0.1..0.4);
+            let dir = Vector3::from_fn(|_, _| rng.gen_range(-1.0..1.0)).normalize() * length;
+            let mut path = vec![q0];
+            for i in 1..=8 {
+                let mut pose = start;
+                pose.translation.vector += dir * (i as f64 / 8.0);
+                let last = path[path.len() - 1];
+                match robot.inverse_near(&pose, &last).solutions.first() {
+                    Some(s) if (0..6).all(|j| (s.joints[j] - last[j]).abs() < 0.3) => {
+                        path.push(s.joints)
+                    }
+                    _ => break,
+                }
+            }
+            if path.len() < 9 || world.in_collision(&q0).is_some() {
+                continue;
+            }
+            lines += 1;
+            let mut travel = motion::world::PairCertificates::by_travel();
+            let mut variation = motion::world::PairCertificates::default();
+            for k in 0..8 {
+                let by_travel = world.certify_path(&mut travel, &path, k).unwrap();
+                let by_variation = world.certify_path(&mut variation, &path, k).unwrap();
+                only_by_travel += usize::from(by_travel && !by_variation);
+                if !by_travel {
+                    refused += 1;
+                    continue;
+                }
+                certified += 1;
+                for i in 0..=200 {
+                    let t = i as f64 / 200.0;
+                    let s: Joints =
+                        std::array::from_fn(|j| path[k][j] + t * (path[k + 1][j] - path[k][j]));
+                    assert!(world.in_collision(&s).is_none(), "certified but {s:?} hits");
+                }
+            }
+            measured_travel += travel.measured;
+            measured_variation += variation.measured;
+        }
+    }
+    // (the swept proofs prove what a margin does not: the verdicts seldom differ, the
+    // work does; seed 34: 291 certified, 189 refused, 7,468 margins against 9,735)
+    assert!(
+        certified > 200 && refused > 20,
+        "{certified} certified ({only_by_travel} only by travel), {refused} refused"
+    );
+    assert!(
+        10 * measured_travel < 9 * measured_variation,
+        "margins measured: {measured_travel} by travel, {measured_variation} by variation"
+    );
+}
+
+#[test]
 fn displacement_bound_holds_for_the_tool_and_every_frame() {
     let robot = Robot::agilus();
     let world = CollisionWorld::new(&robot, 0.1, WorldOptions::default()).unwrap();

@@ -69,6 +69,7 @@ mod robot_types;
 mod scene;
 mod shape;
 mod swept;
+mod travel;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;

@@ -154,14 +154,25 @@ pub struct PairCertificates {
     /// Per pair: the proven margin above its clearance at the anchor \[m\].
     margin: Vec<f64>,
     /// Per pair and joint: how far the pair can approach per radian of that joint [m/rad].
-    weight: Vec<Joints>,
+    pub(super) weight: Vec<Joints>,
     /// Per pair: the sample of the path up to which a swept proof holds.
     until: Vec<usize>,
     /// Per pair: the first sample of the path whose segment its margin (measured along the
     /// path) no longer proves.
     margin_until: Vec<usize>,
     /// Running total variation `Σ |Δq_j|` of the path at each sample \[rad\].
-    variation: Vec<Joints>,
+    pub(super) variation: Vec<Joints>,
+    /// Whether margins are also carried by the travel of the pairs' robot bodies (see
+    /// [`PairCertificates::by_travel`]).
+    by_travel: bool,
+    /// Per static pair: how far a point of its robot body can be from the origin of the
+    /// body's frame \[m\] (for `travel`).
+    pub(super) radius: Vec<f64>,
+    /// The frames of the path's samples where `travel` needed them (`frame_count` per sample; `travelled[i]` says whether sample `i`'s are).
+    pub(super) sample_frames: Vec<Isometry3<f64>>,
+    pub(super) travelled: Vec<bool>,
+    /// Scratch: the frames of one sample, for `sample_frames`.
+    pub(super) sample_scratch: Vec<Isometry3<f64>>,
     /// Frames of the samples `window_start..` (`frame_count` per sample).
     window: Vec<Isometry3<f64>>,
     window_start: usize,
@@ -183,6 +194,23 @@ pub struct PairCertificates {
 }
 
 impl PairCertificates {
+    /// Certificates that also carry a static pair's margin along a path by the travel of its
+    /// robot body: from the sample where the margin was measured, how far the body's frame
+    /// has moved and turned at each later sample (forward kinematics of those samples), and
+    /// how far each segment's states stray from its chord. Along a polyline of few, long
+    /// segments whose joints move together (a Cartesian line through some of its points:
+    /// A2, A3 and A5 turn while the tool only translates) that proves a margin over far more
+    /// of the path than the joint variation does: the KRL check's lines of 6 discs measured
+    /// 9,133 margins instead of 13,871. Along densely sampled paths, where the variation
+    /// already proves long runs of samples, the kinematics of the extra samples cost more
+    /// than they save (the plan's validation of 6 discs: 1.21e9 instructions against 6.3e8).
+    pub fn by_travel() -> Self {
+        Self {
+            by_travel: true,
+            ..Self::default()
+        }
+    }
+
     /// Forgets every certificate (after the world changed, or for a new path).
     pub fn clear(&mut self) {
         self.anchor.clear();
@@ -191,6 +219,8 @@ impl PairCertificates {
         self.until.clear();
         self.margin_until.clear();
         self.variation.clear();
+        self.radius.clear();
+        self.travelled.clear();
         self.slack = [0.0; 6];
         self.window_len = 0;
     }
@@ -265,6 +295,12 @@ impl CollisionWorld {
             let selfs = self.self_pairs.iter().map(|p| self.pair_weight(p, true));
             statics.chain(selfs).collect()
         }));
+        c.radius = match c.by_travel {
+            true => (self.static_pairs.iter())
+                .map(|p| self.moving[p.a].reach())
+                .collect(),
+            false => Vec::new(),
+        };
         c.anchor = vec![*here; count];
         c.margin = vec![f64::NEG_INFINITY; count];
         c.until = vec![0; count];
@@ -361,6 +397,7 @@ impl CollisionWorld {
                 c.variation.push(acc);
             }
             c.window_len = 0;
+            c.travelled.clear();
             c.margin_until.iter_mut().for_each(|u| *u = 0);
         }
         let here = c.variation[k];
@@ -406,8 +443,15 @@ impl CollisionWorld {
                 if frames.is_empty() {
                     self.model.frames(&path[k], frames);
                 }
-                let need = bound(&c.weight[p], &here, &look) + extra;
-                let fail = bound(&c.weight[p], &here, &next) + extra;
+                let mut need = bound(&c.weight[p], &here, &look);
+                let mut fail = bound(&c.weight[p], &here, &next);
+                if p < c.radius.len() {
+                    fail = fail.min(self.travel(c, path, frames, p, k));
+                    // as far ahead as the variation's lookahead, by the travel there
+                    let ahead = (k + MARGIN_LOOKAHEAD).min(last) - 1;
+                    need = need.min(self.travel(c, path, frames, p, ahead));
+                }
+                let (need, fail) = (need + extra, fail + extra);
                 let m = self.pair_margin(frames, p, need, fail) - extra;
                 c.measured += 1;
                 c.anchor[p] = here;
@@ -421,6 +465,12 @@ impl CollisionWorld {
                         lo = mid + 1;
                     } else {
                         hi = mid;
+                    }
+                }
+                // beyond: the travel of the pair's robot body since `k`, segment by segment
+                if p < c.radius.len() {
+                    while lo < last && self.travel(c, path, frames, p, lo) < m {
+                        lo += 1;
                     }
                 }
                 c.margin_until[p] = lo;

@@ -69,10 +69,12 @@ const LIN_STEP: f64 = 0.001;
 /// collision proof is made along (each pair's clearance is raised by what that allows: some
 /// tens of µm). A larger slack keeps fewer points but leaves more pairs unproven near the
 /// grasp (their 1 mm certificates are made then), a smaller one keeps more points. On 6 discs
-/// (callgrind, `krl::from_plan`): 1e-5 kept 6,998 segments of the 252 lines, 421 M
-/// instructions; 3e-5 3,540, 409 M, every line still proven along its coarse polyline; 5e-5
-/// 431 M; 1e-4 leaves 812 segments to their 1 mm certificates.
-const LIN_COARSE_TOLERANCE: f64 = 3e-5;
+/// (callgrind, `krl::from_plan`), margins carried by the joint variation: 1e-5 kept 6,998
+/// segments of the 252 lines, 421 M instructions; 3e-5 3,540, 409 M, every line still proven
+/// along its coarse polyline; 5e-5 431 M; 1e-4 leaves 812 segments to their 1 mm
+/// certificates. Margins also carried by the bodies' travel (`PairCertificates::by_travel`,
+/// session 11): 1e-5 354 M, 3e-5 317 M, 6e-5 313 M, 1e-4 380 M.
+const LIN_COARSE_TOLERANCE: f64 = 6e-5;
 
 /// Most 1 mm segments of a LIN one segment of that coarser polyline spans.
 const LIN_COARSE_RUN: usize = 16;
@@ -398,7 +400,7 @@ fn coarse_proof(
         return Ok(proven);
     };
     let coarse: Vec<Joints> = kept.iter().map(|&i| path.joints[i]).collect();
-    let mut certificates = motion::world::PairCertificates::default();
+    let mut certificates = motion::world::PairCertificates::by_travel();
     for (s, w) in kept.windows(2).enumerate() {
         if world.certify_path_cached(cache, &mut certificates, &coarse, s, slack)? {
             proven[w[0]..w[1]].fill(true);
