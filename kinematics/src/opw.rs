@@ -389,20 +389,34 @@ impl Opw {
     /// Every inverse-kinematics solution of `pose` (tool0 in the base frame) within the limits.
     /// At a wrist singularity A4 is set to 0.
     pub fn inverse(&self, pose: &Isometry3<f64>) -> IkSolutions {
-        self.inverse_impl(pose, None)
+        self.inverse_impl(pose, None, false)
     }
 
     /// As [`Opw::inverse`], but at a wrist singularity A4 keeps the value of `near` (and A6 takes
     /// the rest), and the solutions are sorted nearest to `near` first.
     pub fn inverse_near(&self, pose: &Isometry3<f64>, near: &Joints) -> IkSolutions {
-        let mut s = self.inverse_impl(pose, Some(near));
+        let mut s = self.inverse_impl(pose, Some(near), false);
         s.sort_closest_to(near);
         s
     }
 
-    fn inverse_impl(&self, pose: &Isometry3<f64>, near: Option<&Joints>) -> IkSolutions {
+    /// The first solution of [`Opw::inverse_near`] only, the nearest to `near` (or why there
+    /// is none), without the others: of each branch only its copy (`± 2π` per joint within
+    /// the limits) nearest to `near`. For walks along a path, a few times cheaper.
+    pub fn inverse_nearest(&self, pose: &Isometry3<f64>, near: &Joints) -> IkSolutions {
+        self.inverse_impl(pose, Some(near), true)
+    }
+
+    /// The solutions of `pose`; with `nearest_only`, only the one nearest to `near`.
+    fn inverse_impl(
+        &self,
+        pose: &Isometry3<f64>,
+        near: Option<&Joints>,
+        nearest_only: bool,
+    ) -> IkSolutions {
+        let nearest = near.filter(|_| nearest_only);
         let mut out = IkSolutions {
-            solutions: Vec::with_capacity(16),
+            solutions: Vec::with_capacity(if nearest.is_some() { 1 } else { 16 }),
             unreachable: None,
         };
         let t = pose.translation.vector;
@@ -470,10 +484,9 @@ impl Opw {
                     &joints,
                     branch | flip,
                     sing,
-                    error_m,
-                    error_rad,
-                    overhead,
-                    phi3,
+                    (error_m, error_rad),
+                    (overhead, phi3),
+                    nearest,
                     &mut out,
                     &mut nearest_violation,
                 );
@@ -613,16 +626,17 @@ impl Opw {
         })
     }
 
+    /// Pushes the copies of `joints` (`± 2π` per joint) within the limits; with `nearest`,
+    /// only the copy nearest to it, in place of the one in `out` when nearer.
     #[allow(clippy::too_many_arguments)]
     fn push_copies(
         &self,
         joints: &Joints,
         branch: u8,
         singularities: Singularities,
-        error_m: f64,
-        error_rad: f64,
-        overhead: bool,
-        phi3: f64,
+        (error_m, error_rad): (f64, f64),
+        (overhead, phi3): (bool, f64),
+        nearest: Option<&Joints>,
         out: &mut IkSolutions,
         nearest_violation: &mut Option<(f64, Unreachable)>,
     ) {
@@ -655,6 +669,36 @@ impl Opw {
             }
         }
         let mut idx = [0usize; 6];
+        if let Some(n) = nearest {
+            // the squared joint distance is a sum over the joints: the nearest copy takes
+            // each joint's nearest value (the first of equals, as the combinations' order)
+            for i in 0..6 {
+                for c in 1..counts[i] {
+                    if (options[i][c] - n[i]).abs() < (options[i][idx[i]] - n[i]).abs() {
+                        idx[i] = c;
+                    }
+                }
+            }
+            let q: Joints = std::array::from_fn(|i| options[i][idx[i]]);
+            let nearer = out
+                .solutions
+                .first()
+                .is_none_or(|s| joint_distance(&q, n) < joint_distance(&s.joints, n));
+            if nearer {
+                let (status, turn) = status_turn_with(&q, overhead, phi3);
+                out.solutions.clear();
+                out.solutions.push(IkSolution {
+                    joints: q,
+                    status,
+                    turn,
+                    error_m,
+                    error_rad,
+                    branch,
+                    singularities,
+                });
+            }
+            return;
+        }
         loop {
             let mut q = [0.0; 6];
             for i in 0..6 {

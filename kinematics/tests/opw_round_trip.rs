@@ -241,3 +241,43 @@ fn closest_to_sorts_by_distance() {
         .collect();
     assert!(d.windows(2).all(|w| w[0] <= w[1]));
 }
+
+#[test]
+fn the_nearest_solution_alone_is_the_first_of_all_sorted_by_distance() {
+    let chain = Chain::from_urdf_str(AGILUS, "base_link", "tool0").unwrap();
+    let opw = Opw::kuka_kr6_r900_sixx();
+    let mut rng = ChaCha8Rng::seed_from_u64(41);
+    let (mut compared, mut none, mut copies) = (0, 0, 0);
+    for _ in 0..3000 {
+        let q: Joints = std::array::from_fn(|i| rng.gen_range(opw.lower[i]..=opw.upper[i]));
+        // near the pose's own configuration (a walk), or anywhere
+        let near: Joints = match rng.gen_bool(0.5) {
+            true => std::array::from_fn(|i| q[i] + rng.gen_range(-0.05..0.05)),
+            false => std::array::from_fn(|i| rng.gen_range(opw.lower[i]..=opw.upper[i])),
+        };
+        // within reach, or sometimes out of it
+        let mut pose = chain.forward(&q);
+        if rng.gen_bool(0.05) {
+            pose.translation.vector *= 3.0;
+        }
+        let all = opw.inverse_near(&pose, &near);
+        let one = opw.inverse_nearest(&pose, &near);
+        match all.solutions.first() {
+            Some(first) => {
+                assert_eq!(one.solutions.len(), 1);
+                assert_eq!(&one.solutions[0], first, "for {q:?} near {near:?}");
+                compared += 1;
+                copies += usize::from(all.solutions.len() > 8);
+            }
+            None => {
+                assert!(one.solutions.is_empty());
+                assert_eq!(one.unreachable, all.unreachable);
+                none += 1;
+            }
+        }
+    }
+    assert!(
+        compared > 2500 && none > 50 && copies > 500,
+        "{compared} {none} {copies}"
+    );
+}

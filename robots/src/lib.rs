@@ -251,6 +251,20 @@ impl Robot {
         }
     }
 
+    /// The first solution of [`Robot::inverse_near`] only, the nearest to `near` (analytic:
+    /// [`kinematics::Opw::inverse_nearest`], a few times cheaper; numeric: the nearest of
+    /// [`Robot::inverse_near`]'s).
+    pub fn inverse_nearest(&self, tcp: &Isometry3<f64>, near: &Joints) -> IkSolutions {
+        match self.opw_with_limits() {
+            Some(opw) => opw.inverse_nearest(&(tcp * self.tool.tcp.inverse()), near),
+            None => {
+                let mut all = self.inverse_near(tcp, near);
+                all.solutions.truncate(1);
+                all
+            }
+        }
+    }
+
     /// Every IK solution within the limits for a tool0 pose (analytic or numeric as
     /// [`Robot::inverse`]).
     pub fn inverse_tool0(&self, tool0: &Isometry3<f64>) -> IkSolutions {

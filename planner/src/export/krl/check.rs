@@ -438,7 +438,7 @@ impl Geometry<'_> {
         let tool0 = pose * self.tcp.inverse();
         let sols = self
             .robot
-            .inverse_near(&(tool0 * self.robot.tool.tcp), near);
+            .inverse_nearest(&(tool0 * self.robot.tool.tcp), near);
         sols.solutions.first().map(|s| s.joints)
     }
 
