@@ -17,6 +17,7 @@ pub mod numeric;
 pub mod opw;
 pub mod pose;
 mod readable;
+mod solutions;
 pub mod trig;
 mod urdf_checks;
 
