@@ -1,7 +1,7 @@
 //! The top rule and the corners at the line tops: how the blended timing passes the top of a
 //! line that meets a transfer ([`TopCorner`], [`corner_at`]).
 
-use kinematics::Joints;
+use kinematics::{JointKind, Joints};
 use nalgebra::Vector3;
 use robots::Robot;
 
@@ -133,14 +133,8 @@ pub(crate) fn corner_at(
         pair[slowed + 1 - s].slow_down(factor);
         pair
     };
-    let earlier_tops = raised.unwrap_or(&[]);
-    let mut keeps = |q: &Joints| {
-        let tcp = robot.tcp_pose(q).translation.vector;
-        rule.keeps(top, &tcp)
-            && earlier_tops
-                .iter()
-                .all(|e| (tcp.x - e.x).hypot(tcp.y - e.y) >= RULE_RADIUS || rule.keeps(e, &tcp))
-    };
+    let mut check = RuleCheck::new(robot, rule, top, raised.unwrap_or(&[]));
+    let mut keeps = |q: &Joints| check.keeps(q);
     // (gain, overlap, factor, slowed), compared on the 1 ms grid; the best is confirmed
     let mut best: Option<(f64, f64, f64, usize)> = None;
     for &slowed in candidates {
@@ -182,4 +176,119 @@ pub(crate) fn corner_at(
         &mut keeps,
     );
     (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
+}
+
+/// Slack \[m\] added to [`RuleCheck`]'s bound on how far the TCP moved: far more than the
+/// rounding of the forward kinematics and of the bound itself (about 1e-15 m).
+const RULE_CHECK_SLACK: f64 = 1e-9;
+
+/// The top rule at `top` and at the earlier tops (within [`RULE_RADIUS`] of their axes) for
+/// the positions of a timing's scan ([`corner_at`]), with the same answer as forward
+/// kinematics at every position but most of them without it: the TCP moves at most
+/// `Σ |Δq_j| · R_j` from the last position computed (`R_j` the length of the chain from axis
+/// `j` to the TCP, [`crate::export::krl::segments::reach`]), and where the rule holds, or
+/// fails, for every TCP that near, that is the answer. The scan's positions are 1 ms or less
+/// apart, mostly high above the rule's drop or far below it.
+pub(crate) struct RuleCheck<'a> {
+    robot: &'a Robot,
+    rule: &'a TopCorner,
+    top: &'a Vector3<f64>,
+    earlier: &'a [Vector3<f64>],
+    /// `R_j`; `None` for a chain with a prismatic joint (every position computed).
+    reach: Option<Joints>,
+    /// The last position computed and its TCP.
+    last: Option<(Joints, Vector3<f64>)>,
+    /// How many positions were computed.
+    computed: usize,
+}
+
+impl<'a> RuleCheck<'a> {
+    /// The check of `rule` at `top` and at the `earlier` tops for `robot`.
+    pub(crate) fn new(
+        robot: &'a Robot,
+        rule: &'a TopCorner,
+        top: &'a Vector3<f64>,
+        earlier: &'a [Vector3<f64>],
+    ) -> Self {
+        let revolute = robot
+            .chain
+            .joints()
+            .iter()
+            .all(|j| j.kind != JointKind::Prismatic);
+        Self {
+            robot,
+            rule,
+            top,
+            earlier,
+            reach: revolute.then(|| crate::export::krl::segments::reach(robot, &robot.tool.tcp)),
+            last: None,
+            computed: 0,
+        }
+    }
+
+    /// Whether the TCP at `q` keeps the rule: at `top`, and at each earlier top whose axis it
+    /// is within [`RULE_RADIUS`] of.
+    pub(crate) fn keeps(&mut self, q: &Joints) -> bool {
+        if let (Some(reach), Some((at, tcp))) = (&self.reach, &self.last) {
+            let moved: f64 = (0..6).map(|j| (q[j] - at[j]).abs() * reach[j]).sum();
+            if let Some(answer) = self.decided(tcp, moved + RULE_CHECK_SLACK) {
+                return answer;
+            }
+        }
+        let tcp = self.robot.tcp_pose(q).translation.vector;
+        self.last = Some((*q, tcp));
+        self.computed += 1;
+        let rule = self.rule;
+        rule.keeps(self.top, &tcp)
+            && self
+                .earlier
+                .iter()
+                .all(|e| (tcp.x - e.x).hypot(tcp.y - e.y) >= RULE_RADIUS || rule.keeps(e, &tcp))
+    }
+
+    /// The rule's answer for every TCP within `moved` \[m\] of `tcp` where it is the same for
+    /// all of them.
+    fn decided(&self, tcp: &Vector3<f64>, moved: f64) -> Option<bool> {
+        let rule = self.rule;
+        // within rounding of `hypot`, far less than `moved`'s slack
+        let horizontal = |p: &Vector3<f64>| {
+            let (dx, dy) = (tcp.x - p.x, tcp.y - p.y);
+            (dx * dx + dy * dy).sqrt()
+        };
+        // the rule at one top: high enough, or near its vertical
+        let at = |p: &Vector3<f64>| {
+            let high = tcp.z - (p.z - rule.drop);
+            let off = horizontal(p) - rule.lateral;
+            if high >= moved || off <= -moved {
+                Some(true)
+            } else if high < -moved && off > moved {
+                Some(false)
+            } else {
+                None
+            }
+        };
+        // at an earlier top: far from its axis, or the rule there
+        let earlier = |e: &Vector3<f64>| {
+            let far = horizontal(e) - RULE_RADIUS;
+            if far >= moved {
+                Some(true)
+            } else if far < -moved {
+                at(e)
+            } else {
+                at(e).filter(|&keeps| keeps)
+            }
+        };
+        let mut answer = at(self.top);
+        for e in self.earlier {
+            answer = match (answer, earlier(e)) {
+                (Some(false), _) | (_, Some(false)) => Some(false),
+                (Some(true), Some(true)) => Some(true),
+                _ => None,
+            };
+            if answer == Some(false) {
+                break;
+            }
+        }
+        answer
+    }
 }

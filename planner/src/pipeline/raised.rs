@@ -120,6 +120,10 @@ const RULE_BOUND_STEP: f64 = 1e-3;
 /// (at the end of `first`, at the start of `next`) plus the time the other keeps within the
 /// lateral distance, the smaller of the two pairings, and 10 ms. It only narrows the search of
 /// [`corner_at`], which checks the rule itself.
+///
+/// One of the pairings is mostly short (a line leaves the drop soon, a transfer the vertical),
+/// the other long (a line keeps the vertical, a transfer its height): the spans are scanned
+/// as far as a growing cap, until the smaller pairing is known, each TCP computed once.
 fn rule_bound(
     robot: &Robot,
     rule: &TopCorner,
@@ -127,26 +131,77 @@ fn rule_bound(
     first: &Section,
     next: &Section,
 ) -> f64 {
-    let tcp = |q: &Joints| robot.tcp_pose(q).translation.vector;
-    let high = |q: &Joints| tcp(q).z >= top.z - rule.drop;
-    let near = |q: &Joints| {
-        let p = tcp(q);
-        (p.x - top.x).hypot(p.y - top.y) <= rule.lateral
-    };
-    // how long `keep` holds from the end of `first` back, from the start of `next` on
-    let lasts = |section: &Section, from_end: bool, keep: &dyn Fn(&Joints) -> bool| {
-        let d = section.duration();
-        let n = (d / RULE_BOUND_STEP).ceil() as usize;
-        let at = |k: usize| {
-            let t = (k as f64 * RULE_BOUND_STEP).min(d);
-            section.position(if from_end { d - t } else { t })
+    let high = |p: &Vector3<f64>| p.z >= top.z - rule.drop;
+    let near = |p: &Vector3<f64>| (p.x - top.x).hypot(p.y - top.y) <= rule.lateral;
+    let (mut end_of_first, mut start_of_next) =
+        (RuleScan::new(first, true), RuleScan::new(next, false));
+    let mut cap = RULE_BOUND_CAP;
+    loop {
+        let pairing = |a: &mut RuleScan,
+                       keep_a: &dyn Fn(&Vector3<f64>) -> bool,
+                       b: &mut RuleScan,
+                       keep_b: &dyn Fn(&Vector3<f64>) -> bool| {
+            let (x, x_known) = a.lasts(robot, keep_a, cap);
+            let (y, y_known) = b.lasts(robot, keep_b, cap);
+            (x + y, x_known && y_known)
         };
-        let k = (0..=n).find(|&k| !keep(&at(k))).unwrap_or(n + 1);
-        k as f64 * RULE_BOUND_STEP
-    };
-    let a = lasts(first, true, &high) + lasts(next, false, &near);
-    let b = lasts(first, true, &near) + lasts(next, false, &high);
-    a.min(b) + 0.01
+        let (a, a_known) = pairing(&mut end_of_first, &high, &mut start_of_next, &near);
+        let (b, b_known) = pairing(&mut end_of_first, &near, &mut start_of_next, &high);
+        // a pairing not known is at least what it is so far
+        match (a_known, b_known) {
+            (true, true) => return a.min(b) + 0.01,
+            (true, false) if a <= b => return a + 0.01,
+            (false, true) if b <= a => return b + 0.01,
+            _ => cap *= 4,
+        }
+    }
+}
+
+/// The first cap \[steps\] of [`rule_bound`]'s scans (growing fourfold).
+const RULE_BOUND_CAP: usize = 32;
+
+/// The TCP along a section every [`RULE_BOUND_STEP`], from its end back or from its start
+/// on, computed as far as [`RuleScan::lasts`] asks.
+struct RuleScan<'s> {
+    section: &'s Section,
+    from_end: bool,
+    /// The last step (the section's end or start).
+    last: usize,
+    tcps: Vec<Vector3<f64>>,
+}
+
+impl<'s> RuleScan<'s> {
+    fn new(section: &'s Section, from_end: bool) -> Self {
+        Self {
+            section,
+            from_end,
+            last: (section.duration() / RULE_BOUND_STEP).ceil() as usize,
+            tcps: Vec::new(),
+        }
+    }
+
+    /// How long \[s\] `keep` holds for the TCP (at the steps it holds at), looking at most
+    /// `cap` steps on, and whether that is all (else it holds at least that long).
+    fn lasts(
+        &mut self,
+        robot: &Robot,
+        keep: &dyn Fn(&Vector3<f64>) -> bool,
+        cap: usize,
+    ) -> (f64, bool) {
+        let d = self.section.duration();
+        let until = cap.min(self.last);
+        for k in 0..=until {
+            if k == self.tcps.len() {
+                let t = (k as f64 * RULE_BOUND_STEP).min(d);
+                let q = self.section.position(if self.from_end { d - t } else { t });
+                self.tcps.push(robot.tcp_pose(&q).translation.vector);
+            }
+            if !keep(&self.tcps[k]) {
+                return (k as f64 * RULE_BOUND_STEP, true);
+            }
+        }
+        ((until + 1) as f64 * RULE_BOUND_STEP, until == self.last)
+    }
 }
 
 /// The share of the time before the end of the first line (of the piece's first raised top's
