@@ -120,19 +120,33 @@ pub(crate) fn fastest_scurve(
         }
     }
     let make = |c: f64| SCurve::new(spline.length(), c * v0, c * a0, c * j0);
-    let fits = |curve: &SCurve| {
+    let keeps = |curve: &SCurve, k: usize, n: usize| {
+        let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
+        let [_, q1, q2, q3] = spline.eval(s);
+        (0..6).all(|j| {
+            (q1[j] * sd).abs() <= vmax[j]
+                && (q1[j] * sdd + q2[j] * sd * sd).abs() <= amax[j]
+                && (q1[j] * sddd + 3.0 * q2[j] * sd * sdd + q3[j] * sd * sd * sd).abs() <= jmax[j]
+        })
+    };
+    // where (a share of the duration) the last check failed: its grid point nearest to it is
+    // tried first, which makes most failing checks of the bisection short
+    let mut hint: Option<f64> = None;
+    let mut fits = |curve: &SCurve| {
         let n =
             ((curve.duration / 1e-3).ceil() as usize).clamp(search.min_checks, search.max_checks);
-        (0..=n).all(|k| {
-            let (s, sd, sdd, sddd) = curve.at(curve.duration * k as f64 / n as f64);
-            let [_, q1, q2, q3] = spline.eval(s);
-            (0..6).all(|j| {
-                (q1[j] * sd).abs() <= vmax[j]
-                    && (q1[j] * sdd + q2[j] * sd * sd).abs() <= amax[j]
-                    && (q1[j] * sddd + 3.0 * q2[j] * sd * sdd + q3[j] * sd * sd * sd).abs()
-                        <= jmax[j]
-            })
-        })
+        if let Some(h) = hint {
+            if !keeps(curve, ((h * n as f64).round() as usize).min(n), n) {
+                return false;
+            }
+        }
+        match (0..=n).find(|&k| !keeps(curve, k, n)) {
+            Some(k) => {
+                hint = Some(k as f64 / n as f64);
+                false
+            }
+            None => true,
+        }
     };
     let full = make(1.0);
     if fits(&full) {

@@ -502,6 +502,12 @@ fn overlap_fits(
     let begin = end - overlap;
     let origin = next.position(0.0);
     let n = ((overlap / step).ceil() as usize).max(1);
+    let most = [
+        limits.max_velocity,
+        limits.max_acceleration,
+        limits.max_jerk,
+    ]
+    .map(|m| m.map(|v| keep * v));
     let mut ok = |t: f64| {
         let a = first.state(t);
         let b = next.state(t - begin);
@@ -509,9 +515,9 @@ fn overlap_fits(
         (0..6).all(|j| {
             q[j] >= limits.lower[j]
                 && q[j] <= limits.upper[j]
-                && (a[1][j] + b[1][j]).abs() <= keep * limits.max_velocity[j]
-                && (a[2][j] + b[2][j]).abs() <= keep * limits.max_acceleration[j]
-                && (a[3][j] + b[3][j]).abs() <= keep * limits.max_jerk[j]
+                && (a[1][j] + b[1][j]).abs() <= most[0][j]
+                && (a[2][j] + b[2][j]).abs() <= most[1][j]
+                && (a[3][j] + b[3][j]).abs() <= most[2][j]
         }) && accept(&q)
     };
     if let Some(h) = *hint {

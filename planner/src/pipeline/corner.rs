@@ -71,6 +71,66 @@ impl TopCorner {
     pub(crate) fn keeps(&self, top: &Vector3<f64>, tcp: &Vector3<f64>) -> bool {
         tcp.z >= top.z - self.drop || (tcp.x - top.x).hypot(tcp.y - top.y) <= self.lateral
     }
+
+    /// Whether every TCP within `moved` \[m\] of `tcp` is no lower than the drop below `top`
+    /// (`Some(true)`), or none is (`Some(false)`); `None` where that differs.
+    pub(crate) fn high_within(
+        &self,
+        top: &Vector3<f64>,
+        tcp: &Vector3<f64>,
+        moved: f64,
+    ) -> Option<bool> {
+        within(tcp.z - (top.z - self.drop), moved)
+    }
+
+    /// Whether every TCP within `moved` \[m\] of `tcp` is within the lateral distance of the
+    /// vertical through `top` (`Some(true)`), or none is (`Some(false)`); `None` where that
+    /// differs.
+    pub(crate) fn near_within(
+        &self,
+        top: &Vector3<f64>,
+        tcp: &Vector3<f64>,
+        moved: f64,
+    ) -> Option<bool> {
+        within(self.lateral - horizontal(tcp, top), moved)
+    }
+}
+
+/// The horizontal distance \[m\] from `a` to `b`, within rounding of `hypot` (far less than
+/// [`RULE_CHECK_SLACK`]).
+fn horizontal(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let (dx, dy) = (a.x - b.x, a.y - b.y);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// Whether `excess` \[m\] is at least 0 wherever it may be up to `moved` less or more:
+/// `Some(true)`, `Some(false)` where it is below 0 for all, else `None`.
+fn within(excess: f64, moved: f64) -> Option<bool> {
+    if excess >= moved {
+        Some(true)
+    } else if excess < -moved {
+        Some(false)
+    } else {
+        None
+    }
+}
+
+/// For each axis of `robot` the length of the chain from it to the TCP
+/// ([`crate::export::krl::segments::reach`]), the most the TCP moves per radian of the
+/// axis; `None` for a chain with a prismatic joint.
+pub(crate) fn tcp_reach(robot: &Robot) -> Option<Joints> {
+    let revolute = robot
+        .chain
+        .joints()
+        .iter()
+        .all(|j| j.kind != JointKind::Prismatic);
+    revolute.then(|| crate::export::krl::segments::reach(robot, &robot.tool.tcp))
+}
+
+/// The most \[m\] the TCP moves from `a` to `b` (along the joint-linear motion, so between
+/// any two positions), `reach` from [`tcp_reach`], with [`RULE_CHECK_SLACK`].
+pub(crate) fn tcp_moved(reach: &Joints, a: &Joints, b: &Joints) -> f64 {
+    (0..6).map(|j| (b[j] - a[j]).abs() * reach[j]).sum::<f64>() + RULE_CHECK_SLACK
 }
 
 /// Horizontal distance \[m\] from a bar's axis within which the top rule is checked at a
@@ -178,7 +238,7 @@ pub(crate) fn corner_at(
     (overlap - (factor - 1.0) * short > 0.0).then_some((overlap, slowed, factor))
 }
 
-/// Slack \[m\] added to [`RuleCheck`]'s bound on how far the TCP moved: far more than the
+/// Slack \[m\] added to [`tcp_moved`]'s bound on how far the TCP moved: far more than the
 /// rounding of the forward kinematics and of the bound itself (about 1e-15 m).
 const RULE_CHECK_SLACK: f64 = 1e-9;
 
@@ -199,6 +259,7 @@ pub(crate) struct RuleCheck<'a> {
     /// The last position computed and its TCP.
     last: Option<(Joints, Vector3<f64>)>,
     /// How many positions were computed.
+    #[cfg(test)]
     computed: usize,
 }
 
@@ -210,18 +271,14 @@ impl<'a> RuleCheck<'a> {
         top: &'a Vector3<f64>,
         earlier: &'a [Vector3<f64>],
     ) -> Self {
-        let revolute = robot
-            .chain
-            .joints()
-            .iter()
-            .all(|j| j.kind != JointKind::Prismatic);
         Self {
             robot,
             rule,
             top,
             earlier,
-            reach: revolute.then(|| crate::export::krl::segments::reach(robot, &robot.tool.tcp)),
+            reach: tcp_reach(robot),
             last: None,
+            #[cfg(test)]
             computed: 0,
         }
     }
@@ -230,14 +287,16 @@ impl<'a> RuleCheck<'a> {
     /// is within [`RULE_RADIUS`] of.
     pub(crate) fn keeps(&mut self, q: &Joints) -> bool {
         if let (Some(reach), Some((at, tcp))) = (&self.reach, &self.last) {
-            let moved: f64 = (0..6).map(|j| (q[j] - at[j]).abs() * reach[j]).sum();
-            if let Some(answer) = self.decided(tcp, moved + RULE_CHECK_SLACK) {
+            if let Some(answer) = self.decided(tcp, tcp_moved(reach, at, q)) {
                 return answer;
             }
         }
         let tcp = self.robot.tcp_pose(q).translation.vector;
         self.last = Some((*q, tcp));
-        self.computed += 1;
+        #[cfg(test)]
+        {
+            self.computed += 1;
+        }
         let rule = self.rule;
         rule.keeps(self.top, &tcp)
             && self
@@ -250,33 +309,20 @@ impl<'a> RuleCheck<'a> {
     /// all of them.
     fn decided(&self, tcp: &Vector3<f64>, moved: f64) -> Option<bool> {
         let rule = self.rule;
-        // within rounding of `hypot`, far less than `moved`'s slack
-        let horizontal = |p: &Vector3<f64>| {
-            let (dx, dy) = (tcp.x - p.x, tcp.y - p.y);
-            (dx * dx + dy * dy).sqrt()
-        };
         // the rule at one top: high enough, or near its vertical
-        let at = |p: &Vector3<f64>| {
-            let high = tcp.z - (p.z - rule.drop);
-            let off = horizontal(p) - rule.lateral;
-            if high >= moved || off <= -moved {
-                Some(true)
-            } else if high < -moved && off > moved {
-                Some(false)
-            } else {
-                None
-            }
+        let at = |p: &Vector3<f64>| match (
+            rule.high_within(p, tcp, moved),
+            rule.near_within(p, tcp, moved),
+        ) {
+            (Some(true), _) | (_, Some(true)) => Some(true),
+            (Some(false), Some(false)) => Some(false),
+            _ => None,
         };
         // at an earlier top: far from its axis, or the rule there
-        let earlier = |e: &Vector3<f64>| {
-            let far = horizontal(e) - RULE_RADIUS;
-            if far >= moved {
-                Some(true)
-            } else if far < -moved {
-                at(e)
-            } else {
-                at(e).filter(|&keeps| keeps)
-            }
+        let earlier = |e: &Vector3<f64>| match within(horizontal(tcp, e) - RULE_RADIUS, moved) {
+            Some(true) => Some(true),
+            Some(false) => at(e),
+            None => at(e).filter(|&keeps| keeps),
         };
         let mut answer = at(self.top);
         for e in self.earlier {

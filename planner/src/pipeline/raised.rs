@@ -18,6 +18,7 @@ use motion::timing::Section;
 use nalgebra::{Isometry3, Vector3};
 use robots::Robot;
 
+use super::corner::{tcp_moved, tcp_reach};
 use super::lines::{walk_line, LINE_WALK};
 use super::optimised::{interior_tops, kept_points};
 use super::sample::joint_gap;
@@ -131,22 +132,20 @@ fn rule_bound(
     first: &Section,
     next: &Section,
 ) -> f64 {
-    let high = |p: &Vector3<f64>| p.z >= top.z - rule.drop;
-    let near = |p: &Vector3<f64>| (p.x - top.x).hypot(p.y - top.y) <= rule.lateral;
-    let (mut end_of_first, mut start_of_next) =
-        (RuleScan::new(first, true), RuleScan::new(next, false));
+    let reach = tcp_reach(robot);
+    let (mut end_of_first, mut start_of_next) = (
+        RuleScan::new(first, true, reach),
+        RuleScan::new(next, false, reach),
+    );
     let mut cap = RULE_BOUND_CAP;
     loop {
-        let pairing = |a: &mut RuleScan,
-                       keep_a: &dyn Fn(&Vector3<f64>) -> bool,
-                       b: &mut RuleScan,
-                       keep_b: &dyn Fn(&Vector3<f64>) -> bool| {
-            let (x, x_known) = a.lasts(robot, keep_a, cap);
-            let (y, y_known) = b.lasts(robot, keep_b, cap);
+        let pairing = |a: &mut RuleScan, a_high: bool, b: &mut RuleScan| {
+            let (x, x_known) = a.lasts(robot, rule, top, a_high, cap);
+            let (y, y_known) = b.lasts(robot, rule, top, !a_high, cap);
             (x + y, x_known && y_known)
         };
-        let (a, a_known) = pairing(&mut end_of_first, &high, &mut start_of_next, &near);
-        let (b, b_known) = pairing(&mut end_of_first, &near, &mut start_of_next, &high);
+        let (a, a_known) = pairing(&mut end_of_first, true, &mut start_of_next);
+        let (b, b_known) = pairing(&mut end_of_first, false, &mut start_of_next);
         // a pairing not known is at least what it is so far
         match (a_known, b_known) {
             (true, true) => return a.min(b) + 0.01,
@@ -160,43 +159,77 @@ fn rule_bound(
 /// The first cap \[steps\] of [`rule_bound`]'s scans (growing fourfold).
 const RULE_BOUND_CAP: usize = 32;
 
-/// The TCP along a section every [`RULE_BOUND_STEP`], from its end back or from its start
-/// on, computed as far as [`RuleScan::lasts`] asks.
+/// The positions along a section every [`RULE_BOUND_STEP`], from its end back or from its
+/// start on, computed as far as [`RuleScan::lasts`] asks, and the TCP at those where the
+/// bound from the last one computed before ([`tcp_moved`]) does not tell.
 struct RuleScan<'s> {
     section: &'s Section,
     from_end: bool,
     /// The last step (the section's end or start).
     last: usize,
-    tcps: Vec<Vector3<f64>>,
+    reach: Option<Joints>,
+    steps: Vec<(Joints, Option<Vector3<f64>>)>,
 }
 
 impl<'s> RuleScan<'s> {
-    fn new(section: &'s Section, from_end: bool) -> Self {
+    fn new(section: &'s Section, from_end: bool, reach: Option<Joints>) -> Self {
         Self {
             section,
             from_end,
             last: (section.duration() / RULE_BOUND_STEP).ceil() as usize,
-            tcps: Vec::new(),
+            reach,
+            steps: Vec::new(),
         }
     }
 
-    /// How long \[s\] `keep` holds for the TCP (at the steps it holds at), looking at most
-    /// `cap` steps on, and whether that is all (else it holds at least that long).
+    /// How long \[s\] the TCP keeps no lower than `rule`'s drop below `top` (`high`) or
+    /// within its lateral distance of the vertical (else), looking at most `cap` steps on, and
+    /// whether that is all (else it keeps it at least that long).
     fn lasts(
         &mut self,
         robot: &Robot,
-        keep: &dyn Fn(&Vector3<f64>) -> bool,
+        rule: &TopCorner,
+        top: &Vector3<f64>,
+        high: bool,
         cap: usize,
     ) -> (f64, bool) {
         let d = self.section.duration();
         let until = cap.min(self.last);
+        let keeps = |tcp: &Vector3<f64>| match high {
+            true => tcp.z >= top.z - rule.drop,
+            false => (tcp.x - top.x).hypot(tcp.y - top.y) <= rule.lateral,
+        };
+        let mut computed: Option<usize> = None;
         for k in 0..=until {
-            if k == self.tcps.len() {
+            if k == self.steps.len() {
                 let t = (k as f64 * RULE_BOUND_STEP).min(d);
                 let q = self.section.position(if self.from_end { d - t } else { t });
-                self.tcps.push(robot.tcp_pose(&q).translation.vector);
+                self.steps.push((q, None));
             }
-            if !keep(&self.tcps[k]) {
+            let bound = match (&self.reach, computed, self.steps[k].1) {
+                (_, _, Some(_)) | (None, _, _) | (_, None, _) => None,
+                (Some(reach), Some(c), None) => {
+                    let (q, tcp) = (&self.steps[c].0, self.steps[c].1.as_ref());
+                    let moved = tcp_moved(reach, q, &self.steps[k].0);
+                    tcp.and_then(|tcp| match high {
+                        true => rule.high_within(top, tcp, moved),
+                        false => rule.near_within(top, tcp, moved),
+                    })
+                }
+            };
+            let keep = match bound {
+                Some(keep) => keep,
+                None => {
+                    let tcp = match self.steps[k].1 {
+                        Some(tcp) => tcp,
+                        None => robot.tcp_pose(&self.steps[k].0).translation.vector,
+                    };
+                    self.steps[k].1 = Some(tcp);
+                    computed = Some(k);
+                    keeps(&tcp)
+                }
+            };
+            if !keep {
                 return (k as f64 * RULE_BOUND_STEP, true);
             }
         }
