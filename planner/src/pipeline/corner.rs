@@ -197,20 +197,29 @@ pub(crate) fn corner_at(
     let mut keeps = |q: &Joints| check.keeps(q);
     // (gain, overlap, factor, slowed), compared on the 1 ms grid; the best is confirmed
     let mut best: Option<(f64, f64, f64, usize)> = None;
+    // the overlap of the pair as it is (a factor of 1 slows neither): the same whichever
+    // section is the slowed one
+    let mut as_it_is: Option<f64> = None;
     for &slowed in candidates {
         let short = traj.sections[slowed].duration();
         let mut own_best: Option<f64> = None;
         for &factor in &CORNER_SLOW_DOWNS {
-            let [a, b] = pair(slowed, factor);
-            let margin = options.limit_margin;
-            let overlap = motion::timing::rough_corner_overlap(
-                &a,
-                &b,
-                &robot.limits,
-                margin,
-                most,
-                &mut keeps,
-            );
+            let known = as_it_is.filter(|_| factor <= 1.0);
+            let overlap = known.unwrap_or_else(|| {
+                let [a, b] = pair(slowed, factor);
+                let margin = options.limit_margin;
+                motion::timing::rough_corner_overlap(
+                    &a,
+                    &b,
+                    &robot.limits,
+                    margin,
+                    most,
+                    &mut keeps,
+                )
+            });
+            if factor <= 1.0 {
+                as_it_is = Some(overlap);
+            }
             let gain = overlap - (factor - 1.0) * short;
             match own_best {
                 Some(g) if gain <= g && g > 0.0 => break,
