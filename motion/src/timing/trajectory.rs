@@ -327,19 +327,18 @@ impl Section {
     /// State along the segment (or spline) at arc length `s` with its derivatives `sd`, `sdd`,
     /// `sddd`; exactly at the end when `done`.
     fn along_at(&self, (s, sd, sdd, sddd): (f64, f64, f64, f64), done: bool) -> [Joints; 4] {
-        // the derivatives along the path, made the derivatives in time in place
-        let mut out = match &self.spline {
+        let [q, d1, d2, d3] = match &self.spline {
             Some(sp) => sp.eval(s),
             None => {
                 let (q, d1, _) = self.path.eval(s);
                 [q, d1, [0.0; 6], [0.0; 6]]
             }
         };
+        let mut out = [q, [0.0; 6], [0.0; 6], [0.0; 6]];
         for j in 0..6 {
-            let (d1, d2, d3) = (out[1][j], out[2][j], out[3][j]);
-            out[1][j] = d1 * sd;
-            out[2][j] = d1 * sdd + d2 * sd * sd;
-            out[3][j] = d1 * sddd + 3.0 * d2 * sd * sdd + d3 * sd * sd * sd;
+            out[1][j] = d1[j] * sd;
+            out[2][j] = d1[j] * sdd + d2[j] * sd * sd;
+            out[3][j] = d1[j] * sddd + 3.0 * d2[j] * sd * sdd + d3[j] * sd * sd * sd;
         }
         if done {
             out[0] = self.end;

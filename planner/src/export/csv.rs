@@ -57,7 +57,7 @@ fn push_fixed(out: &mut Vec<u8>, v: f64, decimals: usize) {
     ];
     debug_assert!(decimals <= 9);
     let decimals = decimals.min(9);
-    if !(v.abs() < 1e9) {
+    if v.is_nan() || v.abs() >= 1e9 {
         // (not zero)
         out.extend_from_slice(format!("{v:.decimals$}").as_bytes());
         return;

@@ -347,3 +347,113 @@ impl<'a> RuleCheck<'a> {
         answer
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cell::Cell;
+
+    /// The rule at `q` through the forward kinematics, as [`corner_at`] checked it before.
+    fn exact(
+        robot: &Robot,
+        rule: &TopCorner,
+        top: &Vector3<f64>,
+        earlier: &[Vector3<f64>],
+        q: &Joints,
+    ) -> bool {
+        let tcp = robot.tcp_pose(q).translation.vector;
+        rule.keeps(top, &tcp)
+            && earlier
+                .iter()
+                .all(|e| (tcp.x - e.x).hypot(tcp.y - e.y) >= RULE_RADIUS || rule.keeps(e, &tcp))
+    }
+
+    #[test]
+    fn the_rule_check_answers_as_the_forward_kinematics_with_far_fewer_of_them() {
+        let robot = Robot::agilus();
+        let rule = TopCorner::cleared(&Cell::default());
+        let near = [0.4, -0.6, 1.6, 0.0, 0.6, 0.0];
+        let at = robot.tcp_pose(&near);
+        let top = at.translation.vector;
+        // an earlier top whose axis the TCP passes within the radius of, one it does not
+        let earlier = [
+            top + Vector3::new(0.03, 0.01, 0.02),
+            top + Vector3::new(0.3, 0.0, 0.0),
+        ];
+        let ik = |dx: f64, dz: f64| {
+            let mut p = at;
+            p.translation.x += dx;
+            p.translation.z += dz;
+            robot.inverse_near(&p, &near).solutions[0].joints
+        };
+        // down the vertical and off it, at the lateral distance and on either side of it,
+        // across the drop, the earlier top's radius and its drop, in fine and coarse steps
+        let mut positions = Vec::new();
+        for dx in [
+            0.0,
+            1e-4,
+            rule.lateral - 1e-9,
+            rule.lateral,
+            rule.lateral + 1e-9,
+            2e-3,
+            0.03 - RULE_RADIUS,
+            0.029,
+            0.08,
+        ] {
+            for step in [5e-4, 7e-3] {
+                let mut dz = 0.02;
+                while dz > -rule.drop - 0.04 {
+                    positions.push(ik(dx, dz));
+                    dz -= step;
+                }
+                positions.push(ik(dx, -rule.drop));
+                positions.push(ik(dx, -rule.drop - 1e-12));
+            }
+        }
+        let mut check = RuleCheck::new(&robot, &rule, &top, &earlier);
+        let mut answers = [0usize; 2];
+        for q in &positions {
+            let keeps = check.keeps(q);
+            assert_eq!(keeps, exact(&robot, &rule, &top, &earlier, q), "{q:?}");
+            answers[usize::from(keeps)] += 1;
+        }
+        // both answers, most of them without the forward kinematics
+        assert!(answers[0] > 50 && answers[1] > 50, "{answers:?}");
+        assert!(
+            check.computed < positions.len() / 3,
+            "{} of {}",
+            check.computed,
+            positions.len()
+        );
+    }
+
+    #[test]
+    fn the_bound_decides_only_where_every_tcp_that_near_agrees() {
+        let rule = TopCorner::cleared(&Cell::default());
+        let top = Vector3::new(0.5, 0.0, 0.4);
+        let tcp = top + Vector3::new(0.0, 0.0, -rule.drop + 0.01);
+        assert_eq!(rule.high_within(&top, &tcp, 0.009), Some(true));
+        assert_eq!(rule.high_within(&top, &tcp, 0.011), None);
+        assert_eq!(
+            rule.high_within(&top, &(tcp - 0.02 * Vector3::z()), 0.009),
+            Some(false)
+        );
+        let off = top + Vector3::new(3e-4, 4e-4, 0.0); // 0.5 mm off
+        assert_eq!(rule.near_within(&top, &off, 0.0), Some(true));
+        assert_eq!(rule.near_within(&top, &off, 1e-6), None);
+        assert_eq!(
+            rule.near_within(&top, &(off + Vector3::x() * 1e-3), 1e-4),
+            Some(false)
+        );
+        // the reach bounds how far the TCP moves between two positions
+        let robot = Robot::agilus();
+        let reach = tcp_reach(&robot).unwrap();
+        let (a, b) = (
+            [0.3, -1.2, 1.9, 0.5, 0.7, -2.0],
+            [0.35, -1.1, 1.8, 0.4, 0.9, -1.5],
+        );
+        let moved =
+            (robot.tcp_pose(&a).translation.vector - robot.tcp_pose(&b).translation.vector).norm();
+        assert!(moved <= tcp_moved(&reach, &a, &b), "{moved}");
+    }
+}

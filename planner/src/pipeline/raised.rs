@@ -436,6 +436,90 @@ mod tests {
         assert!(off < 5e-4, "{off} m off the vertical line near a bar");
     }
 
+    /// [`rule_bound`] scanning every span to its end, every TCP through the forward
+    /// kinematics (as it was before the caps and the reach bound).
+    fn rule_bound_in_full(
+        robot: &Robot,
+        rule: &TopCorner,
+        top: &Vector3<f64>,
+        first: &Section,
+        next: &Section,
+    ) -> f64 {
+        let tcp = |q: &Joints| robot.tcp_pose(q).translation.vector;
+        let high = |q: &Joints| tcp(q).z >= top.z - rule.drop;
+        let near = |q: &Joints| {
+            let p = tcp(q);
+            (p.x - top.x).hypot(p.y - top.y) <= rule.lateral
+        };
+        let lasts = |section: &Section, from_end: bool, keep: &dyn Fn(&Joints) -> bool| {
+            let d = section.duration();
+            let n = (d / RULE_BOUND_STEP).ceil() as usize;
+            let at = |k: usize| {
+                let t = (k as f64 * RULE_BOUND_STEP).min(d);
+                section.position(if from_end { d - t } else { t })
+            };
+            let k = (0..=n).find(|&k| !keep(&at(k))).unwrap_or(n + 1);
+            k as f64 * RULE_BOUND_STEP
+        };
+        let a = lasts(first, true, &high) + lasts(next, false, &near);
+        let b = lasts(first, true, &near) + lasts(next, false, &high);
+        a.min(b) + 0.01
+    }
+
+    #[test]
+    fn the_rule_bound_is_the_one_of_the_full_scans() {
+        // a line up to a top, a transfer (and back: the transfer, the line down), timed
+        let robot = robot_for(&Cell::default()).unwrap();
+        let near = [0.4, -0.6, 1.6, 0.0, 0.6, 0.0];
+        let at = robot.tcp_pose(&near);
+        let ik = |dz: f64, from: &Joints| {
+            let mut p = at;
+            p.translation.z += dz;
+            robot.inverse_near(&p, from).solutions[0].joints
+        };
+        let line: Vec<Joints> = (0..=12)
+            .map(|k| ik(-0.12 + 0.01 * k as f64, &near))
+            .collect();
+        let mut far = near;
+        far[0] += 0.6;
+        let options = motion::timing::TimingOptions::default();
+        for raise in [0.0, 0.06, 0.10] {
+            let rule = TopCorner {
+                drop: TopCorner::cleared(&Cell::default()).drop + raise,
+                ..TopCorner::for_cell(&Cell::default())
+            };
+            let peak = line[12];
+            let top = robot.tcp_pose(&peak).translation.vector;
+            let mut up = line.clone();
+            up.push(far);
+            let stops = (0..up.len())
+                .map(|i| i == 12 || i == 0 || i == 13)
+                .collect();
+            let mut down = up.clone();
+            down.reverse();
+            let back = down
+                .iter()
+                .map(|q| q == &peak || q == &far || q == &line[0]);
+            let back = JointPath::with_stops(down.clone(), back.collect());
+            for path in [JointPath::with_stops(up, stops), back] {
+                let timed = motion::timing::retime(&path, &robot.limits, &options).unwrap();
+                let s = &timed.trajectory.sections;
+                // the sections before and after the top
+                let k = s
+                    .iter()
+                    .position(|x| joint_gap(&x.position(0.0), &peak) < 1e-9)
+                    .unwrap();
+                assert!(k > 0, "{}", s.len());
+                let full = rule_bound_in_full(&robot, &rule, &top, &s[k - 1], &s[k]);
+                let bound = rule_bound(&robot, &rule, &top, &s[k - 1], &s[k]);
+                assert_eq!(bound.to_bits(), full.to_bits(), "{bound} {full}");
+                // the spans go beyond the first cap (the caps grow)
+                let first_cap = RULE_BOUND_CAP as f64 * RULE_BOUND_STEP;
+                assert!(full > first_cap + 0.1, "{full}");
+            }
+        }
+    }
+
     #[test]
     fn a_piece_that_is_not_direct_is_not_raised() {
         let robot = Robot::agilus();
