@@ -124,7 +124,10 @@ const RULE_BOUND_STEP: f64 = 1e-3;
 ///
 /// One of the pairings is mostly short (a line leaves the drop soon, a transfer the vertical),
 /// the other long (a line keeps the vertical, a transfer its height): the spans are scanned
-/// as far as a growing cap, until the smaller pairing is known, each TCP computed once.
+/// as far as a growing cap, until the smaller pairing is known, each position computed
+/// once and its TCP only where the reach bound from the last one computed does not tell
+/// ([`RuleScan`]); the same figure as scanning every span to its end through the forward
+/// kinematics.
 fn rule_bound(
     robot: &Robot,
     rule: &TopCorner,
