@@ -18,6 +18,7 @@ use motion::timing::Section;
 use nalgebra::{Isometry3, Vector3};
 use robots::Robot;
 
+use super::corner::{tcp_moved, tcp_reach};
 use super::lines::{walk_line, LINE_WALK};
 use super::optimised::{interior_tops, kept_points};
 use super::sample::joint_gap;
@@ -120,6 +121,13 @@ const RULE_BOUND_STEP: f64 = 1e-3;
 /// (at the end of `first`, at the start of `next`) plus the time the other keeps within the
 /// lateral distance, the smaller of the two pairings, and 10 ms. It only narrows the search of
 /// [`corner_at`], which checks the rule itself.
+///
+/// One of the pairings is mostly short (a line leaves the drop soon, a transfer the vertical),
+/// the other long (a line keeps the vertical, a transfer its height): the spans are scanned
+/// as far as a growing cap, until the smaller pairing is known, each position computed
+/// once and its TCP only where the reach bound from the last one computed does not tell
+/// ([`RuleScan`]); the same figure as scanning every span to its end through the forward
+/// kinematics.
 fn rule_bound(
     robot: &Robot,
     rule: &TopCorner,
@@ -127,26 +135,109 @@ fn rule_bound(
     first: &Section,
     next: &Section,
 ) -> f64 {
-    let tcp = |q: &Joints| robot.tcp_pose(q).translation.vector;
-    let high = |q: &Joints| tcp(q).z >= top.z - rule.drop;
-    let near = |q: &Joints| {
-        let p = tcp(q);
-        (p.x - top.x).hypot(p.y - top.y) <= rule.lateral
-    };
-    // how long `keep` holds from the end of `first` back, from the start of `next` on
-    let lasts = |section: &Section, from_end: bool, keep: &dyn Fn(&Joints) -> bool| {
-        let d = section.duration();
-        let n = (d / RULE_BOUND_STEP).ceil() as usize;
-        let at = |k: usize| {
-            let t = (k as f64 * RULE_BOUND_STEP).min(d);
-            section.position(if from_end { d - t } else { t })
+    let reach = tcp_reach(robot);
+    let (mut end_of_first, mut start_of_next) = (
+        RuleScan::new(first, true, reach),
+        RuleScan::new(next, false, reach),
+    );
+    let mut cap = RULE_BOUND_CAP;
+    loop {
+        let pairing = |a: &mut RuleScan, a_high: bool, b: &mut RuleScan| {
+            let (x, x_known) = a.lasts(robot, rule, top, a_high, cap);
+            let (y, y_known) = b.lasts(robot, rule, top, !a_high, cap);
+            (x + y, x_known && y_known)
         };
-        let k = (0..=n).find(|&k| !keep(&at(k))).unwrap_or(n + 1);
-        k as f64 * RULE_BOUND_STEP
-    };
-    let a = lasts(first, true, &high) + lasts(next, false, &near);
-    let b = lasts(first, true, &near) + lasts(next, false, &high);
-    a.min(b) + 0.01
+        let (a, a_known) = pairing(&mut end_of_first, true, &mut start_of_next);
+        let (b, b_known) = pairing(&mut end_of_first, false, &mut start_of_next);
+        // a pairing not known is at least what it is so far
+        match (a_known, b_known) {
+            (true, true) => return a.min(b) + 0.01,
+            (true, false) if a <= b => return a + 0.01,
+            (false, true) if b <= a => return b + 0.01,
+            _ => cap *= 4,
+        }
+    }
+}
+
+/// The first cap \[steps\] of [`rule_bound`]'s scans (growing fourfold).
+const RULE_BOUND_CAP: usize = 32;
+
+/// The positions along a section every [`RULE_BOUND_STEP`], from its end back or from its
+/// start on, computed as far as [`RuleScan::lasts`] asks, and the TCP at those where the
+/// bound from the last one computed before ([`tcp_moved`]) does not tell.
+struct RuleScan<'s> {
+    section: &'s Section,
+    from_end: bool,
+    /// The last step (the section's end or start).
+    last: usize,
+    reach: Option<Joints>,
+    steps: Vec<(Joints, Option<Vector3<f64>>)>,
+}
+
+impl<'s> RuleScan<'s> {
+    fn new(section: &'s Section, from_end: bool, reach: Option<Joints>) -> Self {
+        Self {
+            section,
+            from_end,
+            last: (section.duration() / RULE_BOUND_STEP).ceil() as usize,
+            reach,
+            steps: Vec::new(),
+        }
+    }
+
+    /// How long \[s\] the TCP keeps no lower than `rule`'s drop below `top` (`high`) or
+    /// within its lateral distance of the vertical (else), looking at most `cap` steps on, and
+    /// whether that is all (else it keeps it at least that long).
+    fn lasts(
+        &mut self,
+        robot: &Robot,
+        rule: &TopCorner,
+        top: &Vector3<f64>,
+        high: bool,
+        cap: usize,
+    ) -> (f64, bool) {
+        let d = self.section.duration();
+        let until = cap.min(self.last);
+        let keeps = |tcp: &Vector3<f64>| match high {
+            true => tcp.z >= top.z - rule.drop,
+            false => (tcp.x - top.x).hypot(tcp.y - top.y) <= rule.lateral,
+        };
+        let mut computed: Option<usize> = None;
+        for k in 0..=until {
+            if k == self.steps.len() {
+                let t = (k as f64 * RULE_BOUND_STEP).min(d);
+                let q = self.section.position(if self.from_end { d - t } else { t });
+                self.steps.push((q, None));
+            }
+            let bound = match (&self.reach, computed, self.steps[k].1) {
+                (_, _, Some(_)) | (None, _, _) | (_, None, _) => None,
+                (Some(reach), Some(c), None) => {
+                    let (q, tcp) = (&self.steps[c].0, self.steps[c].1.as_ref());
+                    let moved = tcp_moved(reach, q, &self.steps[k].0);
+                    tcp.and_then(|tcp| match high {
+                        true => rule.high_within(top, tcp, moved),
+                        false => rule.near_within(top, tcp, moved),
+                    })
+                }
+            };
+            let keep = match bound {
+                Some(keep) => keep,
+                None => {
+                    let tcp = match self.steps[k].1 {
+                        Some(tcp) => tcp,
+                        None => robot.tcp_pose(&self.steps[k].0).translation.vector,
+                    };
+                    self.steps[k].1 = Some(tcp);
+                    computed = Some(k);
+                    keeps(&tcp)
+                }
+            };
+            if !keep {
+                return (k as f64 * RULE_BOUND_STEP, true);
+            }
+        }
+        ((until + 1) as f64 * RULE_BOUND_STEP, until == self.last)
+    }
 }
 
 /// The share of the time before the end of the first line (of the piece's first raised top's
@@ -346,6 +437,90 @@ mod tests {
         );
         let off = off_the_line(&out, &robot, TopCorner::cleared(&cell).drop);
         assert!(off < 5e-4, "{off} m off the vertical line near a bar");
+    }
+
+    /// [`rule_bound`] scanning every span to its end, every TCP through the forward
+    /// kinematics (as it was before the caps and the reach bound).
+    fn rule_bound_in_full(
+        robot: &Robot,
+        rule: &TopCorner,
+        top: &Vector3<f64>,
+        first: &Section,
+        next: &Section,
+    ) -> f64 {
+        let tcp = |q: &Joints| robot.tcp_pose(q).translation.vector;
+        let high = |q: &Joints| tcp(q).z >= top.z - rule.drop;
+        let near = |q: &Joints| {
+            let p = tcp(q);
+            (p.x - top.x).hypot(p.y - top.y) <= rule.lateral
+        };
+        let lasts = |section: &Section, from_end: bool, keep: &dyn Fn(&Joints) -> bool| {
+            let d = section.duration();
+            let n = (d / RULE_BOUND_STEP).ceil() as usize;
+            let at = |k: usize| {
+                let t = (k as f64 * RULE_BOUND_STEP).min(d);
+                section.position(if from_end { d - t } else { t })
+            };
+            let k = (0..=n).find(|&k| !keep(&at(k))).unwrap_or(n + 1);
+            k as f64 * RULE_BOUND_STEP
+        };
+        let a = lasts(first, true, &high) + lasts(next, false, &near);
+        let b = lasts(first, true, &near) + lasts(next, false, &high);
+        a.min(b) + 0.01
+    }
+
+    #[test]
+    fn the_rule_bound_is_the_one_of_the_full_scans() {
+        // a line up to a top, a transfer (and back: the transfer, the line down), timed
+        let robot = robot_for(&Cell::default()).unwrap();
+        let near = [0.4, -0.6, 1.6, 0.0, 0.6, 0.0];
+        let at = robot.tcp_pose(&near);
+        let ik = |dz: f64, from: &Joints| {
+            let mut p = at;
+            p.translation.z += dz;
+            robot.inverse_near(&p, from).solutions[0].joints
+        };
+        let line: Vec<Joints> = (0..=12)
+            .map(|k| ik(-0.12 + 0.01 * k as f64, &near))
+            .collect();
+        let mut far = near;
+        far[0] += 0.6;
+        let options = motion::timing::TimingOptions::default();
+        for raise in [0.0, 0.06, 0.10] {
+            let rule = TopCorner {
+                drop: TopCorner::cleared(&Cell::default()).drop + raise,
+                ..TopCorner::for_cell(&Cell::default())
+            };
+            let peak = line[12];
+            let top = robot.tcp_pose(&peak).translation.vector;
+            let mut up = line.clone();
+            up.push(far);
+            let stops = (0..up.len())
+                .map(|i| i == 12 || i == 0 || i == 13)
+                .collect();
+            let mut down = up.clone();
+            down.reverse();
+            let back = down
+                .iter()
+                .map(|q| q == &peak || q == &far || q == &line[0]);
+            let back = JointPath::with_stops(down.clone(), back.collect());
+            for path in [JointPath::with_stops(up, stops), back] {
+                let timed = motion::timing::retime(&path, &robot.limits, &options).unwrap();
+                let s = &timed.trajectory.sections;
+                // the sections before and after the top
+                let k = s
+                    .iter()
+                    .position(|x| joint_gap(&x.position(0.0), &peak) < 1e-9)
+                    .unwrap();
+                assert!(k > 0, "{}", s.len());
+                let full = rule_bound_in_full(&robot, &rule, &top, &s[k - 1], &s[k]);
+                let bound = rule_bound(&robot, &rule, &top, &s[k - 1], &s[k]);
+                assert_eq!(bound.to_bits(), full.to_bits(), "{bound} {full}");
+                // the spans go beyond the first cap (the caps grow)
+                let first_cap = RULE_BOUND_CAP as f64 * RULE_BOUND_STEP;
+                assert!(full > first_cap + 0.1, "{full}");
+            }
+        }
     }
 
     #[test]
