@@ -201,10 +201,7 @@ fn limit_rows(
     let mut le = Rows::with_capacity(50 * (n + 1), 3);
     // (b ≥ 0 needs no row: the cone `c² ≤ b` implies it)
     for (i, node) in grid.nodes.iter().enumerate() {
-        let mut cap = speed_cap(&node[1], &bounds.velocity);
-        if let Some(jb) = jerk {
-            cap = cap.min(jb.speed[i] * jb.speed[i]);
-        }
+        let cap = speed_cap(&node[1], &bounds.velocity);
         if cap.is_finite() {
             // scaled towards one (not beyond 1e6: a tiny cap would swamp the row)
             let scale = 1.0 / cap.max(1e-6);
@@ -250,30 +247,34 @@ fn limit_rows(
     le
 }
 
-/// The jerk rows, `ṡ` frozen at the reference.
+/// The jerk rows: `|L| ≤ J / √b` with `J / √b` replaced by its tangent at the reference
+/// `ṡ̄²`, `|L| ≤ (J / ṡ̄) (3/2 − b / (2 ṡ̄²))`, as `±(2 ṡ̄ / 3J) L + b / (3 ṡ̄²) ≤ 1`.
 fn jerk_rows(lay: &Layout, grid: &Grid, ds: &[f64], jb: &JerkBound, le: &mut Rows) {
     let n = lay.n;
-    {
-        for (i, &h) in ds.iter().enumerate() {
-            let rest = rest_interval(true, n, i);
-            for e in [i, i + 1] {
-                let node = &grid.nodes[e];
-                // on a rest interval s⃛ = s̈_far ṡ_far / (3 Δs) throughout: the far node's speed
-                let far = if i == 0 { 1 } else { n - 1 };
-                let sd = if rest { jb.speed[far] } else { jb.speed[e] };
-                for j in 0..6 {
-                    let k = sd / jb.jerk[j];
-                    let slope = node[1][j] / if rest { 3.0 * h } else { h };
-                    le.abs_le(
-                        &[
-                            (lay.a(i + 1), k * slope),
-                            (lay.a(i), -k * slope),
-                            (lay.a(e), 3.0 * k * node[2][j]),
-                            (lay.b(e), k * grid.third[i][j]),
-                        ],
-                        1.0,
-                    );
-                }
+    for (i, &h) in ds.iter().enumerate() {
+        let rest = rest_interval(true, n, i);
+        for e in [i, i + 1] {
+            let node = &grid.nodes[e];
+            // on a rest interval s⃛ = s̈_far ṡ_far / (3 Δs) throughout: the far node's speed
+            let far = if i == 0 { 1 } else { n - 1 };
+            let at = if rest { far } else { e };
+            let sd = jb.speed[at];
+            let tangent = (lay.b(at), 1.0 / (3.0 * sd * sd));
+            for j in 0..6 {
+                let k = 2.0 * sd / (3.0 * jb.jerk[j]);
+                let slope = node[1][j] / if rest { 3.0 * h } else { h };
+                let row = [
+                    (lay.a(i + 1), k * slope),
+                    (lay.a(i), -k * slope),
+                    (lay.a(e), 3.0 * k * node[2][j]),
+                    (lay.b(e), k * grid.third[i][j]),
+                    tangent,
+                ];
+                le.push(&row, 1.0);
+                // the other sign: `L` negated, the tangent's entry kept
+                let mut other = row.map(|(c, v)| (c, -v));
+                other[4] = tangent;
+                le.push(&other, 1.0);
             }
         }
     }

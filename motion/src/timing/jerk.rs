@@ -35,18 +35,16 @@ use super::convex::{generate, Bounds, Generation, GridSolution, Guess, JerkBound
 use super::grid::Grid;
 use crate::Joints;
 
-/// The trust factors `δ` tried in turn.
-const TRUST: [f64; 7] = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.005];
+/// Most programs of the sequence.
+const PROGRAMS: usize = 8;
 
-/// The first program that may be the last (the stop needs a small trust factor).
-const STOP_FROM: usize = 4;
+/// The sequence stops once a program improves the time by less than this fraction.
+const STOP: f64 = 1e-3;
 
-/// Programs before this one (none: every program is solved whole) would each be solved as
-/// the relaxation of their first rows (and every speed cap) only, the solution the next
-/// reference. From [`STOP_FROM`] it halved the bench's iterations (158 → 68, durations within
-/// 1.1e-5 s on `compare_toppra_spline`'s 20 paths), but the detour pieces of
-/// tests/cells/detours_post.toml came out 1–1.6 % slower (without the speed caps kept, up to
-/// 16× slower: a relaxation's speeds far beyond the reference), so it is off.
+/// Programs before this one would each be solved as the relaxation of their first rows only,
+/// the solution the next reference (none: every program is solved whole). With the frozen
+/// rows of session 10 it halved the bench's iterations but the detour pieces of
+/// tests/cells/detours_post.toml came out 1–1.6 % slower, so it is off.
 const WHOLE_FROM: usize = 0;
 
 /// The jerk-limited solution (its `iterations`: all programs') and the number of convex
@@ -88,7 +86,7 @@ fn sequence(
     let mut partial: Option<(Vec<f64>, GridSolution)> = None;
     let mut last_time = f64::INFINITY;
     let (mut solves, mut iterations) = (0, 0);
-    for (k, delta) in std::iter::once(0.0).chain(TRUST).enumerate() {
+    for k in 0..PROGRAMS {
         solves += 1;
         let mut found = None;
         let solved_any = k > 0;
@@ -123,15 +121,11 @@ fn sequence(
         } else if best.as_ref().is_none_or(|b| sol.time < b.time) {
             best = Some(sol);
         }
-        if whole && k >= STOP_FROM && improved < 1e-3 * last_time {
+        if whole && improved < STOP * last_time {
             break;
         }
-        let next = TRUST.get(k).copied().unwrap_or(delta);
-        speed = guess
-            .b
-            .iter()
-            .map(|b| ((1.0 + next) * b.max(0.0).sqrt()).max(floor))
-            .collect();
+        // the next tangents at this solution
+        speed = guess.b.iter().map(|b| b.max(0.0).sqrt().max(floor)).collect();
     }
     if best.is_none() {
         // the solver failed before a program was solved whole: the last partial one, whole
