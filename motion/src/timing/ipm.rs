@@ -854,8 +854,9 @@ pub(super) mod tests {
                 theirs.time,
                 theirs.iterations
             );
-            // Clarabel stops at a relative gap of 1e-5
-            assert!(rel < 2e-5, "case {k}: {rel:.2e}");
+            // Clarabel stops at a relative gap of 1e-5 (with the tangent jerk rows up to 2.9e-5
+            // below ours; at its gap of 1e-9, 4e-6–1e-5 below)
+            assert!(rel < 4e-5, "case {k}: {rel:.2e}");
             // constraint generation from the solution's rows gives the same optimum
             let guess = Guess {
                 b: &ours.b,

@@ -1,17 +1,22 @@
-//! Jerk limits by sequential convex programming around the previous solution.
+//! Jerk limits by a sequence of convex programs, each around the previous solution.
 //!
-//! The joint jerk `ṡ (q' a' + 3 q'' a + q''' ṡ²)` is linear in `(a, b = ṡ²)` once its leading
-//! `ṡ` is frozen at a reference `ṡ̄`; with `b ≤ ṡ̄²` also imposed, every solution keeps the true
-//! jerk limit at the nodes (`√b ≤ ṡ̄`). The first reference is the solution without the jerk
-//! limit (an upper bound on the speed); each next one is the last solution's speed widened by a
-//! trust factor `1 + δ` that shrinks from 20 % to 0.5 %, so the speed may grow where the last
-//! solution was held back by the freeze. Iterations stop when the time improves by less than
-//! 0.1 % at a small trust factor; the best solution is kept. (Starting at 5 % and stopping from
-//! the third program on took 3 programs instead of 5 on the bench's ten waypoints, 2.5e9
-//! instructions against 4.3e9, but gave slower times on the detour pieces of `tamp plan`:
-//! 1.30× the obstacle-free piece against 1.14×.) References never go below 5 % of
-//! the top speed (still conservative: `b ≤ ṡ̄²` holds with any reference), which keeps the
-//! programs well conditioned near the ends.
+//! The joint jerk `ṡ (q' a' + 3 q'' a + q''' ṡ²) = √b L(a, b)`, with `L` linear in `(a, b =
+//! ṡ²)`, keeps its limit where `|L| ≤ J / √b`. `J / √b` is convex in `b`, so its tangent at a
+//! reference `b̄ = ṡ̄²` lies below it everywhere: `|L| ≤ (J / ṡ̄) (3/2 − b / (2 b̄))` is linear,
+//! keeps the true limit at the nodes for any `b` (no cap `b ≤ ṡ̄²`, no trust region), and is
+//! exact at `b = b̄` (the convex–concave procedure). The first reference is the solution
+//! without the jerk limit; each next one is the last solution, which is then feasible for the
+//! next program, so the times never grow. The sequence stops when a program improves the time
+//! by less than 0.1 %; the best solution is kept. References never go below 5 % of the top
+//! speed (any tangent is conservative), which keeps the programs well conditioned near the
+//! ends.
+//!
+//! Until session 11 the jerk's leading `ṡ` was frozen at the reference with `b ≤ ṡ̄²` imposed
+//! and trust factors `1 + δ` (20 % down to 0.5 %) let the speed grow: the bench's ten
+//! waypoints took 5 programs, 127 iterations, 2.82e8 instructions for 5.712820 s; the tangent
+//! takes 2 programs, 51 iterations, 1.34e8 instructions for 5.710394 s (each of
+//! `compare_toppra_spline`'s 20 paths 0.03–0.05 % faster). The frozen form's first program
+//! is contained in the tangent's (for `b ≤ ṡ̄²` the tangent's bound is the looser).
 //!
 //! Every program is solved by the band interior-point method ([`super::ipm`], warm-started
 //! from the last solution) with constraint generation ([`super::convex::solve_by`]): each
@@ -19,17 +24,20 @@
 //! a tenth of the rows), the first from those near their bounds at the unlimited solution's
 //! speeds (with `s̈ = 0`) and every jerk row at the first node of its interval (about 40 %;
 //! from the unlimited solution's rows alone the generation crept along the path a few
-//! hundred rows per program). The optimum is the whole program's either way ([`WHOLE_FROM`]
-//! says why the early programs are not solved as relaxations).
+//! hundred rows per program). The optimum is the whole program's either way.
 //!
-//! Tried and not kept: the first programs (before the third, fourth or fifth) on every other
+//! Tried and not kept (with the frozen rows, session 10): the first programs on every other
 //! node of the grid, their solutions carried to the full grid (`a` linear, `b` its integral)
 //! as the next reference: the bench's ten waypoints came out 0.8–2.4 % slower (5.759–5.848 s
 //! against 5.713 s) in as many or more iterations (138–498 against 127): the coarse grid's
 //! jerk rows, fewer, let speeds through that the full grid's frozen rows then pay for. The
 //! first program's first rows with one sign of each jerk pair only (the one with less slack
 //! at the guess, 4,025 rows against 7,001) took 169 iterations against 127, the other sign
-//! 309; a looser early stop for the first program's first round (up to 3e-2) 133–151.
+//! 309; a looser early stop for the first program's first round (up to 3e-2) 133–151. The
+//! early programs solved as relaxations of their first rows only (the solution the next
+//! reference) halved the iterations but made the detour pieces of
+//! tests/cells/detours_post.toml 1–1.6 % slower; with the tangent rows (relaxed from the
+//! second program on) the ipm tests' paths came out up to 9.6e-5 slower, so it is gone.
 
 use super::convex::{generate, Bounds, Generation, GridSolution, Guess, JerkBound, Solver};
 use super::grid::Grid;
@@ -41,12 +49,6 @@ const PROGRAMS: usize = 8;
 /// The sequence stops once a program improves the time by less than this fraction.
 const STOP: f64 = 1e-3;
 
-/// Programs before this one would each be solved as the relaxation of their first rows only,
-/// the solution the next reference (none: every program is solved whole). With the frozen
-/// rows of session 10 it halved the bench's iterations but the detour pieces of
-/// tests/cells/detours_post.toml came out 1–1.6 % slower, so it is off.
-const WHOLE_FROM: usize = 0;
-
 /// The jerk-limited solution (its `iterations`: all programs') and the number of convex
 /// programs solved.
 pub fn solve_with_jerk(
@@ -54,17 +56,6 @@ pub fn solve_with_jerk(
     bounds: &Bounds,
     jerk: &Joints,
     unlimited: &GridSolution,
-) -> Option<(GridSolution, usize)> {
-    sequence(grid, bounds, jerk, unlimited, WHOLE_FROM)
-}
-
-/// [`solve_with_jerk`] with the programs from `whole_from` on solved whole.
-fn sequence(
-    grid: &Grid,
-    bounds: &Bounds,
-    jerk: &Joints,
-    unlimited: &GridSolution,
-    whole_from: usize,
 ) -> Option<(GridSolution, usize)> {
     let top = unlimited
         .b
@@ -82,8 +73,6 @@ fn sequence(
         ..unlimited.clone()
     };
     let mut best: Option<GridSolution> = None;
-    // the last program solved only in part: its reference and solution
-    let mut partial: Option<(Vec<f64>, GridSolution)> = None;
     let mut last_time = f64::INFINITY;
     let (mut solves, mut iterations) = (0, 0);
     for k in 0..PROGRAMS {
@@ -101,49 +90,38 @@ fn sequence(
                 // (the first program: half the jerk rows besides, see the module docs)
                 screen: solved_any,
                 solver: Solver::Banded,
-                whole: k >= whole_from,
+                whole: true,
             };
-            found = program(grid, bounds, jerk, &reference, &guess, generation)
-                .map(|(sol, whole)| (sol, whole, reference));
+            found = program(grid, bounds, jerk, &reference, &guess, generation);
             if found.is_some() {
                 break;
             }
         }
-        let Some((sol, whole, reference)) = found else {
+        let Some(sol) = found else {
             break;
         };
         iterations += sol.iterations;
         let improved = last_time - sol.time;
         last_time = sol.time;
         guess.clone_from(&sol);
-        if !whole {
-            partial = Some((reference, sol));
-        } else if best.as_ref().is_none_or(|b| sol.time < b.time) {
+        if best.as_ref().is_none_or(|b| sol.time < b.time) {
             best = Some(sol);
         }
-        if whole && improved < STOP * last_time {
+        if improved < STOP * last_time {
             break;
         }
         // the next tangents at this solution
-        speed = guess.b.iter().map(|b| b.max(0.0).sqrt().max(floor)).collect();
-    }
-    if best.is_none() {
-        // the solver failed before a program was solved whole: the last partial one, whole
-        let (reference, sol) = partial?;
-        let generation = Generation {
-            screen: true,
-            solver: Solver::Banded,
-            whole: true,
-        };
-        solves += 1;
-        best = program(grid, bounds, jerk, &reference, &sol, generation).map(|(s, _)| s);
-        iterations += best.as_ref().map_or(0, |b| b.iterations);
+        speed = guess
+            .b
+            .iter()
+            .map(|b| b.max(0.0).sqrt().max(floor))
+            .collect();
     }
     best.map(|b| (GridSolution { iterations, ..b }, solves))
 }
 
-/// One program of the sequence: the jerk rows with `ṡ` frozen at `reference`, the rows
-/// chosen at `guess`.
+/// One program of the sequence: the jerk rows' tangents at `reference`, the rows chosen at
+/// `guess`; `None` when it is not solved.
 fn program(
     grid: &Grid,
     bounds: &Bounds,
@@ -151,7 +129,7 @@ fn program(
     reference: &[f64],
     guess: &GridSolution,
     generation: Generation,
-) -> Option<(GridSolution, bool)> {
+) -> Option<GridSolution> {
     let bound = JerkBound {
         jerk: *jerk,
         speed: reference,
@@ -160,7 +138,7 @@ fn program(
         b: &guess.b,
         a: &guess.a,
     };
-    generate(grid, bounds, Some(bound), Some(guess), generation)
+    generate(grid, bounds, Some(bound), Some(guess), generation).map(|(sol, _)| sol)
 }
 
 #[cfg(test)]
@@ -168,10 +146,10 @@ mod tests {
     use super::super::convex::GridSolution;
     use super::super::ipm::tests::cases;
     use super::super::topp::topp_grid;
-    use super::sequence;
+    use super::solve_with_jerk;
 
     #[test]
-    fn relaxed_early_programs_reach_the_whole_sequences_time() {
+    fn the_sequence_keeps_the_true_jerk_limit_at_the_nodes_and_reaches_it() {
         for (k, (grid, bounds, jerk, _)) in cases().into_iter().enumerate() {
             let reach = topp_grid(&grid, &bounds.velocity, &bounds.acceleration);
             let unlimited = GridSolution {
@@ -180,16 +158,34 @@ mod tests {
                 a: reach.u,
                 iterations: 0,
             };
-            let (whole, whole_programs) = sequence(&grid, &bounds, &jerk, &unlimited, 0).unwrap();
-            let (ours, programs) =
-                sequence(&grid, &bounds, &jerk, &unlimited, super::STOP_FROM).unwrap();
-            let rel = (ours.time - whole.time) / whole.time;
+            let (sol, programs) = solve_with_jerk(&grid, &bounds, &jerk, &unlimited).unwrap();
             eprintln!(
-                "case {k}: whole {:.6} s ({whole_programs} programs, {} its), relaxed first {:.6} s ({programs}, {} its)",
-                whole.time, whole.iterations, ours.time, ours.iterations
+                "case {k}: {:.6} s ({programs} programs, {} its), unlimited {:.6} s",
+                sol.time, sol.iterations, unlimited.time
             );
-            assert!(rel.abs() < 1e-5, "case {k}: {rel:.2e}");
-            assert!(ours.iterations < whole.iterations, "case {k}");
+            assert!(sol.time > unlimited.time, "case {k}");
+            // the joint jerk ṡ (q' a' + 3 q'' a + q''' ṡ²) at both ends of each interval off
+            // the rest intervals, with the solution's speed (not a reference's)
+            let n = grid.intervals();
+            let mut worst = 0.0f64;
+            for i in 1..n - 1 {
+                let h = grid.s[i + 1] - grid.s[i];
+                let slope = (sol.a[i + 1] - sol.a[i]) / h;
+                for e in [i, i + 1] {
+                    let node = &grid.nodes[e];
+                    let b = sol.b[e].max(0.0);
+                    for j in 0..6 {
+                        let l =
+                            node[1][j] * slope + 3.0 * node[2][j] * sol.a[e] + grid.third[i][j] * b;
+                        worst = worst.max(b.sqrt() * l.abs() / jerk[j]);
+                    }
+                }
+            }
+            assert!(worst <= 1.0 + 1e-6, "case {k}: jerk {worst} of the limit");
+            assert!(
+                worst > 0.99,
+                "case {k}: the jerk limit is not reached ({worst})"
+            );
         }
     }
 }
