@@ -385,7 +385,7 @@ pub fn solve_by(
         solver,
         whole: true,
     };
-    generate(grid, bounds, jerk, guess, generation).map(|(sol, _)| sol)
+    generate(grid, bounds, jerk, guess, generation, None).map(|(sol, ..)| sol)
 }
 
 /// How [`generate`] chooses and solves the rows.
@@ -400,15 +400,17 @@ pub(super) struct Generation {
     pub whole: bool,
 }
 
-/// [`solve_by`] by `generation`; the solution and whether it keeps every row (the whole
-/// program's optimum).
+/// [`solve_by`] by `generation`, the first round taking besides the rows marked in `carry`
+/// (by index: the same grid's rows); the solution, whether it keeps every row (the whole
+/// program's optimum) and the rows of the last round.
 pub(super) fn generate(
     grid: &Grid,
     bounds: &Bounds,
     jerk: Option<JerkBound>,
     guess: Option<Guess>,
     generation: Generation,
-) -> Option<(GridSolution, bool)> {
+    carry: Option<&[bool]>,
+) -> Option<(GridSolution, bool, Vec<bool>)> {
     let Generation {
         screen,
         solver,
@@ -416,7 +418,7 @@ pub(super) fn generate(
     } = generation;
     let n = grid.intervals();
     if n == 0 {
-        return Some((GridSolution::rest(), true));
+        return Some((GridSolution::rest(), true, Vec::new()));
     }
     let lay = Layout {
         n,
@@ -468,6 +470,7 @@ pub(super) fn generate(
                     && ((r - limit_count) / JERK_ROWS_PER_END).is_multiple_of(2))
                     || slack < kept
                     || (!whole && r <= n)
+                    || carry.is_some_and(|c| c.get(r) == Some(&true))
             })
             .collect(),
         _ => vec![true; le.b.len()],
@@ -513,7 +516,7 @@ pub(super) fn generate(
                 time,
                 iterations,
             };
-            return Some((solution, !added));
+            return Some((solution, !added, keep));
         }
     }
     None

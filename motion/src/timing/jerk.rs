@@ -21,7 +21,10 @@
 //! Every program is solved by the band interior-point method ([`super::ipm`], warm-started
 //! from the last solution) with constraint generation ([`super::convex::solve_by`]): each
 //! program after the first from the limit rows near their bounds at the last solution (about
-//! a tenth of the rows), the first from those near their bounds at the unlimited solution's
+//! a tenth of the rows) and the last program's last rows (where the first program's tangent
+//! was far below `J / √b` the rows it held look loose at the new tangents, and the first
+//! round's relaxation ran away: on tests/cells/detours_post.toml, blended, 2,719 iterations
+//! and 5 band solves handed to Clarabel, with the rows carried 1,102 and none), the first from those near their bounds at the unlimited solution's
 //! speeds (with `s̈ = 0`) and every jerk row at the first node of its interval (about 40 %;
 //! from the unlimited solution's rows alone the generation crept along the path a few
 //! hundred rows per program). The optimum is the whole program's either way.
@@ -74,6 +77,7 @@ pub fn solve_with_jerk(
     };
     let mut best: Option<GridSolution> = None;
     let mut last_time = f64::INFINITY;
+    let mut rows: Option<Vec<bool>> = None;
     let (mut solves, mut iterations) = (0, 0);
     for k in 0..PROGRAMS {
         solves += 1;
@@ -92,14 +96,23 @@ pub fn solve_with_jerk(
                 solver: Solver::Banded,
                 whole: true,
             };
-            found = program(grid, bounds, jerk, &reference, &guess, generation);
+            found = program(
+                grid,
+                bounds,
+                jerk,
+                &reference,
+                &guess,
+                generation,
+                rows.as_deref(),
+            );
             if found.is_some() {
                 break;
             }
         }
-        let Some(sol) = found else {
+        let Some((sol, kept)) = found else {
             break;
         };
+        rows = Some(kept);
         iterations += sol.iterations;
         let improved = last_time - sol.time;
         last_time = sol.time;
@@ -121,7 +134,8 @@ pub fn solve_with_jerk(
 }
 
 /// One program of the sequence: the jerk rows' tangents at `reference`, the rows chosen at
-/// `guess`; `None` when it is not solved.
+/// `guess` and those marked in `carry`; the solution and its last round's rows, or `None`
+/// when it is not solved.
 fn program(
     grid: &Grid,
     bounds: &Bounds,
@@ -129,7 +143,8 @@ fn program(
     reference: &[f64],
     guess: &GridSolution,
     generation: Generation,
-) -> Option<GridSolution> {
+    carry: Option<&[bool]>,
+) -> Option<(GridSolution, Vec<bool>)> {
     let bound = JerkBound {
         jerk: *jerk,
         speed: reference,
@@ -138,7 +153,8 @@ fn program(
         b: &guess.b,
         a: &guess.a,
     };
-    generate(grid, bounds, Some(bound), Some(guess), generation).map(|(sol, _)| sol)
+    generate(grid, bounds, Some(bound), Some(guess), generation, carry)
+        .map(|(sol, _, rows)| (sol, rows))
 }
 
 #[cfg(test)]
