@@ -343,7 +343,7 @@ pub fn retime_checked(
             return Err(broken(&b));
         }
         let k = exact.locate(b.time);
-        exact.sections[k].slow_down(slow_down_factor(&b));
+        exact.sections[k].slow_down(slow_down_factor(&b, slow_down_extra(options.limit_jerk)));
         stats.slow_down = stats.slow_down.max(exact.sections[k].time_scale());
         exact.update();
     }
@@ -370,13 +370,26 @@ fn broken(b: &Breach) -> TimingError {
 }
 
 /// How much slower a section must run to clear `b`: the excess ratio, its square or cube root
-/// for an acceleration or a jerk, and 0.5 % more.
-fn slow_down_factor(b: &Breach) -> f64 {
+/// for an acceleration or a jerk, and `extra` more.
+fn slow_down_factor(b: &Breach, extra: f64) -> f64 {
     let ratio = 1.0 + b.excess.max(0.0);
     let root = match b.limit.order() {
         1 => ratio,
         2 => ratio.sqrt(),
         _ => ratio.cbrt(),
     };
-    root * 1.005
+    root * extra
+}
+
+/// [`slow_down_factor`]'s `extra`: 0.5 %, or 0.1 % with a jerk limit (the tangent jerk rows
+/// of [`super::jerk`] reach the limits at the nodes, so the breaches between them are small:
+/// on tests/cells/detours_post.toml an acceleration 4e-4 over, and 0.5 % more time cost the
+/// smooth detour its fastest candidate; a slow-down that does not clear is followed by
+/// another).
+const fn slow_down_extra(limit_jerk: bool) -> f64 {
+    if limit_jerk {
+        1.001
+    } else {
+        1.005
+    }
 }
