@@ -10,9 +10,9 @@
 //! on each interval (`b_{i+1} − b_i = 2 Δs a_i`, the bang-bang optimum) and the acceleration is
 //! bounded at both ends of each interval. With a jerk limit `a` is a node value, linear in `s`
 //! between nodes (`b_{i+1} − b_i = Δs (a_i + a_{i+1})`, so `s̈` is continuous), zero at both
-//! ends, and the joint jerk `ṡ (q' a' + 3 q'' a + q''' b)` (`a' = da/ds`) is linear once `ṡ` is
-//! frozen at a reference `ṡ̄ ≥ √b` (the caller's, see [`super::jerk`]), with `b ≤ ṡ̄²` so that
-//! the frozen constraint is conservative.
+//! ends, and the joint jerk `ṡ (q' a' + 3 q'' a + q''' b)` (`a' = da/ds`) keeps its limit `J`
+//! where `|q' a' + 3 q'' a + q''' b| ≤ J / √b`, made linear (and conservative, `J / √b` being
+//! convex) by the tangent of `J / √b` at a reference `ṡ̄` (the caller's, see [`super::jerk`]).
 
 // Joint-indexed loops mirror the formulas (q'_j, A_j) and stay.
 #![allow(clippy::needless_range_loop)]
@@ -34,8 +34,8 @@ pub struct Bounds {
     pub acceleration: Joints,
 }
 
-/// A jerk limit with the frozen path speed: `jerk` `[rad/s³]` per joint and, per node, the
-/// reference `ṡ̄` (`b_i ≤ ṡ̄_i²` is imposed).
+/// A jerk limit with the path speed its rows are linearised at: `jerk` `[rad/s³]` per joint
+/// and, per node, the reference `ṡ̄` (the tangent of `J / √b` at `b = ṡ̄²`).
 #[derive(Debug, Clone, Copy)]
 pub struct JerkBound<'a> {
     /// Joint jerks `[rad/s³]`.
