@@ -10,9 +10,9 @@
 //! on each interval (`b_{i+1} − b_i = 2 Δs a_i`, the bang-bang optimum) and the acceleration is
 //! bounded at both ends of each interval. With a jerk limit `a` is a node value, linear in `s`
 //! between nodes (`b_{i+1} − b_i = Δs (a_i + a_{i+1})`, so `s̈` is continuous), zero at both
-//! ends, and the joint jerk `ṡ (q' a' + 3 q'' a + q''' b)` (`a' = da/ds`) is linear once `ṡ` is
-//! frozen at a reference `ṡ̄ ≥ √b` (the caller's, see [`super::jerk`]), with `b ≤ ṡ̄²` so that
-//! the frozen constraint is conservative.
+//! ends, and the joint jerk `ṡ (q' a' + 3 q'' a + q''' b)` (`a' = da/ds`) keeps its limit `J`
+//! where `|q' a' + 3 q'' a + q''' b| ≤ J / √b`, made linear (and conservative, `J / √b` being
+//! convex) by the tangent of `J / √b` at a reference `ṡ̄` (the caller's, see [`super::jerk`]).
 
 // Joint-indexed loops mirror the formulas (q'_j, A_j) and stay.
 #![allow(clippy::needless_range_loop)]
@@ -34,8 +34,8 @@ pub struct Bounds {
     pub acceleration: Joints,
 }
 
-/// A jerk limit with the frozen path speed: `jerk` `[rad/s³]` per joint and, per node, the
-/// reference `ṡ̄` (`b_i ≤ ṡ̄_i²` is imposed).
+/// A jerk limit with the path speed its rows are linearised at: `jerk` `[rad/s³]` per joint
+/// and, per node, the reference `ṡ̄` (the tangent of `J / √b` at `b = ṡ̄²`).
 #[derive(Debug, Clone, Copy)]
 pub struct JerkBound<'a> {
     /// Joint jerks `[rad/s³]`.
@@ -201,10 +201,7 @@ fn limit_rows(
     let mut le = Rows::with_capacity(50 * (n + 1), 3);
     // (b ≥ 0 needs no row: the cone `c² ≤ b` implies it)
     for (i, node) in grid.nodes.iter().enumerate() {
-        let mut cap = speed_cap(&node[1], &bounds.velocity);
-        if let Some(jb) = jerk {
-            cap = cap.min(jb.speed[i] * jb.speed[i]);
-        }
+        let cap = speed_cap(&node[1], &bounds.velocity);
         if cap.is_finite() {
             // scaled towards one (not beyond 1e6: a tiny cap would swamp the row)
             let scale = 1.0 / cap.max(1e-6);
@@ -250,30 +247,34 @@ fn limit_rows(
     le
 }
 
-/// The jerk rows, `ṡ` frozen at the reference.
+/// The jerk rows: `|L| ≤ J / √b` with `J / √b` replaced by its tangent at the reference
+/// `ṡ̄²`, `|L| ≤ (J / ṡ̄) (3/2 − b / (2 ṡ̄²))`, as `±(2 ṡ̄ / 3J) L + b / (3 ṡ̄²) ≤ 1`.
 fn jerk_rows(lay: &Layout, grid: &Grid, ds: &[f64], jb: &JerkBound, le: &mut Rows) {
     let n = lay.n;
-    {
-        for (i, &h) in ds.iter().enumerate() {
-            let rest = rest_interval(true, n, i);
-            for e in [i, i + 1] {
-                let node = &grid.nodes[e];
-                // on a rest interval s⃛ = s̈_far ṡ_far / (3 Δs) throughout: the far node's speed
-                let far = if i == 0 { 1 } else { n - 1 };
-                let sd = if rest { jb.speed[far] } else { jb.speed[e] };
-                for j in 0..6 {
-                    let k = sd / jb.jerk[j];
-                    let slope = node[1][j] / if rest { 3.0 * h } else { h };
-                    le.abs_le(
-                        &[
-                            (lay.a(i + 1), k * slope),
-                            (lay.a(i), -k * slope),
-                            (lay.a(e), 3.0 * k * node[2][j]),
-                            (lay.b(e), k * grid.third[i][j]),
-                        ],
-                        1.0,
-                    );
-                }
+    for (i, &h) in ds.iter().enumerate() {
+        let rest = rest_interval(true, n, i);
+        for e in [i, i + 1] {
+            let node = &grid.nodes[e];
+            // on a rest interval s⃛ = s̈_far ṡ_far / (3 Δs) throughout: the far node's speed
+            let far = if i == 0 { 1 } else { n - 1 };
+            let at = if rest { far } else { e };
+            let sd = jb.speed[at];
+            let tangent = (lay.b(at), 1.0 / (3.0 * sd * sd));
+            for j in 0..6 {
+                let k = 2.0 * sd / (3.0 * jb.jerk[j]);
+                let slope = node[1][j] / if rest { 3.0 * h } else { h };
+                let row = [
+                    (lay.a(i + 1), k * slope),
+                    (lay.a(i), -k * slope),
+                    (lay.a(e), 3.0 * k * node[2][j]),
+                    (lay.b(e), k * grid.third[i][j]),
+                    tangent,
+                ];
+                le.push(&row, 1.0);
+                // the other sign: `L` negated, the tangent's entry kept
+                let mut other = row.map(|(c, v)| (c, -v));
+                other[4] = tangent;
+                le.push(&other, 1.0);
             }
         }
     }
@@ -384,7 +385,7 @@ pub fn solve_by(
         solver,
         whole: true,
     };
-    generate(grid, bounds, jerk, guess, generation).map(|(sol, _)| sol)
+    generate(grid, bounds, jerk, guess, generation, None).map(|(sol, ..)| sol)
 }
 
 /// How [`generate`] chooses and solves the rows.
@@ -399,15 +400,17 @@ pub(super) struct Generation {
     pub whole: bool,
 }
 
-/// [`solve_by`] by `generation`; the solution and whether it keeps every row (the whole
-/// program's optimum).
+/// [`solve_by`] by `generation`, the first round taking besides the rows marked in `carry`
+/// (by index: the same grid's rows); the solution, whether it keeps every row (the whole
+/// program's optimum) and the rows of the last round.
 pub(super) fn generate(
     grid: &Grid,
     bounds: &Bounds,
     jerk: Option<JerkBound>,
     guess: Option<Guess>,
     generation: Generation,
-) -> Option<(GridSolution, bool)> {
+    carry: Option<&[bool]>,
+) -> Option<(GridSolution, bool, Vec<bool>)> {
     let Generation {
         screen,
         solver,
@@ -415,7 +418,7 @@ pub(super) fn generate(
     } = generation;
     let n = grid.intervals();
     if n == 0 {
-        return Some((GridSolution::rest(), true));
+        return Some((GridSolution::rest(), true, Vec::new()));
     }
     let lay = Layout {
         n,
@@ -467,6 +470,7 @@ pub(super) fn generate(
                     && ((r - limit_count) / JERK_ROWS_PER_END).is_multiple_of(2))
                     || slack < kept
                     || (!whole && r <= n)
+                    || carry.is_some_and(|c| c.get(r) == Some(&true))
             })
             .collect(),
         _ => vec![true; le.b.len()],
@@ -512,7 +516,7 @@ pub(super) fn generate(
                 time,
                 iterations,
             };
-            return Some((solution, !added));
+            return Some((solution, !added, keep));
         }
     }
     None
