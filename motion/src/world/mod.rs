@@ -49,7 +49,8 @@
 //! the bodies and pair lists in `body.rs`, editing the scene (obstacles, allowed pairs,
 //! clearances, attach and detach) in `scene.rs`, the queries at one configuration in
 //! `query.rs`, the motion bounds in `bounds.rs`, and the checks along a motion in
-//! `motion_check.rs`, `swept.rs` and `box_proof.rs`.
+//! `motion_check.rs`, `swept.rs`, `travel.rs` (margins carried by a body frame's own motion)
+//! and `box_proof.rs`.
 //!
 //! # Geometry of rings
 //! A disc with a hole (threaded on a bar) is a set of boxes around its axis, see

@@ -24,9 +24,11 @@
 //! grasp); each segment of a motion as the plan's validation does (`certify_path`: pair by
 //! pair every state proven free by a margin measured at an earlier point of the same motion
 //! or by a swept proof, else `check_motion` at `motion.check_resolution`; a LIN first along a
-//! coarser polyline through some of its 1 mm points, every point within 1e-5 rad per joint
-//! of it, each pair's clearance raised by how far its bodies can approach within that: what
-//! that proves needs no certificate of its own), a PTP transfer (one
+//! coarser polyline through some of its 1 mm points, every point within 6e-5 rad per joint
+//! of it, each pair's clearance raised by how far its bodies can approach within that, and
+//! each margin carried as far as its robot body's own travel since the margin allows
+//! (`PairCertificates::by_travel`): what that proves needs no certificate of its own), a PTP
+//! transfer (one
 //! long joint-space segment, which margins and swept hulls seldom prove) by `check_motion`
 //! directly; every corner
 //! region with the clearances, the carried disc attached (the carried disc with
