@@ -648,10 +648,34 @@ struct State {
     t: Vec<f64>,
 }
 
+/// `dz = (−s∘z + s∘t − z∘ds) / s` (`t` only with `CORRECTOR`) from `gd = −ds`, and the
+/// largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
+fn steps<const CORRECTOR: bool>(
+    s: &[f64],
+    z: &[f64],
+    t: &[f64],
+    gd: &[f64],
+    dz: &mut [f64],
+) -> f64 {
+    let mut alpha = 1.0f64;
+    for (r, ((dzr, &g), (&sr, &zr))) in dz.iter_mut().zip(gd).zip(s.iter().zip(z)).enumerate() {
+        let e = if CORRECTOR { t[r] } else { 0.0 };
+        *dzr = e - zr * (sr - g) / sr;
+        if g > 0.0 {
+            alpha = alpha.min(sr / g);
+        }
+        if *dzr < 0.0 {
+            alpha = alpha.min(-zr / *dzr);
+        }
+    }
+    alpha
+}
+
 impl State {
     /// The Newton direction for the complementarity target `−s∘z` (the predictor) or, with
-    /// `corrector`, `−s∘z + s∘t`: `dx` (with `dν` at the ν slots) into `d`, then `ds` and
-    /// `dz`; returns the largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
+    /// `corrector`, `−s∘z + s∘t`: `dx` (with `dν` at the ν slots) into `d`, then `g·dx` (the
+    /// slacks' step is its negative, `ds = −g·dx`: kept unnegated, a pass over the rows less)
+    /// and `dz`; returns the largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
     fn direction(
         &self,
         sys: &System,
@@ -659,29 +683,19 @@ impl State {
         corrector: bool,
         dirs: [&mut [f64]; 3],
     ) -> f64 {
-        let [d, ds, dz] = dirs;
+        let [d, gd, dz] = dirs;
         d.copy_from_slice(&self.base);
         if corrector {
             // (the rows name free columns only, never a ν slot)
             sys.le.sub_transposed(&self.t, d);
         }
         factor.solve(d);
-        sys.le.products(d, ds);
-        let mut alpha = 1.0f64;
-        let rows = ds.iter_mut().zip(dz.iter_mut()).zip(&self.s).zip(&self.z);
-        for (r, (((dsr, dzr), &sr), &zr)) in rows.enumerate() {
-            *dsr = -*dsr;
-            // dz = (−s∘z + s∘t − z∘ds) / s
-            let e = if corrector { self.t[r] } else { 0.0 };
-            *dzr = e - zr * (sr + *dsr) / sr;
-            if *dsr < 0.0 {
-                alpha = alpha.min(-sr / *dsr);
-            }
-            if *dzr < 0.0 {
-                alpha = alpha.min(-zr / *dzr);
-            }
+        sys.le.products(d, gd);
+        if corrector {
+            steps::<true>(&self.s, &self.z, &self.t, gd, dz)
+        } else {
+            steps::<false>(&self.s, &self.z, &self.t, gd, dz)
         }
-        alpha
     }
 
     /// The residuals and the predictor's right-hand side at the iterate, `grad` the time's
@@ -737,7 +751,7 @@ fn iterate(
         t: vec![0.0; m],
     };
     let mut d = vec![0.0; dim];
-    let (mut ds, mut dz) = (vec![0.0; m], vec![0.0; m]);
+    let (mut gd, mut dz) = (vec![0.0; m], vec![0.0; m]);
     let mut asked = false;
     for iteration in 0..MAX_ITER {
         grad.iter_mut().for_each(|g| *g = 0.0);
@@ -771,16 +785,17 @@ fn iterate(
         }
         assemble(sys, &st.s, &st.z, &mut hess);
         let factor = hess.factor()?;
-        let alpha = st.direction(sys, &factor, false, [&mut d, &mut ds, &mut dz]);
+        // (`gd`: `g·dx`, the slacks' step negated)
+        let alpha = st.direction(sys, &factor, false, [&mut d, &mut gd, &mut dz]);
         let mut mu_a = 0.0;
         for r in 0..m {
-            mu_a += (st.s[r] + alpha * ds[r]) * (st.z[r] + alpha * dz[r]);
+            mu_a += (st.s[r] - alpha * gd[r]) * (st.z[r] + alpha * dz[r]);
         }
         let sigma = (mu_a / m as f64 / mu).powi(3).clamp(0.0, 1.0);
         for r in 0..m {
-            st.t[r] = (sigma * mu - ds[r] * dz[r]) / st.s[r];
+            st.t[r] = (sigma * mu + gd[r] * dz[r]) / st.s[r];
         }
-        let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut ds, &mut dz]);
+        let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut gd, &mut dz]);
         for (k, &slot) in sys.slots.iter().enumerate() {
             st.nu[k] += alpha * d[slot];
         }
@@ -790,7 +805,7 @@ fn iterate(
             }
         }
         for r in 0..m {
-            st.s[r] += alpha * ds[r];
+            st.s[r] -= alpha * gd[r];
             st.z[r] += alpha * dz[r];
         }
         hess = factor;
