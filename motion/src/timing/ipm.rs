@@ -648,18 +648,27 @@ struct State {
     t: Vec<f64>,
 }
 
-/// `dz = (−s∘z + s∘t − z∘ds) / s` (`t` only with `CORRECTOR`) from `gd = −ds`, and the
-/// largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
-fn steps<const CORRECTOR: bool>(
-    s: &[f64],
-    z: &[f64],
-    t: &[f64],
-    gd: &[f64],
+/// The rows' part of a Newton direction from `dx`: `gd = g·dx` (`ds = −gd`) and `dz = (−s∘z
+/// + s∘t − z∘ds) / s` (`t` only with `CORRECTOR`), in one pass over the rows of `lane`
+/// (whose `s`, `z`, `t`, `gd`, `dz` are the slices given); returns the largest step in
+/// `(0, 1]` that keeps their `s` and `z` nonnegative.
+fn lane_steps<const W: usize, const CORRECTOR: bool>(
+    lane: &Narrow<W>,
+    dx: &[f64],
+    (s, z, t): (&[f64], &[f64], &[f64]),
+    gd: &mut [f64],
     dz: &mut [f64],
 ) -> f64 {
     let mut alpha = 1.0f64;
-    for (r, ((dzr, &g), (&sr, &zr))) in dz.iter_mut().zip(gd).zip(s.iter().zip(z)).enumerate() {
-        let e = if CORRECTOR { t[r] } else { 0.0 };
+    let rows = lane
+        .cols
+        .iter()
+        .zip(&lane.vals)
+        .zip(gd.iter_mut().zip(dz.iter_mut()));
+    for (((c, v), (gdr, dzr)), ((&sr, &zr), &tr)) in rows.zip(s.iter().zip(z).zip(t)) {
+        let g: f64 = (0..W).map(|k| v[k] * dx[c[k]]).sum();
+        *gdr = g;
+        let e = if CORRECTOR { tr } else { 0.0 };
         *dzr = e - zr * (sr - g) / sr;
         if g > 0.0 {
             alpha = alpha.min(sr / g);
@@ -669,6 +678,40 @@ fn steps<const CORRECTOR: bool>(
         }
     }
     alpha
+}
+
+impl Lanes {
+    /// [`lane_steps`] of every lane: `gd`, `dz` and the largest step over all rows.
+    fn steps<const CORRECTOR: bool>(
+        &self,
+        dx: &[f64],
+        (s, z, t): (&[f64], &[f64], &[f64]),
+        gd: &mut [f64],
+        dz: &mut [f64],
+    ) -> f64 {
+        let (a, b) = self.ends();
+        let part = |lo: usize, hi: usize| (&s[lo..hi], &z[lo..hi], &t[lo..hi]);
+        let (gd1, rest) = gd.split_at_mut(a);
+        let (gd2, gd3) = rest.split_at_mut(b - a);
+        let (dz1, rest) = dz.split_at_mut(a);
+        let (dz2, dz3) = rest.split_at_mut(b - a);
+        let m = s.len();
+        lane_steps::<1, CORRECTOR>(&self.one, dx, part(0, a), gd1, dz1)
+            .min(lane_steps::<2, CORRECTOR>(
+                &self.two,
+                dx,
+                part(a, b),
+                gd2,
+                dz2,
+            ))
+            .min(lane_steps::<3, CORRECTOR>(
+                &self.three,
+                dx,
+                part(b, m),
+                gd3,
+                dz3,
+            ))
+    }
 }
 
 impl State {
@@ -690,11 +733,11 @@ impl State {
             sys.le.sub_transposed(&self.t, d);
         }
         factor.solve(d);
-        sys.le.products(d, gd);
+        let rows = (&self.s[..], &self.z[..], &self.t[..]);
         if corrector {
-            steps::<true>(&self.s, &self.z, &self.t, gd, dz)
+            sys.le.steps::<true>(d, rows, gd, dz)
         } else {
-            steps::<false>(&self.s, &self.z, &self.t, gd, dz)
+            sys.le.steps::<false>(d, rows, gd, dz)
         }
     }
 
