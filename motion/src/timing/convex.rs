@@ -326,11 +326,6 @@ const ROW_TOLERANCE: f64 = 1e-7;
 /// first end's, then the second's).
 const JERK_ROWS_PER_END: usize = 12;
 
-/// The band method's stop ([`ipm::Program::gap`]) for a relaxation that only guides the next
-/// program ([`Generation::whole`] false): on the bench's ten waypoints 68 iterations instead
-/// of 81, the duration within 1e-6 s.
-const RELAXED_GAP: f64 = 1e-5;
-
 /// A round of the generation stops early ([`ipm::Program::early`]) where its iterate breaks a
 /// left-out row by more than this (the rows' bounds are scaled to one).
 const EARLY_BREACH: f64 = 1e-3;
@@ -380,12 +375,8 @@ pub fn solve_by(
     screen: bool,
     solver: Solver,
 ) -> Option<GridSolution> {
-    let generation = Generation {
-        screen,
-        solver,
-        whole: true,
-    };
-    generate(grid, bounds, jerk, guess, generation, None).map(|(sol, ..)| sol)
+    let generation = Generation { screen, solver };
+    generate(grid, bounds, jerk, guess, generation, None).map(|(sol, _)| sol)
 }
 
 /// How [`generate`] chooses and solves the rows.
@@ -395,14 +386,11 @@ pub(super) struct Generation {
     pub screen: bool,
     /// The interior-point method.
     pub solver: Solver,
-    /// Generate rows until the solution keeps every row; `false`: return the first
-    /// program's solution (the optimum of a relaxation, which may break left-out rows).
-    pub whole: bool,
 }
 
 /// [`solve_by`] by `generation`, the first round taking besides the rows marked in `carry`
-/// (by index: the same grid's rows); the solution, whether it keeps every row (the whole
-/// program's optimum) and the rows of the last round.
+/// (by index: the same grid's rows); the solution (the whole program's optimum) and the rows
+/// of the last round.
 pub(super) fn generate(
     grid: &Grid,
     bounds: &Bounds,
@@ -410,15 +398,11 @@ pub(super) fn generate(
     guess: Option<Guess>,
     generation: Generation,
     carry: Option<&[bool]>,
-) -> Option<(GridSolution, bool, Vec<bool>)> {
-    let Generation {
-        screen,
-        solver,
-        whole,
-    } = generation;
+) -> Option<(GridSolution, Vec<bool>)> {
+    let Generation { screen, solver } = generation;
     let n = grid.intervals();
     if n == 0 {
-        return Some((GridSolution::rest(), true, Vec::new()));
+        return Some((GridSolution::rest(), Vec::new()));
     }
     let lay = Layout {
         n,
@@ -445,7 +429,6 @@ pub(super) fn generate(
         columns: lay.columns(),
         n,
         weights: (0..n).map(|i| q[lay.d(i)]).collect(),
-        gap: if whole { ipm::GAP } else { RELAXED_GAP },
         solver: if jerk.is_some() {
             solver
         } else {
@@ -469,7 +452,6 @@ pub(super) fn generate(
                     && r >= limit_count
                     && ((r - limit_count) / JERK_ROWS_PER_END).is_multiple_of(2))
                     || slack < kept
-                    || (!whole && r <= n)
                     || carry.is_some_and(|c| c.get(r) == Some(&true))
             })
             .collect(),
@@ -482,7 +464,7 @@ pub(super) fn generate(
         }
         // a round that breaks a left-out row is not the last: it may stop early
         let breaks = |x: &[f64]| le.breaks(&program.offsets[1], &keep, x, EARLY_BREACH);
-        let early = whole.then_some(ipm::Early {
+        let early = Some(ipm::Early {
             gap: EARLY_GAP,
             check: &breaks,
         });
@@ -504,7 +486,7 @@ pub(super) fn generate(
                 };
             }
         }
-        if added && whole {
+        if added {
             start = Some(x);
         } else {
             let b: Vec<f64> = (0..=n).map(|i| x[lay.b(i)].max(0.0)).collect();
@@ -516,7 +498,7 @@ pub(super) fn generate(
                 time,
                 iterations,
             };
-            return Some((solution, !added, keep));
+            return Some((solution, keep));
         }
     }
     None
@@ -591,8 +573,6 @@ struct Program<'a> {
     /// The time's weight per interval (`q` at the `d` columns).
     weights: Vec<f64>,
     solver: Solver,
-    /// The band method's stop ([`ipm::Program::gap`]).
-    gap: f64,
 }
 
 /// Which interior-point method solves a program.
@@ -644,7 +624,6 @@ impl Program<'_> {
                 eq: &eq,
                 le: &le,
                 w: &self.weights,
-                gap: self.gap,
                 early,
             };
             if let Some(sol) = ipm::solve(&program, start) {

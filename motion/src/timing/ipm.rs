@@ -88,9 +88,6 @@ pub(super) struct Program<'a> {
     pub eq: &'a RowSet,
     pub le: &'a RowSet,
     pub w: &'a [f64],
-    /// Stop at a complementarity of this fraction of the time ([`GAP`] for an optimum to
-    /// keep; more where the solution only guides the next program).
-    pub gap: f64,
     /// An early stop, if any.
     pub early: Option<Early<'a>>,
 }
@@ -117,9 +114,9 @@ const BAND: usize = 4;
 /// Most iterations.
 const MAX_ITER: u32 = 80;
 
-/// Stop when the complementarity is below this fraction of the time (the default of
-/// [`Program::gap`]) and the residuals are this small (relative to their scales).
-pub(super) const GAP: f64 = 1e-7;
+/// Stop when the complementarity is below this fraction of the time and the residuals are
+/// this small (relative to their scales).
+const GAP: f64 = 1e-7;
 const RESIDUAL: f64 = 1e-9;
 /// The dual residual's (relative to the time's gradient: its rounding floor lies near 1e-9).
 const DUAL_RESIDUAL: f64 = 1e-7;
@@ -583,7 +580,7 @@ pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution
     if (0..=n).any(|i| !sys.fixed[3 * i] && x[3 * i] <= 0.0) {
         x = sys.start(None)?;
     }
-    iterate(&sys, program.w, (program.gap, program.early), x)
+    iterate(&sys, program.w, program.early, x)
 }
 
 /// The Newton matrix `H + Gᵀ W G` with the equalities (fixed columns as identity), `W =
@@ -767,12 +764,7 @@ impl State {
 }
 
 /// Mehrotra's predictor–corrector from the strictly feasible `x`.
-fn iterate(
-    sys: &System,
-    w: &[f64],
-    (gap_stop, early): (f64, Option<Early>),
-    x: Vec<f64>,
-) -> Option<Solution> {
+fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option<Solution> {
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
     let mut s = vec![0.0; m];
     sys.le.products(&x, &mut s);
@@ -814,7 +806,7 @@ fn iterate(
             }
             out
         };
-        let stop = gap <= gap_stop * f
+        let stop = gap <= GAP * f
             && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
             && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x));
         let ask = early.filter(|e| !asked && !stop && gap <= e.gap * f);

@@ -94,7 +94,6 @@ pub fn solve_with_jerk(
                 // (the first program: half the jerk rows besides, see the module docs)
                 screen: solved_any,
                 solver: Solver::Banded,
-                whole: true,
             };
             found = program(
                 grid,
@@ -154,7 +153,6 @@ fn program(
         a: &guess.a,
     };
     generate(grid, bounds, Some(bound), Some(guess), generation, carry)
-        .map(|(sol, _, rows)| (sol, rows))
 }
 
 #[cfg(test)]
