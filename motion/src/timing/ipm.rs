@@ -88,9 +88,6 @@ pub(super) struct Program<'a> {
     pub eq: &'a RowSet,
     pub le: &'a RowSet,
     pub w: &'a [f64],
-    /// Stop at a complementarity of this fraction of the time ([`GAP`] for an optimum to
-    /// keep; more where the solution only guides the next program).
-    pub gap: f64,
     /// An early stop, if any.
     pub early: Option<Early<'a>>,
 }
@@ -117,9 +114,9 @@ const BAND: usize = 4;
 /// Most iterations.
 const MAX_ITER: u32 = 80;
 
-/// Stop when the complementarity is below this fraction of the time (the default of
-/// [`Program::gap`]) and the residuals are this small (relative to their scales).
-pub(super) const GAP: f64 = 1e-7;
+/// Stop when the complementarity is below this fraction of the time and the residuals are
+/// this small (relative to their scales).
+const GAP: f64 = 1e-7;
 const RESIDUAL: f64 = 1e-9;
 /// The dual residual's (relative to the time's gradient: its rounding floor lies near 1e-9).
 const DUAL_RESIDUAL: f64 = 1e-7;
@@ -583,7 +580,7 @@ pub(super) fn solve(program: &Program, start: Option<&[f64]>) -> Option<Solution
     if (0..=n).any(|i| !sys.fixed[3 * i] && x[3 * i] <= 0.0) {
         x = sys.start(None)?;
     }
-    iterate(&sys, program.w, (program.gap, program.early), x)
+    iterate(&sys, program.w, program.early, x)
 }
 
 /// The Newton matrix `H + Gᵀ W G` with the equalities (fixed columns as identity), `W =
@@ -648,10 +645,77 @@ struct State {
     t: Vec<f64>,
 }
 
+/// The rows' part of a Newton direction from `dx`: `gd = g·dx` (`ds = −gd`) and `dz = (−s∘z
+/// + s∘t − z∘ds) / s` (`t` only with `CORRECTOR`), in one pass over the rows of `lane`
+/// (whose `s`, `z`, `t`, `gd`, `dz` are the slices given); returns the largest step in
+/// `(0, 1]` that keeps their `s` and `z` nonnegative.
+fn lane_steps<const W: usize, const CORRECTOR: bool>(
+    lane: &Narrow<W>,
+    dx: &[f64],
+    (s, z, t): (&[f64], &[f64], &[f64]),
+    gd: &mut [f64],
+    dz: &mut [f64],
+) -> f64 {
+    let mut alpha = 1.0f64;
+    let rows = lane
+        .cols
+        .iter()
+        .zip(&lane.vals)
+        .zip(gd.iter_mut().zip(dz.iter_mut()));
+    for (((c, v), (gdr, dzr)), ((&sr, &zr), &tr)) in rows.zip(s.iter().zip(z).zip(t)) {
+        let g: f64 = (0..W).map(|k| v[k] * dx[c[k]]).sum();
+        *gdr = g;
+        let e = if CORRECTOR { tr } else { 0.0 };
+        *dzr = e - zr * (sr - g) / sr;
+        if g > 0.0 {
+            alpha = alpha.min(sr / g);
+        }
+        if *dzr < 0.0 {
+            alpha = alpha.min(-zr / *dzr);
+        }
+    }
+    alpha
+}
+
+impl Lanes {
+    /// [`lane_steps`] of every lane: `gd`, `dz` and the largest step over all rows.
+    fn steps<const CORRECTOR: bool>(
+        &self,
+        dx: &[f64],
+        (s, z, t): (&[f64], &[f64], &[f64]),
+        gd: &mut [f64],
+        dz: &mut [f64],
+    ) -> f64 {
+        let (a, b) = self.ends();
+        let part = |lo: usize, hi: usize| (&s[lo..hi], &z[lo..hi], &t[lo..hi]);
+        let (gd1, rest) = gd.split_at_mut(a);
+        let (gd2, gd3) = rest.split_at_mut(b - a);
+        let (dz1, rest) = dz.split_at_mut(a);
+        let (dz2, dz3) = rest.split_at_mut(b - a);
+        let m = s.len();
+        lane_steps::<1, CORRECTOR>(&self.one, dx, part(0, a), gd1, dz1)
+            .min(lane_steps::<2, CORRECTOR>(
+                &self.two,
+                dx,
+                part(a, b),
+                gd2,
+                dz2,
+            ))
+            .min(lane_steps::<3, CORRECTOR>(
+                &self.three,
+                dx,
+                part(b, m),
+                gd3,
+                dz3,
+            ))
+    }
+}
+
 impl State {
     /// The Newton direction for the complementarity target `−s∘z` (the predictor) or, with
-    /// `corrector`, `−s∘z + s∘t`: `dx` (with `dν` at the ν slots) into `d`, then `ds` and
-    /// `dz`; returns the largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
+    /// `corrector`, `−s∘z + s∘t`: `dx` (with `dν` at the ν slots) into `d`, then `g·dx` (the
+    /// slacks' step is its negative, `ds = −g·dx`: kept unnegated, a pass over the rows less)
+    /// and `dz`; returns the largest step in `(0, 1]` that keeps `s` and `z` nonnegative.
     fn direction(
         &self,
         sys: &System,
@@ -659,29 +723,19 @@ impl State {
         corrector: bool,
         dirs: [&mut [f64]; 3],
     ) -> f64 {
-        let [d, ds, dz] = dirs;
+        let [d, gd, dz] = dirs;
         d.copy_from_slice(&self.base);
         if corrector {
             // (the rows name free columns only, never a ν slot)
             sys.le.sub_transposed(&self.t, d);
         }
         factor.solve(d);
-        sys.le.products(d, ds);
-        let mut alpha = 1.0f64;
-        let rows = ds.iter_mut().zip(dz.iter_mut()).zip(&self.s).zip(&self.z);
-        for (r, (((dsr, dzr), &sr), &zr)) in rows.enumerate() {
-            *dsr = -*dsr;
-            // dz = (−s∘z + s∘t − z∘ds) / s
-            let e = if corrector { self.t[r] } else { 0.0 };
-            *dzr = e - zr * (sr + *dsr) / sr;
-            if *dsr < 0.0 {
-                alpha = alpha.min(-sr / *dsr);
-            }
-            if *dzr < 0.0 {
-                alpha = alpha.min(-zr / *dzr);
-            }
+        let rows = (&self.s[..], &self.z[..], &self.t[..]);
+        if corrector {
+            sys.le.steps::<true>(d, rows, gd, dz)
+        } else {
+            sys.le.steps::<false>(d, rows, gd, dz)
         }
-        alpha
     }
 
     /// The residuals and the predictor's right-hand side at the iterate, `grad` the time's
@@ -710,12 +764,7 @@ impl State {
 }
 
 /// Mehrotra's predictor–corrector from the strictly feasible `x`.
-fn iterate(
-    sys: &System,
-    w: &[f64],
-    (gap_stop, early): (f64, Option<Early>),
-    x: Vec<f64>,
-) -> Option<Solution> {
+fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option<Solution> {
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
     let mut s = vec![0.0; m];
     sys.le.products(&x, &mut s);
@@ -737,7 +786,7 @@ fn iterate(
         t: vec![0.0; m],
     };
     let mut d = vec![0.0; dim];
-    let (mut ds, mut dz) = (vec![0.0; m], vec![0.0; m]);
+    let (mut gd, mut dz) = (vec![0.0; m], vec![0.0; m]);
     let mut asked = false;
     for iteration in 0..MAX_ITER {
         grad.iter_mut().for_each(|g| *g = 0.0);
@@ -757,7 +806,7 @@ fn iterate(
             }
             out
         };
-        let stop = gap <= gap_stop * f
+        let stop = gap <= GAP * f
             && inf_norm(&st.rd) <= DUAL_RESIDUAL * (1.0 + inf_norm(&grad))
             && inf_norm(&st.req) <= RESIDUAL * (1.0 + inf_norm(&st.x));
         let ask = early.filter(|e| !asked && !stop && gap <= e.gap * f);
@@ -771,16 +820,17 @@ fn iterate(
         }
         assemble(sys, &st.s, &st.z, &mut hess);
         let factor = hess.factor()?;
-        let alpha = st.direction(sys, &factor, false, [&mut d, &mut ds, &mut dz]);
+        // (`gd`: `g·dx`, the slacks' step negated)
+        let alpha = st.direction(sys, &factor, false, [&mut d, &mut gd, &mut dz]);
         let mut mu_a = 0.0;
         for r in 0..m {
-            mu_a += (st.s[r] + alpha * ds[r]) * (st.z[r] + alpha * dz[r]);
+            mu_a += (st.s[r] - alpha * gd[r]) * (st.z[r] + alpha * dz[r]);
         }
         let sigma = (mu_a / m as f64 / mu).powi(3).clamp(0.0, 1.0);
         for r in 0..m {
-            st.t[r] = (sigma * mu - ds[r] * dz[r]) / st.s[r];
+            st.t[r] = (sigma * mu + gd[r] * dz[r]) / st.s[r];
         }
-        let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut ds, &mut dz]);
+        let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut gd, &mut dz]);
         for (k, &slot) in sys.slots.iter().enumerate() {
             st.nu[k] += alpha * d[slot];
         }
@@ -790,7 +840,7 @@ fn iterate(
             }
         }
         for r in 0..m {
-            st.s[r] += alpha * ds[r];
+            st.s[r] -= alpha * gd[r];
             st.z[r] += alpha * dz[r];
         }
         hess = factor;
