@@ -535,6 +535,18 @@ impl Opw {
                 return;
             }
         }
+        let solution = |joints: Joints| {
+            let (status, turn) = status_turn_with(&joints, overhead, phi3);
+            IkSolution {
+                joints,
+                status,
+                turn,
+                error_m,
+                error_rad,
+                branch,
+                singularities,
+            }
+        };
         let mut idx = [0usize; 6];
         if let Some(n) = nearest {
             // the squared joint distance is a sum over the joints: the nearest copy takes
@@ -552,17 +564,8 @@ impl Opw {
                 .first()
                 .is_none_or(|s| joint_distance(&q, n) < joint_distance(&s.joints, n));
             if nearer {
-                let (status, turn) = status_turn_with(&q, overhead, phi3);
                 out.solutions.clear();
-                out.solutions.push(IkSolution {
-                    joints: q,
-                    status,
-                    turn,
-                    error_m,
-                    error_rad,
-                    branch,
-                    singularities,
-                });
+                out.solutions.push(solution(q));
             }
             return;
         }
@@ -571,7 +574,6 @@ impl Opw {
             for i in 0..6 {
                 q[i] = options[i][idx[i]];
             }
-            let (status, turn) = status_turn_with(&q, overhead, phi3);
             // Branches coincide only at singularities: look for duplicates there only.
             let dup = singularities.any()
                 && out
@@ -579,15 +581,7 @@ impl Opw {
                     .iter()
                     .any(|s| s.joints.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9));
             if !dup {
-                out.solutions.push(IkSolution {
-                    joints: q,
-                    status,
-                    turn,
-                    error_m,
-                    error_rad,
-                    branch,
-                    singularities,
-                });
+                out.solutions.push(solution(q));
             }
             // Next combination.
             let mut i = 0;

@@ -251,6 +251,25 @@ impl Robot {
         }
     }
 
+    /// For each axis, the length of the chain from it to the point `tcp` (a pose in tool0)
+    /// \[m\]: an upper bound on that point's distance from the axis in any configuration, so
+    /// the most it moves per radian of the axis.
+    pub fn axis_reach(&self, tcp: &Isometry3<f64>) -> Joints {
+        let joints = self.chain.joints();
+        let mut out = [0.0; 6];
+        let mut k = 6;
+        let mut tail = tcp.translation.vector.norm();
+        // from the tip back: a moving joint's frame origin is on its axis
+        for j in joints.iter().rev() {
+            if j.kind != kinematics::JointKind::Fixed && k > 0 {
+                k -= 1;
+                out[k] = tail;
+            }
+            tail += j.origin.translation.vector.norm();
+        }
+        out
+    }
+
     /// The first solution of [`Robot::inverse_near`] only, the nearest to `near` (analytic:
     /// [`kinematics::Opw::inverse_nearest`], a few times cheaper; numeric: the nearest of
     /// [`Robot::inverse_near`]'s).

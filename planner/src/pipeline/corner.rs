@@ -116,15 +116,15 @@ fn within(excess: f64, moved: f64) -> Option<bool> {
 }
 
 /// For each axis of `robot` the length of the chain from it to the TCP
-/// ([`crate::export::krl::segments::reach`]), the most the TCP moves per radian of the
-/// axis; `None` for a chain with a prismatic joint.
+/// ([`Robot::axis_reach`]), the most the TCP moves per radian of the axis; `None` for a
+/// chain with a prismatic joint.
 pub(crate) fn tcp_reach(robot: &Robot) -> Option<Joints> {
     let revolute = robot
         .chain
         .joints()
         .iter()
         .all(|j| j.kind != JointKind::Prismatic);
-    revolute.then(|| crate::export::krl::segments::reach(robot, &robot.tool.tcp))
+    revolute.then(|| robot.axis_reach(&robot.tool.tcp))
 }
 
 /// The most \[m\] the TCP moves from `a` to `b` (along the joint-linear motion, so between
@@ -255,7 +255,7 @@ const RULE_CHECK_SLACK: f64 = 1e-9;
 /// the positions of a timing's scan ([`corner_at`]), with the same answer as forward
 /// kinematics at every position but most of them without it: the TCP moves at most
 /// `Σ |Δq_j| · R_j` from the last position computed (`R_j` the length of the chain from axis
-/// `j` to the TCP, [`crate::export::krl::segments::reach`]), and where the rule holds, or
+/// `j` to the TCP, [`Robot::axis_reach`]), and where the rule holds, or
 /// fails, for every TCP that near, that is the answer. The scan's positions are 1 ms or less
 /// apart, mostly high above the rule's drop or far below it.
 pub(crate) struct RuleCheck<'a> {

@@ -694,7 +694,7 @@ pub fn check(
         .filter(|s| matches!(s, Step::Gripper { .. }))
         .count();
     let mut w = Worlds::new(cell, robot, roundings)?;
-    let reach = segments::reach(robot, &g.tcp);
+    let reach = robot.axis_reach(&g.tcp);
     let resolution = cell.motion.check_resolution;
     let mut q = robot.kuka_axes.from_kuka_deg(&program.home);
     let mut least = (f64::INFINITY, (String::new(), String::new()));

@@ -26,25 +26,6 @@ const MAX_SEGMENTS: usize = 256;
 /// Most halvings of a segment.
 const MAX_DEPTH: usize = 12;
 
-/// For each axis, the length of the chain from it to the TCP `tcp` (in tool0) \[m\]: an upper
-/// bound on the TCP's distance from the axis in any configuration.
-pub fn reach(robot: &Robot, tcp: &Isometry3<f64>) -> Joints {
-    let joints = robot.chain.joints();
-    let tcp = tcp.translation.vector.norm();
-    let mut out = [0.0; 6];
-    let mut k = 6;
-    let mut tail = tcp;
-    // from the tip back: a moving joint's frame origin is on its axis
-    for j in joints.iter().rev() {
-        if j.kind != kinematics::JointKind::Fixed && k > 0 {
-            k -= 1;
-            out[k] = tail;
-        }
-        tail += j.origin.translation.vector.norm();
-    }
-    out
-}
-
 /// A bound on the largest horizontal distance of the TCP from the vertical through `xy` along
 /// the joint-linear motion from `a` to `b` (see the module docs), `tcp_of` the TCP's position.
 pub fn deviation(
@@ -75,7 +56,7 @@ pub fn deviation(
 /// Why no such chain was found (a point of the line out of reach, a jump of the
 /// configuration, too many segments).
 pub fn split_line(robot: &Robot, a: &Joints, b: &Joints) -> Result<Vec<Joints>, String> {
-    let reach = reach(robot, &robot.tool.tcp);
+    let reach = robot.axis_reach(&robot.tool.tcp);
     let end = robot.tcp_pose(b);
     let xy = [end.translation.x, end.translation.y];
     let mut out = Vec::new();
@@ -139,7 +120,7 @@ mod tests {
     #[test]
     fn the_reach_bounds_the_tcp_distance_from_each_axis() {
         let r = Robot::agilus();
-        let reach = reach(&r, &r.tool.tcp);
+        let reach = r.axis_reach(&r.tool.tcp);
         let mut f = Vec::new();
         for q in [[0.0; 6], [0.3, -1.2, 1.9, 0.5, 0.7, -2.0]] {
             r.frames(&q, &mut f);
@@ -172,7 +153,7 @@ mod tests {
             r.inverse_near(&p, &near).solutions[0].joints
         };
         let (a, b) = (ik(-0.1), ik(0.1));
-        let reach = reach(&r, &r.tool.tcp);
+        let reach = r.axis_reach(&r.tool.tcp);
         let tcp_of = |q: &Joints| r.tcp_pose(q).translation.vector;
         let end = r.tcp_pose(&b).translation;
         let whole = deviation(&tcp_of, &reach, &a, &b, [end.x, end.y]);
