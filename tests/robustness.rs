@@ -60,8 +60,11 @@ fn random_layouts_plan_or_fail_with_a_reason_and_never_panic() {
     for case in 0..36 {
         let cell = random_cell(&mut rng);
         let options = PlanOptions {
+            // (the product's default and blended by turns, without a draw of the layouts' stream)
             timing: if rng.gen_bool(0.25) {
                 TimingMode::Stops
+            } else if case % 2 == 0 {
+                TimingMode::Optimised
             } else {
                 TimingMode::Blended
             },

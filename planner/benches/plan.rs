@@ -12,6 +12,7 @@ fn pipeline(c: &mut Criterion) {
     g.sample_size(10);
     for n in [3usize, 6] {
         for (name, timing) in [
+            ("optimised", TimingMode::Optimised),
             ("blended", TimingMode::Blended),
             ("stops", TimingMode::Stops),
         ] {
@@ -26,14 +27,19 @@ fn pipeline(c: &mut Criterion) {
         }
     }
     g.finish();
-    let p = plan(&Cell::default(), &PlanOptions::default()).unwrap();
+    let blended = PlanOptions {
+        timing: TimingMode::Blended,
+        ..PlanOptions::default()
+    };
+    let p = plan(&Cell::default(), &blended).unwrap();
     c.bench_function("render_all/3", |b| {
         b.iter(|| planner::export::render_all(&p.output, None).unwrap())
     });
-    // writing the KRL program of n = 6, reading it back and checking its motion
+    // writing the KRL program of n = 6, reading it back and checking its motion (of the
+    // blended plan, as the bar compares it with `plan/blended/6`)
     let six = PlanOptions {
         discs: Some(6),
-        ..PlanOptions::default()
+        ..blended
     };
     let p6 = plan(&Cell::default(), &six).unwrap();
     c.bench_function("krl/6", |b| {

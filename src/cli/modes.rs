@@ -91,4 +91,18 @@ mod tests {
         );
         assert_eq!(name(&TimingArg::Optimised), "optimised");
     }
+
+    #[test]
+    fn tamp_plan_times_as_the_library_does_by_default() {
+        use clap::Parser;
+        let cli = crate::cli::Cli::try_parse_from(["tamp", "plan"]).unwrap();
+        let crate::cli::Command::Plan(args) = cli.command else {
+            panic!("not the plan subcommand: {:?}", cli.command);
+        };
+        assert_eq!(TimingMode::from(args.timing), TimingMode::default());
+        assert_eq!(
+            planner::pipeline::PlanOptions::default().timing,
+            TimingMode::Optimised
+        );
+    }
 }

@@ -8,7 +8,8 @@
 //! assert_eq!(plan.output.summary.moves, 7);
 //! ```
 //!
-//! Timing ([`TimingMode::Blended`], the default): each gripper-to-gripper piece (retreat line
+//! Timing ([`TimingMode::Optimised`], the default, is the blended timing below with its lines
+//! raised and the convex retime where they pay; see its docs). [`TimingMode::Blended`]: each gripper-to-gripper piece (retreat line
 //! up, transfer, approach line down) is timed by `motion::timing::retime` within the position,
 //! velocity, acceleration and jerk limits, section by section between stops at the gripper and
 //! at the top of every line. Then each line top where a line meets a transfer is passed

@@ -31,7 +31,6 @@ pub enum TimingMode {
     /// one smooth path through (or past) its waypoints where that is certified collision-free
     /// and faster (`detours`; without motion in the loop), else stopping at each detour
     /// waypoint.
-    #[default]
     Blended,
     /// Stop at every waypoint: synchronised S-curves for transfers, S-curves along the line
     /// for approach and retreat.
@@ -44,8 +43,13 @@ pub enum TimingMode {
     /// faster; a detour piece with its lines raised and its waypoints dropped where that is
     /// certified collision-free (`detours`), else its smooth detour; other pieces, and any
     /// piece whose plan does not validate, blended (then
-    /// stopping at its line tops, then the whole plan with stops). With motion in the loop
+    /// stopping at its line tops, then the whole plan with stops); in a cell with speed
+    /// zones, every piece blended (the zones slow the blended timing down). With motion in the loop
     /// (motion feasibility or time costs) the blended timing, as the loop's time model.
+    ///
+    /// The default, as for `tamp plan` and the Python package: its cycle times are the
+    /// shortest (the default cell, n = 3: 17.185 s against blended's 18.6 s).
+    #[default]
     Optimised,
 }
 
@@ -681,7 +685,11 @@ mod tests {
             let mut cell = Cell::default();
             let base = robot_for(&cell).unwrap().limits;
             cell.limits.max_jerk = Some(base.max_jerk.map(|x| 100.0 * x));
-            let planned = plan(&cell, &PlanOptions::default()).unwrap();
+            let blended = PlanOptions {
+                timing: TimingMode::Blended,
+                ..PlanOptions::default()
+            };
+            let planned = plan(&cell, &blended).unwrap();
             assert!(planned.output.summary.line_tops_fallback);
         }
     }

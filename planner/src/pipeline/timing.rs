@@ -705,10 +705,14 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn both_timings_keep_the_jerk_limit_and_the_vertical_lines() {
+    fn every_timing_keeps_the_jerk_limit_and_the_vertical_lines() {
         let cell = Cell::default().with_discs(2);
         let robot = robot_for(&cell).unwrap();
-        for timing in [TimingMode::Blended, TimingMode::Stops] {
+        for timing in [
+            TimingMode::Blended,
+            TimingMode::Stops,
+            TimingMode::Optimised,
+        ] {
             let options = PlanOptions {
                 timing,
                 ..PlanOptions::default()
@@ -728,7 +732,12 @@ pub(crate) mod tests {
                 reported > 0.5 && between > 0.5,
                 "{timing:?}: {reported} {between}"
             );
-            let off = off_the_line(&plan.output, &robot, TopCorner::for_cell(&cell).drop);
+            // (the optimised timing's raised lines turn once the carried disc clears the bars)
+            let corner = match timing {
+                TimingMode::Optimised => TopCorner::cleared(&cell),
+                _ => TopCorner::for_cell(&cell),
+            };
+            let off = off_the_line(&plan.output, &robot, corner.drop);
             assert!(
                 off < 5e-4,
                 "{timing:?}: {off} m off the vertical line near a bar"
@@ -768,7 +777,11 @@ pub(crate) mod tests {
     fn line_tops_are_passed_without_stopping_and_krl_approximates_them() {
         let cell = Cell::default().with_discs(2);
         let robot = robot_for(&cell).unwrap();
-        let blended = plan(&cell, &PlanOptions::default()).unwrap();
+        let options = PlanOptions {
+            timing: TimingMode::Blended,
+            ..PlanOptions::default()
+        };
+        let blended = plan(&cell, &options).unwrap();
         let least = least_speed_inside_pieces(&blended, &robot);
         // start, 3 moves of pick + place, the final retreat: 7 pieces, none at rest inside
         assert_eq!(least.len(), 7, "{least:?}");
@@ -883,12 +896,16 @@ pub(crate) mod tests {
             center: [bar[0], bar[1] + 0.052, 0.096],
             size: [0.01, 0.01, 0.004],
         });
-        let passed = plan(&cell, &PlanOptions::default()).unwrap().output;
+        let blended = PlanOptions {
+            timing: TimingMode::Blended,
+            ..PlanOptions::default()
+        };
+        let passed = plan(&cell, &blended).unwrap().output;
         match validate_collisions(&lipped, &robot, &passed.points, &passed.events) {
             Err(PlanError::Collision { a, b, .. }) => assert!(a == "lip" || b == "lip"),
             other => panic!("{other:?}"),
         }
-        let stopping = plan(&lipped, &PlanOptions::default()).unwrap();
+        let stopping = plan(&lipped, &blended).unwrap();
         let stopped = &stopping.output;
         let s = &stopped.summary;
         assert!(

@@ -266,11 +266,20 @@ mod tests {
     }
 
     #[test]
-    fn validation_finds_the_tcp_too_fast_in_a_speed_zone_and_both_timings_keep_it() {
+    fn validation_finds_the_tcp_too_fast_in_a_speed_zone_and_every_timing_keeps_it() {
         let cell = Cell::default().with_discs(1);
         let robot = robot_for(&cell).unwrap();
-        let out = plan(&cell, &PlanOptions::default()).unwrap().output;
-        // A box around the TCP halfway through the carry 1 -> 3, where it moves fast.
+        let period = cell.motion.sample_period;
+        let with = |cell: &Cell, timing| {
+            let options = PlanOptions {
+                timing,
+                ..PlanOptions::default()
+            };
+            plan(cell, &options).unwrap().output
+        };
+        // A box around the TCP halfway through the blended carry 1 -> 3, where it moves fast
+        // (with a speed zone in the cell the optimised timing is the blended one).
+        let out = with(&cell, TimingMode::Blended);
         let t = 0.5 * (out.events[0].time + out.events[1].time);
         let k = out.points.iter().position(|p| p.time >= t).unwrap();
         let tcp = robot.tcp_pose(&out.points[k].positions).translation.vector;
@@ -282,7 +291,6 @@ mod tests {
             max_speed: 0.2,
         });
         let zones: Vec<SpeedZone> = zoned.speed_zones.iter().map(|z| z.to_zone()).collect();
-        let period = cell.motion.sample_period;
         match validate_zones(&robot, &zones, &out.points, period) {
             Err(PlanError::ZoneSpeedExceeded {
                 zone, speed, limit, ..
@@ -292,14 +300,14 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-        // Planned with the zone, in both timings: slower, and within the zone's speed.
-        for timing in [TimingMode::Blended, TimingMode::Stops] {
-            let options = PlanOptions {
-                timing,
-                ..PlanOptions::default()
-            };
-            let fast = plan(&cell, &options).unwrap().output.summary;
-            let slow = plan(&zoned, &options).unwrap().output;
+        // Planned with the zone, in every timing: slower, and within the zone's speed.
+        for timing in [
+            TimingMode::Blended,
+            TimingMode::Stops,
+            TimingMode::Optimised,
+        ] {
+            let fast = with(&cell, timing).summary;
+            let slow = with(&zoned, timing);
             let z = &slow.summary.speed_zones[0];
             assert!(
                 z.time_inside > 0.2 && z.peak_speed <= 0.2,
