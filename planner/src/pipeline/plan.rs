@@ -43,8 +43,9 @@ pub enum TimingMode {
     /// faster; a detour piece with its lines raised and its waypoints dropped where that is
     /// certified collision-free (`detours`), else its smooth detour; other pieces, and any
     /// piece whose plan does not validate, blended (then
-    /// stopping at its line tops, then the whole plan with stops); in a cell with speed
-    /// zones, every piece blended (the zones slow the blended timing down). With motion in the loop
+    /// stopping at its line tops, then the whole plan with stops). In a cell with speed
+    /// zones the raised pieces are slowed down for them as the blended ones are, and a
+    /// detour piece keeps its stops (its smooth timings are certified without the zones). With motion in the loop
     /// (motion feasibility or time costs) the blended timing, as the loop's time model.
     ///
     /// The default, as for `tamp plan` and the Python package: its cycle times are the

@@ -15,6 +15,7 @@
 use kinematics::Joints;
 use motion::timing::JointPath;
 use motion::timing::Section;
+use motion::zone::SpeedZone;
 use nalgebra::{Isometry3, Vector3};
 use robots::Robot;
 
@@ -283,11 +284,13 @@ fn raise_for(transfer: f64) -> f64 {
 pub(crate) const HIGH_RAISE_TRANSFER: f64 = 0.53;
 
 /// The blended timing of `piece` with its lines raised by [`raise_for`] its transfer (the
-/// other height of [`RAISES`] where that gives none), where both raised tops are passed: the
-/// timed piece (its `rounded` per waypoint of `piece`, the two real tops passed) and the
-/// height; `None` when neither raise gives one.
+/// other height of [`RAISES`] where that gives none), slowed down for the speed `zones` as
+/// the blended timing is, where both raised tops are passed: the timed piece (its `rounded`
+/// per waypoint of `piece`, the two real tops passed) and the height; `None` when neither
+/// raise gives one.
 pub(crate) fn raised_timing(
     robot: &Robot,
+    zones: &[SpeedZone],
     rule: &TopCorner,
     piece: &Piece,
 ) -> Option<(TimedPiece, f64)> {
@@ -310,7 +313,7 @@ pub(crate) fn raised_timing(
             raise: None,
             ..*rule
         };
-        let t = time_piece_scanned(robot, &[], Some(&moved), &raised, true).ok()??;
+        let t = time_piece_scanned(robot, zones, Some(&moved), &raised, true).ok()??;
         (t.rounded[a] && t.rounded[b]).then_some((t.timed, h))
     };
     let (timed, h) = timed(first).or_else(|| timed(other))?;

@@ -98,19 +98,21 @@ pub(crate) fn time_piece_scanned(
     bounded: bool,
 ) -> Result<Option<TimedPiece>, motion::timing::TimingError> {
     use motion::sample::Timed;
-    if let Some((c, drop)) = corner.and_then(|c| Some((c, c.raise?))) {
-        let rule = TopCorner {
-            drop,
-            raise: None,
-            ..*c
-        };
-        if let Some((t, _)) = zones
-            .is_empty()
-            .then(|| super::raised::raised_timing(robot, &rule, piece))
-            .flatten()
-        {
-            return Ok(Some(t));
-        }
+    // the raised lines where the rule raises them; with speed zones only where faster than
+    // blended, as [`PieceTimer::run`] keeps them (a zone slows the joined sections down)
+    let raised = corner
+        .and_then(|c| Some((c, c.raise?)))
+        .and_then(|(c, drop)| {
+            let rule = TopCorner {
+                drop,
+                raise: None,
+                ..*c
+            };
+            super::raised::raised_timing(robot, zones, &rule, piece)
+        })
+        .map(|(t, _)| t);
+    if raised.is_some() && zones.is_empty() {
+        return Ok(raised);
     }
     use motion::timing::{retime, TimingOptions};
     let options = TimingOptions {
@@ -195,9 +197,13 @@ pub(crate) fn time_piece_scanned(
             }
         }
     }
-    Ok(Some(TimedPiece {
+    let blended = TimedPiece {
         timed: best.0,
         rounded: best.1,
+    };
+    Ok(Some(match raised {
+        Some(r) if r.timed.trajectory.duration() < blended.timed.trajectory.duration() => r,
+        _ => blended,
     }))
 }
 
@@ -375,8 +381,8 @@ impl<'a> PieceTimer<'a> {
         }
         // the raised lines (as the loop's time model); else the one time-optimal path (slow)
         let raised = match (level, &self.raised) {
-            (PieceTiming::Optimised, Some(rule)) if self.zones.is_empty() => {
-                super::raised::raised_timing(self.robot, rule, piece)
+            (PieceTiming::Optimised, Some(rule)) => {
+                super::raised::raised_timing(self.robot, self.zones, rule, piece)
             }
             _ => None,
         };
@@ -404,10 +410,12 @@ impl<'a> PieceTimer<'a> {
         let corner = (how == PieceTiming::Blended).then_some(&self.corner);
         // a raised piece is kept without timing the piece blended (that costs as much again;
         // the raised one was faster for every piece measured, `cycle_figures`): the blended
-        // timing is the fallback should the validation refuse it
+        // timing is the fallback should the validation refuse it. Not with speed zones: a
+        // zone slows a raised piece's joined sections down as a whole (the default cell's
+        // carry of one disc through a zone, raised 2.416 s against blended 2.1 s)
         let blended = match raised {
-            Some(_) => None,
-            None => time_piece(self.robot, self.zones, corner, piece)?.map(|t| PieceRun {
+            Some(_) if self.zones.is_empty() => None,
+            _ => time_piece(self.robot, self.zones, corner, piece)?.map(|t| PieceRun {
                 motion: PieceMotion::Blended(t.timed.trajectory),
                 rounded: t.rounded,
                 how,

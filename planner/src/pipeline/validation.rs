@@ -267,7 +267,7 @@ mod tests {
 
     #[test]
     fn validation_finds_the_tcp_too_fast_in_a_speed_zone_and_every_timing_keeps_it() {
-        let cell = Cell::default().with_discs(1);
+        let cell = Cell::default().with_discs(2);
         let robot = robot_for(&cell).unwrap();
         let period = cell.motion.sample_period;
         let with = |cell: &Cell, timing| {
@@ -277,8 +277,8 @@ mod tests {
             };
             plan(cell, &options).unwrap().output
         };
-        // A box around the TCP halfway through the blended carry 1 -> 3, where it moves fast
-        // (with a speed zone in the cell the optimised timing is the blended one).
+        // A box around the TCP halfway through the blended first carry 1 -> 2, where it moves
+        // fast (and where the optimised timing's raised carry passes too).
         let out = with(&cell, TimingMode::Blended);
         let t = 0.5 * (out.events[0].time + out.events[1].time);
         let k = out.points.iter().position(|p| p.time >= t).unwrap();
@@ -300,7 +300,9 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-        // Planned with the zone, in every timing: slower, and within the zone's speed.
+        // Planned with the zone, in every timing: slower, and within the zone's speed; the
+        // optimised timing's raised pieces slowed down too, faster than blended still.
+        let mut zoned_cycles = Vec::new();
         for timing in [
             TimingMode::Blended,
             TimingMode::Stops,
@@ -308,6 +310,18 @@ mod tests {
         ] {
             let fast = with(&cell, timing).summary;
             let slow = with(&zoned, timing);
+            zoned_cycles.push(slow.summary.cycle_time);
+            let raised = slow
+                .summary
+                .pieces
+                .iter()
+                .filter(|p| p.timing == "blended, lines raised")
+                .count();
+            eprintln!(
+                "{timing:?}: {:.3} s, {raised} pieces raised",
+                slow.summary.cycle_time
+            );
+            assert_eq!(raised > 0, timing == TimingMode::Optimised, "{timing:?}");
             let z = &slow.summary.speed_zones[0];
             assert!(
                 z.time_inside > 0.2 && z.peak_speed <= 0.2,
@@ -320,5 +334,11 @@ mod tests {
             let again = validate_zones(&robot, &zones, &slow.points, period).unwrap();
             assert_eq!(&again[0], z);
         }
+        assert!(
+            zoned_cycles[2] < zoned_cycles[0] - 0.1,
+            "optimised {} s, blended {} s",
+            zoned_cycles[2],
+            zoned_cycles[0]
+        );
     }
 }
