@@ -220,6 +220,26 @@ fn with_detours_allowed_the_post_blocks_nothing_and_time_costs_keep_the_fewest_m
         timed.output.summary.cycle_time,
     );
     assert!((tf - tt).abs() < 1e-9, "{tf} vs {tt}");
+    // the detour piece timed as without motion in the loop (its lines raised, the post's
+    // waypoint dropped), not stopping at the detour's waypoints, and so predicted
+    let rules = plan(&cell, &options(2, Feasibility::Rules, TaskCosts::Moves)).unwrap();
+    assert_eq!(rules.program, fewest.program);
+    let tr = rules.output.summary.cycle_time;
+    assert!((tf - tr).abs() < 1e-9, "{tf} vs rules only {tr}");
+    let detours: Vec<&str> = fewest
+        .output
+        .summary
+        .pieces
+        .iter()
+        .map(|p| p.timing.as_str())
+        .filter(|t| t.contains("detour"))
+        .collect();
+    assert_eq!(detours, ["detour, lines raised"]);
+    let predicted = timed.in_the_loop.unwrap().predicted_cycle_time.unwrap();
+    assert!(
+        (predicted - tt).abs() < 1e-9,
+        "predicted {predicted} s, planned {tt} s"
+    );
 }
 
 #[test]

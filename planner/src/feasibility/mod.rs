@@ -4,7 +4,10 @@
 //! — the pick and place poses reachable along their vertical lines without a change of
 //! configuration, and a collision-free transfer between the two approach poses with the disc
 //! attached (the pipeline's planner, its options and seed) — and how long its motion takes (the
-//! gripper-to-gripper pieces retimed by the timing layer exactly as the pipeline does).
+//! gripper-to-gripper pieces retimed by the timing layer exactly as the pipeline does, a
+//! planned detour's piece also by its smooth timings, raised or through its waypoints, each
+//! certified in the cell without the other discs: on every detour cell of tests/cells the
+//! predicted cycle time is the planned one to the last digit).
 //!
 //! Two environments use it:
 //! - feasibility only ([`Feasibility::Motion`], [`TaskCosts::Moves`]): the task crate's

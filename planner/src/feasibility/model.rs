@@ -15,7 +15,7 @@ use crate::pipeline::parts::carried_part_obstacle;
 use crate::pipeline::poses::{approach_error, approach_joints, ApproachSolution};
 use crate::pipeline::timing::{time_piece, Piece, TopCorner};
 use crate::pipeline::transfers::{transfer_path, TransferRefusal};
-use crate::pipeline::world::{disc_obstacle, planning_world};
+use crate::pipeline::world::{disc_obstacle, fixed_world, planning_world};
 use crate::pipeline::PlanError;
 
 /// How often the motion layer was asked, and how often the cache answered instead.
@@ -368,6 +368,11 @@ pub struct MotionModel {
     cell: Cell,
     robot: Robot,
     world: motion::world::CollisionWorld,
+    /// The world a detour piece's smooth timings are certified in, as the pipeline's are: the
+    /// cell's fixed bodies without clearances, the carried part attached (no other parts:
+    /// where one of them blocks a timing certified here, the plan keeps the detour's stops and
+    /// is slower than predicted).
+    certify: motion::world::CollisionWorld,
     start: Joints,
     above: Vec<Option<Joints>>,
     lines: BTreeMap<(SpotKey, bool), Result<Vec<Joints>, MoveRefusal>>,
@@ -407,6 +412,7 @@ impl MotionModel {
             cell: cell.clone(),
             robot: robot.clone(),
             world,
+            certify: fixed_world(cell, robot)?,
             start,
             above,
             lines: BTreeMap::new(),
@@ -612,8 +618,10 @@ impl MotionModel {
 
     /// Times the piece made of `parts` one after the other as the pipeline does: the end of
     /// every part stops (the tops of the lines, the detour waypoints and the gripper), and the
-    /// ends of the parts in `tops` are line tops the timing may pass.
-    fn retime(&mut self, parts: &[&[Joints]], tops: &[usize]) -> Option<f64> {
+    /// ends of the parts in `tops` are line tops the timing may pass; a `detour` piece
+    /// (its transfer a planned detour) also by its smooth timings where they are faster
+    /// ([`MotionModel::detour_time`]).
+    fn retime(&mut self, parts: &[&[Joints]], tops: &[usize], detour: Detour) -> Option<f64> {
         let mut points = Vec::new();
         let mut stops = Vec::new();
         let mut top_flags = Vec::new();
@@ -635,11 +643,64 @@ impl MotionModel {
             smooth: None,
             raised: None,
         };
-        match time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
-            Ok(Some(t)) => Some(motion::sample::Timed::duration(&t.timed.trajectory)),
-            Ok(None) => Some(0.0),
-            Err(_) => None,
+        let timed = match time_piece(&self.robot, &self.zones, Some(&self.corner), &piece) {
+            Ok(Some(t)) => motion::sample::Timed::duration(&t.timed.trajectory),
+            Ok(None) => 0.0,
+            Err(_) => return None,
+        };
+        let smooth = match detour {
+            Detour::No => None,
+            _ if !self.zones.is_empty() => None,
+            Detour::Empty => self.detour_time(&piece, None),
+            Detour::Carrying(disc, at) => self.detour_time(&piece, Some((disc, &at))),
+        };
+        Some(smooth.map_or(timed, |s| s.min(timed)))
+    }
+
+    /// The duration of the detour piece `piece`'s smooth timing as the pipeline makes it
+    /// (`Builder::smooth_detours`): with the raised lines of the optimised timing
+    /// ([`raised_detour`]) where the model's rule raises them, else (or where none is
+    /// certified) through its waypoints ([`smooth_detour`]); certified in
+    /// [`MotionModel::certify`] with `carried` (the disc and where it is picked up) attached
+    /// at the piece's start. `None` where none is certified, or `carried` cannot be attached.
+    fn detour_time(&mut self, piece: &Piece, carried: Option<(usize, &Spot)>) -> Option<f64> {
+        use crate::pipeline::detours::{raised_detour, smooth_detour};
+        let start = *piece.path.waypoints.first()?;
+        if let Some((disc, at)) = carried {
+            let obstacle = if self.cell.is_stacking() {
+                carried_part_obstacle(&self.cell, at.place.into(), &at.grasp, disc).ok()?
+            } else {
+                disc_obstacle(&self.cell, disc, at.place.into(), at.level).ok()?
+            };
+            let name = obstacle.name.clone();
+            self.certify.add_obstacle(obstacle).ok()?;
+            if self.certify.attach_obstacle(&name, &start).is_err() {
+                self.certify.remove_obstacle(&name).ok()?;
+                return None;
+            }
         }
+        self.calls.timings += 1;
+        let resolution = self.cell.motion.check_resolution;
+        let raised = self.corner.raise.and_then(|drop| {
+            let rule = TopCorner {
+                drop,
+                raise: None,
+                ..self.corner
+            };
+            raised_detour(&self.robot, &rule, piece, &self.certify, resolution)
+        });
+        let run = raised.or_else(|| {
+            let rule = TopCorner {
+                raise: None,
+                ..self.corner
+            };
+            let period = self.cell.motion.sample_period;
+            smooth_detour(&self.robot, &rule, piece, period, &self.certify, resolution)
+        });
+        if carried.is_some() {
+            self.certify.detach();
+        }
+        run.map(|r| motion::sample::Timed::duration(&r.motion))
     }
 
     /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`
@@ -664,7 +725,12 @@ impl MotionModel {
             let down = self.line(to, true).ok()?;
             {
                 let (parts, tops) = piece_parts(&start, &up, &mid, &down);
-                self.retime(&parts, &tops)
+                let detour = if mid.len() > 1 {
+                    Detour::Carrying(disc, *from)
+                } else {
+                    Detour::No
+                };
+                self.retime(&parts, &tops, detour)
             }
         });
         self.loaded_times.insert(key, t);
@@ -709,7 +775,12 @@ impl MotionModel {
             let down = self.line(to, true).ok()?;
             {
                 let (parts, tops) = piece_parts(&start, &up, &mid, &down);
-                self.retime(&parts, &tops)
+                let detour = if mid.len() > 1 {
+                    Detour::Empty
+                } else {
+                    Detour::No
+                };
+                self.retime(&parts, &tops, detour)
             }
         })();
         if t.is_none() {
@@ -740,7 +811,7 @@ impl MotionModel {
     pub fn final_spot_time(&mut self, spot: &Spot) -> Option<f64> {
         let start = *self.line(spot, true).ok()?.last()?;
         let up = self.line(spot, false).ok()?;
-        self.retime(&[&[start], &up], &[])
+        self.retime(&[&[start], &up], &[], Detour::No)
     }
 
     /// Every reason a move was judged impossible so far, with its first move and count.
@@ -774,6 +845,18 @@ impl MotionModel {
         }
         by_reason.into_values().collect()
     }
+}
+
+/// Whether a piece's transfer is a planned detour ([`MotionModel::retime`]), and what it
+/// carries.
+#[derive(Debug, Clone, Copy)]
+enum Detour {
+    /// A direct transfer.
+    No,
+    /// A detour with the empty gripper.
+    Empty,
+    /// A detour carrying the disc (a stacking cell's part), picked up at the spot.
+    Carrying(usize, Spot),
 }
 
 /// The parts of a piece that each end in a stop, as the pipeline times them: the start, the

@@ -44,7 +44,7 @@ mod builder;
 mod corner;
 #[cfg(test)]
 mod cycle_figures;
-mod detours;
+pub(crate) mod detours;
 mod error;
 pub(crate) mod lines;
 mod optimised;

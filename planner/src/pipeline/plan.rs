@@ -122,13 +122,10 @@ fn plan_stages(
 
     progress("motion");
     let (mut b, moves) = Builder::for_program(&cell, &robot, &above, &program)?;
-    // the in-the-loop time model times detours with their stops: a plan with motion in the
-    // loop keeps them, so that its predicted cycle time is the planned one and time costs are
-    // never slower than the fewest moves (to do: the model's smooth detours)
-    if options.feasibility == crate::feasibility::Feasibility::Rules {
-        let raised = (options.timing == TimingMode::Optimised).then(|| TopCorner::cleared(&cell));
-        b.smooth_detours(raised.as_ref())?;
-    }
+    // the in-the-loop time model times detours as this does (`MotionModel::detour_time`), so
+    // that a plan's predicted cycle time is the planned one
+    let raised = (options.timing == TimingMode::Optimised).then(|| TopCorner::cleared(&cell));
+    b.smooth_detours(raised.as_ref())?;
     clock.done("motion");
 
     progress("timing");
