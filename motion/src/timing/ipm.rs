@@ -214,35 +214,43 @@ fn narrow<const W: usize>(rows: &RowSet, n: usize, fixed: &[bool]) -> Option<Nar
     Some(out)
 }
 
-/// The travel time with its gradient and (tridiagonal, in `b`) Hessian at `x` (system order).
+/// The travel time with its gradient and (tridiagonal, in `b`) Hessian at `x` (system order),
+/// written over `grad`'s `b` entries (the others stay zero) and over all of `hess` (each
+/// node's three rows: the `b` diagonal and the entry of the `b` before it, zeros besides; no
+/// pass to clear them first).
 fn time(n: usize, w: &[f64], x: &[f64], grad: &mut [f64], hess: &mut Band) -> f64 {
     let mut total = 0.0;
-    for i in 0..n {
-        let (p, q) = (3 * i, 3 * i + 3);
-        let (u0, u1) = (x[p].max(0.0).sqrt(), x[q].max(0.0).sqrt());
-        let s = u0 + u1;
-        total += w[i] / s;
-        let s2 = s * s;
-        let s3 = s2 * s;
-        if u0 > 0.0 {
-            grad[p] -= w[i] / (2.0 * u0 * s2);
-            hess.add(
-                p,
-                p,
-                0.5 * w[i] * (1.0 / (2.0 * u0 * u0 * u0 * s2) + 1.0 / (u0 * u0 * s3)),
-            );
+    // interval i − 1's part of node i's gradient and diagonal, and the off-diagonal entry
+    let (mut g_in, mut h_in, mut off) = (0.0, 0.0, 0.0);
+    let (nodes, _) = hess.v.as_chunks_mut::<{ 3 * (BAND + 1) }>();
+    for (i, node) in nodes.iter_mut().enumerate().take(n + 1) {
+        let (mut g, mut h) = (g_in, h_in);
+        let (mut g_out, mut h_out, mut off_out) = (0.0, 0.0, 0.0);
+        if i < n {
+            let (p, q) = (3 * i, 3 * i + 3);
+            let (u0, u1) = (x[p].max(0.0).sqrt(), x[q].max(0.0).sqrt());
+            let s = u0 + u1;
+            total += w[i] / s;
+            let s2 = s * s;
+            let s3 = s2 * s;
+            if u0 > 0.0 {
+                g -= w[i] / (2.0 * u0 * s2);
+                h += 0.5 * w[i] * (1.0 / (2.0 * u0 * u0 * u0 * s2) + 1.0 / (u0 * u0 * s3));
+            }
+            if u1 > 0.0 {
+                g_out -= w[i] / (2.0 * u1 * s2);
+                h_out += 0.5 * w[i] * (1.0 / (2.0 * u1 * u1 * u1 * s2) + 1.0 / (u1 * u1 * s3));
+            }
+            if u0 > 0.0 && u1 > 0.0 {
+                off_out += w[i] / (2.0 * u0 * u1 * s3);
+            }
         }
-        if u1 > 0.0 {
-            grad[q] -= w[i] / (2.0 * u1 * s2);
-            hess.add(
-                q,
-                q,
-                0.5 * w[i] * (1.0 / (2.0 * u1 * u1 * u1 * s2) + 1.0 / (u1 * u1 * s3)),
-            );
-        }
-        if u0 > 0.0 && u1 > 0.0 {
-            hess.add(p, q, w[i] / (2.0 * u0 * u1 * s3));
-        }
+        grad[3 * i] = g;
+        let mut rows = [0.0; 3 * (BAND + 1)];
+        rows[0] = h;
+        rows[3] = off;
+        *node = rows;
+        (g_in, h_in, off) = (g_out, h_out, off_out);
     }
     total
 }
@@ -567,21 +575,23 @@ fn lane_steps<const W: usize, const CORRECTOR: bool>(
     dz: &mut [f64],
 ) -> f64 {
     let mut alpha = 1.0f64;
-    let rows = lane
-        .cols
-        .iter()
-        .zip(&lane.vals)
-        .zip(gd.iter_mut().zip(dz.iter_mut()));
-    for (((c, v), (gdr, dzr)), ((&sr, &zr), &tr)) in rows.zip(s.iter().zip(z).zip(t)) {
+    let m = lane.cols.len();
+    let (vals, s, z, t) = (&lane.vals[..m], &s[..m], &z[..m], &t[..m]);
+    let (gd, dz) = (&mut gd[..m], &mut dz[..m]);
+    for r in 0..m {
+        let (c, v) = (&lane.cols[r], &vals[r]);
         let g: f64 = (0..W).map(|k| v[k] * dx[c[k]]).sum();
-        *gdr = g;
-        let e = if CORRECTOR { tr } else { 0.0 };
-        *dzr = e - zr * (sr - g) / sr;
-        if g > 0.0 {
-            alpha = alpha.min(sr / g);
+        gd[r] = g;
+        let (sr, zr) = (s[r], z[r]);
+        let e = if CORRECTOR { t[r] } else { 0.0 };
+        let d = e - zr * (sr - g) / sr;
+        dz[r] = d;
+        // (`<` as `f64::min`: a NaN ratio leaves the step)
+        if g > 0.0 && sr / g < alpha {
+            alpha = sr / g;
         }
-        if *dzr < 0.0 {
-            alpha = alpha.min(-zr / *dzr);
+        if d < 0.0 && -zr / d < alpha {
+            alpha = -zr / d;
         }
     }
     alpha
@@ -699,8 +709,6 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
     let (mut gd, mut dz) = (vec![0.0; m], vec![0.0; m]);
     let mut asked = false;
     for iteration in 0..MAX_ITER {
-        grad.iter_mut().for_each(|g| *g = 0.0);
-        hess.v.iter_mut().for_each(|v| *v = 0.0);
         let f = time(n, w, &st.x, &mut grad, &mut hess);
         if !f.is_finite() {
             return None;
