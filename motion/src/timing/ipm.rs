@@ -688,8 +688,8 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
     let mut s = vec![0.0; m];
     sys.le.products(&x, &mut s);
-    for r in 0..m {
-        s[r] = sys.le.rhs[r] - s[r];
+    for (s, rhs) in s.iter_mut().zip(&sys.le.rhs) {
+        *s = rhs - *s;
     }
     let mut grad = vec![0.0; dim];
     let mut hess = Band::new(dim);
@@ -741,25 +741,24 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
         // (`gd`: `g·dx`, the slacks' step negated)
         let alpha = st.direction(sys, &factor, false, [&mut d, &mut gd, &mut dz]);
         let mut mu_a = 0.0;
-        for r in 0..m {
-            mu_a += (st.s[r] - alpha * gd[r]) * (st.z[r] + alpha * dz[r]);
+        for ((&s, &z), (&gd, &dz)) in st.s.iter().zip(&st.z).zip(gd.iter().zip(&dz)) {
+            mu_a += (s - alpha * gd) * (z + alpha * dz);
         }
         let sigma = (mu_a / m as f64 / mu).powi(3).clamp(0.0, 1.0);
-        for r in 0..m {
-            st.t[r] = (sigma * mu + gd[r] * dz[r]) / st.s[r];
+        for ((t, &s), (&gd, &dz)) in st.t.iter_mut().zip(&st.s).zip(gd.iter().zip(&dz)) {
+            *t = (sigma * mu + gd * dz) / s;
         }
         let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut gd, &mut dz]);
         for (k, &slot) in sys.slots.iter().enumerate() {
             st.nu[k] += alpha * d[slot];
         }
-        for c in 0..dim {
-            if c % 3 != 2 {
-                st.x[c] += alpha * d[c];
-            }
+        for (x, d) in st.x.chunks_exact_mut(3).zip(d.chunks_exact(3)) {
+            x[0] += alpha * d[0];
+            x[1] += alpha * d[1];
         }
-        for r in 0..m {
-            st.s[r] -= alpha * gd[r];
-            st.z[r] += alpha * dz[r];
+        for ((s, z), (&gd, &dz)) in st.s.iter_mut().zip(&mut st.z).zip(gd.iter().zip(&dz)) {
+            *s -= alpha * gd;
+            *z += alpha * dz;
         }
         hess = factor;
     }
