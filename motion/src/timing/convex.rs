@@ -364,9 +364,11 @@ pub fn solve_from(
 
 /// [`solve_from`] by `solver` (with a jerk limit; Clarabel without one). With `screen` false
 /// (a guess far from the solution, such as the unlimited one) the first program takes, besides
-/// the rows near their bounds at the guess, every jerk row at the first node of its interval
-/// (the others mostly hold with them); the generation then adds what is broken, so the optimum
-/// is the whole program's either way.
+/// the rows near their bounds at the guess, both signs of one jerk row at the first node of
+/// each interval: that of the joint fastest along the path against its jerk limit (largest
+/// `|q'_j| / J_j`: the `q' a'` term, which the unlimited solution's bang-bang `s̈` makes the
+/// largest, bounds `a'` on every interval); the generation then adds what is broken, so the
+/// optimum is the whole program's either way.
 pub fn solve_by(
     grid: &Grid,
     bounds: &Bounds,
@@ -441,16 +443,31 @@ pub(super) fn generate(
     } else {
         SLACK_KEPT
     };
+    // unscreened: the jerk rows at the first node of each interval of the joint whose
+    // speed along the path is the largest against its jerk limit (`|q'_j| / J_j`)
+    let fastest: Vec<usize> = match (&jerk, screen) {
+        (Some(jb), false) => grid
+            .nodes
+            .iter()
+            .map(|node| {
+                let ratio = |j: usize| node[1][j].abs() / jb.jerk[j];
+                (0..6).fold(0, |best, j| if ratio(j) > ratio(best) { j } else { best })
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let first_rows = |r: usize| {
+        let k = r - limit_count;
+        let end = k / JERK_ROWS_PER_END;
+        end.is_multiple_of(2) && fastest.get(end / 2) == Some(&((k % JERK_ROWS_PER_END) / 2))
+    };
     let mut keep: Vec<bool> = match &start {
         Some(x) => le
             .slacks(x)
             .iter()
             .enumerate()
             .map(|(r, &slack)| {
-                // unscreened: every jerk row at the first node of its interval
-                (!screen
-                    && r >= limit_count
-                    && ((r - limit_count) / JERK_ROWS_PER_END).is_multiple_of(2))
+                (!screen && r >= limit_count && first_rows(r))
                     || slack < kept
                     || carry.is_some_and(|c| c.get(r) == Some(&true))
             })

@@ -833,8 +833,8 @@ pub(super) mod tests {
                 solve_by(&grid, &bounds, Some(jb), Some(guess), true, Solver::Banded).unwrap();
             let rel = (again.time - ours.time).abs() / ours.time;
             assert!(rel < 1e-6, "case {k}: screened {rel:.2e}");
-            // and from a guess far from it (the reference speed, at rest at the ends), half
-            // the jerk rows first
+            // and from a guess far from it (the reference speed, at rest at the ends), one
+            // joint's jerk rows at each interval's first node first
             let b: Vec<f64> = speed.iter().map(|v| v * v).collect();
             let far = Guess {
                 b: &b,

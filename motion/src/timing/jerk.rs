@@ -91,7 +91,7 @@ pub fn solve_with_jerk(
             let reference: Vec<f64> = speed.iter().map(|v| (v * retry).max(floor)).collect();
             solves += usize::from(retry < 1.0);
             let generation = Generation {
-                // (the first program: half the jerk rows besides, see the module docs)
+                // (the first program: a jerk row of each interval besides, see the module docs)
                 screen: solved_any,
                 solver: Solver::Banded,
             };
