@@ -196,7 +196,14 @@ fn narrow<const W: usize>(rows: &RowSet, n: usize, fixed: &[bool]) -> Option<Nar
             }
         }
         let entries = &mut entries[..k];
-        entries.sort_by_key(|e| e.0);
+        // (by insertion: a call to the slice sort costs more than sorting up to W entries)
+        for p in 1..k {
+            let mut q = p;
+            while q > 0 && entries[q - 1].0 > entries[q].0 {
+                entries.swap(q - 1, q);
+                q -= 1;
+            }
+        }
         let (mut c, mut v) = ([0; W], [0.0; W]);
         if let (Some(first), Some(last)) = (entries.first(), entries.last()) {
             if last.0 - first.0 > BAND {
@@ -644,12 +651,14 @@ impl State {
         dirs: [&mut [f64]; 3],
     ) -> f64 {
         let [d, gd, dz] = dirs;
-        d.copy_from_slice(&self.base);
         if corrector {
+            d.copy_from_slice(&self.base);
             // (the rows name free columns only, never a ν slot)
             sys.le.sub_transposed(&self.t, d);
+            factor.solve(d);
+        } else {
+            factor.solve_from(Some(&self.base), d);
         }
-        factor.solve(d);
         let rows = (&self.s[..], &self.z[..], &self.t[..]);
         if corrector {
             sys.le.steps::<true>(d, rows, gd, dz)
@@ -661,10 +670,9 @@ impl State {
     /// The residuals and the predictor's right-hand side at the iterate, `grad` the time's
     /// gradient there.
     fn residuals(&mut self, sys: &System, grad: &[f64]) {
-        self.gz.iter_mut().for_each(|v| *v = 0.0);
+        // (`gz` and `base` are zero here: from the start, then cleared as they are used up)
         sys.le.add_transposed(&self.z, &mut self.gz);
         // Aᵀν first into `base`
-        self.base.iter_mut().for_each(|v| *v = 0.0);
         sys.eq.add_transposed(&self.nu, &mut self.base);
         for c in 0..sys.dim {
             if sys.fixed[c] {
@@ -675,6 +683,7 @@ impl State {
                 self.rd[c] = g + self.gz[c];
                 self.base[c] = -g;
             }
+            self.gz[c] = 0.0;
         }
         sys.eq.products(&self.x, &mut self.req);
         for (k, &slot) in sys.slots.iter().enumerate() {
@@ -752,9 +761,12 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
         for (k, &slot) in sys.slots.iter().enumerate() {
             st.nu[k] += alpha * d[slot];
         }
-        for (x, d) in st.x.chunks_exact_mut(3).zip(d.chunks_exact(3)) {
+        // (and `base` cleared for the next residuals)
+        let node = st.x.chunks_exact_mut(3).zip(st.base.chunks_exact_mut(3));
+        for ((x, base), d) in node.zip(d.chunks_exact(3)) {
             x[0] += alpha * d[0];
             x[1] += alpha * d[1];
+            base.fill(0.0);
         }
         for ((s, z), (&gd, &dz)) in st.s.iter_mut().zip(&mut st.z).zip(gd.iter().zip(&dz)) {
             *s -= alpha * gd;

@@ -81,19 +81,39 @@ impl Band {
     /// then backward `y_k −= Σ_d L(k + d, k) y_{k+d}` (`d` from `BAND` down to 1), the last
     /// `BAND` values of each pass held in registers.
     pub(super) fn solve(&self, rhs: &mut [f64]) {
+        self.solve_from(None, rhs);
+    }
+
+    /// [`Band::solve`] of `src` into `rhs` (read as the forward pass reaches each value: no
+    /// copy first), or of `rhs` in place without one.
+    pub(super) fn solve_from(&self, src: Option<&[f64]>, rhs: &mut [f64]) {
         let (rows, _) = self.v.as_chunks::<{ BAND + 1 }>();
         let rows = &rows[..self.dim];
         let head = self.dim.min(BAND);
         for k in 0..head {
+            if let Some(src) = src {
+                rhs[k] = src[k];
+            }
             for d in 1..=k {
                 rhs[k] -= rows[k][d] * rhs[k - d];
             }
         }
         if self.dim > BAND {
             let (mut y1, mut y2, mut y3, mut y4) = (rhs[3], rhs[2], rhs[1], rhs[0]);
-            for (row, y) in rows[BAND..].iter().zip(&mut rhs[BAND..]) {
-                *y -= row[1] * y1 + row[2] * y2 + row[3] * y3 + row[4] * y4;
-                (y4, y3, y2, y1) = (y3, y2, y1, *y);
+            let rows = rows[BAND..].iter().zip(&mut rhs[BAND..self.dim]);
+            match src {
+                Some(src) => {
+                    for ((row, y), &b) in rows.zip(&src[BAND..self.dim]) {
+                        *y = b - (row[1] * y1 + row[2] * y2 + row[3] * y3 + row[4] * y4);
+                        (y4, y3, y2, y1) = (y3, y2, y1, *y);
+                    }
+                }
+                None => {
+                    for (row, y) in rows {
+                        *y -= row[1] * y1 + row[2] * y2 + row[3] * y3 + row[4] * y4;
+                        (y4, y3, y2, y1) = (y3, y2, y1, *y);
+                    }
+                }
             }
         }
         // (`y /= D` as each value is reached: the same operations in the same order)
