@@ -305,11 +305,12 @@ struct Lanes {
 impl Lanes {
     /// `rows` split by their entries (the unused ones carry a zero).
     fn split(rows: &Narrow<3>) -> Self {
-        fn lane<const W: usize>() -> Narrow<W> {
+        // (room for every row in each lane: growing them cost more than the memory)
+        fn lane<const W: usize>(rows: usize) -> Narrow<W> {
             Narrow {
-                cols: Vec::new(),
-                vals: Vec::new(),
-                rhs: Vec::new(),
+                cols: Vec::with_capacity(rows),
+                vals: Vec::with_capacity(rows),
+                rhs: Vec::with_capacity(rows),
             }
         }
         fn take<const W: usize>(to: &mut Narrow<W>, c: &[usize; 3], v: &[f64; 3], rhs: f64) {
@@ -317,7 +318,8 @@ impl Lanes {
             to.vals.push(std::array::from_fn(|k| v[k]));
             to.rhs.push(rhs);
         }
-        let (mut one, mut two, mut three) = (lane::<1>(), lane::<2>(), lane::<3>());
+        let m = rows.rhs.len();
+        let (mut one, mut two, mut three) = (lane::<1>(m), lane::<2>(m), lane::<3>(m));
         for ((c, v), &rhs) in rows.cols.iter().zip(&rows.vals).zip(&rows.rhs) {
             // the entries in use come first (see [`narrow`])
             match v.iter().rposition(|&x| x != 0.0).map_or(1, |k| k + 1) {
