@@ -189,13 +189,7 @@ fn equalities(lay: &Layout, ds: &[f64], jerk: bool) -> Rows {
 }
 
 /// The velocity and acceleration rows.
-fn limit_rows(
-    lay: &Layout,
-    grid: &Grid,
-    ds: &[f64],
-    bounds: &Bounds,
-    jerk: Option<&JerkBound>,
-) -> Rows {
+fn limit_rows(lay: &Layout, grid: &Grid, ds: &[f64], bounds: &Bounds, jerk: bool) -> Rows {
     let n = lay.n;
     // velocity, acceleration at the nodes and between them, jerk: about 50 rows per node
     let mut le = Rows::with_capacity(50 * (n + 1), 3);
@@ -215,7 +209,7 @@ fn limit_rows(
             le.abs_le(&[(ai, node[1][j] * k), (bi, node[2][j] * k)], 1.0);
         }
     };
-    if jerk.is_some() {
+    if jerk {
         for (i, node) in grid.nodes.iter().enumerate() {
             acc(node, lay.a(i), lay.b(i));
         }
@@ -378,7 +372,7 @@ pub fn solve_by(
     solver: Solver,
 ) -> Option<GridSolution> {
     let generation = Generation { screen, solver };
-    generate(grid, bounds, jerk, guess, generation, None).map(|(sol, _)| sol)
+    generate(grid, bounds, jerk, guess, generation, None, &mut None).map(|(sol, _)| sol)
 }
 
 /// How [`generate`] chooses and solves the rows.
@@ -400,6 +394,7 @@ pub(super) fn generate(
     guess: Option<Guess>,
     generation: Generation,
     carry: Option<&[bool]>,
+    fixed: &mut Option<FixedRows>,
 ) -> Option<(GridSolution, Vec<bool>)> {
     let Generation { screen, solver } = generation;
     let n = grid.intervals();
@@ -411,21 +406,25 @@ pub(super) fn generate(
         node_a: jerk.is_some(),
     };
     let ds: Vec<f64> = grid.s.windows(2).map(|w| w[1] - w[0]).collect();
-    let eq = equalities(&lay, &ds, jerk.is_some());
-    let mut le = limit_rows(&lay, grid, &ds, bounds, jerk.as_ref());
-    let limit_count = le.b.len();
+    let rows = fixed.get_or_insert_with(|| FixedRows::new(&lay, grid, &ds, bounds, jerk.is_some()));
+    let limit_count = rows.limits;
+    rows.truncate();
     if let Some(jb) = &jerk {
-        jerk_rows(&lay, grid, &ds, jb, &mut le);
+        jerk_rows(&lay, grid, &ds, jb, &mut rows.le);
+        rows.le.extend_offsets(&mut rows.offsets[1]);
     }
+    let FixedRows {
+        eq, le, offsets, ..
+    } = &*rows;
     let mut q = vec![0.0; lay.columns()];
     for (i, &h) in ds.iter().enumerate() {
         let rest = rest_interval(jerk.is_some(), n, i);
         q[lay.d(i)] = if rest { 3.0 } else { 2.0 } * h;
     }
     let program = Program {
-        eq: &eq,
-        le: &le,
-        offsets: [eq.row_offsets(), le.row_offsets()],
+        eq,
+        le,
+        offsets,
         lay: &lay,
         q: &q,
         columns: lay.columns(),
@@ -443,23 +442,9 @@ pub(super) fn generate(
     } else {
         SLACK_KEPT
     };
-    // unscreened: the jerk rows at the first node of each interval of the joint whose
-    // speed along the path is the largest against its jerk limit (`|q'_j| / J_j`)
-    let fastest: Vec<usize> = match (&jerk, screen) {
-        (Some(jb), false) => grid
-            .nodes
-            .iter()
-            .map(|node| {
-                let ratio = |j: usize| node[1][j].abs() / jb.jerk[j];
-                (0..6).fold(0, |best, j| if ratio(j) > ratio(best) { j } else { best })
-            })
-            .collect(),
+    let first = match (&jerk, screen) {
+        (Some(jb), false) => first_jerk_rows(grid, jb, limit_count, le.b.len()),
         _ => Vec::new(),
-    };
-    let first_rows = |r: usize| {
-        let k = r - limit_count;
-        let end = k / JERK_ROWS_PER_END;
-        end.is_multiple_of(2) && fastest.get(end / 2) == Some(&((k % JERK_ROWS_PER_END) / 2))
     };
     let mut keep: Vec<bool> = match &start {
         Some(x) => le
@@ -467,7 +452,7 @@ pub(super) fn generate(
             .iter()
             .enumerate()
             .map(|(r, &slack)| {
-                (!screen && r >= limit_count && first_rows(r))
+                first.get(r) == Some(&true)
                     || slack < kept
                     || carry.is_some_and(|c| c.get(r) == Some(&true))
             })
@@ -480,7 +465,7 @@ pub(super) fn generate(
             keep.iter_mut().for_each(|k| *k = true);
         }
         // a round that breaks a left-out row is not the last: it may stop early
-        let breaks = |x: &[f64]| le.breaks(&program.offsets[1], &keep, x, EARLY_BREACH);
+        let breaks = |x: &[f64]| le.breaks(&offsets[1], &keep, x, EARLY_BREACH);
         let early = Some(ipm::Early {
             gap: EARLY_GAP,
             check: &breaks,
@@ -521,6 +506,69 @@ pub(super) fn generate(
     None
 }
 
+/// The rows of a grid's programs that no jerk bound changes — the equalities, the velocity
+/// and acceleration rows, and where their rows begin — built once for a sequence of programs
+/// on one grid ([`super::jerk`]: each program adds only its jerk rows, after the limit rows).
+pub(super) struct FixedRows {
+    eq: Rows,
+    le: Rows,
+    /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
+    offsets: [Vec<usize>; 2],
+    /// The limit rows at the head of `le`.
+    limits: usize,
+}
+
+impl FixedRows {
+    fn new(lay: &Layout, grid: &Grid, ds: &[f64], bounds: &Bounds, jerk: bool) -> Self {
+        let eq = equalities(lay, ds, jerk);
+        let le = limit_rows(lay, grid, ds, bounds, jerk);
+        let offsets = [eq.row_offsets(), le.row_offsets()];
+        let limits = le.b.len();
+        Self {
+            eq,
+            le,
+            offsets,
+            limits,
+        }
+    }
+
+    /// Back to the limit rows alone (the last program's jerk rows dropped).
+    fn truncate(&mut self) {
+        let (le, offsets) = (&mut self.le, &mut self.offsets[1]);
+        let entries = offsets[self.limits];
+        le.i.truncate(entries);
+        le.j.truncate(entries);
+        le.v.truncate(entries);
+        le.b.truncate(self.limits);
+        offsets.truncate(self.limits + 1);
+    }
+}
+
+/// Which rows the unscreened first round takes besides those near their bounds (see
+/// [`solve_by`]): both signs of the jerk row at each interval's first node of the joint whose
+/// speed along the path is the largest against its jerk limit (`|q'_j| / J_j`); `rows` in
+/// all, the jerk rows from `limits` on ([`jerk_rows`]'s order).
+fn first_jerk_rows(grid: &Grid, jb: &JerkBound, limits: usize, rows: usize) -> Vec<bool> {
+    let fastest: Vec<usize> = grid
+        .nodes
+        .iter()
+        .map(|node| {
+            let ratio = |j: usize| node[1][j].abs() / jb.jerk[j];
+            (0..6).fold(0, |best, j| if ratio(j) > ratio(best) { j } else { best })
+        })
+        .collect();
+    (0..rows)
+        .map(|r| {
+            r >= limits && {
+                let k = r - limits;
+                let end = k / JERK_ROWS_PER_END;
+                // (an end's rows: joint by joint, both signs; the first node's ends are even)
+                end.is_multiple_of(2) && fastest[end / 2] == (k % JERK_ROWS_PER_END) / 2
+            }
+        })
+        .collect()
+}
+
 impl Layout {
     /// The columns `b` and `a` of `guess` (the others, absent from the limit rows, zero).
     fn point(&self, guess: Guess) -> Vec<f64> {
@@ -547,6 +595,20 @@ impl Rows {
             offsets[r + 1] += offsets[r];
         }
         offsets
+    }
+
+    /// `offsets` ([`Rows::row_offsets`] of the rows before) extended over the rows pushed
+    /// since.
+    fn extend_offsets(&self, offsets: &mut Vec<usize>) {
+        let from = offsets.len() - 1;
+        let start = offsets[from];
+        offsets.resize(self.b.len() + 1, 0);
+        for &r in &self.i[start..] {
+            offsets[r + 1] += 1;
+        }
+        for r in from..self.b.len() {
+            offsets[r + 1] += offsets[r];
+        }
     }
 
     /// Whether `x` breaks a row not marked in `keep` by more than `by` (`offsets`: the rows'
@@ -580,7 +642,7 @@ struct Program<'a> {
     eq: &'a Rows,
     le: &'a Rows,
     /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
-    offsets: [Vec<usize>; 2],
+    offsets: &'a [Vec<usize>; 2],
     /// The columns (the cones' rows, [`cone_rows`], are built where Clarabel solves).
     lay: &'a Layout,
     q: &'a [f64],
@@ -633,7 +695,7 @@ impl Program<'_> {
         early: Option<ipm::Early>,
     ) -> Option<(Vec<f64>, f64, u32)> {
         if self.solver == Solver::Banded {
-            let [eq_offsets, le_offsets] = &self.offsets;
+            let [eq_offsets, le_offsets] = self.offsets;
             let eq = self.eq.compressed(eq_offsets, None);
             let le = self.le.compressed(le_offsets, Some(keep));
             let program = ipm::Program {

@@ -78,6 +78,7 @@ pub fn solve_with_jerk(
     let mut best: Option<GridSolution> = None;
     let mut last_time = f64::INFINITY;
     let mut rows: Option<Vec<bool>> = None;
+    let mut fixed = None;
     let (mut solves, mut iterations) = (0, 0);
     for k in 0..PROGRAMS {
         solves += 1;
@@ -95,14 +96,24 @@ pub fn solve_with_jerk(
                 screen: solved_any,
                 solver: Solver::Banded,
             };
-            found = program(
+            let bound = JerkBound {
+                jerk: *jerk,
+                speed: &reference,
+            };
+            let at = Guess {
+                b: &guess.b,
+                a: &guess.a,
+            };
+            // (`fixed`: the rows no reference changes, built once for the sequence)
+            let carry = rows.as_deref();
+            found = generate(
                 grid,
                 bounds,
-                jerk,
-                &reference,
-                &guess,
+                Some(bound),
+                Some(at),
                 generation,
-                rows.as_deref(),
+                carry,
+                &mut fixed,
             );
             if found.is_some() {
                 break;
@@ -130,29 +141,6 @@ pub fn solve_with_jerk(
             .collect();
     }
     best.map(|b| (GridSolution { iterations, ..b }, solves))
-}
-
-/// One program of the sequence: the jerk rows' tangents at `reference`, the rows chosen at
-/// `guess` and those marked in `carry`; the solution and its last round's rows, or `None`
-/// when it is not solved.
-fn program(
-    grid: &Grid,
-    bounds: &Bounds,
-    jerk: &Joints,
-    reference: &[f64],
-    guess: &GridSolution,
-    generation: Generation,
-    carry: Option<&[bool]>,
-) -> Option<(GridSolution, Vec<bool>)> {
-    let bound = JerkBound {
-        jerk: *jerk,
-        speed: reference,
-    };
-    let guess = Guess {
-        b: &guess.b,
-        a: &guess.a,
-    };
-    generate(grid, bounds, Some(bound), Some(guess), generation, carry)
 }
 
 #[cfg(test)]
