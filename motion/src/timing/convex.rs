@@ -614,16 +614,14 @@ impl Rows {
     /// Whether `x` breaks a row not marked in `keep` by more than `by` (`offsets`: the rows'
     /// [`Rows::row_offsets`]).
     fn breaks(&self, offsets: &[usize], keep: &[bool], x: &[f64], by: f64) -> bool {
-        (0..self.b.len()).any(|r| {
-            !keep[r] && {
-                let entries = offsets[r]..offsets[r + 1];
-                let dot: f64 = self.j[entries.clone()]
-                    .iter()
-                    .zip(&self.v[entries])
-                    .map(|(&c, &v)| v * x[c])
-                    .sum();
-                self.b[r] - dot < -by
-            }
+        let rows = keep.iter().zip(offsets.windows(2)).zip(&self.b);
+        rows.filter(|((&k, _), _)| !k).any(|((_, w), &b)| {
+            let dot: f64 = self.j[w[0]..w[1]]
+                .iter()
+                .zip(&self.v[w[0]..w[1]])
+                .map(|(&c, &v)| v * x[c])
+                .sum();
+            b - dot < -by
         })
     }
 
