@@ -664,20 +664,18 @@ pub enum Solver {
 impl Rows {
     /// The rows marked in `keep` (all with `None`) in compressed form.
     fn compressed(&self, offsets: &[usize], keep: Option<&[bool]>) -> RowSet {
-        let taken = |r: &usize| keep.is_none_or(|k| k[*r]);
-        let rows = (0..self.b.len()).filter(taken).count();
-        let entries = (0..self.b.len())
-            .filter(taken)
-            .map(|r| offsets[r + 1] - offsets[r])
-            .sum();
-        let mut out = RowSet::with_capacity(rows, entries);
-        for r in 0..self.b.len() {
-            if keep.is_none_or(|k| k[r]) {
-                out.push(
-                    (offsets[r]..offsets[r + 1]).map(|k| (self.j[k], self.v[k])),
-                    self.b[r],
-                );
-            }
+        let taken: Vec<usize> = match keep {
+            Some(keep) => (0..self.b.len()).filter(|&r| keep[r]).collect(),
+            None => (0..self.b.len()).collect(),
+        };
+        let entries = taken.iter().map(|&r| offsets[r + 1] - offsets[r]).sum();
+        let mut out = RowSet::with_capacity(taken.len(), entries);
+        for &r in &taken {
+            let (cols, vals) = (
+                &self.j[offsets[r]..offsets[r + 1]],
+                &self.v[offsets[r]..offsets[r + 1]],
+            );
+            out.push(cols.iter().copied().zip(vals.iter().copied()), self.b[r]);
         }
         out
     }
