@@ -536,19 +536,22 @@ fn assemble(sys: &System, s: &[f64], z: &[f64], kkt: &mut Band) -> f64 {
             kkt.add(slot, c[e], v[e]);
         }
     }
-    let diag_scale = (0..sys.dim)
-        .filter(|&c| c % 3 != 2 && !sys.fixed[c])
-        .map(|c| kkt.v[c * w].abs())
-        .fold(0.0f64, f64::max)
-        .max(1.0);
-    let reg = 1e-13 * diag_scale;
-    for c in 0..sys.dim {
-        if sys.fixed[c] {
-            kkt.v[c * w] = 1.0;
-        } else if c % 3 == 2 {
-            kkt.v[c * w] -= reg;
-        } else {
-            kkt.v[c * w] += reg;
+    // (node by node: `b`, `a`, then the ν slot)
+    let nodes = || kkt.v.chunks_exact(3 * w).zip(sys.fixed.chunks_exact(3));
+    let mut diag_scale = 0.0f64;
+    for (v, fixed) in nodes() {
+        for k in 0..2 {
+            if !fixed[k] {
+                diag_scale = diag_scale.max(v[k * w].abs());
+            }
+        }
+    }
+    let reg = 1e-13 * diag_scale.max(1.0);
+    let nodes = kkt.v.chunks_exact_mut(3 * w).zip(sys.fixed.chunks_exact(3));
+    for (v, fixed) in nodes {
+        for k in 0..3 {
+            let sign = if k == 2 { -1.0 } else { 1.0 };
+            v[k * w] = if fixed[k] { 1.0 } else { v[k * w] + sign * reg };
         }
     }
     reg
