@@ -386,7 +386,9 @@ pub(super) struct Generation {
 
 /// [`solve_by`] by `generation`, the first round taking besides the rows marked in `carry`
 /// (by index: the same grid's rows); the solution (the whole program's optimum) and the rows
-/// of the last round.
+/// of the last round. `fixed`: the rows no jerk reference changes, built on the first call
+/// (from `None`) and kept for the next ones, which must be on the same grid, bounds and kind
+/// of program (with or without a jerk limit).
 pub(super) fn generate(
     grid: &Grid,
     bounds: &Bounds,

@@ -21,6 +21,19 @@
 //! 1.3e-6 of Clarabel's on `compare_toppra_spline`'s 20 paths; the early stop of rounds
 //! that break left-out rows and the rows in lanes by their entries took it from 3.41e8 to
 //! 2.82e8 (158 → 127 iterations; its duration 5.712820 s either way).
+//!
+//! Session 12, the same operations in the same order (durations bit-identical on the bench and
+//! `compare_toppra_spline`'s 20 paths), `profile_retime ten jerk 1`: the band's `LDLᵀ` and
+//! solves unrolled past the first rows (14.9M → 5.5M and 11.3M → 6.9M instructions), the time's
+//! Hessian written over the band and the work vectors cleared as they are used up (no clearing
+//! passes), the per-row and per-column loops without bounds checks or index arithmetic: 1.296e8
+//! → 1.077e8 before the generation's smaller first round ([`super::jerk`]), 8.39e7 with it and
+//! the rest. Not kept: one pass per iteration fusing the step's update of `s`, `z` with `s·z`,
+//! `Gᵀz` and `Gᵀ(z/s)G`, and `t` with `Gᵀt` (1.089e8 → 1.099e8: the loads remain, the loop
+//! overhead was not the cost); each lane's rows in groups on the same columns (a jerk row's two
+//! signs `±u + v`, an interval end's 12 rows), `Σ w g gᵀ` and `Gᵀz` summed per group in
+//! registers (1.296e8 → 1.416e8): both signs of a row are rarely kept together (their slacks
+//! sum to `2 − 2b / (3b̄)`, near 4/3), so past the first round a group held 1.4 rows.
 
 // Index loops mirror the band and row formulas and stay.
 #![allow(clippy::needless_range_loop)]

@@ -24,10 +24,26 @@
 //! a tenth of the rows) and the last program's last rows (where the first program's tangent
 //! was far below `J / √b` the rows it held look loose at the new tangents, and the first
 //! round's relaxation ran away: on tests/cells/detours_post.toml, blended, 2,719 iterations
-//! and 5 band solves handed to Clarabel, with the rows carried 1,102 and none), the first from those near their bounds at the unlimited solution's
-//! speeds (with `s̈ = 0`) and every jerk row at the first node of its interval (about 40 %;
-//! from the unlimited solution's rows alone the generation crept along the path a few
-//! hundred rows per program). The optimum is the whole program's either way.
+//! and 5 band solves handed to Clarabel, with the rows carried 1,102 and none), the first
+//! from those near their bounds at the unlimited solution's speeds (with `s̈ = 0`) and, at
+//! the first node of each interval, both signs of the jerk row of the joint fastest along
+//! the path against its limit (largest `|q'_j| / J_j`: the `q' a'` term bounds `a'` on every
+//! interval; from the unlimited solution's rows alone the generation crept along the path a
+//! few hundred rows per program). The optimum is the whole program's either way. The
+//! equalities and the limit rows, which no reference changes, are built once for the
+//! sequence ([`super::convex::FixedRows`]).
+//!
+//! Session 12 (the bench's ten waypoints, `profile_retime ten jerk 1` under callgrind, the
+//! whole example): 1.296e8 → 8.39e7 instructions, 51 → 50 iterations, 5.710394 s either way
+//! (the last program's time 5.710320011116407 → …403 s); CPU time per retiming 15.8 → 9.7 ms
+//! at a load of 3 on 2 cores. Until then the first round took every joint's first-node jerk
+//! rows (6,529 limit rows of 24,342 against 1,569 now, 11 iterations against 10; its later
+//! rounds and the second program as before: 2,164, 1,481 and 1,486 rows); with the joints
+//! fastest by `|q'_j|` and by `|q''_j|` too 2,348 rows, with `|q'''_j|` besides 2,470, both in
+//! 50 iterations. `compare_toppra_spline`'s 20 jerk-limited durations moved by at most
+//! 1.3e-9; the ipm tests' paths took 59, 71, 41, 49, 46, 37 iterations against 60, 70, 43,
+//! 49, 48, 39, their times the same to the µs. The rest of the instructions came out of the
+//! band method ([`super::ipm`]: same operations, durations bit-identical).
 //!
 //! Tried and not kept (with the frozen rows, session 10): the first programs on every other
 //! node of the grid, their solutions carried to the full grid (`a` linear, `b` its integral)
