@@ -189,13 +189,7 @@ fn equalities(lay: &Layout, ds: &[f64], jerk: bool) -> Rows {
 }
 
 /// The velocity and acceleration rows.
-fn limit_rows(
-    lay: &Layout,
-    grid: &Grid,
-    ds: &[f64],
-    bounds: &Bounds,
-    jerk: Option<&JerkBound>,
-) -> Rows {
+fn limit_rows(lay: &Layout, grid: &Grid, ds: &[f64], bounds: &Bounds, jerk: bool) -> Rows {
     let n = lay.n;
     // velocity, acceleration at the nodes and between them, jerk: about 50 rows per node
     let mut le = Rows::with_capacity(50 * (n + 1), 3);
@@ -215,7 +209,7 @@ fn limit_rows(
             le.abs_le(&[(ai, node[1][j] * k), (bi, node[2][j] * k)], 1.0);
         }
     };
-    if jerk.is_some() {
+    if jerk {
         for (i, node) in grid.nodes.iter().enumerate() {
             acc(node, lay.a(i), lay.b(i));
         }
@@ -364,9 +358,11 @@ pub fn solve_from(
 
 /// [`solve_from`] by `solver` (with a jerk limit; Clarabel without one). With `screen` false
 /// (a guess far from the solution, such as the unlimited one) the first program takes, besides
-/// the rows near their bounds at the guess, every jerk row at the first node of its interval
-/// (the others mostly hold with them); the generation then adds what is broken, so the optimum
-/// is the whole program's either way.
+/// the rows near their bounds at the guess, both signs of one jerk row at the first node of
+/// each interval: that of the joint fastest along the path against its jerk limit (largest
+/// `|q'_j| / J_j`: the `q' a'` term, which the unlimited solution's bang-bang `s̈` makes the
+/// largest, bounds `a'` on every interval); the generation then adds what is broken, so the
+/// optimum is the whole program's either way.
 pub fn solve_by(
     grid: &Grid,
     bounds: &Bounds,
@@ -376,7 +372,7 @@ pub fn solve_by(
     solver: Solver,
 ) -> Option<GridSolution> {
     let generation = Generation { screen, solver };
-    generate(grid, bounds, jerk, guess, generation, None).map(|(sol, _)| sol)
+    generate(grid, bounds, jerk, guess, generation, None, &mut None).map(|(sol, _)| sol)
 }
 
 /// How [`generate`] chooses and solves the rows.
@@ -390,7 +386,9 @@ pub(super) struct Generation {
 
 /// [`solve_by`] by `generation`, the first round taking besides the rows marked in `carry`
 /// (by index: the same grid's rows); the solution (the whole program's optimum) and the rows
-/// of the last round.
+/// of the last round. `fixed`: the rows no jerk reference changes, built on the first call
+/// (from `None`) and kept for the next ones, which must be on the same grid, bounds and kind
+/// of program (with or without a jerk limit).
 pub(super) fn generate(
     grid: &Grid,
     bounds: &Bounds,
@@ -398,6 +396,7 @@ pub(super) fn generate(
     guess: Option<Guess>,
     generation: Generation,
     carry: Option<&[bool]>,
+    fixed: &mut Option<FixedRows>,
 ) -> Option<(GridSolution, Vec<bool>)> {
     let Generation { screen, solver } = generation;
     let n = grid.intervals();
@@ -409,21 +408,25 @@ pub(super) fn generate(
         node_a: jerk.is_some(),
     };
     let ds: Vec<f64> = grid.s.windows(2).map(|w| w[1] - w[0]).collect();
-    let eq = equalities(&lay, &ds, jerk.is_some());
-    let mut le = limit_rows(&lay, grid, &ds, bounds, jerk.as_ref());
-    let limit_count = le.b.len();
+    let rows = fixed.get_or_insert_with(|| FixedRows::new(&lay, grid, &ds, bounds, jerk.is_some()));
+    let limit_count = rows.limits;
+    rows.truncate();
     if let Some(jb) = &jerk {
-        jerk_rows(&lay, grid, &ds, jb, &mut le);
+        jerk_rows(&lay, grid, &ds, jb, &mut rows.le);
+        rows.le.extend_offsets(&mut rows.offsets[1]);
     }
+    let FixedRows {
+        eq, le, offsets, ..
+    } = &*rows;
     let mut q = vec![0.0; lay.columns()];
     for (i, &h) in ds.iter().enumerate() {
         let rest = rest_interval(jerk.is_some(), n, i);
         q[lay.d(i)] = if rest { 3.0 } else { 2.0 } * h;
     }
     let program = Program {
-        eq: &eq,
-        le: &le,
-        offsets: [eq.row_offsets(), le.row_offsets()],
+        eq,
+        le,
+        offsets,
         lay: &lay,
         q: &q,
         columns: lay.columns(),
@@ -441,16 +444,17 @@ pub(super) fn generate(
     } else {
         SLACK_KEPT
     };
+    let first = match (&jerk, screen) {
+        (Some(jb), false) => first_jerk_rows(grid, jb, limit_count, le.b.len()),
+        _ => Vec::new(),
+    };
     let mut keep: Vec<bool> = match &start {
         Some(x) => le
             .slacks(x)
             .iter()
             .enumerate()
             .map(|(r, &slack)| {
-                // unscreened: every jerk row at the first node of its interval
-                (!screen
-                    && r >= limit_count
-                    && ((r - limit_count) / JERK_ROWS_PER_END).is_multiple_of(2))
+                first.get(r) == Some(&true)
                     || slack < kept
                     || carry.is_some_and(|c| c.get(r) == Some(&true))
             })
@@ -463,7 +467,7 @@ pub(super) fn generate(
             keep.iter_mut().for_each(|k| *k = true);
         }
         // a round that breaks a left-out row is not the last: it may stop early
-        let breaks = |x: &[f64]| le.breaks(&program.offsets[1], &keep, x, EARLY_BREACH);
+        let breaks = |x: &[f64]| le.breaks(&offsets[1], &keep, x, EARLY_BREACH);
         let early = Some(ipm::Early {
             gap: EARLY_GAP,
             check: &breaks,
@@ -504,6 +508,69 @@ pub(super) fn generate(
     None
 }
 
+/// The rows of a grid's programs that no jerk bound changes — the equalities, the velocity
+/// and acceleration rows, and where their rows begin — built once for a sequence of programs
+/// on one grid ([`super::jerk`]: each program adds only its jerk rows, after the limit rows).
+pub(super) struct FixedRows {
+    eq: Rows,
+    le: Rows,
+    /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
+    offsets: [Vec<usize>; 2],
+    /// The limit rows at the head of `le`.
+    limits: usize,
+}
+
+impl FixedRows {
+    fn new(lay: &Layout, grid: &Grid, ds: &[f64], bounds: &Bounds, jerk: bool) -> Self {
+        let eq = equalities(lay, ds, jerk);
+        let le = limit_rows(lay, grid, ds, bounds, jerk);
+        let offsets = [eq.row_offsets(), le.row_offsets()];
+        let limits = le.b.len();
+        Self {
+            eq,
+            le,
+            offsets,
+            limits,
+        }
+    }
+
+    /// Back to the limit rows alone (the last program's jerk rows dropped).
+    fn truncate(&mut self) {
+        let (le, offsets) = (&mut self.le, &mut self.offsets[1]);
+        let entries = offsets[self.limits];
+        le.i.truncate(entries);
+        le.j.truncate(entries);
+        le.v.truncate(entries);
+        le.b.truncate(self.limits);
+        offsets.truncate(self.limits + 1);
+    }
+}
+
+/// Which rows the unscreened first round takes besides those near their bounds (see
+/// [`solve_by`]): both signs of the jerk row at each interval's first node of the joint whose
+/// speed along the path is the largest against its jerk limit (`|q'_j| / J_j`); `rows` in
+/// all, the jerk rows from `limits` on ([`jerk_rows`]'s order).
+fn first_jerk_rows(grid: &Grid, jb: &JerkBound, limits: usize, rows: usize) -> Vec<bool> {
+    let fastest: Vec<usize> = grid
+        .nodes
+        .iter()
+        .map(|node| {
+            let ratio = |j: usize| node[1][j].abs() / jb.jerk[j];
+            (0..6).fold(0, |best, j| if ratio(j) > ratio(best) { j } else { best })
+        })
+        .collect();
+    (0..rows)
+        .map(|r| {
+            r >= limits && {
+                let k = r - limits;
+                let end = k / JERK_ROWS_PER_END;
+                // (an end's rows: joint by joint, both signs; the first node's ends are even)
+                end.is_multiple_of(2) && fastest[end / 2] == (k % JERK_ROWS_PER_END) / 2
+            }
+        })
+        .collect()
+}
+
 impl Layout {
     /// The columns `b` and `a` of `guess` (the others, absent from the limit rows, zero).
     fn point(&self, guess: Guess) -> Vec<f64> {
@@ -532,19 +599,31 @@ impl Rows {
         offsets
     }
 
+    /// `offsets` ([`Rows::row_offsets`] of the rows before) extended over the rows pushed
+    /// since.
+    fn extend_offsets(&self, offsets: &mut Vec<usize>) {
+        let from = offsets.len() - 1;
+        let start = offsets[from];
+        offsets.resize(self.b.len() + 1, 0);
+        for &r in &self.i[start..] {
+            offsets[r + 1] += 1;
+        }
+        for r in from..self.b.len() {
+            offsets[r + 1] += offsets[r];
+        }
+    }
+
     /// Whether `x` breaks a row not marked in `keep` by more than `by` (`offsets`: the rows'
     /// [`Rows::row_offsets`]).
     fn breaks(&self, offsets: &[usize], keep: &[bool], x: &[f64], by: f64) -> bool {
-        (0..self.b.len()).any(|r| {
-            !keep[r] && {
-                let entries = offsets[r]..offsets[r + 1];
-                let dot: f64 = self.j[entries.clone()]
-                    .iter()
-                    .zip(&self.v[entries])
-                    .map(|(&c, &v)| v * x[c])
-                    .sum();
-                self.b[r] - dot < -by
-            }
+        let rows = keep.iter().zip(offsets.windows(2)).zip(&self.b);
+        rows.filter(|((&k, _), _)| !k).any(|((_, w), &b)| {
+            let dot: f64 = self.j[w[0]..w[1]]
+                .iter()
+                .zip(&self.v[w[0]..w[1]])
+                .map(|(&c, &v)| v * x[c])
+                .sum();
+            b - dot < -by
         })
     }
 
@@ -563,7 +642,7 @@ struct Program<'a> {
     eq: &'a Rows,
     le: &'a Rows,
     /// Where the rows of `eq` and `le` begin ([`Rows::row_offsets`]).
-    offsets: [Vec<usize>; 2],
+    offsets: &'a [Vec<usize>; 2],
     /// The columns (the cones' rows, [`cone_rows`], are built where Clarabel solves).
     lay: &'a Layout,
     q: &'a [f64],
@@ -587,20 +666,18 @@ pub enum Solver {
 impl Rows {
     /// The rows marked in `keep` (all with `None`) in compressed form.
     fn compressed(&self, offsets: &[usize], keep: Option<&[bool]>) -> RowSet {
-        let taken = |r: &usize| keep.is_none_or(|k| k[*r]);
-        let rows = (0..self.b.len()).filter(taken).count();
-        let entries = (0..self.b.len())
-            .filter(taken)
-            .map(|r| offsets[r + 1] - offsets[r])
-            .sum();
-        let mut out = RowSet::with_capacity(rows, entries);
-        for r in 0..self.b.len() {
-            if keep.is_none_or(|k| k[r]) {
-                out.push(
-                    (offsets[r]..offsets[r + 1]).map(|k| (self.j[k], self.v[k])),
-                    self.b[r],
-                );
-            }
+        let taken: Vec<usize> = match keep {
+            Some(keep) => (0..self.b.len()).filter(|&r| keep[r]).collect(),
+            None => (0..self.b.len()).collect(),
+        };
+        let entries = taken.iter().map(|&r| offsets[r + 1] - offsets[r]).sum();
+        let mut out = RowSet::with_capacity(taken.len(), entries);
+        for &r in &taken {
+            let (cols, vals) = (
+                &self.j[offsets[r]..offsets[r + 1]],
+                &self.v[offsets[r]..offsets[r + 1]],
+            );
+            out.push(cols.iter().copied().zip(vals.iter().copied()), self.b[r]);
         }
         out
     }
@@ -616,7 +693,7 @@ impl Program<'_> {
         early: Option<ipm::Early>,
     ) -> Option<(Vec<f64>, f64, u32)> {
         if self.solver == Solver::Banded {
-            let [eq_offsets, le_offsets] = &self.offsets;
+            let [eq_offsets, le_offsets] = self.offsets;
             let eq = self.eq.compressed(eq_offsets, None);
             let le = self.le.compressed(le_offsets, Some(keep));
             let program = ipm::Program {

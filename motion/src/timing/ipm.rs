@@ -21,6 +21,19 @@
 //! 1.3e-6 of Clarabel's on `compare_toppra_spline`'s 20 paths; the early stop of rounds
 //! that break left-out rows and the rows in lanes by their entries took it from 3.41e8 to
 //! 2.82e8 (158 → 127 iterations; its duration 5.712820 s either way).
+//!
+//! Session 12, the same operations in the same order (durations bit-identical on the bench and
+//! `compare_toppra_spline`'s 20 paths), `profile_retime ten jerk 1`: the band's `LDLᵀ` and
+//! solves unrolled past the first rows (14.9M → 5.5M and 11.3M → 6.9M instructions), the time's
+//! Hessian written over the band and the work vectors cleared as they are used up (no clearing
+//! passes), the per-row and per-column loops without bounds checks or index arithmetic: 1.296e8
+//! → 1.077e8 before the generation's smaller first round ([`super::jerk`]), 8.39e7 with it and
+//! the rest. Not kept: one pass per iteration fusing the step's update of `s`, `z` with `s·z`,
+//! `Gᵀz` and `Gᵀ(z/s)G`, and `t` with `Gᵀt` (1.089e8 → 1.099e8: the loads remain, the loop
+//! overhead was not the cost); each lane's rows in groups on the same columns (a jerk row's two
+//! signs `±u + v`, an interval end's 12 rows), `Σ w g gᵀ` and `Gᵀz` summed per group in
+//! registers (1.296e8 → 1.416e8): both signs of a row are rarely kept together (their slacks
+//! sum to `2 − 2b / (3b̄)`, near 4/3), so past the first round a group held 1.4 rows.
 
 // Index loops mirror the band and row formulas and stay.
 #![allow(clippy::needless_range_loop)]
@@ -196,7 +209,14 @@ fn narrow<const W: usize>(rows: &RowSet, n: usize, fixed: &[bool]) -> Option<Nar
             }
         }
         let entries = &mut entries[..k];
-        entries.sort_by_key(|e| e.0);
+        // (by insertion: a call to the slice sort costs more than sorting up to W entries)
+        for p in 1..k {
+            let mut q = p;
+            while q > 0 && entries[q - 1].0 > entries[q].0 {
+                entries.swap(q - 1, q);
+                q -= 1;
+            }
+        }
         let (mut c, mut v) = ([0; W], [0.0; W]);
         if let (Some(first), Some(last)) = (entries.first(), entries.last()) {
             if last.0 - first.0 > BAND {
@@ -214,35 +234,43 @@ fn narrow<const W: usize>(rows: &RowSet, n: usize, fixed: &[bool]) -> Option<Nar
     Some(out)
 }
 
-/// The travel time with its gradient and (tridiagonal, in `b`) Hessian at `x` (system order).
+/// The travel time with its gradient and (tridiagonal, in `b`) Hessian at `x` (system order),
+/// written over `grad`'s `b` entries (the others stay zero) and over all of `hess` (each
+/// node's three rows: the `b` diagonal and the entry of the `b` before it, zeros besides; no
+/// pass to clear them first).
 fn time(n: usize, w: &[f64], x: &[f64], grad: &mut [f64], hess: &mut Band) -> f64 {
     let mut total = 0.0;
-    for i in 0..n {
-        let (p, q) = (3 * i, 3 * i + 3);
-        let (u0, u1) = (x[p].max(0.0).sqrt(), x[q].max(0.0).sqrt());
-        let s = u0 + u1;
-        total += w[i] / s;
-        let s2 = s * s;
-        let s3 = s2 * s;
-        if u0 > 0.0 {
-            grad[p] -= w[i] / (2.0 * u0 * s2);
-            hess.add(
-                p,
-                p,
-                0.5 * w[i] * (1.0 / (2.0 * u0 * u0 * u0 * s2) + 1.0 / (u0 * u0 * s3)),
-            );
+    // interval i − 1's part of node i's gradient and diagonal, and the off-diagonal entry
+    let (mut g_in, mut h_in, mut off) = (0.0, 0.0, 0.0);
+    let (nodes, _) = hess.v.as_chunks_mut::<{ 3 * (BAND + 1) }>();
+    for (i, node) in nodes.iter_mut().enumerate().take(n + 1) {
+        let (mut g, mut h) = (g_in, h_in);
+        let (mut g_out, mut h_out, mut off_out) = (0.0, 0.0, 0.0);
+        if i < n {
+            let (p, q) = (3 * i, 3 * i + 3);
+            let (u0, u1) = (x[p].max(0.0).sqrt(), x[q].max(0.0).sqrt());
+            let s = u0 + u1;
+            total += w[i] / s;
+            let s2 = s * s;
+            let s3 = s2 * s;
+            if u0 > 0.0 {
+                g -= w[i] / (2.0 * u0 * s2);
+                h += 0.5 * w[i] * (1.0 / (2.0 * u0 * u0 * u0 * s2) + 1.0 / (u0 * u0 * s3));
+            }
+            if u1 > 0.0 {
+                g_out -= w[i] / (2.0 * u1 * s2);
+                h_out += 0.5 * w[i] * (1.0 / (2.0 * u1 * u1 * u1 * s2) + 1.0 / (u1 * u1 * s3));
+            }
+            if u0 > 0.0 && u1 > 0.0 {
+                off_out += w[i] / (2.0 * u0 * u1 * s3);
+            }
         }
-        if u1 > 0.0 {
-            grad[q] -= w[i] / (2.0 * u1 * s2);
-            hess.add(
-                q,
-                q,
-                0.5 * w[i] * (1.0 / (2.0 * u1 * u1 * u1 * s2) + 1.0 / (u1 * u1 * s3)),
-            );
-        }
-        if u0 > 0.0 && u1 > 0.0 {
-            hess.add(p, q, w[i] / (2.0 * u0 * u1 * s3));
-        }
+        grad[3 * i] = g;
+        let mut rows = [0.0; 3 * (BAND + 1)];
+        rows[0] = h;
+        rows[3] = off;
+        *node = rows;
+        (g_in, h_in, off) = (g_out, h_out, off_out);
     }
     total
 }
@@ -290,11 +318,12 @@ struct Lanes {
 impl Lanes {
     /// `rows` split by their entries (the unused ones carry a zero).
     fn split(rows: &Narrow<3>) -> Self {
-        fn lane<const W: usize>() -> Narrow<W> {
+        // (room for every row in each lane: growing them cost more than the memory)
+        fn lane<const W: usize>(rows: usize) -> Narrow<W> {
             Narrow {
-                cols: Vec::new(),
-                vals: Vec::new(),
-                rhs: Vec::new(),
+                cols: Vec::with_capacity(rows),
+                vals: Vec::with_capacity(rows),
+                rhs: Vec::with_capacity(rows),
             }
         }
         fn take<const W: usize>(to: &mut Narrow<W>, c: &[usize; 3], v: &[f64; 3], rhs: f64) {
@@ -302,7 +331,8 @@ impl Lanes {
             to.vals.push(std::array::from_fn(|k| v[k]));
             to.rhs.push(rhs);
         }
-        let (mut one, mut two, mut three) = (lane::<1>(), lane::<2>(), lane::<3>());
+        let m = rows.rhs.len();
+        let (mut one, mut two, mut three) = (lane::<1>(m), lane::<2>(m), lane::<3>(m));
         for ((c, v), &rhs) in rows.cols.iter().zip(&rows.vals).zip(&rows.rhs) {
             // the entries in use come first (see [`narrow`])
             match v.iter().rposition(|&x| x != 0.0).map_or(1, |k| k + 1) {
@@ -519,19 +549,22 @@ fn assemble(sys: &System, s: &[f64], z: &[f64], kkt: &mut Band) -> f64 {
             kkt.add(slot, c[e], v[e]);
         }
     }
-    let diag_scale = (0..sys.dim)
-        .filter(|&c| c % 3 != 2 && !sys.fixed[c])
-        .map(|c| kkt.v[c * w].abs())
-        .fold(0.0f64, f64::max)
-        .max(1.0);
-    let reg = 1e-13 * diag_scale;
-    for c in 0..sys.dim {
-        if sys.fixed[c] {
-            kkt.v[c * w] = 1.0;
-        } else if c % 3 == 2 {
-            kkt.v[c * w] -= reg;
-        } else {
-            kkt.v[c * w] += reg;
+    // (node by node: `b`, `a`, then the ν slot)
+    let nodes = || kkt.v.chunks_exact(3 * w).zip(sys.fixed.chunks_exact(3));
+    let mut diag_scale = 0.0f64;
+    for (v, fixed) in nodes() {
+        for k in 0..2 {
+            if !fixed[k] {
+                diag_scale = diag_scale.max(v[k * w].abs());
+            }
+        }
+    }
+    let reg = 1e-13 * diag_scale.max(1.0);
+    let nodes = kkt.v.chunks_exact_mut(3 * w).zip(sys.fixed.chunks_exact(3));
+    for (v, fixed) in nodes {
+        for k in 0..3 {
+            let sign = if k == 2 { -1.0 } else { 1.0 };
+            v[k * w] = if fixed[k] { 1.0 } else { v[k * w] + sign * reg };
         }
     }
     reg
@@ -567,21 +600,23 @@ fn lane_steps<const W: usize, const CORRECTOR: bool>(
     dz: &mut [f64],
 ) -> f64 {
     let mut alpha = 1.0f64;
-    let rows = lane
-        .cols
-        .iter()
-        .zip(&lane.vals)
-        .zip(gd.iter_mut().zip(dz.iter_mut()));
-    for (((c, v), (gdr, dzr)), ((&sr, &zr), &tr)) in rows.zip(s.iter().zip(z).zip(t)) {
+    let m = lane.cols.len();
+    let (vals, s, z, t) = (&lane.vals[..m], &s[..m], &z[..m], &t[..m]);
+    let (gd, dz) = (&mut gd[..m], &mut dz[..m]);
+    for r in 0..m {
+        let (c, v) = (&lane.cols[r], &vals[r]);
         let g: f64 = (0..W).map(|k| v[k] * dx[c[k]]).sum();
-        *gdr = g;
-        let e = if CORRECTOR { tr } else { 0.0 };
-        *dzr = e - zr * (sr - g) / sr;
-        if g > 0.0 {
-            alpha = alpha.min(sr / g);
+        gd[r] = g;
+        let (sr, zr) = (s[r], z[r]);
+        let e = if CORRECTOR { t[r] } else { 0.0 };
+        let d = e - zr * (sr - g) / sr;
+        dz[r] = d;
+        // (`<` as `f64::min`: a NaN ratio leaves the step)
+        if g > 0.0 && sr / g < alpha {
+            alpha = sr / g;
         }
-        if *dzr < 0.0 {
-            alpha = alpha.min(-zr / *dzr);
+        if d < 0.0 && -zr / d < alpha {
+            alpha = -zr / d;
         }
     }
     alpha
@@ -634,12 +669,14 @@ impl State {
         dirs: [&mut [f64]; 3],
     ) -> f64 {
         let [d, gd, dz] = dirs;
-        d.copy_from_slice(&self.base);
         if corrector {
+            d.copy_from_slice(&self.base);
             // (the rows name free columns only, never a ν slot)
             sys.le.sub_transposed(&self.t, d);
+            factor.solve(d);
+        } else {
+            factor.solve_from(Some(&self.base), d);
         }
-        factor.solve(d);
         let rows = (&self.s[..], &self.z[..], &self.t[..]);
         if corrector {
             sys.le.steps::<true>(d, rows, gd, dz)
@@ -651,10 +688,9 @@ impl State {
     /// The residuals and the predictor's right-hand side at the iterate, `grad` the time's
     /// gradient there.
     fn residuals(&mut self, sys: &System, grad: &[f64]) {
-        self.gz.iter_mut().for_each(|v| *v = 0.0);
+        // (`gz` and `base` are zero here: from the start, then cleared as they are used up)
         sys.le.add_transposed(&self.z, &mut self.gz);
         // Aᵀν first into `base`
-        self.base.iter_mut().for_each(|v| *v = 0.0);
         sys.eq.add_transposed(&self.nu, &mut self.base);
         for c in 0..sys.dim {
             if sys.fixed[c] {
@@ -665,6 +701,7 @@ impl State {
                 self.rd[c] = g + self.gz[c];
                 self.base[c] = -g;
             }
+            self.gz[c] = 0.0;
         }
         sys.eq.products(&self.x, &mut self.req);
         for (k, &slot) in sys.slots.iter().enumerate() {
@@ -678,8 +715,8 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
     let (n, dim, m) = (sys.n, sys.dim, sys.le.rhs.len());
     let mut s = vec![0.0; m];
     sys.le.products(&x, &mut s);
-    for r in 0..m {
-        s[r] = sys.le.rhs[r] - s[r];
+    for (s, rhs) in s.iter_mut().zip(&sys.le.rhs) {
+        *s = rhs - *s;
     }
     let mut grad = vec![0.0; dim];
     let mut hess = Band::new(dim);
@@ -699,8 +736,6 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
     let (mut gd, mut dz) = (vec![0.0; m], vec![0.0; m]);
     let mut asked = false;
     for iteration in 0..MAX_ITER {
-        grad.iter_mut().for_each(|g| *g = 0.0);
-        hess.v.iter_mut().for_each(|v| *v = 0.0);
         let f = time(n, w, &st.x, &mut grad, &mut hess);
         if !f.is_finite() {
             return None;
@@ -733,25 +768,27 @@ fn iterate(sys: &System, w: &[f64], early: Option<Early>, x: Vec<f64>) -> Option
         // (`gd`: `g·dx`, the slacks' step negated)
         let alpha = st.direction(sys, &factor, false, [&mut d, &mut gd, &mut dz]);
         let mut mu_a = 0.0;
-        for r in 0..m {
-            mu_a += (st.s[r] - alpha * gd[r]) * (st.z[r] + alpha * dz[r]);
+        for ((&s, &z), (&gd, &dz)) in st.s.iter().zip(&st.z).zip(gd.iter().zip(&dz)) {
+            mu_a += (s - alpha * gd) * (z + alpha * dz);
         }
         let sigma = (mu_a / m as f64 / mu).powi(3).clamp(0.0, 1.0);
-        for r in 0..m {
-            st.t[r] = (sigma * mu + gd[r] * dz[r]) / st.s[r];
+        for ((t, &s), (&gd, &dz)) in st.t.iter_mut().zip(&st.s).zip(gd.iter().zip(&dz)) {
+            *t = (sigma * mu + gd * dz) / s;
         }
         let alpha = 0.99 * st.direction(sys, &factor, true, [&mut d, &mut gd, &mut dz]);
         for (k, &slot) in sys.slots.iter().enumerate() {
             st.nu[k] += alpha * d[slot];
         }
-        for c in 0..dim {
-            if c % 3 != 2 {
-                st.x[c] += alpha * d[c];
-            }
+        // (and `base` cleared for the next residuals)
+        let node = st.x.chunks_exact_mut(3).zip(st.base.chunks_exact_mut(3));
+        for ((x, base), d) in node.zip(d.chunks_exact(3)) {
+            x[0] += alpha * d[0];
+            x[1] += alpha * d[1];
+            base.fill(0.0);
         }
-        for r in 0..m {
-            st.s[r] -= alpha * gd[r];
-            st.z[r] += alpha * dz[r];
+        for ((s, z), (&gd, &dz)) in st.s.iter_mut().zip(&mut st.z).zip(gd.iter().zip(&dz)) {
+            *s -= alpha * gd;
+            *z += alpha * dz;
         }
         hess = factor;
     }
@@ -826,8 +863,8 @@ pub(super) mod tests {
                 solve_by(&grid, &bounds, Some(jb), Some(guess), true, Solver::Banded).unwrap();
             let rel = (again.time - ours.time).abs() / ours.time;
             assert!(rel < 1e-6, "case {k}: screened {rel:.2e}");
-            // and from a guess far from it (the reference speed, at rest at the ends), half
-            // the jerk rows first
+            // and from a guess far from it (the reference speed, at rest at the ends), one
+            // joint's jerk rows at each interval's first node first
             let b: Vec<f64> = speed.iter().map(|v| v * v).collect();
             let far = Guess {
                 b: &b,
