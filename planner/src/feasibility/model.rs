@@ -659,9 +659,9 @@ impl MotionModel {
 
     /// The duration of the detour piece `piece`'s smooth timing as the pipeline makes it
     /// (`Builder::smooth_detours`): with the raised lines of the optimised timing
-    /// ([`raised_detour`]) where the model's rule raises them, else (or where none is
-    /// certified) through its waypoints ([`smooth_detour`]); certified in
-    /// [`MotionModel::certify`] with `carried` (the disc and where it is picked up) attached
+    /// (`detours::raised_detour`) where the model's rule raises them, else (or where none is
+    /// certified) through its waypoints (`detours::smooth_detour`); certified in
+    /// the model's `certify` world with `carried` (the disc and where it is picked up) attached
     /// at the piece's start. `None` where none is certified, or `carried` cannot be attached.
     fn detour_time(&mut self, piece: &Piece, carried: Option<(usize, &Spot)>) -> Option<f64> {
         use crate::pipeline::detours::{raised_detour, smooth_detour};
