@@ -243,6 +243,8 @@ fn limit_rows(lay: &Layout, grid: &Grid, ds: &[f64], bounds: &Bounds, jerk: bool
 
 /// The jerk rows: `|L| ≤ J / √b` with `J / √b` replaced by its tangent at the reference
 /// `ṡ̄²`, `|L| ≤ (J / ṡ̄) (3/2 − b / (2 ṡ̄²))`, as `±(2 ṡ̄ / 3J) L + b / (3 ṡ̄²) ≤ 1`.
+/// A row's terms merged by column as [`Rows::push`] would (summed in order, a column of zero
+/// terms left out), written out rather than searched for ([`super::jerk`]).
 fn jerk_rows(lay: &Layout, grid: &Grid, ds: &[f64], jb: &JerkBound, le: &mut Rows) {
     let n = lay.n;
     for (i, &h) in ds.iter().enumerate() {
@@ -253,22 +255,34 @@ fn jerk_rows(lay: &Layout, grid: &Grid, ds: &[f64], jb: &JerkBound, le: &mut Row
             let far = if i == 0 { 1 } else { n - 1 };
             let at = if rest { far } else { e };
             let sd = jb.speed[at];
-            let tangent = (lay.b(at), 1.0 / (3.0 * sd * sd));
+            let tangent = 1.0 / (3.0 * sd * sd);
+            // the tangent's term in `b_e`'s entry, or in an entry of its own after it
+            let merged = if at == e { tangent } else { 0.0 };
+            let own = tangent - merged;
             for j in 0..6 {
                 let k = 2.0 * sd / (3.0 * jb.jerk[j]);
                 let slope = node[1][j] / if rest { 3.0 * h } else { h };
-                let row = [
-                    (lay.a(i + 1), k * slope),
-                    (lay.a(i), -k * slope),
-                    (lay.a(e), 3.0 * k * node[2][j]),
-                    (lay.b(e), k * grid.third[i][j]),
-                    tangent,
-                ];
-                le.push(&row, 1.0);
-                // the other sign: `L` negated, the tangent's entry kept
-                let mut other = row.map(|(c, v)| (c, -v));
-                other[4] = tangent;
-                le.push(&other, 1.0);
+                let (d, c, t) = (k * slope, 3.0 * k * node[2][j], k * grid.third[i][j]);
+                // `3 k q''` joins `a_e`'s entry
+                let (c1, c0) = if e == i { (0.0, c) } else { (c, 0.0) };
+                // the other sign: `L` negated, the tangent's term kept
+                for sign in [1.0, -1.0] {
+                    let terms = [
+                        (lay.a(i + 1), sign * d + sign * c1, d != 0.0 || c1 != 0.0),
+                        (lay.a(i), -sign * d + sign * c0, d != 0.0 || c0 != 0.0),
+                        (lay.b(e), sign * t + merged, t != 0.0 || merged != 0.0),
+                        (lay.b(at), own, own != 0.0),
+                    ];
+                    let r = le.b.len();
+                    for (col, v, present) in terms {
+                        if present {
+                            le.i.push(r);
+                            le.j.push(col);
+                            le.v.push(v);
+                        }
+                    }
+                    le.b.push(1.0);
+                }
             }
         }
     }
