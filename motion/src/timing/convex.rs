@@ -687,11 +687,11 @@ impl Rows {
         let entries = taken.iter().map(|&r| offsets[r + 1] - offsets[r]).sum();
         let mut out = RowSet::with_capacity(taken.len(), entries);
         for &r in &taken {
-            let (cols, vals) = (
-                &self.j[offsets[r]..offsets[r + 1]],
-                &self.v[offsets[r]..offsets[r + 1]],
-            );
-            out.push(cols.iter().copied().zip(vals.iter().copied()), self.b[r]);
+            let entries = offsets[r]..offsets[r + 1];
+            out.cols.extend_from_slice(&self.j[entries.clone()]);
+            out.vals.extend_from_slice(&self.v[entries]);
+            out.offsets.push(out.cols.len());
+            out.rhs.push(self.b[r]);
         }
         out
     }
