@@ -628,9 +628,9 @@ impl Rows {
     }
 
     /// Whether `x` breaks a row not marked in `keep` by more than `by` (`offsets`: the rows'
-    /// [`Rows::row_offsets`]).
+    /// [`Rows::row_offsets`]), the last rows first (the jerk rows, the likeliest to break).
     fn breaks(&self, offsets: &[usize], keep: &[bool], x: &[f64], by: f64) -> bool {
-        let rows = keep.iter().zip(offsets.windows(2)).zip(&self.b);
+        let rows = keep.iter().zip(offsets.windows(2)).zip(&self.b).rev();
         rows.filter(|((&k, _), _)| !k).any(|((_, w), &b)| {
             let dot: f64 = self.j[w[0]..w[1]]
                 .iter()
