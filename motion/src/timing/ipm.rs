@@ -11,7 +11,8 @@
 //!
 //! Not kept (the bench, 158 iterations before the early stop): the last round's multipliers
 //! as well as its point, 147–175 iterations; the last point unscaled (an infeasible start),
-//! 148–209. A warm interior point is no better a start than a scaled one.
+//! 148–209. A warm interior point is no better a start than a scaled one. Nor (session 12) the
+//! start at 0.95 or 0.98 of the room, `μ₀` at 0.03–0.3 of its share: 48–58 iterations against 50.
 //!
 //! It solves the same program as Clarabel on the cone form (the tests compare the optima);
 //! a program it does not solve to its tolerances returns `None` and the caller asks Clarabel.

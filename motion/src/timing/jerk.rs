@@ -45,6 +45,19 @@
 //! 49, 48, 39, their times the same to the µs. The rest of the instructions came out of the
 //! band method ([`super::ipm`]: same operations, durations bit-identical).
 //!
+//! Session 12, second pass (the same bench): 8.39e7 → 8.06e7 instructions (`retime_checked`
+//! 7.75e7 → 7.42e7), 50 iterations, the rounds' times bit-identical: the jerk rows written
+//! out by column instead of searched for ([`super::convex`]'s `jerk_rows`, → 8.17e7), the kept
+//! rows copied to the band method as whole slices (→ 8.13e7), the early check scanning from
+//! the last rows, the jerk rows, which break first (→ 8.06e7). The rounds (rows, iterations):
+//! 1,569/10, 2,164/11 and 1,481/15 (the last, solved to the end) for the first program, 1,486/14
+//! for the second. Not kept: the slacks row by row over the offsets (8.42e7: the scatter by row
+//! index is cheaper); the band method's start scaled to 0.95 or 0.98 of the room instead of 0.9,
+//! its complementarity started at 0.3, 0.1 or 0.03 of the time's share (48–58 iterations against
+//! 50, times moved by up to 1e-7 s); a coarser jerk grid (`jerk_step` 0.06: 415 nodes, 7.11e7,
+//! 5.721900 s, `compare_toppra_spline`'s jerk-limited worst 1.0216× copp against the bar of
+//! 1.02; 0.07: 357 nodes, 6.03e7, 5.733910 s; 0.08: 312 nodes, 5.15e7, 5.744467 s).
+//!
 //! Tried and not kept (with the frozen rows, session 10): the first programs on every other
 //! node of the grid, their solutions carried to the full grid (`a` linear, `b` its integral)
 //! as the next reference: the bench's ten waypoints came out 0.8–2.4 % slower (5.759–5.848 s
