@@ -64,11 +64,11 @@ use task::{
 };
 
 mod model;
+mod refusal;
 mod stacking;
 
-pub use model::{
-    AvoidedMove, Direction, MotionCalls, MotionModel, MoveRefusal, MoveSpots, Naming, Spot,
-};
+pub use model::{MotionCalls, MotionModel, MoveSpots, Spot};
+pub use refusal::{AvoidedMove, Direction, MoveRefusal, Naming};
 pub use stacking::{predicted_stacking_cycle_time, StackState, TimedStacking};
 
 use crate::cell::Cell;
