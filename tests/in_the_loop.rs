@@ -5,7 +5,7 @@ use std::process::Command;
 
 use planner::cell::Cell;
 use planner::feasibility::{Feasibility, MotionModel, MoveRefusal, TaskCosts};
-use planner::pipeline::{plan, robot_for, PlanError, PlanOptions};
+use planner::pipeline::{plan, robot_for, PlanError, PlanOptions, TimingMode};
 use task::TaskStep;
 
 fn blocked_cell() -> Cell {
@@ -240,6 +240,46 @@ fn with_detours_allowed_the_post_blocks_nothing_and_time_costs_keep_the_fewest_m
         (predicted - tt).abs() < 1e-9,
         "predicted {predicted} s, planned {tt} s"
     );
+}
+
+#[test]
+fn detours_in_a_cell_with_a_speed_zone_are_smooth_within_the_zone_and_predicted() {
+    // tests/cells/detours_post.toml with a reduced-speed zone across the transfers between
+    // bars 1 and 2: the detour pieces are still timed smoothly (slowed down for the zone),
+    // not stopping at their waypoints, the zone is kept, and the loop predicts the plan.
+    // Measured (debug): optimised 21.884 -> 20.106 s, blended 22.892 -> 21.895 s.
+    let mut cell = blocked_cell();
+    cell.motion.carry_detours = true;
+    cell.speed_zones.push(planner::cell::SpeedZoneSpec {
+        name: "window".into(),
+        center: [0.5, -0.1, 0.2],
+        size: [0.1, 0.06, 0.4],
+        max_speed: 0.3,
+    });
+    for (timing, detour) in [
+        (TimingMode::Optimised, "detour, lines raised"),
+        (TimingMode::Blended, "smooth detour"),
+    ] {
+        let options = PlanOptions {
+            timing,
+            ..options(3, Feasibility::Motion, TaskCosts::Time)
+        };
+        let planned = plan(&cell, &options).unwrap();
+        let s = &planned.output.summary;
+        let z = &s.speed_zones[0];
+        assert!(
+            z.time_inside > 0.5 && z.peak_speed <= z.max_speed,
+            "{timing:?}: {z:?}"
+        );
+        let smooth = s.pieces.iter().filter(|p| p.timing == detour).count();
+        assert!(smooth >= 3, "{timing:?}: {:?}", s.pieces);
+        let predicted = planned.in_the_loop.unwrap().predicted_cycle_time.unwrap();
+        assert!(
+            (predicted - s.cycle_time).abs() < 1e-9,
+            "{timing:?}: predicted {predicted} s, planned {} s",
+            s.cycle_time
+        );
+    }
 }
 
 #[test]

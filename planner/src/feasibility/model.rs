@@ -375,7 +375,6 @@ impl MotionModel {
         };
         let smooth = match detour {
             Detour::No => None,
-            _ if !self.zones.is_empty() => None,
             Detour::Empty => self.detour_time(&piece, None),
             Detour::Carrying(disc, at) => self.detour_time(&piece, Some((disc, &at))),
         };
@@ -412,7 +411,14 @@ impl MotionModel {
                 raise: None,
                 ..self.corner
             };
-            raised_detour(&self.robot, &rule, piece, &self.certify, resolution)
+            raised_detour(
+                &self.robot,
+                &self.zones,
+                &rule,
+                piece,
+                &self.certify,
+                resolution,
+            )
         });
         let run = raised.or_else(|| {
             let rule = TopCorner {
@@ -420,7 +426,15 @@ impl MotionModel {
                 ..self.corner
             };
             let period = self.cell.motion.sample_period;
-            smooth_detour(&self.robot, &rule, piece, period, &self.certify, resolution)
+            let (zones, world) = (&self.zones, &self.certify);
+            smooth_detour(
+                &self.robot,
+                zones,
+                &rule,
+                piece,
+                (period, resolution),
+                world,
+            )
         });
         if carried.is_some() {
             self.certify.detach();

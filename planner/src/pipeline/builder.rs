@@ -155,7 +155,8 @@ impl<'a> Builder<'a> {
     /// transfer is a planned detour ([`super::detours::raised_detour`]); where there is none,
     /// its smooth timing ([`super::detours::smooth_detour`]); each certified in the world of the
     /// piece as the validation builds it: the cell's collision world, each gripper event before
-    /// the piece applied at the piece's first waypoint. Not with speed zones.
+    /// the piece applied at the piece's first waypoint; with speed zones, slowed down for them
+    /// as the blended pieces are (and no convex program's timing, which has no zones).
     ///
     /// # Errors
     /// The world's: a part that cannot be attached or detached.
@@ -163,7 +164,7 @@ impl<'a> Builder<'a> {
         &mut self,
         raised: Option<&super::timing::TopCorner>,
     ) -> Result<(), PlanError> {
-        if self.zones.is_empty() && self.detours.iter().any(|&d| d) {
+        if self.detours.iter().any(|&d| d) {
             let mut world = super::world::collision_world(self.cell, self.robot)?;
             let rule = super::timing::TopCorner::for_cell(self.cell);
             let resolution = self.cell.motion.check_resolution;
@@ -181,9 +182,12 @@ impl<'a> Builder<'a> {
                 }
                 if self.detours.get(i).copied().unwrap_or(false) {
                     let period = self.cell.motion.sample_period;
+                    let zones = &self.zones;
                     piece.raised = raised
                         .and_then(|r| {
-                            super::detours::raised_detour(self.robot, r, piece, &world, resolution)
+                            super::detours::raised_detour(
+                                self.robot, zones, r, piece, &world, resolution,
+                            )
                         })
                         .map(Box::new);
                     // the smooth detour only where no raised one is certified: it costs several
@@ -192,7 +196,12 @@ impl<'a> Builder<'a> {
                     // piece stops at its waypoints instead
                     if piece.raised.is_none() {
                         piece.smooth = super::detours::smooth_detour(
-                            self.robot, &rule, piece, period, &world, resolution,
+                            self.robot,
+                            zones,
+                            &rule,
+                            piece,
+                            (period, resolution),
+                            &world,
                         )
                         .map(Box::new);
                     }

@@ -36,6 +36,7 @@ use kinematics::Joints;
 use motion::sample::Timed;
 use motion::timing::{retime_checked, JointPath};
 use motion::world::CollisionWorld;
+use motion::zone::SpeedZone;
 use robots::Robot;
 
 use super::optimised::Shape;
@@ -114,15 +115,17 @@ fn fewest<T: Timed>(inner: &[Joints], attempt: impl Fn(&[Joints]) -> Option<T>) 
 /// between them) in `world`, certified collision-free with `resolution` \[m\]: the fastest of
 /// the convex program's path through the waypoints, the blended timing passing them (each
 /// with as few of them as [`fewest`] finds) and the convex program's path through one lifted
-/// waypoint instead ([`LIFT`]), with the top rule `rule`; `None` when the piece is not a
-/// detour, or none is timed, keeps the rule and is certified.
+/// waypoint instead ([`LIFT`]), with the top rule `rule`; with speed `zones`, only the
+/// blended timing, slowed down for them as the blended pieces are (the convex program's
+/// timing has no zones); `None` when the piece is not a detour, or none is timed, keeps the
+/// rule and is certified.
 pub(crate) fn smooth_detour(
     robot: &Robot,
+    zones: &[SpeedZone],
     rule: &TopCorner,
     piece: &Piece,
-    period: f64,
+    (period, resolution): (f64, f64),
     world: &CollisionWorld,
-    resolution: f64,
 ) -> Option<PieceRun> {
     let (pts, kept_stops, ta, tb) = detour_points(piece)?;
     let with = |inner: &[Joints]| -> Vec<Joints> {
@@ -132,6 +135,9 @@ pub(crate) fn smooth_detour(
         with
     };
     let convex_at = |inner: &[Joints]| {
+        if !zones.is_empty() {
+            return None;
+        }
         let with = with(inner);
         let tb = ta + 1 + inner.len();
         let path = shaped_path(robot, rule, &with, (ta, tb), &DETOUR_SHAPE)?;
@@ -163,7 +169,7 @@ pub(crate) fn smooth_detour(
             smooth: None,
             raised: None,
         };
-        let t = time_piece(robot, &[], Some(rule), &passing).ok()??;
+        let t = time_piece(robot, zones, Some(rule), &passing).ok()??;
         certified(world, &t.timed.trajectory, resolution / 4.0)
             .then_some(PieceMotion::Blended(t.timed.trajectory))
     };
@@ -197,10 +203,11 @@ pub(crate) fn smooth_detour(
 /// The timing of a detour piece with its lines raised ([`raised_through`]) by the fastest of
 /// [`DETOUR_RAISES`] that is certified collision-free in `world` with `resolution` \[m\],
 /// the detour's waypoints dropped: blended with `rule` ([`TopCorner::cleared`]) moved up with
-/// the tops, both raised tops passed. `None` when the piece is not a detour or no height gives
-/// one.
+/// the tops, both raised tops passed, slowed down for the speed `zones` as the blended pieces
+/// are. `None` when the piece is not a detour or no height gives one.
 pub(crate) fn raised_detour(
     robot: &Robot,
+    zones: &[SpeedZone],
     rule: &TopCorner,
     piece: &Piece,
     world: &CollisionWorld,
@@ -216,7 +223,7 @@ pub(crate) fn raised_detour(
                 raise: None,
                 ..*rule
             };
-            let t = time_piece_scanned(robot, &[], Some(&moved), &raised, true).ok()??;
+            let t = time_piece_scanned(robot, zones, Some(&moved), &raised, true).ok()??;
             (t.rounded[a] && t.rounded[b]).then_some(t.timed.trajectory)
         })
         .collect();

@@ -44,9 +44,10 @@ pub enum TimingMode {
     /// certified collision-free (`detours`), else its smooth detour; other pieces, and any
     /// piece whose plan does not validate, blended (then
     /// stopping at its line tops, then the whole plan with stops). In a cell with speed
-    /// zones the raised pieces are slowed down for them as the blended ones are, and a
-    /// detour piece keeps its stops (its smooth timings are certified without the zones). With motion in the loop
-    /// (motion feasibility or time costs) the blended timing, as the loop's time model.
+    /// zones the raised pieces and the detours' are slowed down for them as the blended ones
+    /// are (a raised piece kept where that is faster than blended). With motion in the loop
+    /// (motion feasibility or time costs) the loop's time model times the pieces the same
+    /// way, so the predicted cycle time is the planned one.
     ///
     /// The default, as for `tamp plan` and the Python package: its cycle times are the
     /// shortest (the default cell, n = 3: 17.185 s against blended's 18.6 s).

@@ -395,15 +395,11 @@ impl<'a> PieceTimer<'a> {
         // a detour's smooth timing, certified by the builder, where the tops may be passed,
         // and with raised lines where those of the direct pieces are
         let smooth = match level {
-            PieceTiming::Optimised | PieceTiming::Blended if self.zones.is_empty() => {
-                piece.smooth.as_deref().cloned()
-            }
+            PieceTiming::Optimised | PieceTiming::Blended => piece.smooth.as_deref().cloned(),
             _ => None,
         };
         let raised_detour = match (level, &self.raised) {
-            (PieceTiming::Optimised, Some(_)) if self.zones.is_empty() => {
-                piece.raised.as_deref().cloned()
-            }
+            (PieceTiming::Optimised, Some(_)) => piece.raised.as_deref().cloned(),
             _ => None,
         };
         let how = level.max(PieceTiming::Blended);
