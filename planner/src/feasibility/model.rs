@@ -96,8 +96,8 @@ pub struct MotionModel {
     /// The world a detour piece's smooth timings are certified in, as the pipeline's are: the
     /// cell's fixed bodies without clearances, the carried part attached (no other parts:
     /// where one of them blocks a timing certified here, the plan keeps the detour's stops and
-    /// is slower than predicted).
-    certify: motion::world::CollisionWorld,
+    /// is slower than predicted); made at the first detour.
+    certify: Option<motion::world::CollisionWorld>,
     start: Joints,
     above: Vec<Option<Joints>>,
     lines: BTreeMap<(SpotKey, bool), Result<Vec<Joints>, MoveRefusal>>,
@@ -137,7 +137,7 @@ impl MotionModel {
             cell: cell.clone(),
             robot: robot.clone(),
             world,
-            certify: fixed_world(cell, robot)?,
+            certify: None,
             start,
             above,
             lines: BTreeMap::new(),
@@ -382,14 +382,16 @@ impl MotionModel {
     }
 
     /// The duration of the detour piece `piece`'s smooth timing as the pipeline makes it
-    /// (`Builder::smooth_detours`): with the raised lines of the optimised timing
-    /// (`detours::raised_detour`) where the model's rule raises them, else (or where none is
-    /// certified) through its waypoints (`detours::smooth_detour`); certified in
-    /// the model's `certify` world with `carried` (the disc and where it is picked up) attached
-    /// at the piece's start. `None` where none is certified, or `carried` cannot be attached.
+    /// (`detours::detour_timings`, with the model's rules): certified in the model's `certify`
+    /// world (made at the first detour) with `carried` (the disc and where it is picked up)
+    /// attached at the piece's start. `None` where none is certified, or `carried` cannot be
+    /// attached.
     fn detour_time(&mut self, piece: &Piece, carried: Option<(usize, &Spot)>) -> Option<f64> {
-        use crate::pipeline::detours::{raised_detour, smooth_detour};
         let start = *piece.path.waypoints.first()?;
+        if self.certify.is_none() {
+            self.certify = Some(fixed_world(&self.cell, &self.robot).ok()?);
+        }
+        let world = self.certify.as_mut()?;
         if let Some((disc, at)) = carried {
             let obstacle = if self.cell.is_stacking() {
                 carried_part_obstacle(&self.cell, at.place.into(), &at.grasp, disc).ok()?
@@ -397,49 +399,32 @@ impl MotionModel {
                 disc_obstacle(&self.cell, disc, at.place.into(), at.level).ok()?
             };
             let name = obstacle.name.clone();
-            self.certify.add_obstacle(obstacle).ok()?;
-            if self.certify.attach_obstacle(&name, &start).is_err() {
-                self.certify.remove_obstacle(&name).ok()?;
+            world.add_obstacle(obstacle).ok()?;
+            if world.attach_obstacle(&name, &start).is_err() {
+                world.remove_obstacle(&name).ok()?;
                 return None;
             }
         }
         self.calls.timings += 1;
-        let resolution = self.cell.motion.check_resolution;
-        let raised = self.corner.raise.and_then(|drop| {
-            let rule = TopCorner {
-                drop,
-                raise: None,
-                ..self.corner
-            };
-            raised_detour(
-                &self.robot,
-                &self.zones,
-                &rule,
-                piece,
-                &self.certify,
-                resolution,
-            )
-        });
-        let run = raised.or_else(|| {
-            let rule = TopCorner {
-                raise: None,
-                ..self.corner
-            };
-            let period = self.cell.motion.sample_period;
-            let (zones, world) = (&self.zones, &self.certify);
-            smooth_detour(
-                &self.robot,
-                zones,
-                &rule,
-                piece,
-                (period, resolution),
-                world,
-            )
-        });
+        let steps = (
+            self.cell.motion.sample_period,
+            self.cell.motion.check_resolution,
+        );
+        let raised = self.corner.raised_rule();
+        let (lifted, smooth) = crate::pipeline::detours::detour_timings(
+            &self.robot,
+            &self.zones,
+            (raised.as_ref(), &self.corner.unraised()),
+            piece,
+            steps,
+            world,
+        );
         if carried.is_some() {
-            self.certify.detach();
+            world.detach();
         }
-        run.map(|r| motion::sample::Timed::duration(&r.motion))
+        lifted
+            .or(smooth)
+            .map(|r| motion::sample::Timed::duration(&r.motion))
     }
 
     /// The duration of the piece from the grasp at `from` to the grasp at `to` carrying `disc`

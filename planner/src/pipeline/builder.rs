@@ -181,30 +181,17 @@ impl<'a> Builder<'a> {
                     }
                 }
                 if self.detours.get(i).copied().unwrap_or(false) {
-                    let period = self.cell.motion.sample_period;
-                    let zones = &self.zones;
-                    piece.raised = raised
-                        .and_then(|r| {
-                            super::detours::raised_detour(
-                                self.robot, zones, r, piece, &world, resolution,
-                            )
-                        })
-                        .map(Box::new);
-                    // the smooth detour only where no raised one is certified: it costs several
-                    // convex retimings (on detours_post.toml 8.6 of the plan's 10.9 G
-                    // instructions), and should the validation refuse the raised detour, the
-                    // piece stops at its waypoints instead
-                    if piece.raised.is_none() {
-                        piece.smooth = super::detours::smooth_detour(
-                            self.robot,
-                            zones,
-                            &rule,
-                            piece,
-                            (period, resolution),
-                            &world,
-                        )
-                        .map(Box::new);
-                    }
+                    let steps = (self.cell.motion.sample_period, resolution);
+                    let (lifted, smooth) = super::detours::detour_timings(
+                        self.robot,
+                        &self.zones,
+                        (raised, &rule),
+                        piece,
+                        steps,
+                        &world,
+                    );
+                    piece.raised = lifted.map(Box::new);
+                    piece.smooth = smooth.map(Box::new);
                 }
             }
         }

@@ -67,6 +67,25 @@ impl TopCorner {
         }
     }
 
+    /// The rule of the raised tops where this one raises the lines of direct pieces first
+    /// ([`TopCorner::raising`]: then [`TopCorner::cleared`]).
+    pub(crate) fn raised_rule(&self) -> Option<Self> {
+        Some(Self {
+            drop: self.raise?,
+            raise: None,
+            ..*self
+        })
+    }
+
+    /// This rule without raising the lines first ([`TopCorner::raising`]'s
+    /// [`TopCorner::for_cell`]).
+    pub(crate) fn unraised(&self) -> Self {
+        Self {
+            raise: None,
+            ..*self
+        }
+    }
+
     /// Whether the TCP at `tcp` keeps the rule for the top at `top`.
     pub(crate) fn keeps(&self, top: &Vector3<f64>, tcp: &Vector3<f64>) -> bool {
         tcp.z >= top.z - self.drop || (tcp.x - top.x).hypot(tcp.y - top.y) <= self.lateral

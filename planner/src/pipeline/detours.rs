@@ -200,6 +200,29 @@ pub(crate) fn smooth_detour(
     })
 }
 
+/// A detour piece's certified timings as a plan keeps them ([`super::builder::Builder::smooth_detours`],
+/// and the loop's time model alike): with `raised` (the optimised timing's rule of the raised
+/// tops) its raised detour ([`raised_detour`]); where there is none, its smooth detour with
+/// the top rule `rule` ([`smooth_detour`]: it costs several convex retimings, on
+/// detours_post.toml 8.6 of the plan's 10.9 G instructions, and should the validation refuse
+/// the raised detour, the piece stops at its waypoints instead). `(raised, smooth)`, at most
+/// one of them `Some`.
+pub(crate) fn detour_timings(
+    robot: &Robot,
+    zones: &[SpeedZone],
+    (raised, rule): (Option<&TopCorner>, &TopCorner),
+    piece: &Piece,
+    (period, resolution): (f64, f64),
+    world: &CollisionWorld,
+) -> (Option<PieceRun>, Option<PieceRun>) {
+    let lifted = raised.and_then(|r| raised_detour(robot, zones, r, piece, world, resolution));
+    let smooth = match lifted {
+        Some(_) => None,
+        None => smooth_detour(robot, zones, rule, piece, (period, resolution), world),
+    };
+    (lifted, smooth)
+}
+
 /// The timing of a detour piece with its lines raised ([`raised_through`]) by the fastest of
 /// [`DETOUR_RAISES`] that is certified collision-free in `world` with `resolution` \[m\],
 /// the detour's waypoints dropped: blended with `rule` ([`TopCorner::cleared`]) moved up with

@@ -101,15 +101,8 @@ pub(crate) fn time_piece_scanned(
     // the raised lines where the rule raises them; with speed zones only where faster than
     // blended, as [`PieceTimer::run`] keeps them (a zone slows the joined sections down)
     let raised = corner
-        .and_then(|c| Some((c, c.raise?)))
-        .and_then(|(c, drop)| {
-            let rule = TopCorner {
-                drop,
-                raise: None,
-                ..*c
-            };
-            super::raised::raised_timing(robot, zones, &rule, piece)
-        })
+        .and_then(TopCorner::raised_rule)
+        .and_then(|rule| super::raised::raised_timing(robot, zones, &rule, piece))
         .map(|(t, _)| t);
     if raised.is_some() && zones.is_empty() {
         return Ok(raised);
